@@ -1,0 +1,56 @@
+# rsp top-level driver. Everything real lives in CMake (build/); this file only
+# sequences the steps a person or CI runs. See README.md.
+BUILD      ?= build
+ASAN_BUILD ?= build-asan
+FUZZ_BUILD ?= build-fuzz
+TABLES_DIR ?= tables/default
+JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
+CMAKE_ARGS ?=
+
+.PHONY: all build deps configure test test-asan fuzz bench tables demo clean
+
+all: build
+
+deps:
+	@scripts/install-deps.sh
+
+$(BUILD)/build.ninja:
+	cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release $(CMAKE_ARGS)
+
+configure: $(BUILD)/build.ninja
+
+build: configure
+	cmake --build $(BUILD) -j $(JOBS)
+
+test: deps
+	$(MAKE) build
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 900
+
+# Unit tests once more under AddressSanitizer + UBSan (CI runs this after `make test`).
+test-asan: deps
+	cmake -S . -B $(ASAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Debug -DRSP_SANITIZE=ON $(CMAKE_ARGS)
+	cmake --build $(ASAN_BUILD) -j $(JOBS)
+	cd $(ASAN_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	  ctest --output-on-failure -j $(JOBS) -L unit --timeout 1800
+
+# libFuzzer target for the table loader; FUZZ_SECONDS bounds the run.
+FUZZ_SECONDS ?= 30
+fuzz: deps
+	CC=clang CXX=clang++ cmake -S . -B $(FUZZ_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Debug -DRSP_FUZZ=ON $(CMAKE_ARGS)
+	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target fuzz_table_loader
+	scripts/run-fuzz.sh $(FUZZ_BUILD)/test/fuzz_table_loader $(FUZZ_SECONDS)
+
+bench: build
+	$(BUILD)/bench/bench_ik
+
+tables: build
+	scripts/make-tables.sh $(BUILD) $(TABLES_DIR)
+
+demo: deps
+	$(MAKE) build
+	$(MAKE) tables
+	scripts/demo.sh $(BUILD) $(TABLES_DIR)
+
+clean:
+	rm -rf $(BUILD) $(ASAN_BUILD) $(FUZZ_BUILD)

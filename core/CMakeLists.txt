@@ -1,0 +1,11 @@
+# rsp_core: the planning library. Public headers in include/rsp are plain C;
+# sources are C11, or C++17 where Eigen/Ipopt are used (no C++ type in the API).
+file(GLOB RSP_CORE_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/*.c ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(rsp_core STATIC ${RSP_CORE_SOURCES})
+target_include_directories(rsp_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(rsp_core PUBLIC Eigen3::Eigen m)
+if(RSP_FUZZ)
+  target_compile_options(rsp_core PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
+endif()

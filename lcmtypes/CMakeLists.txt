@@ -1,0 +1,24 @@
+# Every *.lcm file here is turned into C by lcm-gen at build time; nothing
+# generated is kept in git. All types live in the LCM package `rsp`.
+file(GLOB RSP_LCM_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.lcm)
+set(GEN ${CMAKE_CURRENT_BINARY_DIR}/c)
+set(GEN_SOURCES)
+set(GEN_HEADERS)
+foreach(f ${RSP_LCM_FILES})
+  file(STRINGS ${f} struct_lines REGEX "^[ \t]*struct[ \t]+[A-Za-z0-9_]+")
+  foreach(line ${struct_lines})
+    string(REGEX REPLACE "^[ \t]*struct[ \t]+([A-Za-z0-9_]+).*" "\\1" t "${line}")
+    list(APPEND GEN_SOURCES ${GEN}/rsp_${t}.c)
+    list(APPEND GEN_HEADERS ${GEN}/rsp_${t}.h)
+  endforeach()
+endforeach()
+add_custom_command(OUTPUT ${GEN_SOURCES} ${GEN_HEADERS}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${GEN}
+  COMMAND ${LCM_GEN} -c --c-cpath ${GEN} --c-hpath ${GEN} ${RSP_LCM_FILES}
+  DEPENDS ${RSP_LCM_FILES}
+  COMMENT "lcm-gen: C for the rsp LCM package")
+add_library(rsp_lcmtypes STATIC ${GEN_SOURCES})
+target_include_directories(rsp_lcmtypes PUBLIC ${GEN})
+target_link_libraries(rsp_lcmtypes PUBLIC PkgConfig::LCM)
+# lcm-gen output is not ours to fix; keep -Werror from biting on it.
+target_compile_options(rsp_lcmtypes PRIVATE -Wno-unused-parameter)

@@ -1,0 +1,39 @@
+# Unit tests: every test/test_*.c (or .cpp) is one executable and one ctest
+# test labelled "unit" (the set CI reruns under ASan+UBSan).
+file(GLOB RSP_UNIT_TESTS CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/test_*.c ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+# Test-only helpers (e.g. the independent numeric IK reference) shared by tests.
+file(GLOB RSP_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.c
+     ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+if(RSP_TEST_SUPPORT)
+  add_library(rsp_test_support STATIC ${RSP_TEST_SUPPORT})
+  target_link_libraries(rsp_test_support PUBLIC rsp_core m)
+  target_include_directories(rsp_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+endif()
+foreach(src ${RSP_UNIT_TESTS})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE rsp_core m)
+  if(TARGET rsp_test_support)
+    target_link_libraries(${name} PRIVATE rsp_test_support)
+  endif()
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES LABELS unit TIMEOUT 900
+                       ENVIRONMENT "RSP_SOURCE_DIR=${PROJECT_SOURCE_DIR};RSP_BINARY_DIR=${PROJECT_BINARY_DIR}")
+endforeach()
+
+# CLI-level tests (shell scripts driving the tools), label "cli".
+file(GLOB RSP_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
+foreach(script ${RSP_CLI_TESTS})
+  get_filename_component(name ${script} NAME_WE)
+  add_test(NAME cli_${name} COMMAND bash ${script} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(cli_${name} PROPERTIES LABELS cli TIMEOUT 600)
+endforeach()
+
+if(RSP_FUZZ)
+  add_executable(fuzz_table_loader fuzz/fuzz_table_loader.c)
+  target_compile_options(fuzz_table_loader PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_table_loader PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_table_loader PRIVATE rsp_core)
+endif()
