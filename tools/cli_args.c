@@ -1,0 +1,89 @@
+/* Strict argument parsing for the rsp tools (see cli_args.h). */
+#include "cli_args.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <limits.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+int cli_parse_double(const char *s, double *out)
+{
+    /* strtod alone would skip leading space, accept "inf"/"nan" and stop at
+     * junk; each of those is a typo in a command line, so reject them. */
+    if (!s || !*s || isspace((unsigned char)*s))
+        return -1;
+    char *end = NULL;
+    errno = 0;
+    const double v = strtod(s, &end);
+    if (end == s || *end != '\0')
+        return -1;
+    if (!isfinite(v) || (errno == ERANGE && fabs(v) > 1.0)) /* underflow to ~0 is fine */
+        return -2;
+    *out = v;
+    return 0;
+}
+
+int cli_parse_int(const char *s, int *out)
+{
+    if (!s || !*s || isspace((unsigned char)*s))
+        return -1;
+    char *end = NULL;
+    errno = 0;
+    const long v = strtol(s, &end, 10);
+    if (end == s || *end != '\0' || errno == ERANGE || v < INT_MIN || v > INT_MAX)
+        return -1;
+    *out = (int)v;
+    return 0;
+}
+
+void cli_error(const char *prog, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    fprintf(stderr, "%s: ", prog);
+    vfprintf(stderr, fmt, ap);
+    fputc('\n', stderr);
+    va_end(ap);
+}
+
+int cli_is_flag(const char *arg, const char *flag) { return arg && strcmp(arg, flag) == 0; }
+
+int cli_take_string(const char *prog, int argc, char **argv, int *i, const char **out)
+{
+    if (*i + 1 >= argc) {
+        cli_error(prog, "%s expects a value", argv[*i]);
+        return -1;
+    }
+    *out = argv[*i + 1];
+    *i += 2;
+    return 0;
+}
+
+int cli_take_double(const char *prog, int argc, char **argv, int *i, double *out)
+{
+    const char *flag = argv[*i], *v;
+    if (cli_take_string(prog, argc, argv, i, &v) != 0)
+        return -1;
+    const int rc = cli_parse_double(v, out);
+    if (rc != 0) {
+        cli_error(prog, "%s expects a %snumber, got '%s'", flag, rc == -2 ? "finite " : "", v);
+        return -1;
+    }
+    return 0;
+}
+
+int cli_take_int(const char *prog, int argc, char **argv, int *i, int *out)
+{
+    const char *flag = argv[*i], *v;
+    if (cli_take_string(prog, argc, argv, i, &v) != 0)
+        return -1;
+    if (cli_parse_int(v, out) != 0) {
+        cli_error(prog, "%s expects an integer, got '%s'", flag, v);
+        return -1;
+    }
+    return 0;
+}
