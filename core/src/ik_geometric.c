@@ -439,7 +439,7 @@ typedef struct grid_pt {
     int edge; /* 1: disc1 = 0 here, 2: disc2 = 0 here */
 } grid_pt_t;
 
-#define MAX_PTS (15 * GRID_N_FINE + 4)
+#define MAX_PTS (23 * GRID_N_FINE + 4)
 
 static int valid_at(const grid_pt_t *p, int br)
 {
@@ -454,6 +454,7 @@ static int valid_at(const grid_pt_t *p, int br)
 static double find_roots(const ik_setup_t *k, root_list_t *rl, int grid_n)
 {
     double min_rel = INFINITY;
+    double rel1[GRID_N_FINE], rel2[GRID_N_FINE];
     grid_pt_t pts[MAX_PTS];
     int n = 0;
     const double h = 2.0 * M_PI / grid_n;
@@ -477,8 +478,8 @@ static double find_roots(const ik_setup_t *k, root_list_t *rl, int grid_n)
              * like g +- c sqrt(|phi - phi_edge|), whose curvature diverges,
              * so close roots hide next to edges. */
             const double a = h * (i - 1), b = h * i;
-            double ins[2 + 2 * 2 * 3];
-            int ins_edge[2 + 2 * 2 * 3], ni = 0;
+            double ins[2 + 2 * 2 * 5];
+            int ins_edge[2 + 2 * 2 * 5], ni = 0;
             for (int which = 1; which <= 2; which++) {
                 const double da = which == 1 ? prev.disc1 : prev.disc2;
                 const double db = which == 1 ? ev.disc1 : ev.disc2;
@@ -487,8 +488,9 @@ static double find_roots(const ik_setup_t *k, root_list_t *rl, int grid_n)
                 const double e = find_edge(k, which, a, da, b, db);
                 ins[ni] = e;
                 ins_edge[ni++] = which;
-                static const double tau2[3] = {0.0025, 0.0225, 0.16}; /* (0.05, 0.15, 0.4)^2 */
-                for (int j = 0; j < 3; j++) {
+                /* tau^2 for tau = 0.05, 0.15, 0.25, 0.4, 0.6 */
+                static const double tau2[5] = {0.0025, 0.0225, 0.0625, 0.16, 0.36};
+                for (int j = 0; j < 5; j++) {
                     ins[ni] = e - (e - a) * tau2[j];
                     ins_edge[ni++] = 0;
                     ins[ni] = e + (b - e) * tau2[j];
@@ -500,14 +502,13 @@ static double find_roots(const ik_setup_t *k, root_list_t *rl, int grid_n)
             if (ni == 0) {
                 const double m1 = fmin(prev.disc1, ev.disc1) / k->ell2;
                 const double m2 = fmin(prev.disc2, ev.disc2) / k->ax2;
-                min_rel = fmin(min_rel, fmin(m1, m2));
                 if (fmin(m1, m2) < 0.1)
                     for (int j = 1; j < 4; j++) {
                         ins[ni] = a + 0.25 * j * (b - a);
                         ins_edge[ni++] = 0;
                     }
             }
-            for (int x = 1; x < ni; x++) /* insertion sort, ni <= 14 */
+            for (int x = 1; x < ni; x++) /* insertion sort, ni <= 22 */
                 for (int y = x; y > 0 && ins[y] < ins[y - 1]; y--) {
                     const double t = ins[y];
                     ins[y] = ins[y - 1];
@@ -527,6 +528,8 @@ static double find_roots(const ik_setup_t *k, root_list_t *rl, int grid_n)
         }
         if (i == grid_n)
             break;
+        rel1[i] = ev.disc1 / k->ell2;
+        rel2[i] = ev.disc2 / k->ax2;
         pts[n].phi = h * i;
         pts[n].ev = ev;
         pts[n].edge = 0;
@@ -535,6 +538,15 @@ static double find_roots(const ik_setup_t *k, root_list_t *rl, int grid_n)
         const double cn = cp * ch - sp * sh;
         sp = sp * ch + cp * sh;
         cp = cn;
+    }
+    /* Grazing: a positive local minimum of a discriminant on the regular grid
+     * (the pose passes close to a branch edge without crossing it). */
+    for (int i = 0; i < grid_n; i++) {
+        const int im = (i + grid_n - 1) % grid_n, ip = (i + 1) % grid_n;
+        if (rel1[i] > 0.0 && rel1[i] <= rel1[im] && rel1[i] <= rel1[ip] && rel1[im] > 0.0 && rel1[ip] > 0.0)
+            min_rel = fmin(min_rel, rel1[i]);
+        if (rel2[i] > 0.0 && rel2[i] <= rel2[im] && rel2[i] <= rel2[ip] && rel2[im] > 0.0 && rel2[ip] > 0.0)
+            min_rel = fmin(min_rel, rel2[i]);
     }
     for (int br = 0; br < 4; br++) {
         for (int i = 0; i < n; i++) {
