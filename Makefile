@@ -42,7 +42,7 @@ fuzz: deps
 	scripts/run-fuzz.sh $(FUZZ_BUILD)/test/fuzz_table_loader $(FUZZ_SECONDS)
 
 bench: build
-	$(BUILD)/bench/bench_ik
+	@for b in $(BUILD)/bench/bench_*; do echo "== $$b"; $$b || exit 1; done
 
 tables: build
 	scripts/make-tables.sh $(BUILD) $(TABLES_DIR)
