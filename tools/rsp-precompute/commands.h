@@ -1,0 +1,11 @@
+/* Subcommands of rsp-precompute (each returns the process exit status:
+ * 0 ok, 1 runtime failure, CLI_EXIT_USAGE for bad arguments). argv[0] is
+ * the subcommand name. */
+#ifndef RSP_PRECOMPUTE_COMMANDS_H
+#define RSP_PRECOMPUTE_COMMANDS_H
+
+int cmd_ik(int argc, char **argv);        /* cmd_ik.c: IK lookup table of one family */
+int cmd_verify(int argc, char **argv);    /* cmd_verify.c: validate + summarise a table */
+int cmd_workspace(int argc, char **argv); /* cmd_workspace.c (workspace analysis) */
+
+#endif

@@ -1,0 +1,43 @@
+/* rsp-precompute: builds and checks the precomputed tables (Ha & Byl sec.
+ * I.B: IK lookup tables; sec. II.C: joint-speed map; tables/FORMAT.md).
+ *   rsp-precompute ik --family F --out FILE [grid flags]
+ *   rsp-precompute verify FILE
+ *   rsp-precompute workspace ...
+ * Exit codes: 0 ok, 1 runtime failure, 2 bad arguments. */
+#include <stdio.h>
+#include <string.h>
+
+#include "cli_args.h"
+#include "commands.h"
+
+static void usage(FILE *o)
+{
+    fprintf(o, "usage: rsp-precompute ik --family F --out FILE [--x MIN:MAX:STEP] [--y ...]\n"
+               "                         [--z ...] [--yaw ...] [--pitch ...] [--threads N]\n"
+               "       rsp-precompute verify FILE\n"
+               "       rsp-precompute workspace ...\n"
+               "       rsp-precompute SUBCOMMAND --help\n"
+               "  Exit status: 0 ok, 1 failure, 2 bad arguments.\n");
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        usage(stderr);
+        return CLI_EXIT_USAGE;
+    }
+    const char *sub = argv[1];
+    if (!strcmp(sub, "--help") || !strcmp(sub, "-h")) {
+        usage(stdout);
+        return 0;
+    }
+    if (!strcmp(sub, "ik"))
+        return cmd_ik(argc - 1, argv + 1);
+    if (!strcmp(sub, "verify"))
+        return cmd_verify(argc - 1, argv + 1);
+    if (!strcmp(sub, "workspace"))
+        return cmd_workspace(argc - 1, argv + 1);
+    cli_error("rsp-precompute", "unknown subcommand '%s' (expected ik, verify or workspace)", sub);
+    usage(stderr);
+    return CLI_EXIT_USAGE;
+}
