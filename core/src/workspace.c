@@ -437,7 +437,8 @@ int rsp_workspace_run(const rsp_model_t *model, const rsp_workspace_params_t *pa
     slice_t *slices = calloc((size_t)s->nx, sizeof *slices);
     node_t *nodes = NULL;
     uint32_t *start = NULL, *parent = NULL;
-    long *last3 = NULL, *last4 = NULL, *cnt3 = NULL, *cnt4 = NULL;
+    /* Per-root scratch, uint32 (cells < MAX_CELLS4) to keep 5-D studies small. */
+    uint32_t *last3 = NULL, *last4 = NULL, *cnt3 = NULL, *cnt4 = NULL;
     rc = RSP_ENOMEM;
     if (!slices)
         goto fail;
@@ -512,7 +513,7 @@ int rsp_workspace_run(const rsp_model_t *model, const rsp_workspace_params_t *pa
     if (!last3 || !last4 || !cnt3 || !cnt4)
         goto fail;
     for (size_t i = 0; i < n; i++)
-        last3[i] = last4[i] = -1;
+        last3[i] = last4[i] = UINT32_MAX;
     long fam_last3[RSP_IK_NUM_FAMILIES];
     for (int f = 0; f < RSP_IK_NUM_FAMILIES; f++) {
         fam_last3[f] = -1;
@@ -522,7 +523,7 @@ int rsp_workspace_run(const rsp_model_t *model, const rsp_workspace_params_t *pa
     }
     for (size_t i = 0; i < n; i++) {
         const uint32_t r = parent[i];
-        const long c4 = nodes[i].cell, c3 = c4 / per_xyz;
+        const uint32_t c4 = nodes[i].cell, c3 = (uint32_t)(c4 / per_xyz);
         rsp_workspace_family_t *F = &s->fam[nodes[i].family - 1];
         F->valid_nodes++;
         if (fam_last3[nodes[i].family - 1] != c3) {
