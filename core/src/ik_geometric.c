@@ -157,17 +157,17 @@ static double eval_one(const ik_setup_t *k, double phi, int b, double *disc1, do
 /* Root of branch br in the bracket [a, b] (fa, fb of opposite sign):
  * Newton with the analytic slope, falling back to bisection whenever the
  * step leaves the bracket or stalls (near a branch edge the slope diverges). */
-static double refine_root(const ik_setup_t *k, int br, double a, double fa, double b, double fb)
+static double refine_root(const ik_setup_t *k, int br, double a, double fa, double b, double fb,
+                          branch_eval_t *at)
 {
-    (void)fb;
     double x = a - fa * (b - a) / (fb - fa); /* secant start */
-    double dx_old = fabs(b - a), dx = dx_old;
+    double dx_old = fabs(b - a), dx = dx_old, xe = x;
     for (int it = 0; it < 100; it++) {
-        branch_eval_t e;
-        eval_all_d(k, cos(x), sin(x), &e);
-        const double fx = e.f[br], dfx = e.df[br];
+        eval_all_d(k, cos(x), sin(x), at);
+        xe = x;
+        const double fx = at->f[br], dfx = at->df[br];
         if (fabs(fx) <= ROOT_TOL)
-            return x;
+            break;
         if ((fx > 0.0) == (fa > 0.0)) {
             a = x;
             fa = fx;
@@ -185,10 +185,12 @@ static double refine_root(const ik_setup_t *k, int br, double a, double fa, doub
             dx = xn - x;
             x = xn;
         }
-        if (fabs(dx) < 1e-12 || fabs(b - a) < 1e-13)
+        if (fabs(dx) < 1e-12 || fabs(b - a) < 1e-13) {
+            eval_all_d(k, cos(x), sin(x), at); /* return the evaluation of x itself */
             return x;
+        }
     }
-    return x;
+    return xe;
 }
 
 /* Golden-section minimisation of sg*f on [a, b], where |f| may dip to zero
@@ -379,14 +381,19 @@ typedef struct root_list {
     int n;
     double phi[RSP_IK_MAX_SOLUTIONS];
     int branch[RSP_IK_MAX_SOLUTIONS];
+    double slope[RSP_IK_MAX_SOLUTIONS]; /* df/dphi at the root: the elbow bit */
 } root_list_t;
 
-static void add_root(const ik_setup_t *k, root_list_t *rl, double phi, int br)
+/* Record a root; `ev` is the evaluation at phi if the caller has it. */
+static void add_root(const ik_setup_t *k, root_list_t *rl, double phi, int br, const branch_eval_t *ev)
 {
-    double d1, d2;
-    (void)eval_one(k, phi, br, &d1, &d2);
+    branch_eval_t own;
+    if (!ev) {
+        eval_all_d(k, cos(phi), sin(phi), &own);
+        ev = &own;
+    }
     /* A root where a branch does not exist (clamped discriminant) is no solution. */
-    if (d1 < -DISC_TOL * k->ell2 || d2 < -DISC_TOL * k->ax2)
+    if (ev->disc1 < -DISC_TOL * k->ell2 || ev->disc2 < -DISC_TOL * k->ax2)
         return;
     phi = remainder(phi, 2.0 * M_PI);
     for (int i = 0; i < rl->n; i++)
@@ -395,6 +402,7 @@ static void add_root(const ik_setup_t *k, root_list_t *rl, double phi, int br)
     if (rl->n < RSP_IK_MAX_SOLUTIONS) {
         rl->phi[rl->n] = phi;
         rl->branch[rl->n] = br;
+        rl->slope[rl->n] = ev->df[br];
         rl->n++;
     }
 }
@@ -439,7 +447,7 @@ typedef struct grid_pt {
     int edge; /* 1: disc1 = 0 here, 2: disc2 = 0 here */
 } grid_pt_t;
 
-#define MAX_PTS (23 * GRID_N_FINE + 4)
+#define MAX_PTS (15 * GRID_N_FINE + 4)
 
 static int valid_at(const grid_pt_t *p, int br)
 {
@@ -478,8 +486,8 @@ static double find_roots(const ik_setup_t *k, root_list_t *rl, int grid_n)
              * like g +- c sqrt(|phi - phi_edge|), whose curvature diverges,
              * so close roots hide next to edges. */
             const double a = h * (i - 1), b = h * i;
-            double ins[2 + 2 * 2 * 5];
-            int ins_edge[2 + 2 * 2 * 5], ni = 0;
+            double ins[2 + 2 * 2 * 3];
+            int ins_edge[2 + 2 * 2 * 3], ni = 0;
             for (int which = 1; which <= 2; which++) {
                 const double da = which == 1 ? prev.disc1 : prev.disc2;
                 const double db = which == 1 ? ev.disc1 : ev.disc2;
@@ -488,9 +496,9 @@ static double find_roots(const ik_setup_t *k, root_list_t *rl, int grid_n)
                 const double e = find_edge(k, which, a, da, b, db);
                 ins[ni] = e;
                 ins_edge[ni++] = which;
-                /* tau^2 for tau = 0.05, 0.15, 0.25, 0.4, 0.6 */
-                static const double tau2[5] = {0.0025, 0.0225, 0.0625, 0.16, 0.36};
-                for (int j = 0; j < 5; j++) {
+                /* tau^2 for tau = 0.1, 0.3, 0.6 */
+                static const double tau2[3] = {0.01, 0.09, 0.36};
+                for (int j = 0; j < 3; j++) {
                     ins[ni] = e - (e - a) * tau2[j];
                     ins_edge[ni++] = 0;
                     ins[ni] = e + (b - e) * tau2[j];
@@ -502,13 +510,15 @@ static double find_roots(const ik_setup_t *k, root_list_t *rl, int grid_n)
             if (ni == 0) {
                 const double m1 = fmin(prev.disc1, ev.disc1) / k->ell2;
                 const double m2 = fmin(prev.disc2, ev.disc2) / k->ax2;
-                if (fmin(m1, m2) < 0.1)
+                /* Only where every branch exists (both discriminants
+                 * positive at both ends); elsewhere there is nothing to find. */
+                if (m1 > 0.0 && m2 > 0.0 && fmin(m1, m2) < 0.1)
                     for (int j = 1; j < 4; j++) {
                         ins[ni] = a + 0.25 * j * (b - a);
                         ins_edge[ni++] = 0;
                     }
             }
-            for (int x = 1; x < ni; x++) /* insertion sort, ni <= 22 */
+            for (int x = 1; x < ni; x++) /* insertion sort, ni <= 14 */
                 for (int y = x; y > 0 && ins[y] < ins[y - 1]; y--) {
                     const double t = ins[y];
                     ins[y] = ins[y - 1];
@@ -555,7 +565,7 @@ static double find_roots(const ik_setup_t *k, root_list_t *rl, int grid_n)
                 continue;
             const double fa = pa->ev.f[br];
             if (fa == 0.0 || (pa->edge && fabs(fa) <= TANGENT_TOL)) {
-                add_root(k, rl, pa->phi, br);
+                add_root(k, rl, pa->phi, br, &pa->ev);
                 continue;
             }
             if (!valid_at(pb, br))
@@ -565,8 +575,11 @@ static double find_roots(const ik_setup_t *k, root_list_t *rl, int grid_n)
             if (b <= pa->phi)
                 b += 2.0 * M_PI;
             if ((fa > 0.0) != (fb > 0.0)) {
-                if (fb != 0.0)
-                    add_root(k, rl, refine_root(k, br, pa->phi, fa, b, fb), br);
+                if (fb != 0.0) {
+                    branch_eval_t at;
+                    const double r = refine_root(k, br, pa->phi, fa, b, fb, &at);
+                    add_root(k, rl, r, br, &at);
+                }
                 continue;
             }
             /* No sign change: look for an interior minimum of |f| that could
@@ -602,10 +615,13 @@ static double find_roots(const ik_setup_t *k, root_list_t *rl, int grid_n)
             const double xm = minimise(k, br, sg, pa->phi, b, &fmn);
             if (fmn < 0.0) {
                 const double fxm = sg * fmn;
-                add_root(k, rl, refine_root(k, br, pa->phi, fa, xm, fxm), br);
-                add_root(k, rl, refine_root(k, br, xm, fxm, b, fb), br);
+                branch_eval_t at;
+                double r = refine_root(k, br, pa->phi, fa, xm, fxm, &at);
+                add_root(k, rl, r, br, &at);
+                r = refine_root(k, br, xm, fxm, b, fb, &at);
+                add_root(k, rl, r, br, &at);
             } else if (fmn < TANGENT_TOL) {
-                add_root(k, rl, xm, br);
+                add_root(k, rl, xm, br, NULL);
             }
         }
     }
@@ -646,9 +662,7 @@ int rsp_ik_solve_raw(const rsp_model_t *model, rsp_limb_t limb, const rsp_foot_p
         qf[6] = q7;
         rsp_ik_solution_t *s = &out->sol[out->count++];
         rsp_mirror_joints(limb, qf, s->q);
-        branch_eval_t ev;
-        eval_all_d(&k, cos(rl.phi[i]), sin(rl.phi[i]), &ev);
-        s->family = family_of(rl.branch[i], ev.df[rl.branch[i]]);
+        s->family = family_of(rl.branch[i], rl.slope[i]);
         s->elbow_phi = rl.phi[i];
         s->within_limits = -1;
         s->collision_free = -1;
