@@ -449,9 +449,8 @@ typedef struct grid_pt {
 
 #define MAX_PTS (15 * GRID_N_FINE + 4)
 
-static int valid_at(const grid_pt_t *p, int br)
+static int valid_at(const grid_pt_t *p)
 {
-    (void)br; /* validity is the same for the four branches */
     const int ok1 = p->edge == 1 || p->ev.disc1 >= 0.0;
     const int ok2 = p->edge == 2 || p->ev.disc2 >= 0.0;
     return ok1 && ok2;
@@ -558,17 +557,18 @@ static double find_roots(const ik_setup_t *k, root_list_t *rl, int grid_n)
         if (rel2[i] > 0.0 && rel2[i] <= rel2[im] && rel2[i] <= rel2[ip] && rel2[im] > 0.0 && rel2[ip] > 0.0)
             min_rel = fmin(min_rel, rel2[i]);
     }
-    for (int br = 0; br < 4; br++) {
-        for (int i = 0; i < n; i++) {
-            const grid_pt_t *pa = &pts[i], *pb = &pts[(i + 1) % n];
-            if (!valid_at(pa, br))
-                continue;
+    for (int i = 0; i < n; i++) {
+        const grid_pt_t *pa = &pts[i], *pb = &pts[(i + 1) % n];
+        if (!valid_at(pa))
+            continue; /* validity is the same for the four branches */
+        const int vb = valid_at(pb);
+        for (int br = 0; br < 4; br++) {
             const double fa = pa->ev.f[br];
             if (fa == 0.0 || (pa->edge && fabs(fa) <= TANGENT_TOL)) {
                 add_root(k, rl, pa->phi, br, &pa->ev);
                 continue;
             }
-            if (!valid_at(pb, br))
+            if (!vb)
                 continue;
             const double fb = pb->ev.f[br];
             double b = pb->phi;
