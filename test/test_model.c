@@ -11,7 +11,7 @@
 /* Pinned hash of the default model. Changing any default parameter (or the
  * hash serialisation) must change this constant deliberately: table files
  * record the hash, so a silent change would invalidate them unnoticed. */
-static const char PINNED_HASH[] = "ae0c8da0597dc7bbe4f23a687f4b3dfdb792810c8b576a7bdb935acfbed72e0b";
+static const char PINNED_HASH[] = "f1ad7a574b3137d2793ee9e02d4c92ce6e66c1cf879554360b9552aabbb4cf86";
 
 static double urand(unsigned *s)
 {
@@ -290,6 +290,33 @@ static void test_validation(void)
     rsp_model_destroy(ok);
 }
 
+/* Whole-body queries refuse a base orientation that is not a rotation and
+ * body indices out of range, instead of computing garbage. */
+static void test_config_validation(const rsp_model_t *m)
+{
+    rsp_data_t *data = NULL;
+    CHECK_EQ_INT(rsp_data_create(m, &data, NULL), 0);
+    if (!data)
+        return;
+    rsp_config_t c;
+    rsp_model_nominal_config(m, &c);
+    double com[3], pos[3], R[9];
+    CHECK_EQ_INT(rsp_model_com(m, data, &c, com), 0);
+    CHECK_EQ_INT(rsp_data_body_pose(data, RSP_NUM_BODIES - 1, pos, R), 0);
+    CHECK_EQ_INT(rsp_data_body_pose(data, RSP_NUM_BODIES, pos, R), RSP_EINVAL);
+    CHECK_EQ_INT(rsp_data_body_pose(data, -1, pos, R), RSP_EINVAL);
+    rsp_config_t bad = c;
+    bad.base_R[0] = 1.1; /* scaled axis */
+    CHECK_EQ_INT(rsp_model_com(m, data, &bad, com), RSP_EINVAL);
+    bad = c;
+    bad.base_R[8] = -1.0; /* reflection: det = -1 */
+    CHECK_EQ_INT(rsp_model_com(m, data, &bad, com), RSP_EINVAL);
+    bad = c;
+    bad.q[5] = NAN;
+    CHECK_EQ_INT(rsp_model_com(m, data, &bad, com), RSP_EINVAL);
+    rsp_data_destroy(data);
+}
+
 int main(void)
 {
     rsp_model_params_t p;
@@ -299,6 +326,7 @@ int main(void)
         return rsp_test_finish("test_model");
     test_point_masses(m);
     test_com(m);
+    test_config_validation(m);
     rsp_model_destroy(m);
     test_hash();
     test_conventions();

@@ -1,6 +1,6 @@
 /* Model hash: SHA-256 over a canonical serialisation of every parameter
- * (a tag, then each double as IEEE-754 little-endian, each int as 4 LE
- * bytes, in a fixed field order). Independent of struct padding and of the
+ * (a tag, the derivation version, then each double as IEEE-754
+ * little-endian, each int as 4 LE bytes, in a fixed field order). Independent of struct padding and of the
  * host, so the hash recorded in a table file identifies the model exactly. */
 #include "model_internal.h"
 #include "rsp/rsp_sha256.h"
@@ -44,6 +44,10 @@ void rsp_model_compute_hash(const rsp_model_params_t *p, uint8_t hash[32])
     rsp_sha256_init(&h);
     static const char tag[] = "rsp-model-v1";
     rsp_sha256_update(&h, tag, sizeof tag - 1);
+    /* How bodies are derived from the parameters (link-6 merge, wheel axes,
+     * products sign rule) is part of the model too: tables built by an
+     * older derivation must be refused even when every number is equal. */
+    put_i32(&h, RSP_MODEL_DERIVATION_VERSION);
     put_f64s(&h, p->link_a, 3);
     put_f64s(&h, p->link_b, 3);
     put_f64(&h, p->foot_length);

@@ -4,6 +4,10 @@
 
 #include "rsp/rsp_model.h"
 
+/* Bump whenever model.c changes how bodies or point masses are derived from
+ * the parameters; it enters the model hash. */
+#define RSP_MODEL_DERIVATION_VERSION 1
+
 struct rsp_model {
     rsp_model_params_t p;
     double base_origin[RSP_NUM_LIMBS][3];

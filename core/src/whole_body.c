@@ -14,6 +14,17 @@ int rsp_model_body_poses(const rsp_model_t *model, rsp_data_t *data, const rsp_c
     for (int i = 0; i < 9; i++)
         if (!isfinite(c->base_R[i]))
             return RSP_EINVAL;
+    /* base_R must be a rotation: R^T R = I and det R = +1 (within 1e-9). */
+    double RtR[9];
+    m3_tmul(RtR, c->base_R, c->base_R);
+    for (int i = 0; i < 9; i++)
+        if (fabs(RtR[i] - ((i % 4 == 0) ? 1.0 : 0.0)) > 1e-9)
+            return RSP_EINVAL;
+    const double *R = c->base_R;
+    const double det = R[0] * (R[4] * R[8] - R[5] * R[7]) - R[1] * (R[3] * R[8] - R[5] * R[6]) +
+                       R[2] * (R[3] * R[7] - R[4] * R[6]);
+    if (det < 0.0)
+        return RSP_EINVAL;
     for (int j = 0; j < RSP_NUM_JOINTS; j++)
         if (!isfinite(c->q[j]))
             return RSP_EINVAL;
@@ -34,10 +45,13 @@ int rsp_model_body_poses(const rsp_model_t *model, rsp_data_t *data, const rsp_c
     return RSP_OK;
 }
 
-void rsp_data_body_pose(const rsp_data_t *data, int body, double pos[3], double R[9])
+int rsp_data_body_pose(const rsp_data_t *data, int body, double pos[3], double R[9])
 {
+    if (!data || body < 0 || body >= RSP_NUM_BODIES)
+        return RSP_EINVAL;
     v3_copy(pos, data->body_p[body]);
     memcpy(R, data->body_R[body], 9 * sizeof(double));
+    return RSP_OK;
 }
 
 int rsp_model_com(const rsp_model_t *model, rsp_data_t *data, const rsp_config_t *config,

@@ -126,10 +126,11 @@ typedef struct rsp_config {
  * elbow up, psi = -90 deg for FR, mirrored for the others; base at origin. */
 void rsp_model_nominal_config(const rsp_model_t *model, rsp_config_t *config);
 
-/* Poses of all 33 bodies in the world (cached in data), then queries. */
+/* Poses of all 33 bodies in the world (cached in data), then queries.
+ * RSP_EINVAL for non-finite input or a base_R that is not a rotation. */
 int rsp_model_body_poses(const rsp_model_t *model, rsp_data_t *data, const rsp_config_t *config);
-/* Valid after rsp_model_body_poses on the same data. */
-void rsp_data_body_pose(const rsp_data_t *data, int body, double pos[3], double R[9]);
+/* Valid after rsp_model_body_poses on the same data; RSP_EINVAL for a bad index. */
+int rsp_data_body_pose(const rsp_data_t *data, int body, double pos[3], double R[9]);
 
 /* Whole-body COM in the world frame for a configuration. */
 int rsp_model_com(const rsp_model_t *model, rsp_data_t *data, const rsp_config_t *config, double com[3]);
