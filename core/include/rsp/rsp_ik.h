@@ -36,6 +36,15 @@ extern "C" {
 #endif
 
 #define RSP_IK_NUM_FAMILIES 8
+
+/* The paper's "3rd" and "8th" IK families (Ha & Byl sec. I.B, Fig. 3) on
+ * our numbering. Measured by the workspace study (rsp-precompute workspace,
+ * docs/workspace.md): our two families with the largest continuous,
+ * collision-free, within-limits workspace for a vertical foot are 3 and 6;
+ * the paper's 8th "always produced a faster swing", and family 3 swings
+ * faster along y = -0.5, z = -0.6. test_paper_families re-derives this. */
+#define RSP_IK_PAPER_3RD_FAMILY 6
+#define RSP_IK_PAPER_8TH_FAMILY 3
 #define RSP_IK_MAX_SOLUTIONS 16
 
 typedef struct rsp_ik_solution {
