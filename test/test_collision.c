@@ -3,6 +3,7 @@
  * a limb folded into the chassis, pruning consistency and mirror symmetry. */
 #include "rsp/rsp_collision.h"
 #include "rsp_test.h"
+#include "support/default_model.h"
 
 #include <string.h>
 
@@ -220,11 +221,8 @@ int main(void)
     test_segment_segment();
     test_segment_box();
 
-    rsp_model_params_t p;
-    rsp_model_params_default(&p);
-    rsp_model_t *m = NULL;
-    rsp_err_t err;
-    CHECK_EQ_INT(rsp_model_create(&p, &m, &err), 0);
+    rsp_model_t *m = test_default_model();
+    CHECK(m != NULL);
     if (!m)
         return rsp_test_finish("test_collision");
 
@@ -255,7 +253,7 @@ int main(void)
             CHECK_NEAR(u, 0.0, 1e-12);
         }
         CHECK_NEAR(c.radius[0], 0.055, 0.0);
-        CHECK_NEAR(c.radius[6], p.foot_radius, 0.0);
+        CHECK_NEAR(c.radius[6], rsp_model_get_params(m)->foot_radius, 0.0);
     }
 
     /* Nominal stance N1: collision-free, limbs apart. The shoulder tube's

@@ -5,6 +5,7 @@
 #include "rsp/rsp_collision.h"
 #include "rsp/rsp_ik.h"
 #include "rsp_test.h"
+#include "support/default_model.h"
 
 #include <string.h>
 
@@ -24,11 +25,8 @@ static int contains(const rsp_ik_result_t *r, const double q[7], double tol)
 
 int main(void)
 {
-    rsp_model_params_t p;
-    rsp_model_params_default(&p);
-    rsp_model_t *m = NULL;
-    rsp_err_t err;
-    CHECK_EQ_INT(rsp_model_create(&p, &m, &err), 0);
+    rsp_model_t *m = test_default_model();
+    CHECK(m != NULL);
     if (!m)
         return rsp_test_finish("test_ik");
 

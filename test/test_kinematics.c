@@ -2,6 +2,7 @@
  * differences, foot-angle round trip and the mirror rule. */
 #include "rsp/rsp_kinematics.h"
 #include "rsp_test.h"
+#include "support/default_model.h"
 
 static double wrap_angle_diff(double a, double b) { return remainder(a - b, 2.0 * M_PI); }
 
@@ -21,11 +22,8 @@ static void random_q(unsigned *s, double q[7])
 
 int main(void)
 {
-    rsp_model_params_t p;
-    rsp_model_params_default(&p);
-    rsp_model_t *m = NULL;
-    rsp_err_t err;
-    CHECK_EQ_INT(rsp_model_create(&p, &m, &err), 0);
+    rsp_model_t *m = test_default_model();
+    CHECK(m != NULL);
     if (!m)
         return rsp_test_finish("test_kinematics");
 

@@ -4,13 +4,12 @@
  * sensitivity table (0.05 m, 5 deg), which ranks the same pair first. */
 #include "rsp/rsp_workspace.h"
 #include "rsp_test.h"
+#include "support/default_model.h"
 
 int main(void)
 {
-    rsp_model_params_t p;
-    rsp_model_params_default(&p);
-    rsp_model_t *m = NULL;
-    CHECK_EQ_INT(rsp_model_create(&p, &m, NULL), 0);
+    rsp_model_t *m = test_default_model();
+    CHECK(m != NULL);
     if (!m)
         return rsp_test_finish("test_paper_families");
     rsp_workspace_params_t wp;

@@ -6,6 +6,7 @@
 #include "rsp/rsp_joint_speed.h"
 #include "rsp/rsp_smoothness.h"
 #include "rsp_test.h"
+#include "support/default_model.h"
 
 #define N 101
 
@@ -30,11 +31,8 @@ static int family_of(rsp_limb_t limb, const double q[7])
 
 int main(void)
 {
-    rsp_model_params_t mp;
-    rsp_model_params_default(&mp);
-    rsp_model_t *m = NULL;
-    rsp_err_t err;
-    CHECK_EQ_INT(rsp_model_create(&mp, &m, &err), 0);
+    rsp_model_t *m = test_default_model();
+    CHECK(m != NULL);
     if (!m)
         return rsp_test_finish("test_smoothness");
 

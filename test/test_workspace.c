@@ -9,6 +9,7 @@
 #include "rsp/rsp_ik.h"
 #include "rsp/rsp_workspace.h"
 #include "rsp_test.h"
+#include "support/default_model.h"
 
 /* Coarse enough for ASan: 17 x 17 x 11 x 12 cells, a 8 x 6 x 6 x 12 map. */
 static void coarse_params(rsp_workspace_params_t *p, int threads)
@@ -175,14 +176,10 @@ static void count_progress(void *user, const char *stage, int done, int total)
 
 int main(void)
 {
-    rsp_model_params_t mp;
-    rsp_model_params_default(&mp);
-    rsp_model_t *m = NULL;
-    rsp_err_t err;
-    if (rsp_model_create(&mp, &m, &err) != 0) {
-        fprintf(stderr, "model: %s\n", err.message);
+    rsp_model_t *m = test_default_model();
+    if (!m)
         return 1;
-    }
+    rsp_err_t err;
     rsp_workspace_params_t p;
     rsp_workspace_study_t *a = NULL, *b = NULL;
 
