@@ -1,6 +1,8 @@
 /* Strict argument parsing for the rsp tools (see cli_args.h). */
 #include "cli_args.h"
 
+#include "rsp/rsp_model.h"
+
 #include <ctype.h>
 #include <errno.h>
 #include <limits.h>
@@ -86,4 +88,17 @@ int cli_take_int(const char *prog, int argc, char **argv, int *i, int *out)
         return -1;
     }
     return 0;
+}
+
+struct rsp_model *cli_default_model(const char *prog)
+{
+    rsp_model_params_t p;
+    rsp_model_params_default(&p);
+    rsp_model_t *m = NULL;
+    rsp_err_t err;
+    if (rsp_model_create(&p, &m, &err) != 0) {
+        cli_error(prog, "cannot build the robot model: %s", err.message);
+        return NULL;
+    }
+    return m;
 }

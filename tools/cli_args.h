@@ -24,6 +24,11 @@ void cli_error(const char *prog, const char *fmt, ...) __attribute__((format(pri
 /* 1 if arg is exactly flag ("--x"). */
 int cli_is_flag(const char *arg, const char *flag);
 
+/* The default robot model, or NULL after printing "PROG: cannot build the
+ * robot model: ..." (every tool starts from it). */
+struct rsp_model;
+struct rsp_model *cli_default_model(const char *prog);
+
 /* Readers for the value after the flag at argv[*i]: on success set *out,
  * advance *i past the value and return 0; otherwise print
  *   "PROG: --x expects a value"                (argv ends)

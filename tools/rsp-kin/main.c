@@ -42,18 +42,6 @@ static int parse_limb(const char *s, rsp_limb_t *limb)
     return 0;
 }
 
-static rsp_model_t *make_model(void)
-{
-    rsp_model_params_t p;
-    rsp_model_params_default(&p);
-    rsp_model_t *m = NULL;
-    rsp_err_t err;
-    if (rsp_model_create(&p, &m, &err) != 0) {
-        cli_error(PROG, "cannot build the robot model: %s", err.message);
-        return NULL;
-    }
-    return m;
-}
 
 static int finish(json_t *w)
 {
@@ -117,7 +105,7 @@ static int cmd_fk(int argc, char **argv)
         }
     }
 
-    rsp_model_t *m = make_model();
+    rsp_model_t *m = cli_default_model(PROG);
     if (!m)
         return 1;
     rsp_limb_frames_t f;
@@ -204,7 +192,7 @@ static int cmd_ik(int argc, char **argv)
 
     rsp_foot_pose_t pose = {{val[IK_X], val[IK_Y], val[IK_Z]}, val[IK_YAW], val[IK_PITCH],
                             val[IK_ROLL]};
-    rsp_model_t *m = make_model();
+    rsp_model_t *m = cli_default_model(PROG);
     if (!m)
         return 1;
     rsp_ik_result_t res;

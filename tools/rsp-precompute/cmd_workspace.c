@@ -447,16 +447,13 @@ int cmd_workspace(int argc, char **argv)
         cli_error(PROG, "cannot open '%s' for writing", out);
         return 1;
     }
-    rsp_model_params_t mp;
-    rsp_model_params_default(&mp);
-    rsp_model_t *model = NULL;
-    rsp_err_t err;
-    if (rsp_model_create(&mp, &model, &err) != 0) {
-        cli_error(PROG, "cannot build the robot model: %s", err.message);
+    rsp_model_t *model = cli_default_model(PROG);
+    if (!model) {
         if (csv)
             fclose(csv);
         return 1;
     }
+    rsp_err_t err;
     rsp_workspace_study_t *s = NULL;
     const int rc = rsp_workspace_run(model, &p, isatty(STDERR_FILENO) ? progress : NULL, NULL, &s, &err);
     if (rc != 0) {
