@@ -122,6 +122,24 @@ int main(int argc, char **argv)
         for (int k = 0; k < 9; k++)
             resid = fmax(resid, fabs(f.R[5][k] - R[k]));
     }
+    /* Untimed pass: how the answers were reached, and the reference path's time. */
+    int steps = 0, paths[4] = {0};
+    double tref = 0.0;
+    for (int i = 0; i < np; i++) {
+        rsp_ik_lookup_stats_t st;
+        if (rsp_ik_table_lookup_ex(t, RSP_LIMB_FR, &poses[i], NAN, 0, q, &st, NULL) == 0) {
+            steps += st.newton_steps;
+            paths[st.family_check & 3]++;
+        }
+        const double t0 = now_s();
+        rsp_ik_table_lookup_ex(t, RSP_LIMB_FR, &poses[i], NAN, RSP_IK_LOOKUP_REFERENCE, q, NULL,
+                               NULL);
+        tref += now_s() - t0;
+        sink += q[0];
+    }
+    printf("newton steps %.2f per lookup; family certified %d, computed %d, solved %d; "
+           "reference path mean %.3f us\n", (double)steps / np, paths[RSP_IK_FAMILY_CERTIFIED],
+           paths[RSP_IK_FAMILY_COMPUTED], paths[RSP_IK_FAMILY_SOLVED], 1e6 * tref / np);
     qsort(dt, (size_t)np, sizeof *dt, cmp_d);
     printf("lookups %d: median %.3f us, p90 %.3f us, max %.1f us, failures %d, "
            "max residual %.3g (m / rotation entries) [%g]\n",

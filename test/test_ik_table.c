@@ -1,8 +1,9 @@
 /* IK lookup tables (rsp_ik_table.h): build a small family table, byte
  * determinism (twice, and with 1 vs 2 threads), open/validate, lookups
  * reproduce the exact pose and stay in the family, limb mirroring, range
- * and model errors, the speed measure against rsp_ee_speed_limit, and the
- * yaw law near the nominal stance. */
+ * and model errors, the speed measure against rsp_ee_speed_limit, the fast
+ * lookup path against the reference path and its family certificate against
+ * rsp_ik_family, and the yaw law near the nominal stance. */
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -181,6 +182,60 @@ int main(void)
     CHECK(ok > tried / 10);
     CHECK(worst < 1e-9);
     CHECK_EQ_INT(worst_fam, 0);
+
+    /* The fast path (default) against the reference path: the same answers
+     * (to rounding) on random poses, never another family, and the family
+     * certificate actually used. */
+    {
+        int both = 0, certified = 0;
+        double dmax = 0.0;
+        for (int i = 0; i < 3000; i++) {
+            rsp_foot_pose_t p = {{h->dims[0].min + urand() * 6 * h->dims[0].step,
+                                  h->dims[1].min + urand() * 6 * h->dims[1].step,
+                                  h->dims[2].min + urand() * 4 * h->dims[2].step},
+                                 -M_PI + 2 * M_PI * urand(), 0.0, 0.0};
+            double qf[7], qr[7];
+            rsp_ik_lookup_stats_t sf, sr;
+            const int rf = rsp_ik_table_lookup_ex(t, RSP_LIMB_FR, &p, NAN, 0, qf, &sf, NULL);
+            const int rr = rsp_ik_table_lookup_ex(t, RSP_LIMB_FR, &p, NAN, RSP_IK_LOOKUP_REFERENCE,
+                                                  qr, &sr, NULL);
+            CHECK_EQ_INT(rf, rr);
+            if (rf || rr)
+                continue;
+            both++;
+            certified += sf.family_check == RSP_IK_FAMILY_CERTIFIED;
+            CHECK(sr.family_check != RSP_IK_FAMILY_CERTIFIED);
+            for (int j = 0; j < 7; j++)
+                dmax = fmax(dmax, fabs(remainder(qf[j] - qr[j], 2 * M_PI)));
+            CHECK_EQ_INT(rsp_ik_family(m, RSP_LIMB_FR, qf), fam);
+            CHECK(pose_residual(m, RSP_LIMB_FR, qf, &p) < 1e-9);
+        }
+        printf("fast vs reference lookup: %d poses, max |dq| %.3g, family certified %d\n", both,
+               dmax, certified);
+        CHECK(both > 300);
+        CHECK(dmax < 1e-12);
+        CHECK(certified > both * 9 / 10);
+    }
+
+    /* The family certificate equals rsp_ik_family wherever it answers, on
+     * random joint vectors over the whole joint range. */
+    {
+        int answered = 0, wrong = 0;
+        const int n = 20000;
+        for (int i = 0; i < n; i++) {
+            double q[7] = {0};
+            for (int j = 0; j < 6; j++)
+                q[j] = (j & 1) ? -2.6 + 5.2 * urand() : -M_PI + 2 * M_PI * urand();
+            const int ff = rsp_ik_table_fast_family(t, q);
+            if (!ff)
+                continue;
+            answered++;
+            wrong += ff != rsp_ik_family(m, RSP_LIMB_FR, q);
+        }
+        printf("family certificate: %d of %d random joint vectors, %d wrong\n", answered, n, wrong);
+        CHECK_EQ_INT(wrong, 0);
+        CHECK(answered > n / 2);
+    }
 
     /* foot_yaw sets q7 = yaw - foot_yaw. */
     {

@@ -14,9 +14,10 @@
 
 #include "rsp/rsp_collision.h"
 #include "rsp/rsp_ik.h"
+#include "ik_table_internal.h"
 #include "rsp/rsp_table_file.h"
 
-#define MAX_DIMS 5
+#define MAX_DIMS IKT_MAX_DIMS
 
 void rsp_ik_build_params_default(rsp_ik_build_params_t *p)
 {
@@ -35,34 +36,18 @@ void rsp_ik_build_params_default(rsp_ik_build_params_t *p)
     p->threads = 2;
 }
 
-static double wrap_angle(double a)
+/* Joint distance for continuity (ikt_joint_dist) of a stored record. */
+static double joint_dist_f(const rsp_ik_record_t *a, const double *b)
 {
-    if (a >= -M_PI && a < M_PI)
-        return a;
-    a = fmod(a + M_PI, 2.0 * M_PI);
-    if (a < 0.0)
-        a += 2.0 * M_PI;
-    return a - M_PI;
+    double ad[6];
+    ikt_record_q(a, ad);
+    return ikt_joint_dist(ad, b);
 }
 
-/* Joint distance for continuity: max over q1..q6, roll joints wrapped. */
-static double joint_dist_f(const float *a, const double *b)
-{
-    double m = 0.0;
-    for (int j = 0; j < 6; j++) {
-        double d = (double)a[j] - b[j];
-        if (!(j & 1))
-            d = wrap_angle(d);
-        m = fmax(m, fabs(d));
-    }
-    return m;
-}
-
-static double joint_dist_ff(const float *a, const float *b)
+static double joint_dist_ff(const rsp_ik_record_t *a, const rsp_ik_record_t *b)
 {
     double bd[6];
-    for (int j = 0; j < 6; j++)
-        bd[j] = b[j];
+    ikt_record_q(b, bd);
     return joint_dist_f(a, bd);
 }
 
@@ -117,7 +102,7 @@ static void solve_point(build_ctx_t *B, uint64_t flat)
         if (ref) {
             double bd = INFINITY;
             for (int i = 0; i < nc; i++) {
-                const double dd = joint_dist_f(ref->q, res.sol[cand[i]].q);
+                const double dd = joint_dist_f(ref, res.sol[cand[i]].q);
                 if (dd < bd)
                     bd = dd, pick = cand[i];
             }
@@ -173,7 +158,7 @@ static int check_axis(const char *name, const rsp_ik_axis_t *a, int allow_period
         return rsp_err_set(err, RSP_EINVAL,
                            "IK table build: axis %s needs finite min, step > 0 and 2..100000 "
                            "points (min %g, step %g, count %u)", name, a->min, a->step, a->count);
-    if (a->periodic && (!allow_periodic || fabs(a->count * a->step - 2.0 * M_PI) > 1e-9))
+    if (a->periodic && (!allow_periodic || !ikt_spans_2pi(a->count, a->step)))
         return rsp_err_set(err, RSP_EINVAL,
                            "IK table build: axis %s can only be periodic if it is yaw spanning 2 pi",
                            name);
@@ -291,7 +276,7 @@ static void fit_yaw_law(const build_ctx_t *B, uint64_t pitch_index, rsp_yaw_law_
                 pt[np][1] = y - law->ref[1];
                 pt[np][2] = z - law->ref[2];
                 /* Unwrap around the nominal -pi/2 (rsp_kinematics.h). */
-                pt[np][3] = -M_PI / 2 + wrap_angle(psi + M_PI / 2);
+                pt[np][3] = -M_PI / 2 + ikt_wrap_angle(psi + M_PI / 2);
                 np++;
             }
     law->npts = np;
@@ -389,10 +374,7 @@ int rsp_ik_table_build(const rsp_model_t *model, const rsp_ik_build_params_t *p,
         }
         pitch_index = (uint64_t)ui;
     }
-    B->stride[B->nd - 1] = 1;
-    for (int d = B->nd - 2; d >= 0; d--)
-        B->stride[d] = B->stride[d + 1] * B->ax[d + 1].count;
-    B->n = B->stride[0] * B->ax[0].count;
+    B->n = ikt_strides(B->nd, B->ax, B->stride);
     const unsigned long long npts = (unsigned long long)B->n;
     if (npts > 50000000u) {
         free(B);
@@ -452,7 +434,7 @@ int rsp_ik_table_build(const rsp_model_t *model, const rsp_ik_build_params_t *p,
                 continue;
             if (!(B->rec[j].flags & RSP_IKT_REACHABLE))
                 continue;
-            if (joint_dist_ff(B->rec[i].q, B->rec[j].q) > p->smooth_dq) {
+            if (joint_dist_ff(&B->rec[i], &B->rec[j]) > p->smooth_dq) {
                 B->rec[i].flags &= ~(uint32_t)RSP_IKT_SMOOTH;
                 B->rec[j].flags &= ~(uint32_t)RSP_IKT_SMOOTH;
             }
@@ -470,10 +452,9 @@ int rsp_ik_table_build(const rsp_model_t *model, const rsp_ik_build_params_t *p,
     rsp_model_hash(model, hash);
     rsp_table_header_t h;
     rsp_table_header_init(&h, RSP_TABLE_KIND_IK, hash, RSP_IK_TABLE_RECORD_SIZE);
-    static const char *const dn[MAX_DIMS] = {"x", "y", "z", "yaw", "pitch"};
     rc = 0;
     for (int d = 0; d < B->nd && !rc; d++)
-        rc = rsp_table_header_add_dim(&h, dn[d], B->ax[d].min, B->ax[d].step, B->ax[d].count,
+        rc = rsp_table_header_add_dim(&h, ikt_dim_name(d), B->ax[d].min, B->ax[d].step, B->ax[d].count,
                                       B->ax[d].periodic, err);
     const rsp_model_params_t *mp = rsp_model_get_params(model);
     const struct { const char *n; double v; } prm[] = {

@@ -5,13 +5,7 @@
 
 #include <math.h>
 
-static double wrap_angle(double a)
-{
-    a = fmod(a + M_PI, 2.0 * M_PI);
-    if (a < 0.0)
-        a += 2.0 * M_PI;
-    return a - M_PI;
-}
+#include "ik_table_internal.h"
 
 double rsp_yaw_law_eval(const rsp_yaw_law_t *law, double x, double y, double z)
 {
@@ -19,7 +13,7 @@ double rsp_yaw_law_eval(const rsp_yaw_law_t *law, double x, double y, double z)
         return NAN;
     const double psi = law->c[0] + law->c[1] * (x - law->ref[0]) + law->c[2] * (y - law->ref[1]) +
                        law->c[3] * (z - law->ref[2]);
-    return wrap_angle(psi);
+    return ikt_wrap_angle(psi);
 }
 
 double rsp_yaw_law_eval_limb(const rsp_yaw_law_t *law, rsp_limb_t limb, const double j7[3])
@@ -32,5 +26,5 @@ double rsp_yaw_law_eval_limb(const rsp_yaw_law_t *law, rsp_limb_t limb, const do
     const double psi = rsp_yaw_law_eval(law, sx * j7[0], sy * j7[1], j7[2]);
     if (isnan(psi))
         return psi;
-    return wrap_angle(rsp_mirror_yaw(limb, psi)); /* the yaw mirror is an involution */
+    return ikt_wrap_angle(rsp_mirror_yaw(limb, psi)); /* the yaw mirror is an involution */
 }

@@ -4,11 +4,11 @@
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
-#include <time.h>
 #include <unistd.h>
 
 #include "cli_args.h"
 #include "commands.h"
+#include "common.h"
 #include "rsp/rsp_ik_table.h"
 
 static const char *PROG = "rsp-precompute ik";
@@ -103,19 +103,12 @@ typedef struct progress {
     int printed;
 } progress_t;
 
-static double now_s(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
 static void on_progress(void *ctx, uint64_t done, uint64_t total)
 {
     progress_t *p = ctx;
     if (!p->tty)
         return;
-    const double t = now_s();
+    const double t = pc_now_s();
     if (done < total && t - p->last < 0.2) /* at most 5 updates per second */
         return;
     p->last = t;
@@ -205,15 +198,11 @@ int cmd_ik(int argc, char **argv)
         cli_error(PROG, "the grid has %.0f points (at most 50 million)", npts);
         return CLI_EXIT_USAGE;
     }
-    rsp_model_params_t mp;
-    rsp_model_params_default(&mp);
-    rsp_model_t *model = NULL;
-    rsp_err_t err;
-    if (rsp_model_create(&mp, &model, &err) != 0) {
-        cli_error(PROG, "cannot build the robot model: %s", err.message);
+    rsp_model_t *model = cli_default_model(PROG);
+    if (!model)
         return 1;
-    }
-    progress_t pr = {isatty(2) && !quiet, now_s(), 0.0, 0};
+    rsp_err_t err;
+    progress_t pr = {isatty(2) && !quiet, pc_now_s(), 0.0, 0};
     bp.progress = on_progress;
     bp.progress_ctx = &pr;
     rsp_ik_build_stats_t st;
@@ -230,6 +219,6 @@ int cmd_ik(int argc, char **argv)
                "yaw law c0 %.4f c1 %.4f c2 %.4f c3 %.4f rms %.4f, %.2f s\n",
                out, family, (unsigned long long)st.points, (unsigned long long)st.reachable,
                (unsigned long long)st.valid, (double)st.valid / (double)st.points, st.law.c[0],
-               st.law.c[1], st.law.c[2], st.law.c[3], st.law.rms, now_s() - pr.t0);
+               st.law.c[1], st.law.c[2], st.law.c[3], st.law.rms, pc_now_s() - pr.t0);
     return 0;
 }

@@ -6,6 +6,7 @@
 
 #include "cli_args.h"
 #include "commands.h"
+#include "common.h"
 #include "rsp/rsp_ik_table.h"
 #include "rsp/rsp_table_file.h"
 
@@ -24,14 +25,10 @@ int cmd_verify(int argc, char **argv)
         return CLI_EXIT_USAGE;
     }
     const char *path = argv[1];
-    rsp_model_params_t mp;
-    rsp_model_params_default(&mp);
-    rsp_model_t *model = NULL;
-    rsp_err_t err;
-    if (rsp_model_create(&mp, &model, &err) != 0) {
-        cli_error(PROG, "cannot build the robot model: %s", err.message);
+    rsp_model_t *model = cli_default_model(PROG);
+    if (!model)
         return 1;
-    }
+    rsp_err_t err;
     rsp_ik_table_t *t = NULL;
     if (rsp_ik_table_open(model, path, &t, &err) != 0) {
         cli_error(PROG, "INVALID: %s", err.message);

@@ -47,7 +47,10 @@
  * link-6 Jacobian to |dJ7| < 1e-9 m and orientation error < 1e-9 rad, a
  * family check (rsp_ik_family) with a fallback to rsp_ik_solve (the family's
  * solution nearest the seed), q7 = yaw - foot_yaw as in rsp_ik.h, mirror
- * back. Collision freedom is guaranteed at the cell's corners only. */
+ * back. Collision freedom is guaranteed at the cell's corners only.
+ * The Newton steps and the family check take the fast path documented in
+ * ik_table_lookup.c (median about 1.9 us a lookup on the development machine;
+ * bench/bench_lookup.c). */
 #ifndef RSP_IK_TABLE_H
 #define RSP_IK_TABLE_H
 
@@ -153,6 +156,34 @@ void rsp_ik_table_close(rsp_ik_table_t *table);
 #define RSP_IK_TABLE_ANGLE_TOL 0.02
 int rsp_ik_table_lookup(const rsp_ik_table_t *table, rsp_limb_t limb, const rsp_foot_pose_t *pose,
                         double foot_yaw, double q_out[RSP_LIMB_JOINTS], rsp_err_t *err);
+
+/* The same with options and diagnostics (tests, benchmarks). flags: 0 or
+ * RSP_IK_LOOKUP_REFERENCE, the unoptimised path (library FK per Newton step
+ * until the error is below 1e-10, family always by rsp_ik_family); the
+ * default path is described in ik_table_lookup.c (one FK+Jacobian pass per
+ * step, a residual bound instead of a final FK, the family certified from
+ * the signs of sin q2, sin q5 and det J6 where they are certain). Both give
+ * the same answers (to rounding) and never one of another family. stats may
+ * be NULL. */
+enum { RSP_IK_LOOKUP_REFERENCE = 1u };
+enum {
+    RSP_IK_FAMILY_CERTIFIED = 1, /* family from the sign certificate */
+    RSP_IK_FAMILY_COMPUTED = 2,  /* family by rsp_ik_family */
+    RSP_IK_FAMILY_SOLVED = 3     /* Newton failed or left the family: rsp_ik_solve */
+};
+typedef struct rsp_ik_lookup_stats {
+    int newton_steps; /* Newton updates applied */
+    int family_check; /* RSP_IK_FAMILY_* (0 if the lookup stopped before) */
+} rsp_ik_lookup_stats_t;
+int rsp_ik_table_lookup_ex(const rsp_ik_table_t *table, rsp_limb_t limb,
+                           const rsp_foot_pose_t *pose, double foot_yaw, unsigned flags,
+                           double q_out[RSP_LIMB_JOINTS], rsp_ik_lookup_stats_t *stats,
+                           rsp_err_t *err);
+/* The lookup's family certificate at FR joints q: the family (1..8) when
+ * the signs of sin q2, sin q5 and det J6 settle it, 0 when they do not (near
+ * a singularity, or the sign map did not calibrate for the model). Where
+ * nonzero it equals rsp_ik_family. */
+int rsp_ik_table_fast_family(const rsp_ik_table_t *table, const double q[RSP_LIMB_JOINTS]);
 
 int rsp_ik_table_family(const rsp_ik_table_t *table);
 const rsp_yaw_law_t *rsp_ik_table_yaw_law(const rsp_ik_table_t *table);
