@@ -313,7 +313,9 @@ static void joints_at(const ik_setup_t *k, double phi, int br, double q[6])
     v3_axpy(y4, e, -k->ax, x4);
     v3_scale(y4, y4, (k->ay < 0.0 ? -1.0 : 1.0) / v3_norm(y4));
     q[0] = atan2(y2b, y2a);
-    const double c1 = cos(q[0]), s1 = sin(q[0]);
+    /* y2 = cos q1 y_A + sin q1 z_A, so (y2a, y2b) normalised are cos/sin of q1. */
+    const double n2 = 1.0 / sqrt(y2a * y2a + y2b * y2b);
+    const double c1 = y2a * n2, s1 = y2b * n2;
     double z1[3];
     for (int i = 0; i < 3; i++)
         z1[i] = -s1 * k->yA[i] + c1 * k->zA[i];
