@@ -435,6 +435,7 @@ int rsp_workspace_run(const rsp_model_t *model, const rsp_workspace_params_t *pa
 
     /* 1. IK over the grid, one task per x slice. */
     slice_t *slices = calloc((size_t)s->nx, sizeof *slices);
+    const int nx_slices = s->nx; /* s is handed over before cleanup */
     node_t *nodes = NULL;
     uint32_t *start = NULL, *parent = NULL;
     /* Per-root scratch, uint32 (cells < MAX_CELLS4) to keep 5-D studies small. */
@@ -680,22 +681,19 @@ int rsp_workspace_run(const rsp_model_t *model, const rsp_workspace_params_t *pa
             s->map_paper_rank += s->map[m] > s->map_paper_value;
     }
 
-    free(slices);
-    free(nodes);
-    free(start);
-    free(parent);
-    free(last3);
-    free(last4);
-    free(cnt3);
-    free(cnt4);
     s->seconds = now_seconds() - t0;
     *out = s;
-    return 0;
+    s = NULL; /* handed over */
+    rc = 0;
+    goto cleanup;
 
 fail:
     rc = rsp_err_set(err, RSP_ENOMEM, "workspace: out of memory");
+cleanup:
+    /* Slice buffers are freed (and NULLed) once merged, so this is safe on
+     * both paths. */
     if (slices)
-        for (int ix = 0; ix < s->nx; ix++)
+        for (int ix = 0; ix < nx_slices; ix++)
             free(slices[ix].v);
     free(slices);
     free(nodes);
@@ -705,6 +703,7 @@ fail:
     free(last4);
     free(cnt3);
     free(cnt4);
-    rsp_workspace_free(s);
+    if (s)
+        rsp_workspace_free(s);
     return rc;
 }
