@@ -132,3 +132,27 @@ int json_status(const json_t *w)
 {
     return (w->error || w->nonfinite || w->depth != 0 || ferror(w->f)) ? -1 : 0;
 }
+
+void json_field_number(json_t *w, const char *key, double v)
+{
+    json_key(w, key);
+    json_number(w, v);
+}
+
+void json_field_int(json_t *w, const char *key, long long v)
+{
+    json_key(w, key);
+    json_int(w, v);
+}
+
+void json_field_bool(json_t *w, const char *key, int v)
+{
+    json_key(w, key);
+    json_bool(w, v);
+}
+
+void json_field_string(json_t *w, const char *key, const char *s)
+{
+    json_key(w, key);
+    json_string(w, s);
+}

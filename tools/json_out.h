@@ -36,6 +36,11 @@ void json_bool(json_t *w, int v);
 void json_null(json_t *w);
 void json_string(json_t *w, const char *s); /* escaped; NULL writes null */
 void json_number_array(json_t *w, const double *v, int n);
+/* key + value in one call (inside an object) */
+void json_field_number(json_t *w, const char *key, double v);
+void json_field_int(json_t *w, const char *key, long long v);
+void json_field_bool(json_t *w, const char *key, int v);
+void json_field_string(json_t *w, const char *key, const char *s);
 void json_newline(json_t *w);
 /* 0 if everything was written well-formed, finite and without I/O error
  * (checks ferror; does not close). */

@@ -214,8 +214,7 @@ static void print_json(json_t *w, const rsp_workspace_study_t *s, int threads)
 {
     const rsp_workspace_params_t *p = &s->params;
     json_begin_object(w);
-    json_key(w, "limb");
-    json_string(w, "FR");
+    json_field_string(w, "limb", "FR");
     json_key(w, "grid");
     json_begin_object(w);
     const double lo[3] = {p->x_min, p->y_min, p->z_min};
@@ -225,17 +224,14 @@ static void print_json(json_t *w, const rsp_workspace_study_t *s, int threads)
     json_number_array(w, lo, 3);
     json_key(w, "max");
     json_number_array(w, hi, 3);
-    json_key(w, "step");
-    json_number(w, p->step);
-    json_key(w, "yaw_step_deg");
-    json_number(w, p->yaw_step / DEG);
+    json_field_number(w, "step", p->step);
+    json_field_number(w, "yaw_step_deg", p->yaw_step / DEG);
     json_key(w, "pitch_deg");
     json_begin_array(w);
     for (int i = 0; i < p->n_pitch; i++)
         json_number(w, p->pitch[i] / DEG);
     json_end_array(w);
-    json_key(w, "max_joint_jump");
-    json_number(w, p->max_joint_jump);
+    json_field_number(w, "max_joint_jump", p->max_joint_jump);
     const int dims[5] = {s->nx, s->ny, s->nz, s->nyaw, p->n_pitch};
     json_key(w, "cells");
     json_begin_array(w);
@@ -247,50 +243,33 @@ static void print_json(json_t *w, const rsp_workspace_study_t *s, int threads)
     json_key(w, "nominal_cell");
     json_number_array(w, nom, 3);
     json_end_object(w);
-    json_key(w, "ik_calls");
-    json_int(w, s->ik_calls);
-    json_key(w, "seconds");
-    json_number(w, s->seconds);
-    json_key(w, "threads");
-    json_int(w, threads);
+    json_field_int(w, "ik_calls", s->ik_calls);
+    json_field_number(w, "seconds", s->seconds);
+    json_field_int(w, "threads", threads);
     json_key(w, "families");
     json_begin_array(w);
     for (int f = 0; f < RSP_IK_NUM_FAMILIES; f++) {
         const rsp_workspace_family_t *F = &s->fam[f];
         json_begin_object(w);
-        json_key(w, "family");
-        json_int(w, F->family);
-        json_key(w, "volume_m3");
-        json_number(w, F->volume);
-        json_key(w, "cells3");
-        json_int(w, F->cells3);
-        json_key(w, "cells4");
-        json_int(w, F->cells4);
-        json_key(w, "footprint_m2");
-        json_number(w, F->footprint);
-        json_key(w, "contains_nominal");
-        json_bool(w, F->contains_nominal);
-        json_key(w, "seed_rule");
-        json_string(w, seed_name(F->seed_rule));
+        json_field_int(w, "family", F->family);
+        json_field_number(w, "volume_m3", F->volume);
+        json_field_int(w, "cells3", F->cells3);
+        json_field_int(w, "cells4", F->cells4);
+        json_field_number(w, "footprint_m2", F->footprint);
+        json_field_bool(w, "contains_nominal", F->contains_nominal);
+        json_field_string(w, "seed_rule", seed_name(F->seed_rule));
         json_key(w, "seed_yaw_deg");
         if (isfinite(F->seed_yaw))
             json_number(w, F->seed_yaw / DEG);
         else
             json_null(w);
-        json_key(w, "nominal_speed");
-        json_number(w, F->nominal_speed);
-        json_key(w, "swing_speed");
-        json_number(w, F->swing_speed);
-        json_key(w, "swing_coverage");
-        json_number(w, F->swing_coverage);
-        json_key(w, "components");
-        json_int(w, F->n_components);
-        json_key(w, "largest_cells3");
-        json_int(w, F->largest_cells3);
-        json_key(w, "valid_cells3");
-        json_int(w, F->valid_cells3);
-        json_key(w, "valid_nodes");
-        json_int(w, F->valid_nodes);
+        json_field_number(w, "nominal_speed", F->nominal_speed);
+        json_field_number(w, "swing_speed", F->swing_speed);
+        json_field_number(w, "swing_coverage", F->swing_coverage);
+        json_field_int(w, "components", F->n_components);
+        json_field_int(w, "largest_cells3", F->largest_cells3);
+        json_field_int(w, "valid_cells3", F->valid_cells3);
+        json_field_int(w, "valid_nodes", F->valid_nodes);
         json_end_object(w);
     }
     json_end_array(w);
@@ -299,8 +278,7 @@ static void print_json(json_t *w, const rsp_workspace_study_t *s, int threads)
     for (int i = 0; i < RSP_IK_NUM_FAMILIES; i++)
         json_int(w, s->ranking[i]);
     json_end_array(w);
-    json_key(w, "rank_margin_cells");
-    json_int(w, rank_margin(s));
+    json_field_int(w, "rank_margin_cells", rank_margin(s));
     int o4[RSP_IK_NUM_FAMILIES];
     rank_by_cells4(s, o4);
     json_key(w, "ranking_cells4");
@@ -308,10 +286,8 @@ static void print_json(json_t *w, const rsp_workspace_study_t *s, int threads)
     for (int i = 0; i < RSP_IK_NUM_FAMILIES; i++)
         json_int(w, o4[i]);
     json_end_array(w);
-    json_key(w, "paper_3rd_family");
-    json_int(w, s->paper_3rd_family);
-    json_key(w, "paper_8th_family");
-    json_int(w, s->paper_8th_family);
+    json_field_int(w, "paper_3rd_family", s->paper_3rd_family);
+    json_field_int(w, "paper_8th_family", s->paper_8th_family);
     if (p->map_enabled) {
         json_key(w, "yz_map");
         json_begin_object(w);
@@ -349,25 +325,17 @@ static void print_json(json_t *w, const rsp_workspace_study_t *s, int threads)
         const int b = s->map_best_iy + s->map_ny * s->map_best_iz;
         json_key(w, "best");
         json_begin_object(w);
-        json_key(w, "y");
-        json_number(w, s->map_best_y);
-        json_key(w, "z");
-        json_number(w, s->map_best_z);
-        json_key(w, "speed");
-        json_number(w, s->map_best_value);
-        json_key(w, "family");
-        json_int(w, s->map_family[b]);
+        json_field_number(w, "y", s->map_best_y);
+        json_field_number(w, "z", s->map_best_z);
+        json_field_number(w, "speed", s->map_best_value);
+        json_field_int(w, "family", s->map_family[b]);
         json_end_object(w);
         json_key(w, "paper_point");
         json_begin_object(w);
-        json_key(w, "y");
-        json_number(w, -0.5);
-        json_key(w, "z");
-        json_number(w, -0.6);
-        json_key(w, "speed");
-        json_number(w, s->map_paper_value);
-        json_key(w, "rank");
-        json_int(w, s->map_paper_rank);
+        json_field_number(w, "y", -0.5);
+        json_field_number(w, "z", -0.6);
+        json_field_number(w, "speed", s->map_paper_value);
+        json_field_int(w, "rank", s->map_paper_rank);
         json_end_object(w);
         json_end_object(w);
     }
