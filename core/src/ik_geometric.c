@@ -166,7 +166,12 @@ static double refine_root(const ik_setup_t *k, int br, double a, double fa, doub
         eval_all_d(k, cos(x), sin(x), at);
         xe = x;
         const double fx = at->f[br], dfx = at->df[br];
-        if (fabs(fx) <= ROOT_TOL)
+        /* Converged when f is tiny AND the Newton step it implies is below
+         * 1e-13 rad: near a close root pair the slope is small and |f| alone
+         * would leave phi (and the joints) visibly off. */
+        if (fabs(fx) <= ROOT_TOL && fabs(fx) <= 1e-13 * fabs(dfx))
+            break;
+        if (fx == 0.0)
             break;
         if ((fx > 0.0) == (fa > 0.0)) {
             a = x;
