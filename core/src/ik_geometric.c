@@ -67,6 +67,13 @@ static inline void eval_branches(const ik_setup_t *k, double cp, double sp, bran
     const double k2 = e60 * e60 + e61 * e61;
     out->disc1 = h2 - k->ell2;
     out->disc2 = k2 - k->ax2;
+    if (deriv == 2 && (out->disc1 < 0.0 || out->disc2 < 0.0)) {
+        /* Sampling only: no branch exists here, so f is never looked at
+         * (about half the circle); only the discriminants matter. */
+        memset(out->f, 0, sizeof out->f);
+        memset(out->df, 0, sizeof out->df);
+        return;
+    }
     const double r1 = sqrt(out->disc1 > 0.0 ? out->disc1 : 0.0);
     const double r2 = sqrt(out->disc2 > 0.0 ? out->disc2 : 0.0);
     /* y2 = (ay d_A +- r1 perp(d_A)) / h^2 in (y_A, z_A); x4 = (ax e_6 +- r2 perp(e_6)) / k^2. */
@@ -141,6 +148,12 @@ static void eval_all(const ik_setup_t *k, double cp, double sp, branch_eval_t *o
 static void eval_all_d(const ik_setup_t *k, double cp, double sp, branch_eval_t *out)
 {
     eval_branches(k, cp, sp, out, 1);
+}
+
+/* eval_all_d for grid samples: skips f where a branch does not exist. */
+static void eval_sample(const ik_setup_t *k, double cp, double sp, branch_eval_t *out)
+{
+    eval_branches(k, cp, sp, out, 2);
 }
 
 static double eval_one(const ik_setup_t *k, double phi, int b, double *disc1, double *disc2)
@@ -481,7 +494,7 @@ static double find_roots(const ik_setup_t *k, root_list_t *rl, int grid_n)
     for (int i = 0; i <= grid_n; i++) {
         branch_eval_t ev;
         if (i < grid_n)
-            eval_all_d(k, cp, sp, &ev);
+            eval_sample(k, cp, sp, &ev);
         else
             ev = first;
         if (i == 0)
@@ -537,7 +550,12 @@ static double find_roots(const ik_setup_t *k, root_list_t *rl, int grid_n)
                 if (!(ins[x] > a && ins[x] < b) || (x > 0 && ins[x] == ins[x - 1]))
                     continue;
                 pts[n].phi = ins[x];
-                eval_all_d(k, cos(ins[x]), sin(ins[x]), &pts[n].ev);
+                /* An edge point counts as valid with its discriminant at 0
+                 * (it may round below), so it always gets f. */
+                if (ins_edge[x])
+                    eval_all_d(k, cos(ins[x]), sin(ins[x]), &pts[n].ev);
+                else
+                    eval_sample(k, cos(ins[x]), sin(ins[x]), &pts[n].ev);
                 pts[n].edge = ins_edge[x];
                 n++;
             }
