@@ -467,7 +467,11 @@ typedef struct grid_pt {
     int edge; /* 1: disc1 = 0 here, 2: disc2 = 0 here */
 } grid_pt_t;
 
-#define MAX_PTS (15 * GRID_N_FINE + 4)
+/* Bound on the refined grid: the regular samples; branch edges (disc1 and
+ * disc2 are trigonometric quadratics, so at most 4 + 4 edges) with 7 points
+ * each; and at most 3 subdivision points per regular interval. About 80 KB
+ * of stack per search. */
+#define MAX_PTS (GRID_N_FINE + 8 * 7 + 3 * GRID_N_FINE)
 
 static int valid_at(const grid_pt_t *p)
 {
@@ -549,6 +553,8 @@ static double find_roots(const ik_setup_t *k, root_list_t *rl, int grid_n)
             for (int x = 0; x < ni; x++) {
                 if (!(ins[x] > a && ins[x] < b) || (x > 0 && ins[x] == ins[x - 1]))
                     continue;
+                if (n >= MAX_PTS - (grid_n - i) - 1)
+                    break; /* cannot happen by the bound above; never overflow */
                 pts[n].phi = ins[x];
                 /* An edge point counts as valid with its discriminant at 0
                  * (it may round below), so it always gets f. */
