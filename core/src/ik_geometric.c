@@ -465,6 +465,10 @@ typedef struct grid_pt {
     double phi;
     branch_eval_t ev;
     int edge; /* 1: disc1 = 0 here, 2: disc2 = 0 here */
+    /* Per-branch bit masks (bit br): f > 0, f == 0, |f| decreasing, |f|
+     * increasing with phi. They let the scan skip, four branches at a time,
+     * the intervals with no sign change and no interior minimum of |f|. */
+    unsigned char pos, zero, dec, inc;
 } grid_pt_t;
 
 /* Bound on the refined grid: the regular samples; branch edges (disc1 and
@@ -589,11 +593,30 @@ static double find_roots(const ik_setup_t *k, root_list_t *rl, int grid_n)
             min_rel = fmin(min_rel, rel2[i]);
     }
     for (int i = 0; i < n; i++) {
+        grid_pt_t *p = &pts[i];
+        p->pos = p->zero = p->dec = p->inc = 0;
+        for (int br = 0; br < 4; br++) {
+            const double f = p->ev.f[br], fd = f * p->ev.df[br];
+            p->pos |= (unsigned char)((f > 0.0) << br);
+            p->zero |= (unsigned char)((f == 0.0) << br);
+            p->dec |= (unsigned char)((fd < 0.0) << br);
+            p->inc |= (unsigned char)((fd > 0.0) << br);
+        }
+    }
+    for (int i = 0; i < n; i++) {
         const grid_pt_t *pa = &pts[i], *pb = &pts[(i + 1) % n];
         if (!valid_at(pa))
             continue; /* validity is the same for the four branches */
         const int vb = valid_at(pb);
+        /* Between two regular points only a zero at a, a sign change or an
+         * interior minimum of |f| (decreasing at a, increasing at b) can
+         * hold a root; the per-branch tests below are exactly these. */
+        unsigned todo = 0xF;
+        if (vb && !pa->edge && !pb->edge)
+            todo = (unsigned)(pa->zero | (pa->pos ^ pb->pos) | (pa->dec & pb->inc));
         for (int br = 0; br < 4; br++) {
+            if (!((todo >> br) & 1u))
+                continue;
             const double fa = pa->ev.f[br];
             if (fa == 0.0 || (pa->edge && fabs(fa) <= TANGENT_TOL)) {
                 add_root(k, rl, pa->phi, br, &pa->ev);
