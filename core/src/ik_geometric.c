@@ -12,12 +12,30 @@
  * per (choice 1, choice 2) branch.
  *
  * Everything in f reduces to 2-D projections, so one evaluation of all four
- * branches costs a few dozen flops and two square roots. The roots are
- * bracketed on a fixed phi grid (sign changes) and refined by a safeguarded
- * secant (Illinois) iteration; local minima of |f| without a sign change are
- * minimised to find close root pairs and tangential (double) roots. The
- * discriminants are clamped at 0 at the branch edges so that f stays
- * continuous there; roots in a clamped region are rejected. */
+ * branches (f and df/dphi, analytic) costs ~200 flops and two square roots.
+ *
+ * Root search (find_roots):
+ *  - f is sampled on a uniform phi grid. The discriminants (h^2 - a_y^2 and
+ *    k^2 - a_x^2) are clamped at 0 so f stays continuous; a root where a
+ *    branch does not exist is rejected.
+ *  - At a branch edge f behaves like g +- c sqrt(|phi - phi_edge|), so each
+ *    edge is located (Newton on the smooth discriminant) and samples are
+ *    clustered quadratically towards it; intervals close to an edge without
+ *    crossing it are sampled four times finer.
+ *  - A sign change is refined by safeguarded Newton (bisection fallback),
+ *    stopped on a step below 1e-13 rad. Without a sign change, a cubic
+ *    Hermite model (values and slopes) flags an interior minimum of |f| that
+ *    may reach zero; it is minimised (golden section) to split a close root
+ *    pair or accept a tangential (double) root.
+ *  - Roots come in pairs along each closed branch loop, so an odd count, or
+ *    a pose grazing a branch edge, triggers a search on a 4x finer grid.
+ * Validated by test_ik (10 000 random poses against a multi-start numeric
+ * solver, no miss) and a 100 000-pose stress run (2 misses, both clusters of
+ * three roots within one sample interval at near-singular poses).
+ *
+ * Ideas for the speed target (5 us, now ~17 us): see the issue notes; the
+ * product of the four branches times (h^2 k^2)^4 is a sqrt-free
+ * trigonometric polynomial of degree 16 in phi. */
 #include "rsp/rsp_ik.h"
 #include "rsp/rsp_collision.h"
 
