@@ -50,6 +50,18 @@ expect 2 "pitch grid without 0" -- "$TOOL" ik --family 3 --out "$TMP/x.rspt" --p
 expect 2 "threads 0" -- "$TOOL" ik --family 3 --out "$TMP/x.rspt" --threads 0
 expect 2 "unknown flag" -- "$TOOL" ik --family 3 --out "$TMP/x.rspt" --bogus
 expect 2 "too many points" -- "$TOOL" ik --family 3 --out "$TMP/x.rspt" --x 0:1:0.0001 --y 0:1:0.001
+expect 2 "workspace: step out of range" -- "$TOOL" workspace --step -1
+expect 2 "workspace: unknown flag" -- "$TOOL" workspace --bogus
+expect 2 "workspace: yaw step not a number" -- "$TOOL" workspace --yaw-step abc
+# A coarse study runs and names the paper's families in JSON.
+"$TOOL" workspace --step 0.1 --yaw-step 30 --json > "$TMP/ws.json" 2> "$TMP/err" || { echo "FAIL: coarse workspace study"; cat "$TMP/err"; fail=1; }
+python3 - "$TMP/ws.json" <<'PY' || fail=1
+import json, sys
+d = json.load(open(sys.argv[1]))
+fams = {d["paper_3rd_family"], d["paper_8th_family"]}
+assert len(fams) == 2 and fams <= set(range(1, 9)), d
+assert len(d["families"]) == 8
+PY
 [ ! -e "$TMP/x.rspt" ] || { echo "FAIL: a usage error wrote a file"; fail=1; }
 [ $fail = 0 ] && echo "precompute.sh: all passed"
 exit $fail
