@@ -16,6 +16,7 @@
 #include "rsp/rsp_joint_speed.h"
 #include "rsp/rsp_table_file.h"
 #include "rsp_test.h"
+#include "support/read_file.h"
 
 static uint64_t rng = 0x9E3779B97F4A7C15ull;
 static double urand(void)
@@ -24,24 +25,6 @@ static double urand(void)
     rng ^= rng >> 7;
     rng ^= rng << 17;
     return (double)(rng >> 11) / 9007199254740992.0;
-}
-
-static uint8_t *slurp(const char *path, size_t *n)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return NULL;
-    fseek(f, 0, SEEK_END);
-    long s = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    uint8_t *b = malloc(s > 0 ? (size_t)s : 1);
-    if (b && fread(b, 1, (size_t)s, f) != (size_t)s) {
-        free(b);
-        b = NULL;
-    }
-    fclose(f);
-    *n = (size_t)s;
-    return b;
 }
 
 /* Small grid around the nominal stance: 7 x 7 x 5 x 48 = 11760 points. */
@@ -105,7 +88,7 @@ int main(void)
     bp.threads = 1;
     CHECK_EQ_INT(rsp_ik_table_build(m, &bp, p3, NULL, &err), 0);
     size_t n1, n2, n3;
-    uint8_t *b1 = slurp(p1, &n1), *b2 = slurp(p2, &n2), *b3 = slurp(p3, &n3);
+    uint8_t *b1 = test_read_file(p1, &n1), *b2 = test_read_file(p2, &n2), *b3 = test_read_file(p3, &n3);
     CHECK(b1 && b2 && b3);
     CHECK(n1 == 2048 + st.points * RSP_IK_TABLE_RECORD_SIZE);
     CHECK(n1 == n2 && b1 && b2 && memcmp(b1, b2, n1) == 0);

@@ -14,6 +14,7 @@
 #include "rsp/rsp_sha256.h"
 #include "rsp/rsp_table_file.h"
 #include "rsp_test.h"
+#include "support/read_file.h"
 
 /* Documented offsets (FORMAT.md). */
 enum {
@@ -47,24 +48,6 @@ static void putf(uint8_t *p, double d)
     uint64_t v;
     memcpy(&v, &d, 8);
     put64(p, v);
-}
-
-static uint8_t *read_file(const char *path, size_t *size)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return NULL;
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    uint8_t *buf = malloc(n > 0 ? (size_t)n : 1);
-    if (buf && fread(buf, 1, (size_t)n, f) != (size_t)n) {
-        free(buf);
-        buf = NULL;
-    }
-    fclose(f);
-    *size = (size_t)n;
-    return buf;
 }
 
 static int write_bytes(const char *path, const uint8_t *data, size_t n)
@@ -361,13 +344,13 @@ static void test_determinism(void)
     memset(h.payload_sha256, 0xdd, 32);
     CHECK_EQ_INT(rsp_table_write(p2, &h, g_payload, sizeof g_payload, &err), RSP_OK);
     size_t n2 = 0;
-    uint8_t *b2 = read_file(p2, &n2);
+    uint8_t *b2 = test_read_file(p2, &n2);
     CHECK(b2 && n2 == g_size && memcmp(b2, g_file, g_size) == 0);
     free(b2);
     /* Write the clean header twice more over the same path: still identical. */
     good_header(&h);
     CHECK_EQ_INT(rsp_table_write(p2, &h, g_payload, sizeof g_payload, &err), RSP_OK);
-    b2 = read_file(p2, &n2);
+    b2 = test_read_file(p2, &n2);
     CHECK(b2 && n2 == g_size && memcmp(b2, g_file, g_size) == 0);
     free(b2);
     /* Every byte in the reserved/unused regions of the header is zero. */
@@ -611,7 +594,7 @@ int main(void)
         rsp_err_t err;
         good_header(&h);
         CHECK_EQ_INT(rsp_table_write(g_path, &h, g_payload, sizeof g_payload, &err), RSP_OK);
-        g_file = read_file(g_path, &g_size);
+        g_file = test_read_file(g_path, &g_size);
         CHECK(g_file != NULL && g_size == HDR + sizeof g_payload);
         if (!g_file) {
             remove_dir();
