@@ -1,0 +1,403 @@
+/* Swing time and feasibility of a swing path (rsp_swing.h; Ha & Byl sec.
+ * II.C: "time was measured by always saturating the currently-fastest joint
+ * at 1 rad/sec throughout a trajectory"; sec. II intro: lift and lower
+ * straight up and down, the end effector never below the standoff). */
+#include "rsp/rsp_swing.h"
+#include "rsp/rsp_ik.h"
+#include "rsp/rsp_ik_track.h"
+
+#include "model_internal.h"
+#include "rsp_math.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+struct rsp_swing_work {
+    int cap, n;
+    double (*q)[RSP_LIMB_JOINTS];
+    double *t;
+    int *part;
+    double (*pose)[RSP_SWING_DIM];
+};
+
+void rsp_swing_params_default(rsp_swing_params_t *p)
+{
+    if (!p)
+        return;
+    memset(p, 0, sizeof *p);
+    p->family = RSP_IK_PAPER_8TH_FAMILY;
+    p->v_max = 1.0;
+    p->step_height = 0.06;
+    p->ground_z = -0.70;
+    p->coll_margin = 0.01;
+    p->standoff_tol = 1e-6;
+    p->time_rel_tol = 1e-3;
+    p->sample_step = 0.01;
+    rsp_smoothness_params_default(&p->smooth);
+}
+
+int rsp_swing_work_create(int capacity, rsp_swing_work_t **out, rsp_err_t *err)
+{
+    if (!out || capacity < 16 || capacity > (1 << 22))
+        return rsp_err_set(err, RSP_EINVAL, "swing work: capacity %d outside 16..4194304", capacity);
+    *out = NULL;
+    rsp_swing_work_t *w = calloc(1, sizeof *w);
+    if (!w)
+        return rsp_err_set(err, RSP_ENOMEM, "swing work: out of memory");
+    w->cap = capacity;
+    w->q = malloc(sizeof *w->q * (size_t)capacity);
+    w->t = malloc(sizeof *w->t * (size_t)capacity);
+    w->part = malloc(sizeof *w->part * (size_t)capacity);
+    w->pose = malloc(sizeof *w->pose * (size_t)capacity);
+    if (!w->q || !w->t || !w->part || !w->pose) {
+        rsp_swing_work_destroy(w);
+        return rsp_err_set(err, RSP_ENOMEM, "swing work: out of memory (%d samples)", capacity);
+    }
+    *out = w;
+    return RSP_OK;
+}
+
+void rsp_swing_work_destroy(rsp_swing_work_t *w)
+{
+    if (!w)
+        return;
+    free(w->q);
+    free(w->t);
+    free(w->part);
+    free(w->pose);
+    free(w);
+}
+
+int rsp_swing_samples(const rsp_swing_work_t *w, const double (**q)[RSP_LIMB_JOINTS],
+                      const double **t, const int **part, const double (**pose)[RSP_SWING_DIM])
+{
+    if (!w)
+        return 0;
+    if (q)
+        *q = (const double(*)[RSP_LIMB_JOINTS])w->q;
+    if (t)
+        *t = w->t;
+    if (part)
+        *part = w->part;
+    if (pose)
+        *pose = (const double(*)[RSP_SWING_DIM])w->pose;
+    return w->n;
+}
+
+static int check_params(const rsp_swing_params_t *p, rsp_err_t *err)
+{
+    if (p->family < 1 || p->family > RSP_IK_NUM_FAMILIES)
+        return rsp_err_set(err, RSP_EINVAL, "swing: family %d outside 1..8", p->family);
+    if (!(p->v_max > 0.0) || !isfinite(p->v_max))
+        return rsp_err_set(err, RSP_EINVAL, "swing: v_max %g must be positive and finite", p->v_max);
+    if (!(p->step_height > 0.0 && p->step_height <= 0.5))
+        return rsp_err_set(err, RSP_EINVAL, "swing: step height %g outside (0, 0.5] m", p->step_height);
+    if (!isfinite(p->ground_z))
+        return rsp_err_set(err, RSP_EINVAL, "swing: ground_z is not finite");
+    if (!(p->coll_margin >= 0.0 && p->coll_margin < 0.5) || !(p->standoff_tol >= 0.0 && p->standoff_tol < 0.1))
+        return rsp_err_set(err, RSP_EINVAL, "swing: margins must be in [0, 0.5) and [0, 0.1) m");
+    if (!(p->time_rel_tol > 0.0 && p->time_rel_tol <= 0.1))
+        return rsp_err_set(err, RSP_EINVAL, "swing: time_rel_tol %g outside (0, 0.1]", p->time_rel_tol);
+    if (!(p->sample_step > 0.0 && p->sample_step <= 0.1))
+        return rsp_err_set(err, RSP_EINVAL, "swing: sample_step %g outside (0, 0.1] m", p->sample_step);
+    return RSP_OK;
+}
+
+/* EE "length" of a pose step: translation plus rotation weighted as in the
+ * smoothness check, so sampling resolves yaw and pitch turns too. */
+static double pose_step(const double a[RSP_SWING_DIM], const double b[RSP_SWING_DIM])
+{
+    const double dx = b[0] - a[0], dy = b[1] - a[1], dz = b[2] - a[2];
+    return sqrt(dx * dx + dy * dy + dz * dz) +
+           RSP_SMOOTH_ROT_LENGTH * (fabs(b[3] - a[3]) + fabs(b[4] - a[4]));
+}
+
+typedef struct sampler {
+    const rsp_model_t *m;
+    const rsp_swing_params_t *p;
+    const rsp_swing_path_t *path;
+    rsp_swing_spline_t sp;
+    int seg_count[RSP_SWING_MAX_WAYPOINTS]; /* base samples per free segment */
+    int lift_count;
+    double q0[RSP_LIMB_JOINTS];            /* liftoff joints */
+} sampler_t;
+
+/* Samples at refinement level `scale` into w; their IK and times. Returns
+ * 0, RSP_ERANGE (capacity), or RSP_EUNREACHABLE with *bad = failing index. */
+static int sample_path(const sampler_t *S, int scale, rsp_swing_work_t *w, int *bad)
+{
+    const int nl = S->lift_count * scale;
+    int total = 2 * nl + 1;
+    for (int i = 0; i < S->path->n - 1; i++)
+        total += S->seg_count[i] * scale;
+    if (total > w->cap)
+        return RSP_ERANGE;
+    const double *w0 = S->path->w[0], *wn = S->path->w[S->path->n - 1];
+    const double H = S->p->step_height, z0 = S->p->ground_z;
+    int k = 0;
+    for (int i = 0; i <= nl; i++, k++) { /* lift, including both ends */
+        double *ps = w->pose[k];
+        ps[0] = w0[0];
+        ps[1] = w0[1];
+        ps[2] = z0 + H * (double)i / nl;
+        ps[3] = w0[3];
+        ps[4] = 0.0;
+        w->part[k] = 0;
+    }
+    for (int s = 0; s < S->path->n - 1; s++) {
+        const int c = S->seg_count[s] * scale;
+        for (int i = 1; i <= c; i++, k++) {
+            rsp_swing_spline_eval(&S->sp, s + (double)i / c, w->pose[k], NULL);
+            w->part[k] = 1;
+        }
+    }
+    for (int i = 1; i <= nl; i++, k++) {
+        double *ps = w->pose[k];
+        ps[0] = wn[0];
+        ps[1] = wn[1];
+        ps[2] = z0 + H * (1.0 - (double)i / nl);
+        ps[3] = wn[3];
+        ps[4] = 0.0;
+        w->part[k] = 2;
+    }
+    w->n = k;
+    const double vmax = S->p->v_max;
+    for (int i = 0; i < k; i++) {
+        const rsp_foot_pose_t fp = {{w->pose[i][0], w->pose[i][1], w->pose[i][2]},
+                                    w->pose[i][3], w->pose[i][4], 0.0};
+        const double *seed = i == 0 ? S->q0 : w->q[i - 1];
+        const int rc = rsp_ik_track(S->m, RSP_LIMB_FR, &fp, S->p->family, seed,
+                                    S->path->foot_yaw, w->q[i]);
+        if (rc) {
+            *bad = i;
+            return RSP_EUNREACHABLE;
+        }
+        if (i == 0) {
+            w->t[0] = 0.0;
+        } else {
+            double dq = 0.0;
+            for (int j = 0; j < RSP_LIMB_JOINTS; j++)
+                dq = fmax(dq, fabs(w->q[i][j] - w->q[i - 1][j]));
+            w->t[i] = w->t[i - 1] + dq / vmax;
+        }
+    }
+    return RSP_OK;
+}
+
+static const char *part_name(int part) { return part == 0 ? "lift" : part == 1 ? "free" : "lower"; }
+
+/* Times per part and the checks at every sample of w. Returns 0 or an
+ * error from the smoothness check's parameter validation. */
+static int check_samples(const rsp_model_t *model, const rsp_swing_params_t *p,
+                         const rsp_swing_obstacles_t *obs, const rsp_swing_work_t *w,
+                         rsp_swing_report_t *rep, rsp_err_t *err)
+{
+    int rc;
+    const int n = w->n;
+    rep->t_lift = rep->t_free = rep->t_lower = 0.0;
+    rep->samples = n;
+    rep->min_standoff = INFINITY;
+    rep->min_clearance = INFINITY;
+    const double zg = p->ground_z - model->p.foot_length, rf = model->p.foot_radius;
+    int first_fail = -1;
+    char why[160] = "";
+    for (int i = 0; i < n; i++) {
+        if (i > 0) {
+            const double dt = w->t[i] - w->t[i - 1];
+            if (w->part[i] == 0)
+                rep->t_lift += dt;
+            else if (w->part[i] == 1)
+                rep->t_free += dt;
+            else
+                rep->t_lower += dt;
+        }
+        rsp_limb_frames_t f;
+        rsp_limb_fk(model, RSP_LIMB_FR, w->q[i], &f);
+        if (w->part[i] == 1) {
+            const double x7z = f.R[6][6]; /* z component of the foot axis x7 */
+            const double low = f.sole[2] - rf * sqrt(fmax(0.0, 1.0 - x7z * x7z));
+            const double so = low - (zg + p->step_height);
+            rep->min_standoff = fmin(rep->min_standoff, so);
+            if (so < -p->standoff_tol && first_fail < 0) {
+                first_fail = i;
+                snprintf(why, sizeof why, "sole %.4f m below the standoff height at sample %d (%.3f, %.3f, %.3f)",
+                         -so, i, w->pose[i][0], w->pose[i][1], w->pose[i][2]);
+            }
+        }
+        if (!rsp_within_limits(model, w->q[i]) && first_fail < 0) {
+            first_fail = i;
+            snprintf(why, sizeof why, "joint limit exceeded at sample %d (%s part)", i, part_name(w->part[i]));
+        }
+        rsp_limb_capsules_t c;
+        rsp_limb_capsules(model, &f, &c);
+        double d = fmin(rsp_limb_self_distance(&c), rsp_limb_body_distance(model, &c));
+        const char *what = "itself or the chassis";
+        for (int o = 0; obs && o < obs->n; o++) {
+            const double dl = rsp_limb_limb_distance(&c, &obs->limb[o]);
+            if (dl < d) {
+                d = dl;
+                what = "a stance leg";
+            }
+        }
+        rep->min_clearance = fmin(rep->min_clearance, d);
+        if (!(d > p->coll_margin) && first_fail < 0) {
+            first_fail = i;
+            snprintf(why, sizeof why, "clearance %.4f m to %s at sample %d (%s part), margin %.3f", d, what, i,
+                     part_name(w->part[i]), p->coll_margin);
+        }
+    }
+    rep->t_total = w->t[n - 1];
+    memcpy(rep->q_start, w->q[0], sizeof rep->q_start);
+    memcpy(rep->q_end, w->q[n - 1], sizeof rep->q_end);
+    rsp_smoothness_report_t sm;
+    rc = rsp_check_joint_path(model, RSP_LIMB_FR, (const double(*)[RSP_LIMB_JOINTS])w->q, n, NULL,
+                              &p->smooth, &sm);
+    if (rc)
+        return rsp_err_set(err, rc, "swing: smoothness parameters rejected");
+    rep->worst_ratio = sm.worst_ratio;
+    if (!sm.ok && (first_fail < 0 || sm.first_bad_index < first_fail)) {
+        first_fail = sm.first_bad_index;
+        snprintf(why, sizeof why, "not smooth at sample %d: %s", sm.first_bad_index, sm.reason);
+    }
+    rep->feasible = first_fail < 0;
+    rep->reason[0] = 0;
+    if (!rep->feasible)
+        snprintf(rep->reason, sizeof rep->reason, "%s", why);
+    return RSP_OK;
+}
+
+int rsp_swing_evaluate(const rsp_model_t *model, const rsp_swing_params_t *p,
+                       const rsp_swing_path_t *path, const double *q_hint,
+                       const rsp_swing_obstacles_t *obs, rsp_swing_work_t *w,
+                       rsp_swing_report_t *rep, rsp_err_t *err)
+{
+    if (!model || !p || !path || !w || !rep)
+        return rsp_err_set(err, RSP_EINVAL, "swing: NULL argument");
+    memset(rep, 0, sizeof *rep);
+    w->n = 0;
+    int rc = check_params(p, err);
+    if (rc)
+        return rc;
+    if (obs && (obs->n < 0 || obs->n > 3))
+        return rsp_err_set(err, RSP_EINVAL, "swing: %d obstacle limbs (0..3)", obs->n);
+    sampler_t S;
+    memset(&S, 0, sizeof S);
+    S.m = model;
+    S.p = p;
+    S.path = path;
+    if (rsp_swing_spline_init(&S.sp, path))
+        return rsp_err_set(err, RSP_EINVAL, "swing: %d waypoints (2..%d) or a non-finite one",
+                           path->n, RSP_SWING_MAX_WAYPOINTS);
+    if (!isfinite(path->foot_yaw))
+        return rsp_err_set(err, RSP_EINVAL, "swing: foot_yaw is not finite");
+    const double ztop = p->ground_z + p->step_height;
+    for (int e = 0; e < 2; e++) {
+        const double *we = path->w[e ? path->n - 1 : 0];
+        if (fabs(we[2] - ztop) > 1e-9 || fabs(we[4]) > 1e-12)
+            return rsp_err_set(err, RSP_EINVAL,
+                               "swing: the %s waypoint must be at z = ground_z + H = %.4f with pitch 0 "
+                               "(has z %.6f, pitch %g)",
+                               e ? "last" : "first", ztop, we[2], we[4]);
+    }
+    if (q_hint)
+        for (int j = 0; j < RSP_LIMB_JOINTS; j++)
+            if (!isfinite(q_hint[j]))
+                return rsp_err_set(err, RSP_EINVAL, "swing: q_hint[%d] is not finite", j);
+    /* Liftoff joints: the family's solution on the ground. */
+    {
+        const rsp_foot_pose_t g = {{path->w[0][0], path->w[0][1], p->ground_z}, path->w[0][3], 0.0, 0.0};
+        rsp_ik_result_t r;
+        rc = rsp_ik_solve_raw(model, RSP_LIMB_FR, &g, path->foot_yaw, &r);
+        if (rc)
+            return rsp_err_set(err, rc, "swing: liftoff pose rejected by the IK");
+        int best = -1;
+        double bd = INFINITY;
+        for (int i = 0; i < r.count; i++) {
+            if (r.sol[i].family != p->family)
+                continue;
+            double d = 0.0;
+            if (q_hint)
+                for (int j = 0; j < 6; j++)
+                    d = fmax(d, fabs(wrap_pi(r.sol[i].q[j] - q_hint[j])));
+            if (d < bd) {
+                bd = d;
+                best = i;
+            }
+        }
+        if (best < 0) {
+            rep->feasible = 0;
+            snprintf(rep->reason, sizeof rep->reason,
+                     "no IK solution of family %d at liftoff (%.3f, %.3f, %.3f, yaw %.3f)", p->family,
+                     g.j7[0], g.j7[1], g.j7[2], g.yaw);
+            return RSP_OK;
+        }
+        memcpy(S.q0, r.sol[best].q, sizeof S.q0);
+    }
+    const double step = p->sample_step;
+    S.lift_count = (int)ceil(p->step_height / step);
+    if (S.lift_count < 2)
+        S.lift_count = 2;
+    for (int s = 0; s < path->n - 1; s++) {
+        /* Segment length from 8 sub-chords (the spline may bulge). */
+        double len = 0.0, a[RSP_SWING_DIM], b[RSP_SWING_DIM];
+        rsp_swing_spline_eval(&S.sp, s, a, NULL);
+        for (int i = 1; i <= 8; i++) {
+            rsp_swing_spline_eval(&S.sp, s + i / 8.0, b, NULL);
+            len += pose_step(a, b);
+            memcpy(a, b, sizeof a);
+        }
+        int c = (int)ceil(len / step);
+        S.seg_count[s] = c < 2 ? 2 : c;
+    }
+    /* Check the base sampling first (a cheap rejection), then refine until
+     * the time converges (the polygonal sum converges from below, so the
+     * difference of two levels bounds the error closely) and check the
+     * final sampling again. */
+    double t_prev = -1.0;
+    int scale = 1, bad = -1;
+    for (int level = 0;; level++) {
+        rc = sample_path(&S, scale, w, &bad);
+        if (rc == RSP_ERANGE) {
+            w->n = 0;
+            if (level == 0)
+                return rsp_err_set(err, RSP_ERANGE, "swing: the path needs more than %d samples; "
+                                   "increase the work capacity", w->cap);
+            rep->feasible = 0;
+            snprintf(rep->reason, sizeof rep->reason,
+                     "swing time did not converge to %.2g within %d samples (near-singular path)",
+                     p->time_rel_tol, w->cap);
+            return RSP_OK;
+        }
+        if (rc == RSP_EUNREACHABLE) {
+            rep->feasible = 0;
+            const double *ps = w->pose[bad];
+            snprintf(rep->reason, sizeof rep->reason,
+                     "no continuous IK of family %d at sample %d (%s part: %.3f, %.3f, %.3f, yaw %.3f, "
+                     "pitch %.3f)",
+                     p->family, bad, part_name(w->part[bad]), ps[0], ps[1], ps[2], ps[3], ps[4]);
+            w->n = 0;
+            return RSP_OK;
+        }
+        const double t = w->t[w->n - 1];
+        rep->refinements = level;
+        if (level == 0) {
+            rc = check_samples(model, p, obs, w, rep, err);
+            if (rc || !rep->feasible)
+                return rc;
+        }
+        if (t_prev >= 0.0 && fabs(t - t_prev) <= p->time_rel_tol * t)
+            break;
+        if (level >= 12) {
+            rep->feasible = 0;
+            snprintf(rep->reason, sizeof rep->reason, "swing time did not converge in 12 doublings");
+            return RSP_OK;
+        }
+        t_prev = t;
+        scale *= 2;
+    }
+    rc = check_samples(model, p, obs, w, rep, err);
+    if (rc)
+        return rc;
+    return RSP_OK;
+}
