@@ -1,0 +1,110 @@
+/* The one-at-a-time crawl gait built from one front-right swing (Ha & Byl
+ * sec. II intro, sec. III intro: eq. (4) and Fig. 6).
+ *
+ * Cycle (body frame B = COB, x forward; all positions relative to it):
+ *   shift 0, swing FR, shift 1, swing RL, shift 2, swing FL, shift 3, swing RR.
+ * Each shift moves the body forward by L/4 with all four feet fixed on the
+ * ground; each swing moves one foot by L with the body still. So the body
+ * advances L per cycle and "repositions before each footstep, so that the
+ * total swing leg motion can use the same relative path with respect to the
+ * COB" (Fig. 6): every front swing runs the FR path from x_s to x_e (the FL
+ * one mirrored in y), every rear swing the mirror image in x run backwards
+ * in time, from -x_e to -x_s (the paper's "mirrored in space and/or time").
+ * In front-right terms (FR-equivalent X: x for front legs, -x for rear legs)
+ * every foot lives on the segment [x_s, x_e] at y = y_s.
+ *
+ * Gait speed, eq. (4): v = L / (4 T_swing + T_shift), T_shift the sum of the
+ * four shift times; reported in m/s and ft/min (50 ft/min = 0.254 m/s).
+ *
+ * Stance legs: the foot is fixed on the ground (J7 at ground_z, foot
+ * vertical) with a fixed heading (q7 = yaw - foot_yaw), and the L's yaw
+ * follows the rule "x vs yaw from the optimized swing leg trajectory"
+ * (sec. III intro), here linear in the FR-equivalent X between the swing's
+ * ends: psi(X) = psi_s + (psi_e - psi_s) (X - x_s) / (x_e - x_s). This is
+ * continuous at liftoff and touchdown by construction. (The stance yaw law
+ * of the IK tables, rsp_ik_table.h, is what the planners use to choose
+ * psi_s and psi_e.) Shift times saturate the fastest of the 28 joints, like
+ * swings.
+ *
+ * A periodic gait needs the foot to land at the y it lifted from (the body
+ * moves in x only), so the swing path must start and end at the same y; the
+ * paper's "start and end y coordinates need not match exactly" is read as:
+ * the common stance y may move by a few mm (the gradient search does that).
+ *
+ * Checks over the whole cycle (every dense sample): joint limits of all
+ * legs; capsule clearance limb-limb, limb-body and within each limb above the
+ * swing's coll_margin; during each swing the whole-body COM (198 point
+ * masses' parent bodies, rsp_model_com) projected on the ground inside the
+ * triangle of the three stance soles by com_margin, and during shifts inside
+ * their quadrilateral; each leg's joint path smooth (rsp_check_joint_path);
+ * joints continuous at phase boundaries. */
+#ifndef RSP_CRAWL_H
+#define RSP_CRAWL_H
+
+#include "rsp/rsp_swing.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define RSP_FTMIN_PER_MPS (60.0 / 0.3048)
+
+typedef struct rsp_crawl_params {
+    rsp_swing_params_t swing; /* family, v_max, H, ground_z, margins, smoothness */
+    double com_margin;        /* m (default 0.02) */
+    double shift_step;        /* initial body sample spacing in a shift, m (default 0.005) */
+} rsp_crawl_params_t;
+
+void rsp_crawl_params_default(rsp_crawl_params_t *p);
+
+enum { RSP_CRAWL_PHASES = 8 }; /* shift 0, swing FR, shift 1, swing RL, ... */
+
+typedef struct rsp_crawl_report {
+    int feasible;
+    char reason[200];
+    double step_length;                  /* L = x_e - x_s, m */
+    double t_swing, t_lift, t_free, t_lower; /* one swing, s (the same for every leg) */
+    double t_shift[4], t_shift_total;    /* s */
+    double cycle_time;                   /* 4 t_swing + t_shift_total */
+    double speed_mps, speed_ftmin;       /* eq. (4) */
+    double min_com_margin;               /* over the swings, m (negative: outside) */
+    double min_clearance;                /* capsules over the cycle, m */
+    double psi_s, psi_e;                 /* stance yaw rule ends (FR), rad */
+    int samples;                         /* dense samples of the cycle */
+} rsp_crawl_report_t;
+
+typedef struct rsp_crawl_plan rsp_crawl_plan_t;
+
+/* capacity: dense samples of one cycle (e.g. 20000). All scratch is
+ * allocated here; building and sampling allocate nothing. The model must
+ * outlive the plan. */
+int rsp_crawl_plan_create(const rsp_model_t *model, int capacity, rsp_crawl_plan_t **out,
+                          rsp_err_t *err);
+void rsp_crawl_plan_destroy(rsp_crawl_plan_t *plan);
+
+/* Build and check the cycle for an FR swing path (rsp_swing.h). Returns 0
+ * when it ran (verdict in report->feasible; an infeasible plan cannot be
+ * sampled), RSP_EINVAL for bad input (named in err), RSP_ERANGE when the
+ * capacity is too small. */
+int rsp_crawl_plan_build(const rsp_model_t *model, const rsp_crawl_params_t *params,
+                         const rsp_swing_path_t *path, const double *q_hint,
+                         rsp_crawl_plan_t *plan, rsp_crawl_report_t *report, rsp_err_t *err);
+
+/* A built, feasible plan at time t >= 0 (periodic: cycle c = floor(t / T)
+ * adds c L to the body x). Joints linear between dense samples, so every
+ * joint's speed is at most v_max. body = (x, y, z, yaw) of B in the world
+ * (ground at z = 0, start of the cycle at x = 0). phase: 0..7 as above;
+ * stance_mask: bit limb set when that foot is on the ground. No allocation.
+ * Returns 0, RSP_EINVAL (no feasible plan, t < 0 or not finite). */
+int rsp_crawl_plan_sample(const rsp_crawl_plan_t *plan, double t, double q[RSP_NUM_JOINTS],
+                          double body[4], int *phase, unsigned *stance_mask);
+double rsp_crawl_plan_cycle_time(const rsp_crawl_plan_t *plan);
+double rsp_crawl_plan_step_length(const rsp_crawl_plan_t *plan);
+/* Dense samples (times, body x, joints) of the cycle for checks and export. */
+int rsp_crawl_plan_dense(const rsp_crawl_plan_t *plan, const double **t, const double **body_x,
+                         const double (**q)[RSP_NUM_JOINTS], const int **phase);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,491 @@
+/* The crawl gait cycle from one FR swing: stance legs, body shifts, eq. (4)
+ * and the whole-cycle checks (rsp_crawl.h; Ha & Byl sec. III intro, Fig. 6). */
+#include "rsp/rsp_crawl.h"
+#include "rsp/rsp_collision.h"
+#include "rsp/rsp_ik.h"
+#include "rsp/rsp_ik_track.h"
+
+#include "model_internal.h"
+#include "rsp_math.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+struct rsp_crawl_plan {
+    const rsp_model_t *model;
+    int cap, n, feasible;
+    double *t, *bx;
+    double (*q)[RSP_NUM_JOINTS];
+    int *phase;
+    double T, L, body_z;
+    rsp_swing_work_t *sw;
+    rsp_data_t *data;
+    double (*sq)[RSP_NUM_LIMBS][RSP_LIMB_JOINTS]; /* shift samples (FR-equivalent joints) */
+    double (*leg)[RSP_LIMB_JOINTS];               /* one leg's path for the smoothness check */
+};
+
+/* Swing order and, per limb, whether it is a rear leg. */
+static const rsp_limb_t SWING_LEG[4] = {RSP_LIMB_FR, RSP_LIMB_RL, RSP_LIMB_FL, RSP_LIMB_RR};
+static int is_rear(int limb) { return limb == RSP_LIMB_RR || limb == RSP_LIMB_RL; }
+
+void rsp_crawl_params_default(rsp_crawl_params_t *p)
+{
+    if (!p)
+        return;
+    memset(p, 0, sizeof *p);
+    rsp_swing_params_default(&p->swing);
+    p->com_margin = 0.02;
+    p->shift_step = 0.005;
+}
+
+int rsp_crawl_plan_create(const rsp_model_t *model, int capacity, rsp_crawl_plan_t **out,
+                          rsp_err_t *err)
+{
+    if (!model || !out || capacity < 64 || capacity > (1 << 22))
+        return rsp_err_set(err, RSP_EINVAL, "crawl plan: NULL model or capacity %d outside 64..4194304",
+                           capacity);
+    *out = NULL;
+    rsp_crawl_plan_t *p = calloc(1, sizeof *p);
+    if (!p)
+        return rsp_err_set(err, RSP_ENOMEM, "crawl plan: out of memory");
+    p->model = model;
+    p->cap = capacity;
+    p->t = malloc(sizeof *p->t * (size_t)capacity);
+    p->bx = malloc(sizeof *p->bx * (size_t)capacity);
+    p->q = malloc(sizeof *p->q * (size_t)capacity);
+    p->phase = malloc(sizeof *p->phase * (size_t)capacity);
+    p->sq = malloc(sizeof *p->sq * (size_t)capacity);
+    p->leg = malloc(sizeof *p->leg * (size_t)capacity);
+    int rc = RSP_OK;
+    if (!p->t || !p->bx || !p->q || !p->phase || !p->sq || !p->leg)
+        rc = rsp_err_set(err, RSP_ENOMEM, "crawl plan: out of memory (%d samples)", capacity);
+    if (!rc)
+        rc = rsp_swing_work_create(capacity, &p->sw, err);
+    if (!rc)
+        rc = rsp_data_create(model, &p->data, err);
+    if (rc) {
+        rsp_crawl_plan_destroy(p);
+        return rc;
+    }
+    *out = p;
+    return RSP_OK;
+}
+
+void rsp_crawl_plan_destroy(rsp_crawl_plan_t *p)
+{
+    if (!p)
+        return;
+    free(p->t);
+    free(p->bx);
+    free(p->q);
+    free(p->phase);
+    free(p->sq);
+    free(p->leg);
+    rsp_swing_work_destroy(p->sw);
+    rsp_data_destroy(p->data);
+    free(p);
+}
+
+double rsp_crawl_plan_cycle_time(const rsp_crawl_plan_t *p) { return p && p->feasible ? p->T : NAN; }
+double rsp_crawl_plan_step_length(const rsp_crawl_plan_t *p) { return p && p->feasible ? p->L : NAN; }
+
+int rsp_crawl_plan_dense(const rsp_crawl_plan_t *p, const double **t, const double **bx,
+                         const double (**q)[RSP_NUM_JOINTS], const int **phase)
+{
+    if (!p || !p->feasible)
+        return 0;
+    if (t)
+        *t = p->t;
+    if (bx)
+        *bx = p->bx;
+    if (q)
+        *q = (const double(*)[RSP_NUM_JOINTS])p->q;
+    if (phase)
+        *phase = p->phase;
+    return p->n;
+}
+
+/* ---- building --------------------------------------------------------- */
+
+typedef struct gait {
+    const rsp_model_t *m;
+    const rsp_crawl_params_t *P;
+    const rsp_swing_path_t *path;
+    double xs, xe, ys, psi_s, psi_e, L;
+} gait_t;
+
+static void stance_pose(const gait_t *g, double X, rsp_foot_pose_t *pose)
+{
+    const double f = (X - g->xs) / (g->xe - g->xs);
+    pose->j7[0] = X;
+    pose->j7[1] = g->ys;
+    pose->j7[2] = g->P->swing.ground_z;
+    pose->yaw = g->psi_s + (g->psi_e - g->psi_s) * f;
+    pose->pitch = 0.0;
+    pose->roll = 0.0;
+}
+
+/* Stance joints (FR-equivalent) at X by continuation from q (at X0) in
+ * steps of at most 5 mm. Returns 0 or RSP_EUNREACHABLE. */
+static int stance_track(const gait_t *g, double X0, double X, double q[RSP_LIMB_JOINTS])
+{
+    const int steps = 1 + (int)ceil(fabs(X - X0) / 0.005);
+    for (int i = 1; i <= steps; i++) {
+        rsp_foot_pose_t pose;
+        stance_pose(g, X0 + (X - X0) * i / steps, &pose);
+        if (rsp_ik_track(g->m, RSP_LIMB_FR, &pose, g->P->swing.family, q, g->path->foot_yaw, q))
+            return RSP_EUNREACHABLE;
+    }
+    return RSP_OK;
+}
+
+static int append(rsp_crawl_plan_t *p, double t, double bx, const double qf[RSP_NUM_LIMBS][RSP_LIMB_JOINTS],
+                  int phase)
+{
+    if (p->n >= p->cap)
+        return RSP_ERANGE;
+    p->t[p->n] = t;
+    p->bx[p->n] = bx;
+    for (int l = 0; l < RSP_NUM_LIMBS; l++)
+        rsp_mirror_joints((rsp_limb_t)l, qf[l], &p->q[p->n][RSP_LIMB_JOINTS * l]);
+    p->phase[p->n] = phase;
+    p->n++;
+    return RSP_OK;
+}
+
+static double max_step(const double a[RSP_NUM_LIMBS][RSP_LIMB_JOINTS],
+                       const double b[RSP_NUM_LIMBS][RSP_LIMB_JOINTS])
+{
+    double d = 0.0;
+    for (int l = 0; l < RSP_NUM_LIMBS; l++)
+        for (int j = 0; j < RSP_LIMB_JOINTS; j++)
+            d = fmax(d, fabs(a[l][j] - b[l][j]));
+    return d;
+}
+
+/* Shift the body by L/4 from legs at X[4] (FR-equivalent) with joints
+ * qf: samples into p->sq[0..N], refined until the time converges. On
+ * success X and qf hold the end state and *count the samples. */
+static int shift_samples(const gait_t *g, rsp_crawl_plan_t *p, double X[4],
+                         double qf[RSP_NUM_LIMBS][RSP_LIMB_JOINTS], int *count, double *time)
+{
+    const double d = 0.25 * g->L, tol = g->P->swing.time_rel_tol;
+    int N = (int)ceil(d / g->P->shift_step);
+    if (N < 4)
+        N = 4;
+    double t_prev = -1.0;
+    for (int level = 0; level < 12; level++, N *= 2) {
+        if (N + 1 > p->cap)
+            return RSP_ERANGE;
+        memcpy(p->sq[0], qf, sizeof p->sq[0]);
+        double t = 0.0;
+        for (int i = 1; i <= N; i++) {
+            const double lam = d * i / N;
+            for (int l = 0; l < RSP_NUM_LIMBS; l++) {
+                memcpy(p->sq[i][l], p->sq[i - 1][l], sizeof p->sq[i][l]);
+                const double Xl = X[l] + (is_rear(l) ? lam : -lam);
+                rsp_foot_pose_t pose;
+                stance_pose(g, Xl, &pose);
+                if (rsp_ik_track(g->m, RSP_LIMB_FR, &pose, g->P->swing.family, p->sq[i][l],
+                                 g->path->foot_yaw, p->sq[i][l]))
+                    return RSP_EUNREACHABLE;
+            }
+            t += max_step(p->sq[i], p->sq[i - 1]) / g->P->swing.v_max;
+        }
+        if (t_prev >= 0.0 && fabs(t - t_prev) <= tol * t) {
+            for (int l = 0; l < RSP_NUM_LIMBS; l++)
+                X[l] += is_rear(l) ? d : -d;
+            memcpy(qf, p->sq[N], sizeof p->sq[N]);
+            *count = N;
+            *time = t;
+            return RSP_OK;
+        }
+        t_prev = t;
+    }
+    return RSP_ENOCONVERGE;
+}
+
+/* Signed distance of point c to the convex hull of pts (positive inside). */
+static double support_margin(const double (*pts)[2], int n, const double c[2])
+{
+    /* Order the (<= 4) points by angle about their centroid: the feet form
+     * a convex polygon in every stance here, and a reflex corner would show
+     * up as a negative edge distance. */
+    double cx = 0.0, cy = 0.0, ang[4];
+    int idx[4];
+    for (int i = 0; i < n; i++) {
+        cx += pts[i][0] / n;
+        cy += pts[i][1] / n;
+    }
+    for (int i = 0; i < n; i++) {
+        ang[i] = atan2(pts[i][1] - cy, pts[i][0] - cx);
+        idx[i] = i;
+    }
+    for (int i = 1; i < n; i++)
+        for (int j = i; j > 0 && ang[idx[j]] < ang[idx[j - 1]]; j--) {
+            const int t = idx[j];
+            idx[j] = idx[j - 1];
+            idx[j - 1] = t;
+        }
+    double m = INFINITY;
+    for (int i = 0; i < n; i++) {
+        const double *a = pts[idx[i]], *b = pts[idx[(i + 1) % n]];
+        const double ex = b[0] - a[0], ey = b[1] - a[1], len = sqrt(ex * ex + ey * ey);
+        if (!(len > 0.0))
+            continue;
+        /* counter-clockwise order: inside is to the left */
+        m = fmin(m, (ex * (c[1] - a[1]) - ey * (c[0] - a[0])) / len);
+    }
+    return m;
+}
+
+static int fail(rsp_crawl_report_t *r, const char *fmt, double a, double b)
+{
+    r->feasible = 0;
+    snprintf(r->reason, sizeof r->reason, fmt, a, b);
+    return RSP_OK;
+}
+
+/* The checks over the assembled cycle (rsp_crawl.h). */
+static int verify(const gait_t *g, rsp_crawl_plan_t *p, rsp_crawl_report_t *r)
+{
+    const rsp_model_t *m = g->m;
+    r->min_com_margin = INFINITY;
+    r->min_clearance = INFINITY;
+    for (int k = 0; k < p->n; k++) {
+        rsp_config_t cfg;
+        memset(&cfg, 0, sizeof cfg);
+        cfg.base_pos[0] = p->bx[k];
+        cfg.base_pos[2] = p->body_z;
+        m3_identity(cfg.base_R);
+        memcpy(cfg.q, p->q[k], sizeof cfg.q);
+        for (int l = 0; l < RSP_NUM_LIMBS; l++)
+            if (!rsp_within_limits(m, &cfg.q[RSP_LIMB_JOINTS * l])) {
+                r->feasible = 0;
+                snprintf(r->reason, sizeof r->reason, "%s joint limit exceeded at t = %.3f s",
+                         rsp_limb_name((rsp_limb_t)l), p->t[k]);
+                return RSP_OK;
+            }
+        rsp_collision_report_t cr;
+        if (rsp_config_collision_report(m, cfg.q, &cr))
+            return fail(r, "collision check failed at t = %.3f s%.0f", p->t[k], 0);
+        const double clr = fmin(cr.min_limb_limb, fmin(cr.min_limb_body, cr.min_intra_limb));
+        r->min_clearance = fmin(r->min_clearance, clr);
+        if (!(clr > g->P->swing.coll_margin)) {
+            r->feasible = 0;
+            if (cr.min_limb_limb <= clr)
+                snprintf(r->reason, sizeof r->reason, "capsule clearance %.4f m between %s and %s at t = %.3f s",
+                         clr, rsp_limb_name((rsp_limb_t)cr.limb_a), rsp_limb_name((rsp_limb_t)cr.limb_b), p->t[k]);
+            else
+                snprintf(r->reason, sizeof r->reason, "capsule clearance %.4f m (%s) at t = %.3f s", clr,
+                         cr.min_limb_body <= clr ? "limb-body" : "within a limb", p->t[k]);
+            return RSP_OK;
+        }
+        const int ph = p->phase[k];
+        const int swing = (ph & 1) ? (int)SWING_LEG[ph / 2] : -1;
+        double soles[4][2];
+        int ns = 0;
+        for (int l = 0; l < RSP_NUM_LIMBS; l++) {
+            if (l == swing)
+                continue;
+            rsp_limb_frames_t f;
+            rsp_limb_fk(m, (rsp_limb_t)l, &cfg.q[RSP_LIMB_JOINTS * l], &f);
+            soles[ns][0] = f.sole[0] + cfg.base_pos[0];
+            soles[ns][1] = f.sole[1] + cfg.base_pos[1];
+            ns++;
+        }
+        double com[3];
+        if (rsp_model_com(m, p->data, &cfg, com))
+            return fail(r, "COM evaluation failed at t = %.3f s%.0f", p->t[k], 0);
+        const double mg = support_margin((const double(*)[2])soles, ns, com);
+        if (swing >= 0)
+            r->min_com_margin = fmin(r->min_com_margin, mg);
+        if (mg < g->P->com_margin)
+            return fail(r, "COM %.4f m from the support polygon edge at t = %.3f s", mg, p->t[k]);
+    }
+    for (int l = 0; l < RSP_NUM_LIMBS; l++) {
+        for (int k = 0; k < p->n; k++)
+            memcpy(p->leg[k], &p->q[k][RSP_LIMB_JOINTS * l], sizeof p->leg[k]);
+        rsp_smoothness_report_t sm;
+        if (rsp_check_joint_path(m, (rsp_limb_t)l, (const double(*)[RSP_LIMB_JOINTS])p->leg, p->n, NULL,
+                                 &g->P->swing.smooth, &sm))
+            return fail(r, "smoothness check rejected its parameters%.0f%.0f", 0, 0);
+        if (!sm.ok) {
+            r->feasible = 0;
+            snprintf(r->reason, sizeof r->reason, "%s joint path not smooth at t = %.3f s: %s",
+                     rsp_limb_name((rsp_limb_t)l), p->t[sm.first_bad_index], sm.reason);
+            return RSP_OK;
+        }
+    }
+    r->feasible = 1;
+    return RSP_OK;
+}
+
+int rsp_crawl_plan_build(const rsp_model_t *model, const rsp_crawl_params_t *P,
+                         const rsp_swing_path_t *path, const double *q_hint, rsp_crawl_plan_t *p,
+                         rsp_crawl_report_t *r, rsp_err_t *err)
+{
+    if (!model || !P || !path || !p || !r)
+        return rsp_err_set(err, RSP_EINVAL, "crawl: NULL argument");
+    if (model != p->model)
+        return rsp_err_set(err, RSP_EINVAL, "crawl: the plan was created for another model");
+    memset(r, 0, sizeof *r);
+    p->feasible = 0;
+    p->n = 0;
+    if (!(P->com_margin >= 0.0 && P->com_margin < 0.5) || !(P->shift_step > 0.0 && P->shift_step <= 0.1))
+        return rsp_err_set(err, RSP_EINVAL, "crawl: com_margin %g or shift_step %g out of range",
+                           P->com_margin, P->shift_step);
+    if (path->n < 2 || path->n > RSP_SWING_MAX_WAYPOINTS)
+        return rsp_err_set(err, RSP_EINVAL, "crawl: %d waypoints", path->n);
+    gait_t g = {model, P, path, path->w[0][0], path->w[path->n - 1][0], path->w[0][1], path->w[0][3],
+                path->w[path->n - 1][3], 0.0};
+    g.L = g.xe - g.xs;
+    if (!(g.L > 0.01) || !(g.L < 2.0))
+        return rsp_err_set(err, RSP_EINVAL, "crawl: step length x_e - x_s = %.4f m outside (0.01, 2)", g.L);
+    if (fabs(path->w[path->n - 1][1] - g.ys) > 1e-9)
+        return rsp_err_set(err, RSP_EINVAL,
+                           "crawl: the swing must land at the y it lifted from (%.6f vs %.6f): the "
+                           "body moves in x only",
+                           g.ys, path->w[path->n - 1][1]);
+    rsp_swing_report_t sr;
+    int rc = rsp_swing_evaluate(model, &P->swing, path, q_hint, NULL, p->sw, &sr, err);
+    if (rc)
+        return rc;
+    r->step_length = g.L;
+    r->psi_s = g.psi_s;
+    r->psi_e = g.psi_e;
+    r->t_swing = sr.t_total;
+    r->t_lift = sr.t_lift;
+    r->t_free = sr.t_free;
+    r->t_lower = sr.t_lower;
+    if (!sr.feasible) {
+        snprintf(r->reason, sizeof r->reason, "swing: %s", sr.reason);
+        return RSP_OK;
+    }
+    const double(*swq)[RSP_LIMB_JOINTS];
+    const double *swt;
+    const int nsw = rsp_swing_samples(p->sw, &swq, &swt, NULL, NULL);
+    /* swq/swt point into the swing work, which nothing below overwrites. */
+    double X[4], qf[RSP_NUM_LIMBS][RSP_LIMB_JOINTS];
+    X[RSP_LIMB_FR] = g.xs + 0.25 * g.L;
+    X[RSP_LIMB_RL] = g.xe - 0.5 * g.L;
+    X[RSP_LIMB_FL] = g.xs + 0.75 * g.L;
+    X[RSP_LIMB_RR] = g.xs;
+    for (int l = 0; l < RSP_NUM_LIMBS; l++) {
+        memcpy(qf[l], sr.q_start, sizeof qf[l]);
+        if (stance_track(&g, g.xs, X[l], qf[l])) {
+            snprintf(r->reason, sizeof r->reason, "no stance IK of family %d along x %.3f..%.3f",
+                     P->swing.family, g.xs, X[l]);
+            return RSP_OK;
+        }
+    }
+    p->body_z = model->p.foot_length - P->swing.ground_z;
+    p->L = g.L;
+    double t = 0.0, bx = 0.0;
+    if ((rc = append(p, t, bx, qf, 0)))
+        goto range;
+    for (int k = 0; k < 4; k++) {
+        int ns = 0;
+        double ts = 0.0;
+        rc = shift_samples(&g, p, X, qf, &ns, &ts);
+        if (rc == RSP_ERANGE)
+            goto range;
+        if (rc) {
+            snprintf(r->reason, sizeof r->reason, "shift %d: no continuous stance IK of family %d (or no time convergence)", k,
+                     P->swing.family);
+            return RSP_OK;
+        }
+        r->t_shift[k] = ts;
+        r->t_shift_total += ts;
+        double tt = t;
+        for (int i = 1; i <= ns; i++) {
+            tt += max_step(p->sq[i], p->sq[i - 1]) / P->swing.v_max;
+            if ((rc = append(p, tt, bx + 0.25 * g.L * i / ns, (const double(*)[RSP_LIMB_JOINTS])p->sq[i],
+                             2 * k)))
+                goto range;
+        }
+        t = tt;
+        bx += 0.25 * g.L;
+        /* Swing k: front legs run the FR path forward, rear legs backward. */
+        const int leg = (int)SWING_LEG[k], rev = is_rear(leg);
+        const double *first = rev ? swq[nsw - 1] : swq[0];
+        double jump = 0.0;
+        for (int j = 0; j < RSP_LIMB_JOINTS; j++)
+            jump = fmax(jump, fabs(first[j] - qf[leg][j]));
+        if (jump > 1e-6) {
+            r->feasible = 0;
+            snprintf(r->reason, sizeof r->reason,
+                     "%s swing does not start where its stance ended (joint gap %.2e rad)",
+                     rsp_limb_name((rsp_limb_t)leg), jump);
+            return RSP_OK;
+        }
+        const double Tsw = swt[nsw - 1];
+        for (int i = 1; i < nsw; i++) {
+            const int si = rev ? nsw - 1 - i : i;
+            memcpy(qf[leg], swq[si], sizeof qf[leg]);
+            const double ti = rev ? Tsw - swt[si] : swt[si];
+            if ((rc = append(p, t + ti, bx, (const double(*)[RSP_LIMB_JOINTS])qf, 2 * k + 1)))
+                goto range;
+        }
+        t += Tsw;
+        X[leg] = rev ? g.xs : g.xe;
+    }
+    r->cycle_time = t;
+    r->samples = p->n;
+    r->speed_mps = g.L / t;
+    r->speed_ftmin = r->speed_mps * RSP_FTMIN_PER_MPS;
+    p->T = t;
+    rc = verify(&g, p, r);
+    if (rc)
+        return rc;
+    /* Periodicity: the cycle ends where it began (shifted by L). */
+    if (r->feasible) {
+        double gap = 0.0;
+        for (int j = 0; j < RSP_NUM_JOINTS; j++)
+            gap = fmax(gap, fabs(p->q[p->n - 1][j] - p->q[0][j]));
+        if (gap > 1e-6) {
+            r->feasible = 0;
+            snprintf(r->reason, sizeof r->reason, "cycle is not periodic (joint gap %.2e rad)", gap);
+        }
+    }
+    p->feasible = r->feasible;
+    return RSP_OK;
+range:
+    p->n = 0;
+    return rsp_err_set(err, RSP_ERANGE, "crawl: more than %d dense samples per cycle", p->cap);
+}
+
+int rsp_crawl_plan_sample(const rsp_crawl_plan_t *p, double t, double q[RSP_NUM_JOINTS], double body[4],
+                          int *phase, unsigned *stance_mask)
+{
+    if (!p || !p->feasible || !q || !body || !(t >= 0.0) || !isfinite(t))
+        return RSP_EINVAL;
+    const double c = floor(t / p->T);
+    double tc = t - c * p->T;
+    if (tc >= p->T)
+        tc = p->T;
+    /* Binary search for the dense segment [k, k+1] containing tc. */
+    int lo = 0, hi = p->n - 1;
+    while (hi - lo > 1) {
+        const int mid = (lo + hi) / 2;
+        if (p->t[mid] <= tc)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    const double dt = p->t[hi] - p->t[lo];
+    const double f = dt > 0.0 ? (tc - p->t[lo]) / dt : 1.0;
+    for (int j = 0; j < RSP_NUM_JOINTS; j++)
+        q[j] = p->q[lo][j] + f * (p->q[hi][j] - p->q[lo][j]);
+    body[0] = c * p->L + p->bx[lo] + f * (p->bx[hi] - p->bx[lo]);
+    body[1] = 0.0;
+    body[2] = p->body_z;
+    body[3] = 0.0;
+    const int ph = p->phase[hi];
+    if (phase)
+        *phase = ph;
+    if (stance_mask)
+        *stance_mask = (ph & 1) ? (0xFu & ~(1u << SWING_LEG[ph / 2])) : 0xFu;
+    return RSP_OK;
+}
