@@ -36,7 +36,8 @@ int main(void)
     rsp_swing_work_t *w = NULL;
     CHECK_EQ_INT(rsp_swing_work_create(8192, &w, &err), 0);
 
-    /* 1. Spline: interpolates the knots, C1 at interior knots, natural ends. */
+    /* 1. Spline: interpolates the knots, C1 at interior knots, and never
+     * leaves the range of two neighbouring knots (shape preserving). */
     rsp_swing_path_t path;
     good_path(&p, &path);
     path.n = 5;
@@ -57,8 +58,20 @@ int main(void)
         for (int d = 0; d < 5; d++)
             CHECK_NEAR(da[d], db[d], 1e-7);
     }
-    CHECK_NEAR(sp.m2[0][0], 0.0, 0.0);
-    CHECK_NEAR(sp.m2[4][2], 0.0, 0.0);
+    {
+        int within = 1;
+        for (int i = 0; i < path.n - 1; i++)
+            for (int j = 1; j < 50; j++) {
+                double y[5];
+                rsp_swing_spline_eval(&sp, i + j / 50.0, y, NULL);
+                for (int d = 0; d < 5; d++) {
+                    const double lo = fmin(path.w[i][d], path.w[i + 1][d]),
+                                 hi = fmax(path.w[i][d], path.w[i + 1][d]);
+                    within &= y[d] >= lo - 1e-12 && y[d] <= hi + 1e-12;
+                }
+            }
+        CHECK(within);
+    }
     { /* derivative against a central difference */
         double a[5], b[5], d[5], y[5];
         rsp_swing_spline_eval(&sp, 1.3 - 1e-6, a, NULL);

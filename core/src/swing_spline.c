@@ -1,10 +1,23 @@
-/* Natural cubic spline of the swing waypoints (rsp_swing.h; Ha & Byl sec.
- * II.C: "we use a spline to connect the new waypoints"). Uniform knots, so
- * the second derivatives solve the tridiagonal system
- *     M_{i-1} + 4 M_i + M_{i+1} = 6 (y_{i+1} - 2 y_i + y_{i-1}),  M_0 = M_{n-1} = 0. */
+/* Shape-preserving spline of the swing waypoints (rsp_swing.h; Ha & Byl sec.
+ * II.C: "we use a spline to connect the new waypoints"). Monotone piecewise
+ * cubic Hermite interpolation (Fritsch & Carlson 1980, with the harmonic-mean
+ * slopes of Fritsch & Butland): on uniform knots the slope at an interior
+ * knot is 0 where the neighbouring secants differ in sign (a local extremum
+ * stays at the knot), else their harmonic mean; end slopes by the
+ * non-centred three-point formula, limited so the ends do not overshoot. */
 #include "rsp/rsp_swing.h"
 
 #include <math.h>
+
+static double end_slope(double s0, double s1)
+{
+    double d = 1.5 * s0 - 0.5 * s1;
+    if (d * s0 <= 0.0)
+        d = 0.0;
+    else if (s0 * s1 <= 0.0 && fabs(d) > 3.0 * fabs(s0))
+        d = 3.0 * s0;
+    return d;
+}
 
 int rsp_swing_spline_init(rsp_swing_spline_t *s, const rsp_swing_path_t *path)
 {
@@ -13,27 +26,22 @@ int rsp_swing_spline_init(rsp_swing_spline_t *s, const rsp_swing_path_t *path)
     const int n = path->n;
     s->n = n;
     for (int i = 0; i < n; i++)
-        for (int d = 0; d < RSP_SWING_DIM; d++) {
-            if (!isfinite(path->w[i][d]))
+        for (int k = 0; k < RSP_SWING_DIM; k++) {
+            if (!isfinite(path->w[i][k]))
                 return RSP_EINVAL;
-            s->y[i][d] = path->w[i][d];
-            s->m2[i][d] = 0.0;
+            s->y[i][k] = path->w[i][k];
         }
-    if (n < 3)
-        return RSP_OK;
-    /* Thomas algorithm on the n-2 interior unknowns (diagonally dominant). */
-    double cp[RSP_SWING_MAX_WAYPOINTS];
-    for (int d = 0; d < RSP_SWING_DIM; d++) {
-        double dp[RSP_SWING_MAX_WAYPOINTS];
+    for (int k = 0; k < RSP_SWING_DIM; k++) {
+        if (n == 2) {
+            s->d[0][k] = s->d[1][k] = s->y[1][k] - s->y[0][k];
+            continue;
+        }
         for (int i = 1; i < n - 1; i++) {
-            const double rhs = 6.0 * (s->y[i + 1][d] - 2.0 * s->y[i][d] + s->y[i - 1][d]);
-            const double denom = 4.0 - (i > 1 ? cp[i - 1] : 0.0);
-            cp[i] = 1.0 / denom;
-            dp[i] = (rhs - (i > 1 ? dp[i - 1] : 0.0)) / denom;
+            const double a = s->y[i][k] - s->y[i - 1][k], b = s->y[i + 1][k] - s->y[i][k];
+            s->d[i][k] = (a * b > 0.0) ? 2.0 * a * b / (a + b) : 0.0;
         }
-        s->m2[n - 2][d] = dp[n - 2];
-        for (int i = n - 3; i >= 1; i--)
-            s->m2[i][d] = dp[i] - cp[i] * s->m2[i + 1][d];
+        s->d[0][k] = end_slope(s->y[1][k] - s->y[0][k], s->y[2][k] - s->y[1][k]);
+        s->d[n - 1][k] = -end_slope(-(s->y[n - 1][k] - s->y[n - 2][k]), -(s->y[n - 2][k] - s->y[n - 3][k]));
     }
     return RSP_OK;
 }
@@ -49,12 +57,13 @@ void rsp_swing_spline_eval(const rsp_swing_spline_t *s, double u, double out[RSP
     int i = (int)floor(u);
     if (i > s->n - 2)
         i = s->n - 2;
-    const double t = u - i, a = 1.0 - t;
+    const double t = u - i, t2 = t * t, t3 = t2 * t;
+    const double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + t, h01 = -2 * t3 + 3 * t2, h11 = t3 - t2;
     for (int k = 0; k < RSP_SWING_DIM; k++) {
-        const double y0 = s->y[i][k], y1 = s->y[i + 1][k];
-        const double m0 = s->m2[i][k], m1 = s->m2[i + 1][k];
-        out[k] = a * y0 + t * y1 + ((a * a * a - a) * m0 + (t * t * t - t) * m1) / 6.0;
+        const double y0 = s->y[i][k], y1 = s->y[i + 1][k], d0 = s->d[i][k], d1 = s->d[i + 1][k];
+        out[k] = h00 * y0 + h10 * d0 + h01 * y1 + h11 * d1;
         if (d)
-            d[k] = y1 - y0 + ((-3.0 * a * a + 1.0) * m0 + (3.0 * t * t - 1.0) * m1) / 6.0;
+            d[k] = (6 * t2 - 6 * t) * y0 + (3 * t2 - 4 * t + 1) * d0 + (-6 * t2 + 6 * t) * y1 +
+                   (3 * t2 - 2 * t) * d1;
     }
 }

@@ -6,7 +6,8 @@
  *   lift:  J7 straight up from (x0, y0, ground_z) by the step height H, foot
  *          vertical, yaw fixed (the paper: "lift the limb straight up solely
  *          in the z-direction either 10 cm or 6 cm");
- *   free:  a natural cubic spline through waypoints w_0..w_{n-1} in 5-D
+ *   free:  a shape-preserving cubic spline (monotone piecewise cubic
+ *          Hermite, Fritsch-Carlson) through waypoints w_0..w_{n-1} in 5-D
  *          (x, y, z of J7, yaw, pitch; roll 0), uniform knots u = 0..n-1,
  *          from the top of the lift (w_0, z = ground_z + H, pitch 0) to the
  *          top of the lower (w_{n-1}, likewise);
@@ -117,11 +118,14 @@ int rsp_swing_evaluate(const rsp_model_t *model, const rsp_swing_params_t *param
 int rsp_swing_samples(const rsp_swing_work_t *work, const double (**q)[RSP_LIMB_JOINTS],
                       const double **t, const int **part, const double (**pose)[RSP_SWING_DIM]);
 
-/* Natural cubic spline through the path's waypoints (uniform knots). */
+/* Shape-preserving cubic through the path's waypoints (uniform knots): per
+ * coordinate, between two knots it stays within their values, so a path
+ * whose waypoints keep the standoff height never dips below it in between
+ * (a natural spline would undershoot next to the low ends); C1. */
 typedef struct rsp_swing_spline {
     int n;
     double y[RSP_SWING_MAX_WAYPOINTS][RSP_SWING_DIM];
-    double m2[RSP_SWING_MAX_WAYPOINTS][RSP_SWING_DIM]; /* second derivatives at the knots */
+    double d[RSP_SWING_MAX_WAYPOINTS][RSP_SWING_DIM]; /* slopes dy/du at the knots */
 } rsp_swing_spline_t;
 /* Returns 0 or RSP_EINVAL (n out of range, non-finite waypoint). */
 int rsp_swing_spline_init(rsp_swing_spline_t *s, const rsp_swing_path_t *path);
