@@ -1,0 +1,72 @@
+/* The crawl from value iteration: for each step length L, the fastest
+ * start/end pair over the VI solutions (Ha & Byl sec. III.B: "first
+ * calculating solutions for each of a set of beginning and finishing
+ * x-coordinates for any given step size. Then, the best (i.e., fastest)
+ * start-end combination for any given step length is selected"; Fig. 8).
+ *
+ * Goals: every VALID mesh state at the top of the lift (z = ground_z + H)
+ * on the stance line y = stance_y, any x and yaw; one value iteration per
+ * goal. Starts: the states on the same line at x_e - L, any yaw. For each L
+ * the `candidates` pairs with the smallest VI value (the swing's free-part
+ * time on the mesh) are turned into swing paths (the policy's states as
+ * waypoints, thinned evenly to at most RSP_SWING_MAX_WAYPOINTS, yaw
+ * unwrapped, pitch 0) and evaluated as whole crawl cycles (rsp_crawl.h:
+ * dense swing time with lift and lower, body shifts, every check); the
+ * fastest feasible cycle is kept. So a reported speed is always one of an
+ * executable, checked gait, not of the mesh approximation (whose value is
+ * reported next to it). */
+#ifndef RSP_CRAWL_VI_H
+#define RSP_CRAWL_VI_H
+
+#include "rsp/rsp_crawl.h"
+#include "rsp/rsp_value_iteration.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define RSP_CRAWL_VI_MAX_LENGTHS 64
+
+typedef struct rsp_crawl_vi_params {
+    double stance_y;      /* FR foot y, must be a mesh y (default -0.45) */
+    double length_min, length_step; /* L = length_min + k length_step, multiples of the x step */
+    int length_count;     /* 1..RSP_CRAWL_VI_MAX_LENGTHS */
+    int candidates;       /* full evaluations per L (default 24) */
+    int max_iterations;   /* per VI solve (default 100000) */
+    void (*progress)(void *ctx, const char *stage, uint64_t done, uint64_t total);
+    void *progress_ctx;
+} rsp_crawl_vi_params_t;
+
+/* Defaults: y -0.45, L 0.32..0.96 in 0.08 steps (9 lengths), 24 candidates. */
+void rsp_crawl_vi_params_default(rsp_crawl_vi_params_t *p);
+
+typedef struct rsp_crawl_vi_entry {
+    double length;            /* L, m */
+    int found;                /* 1: a feasible cycle was found */
+    int start, goal;          /* mesh states (top of lift / lower) */
+    double vi_value;          /* V(start): mesh time of the free part, s */
+    int vi_iterations;        /* sweeps of the goal's value iteration */
+    int path_states;          /* states on the policy path */
+    rsp_swing_path_t path;    /* the swing evaluated */
+    rsp_crawl_report_t report;/* its crawl cycle */
+    char reason[200];         /* when not found: why the best candidate failed */
+} rsp_crawl_vi_entry_t;
+
+/* Search every length. mesh: built for the crawl's family, H, ground_z and
+ * v_max (checked). plan: scratch for the evaluations (its content after the
+ * call is unspecified). entries: length_count of them. Returns 0,
+ * RSP_EINVAL (bad or mismatched params, named in err), RSP_ENOMEM. */
+int rsp_crawl_vi_search(const rsp_model_t *model, const rsp_crawl_params_t *crawl,
+                        const rsp_vi_mesh_t *mesh, const rsp_crawl_vi_params_t *params,
+                        rsp_crawl_plan_t *plan, rsp_crawl_vi_entry_t *entries, rsp_err_t *err);
+
+/* The swing path of a policy path (states[0..n-1], start first): waypoints
+ * as described above. Returns 0, RSP_EINVAL (n < 2, or an end not at the
+ * top of the lift with pitch 0). */
+int rsp_crawl_vi_path_to_swing(const rsp_vi_mesh_t *mesh, const int32_t *states, int n,
+                               rsp_swing_path_t *path);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

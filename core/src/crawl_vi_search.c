@@ -1,0 +1,199 @@
+/* Step-length sweep of the crawl from value iteration (rsp_crawl_vi.h;
+ * Ha & Byl sec. III.B, Fig. 8). */
+#include "rsp/rsp_crawl_vi.h"
+
+#include "rsp_math.h"
+#include "vi_internal.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define MAX_CANDIDATES 32
+#define MAX_PATH_STATES 2048
+
+void rsp_crawl_vi_params_default(rsp_crawl_vi_params_t *p)
+{
+    if (!p)
+        return;
+    memset(p, 0, sizeof *p);
+    p->stance_y = -0.45;
+    p->length_min = 0.32;
+    p->length_step = 0.08;
+    p->length_count = 9;
+    p->candidates = 24;
+    p->max_iterations = 100000;
+}
+
+int rsp_crawl_vi_path_to_swing(const rsp_vi_mesh_t *m, const int32_t *states, int n,
+                               rsp_swing_path_t *path)
+{
+    if (!m || !states || !path || n < 2)
+        return RSP_EINVAL;
+    const int k = n <= RSP_SWING_MAX_WAYPOINTS ? n : RSP_SWING_MAX_WAYPOINTS;
+    memset(path, 0, sizeof *path);
+    path->n = k;
+    double prev = 0.0, lo = INFINITY, hi = -INFINITY;
+    for (int i = 0; i < k; i++) {
+        const int idx = (int)lround((double)i * (n - 1) / (k - 1));
+        if (states[idx] < 0 || states[idx] >= m->n)
+            return RSP_EINVAL;
+        double c[4];
+        rsp_vi_state_coords(m, states[idx], c);
+        const double yaw = i == 0 ? c[3] : prev + wrap_pi(c[3] - prev);
+        prev = yaw;
+        lo = fmin(lo, yaw);
+        hi = fmax(hi, yaw);
+        path->w[i][0] = c[0];
+        path->w[i][1] = c[1];
+        path->w[i][2] = c[2];
+        path->w[i][3] = yaw;
+        path->w[i][4] = 0.0;
+    }
+    if (fabs(path->w[0][2] - m->p.z.min) > 1e-9 || fabs(path->w[k - 1][2] - m->p.z.min) > 1e-9)
+        return RSP_EINVAL;
+    path->foot_yaw = 0.5 * (lo + hi); /* keeps q7 = yaw - foot_yaw centred */
+    return RSP_OK;
+}
+
+typedef struct candidate {
+    double v;
+    int32_t start, goal;
+    int iterations, n;
+    int32_t states[MAX_PATH_STATES];
+} candidate_t;
+
+/* Insert into the sorted top-K list (ties: smaller goal, then start). */
+static void offer(candidate_t *list, int *count, int K, double v, int32_t start, int32_t goal,
+                  const rsp_vi_solution_t *sol)
+{
+    int pos = *count;
+    while (pos > 0) {
+        const candidate_t *c = &list[pos - 1];
+        if (c->v < v || (c->v == v && (c->goal < goal || (c->goal == goal && c->start < start))))
+            break;
+        pos--;
+    }
+    if (pos >= K)
+        return;
+    const int n = *count < K ? *count + 1 : K;
+    for (int i = n - 1; i > pos; i--)
+        list[i] = list[i - 1];
+    candidate_t *c = &list[pos];
+    c->v = v;
+    c->start = start;
+    c->goal = goal;
+    c->iterations = sol->iterations;
+    c->n = rsp_vi_extract_path(sol, start, c->states, MAX_PATH_STATES);
+    *count = n;
+}
+
+int rsp_crawl_vi_search(const rsp_model_t *model, const rsp_crawl_params_t *crawl,
+                        const rsp_vi_mesh_t *mesh, const rsp_crawl_vi_params_t *P,
+                        rsp_crawl_plan_t *plan, rsp_crawl_vi_entry_t *entries, rsp_err_t *err)
+{
+    if (!model || !crawl || !mesh || !P || !plan || !entries)
+        return rsp_err_set(err, RSP_EINVAL, "crawl vi: NULL argument");
+    const rsp_vi_params_t *vp = &mesh->p;
+    if (vp->family != crawl->swing.family || fabs(vp->step_height - crawl->swing.step_height) > 1e-12 ||
+        fabs(vp->ground_z - crawl->swing.ground_z) > 1e-12 || fabs(vp->v_max - crawl->swing.v_max) > 1e-12)
+        return rsp_err_set(err, RSP_EINVAL,
+                           "crawl vi: the mesh (family %d, H %.3f, ground_z %.3f, v_max %.3f) does not "
+                           "match the crawl parameters (family %d, H %.3f, ground_z %.3f, v_max %.3f)",
+                           vp->family, vp->step_height, vp->ground_z, vp->v_max, crawl->swing.family,
+                           crawl->swing.step_height, crawl->swing.ground_z, crawl->swing.v_max);
+    const double fy = (P->stance_y - vp->y.min) / vp->y.step;
+    const int iy = (int)lround(fy);
+    if (!isfinite(fy) || fabs(fy - iy) > 1e-6 || iy < 0 || iy >= vp->y.count)
+        return rsp_err_set(err, RSP_EINVAL, "crawl vi: stance y %.4f is not a mesh y", P->stance_y);
+    if (P->length_count < 1 || P->length_count > RSP_CRAWL_VI_MAX_LENGTHS || P->candidates < 1 ||
+        P->candidates > MAX_CANDIDATES || P->max_iterations < 1)
+        return rsp_err_set(err, RSP_EINVAL, "crawl vi: %d lengths (1..%d), %d candidates (1..%d)",
+                           P->length_count, RSP_CRAWL_VI_MAX_LENGTHS, P->candidates, MAX_CANDIDATES);
+    int dx[RSP_CRAWL_VI_MAX_LENGTHS];
+    for (int k = 0; k < P->length_count; k++) {
+        const double L = P->length_min + k * P->length_step, f = L / vp->x.step;
+        dx[k] = (int)lround(f);
+        if (!(L > 0.0) || !isfinite(f) || fabs(f - dx[k]) > 1e-6)
+            return rsp_err_set(err, RSP_EINVAL, "crawl vi: step length %.4f is not a multiple of the mesh x step %.4f",
+                               L, vp->x.step);
+    }
+    candidate_t *cand = malloc(sizeof *cand * (size_t)P->length_count * (size_t)P->candidates);
+    int ncand[RSP_CRAWL_VI_MAX_LENGTHS] = {0};
+    rsp_vi_solution_t *sol = NULL;
+    int rc = cand ? rsp_vi_solution_create(mesh, &sol, err) : rsp_err_set(err, RSP_ENOMEM, "crawl vi: out of memory");
+    if (rc) {
+        free(cand);
+        return rc;
+    }
+    const uint64_t total = (uint64_t)vp->x.count * vp->yaw_count;
+    uint64_t done = 0;
+    for (int ix = 0; ix < vp->x.count && !rc; ix++)
+        for (int ky = 0; ky < vp->yaw_count && !rc; ky++, done++) {
+            if (P->progress)
+                P->progress(P->progress_ctx, "vi goals", done, total);
+            const int goal = rsp_vi_state_index(mesh, ix, iy, 0, ky);
+            if (!mesh->valid[goal])
+                continue;
+            int need = 0;
+            for (int k = 0; k < P->length_count; k++)
+                need |= ix - dx[k] >= 0;
+            if (!need)
+                continue;
+            rc = rsp_vi_solve(mesh, goal, P->max_iterations, sol, err);
+            if (rc)
+                break;
+            for (int k = 0; k < P->length_count; k++) {
+                if (ix - dx[k] < 0)
+                    continue;
+                for (int ks = 0; ks < vp->yaw_count; ks++) {
+                    const int s = rsp_vi_state_index(mesh, ix - dx[k], iy, 0, ks);
+                    if (isfinite(sol->value[s]))
+                        offer(&cand[k * P->candidates], &ncand[k], P->candidates, sol->value[s], s, goal, sol);
+                }
+            }
+        }
+    if (P->progress && !rc)
+        P->progress(P->progress_ctx, "vi goals", total, total);
+    for (int k = 0; k < P->length_count && !rc; k++) {
+        rsp_crawl_vi_entry_t *e = &entries[k];
+        memset(e, 0, sizeof *e);
+        e->length = P->length_min + k * P->length_step;
+        e->start = e->goal = -1;
+        snprintf(e->reason, sizeof e->reason, "no start/end pair on the mesh reaches the goal");
+        if (P->progress)
+            P->progress(P->progress_ctx, "crawl cycles", (uint64_t)k, (uint64_t)P->length_count);
+        for (int c = 0; c < ncand[k]; c++) {
+            const candidate_t *cd = &cand[k * P->candidates + c];
+            rsp_swing_path_t path;
+            if (cd->n < 2 || rsp_crawl_vi_path_to_swing(mesh, cd->states, cd->n, &path))
+                continue;
+            rsp_crawl_report_t rep;
+            rc = rsp_crawl_plan_build(model, crawl, &path, rsp_vi_state_joints(mesh, cd->start), plan, &rep, err);
+            if (rc)
+                break;
+            if (!rep.feasible) {
+                if (!e->found)
+                    snprintf(e->reason, sizeof e->reason, "best of %d candidates infeasible: %.150s",
+                             ncand[k], rep.reason);
+                continue;
+            }
+            if (!e->found || rep.speed_mps > e->report.speed_mps) {
+                e->found = 1;
+                e->start = cd->start;
+                e->goal = cd->goal;
+                e->vi_value = cd->v;
+                e->vi_iterations = cd->iterations;
+                e->path_states = cd->n;
+                e->path = path;
+                e->report = rep;
+                e->reason[0] = 0;
+            }
+        }
+    }
+    if (P->progress && !rc)
+        P->progress(P->progress_ctx, "crawl cycles", (uint64_t)P->length_count, (uint64_t)P->length_count);
+    rsp_vi_solution_destroy(sol);
+    free(cand);
+    return rc;
+}
