@@ -1,6 +1,8 @@
 /* Step-length sweep of the crawl from value iteration (rsp_crawl_vi.h;
  * Ha & Byl sec. III.B, Fig. 8). */
 #include "rsp/rsp_crawl_vi.h"
+#include "rsp/rsp_collision.h"
+#include "rsp/rsp_ik.h"
 
 #include "rsp_math.h"
 #include "vi_internal.h"
@@ -10,7 +12,8 @@
 #include <string.h>
 
 #define MAX_CANDIDATES 32
-#define MAX_PATH_STATES 2048
+#define MAX_PATH_STATES 512
+#define PER_START_X 3 /* candidates kept per start x, for diversity */
 
 void rsp_crawl_vi_params_default(rsp_crawl_vi_params_t *p)
 {
@@ -19,16 +22,16 @@ void rsp_crawl_vi_params_default(rsp_crawl_vi_params_t *p)
     memset(p, 0, sizeof *p);
     p->stance_y = -0.45;
     p->length_min = 0.32;
-    p->length_step = 0.08;
-    p->length_count = 9;
+    p->length_step = 0.04;
+    p->length_count = 17;
     p->candidates = 24;
     p->max_iterations = 100000;
 }
 
-int rsp_crawl_vi_path_to_swing(const rsp_vi_mesh_t *m, const int32_t *states, int n,
-                               rsp_swing_path_t *path)
+int vi_states_to_swing(const rsp_vi_params_t *p, const int32_t *states, int n, int n_states,
+                       rsp_swing_path_t *path)
 {
-    if (!m || !states || !path || n < 2)
+    if (!p || !states || !path || n < 2)
         return RSP_EINVAL;
     const int k = n <= RSP_SWING_MAX_WAYPOINTS ? n : RSP_SWING_MAX_WAYPOINTS;
     memset(path, 0, sizeof *path);
@@ -36,10 +39,10 @@ int rsp_crawl_vi_path_to_swing(const rsp_vi_mesh_t *m, const int32_t *states, in
     double prev = 0.0, lo = INFINITY, hi = -INFINITY;
     for (int i = 0; i < k; i++) {
         const int idx = (int)lround((double)i * (n - 1) / (k - 1));
-        if (states[idx] < 0 || states[idx] >= m->n)
+        if (states[idx] < 0 || states[idx] >= n_states)
             return RSP_EINVAL;
         double c[4];
-        rsp_vi_state_coords(m, states[idx], c);
+        vi_coords(p, states[idx], c);
         const double yaw = i == 0 ? c[3] : prev + wrap_pi(c[3] - prev);
         prev = yaw;
         lo = fmin(lo, yaw);
@@ -50,10 +53,18 @@ int rsp_crawl_vi_path_to_swing(const rsp_vi_mesh_t *m, const int32_t *states, in
         path->w[i][3] = yaw;
         path->w[i][4] = 0.0;
     }
-    if (fabs(path->w[0][2] - m->p.z.min) > 1e-9 || fabs(path->w[k - 1][2] - m->p.z.min) > 1e-9)
+    if (fabs(path->w[0][2] - p->z.min) > 1e-9 || fabs(path->w[k - 1][2] - p->z.min) > 1e-9)
         return RSP_EINVAL;
     path->foot_yaw = 0.5 * (lo + hi); /* keeps q7 = yaw - foot_yaw centred */
     return RSP_OK;
+}
+
+int rsp_crawl_vi_path_to_swing(const rsp_vi_mesh_t *m, const int32_t *states, int n,
+                               rsp_swing_path_t *path)
+{
+    if (!m)
+        return RSP_EINVAL;
+    return vi_states_to_swing(&m->p, states, n, m->n, path);
 }
 
 typedef struct candidate {
@@ -118,14 +129,40 @@ int rsp_crawl_vi_search(const rsp_model_t *model, const rsp_crawl_params_t *craw
             return rsp_err_set(err, RSP_EINVAL, "crawl vi: step length %.4f is not a multiple of the mesh x step %.4f",
                                L, vp->x.step);
     }
-    candidate_t *cand = malloc(sizeof *cand * (size_t)P->length_count * (size_t)P->candidates);
-    int ncand[RSP_CRAWL_VI_MAX_LENGTHS] = {0};
+    /* Candidates per (L, start x): the PER_START_X smallest VI values, so
+     * the evaluation below can spread over the start positions (the best
+     * values alone cluster at one x that may fail the cycle checks). */
+    const int nx = vp->x.count;
+    const size_t nslots = (size_t)P->length_count * (size_t)nx;
+    candidate_t *cand = malloc(sizeof *cand * nslots * PER_START_X);
+    int *ncand = calloc(nslots, sizeof *ncand);
+    unsigned char *ground = malloc((size_t)nx * (size_t)vp->yaw_count);
+    const candidate_t **order = malloc(sizeof *order * (size_t)nx * PER_START_X);
     rsp_vi_solution_t *sol = NULL;
-    int rc = cand ? rsp_vi_solution_create(mesh, &sol, err) : rsp_err_set(err, RSP_ENOMEM, "crawl vi: out of memory");
+    int rc = (cand && ncand && ground && order) ? rsp_vi_solution_create(mesh, &sol, err)
+                                       : rsp_err_set(err, RSP_ENOMEM, "crawl vi: out of memory");
     if (rc) {
         free(cand);
+        free(ncand);
+        free(ground);
+        free(order);
         return rc;
     }
+    /* Liftoff and touchdown poses on the ground that the family reaches
+     * within limits and clear of collisions: a pair needs both. */
+    for (int ix = 0; ix < nx; ix++)
+        for (int ky = 0; ky < vp->yaw_count; ky++) {
+            double c[4];
+            rsp_vi_state_coords(mesh, rsp_vi_state_index(mesh, ix, iy, 0, ky), c);
+            const rsp_foot_pose_t g = {{c[0], c[1], vp->ground_z}, c[3], 0.0, 0.0};
+            rsp_ik_result_t r;
+            int ok = 0;
+            if (rsp_ik_solve(model, RSP_LIMB_FR, &g, 0.0, &r) == 0)
+                for (int i = 0; i < r.count && !ok; i++)
+                    ok = r.sol[i].family == vp->family && r.sol[i].within_limits &&
+                         rsp_limb_collision_free(model, RSP_LIMB_FR, r.sol[i].q, vp->coll_margin);
+            ground[ix * vp->yaw_count + ky] = (unsigned char)ok;
+        }
     const uint64_t total = (uint64_t)vp->x.count * vp->yaw_count;
     uint64_t done = 0;
     for (int ix = 0; ix < vp->x.count && !rc; ix++)
@@ -133,7 +170,7 @@ int rsp_crawl_vi_search(const rsp_model_t *model, const rsp_crawl_params_t *craw
             if (P->progress)
                 P->progress(P->progress_ctx, "vi goals", done, total);
             const int goal = rsp_vi_state_index(mesh, ix, iy, 0, ky);
-            if (!mesh->valid[goal])
+            if (!mesh->valid[goal] || !ground[ix * vp->yaw_count + ky])
                 continue;
             int need = 0;
             for (int k = 0; k < P->length_count; k++)
@@ -146,10 +183,11 @@ int rsp_crawl_vi_search(const rsp_model_t *model, const rsp_crawl_params_t *craw
             for (int k = 0; k < P->length_count; k++) {
                 if (ix - dx[k] < 0)
                     continue;
+                const size_t slot = (size_t)k * nx + (size_t)(ix - dx[k]);
                 for (int ks = 0; ks < vp->yaw_count; ks++) {
                     const int s = rsp_vi_state_index(mesh, ix - dx[k], iy, 0, ks);
-                    if (isfinite(sol->value[s]))
-                        offer(&cand[k * P->candidates], &ncand[k], P->candidates, sol->value[s], s, goal, sol);
+                    if (isfinite(sol->value[s]) && ground[(ix - dx[k]) * vp->yaw_count + ks])
+                        offer(&cand[slot * PER_START_X], &ncand[slot], PER_START_X, sol->value[s], s, goal, sol);
                 }
             }
         }
@@ -163,8 +201,26 @@ int rsp_crawl_vi_search(const rsp_model_t *model, const rsp_crawl_params_t *craw
         snprintf(e->reason, sizeof e->reason, "no start/end pair on the mesh reaches the goal");
         if (P->progress)
             P->progress(P->progress_ctx, "crawl cycles", (uint64_t)k, (uint64_t)P->length_count);
-        for (int c = 0; c < ncand[k]; c++) {
-            const candidate_t *cd = &cand[k * P->candidates + c];
+        /* Evaluation order: every start x's best candidate by value, then
+         * every second best, ...; at most `candidates` evaluations. */
+        int no = 0;
+        for (int rank = 0; rank < PER_START_X; rank++) {
+            const int first = no;
+            for (int ix = 0; ix < nx; ix++) {
+                const size_t slot = (size_t)k * nx + (size_t)ix;
+                if (ncand[slot] > rank)
+                    order[no++] = &cand[slot * PER_START_X + rank];
+            }
+            for (int a = first + 1; a < no; a++) /* insertion sort by value within the rank */
+                for (int b = a; b > first && order[b]->v < order[b - 1]->v; b--) {
+                    const candidate_t *t = order[b];
+                    order[b] = order[b - 1];
+                    order[b - 1] = t;
+                }
+        }
+        const int n_eval = no < P->candidates ? no : P->candidates;
+        for (int c = 0; c < n_eval; c++) {
+            const candidate_t *cd = order[c];
             rsp_swing_path_t path;
             if (cd->n < 2 || rsp_crawl_vi_path_to_swing(mesh, cd->states, cd->n, &path))
                 continue;
@@ -175,7 +231,7 @@ int rsp_crawl_vi_search(const rsp_model_t *model, const rsp_crawl_params_t *craw
             if (!rep.feasible) {
                 if (!e->found)
                     snprintf(e->reason, sizeof e->reason, "best of %d candidates infeasible: %.150s",
-                             ncand[k], rep.reason);
+                             n_eval, rep.reason);
                 continue;
             }
             if (!e->found || rep.speed_mps > e->report.speed_mps) {
@@ -195,5 +251,8 @@ int rsp_crawl_vi_search(const rsp_model_t *model, const rsp_crawl_params_t *craw
         P->progress(P->progress_ctx, "crawl cycles", (uint64_t)P->length_count, (uint64_t)P->length_count);
     rsp_vi_solution_destroy(sol);
     free(cand);
+    free(ncand);
+    free(ground);
+    free(order);
     return rc;
 }

@@ -22,7 +22,7 @@ void rsp_vi_params_default(rsp_vi_params_t *p)
     p->family = RSP_IK_PAPER_8TH_FAMILY;
     p->v_max = 1.0;
     p->coll_margin = 0.01;
-    p->x = (rsp_vi_axis_t){0.0, 0.04, 26};
+    p->x = (rsp_vi_axis_t){-0.20, 0.04, 31};
     p->y = (rsp_vi_axis_t){-0.77, 0.04, 11};
     p->z = (rsp_vi_axis_t){0.0, 0.04, 4};
     rsp_vi_params_set_height(p, -0.70, 0.06);
@@ -121,15 +121,7 @@ static void state_ijk(const rsp_vi_mesh_t *m, int s, int c[4])
     c[0] = s / p->y.count;
 }
 
-void rsp_vi_state_coords(const rsp_vi_mesh_t *m, int s, double c[4])
-{
-    int k[4];
-    state_ijk(m, s, k);
-    c[0] = m->p.x.min + k[0] * m->p.x.step;
-    c[1] = m->p.y.min + k[1] * m->p.y.step;
-    c[2] = m->p.z.min + k[2] * m->p.z.step;
-    c[3] = -M_PI + k[3] * (2.0 * M_PI / m->p.yaw_count);
-}
+void rsp_vi_state_coords(const rsp_vi_mesh_t *m, int s, double c[4]) { vi_coords(&m->p, s, c); }
 
 int rsp_vi_nearest_state(const rsp_vi_mesh_t *m, double x, double y, double z, double yaw)
 {

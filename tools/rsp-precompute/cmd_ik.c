@@ -31,95 +31,20 @@ static void usage(FILE *o)
             "  2 bad arguments.\n");
 }
 
-static int parse_num(const char *s, double *v)
-{
-    if (!strcmp(s, "pi")) {
-        *v = M_PI;
-        return 0;
-    }
-    if (!strcmp(s, "-pi")) {
-        *v = -M_PI;
-        return 0;
-    }
-    return cli_parse_double(s, v);
-}
-
-/* MIN:MAX:STEP -> axis. yaw: a 2 pi span is periodic. */
+/* MIN:MAX:STEP -> IK table axis (pc_parse_range). */
 static int parse_range(const char *flag, const char *s, int is_yaw, rsp_ik_axis_t *ax)
 {
-    char buf[256];
-    if (strlen(s) >= sizeof buf) {
-        cli_error(PROG, "%s: value too long", flag);
+    pc_range_t r;
+    if (pc_parse_range(PROG, flag, s, is_yaw, &r))
         return -1;
-    }
-    strcpy(buf, s);
-    char *a = buf, *b = strchr(a, ':'), *c = b ? strchr(b + 1, ':') : NULL;
-    if (!b || !c || strchr(c + 1, ':')) {
-        cli_error(PROG, "%s expects MIN:MAX:STEP, got '%s'", flag, s);
-        return -1;
-    }
-    *b++ = 0;
-    *c++ = 0;
-    double lo, hi, st;
-    if (parse_num(a, &lo) || parse_num(b, &hi) || parse_num(c, &st)) {
-        cli_error(PROG, "%s expects three finite numbers MIN:MAX:STEP, got '%s'", flag, s);
-        return -1;
-    }
-    if (!(lo < hi)) {
-        cli_error(PROG, "%s: MIN (%g) must be less than MAX (%g)", flag, lo, hi);
-        return -1;
-    }
-    if (!(st > 0)) {
-        cli_error(PROG, "%s: STEP must be > 0, got %g", flag, st);
-        return -1;
-    }
-    const double n = (hi - lo) / st, ni = floor(n + 0.5);
-    if (fabs(n - ni) > 1e-6 || ni < 1) {
-        cli_error(PROG, "%s: MAX - MIN (%g) is not a whole number of steps of %g", flag, hi - lo,
-                  st);
-        return -1;
-    }
-    if (ni > 100000) {
-        cli_error(PROG, "%s: %.0f steps is too many (at most 100000)", flag, ni);
-        return -1;
-    }
-    const int periodic = is_yaw && fabs((hi - lo) - 2.0 * M_PI) <= 1e-6;
-    ax->min = lo;
-    ax->periodic = periodic;
-    /* The step is re-derived from the span so typed decimals of e.g. 2pi/48
-     * give the exact grid; the count is what was asked for. */
-    ax->step = periodic ? 2.0 * M_PI / ni : (hi - lo) / ni;
-    ax->count = (uint32_t)(periodic ? ni : ni + 1);
-    if (ax->count < 2) {
-        cli_error(PROG, "%s: the grid needs at least 2 points", flag);
-        return -1;
-    }
+    ax->min = r.min;
+    ax->step = r.step;
+    ax->count = (uint32_t)r.count;
+    ax->periodic = r.periodic;
     return 0;
 }
 
-typedef struct progress {
-    int tty;
-    double t0, last;
-    int printed;
-} progress_t;
-
-static void on_progress(void *ctx, uint64_t done, uint64_t total)
-{
-    progress_t *p = ctx;
-    if (!p->tty)
-        return;
-    const double t = pc_now_s();
-    if (done < total && t - p->last < 0.2) /* at most 5 updates per second */
-        return;
-    p->last = t;
-    const double f = total ? (double)done / (double)total : 1.0;
-    const double el = t - p->t0;
-    if (f > 0.0 && done < total)
-        fprintf(stderr, "\r%s: %5.1f%%  ETA %5.1f s ", PROG, 100.0 * f, el * (1.0 - f) / f);
-    else
-        fprintf(stderr, "\r%s: %5.1f%%  %5.1f s      ", PROG, 100.0 * f, el);
-    p->printed = 1;
-}
+static void on_progress(void *ctx, uint64_t done, uint64_t total) { pc_progress(ctx, "", done, total); }
 
 int cmd_ik(int argc, char **argv)
 {
@@ -202,13 +127,13 @@ int cmd_ik(int argc, char **argv)
     if (!model)
         return 1;
     rsp_err_t err;
-    progress_t pr = {isatty(2) && !quiet, pc_now_s(), 0.0, 0};
+    pc_progress_t pr;
+    pc_progress_init(&pr, PROG, quiet);
     bp.progress = on_progress;
     bp.progress_ctx = &pr;
     rsp_ik_build_stats_t st;
     const int rc = rsp_ik_table_build(model, &bp, out, &st, &err);
-    if (pr.printed)
-        fputc('\n', stderr);
+    pc_progress_end(&pr);
     rsp_model_destroy(model);
     if (rc) {
         cli_error(PROG, "%s", err.message);

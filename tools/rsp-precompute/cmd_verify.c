@@ -1,6 +1,8 @@
-/* rsp-precompute verify FILE: full validation of an IK table against the
- * default model (container checks of tables/FORMAT.md plus the IK layout of
- * rsp_ik_table_open), then the header and an IK summary on stdout. */
+/* rsp-precompute verify FILE: full validation of a table against the
+ * default model (container checks of tables/FORMAT.md plus the layout
+ * checks of its kind: rsp_ik_table_open for IK tables, rsp_vi_table_open on
+ * the value/policy pair for VI tables), then the header and a summary. */
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -9,14 +11,59 @@
 #include "common.h"
 #include "rsp/rsp_ik_table.h"
 #include "rsp/rsp_table_file.h"
+#include "rsp/rsp_vi_table.h"
 
 static const char *PROG = "rsp-precompute verify";
+
+/* A VI table: find its sibling by the file name and check the pair. */
+static int verify_vi(const rsp_model_t *model, const char *path, uint32_t kind)
+{
+    const char *mine = kind == RSP_TABLE_KIND_VI_VALUE ? ".value.rspt" : ".policy.rspt";
+    const char *other = kind == RSP_TABLE_KIND_VI_VALUE ? ".policy.rspt" : ".value.rspt";
+    const size_t n = strlen(path), m = strlen(mine);
+    if (n <= m || strcmp(path + n - m, mine) || n - m + 16 > 4096) {
+        cli_error(PROG, "INVALID: %s: a VI table must be named PREFIX%s (its pair is PREFIX%s)", path, mine,
+                  other);
+        return 1;
+    }
+    char sib[4096];
+    snprintf(sib, sizeof sib, "%.*s%s", (int)(n - m), path, other);
+    const char *vp = kind == RSP_TABLE_KIND_VI_VALUE ? path : sib;
+    const char *pp = kind == RSP_TABLE_KIND_VI_VALUE ? sib : path;
+    rsp_err_t err;
+    rsp_vi_table_t *t = NULL;
+    if (rsp_vi_table_open(model, vp, pp, &t, &err) != 0) {
+        cli_error(PROG, "INVALID: %s", err.message);
+        return 1;
+    }
+    rsp_table_t *c = NULL;
+    if (rsp_table_open(path, kind, NULL, &c, &err) == 0) {
+        rsp_table_print_header(c, path, stdout);
+        rsp_table_close(c);
+    }
+    printf("VI table pair: family %d, step height %.3f m, ground_z %.3f m, v_max %.3f rad/s\n",
+           rsp_vi_table_family(t), rsp_vi_table_step_height(t), rsp_vi_table_ground_z(t), rsp_vi_table_v_max(t));
+    for (int k = 0; k < rsp_vi_table_length_count(t); k++) {
+        rsp_swing_path_t sw;
+        double v = NAN;
+        if (rsp_vi_table_has_path(t, k) && rsp_vi_table_swing(t, k, rsp_vi_table_v_max(t), &sw, &v) == 0)
+            printf("  L %.3f m: start x %.3f, end x %.3f, %d waypoints, VI value %.4f s\n", rsp_vi_table_length(t, k),
+                   sw.w[0][0], sw.w[sw.n - 1][0], sw.n, v);
+        else
+            printf("  L %.3f m: no feasible pair\n", rsp_vi_table_length(t, k));
+    }
+    printf("OK %s (with %s)\n", path, sib);
+    rsp_vi_table_close(t);
+    return 0;
+}
 
 int cmd_verify(int argc, char **argv)
 {
     if (argc == 2 && (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h"))) {
         printf("usage: rsp-precompute verify FILE\n"
-               "  Validates FILE (an IK table, kind 1) against the default robot model:\n"
+               "  Validates FILE against the default robot model: an IK table (kind 1), or\n"
+               "  one of a VI pair PREFIX.value.rspt / PREFIX.policy.rspt (kinds 2, 3; both\n"
+               "  files are checked together):\n"
                "  exit 0 valid, 1 invalid (message on stderr), 2 bad arguments.\n");
         return 0;
     }
@@ -29,6 +76,22 @@ int cmd_verify(int argc, char **argv)
     if (!model)
         return 1;
     rsp_err_t err;
+    /* The kind decides the layout checks. */
+    {
+        rsp_table_t *any = NULL;
+        if (rsp_table_open(path, 0, NULL, &any, &err) != 0) {
+            cli_error(PROG, "INVALID: %s", err.message);
+            rsp_model_destroy(model);
+            return 1;
+        }
+        const uint32_t kind = rsp_table_header(any)->kind;
+        rsp_table_close(any);
+        if (kind == RSP_TABLE_KIND_VI_VALUE || kind == RSP_TABLE_KIND_VI_POLICY) {
+            const int rc = verify_vi(model, path, kind);
+            rsp_model_destroy(model);
+            return rc;
+        }
+    }
     rsp_ik_table_t *t = NULL;
     if (rsp_ik_table_open(model, path, &t, &err) != 0) {
         cli_error(PROG, "INVALID: %s", err.message);

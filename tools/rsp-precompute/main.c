@@ -3,6 +3,7 @@
  *   rsp-precompute ik --family F --out FILE [grid flags]
  *   rsp-precompute verify FILE
  *   rsp-precompute workspace ...
+ *   rsp-precompute vi --family F --step-height H --vmax V --out PREFIX
  * Exit codes: 0 ok, 1 runtime failure, 2 bad arguments. */
 #include <stdio.h>
 #include <string.h>
@@ -16,6 +17,7 @@ static void usage(FILE *o)
                "                         [--z ...] [--yaw ...] [--pitch ...] [--threads N]\n"
                "       rsp-precompute verify FILE\n"
                "       rsp-precompute workspace ...\n"
+               "       rsp-precompute vi --family F --step-height H --vmax V --out PREFIX\n"
                "       rsp-precompute SUBCOMMAND --help\n"
                "  Exit status: 0 ok, 1 failure, 2 bad arguments.\n");
 }
@@ -37,7 +39,9 @@ int main(int argc, char **argv)
         return cmd_verify(argc - 1, argv + 1);
     if (!strcmp(sub, "workspace"))
         return cmd_workspace(argc - 1, argv + 1);
-    cli_error("rsp-precompute", "unknown subcommand '%s' (expected ik, verify or workspace)", sub);
+    if (!strcmp(sub, "vi"))
+        return cmd_vi(argc - 1, argv + 1);
+    cli_error("rsp-precompute", "unknown subcommand '%s' (expected ik, vi, verify or workspace)", sub);
     usage(stderr);
     return CLI_EXIT_USAGE;
 }

@@ -6,9 +6,14 @@
  *
  * Goals: every VALID mesh state at the top of the lift (z = ground_z + H)
  * on the stance line y = stance_y, any x and yaw; one value iteration per
- * goal. Starts: the states on the same line at x_e - L, any yaw. For each L
- * the `candidates` pairs with the smallest VI value (the swing's free-part
- * time on the mesh) are turned into swing paths (the policy's states as
+ * goal. Starts: the states on the same line at x_e - L, any yaw. Both ends
+ * must also be reachable on the ground below them (liftoff and touchdown
+ * poses: the family's IK within limits and collision-free). For each L and
+ * start x the 3 pairs with the smallest VI value (the swing's free-part
+ * time on the mesh) are kept; up to `candidates` of them are evaluated, first
+ * every start x's best (by value), then every second best, so the
+ * evaluations spread over the start positions. Each is turned into a swing
+ * path (the policy's states as
  * waypoints, thinned evenly to at most RSP_SWING_MAX_WAYPOINTS, yaw
  * unwrapped, pitch 0) and evaluated as whole crawl cycles (rsp_crawl.h:
  * dense swing time with lift and lower, body shifts, every check); the
@@ -37,7 +42,7 @@ typedef struct rsp_crawl_vi_params {
     void *progress_ctx;
 } rsp_crawl_vi_params_t;
 
-/* Defaults: y -0.45, L 0.32..0.96 in 0.08 steps (9 lengths), 24 candidates. */
+/* Defaults: y -0.45, L 0.32..0.96 in 0.04 steps (17 lengths), 24 candidates. */
 void rsp_crawl_vi_params_default(rsp_crawl_vi_params_t *p);
 
 typedef struct rsp_crawl_vi_entry {

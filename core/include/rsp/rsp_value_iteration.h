@@ -75,7 +75,7 @@ typedef struct rsp_vi_params {
 } rsp_vi_params_t;
 
 /* Defaults: family RSP_IK_PAPER_8TH_FAMILY, v_max 1, H 0.06, ground_z -0.70;
- * x 0.00..1.00, y -0.77..-0.37, z from ground_z + H, 4 levels, all step
+ * x -0.20..1.00, y -0.77..-0.37, z from ground_z + H, 4 levels, all step
  * 0.04 m; 24 yaws (15 deg); radii 0.04, 0.08, 0.12 m; 8 azimuths;
  * elevations -45, 0, +45 deg; yaw changes up to 2 steps; ratio 20; margin
  * 0.01 m; 2 threads. Call rsp_vi_params_set_height after changing H or
