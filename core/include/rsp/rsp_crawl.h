@@ -92,7 +92,8 @@ int rsp_crawl_plan_build(const rsp_model_t *model, const rsp_crawl_params_t *par
 
 /* A built, feasible plan at time t >= 0 (periodic: cycle c = floor(t / T)
  * adds c L to the body x). Joints linear between dense samples, so every
- * joint's speed is at most v_max. body = (x, y, z, yaw) of B in the world
+ * joint's speed is at most v_max (stance feet are exact at the dense
+ * samples and move by microns in between). body = (x, y, z, yaw) of B in the world
  * (ground at z = 0, start of the cycle at x = 0). phase: 0..7 as above;
  * stance_mask: bit limb set when that foot is on the ground. No allocation.
  * Returns 0, RSP_EINVAL (no feasible plan, t < 0 or not finite). */
