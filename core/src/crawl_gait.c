@@ -23,6 +23,9 @@ struct rsp_crawl_plan {
     rsp_data_t *data;
     double (*sq)[RSP_NUM_LIMBS][RSP_LIMB_JOINTS]; /* shift samples (FR-equivalent joints) */
     double (*leg)[RSP_LIMB_JOINTS];               /* one leg's path for the smoothness check */
+    double (*swq)[RSP_LIMB_JOINTS];               /* a swing given as samples, and its times */
+    double *swt;
+    int *swpart;
 };
 
 /* Swing order and, per limb, whether it is a rear leg. */
@@ -57,8 +60,11 @@ int rsp_crawl_plan_create(const rsp_model_t *model, int capacity, rsp_crawl_plan
     p->phase = malloc(sizeof *p->phase * (size_t)capacity);
     p->sq = malloc(sizeof *p->sq * (size_t)capacity);
     p->leg = malloc(sizeof *p->leg * (size_t)capacity);
+    p->swq = malloc(sizeof *p->swq * (size_t)capacity);
+    p->swt = malloc(sizeof *p->swt * (size_t)capacity);
+    p->swpart = malloc(sizeof *p->swpart * (size_t)capacity);
     int rc = RSP_OK;
-    if (!p->t || !p->bx || !p->q || !p->phase || !p->sq || !p->leg)
+    if (!p->t || !p->bx || !p->q || !p->phase || !p->sq || !p->leg || !p->swq || !p->swt || !p->swpart)
         rc = rsp_err_set(err, RSP_ENOMEM, "crawl plan: out of memory (%d samples)", capacity);
     if (!rc)
         rc = rsp_swing_work_create(capacity, &p->sw, err);
@@ -82,6 +88,9 @@ void rsp_crawl_plan_destroy(rsp_crawl_plan_t *p)
     free(p->phase);
     free(p->sq);
     free(p->leg);
+    free(p->swq);
+    free(p->swt);
+    free(p->swpart);
     rsp_swing_work_destroy(p->sw);
     rsp_data_destroy(p->data);
     free(p);
@@ -322,9 +331,9 @@ static int verify(const gait_t *g, rsp_crawl_plan_t *p, rsp_crawl_report_t *r)
     return RSP_OK;
 }
 
-int rsp_crawl_plan_build(const rsp_model_t *model, const rsp_crawl_params_t *P,
-                         const rsp_swing_path_t *path, const double *q_hint, rsp_crawl_plan_t *p,
-                         rsp_crawl_report_t *r, rsp_err_t *err)
+/* Common input checks; fills g. */
+static int prepare(const rsp_model_t *model, const rsp_crawl_params_t *P, const rsp_swing_path_t *path,
+                   rsp_crawl_plan_t *p, rsp_crawl_report_t *r, gait_t *gout, rsp_err_t *err)
 {
     if (!model || !P || !path || !p || !r)
         return rsp_err_set(err, RSP_EINVAL, "crawl: NULL argument");
@@ -348,32 +357,29 @@ int rsp_crawl_plan_build(const rsp_model_t *model, const rsp_crawl_params_t *P,
                            "crawl: the swing must land at the y it lifted from (%.6f vs %.6f): the "
                            "body moves in x only",
                            g.ys, path->w[path->n - 1][1]);
-    rsp_swing_report_t sr;
-    int rc = rsp_swing_evaluate(model, &P->swing, path, q_hint, NULL, p->sw, &sr, err);
-    if (rc)
-        return rc;
     r->step_length = g.L;
     r->psi_s = g.psi_s;
     r->psi_e = g.psi_e;
-    r->t_swing = sr.t_total;
-    r->t_lift = sr.t_lift;
-    r->t_free = sr.t_free;
-    r->t_lower = sr.t_lower;
-    if (!sr.feasible) {
-        snprintf(r->reason, sizeof r->reason, "swing: %s", sr.reason);
-        return RSP_OK;
-    }
-    const double(*swq)[RSP_LIMB_JOINTS];
-    const double *swt;
-    const int nsw = rsp_swing_samples(p->sw, &swq, &swt, NULL, NULL);
-    /* swq/swt point into the swing work, which nothing below overwrites. */
+    *gout = g;
+    return RSP_OK;
+}
+
+/* The cycle around a checked FR swing (samples swq, times swt, q_start =
+ * swq[0]): stance legs, shifts, swings of all four legs, then verify. */
+static int assemble(const gait_t *gp, rsp_crawl_plan_t *p, const double (*swq)[RSP_LIMB_JOINTS],
+                    const double *swt, int nsw, rsp_crawl_report_t *r, rsp_err_t *err)
+{
+    const gait_t g = *gp;
+    const rsp_model_t *model = g.m;
+    const rsp_crawl_params_t *P = g.P;
+    int rc;
     double X[4], qf[RSP_NUM_LIMBS][RSP_LIMB_JOINTS];
     X[RSP_LIMB_FR] = g.xs + 0.25 * g.L;
     X[RSP_LIMB_RL] = g.xe - 0.5 * g.L;
     X[RSP_LIMB_FL] = g.xs + 0.75 * g.L;
     X[RSP_LIMB_RR] = g.xs;
     for (int l = 0; l < RSP_NUM_LIMBS; l++) {
-        memcpy(qf[l], sr.q_start, sizeof qf[l]);
+        memcpy(qf[l], swq[0], sizeof qf[l]);
         if (stance_track(&g, g.xs, X[l], qf[l])) {
             snprintf(r->reason, sizeof r->reason, "no stance IK of family %d along x %.3f..%.3f",
                      P->swing.family, g.xs, X[l]);
@@ -454,6 +460,71 @@ int rsp_crawl_plan_build(const rsp_model_t *model, const rsp_crawl_params_t *P,
 range:
     p->n = 0;
     return rsp_err_set(err, RSP_ERANGE, "crawl: more than %d dense samples per cycle", p->cap);
+}
+
+
+int rsp_crawl_plan_build(const rsp_model_t *model, const rsp_crawl_params_t *P,
+                         const rsp_swing_path_t *path, const double *q_hint, rsp_crawl_plan_t *p,
+                         rsp_crawl_report_t *r, rsp_err_t *err)
+{
+    gait_t g;
+    int rc = prepare(model, P, path, p, r, &g, err);
+    if (rc)
+        return rc;
+    rsp_swing_report_t sr;
+    rc = rsp_swing_evaluate(model, &P->swing, path, q_hint, NULL, p->sw, &sr, err);
+    if (rc)
+        return rc;
+    r->t_swing = sr.t_total;
+    r->t_lift = sr.t_lift;
+    r->t_free = sr.t_free;
+    r->t_lower = sr.t_lower;
+    if (!sr.feasible) {
+        snprintf(r->reason, sizeof r->reason, "swing: %s", sr.reason);
+        return RSP_OK;
+    }
+    const double(*swq)[RSP_LIMB_JOINTS];
+    const double *swt;
+    const int nsw = rsp_swing_samples(p->sw, &swq, &swt, NULL, NULL);
+    /* swq/swt point into the swing work, which nothing below overwrites. */
+    return assemble(&g, p, swq, swt, nsw, r, err);
+}
+
+int rsp_crawl_plan_build_samples(const rsp_model_t *model, const rsp_crawl_params_t *P,
+                                 const rsp_swing_path_t *ends, int n, const double (*q)[RSP_LIMB_JOINTS],
+                                 const int *part, rsp_crawl_plan_t *p, rsp_crawl_report_t *r, rsp_err_t *err)
+{
+    gait_t g;
+    int rc = prepare(model, P, ends, p, r, &g, err);
+    if (rc)
+        return rc;
+    if (!q || !part || n < 3 || n > p->cap)
+        return rsp_err_set(err, RSP_EINVAL, "crawl: %d swing samples (3..%d) or NULL", n, p->cap);
+    for (int i = 0; i < n; i++) {
+        memcpy(p->swq[i], q[i], sizeof p->swq[i]);
+        p->swpart[i] = part[i];
+    }
+    rsp_swing_report_t sr;
+    rc = rsp_swing_verify_samples(model, &P->swing, NULL, n, (const double(*)[RSP_LIMB_JOINTS])p->swq, p->swpart,
+                                  p->swt, &sr, err);
+    if (rc)
+        return rc;
+    r->t_swing = sr.t_total;
+    r->t_lift = sr.t_lift;
+    r->t_free = sr.t_free;
+    r->t_lower = sr.t_lower;
+    /* The samples must start and end at the ends the stance legs use. */
+    rsp_foot_pose_t a, b;
+    rsp_limb_fk_pose(model, RSP_LIMB_FR, q[0], &a, NULL);
+    rsp_limb_fk_pose(model, RSP_LIMB_FR, q[n - 1], &b, NULL);
+    if (fabs(a.j7[0] - g.xs) > 1e-6 || fabs(a.j7[1] - g.ys) > 1e-6 || fabs(wrap_pi(a.yaw - g.psi_s)) > 1e-6 ||
+        fabs(b.j7[0] - g.xe) > 1e-6 || fabs(b.j7[1] - g.ys) > 1e-6 || fabs(wrap_pi(b.yaw - g.psi_e)) > 1e-6)
+        return rsp_err_set(err, RSP_EINVAL, "crawl: the swing samples do not start and end at the path's footholds");
+    if (!sr.feasible) {
+        snprintf(r->reason, sizeof r->reason, "swing: %s", sr.reason);
+        return RSP_OK;
+    }
+    return assemble(&g, p, (const double(*)[RSP_LIMB_JOINTS])p->swq, p->swt, n, r, err);
 }
 
 int rsp_crawl_plan_sample(const rsp_crawl_plan_t *p, double t, double q[RSP_NUM_JOINTS], double body[4],

@@ -190,11 +190,10 @@ static const char *part_name(int part) { return part == 0 ? "lift" : part == 1 ?
 /* Times per part and the checks at every sample of w. Returns 0 or an
  * error from the smoothness check's parameter validation. */
 static int check_samples(const rsp_model_t *model, const rsp_swing_params_t *p,
-                         const rsp_swing_obstacles_t *obs, const rsp_swing_work_t *w,
-                         rsp_swing_report_t *rep, rsp_err_t *err)
+                         const rsp_swing_obstacles_t *obs, int n, const double (*q)[RSP_LIMB_JOINTS],
+                         const double *t, const int *part, rsp_swing_report_t *rep, rsp_err_t *err)
 {
     int rc;
-    const int n = w->n;
     rep->t_lift = rep->t_free = rep->t_lower = 0.0;
     rep->samples = n;
     rep->min_standoff = INFINITY;
@@ -204,30 +203,30 @@ static int check_samples(const rsp_model_t *model, const rsp_swing_params_t *p,
     char why[160] = "";
     for (int i = 0; i < n; i++) {
         if (i > 0) {
-            const double dt = w->t[i] - w->t[i - 1];
-            if (w->part[i] == 0)
+            const double dt = t[i] - t[i - 1];
+            if (part[i] == 0)
                 rep->t_lift += dt;
-            else if (w->part[i] == 1)
+            else if (part[i] == 1)
                 rep->t_free += dt;
             else
                 rep->t_lower += dt;
         }
         rsp_limb_frames_t f;
-        rsp_limb_fk(model, RSP_LIMB_FR, w->q[i], &f);
-        if (w->part[i] == 1) {
+        rsp_limb_fk(model, RSP_LIMB_FR, q[i], &f);
+        if (part[i] == 1) {
             const double x7z = f.R[6][6]; /* z component of the foot axis x7 */
             const double low = f.sole[2] - rf * sqrt(fmax(0.0, 1.0 - x7z * x7z));
             const double so = low - (zg + p->step_height);
             rep->min_standoff = fmin(rep->min_standoff, so);
             if (so < -p->standoff_tol && first_fail < 0) {
                 first_fail = i;
-                snprintf(why, sizeof why, "sole %.4f m below the standoff height at sample %d (%.3f, %.3f, %.3f)",
-                         -so, i, w->pose[i][0], w->pose[i][1], w->pose[i][2]);
+                snprintf(why, sizeof why, "sole %.4f m below the standoff height at sample %d (J7 %.3f, %.3f, %.3f)",
+                         -so, i, f.j7[0], f.j7[1], f.j7[2]);
             }
         }
-        if (!rsp_within_limits(model, w->q[i]) && first_fail < 0) {
+        if (!rsp_within_limits(model, q[i]) && first_fail < 0) {
             first_fail = i;
-            snprintf(why, sizeof why, "joint limit exceeded at sample %d (%s part)", i, part_name(w->part[i]));
+            snprintf(why, sizeof why, "joint limit exceeded at sample %d (%s part)", i, part_name(part[i]));
         }
         rsp_limb_capsules_t c;
         rsp_limb_capsules(model, &f, &c);
@@ -244,14 +243,14 @@ static int check_samples(const rsp_model_t *model, const rsp_swing_params_t *p,
         if (!(d > p->coll_margin) && first_fail < 0) {
             first_fail = i;
             snprintf(why, sizeof why, "clearance %.4f m to %s at sample %d (%s part), margin %.3f", d, what, i,
-                     part_name(w->part[i]), p->coll_margin);
+                     part_name(part[i]), p->coll_margin);
         }
     }
-    rep->t_total = w->t[n - 1];
-    memcpy(rep->q_start, w->q[0], sizeof rep->q_start);
-    memcpy(rep->q_end, w->q[n - 1], sizeof rep->q_end);
+    rep->t_total = t[n - 1];
+    memcpy(rep->q_start, q[0], sizeof rep->q_start);
+    memcpy(rep->q_end, q[n - 1], sizeof rep->q_end);
     rsp_smoothness_report_t sm;
-    rc = rsp_check_joint_path(model, RSP_LIMB_FR, (const double(*)[RSP_LIMB_JOINTS])w->q, n, NULL,
+    rc = rsp_check_joint_path(model, RSP_LIMB_FR, q, n, NULL,
                               &p->smooth, &sm);
     if (rc)
         return rsp_err_set(err, rc, "swing: smoothness parameters rejected");
@@ -382,7 +381,7 @@ int rsp_swing_evaluate(const rsp_model_t *model, const rsp_swing_params_t *p,
         const double t = w->t[w->n - 1];
         rep->refinements = level;
         if (level == 0) {
-            rc = check_samples(model, p, obs, w, rep, err);
+            rc = check_samples(model, p, obs, w->n, (const double(*)[RSP_LIMB_JOINTS])w->q, w->t, w->part, rep, err);
             if (rc || !rep->feasible)
                 return rc;
         }
@@ -396,8 +395,76 @@ int rsp_swing_evaluate(const rsp_model_t *model, const rsp_swing_params_t *p,
         t_prev = t;
         scale *= 2;
     }
-    rc = check_samples(model, p, obs, w, rep, err);
+    rc = check_samples(model, p, obs, w->n, (const double(*)[RSP_LIMB_JOINTS])w->q, w->t, w->part, rep, err);
     if (rc)
         return rc;
+    return RSP_OK;
+}
+
+int rsp_swing_verify_samples(const rsp_model_t *model, const rsp_swing_params_t *p,
+                             const rsp_swing_obstacles_t *obs, int n, const double (*q)[RSP_LIMB_JOINTS],
+                             const int *part, double *t, rsp_swing_report_t *rep, rsp_err_t *err)
+{
+    if (!model || !p || !q || !part || !t || !rep || n < 3)
+        return rsp_err_set(err, RSP_EINVAL, "swing verify: NULL argument or %d samples", n);
+    memset(rep, 0, sizeof *rep);
+    int rc = check_params(p, err);
+    if (rc)
+        return rc;
+    if (obs && (obs->n < 0 || obs->n > 3))
+        return rsp_err_set(err, RSP_EINVAL, "swing verify: %d obstacle limbs (0..3)", obs->n);
+    for (int i = 0; i < n; i++) {
+        if (part[i] < 0 || part[i] > 2 || (i > 0 && part[i] < part[i - 1]))
+            return rsp_err_set(err, RSP_EINVAL, "swing verify: parts must run lift, free, lower (sample %d)", i);
+        for (int j = 0; j < RSP_LIMB_JOINTS; j++)
+            if (!isfinite(q[i][j]))
+                return rsp_err_set(err, RSP_EINVAL, "swing verify: joint %d of sample %d is not finite", j, i);
+    }
+    t[0] = 0.0;
+    for (int i = 1; i < n; i++) {
+        double dq = 0.0;
+        for (int j = 0; j < RSP_LIMB_JOINTS; j++)
+            dq = fmax(dq, fabs(q[i][j] - q[i - 1][j]));
+        t[i] = t[i - 1] + dq / p->v_max;
+    }
+    /* Independent of how the samples were made: the family at every sample,
+     * the lift and lower vertical with the orientation fixed, both ends on
+     * the ground, the top of the lift and of the lower at the standoff. */
+    rsp_foot_pose_t first, last, ref;
+    rsp_limb_fk_pose(model, RSP_LIMB_FR, q[0], &first, NULL);
+    rsp_limb_fk_pose(model, RSP_LIMB_FR, q[n - 1], &last, NULL);
+    char why[160] = "";
+    int bad = -1;
+    if (fabs(first.j7[2] - p->ground_z) > 1e-6 || fabs(last.j7[2] - p->ground_z) > 1e-6 || fabs(first.pitch) > 1e-6 ||
+        fabs(last.pitch) > 1e-6 || fabs(first.roll) > 1e-6 || fabs(last.roll) > 1e-6) {
+        bad = 0;
+        snprintf(why, sizeof why, "the swing does not start and end with the foot flat on the ground");
+    }
+    for (int i = 0; i < n && bad < 0; i++) {
+        if (rsp_ik_family(model, RSP_LIMB_FR, q[i]) != p->family) {
+            bad = i;
+            snprintf(why, sizeof why, "sample %d (%s part) is not in family %d", i, part_name(part[i]), p->family);
+            break;
+        }
+        if (part[i] == 1)
+            continue;
+        rsp_foot_pose_t fp;
+        rsp_limb_fk_pose(model, RSP_LIMB_FR, q[i], &fp, NULL);
+        ref = part[i] == 0 ? first : last;
+        if (fabs(fp.j7[0] - ref.j7[0]) > 1e-6 || fabs(fp.j7[1] - ref.j7[1]) > 1e-6 ||
+            fabs(wrap_pi(fp.yaw - ref.yaw)) > 1e-6 || fabs(fp.pitch) > 1e-6 || fabs(fp.roll) > 1e-6 ||
+            fp.j7[2] < p->ground_z - 1e-6 || fp.j7[2] > p->ground_z + p->step_height + 1e-6) {
+            bad = i;
+            snprintf(why, sizeof why, "sample %d of the %s is not on the vertical segment above the foothold", i,
+                     part_name(part[i]));
+        }
+    }
+    rc = check_samples(model, p, obs, n, q, t, part, rep, err);
+    if (rc)
+        return rc;
+    if (bad >= 0) {
+        rep->feasible = 0;
+        snprintf(rep->reason, sizeof rep->reason, "%s", why);
+    }
     return RSP_OK;
 }

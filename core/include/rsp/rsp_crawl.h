@@ -90,6 +90,16 @@ int rsp_crawl_plan_build(const rsp_model_t *model, const rsp_crawl_params_t *par
                          const rsp_swing_path_t *path, const double *q_hint,
                          rsp_crawl_plan_t *plan, rsp_crawl_report_t *report, rsp_err_t *err);
 
+/* The same for a swing given as dense FR joint samples (e.g. polished,
+ * rsp_swing_polish.h) with their parts (0 lift, 1 free, 2 lower): they are
+ * checked by rsp_swing_verify_samples (times by the saturation rule) and
+ * must start and end at the footholds and yaws of `ends` (its first and last
+ * waypoints; its foot_yaw is the sole heading). Copied into the plan. */
+int rsp_crawl_plan_build_samples(const rsp_model_t *model, const rsp_crawl_params_t *params,
+                                 const rsp_swing_path_t *ends, int n,
+                                 const double (*q)[RSP_LIMB_JOINTS], const int *part,
+                                 rsp_crawl_plan_t *plan, rsp_crawl_report_t *report, rsp_err_t *err);
+
 /* A built, feasible plan at time t >= 0 (periodic: cycle c = floor(t / T)
  * adds c L to the body x). Joints linear between dense samples, so every
  * joint's speed is at most v_max (stance feet are exact at the dense

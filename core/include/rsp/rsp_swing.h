@@ -118,6 +118,20 @@ int rsp_swing_evaluate(const rsp_model_t *model, const rsp_swing_params_t *param
 int rsp_swing_samples(const rsp_swing_work_t *work, const double (**q)[RSP_LIMB_JOINTS],
                       const double **t, const int **part, const double (**pose)[RSP_SWING_DIM]);
 
+/* The feasibility checks above on swing samples made elsewhere (e.g. the
+ * Ipopt polish, rsp_swing_polish.h): n samples of FR joints with their
+ * parts (0 lift, 1 free, 2 lower, in that order). Also checked, since the
+ * samples were not built from a path here: every sample in params->family
+ * (rsp_ik_family), the lift and lower on the vertical line above their
+ * footholds with the foot flat and the yaw fixed (1e-6 m / rad), the first
+ * and last samples flat on the ground. t (n, caller's) receives the times by
+ * the saturation rule; report->t_* and the verdict as for rsp_swing_evaluate
+ * (refinements 0). Returns 0, RSP_EINVAL. */
+int rsp_swing_verify_samples(const rsp_model_t *model, const rsp_swing_params_t *params,
+                             const rsp_swing_obstacles_t *obstacles, int n,
+                             const double (*q)[RSP_LIMB_JOINTS], const int *part, double *t,
+                             rsp_swing_report_t *report, rsp_err_t *err);
+
 /* Shape-preserving cubic through the path's waypoints (uniform knots): per
  * coordinate, between two knots it stays within their values, so a path
  * whose waypoints keep the standoff height never dips below it in between
