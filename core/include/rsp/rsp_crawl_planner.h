@@ -1,0 +1,88 @@
+/* The crawl planning pipeline (Ha & Byl sec. III.B-C and the Ipopt polish):
+ * from the value-iteration tables to a checked crawl plan, by one of four
+ * methods. Used by rsp-crawl, rsp-figures and the daemon.
+ *
+ *   vi                  the table's policy path for the step length
+ *                       (rsp_vi_table.h), evaluated as a crawl cycle;
+ *   gradient-vi         the randomized gradient search (Algorithm 1,
+ *                       rsp_gradient_search.h) started from it;
+ *   gradient-heuristic  the gradient search from the heuristic path (Fig.
+ *                       11), the start chosen by rsp_heuristic_swing_scan
+ *                       over start x (-0.10..0.40 m, 0.02 m), constant yaw
+ *                       (24) and bulges 0, 0.05, 0.10 m;
+ *   polish              the faster of gradient-vi and gradient-heuristic
+ *                       ("the best path found"), polished with Ipopt
+ *                       (rsp_swing_polish.h) against the FR swing's stance
+ *                       neighbours; falls back to the unpolished swing, and
+ *                       says so, when the polish does not help or fails.
+ * Step length: the requested one must be a table length (within half a
+ * table step); NAN picks the table length whose VI crawl is fastest. Every
+ * method's result is a feasible, checked cycle or an error saying why none
+ * was found. The table may have been built for another v_max (values scale
+ * as 1 / v_max, the policy does not change). */
+#ifndef RSP_CRAWL_PLANNER_H
+#define RSP_CRAWL_PLANNER_H
+
+#include "rsp/rsp_gradient_search.h"
+#include "rsp/rsp_swing_polish.h"
+#include "rsp/rsp_vi_table.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum rsp_crawl_method {
+    RSP_CRAWL_VI = 0,
+    RSP_CRAWL_GRADIENT_VI = 1,
+    RSP_CRAWL_GRADIENT_HEURISTIC = 2,
+    RSP_CRAWL_POLISH = 3
+} rsp_crawl_method_t;
+
+const char *rsp_crawl_method_name(rsp_crawl_method_t m); /* "vi", "gradient-vi", ... */
+int rsp_crawl_method_from_name(const char *name, rsp_crawl_method_t *m); /* 0 or RSP_EINVAL */
+
+typedef struct rsp_crawl_request {
+    rsp_crawl_method_t method;
+    double v_max;                 /* rad/s */
+    double step_length;           /* m, or NAN for the table's fastest */
+    rsp_gradient_params_t gradient;
+    rsp_polish_params_t polish;
+} rsp_crawl_request_t;
+
+/* Defaults: polish, v_max 1, the table's fastest length, default gradient
+ * and polish parameters. */
+void rsp_crawl_request_default(rsp_crawl_request_t *r);
+
+typedef struct rsp_crawl_result {
+    rsp_crawl_method_t method;
+    int length_index;
+    rsp_crawl_report_t report;    /* the returned cycle */
+    rsp_swing_path_t path;        /* its swing path (for polish: the path that was polished) */
+    double vi_value;              /* V(start) of the table at v_max, s */
+    double speed_vi;              /* m/s of the table's path as a cycle */
+    rsp_gradient_report_t grad_vi, grad_heuristic; /* when run */
+    int polish_from;              /* RSP_CRAWL_GRADIENT_VI or _HEURISTIC */
+    rsp_polish_report_t polish;   /* when run */
+    double seconds;               /* wall time of the run */
+} rsp_crawl_result_t;
+
+typedef struct rsp_crawl_planner rsp_crawl_planner_t;
+
+/* All scratch preallocated (capacity: dense samples per cycle). */
+int rsp_crawl_planner_create(const rsp_model_t *model, int capacity, rsp_crawl_planner_t **out,
+                             rsp_err_t *err);
+void rsp_crawl_planner_destroy(rsp_crawl_planner_t *planner);
+
+/* Plan. base: family, H and ground_z must match the table (checked); its
+ * v_max is replaced by the request's. Returns 0 with a feasible plan in
+ * rsp_crawl_planner_plan, RSP_EINVAL for bad input (named), RSP_EUNREACHABLE
+ * when the method found no feasible cycle (err says why). */
+int rsp_crawl_planner_run(rsp_crawl_planner_t *planner, const rsp_vi_table_t *table,
+                          const rsp_crawl_params_t *base, const rsp_crawl_request_t *request,
+                          rsp_crawl_result_t *result, rsp_err_t *err);
+const rsp_crawl_plan_t *rsp_crawl_planner_plan(const rsp_crawl_planner_t *planner);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,242 @@
+/* The crawl planning pipeline (rsp_crawl_planner.h). */
+#include "rsp/rsp_crawl_planner.h"
+#include "rsp/rsp_collision.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+struct rsp_crawl_planner {
+    const rsp_model_t *model;
+    rsp_crawl_plan_t *plan;
+    rsp_polish_work_t *polish;
+};
+
+static const char *NAMES[4] = {"vi", "gradient-vi", "gradient-heuristic", "polish"};
+
+const char *rsp_crawl_method_name(rsp_crawl_method_t m)
+{
+    return ((unsigned)m < 4u) ? NAMES[m] : "unknown";
+}
+
+int rsp_crawl_method_from_name(const char *name, rsp_crawl_method_t *m)
+{
+    for (int i = 0; name && m && i < 4; i++)
+        if (!strcmp(name, NAMES[i])) {
+            *m = (rsp_crawl_method_t)i;
+            return RSP_OK;
+        }
+    return RSP_EINVAL;
+}
+
+void rsp_crawl_request_default(rsp_crawl_request_t *r)
+{
+    if (!r)
+        return;
+    memset(r, 0, sizeof *r);
+    r->method = RSP_CRAWL_POLISH;
+    r->v_max = 1.0;
+    r->step_length = NAN;
+    rsp_gradient_params_default(&r->gradient);
+    rsp_polish_params_default(&r->polish);
+}
+
+int rsp_crawl_planner_create(const rsp_model_t *model, int capacity, rsp_crawl_planner_t **out, rsp_err_t *err)
+{
+    if (!model || !out)
+        return rsp_err_set(err, RSP_EINVAL, "crawl planner: NULL argument");
+    *out = NULL;
+    rsp_crawl_planner_t *p = calloc(1, sizeof *p);
+    if (!p)
+        return rsp_err_set(err, RSP_ENOMEM, "crawl planner: out of memory");
+    p->model = model;
+    int rc = rsp_crawl_plan_create(model, capacity, &p->plan, err);
+    if (!rc)
+        rc = rsp_polish_work_create(capacity, &p->polish, err);
+    if (rc) {
+        rsp_crawl_planner_destroy(p);
+        return rc;
+    }
+    *out = p;
+    return RSP_OK;
+}
+
+void rsp_crawl_planner_destroy(rsp_crawl_planner_t *p)
+{
+    if (!p)
+        return;
+    rsp_crawl_plan_destroy(p->plan);
+    rsp_polish_work_destroy(p->polish);
+    free(p);
+}
+
+const rsp_crawl_plan_t *rsp_crawl_planner_plan(const rsp_crawl_planner_t *p) { return p ? p->plan : NULL; }
+
+static double now_s(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+/* The FR swing's stance neighbours at its swing (phase 1 of the cycle in
+ * the plan): FL, RR and RL capsules, for the polish. */
+static void fr_neighbours(const rsp_model_t *m, const rsp_crawl_plan_t *plan, rsp_swing_obstacles_t *obs)
+{
+    const double *t, *bx;
+    const double(*q)[RSP_NUM_JOINTS];
+    const int *ph;
+    const int n = rsp_crawl_plan_dense(plan, &t, &bx, &q, &ph);
+    obs->n = 0;
+    for (int i = 0; i < n; i++)
+        if (ph[i] == 1) {
+            for (int l = 1; l < RSP_NUM_LIMBS; l++) {
+                rsp_limb_frames_t f;
+                rsp_limb_fk(m, (rsp_limb_t)l, &q[i][RSP_LIMB_JOINTS * l], &f);
+                rsp_limb_capsules(m, &f, &obs->limb[obs->n++]);
+            }
+            return;
+        }
+}
+
+int rsp_crawl_planner_run(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const rsp_crawl_params_t *base,
+                          const rsp_crawl_request_t *rq, rsp_crawl_result_t *res, rsp_err_t *err)
+{
+    const double t0 = now_s();
+    if (!P || !T || !base || !rq || !res)
+        return rsp_err_set(err, RSP_EINVAL, "crawl planner: NULL argument");
+    memset(res, 0, sizeof *res);
+    res->method = rq->method;
+    if ((unsigned)rq->method > 3u)
+        return rsp_err_set(err, RSP_EINVAL, "crawl planner: unknown method %d", (int)rq->method);
+    if (!(rq->v_max > 0.0 && rq->v_max <= 100.0))
+        return rsp_err_set(err, RSP_EINVAL, "crawl planner: v_max %g outside (0, 100] rad/s", rq->v_max);
+    if (base->swing.family != rsp_vi_table_family(T) ||
+        fabs(base->swing.step_height - rsp_vi_table_step_height(T)) > 1e-9 ||
+        fabs(base->swing.ground_z - rsp_vi_table_ground_z(T)) > 1e-9)
+        return rsp_err_set(err, RSP_EINVAL,
+                           "crawl planner: the table is for family %d, H %.3f m, ground_z %.3f m, not family %d, "
+                           "H %.3f m, ground_z %.3f m",
+                           rsp_vi_table_family(T), rsp_vi_table_step_height(T), rsp_vi_table_ground_z(T),
+                           base->swing.family, base->swing.step_height, base->swing.ground_z);
+    rsp_crawl_params_t C = *base;
+    C.swing.v_max = rq->v_max;
+    const rsp_model_t *m = P->model;
+    rsp_crawl_report_t rep;
+    int rc;
+    /* The step length: requested, or the table's fastest VI crawl. */
+    int k = -1;
+    if (isnan(rq->step_length)) {
+        double best = 0.0;
+        for (int i = 0; i < rsp_vi_table_length_count(T); i++) {
+            rsp_swing_path_t sw;
+            if (!rsp_vi_table_has_path(T, i) || rsp_vi_table_swing(T, i, rq->v_max, &sw, NULL))
+                continue;
+            if ((rc = rsp_crawl_plan_build(m, &C, &sw, NULL, P->plan, &rep, err)))
+                return rc;
+            if (rep.feasible && rep.speed_mps > best) {
+                best = rep.speed_mps;
+                k = i;
+            }
+        }
+        if (k < 0)
+            return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: no step length of the table gives a feasible crawl");
+    } else {
+        k = rsp_vi_table_find_length(T, rq->step_length);
+        if (k < 0)
+            return rsp_err_set(err, RSP_EINVAL, "crawl planner: step length %.3f m is not in the table (%.3f..%.3f m)",
+                               rq->step_length, rsp_vi_table_length(T, 0),
+                               rsp_vi_table_length(T, rsp_vi_table_length_count(T) - 1));
+        if (!rsp_vi_table_has_path(T, k))
+            return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: the table has no feasible pair for L = %.3f m",
+                               rsp_vi_table_length(T, k));
+    }
+    res->length_index = k;
+    rsp_swing_path_t vi_path;
+    if ((rc = rsp_vi_table_swing(T, k, rq->v_max, &vi_path, &res->vi_value)))
+        return rsp_err_set(err, rc, "crawl planner: table path of L = %.3f m unusable", rsp_vi_table_length(T, k));
+    if ((rc = rsp_crawl_plan_build(m, &C, &vi_path, NULL, P->plan, &rep, err)))
+        return rc;
+    res->speed_vi = rep.feasible ? rep.speed_mps : 0.0;
+    const double L = rsp_vi_table_length(T, k);
+    if (rq->method == RSP_CRAWL_VI) {
+        res->path = vi_path;
+        res->report = rep;
+        res->seconds = now_s() - t0;
+        if (!rep.feasible)
+            return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: the VI path of L = %.3f m is infeasible: %s", L,
+                               rep.reason);
+        return RSP_OK;
+    }
+    rsp_swing_path_t g_vi = vi_path, g_h = vi_path;
+    double v_gvi = 0.0, v_gh = 0.0;
+    if (rq->method == RSP_CRAWL_GRADIENT_VI || rq->method == RSP_CRAWL_POLISH) {
+        if ((rc = rsp_gradient_search(m, &C, &vi_path, &rq->gradient, P->plan, &g_vi, &res->grad_vi, err)))
+            return rc;
+        v_gvi = res->grad_vi.speed_best;
+    }
+    if (rq->method == RSP_CRAWL_GRADIENT_HEURISTIC || rq->method == RSP_CRAWL_POLISH) {
+        /* Start: the scan's best over start x, constant yaw and bulge. */
+        double best = -1.0;
+        rsp_swing_path_t start = vi_path;
+        static const double bulges[3] = {0.0, 0.05, 0.10};
+        for (int b = 0; b < 3; b++) {
+            rsp_swing_path_t h;
+            double v;
+            if ((rc = rsp_heuristic_swing_scan(m, &C, L, -0.10, 0.40, 0.02, vi_path.w[0][1], bulges[b], 7, 24, P->plan,
+                                               &h, &v, err)))
+                return rc;
+            if (v > best) {
+                best = v;
+                start = h;
+            }
+        }
+        if ((rc = rsp_gradient_search(m, &C, &start, &rq->gradient, P->plan, &g_h, &res->grad_heuristic, err)))
+            return rc;
+        v_gh = res->grad_heuristic.speed_best;
+    }
+    if (rq->method == RSP_CRAWL_GRADIENT_VI || rq->method == RSP_CRAWL_GRADIENT_HEURISTIC) {
+        const int h = rq->method == RSP_CRAWL_GRADIENT_HEURISTIC;
+        res->path = h ? g_h : g_vi;
+        if ((rc = rsp_crawl_plan_build(m, &C, &res->path, NULL, P->plan, &res->report, err)))
+            return rc;
+        res->seconds = now_s() - t0;
+        if (!res->report.feasible)
+            return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: %s found no feasible cycle at L = %.3f m%s",
+                               NAMES[rq->method], L, h ? " (no feasible heuristic start)" : "");
+        return RSP_OK;
+    }
+    /* Polish the best path found. */
+    if (v_gvi <= 0.0 && v_gh <= 0.0)
+        return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: nothing feasible to polish at L = %.3f m", L);
+    res->polish_from = v_gh > v_gvi ? RSP_CRAWL_GRADIENT_HEURISTIC : RSP_CRAWL_GRADIENT_VI;
+    res->path = v_gh > v_gvi ? g_h : g_vi;
+    if ((rc = rsp_crawl_plan_build(m, &C, &res->path, NULL, P->plan, &rep, err)))
+        return rc;
+    rsp_swing_obstacles_t obs;
+    fr_neighbours(m, P->plan, &obs);
+    if ((rc = rsp_swing_polish(m, &C.swing, &res->path, NULL, &obs, &rq->polish, P->polish, &res->polish, err)))
+        return rc;
+    const double(*q)[RSP_LIMB_JOINTS];
+    const int *part;
+    const int n = rsp_polish_samples(P->polish, &q, &part, NULL);
+    if ((rc = rsp_crawl_plan_build_samples(m, &C, &res->path, n, q, part, P->plan, &res->report, err)))
+        return rc;
+    if (!res->report.feasible && res->polish.polished) {
+        /* The polished swing passed its own checks but not the whole cycle
+         * (another leg's swing, mirrored): keep the unpolished one. */
+        snprintf(res->polish.message, sizeof res->polish.message,
+                 "polished swing failed the cycle check (%.100s); unpolished kept", res->report.reason);
+        res->polish.polished = 0;
+        if ((rc = rsp_crawl_plan_build(m, &C, &res->path, NULL, P->plan, &res->report, err)))
+            return rc;
+        res->polish.t_after = res->report.t_swing;
+    }
+    res->seconds = now_s() - t0;
+    if (!res->report.feasible)
+        return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: polish produced no feasible cycle: %s",
+                           res->report.reason);
+    return RSP_OK;
+}
