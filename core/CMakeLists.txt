@@ -9,3 +9,7 @@ target_link_libraries(rsp_core PUBLIC Eigen3::Eigen m)
 if(RSP_FUZZ)
   target_compile_options(rsp_core PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
 endif()
+# The IK branch kernel: sqrt must vectorise (no errno) and results must not
+# depend on the instruction set its target clone runs on (no contraction).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/ik_branch_eval.c PROPERTIES
+                            COMPILE_OPTIONS "-fno-math-errno;-ffp-contract=off")

@@ -1,0 +1,80 @@
+/* The elbow-circle function of the geometric IK (see ik_geometric.c) and its
+ * root search interface. Internal to rsp_core. */
+#ifndef RSP_IK_BRANCH_EVAL_H
+#define RSP_IK_BRANCH_EVAL_H
+
+#include "rsp/rsp_ik.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <stddef.h>
+
+/* Per-query constants of f(phi); see ik_geometric.c. */
+typedef struct ik_setup {
+    double S[3], W[3], w[3];
+    double c[3], U[3], V[3];      /* circle centre and rho*u, rho*v */
+    double yA[3], zA[3], xA[3];
+    double x6[3], y6[3], z6[3];
+    double P0[2], P1[2], P2[2];   /* d_A(phi) = P0 + cos P1 + sin P2 */
+    double Q0[2], Q1[2], Q2[2];   /* e_6(phi) = Q0 - cos Q1 - sin Q2 */
+    double wA[2], w6[2];          /* w projected on (y_A, z_A) and (x6, z6) */
+    double C[4];                  /* C[i][j] = (x6,z6)_i . (y_A,z_A)_j */
+    double de;                    /* d.e, constant on the circle */
+    double ax, ay;                /* link_a = (ax, ay, 0) */
+    double ell2, ax2;             /* ay^2, ax^2 */
+    double axay, ax2ay, axell2, ax2ell2;
+} ik_setup_t;
+
+/* f and df/dphi of the four branches (index 2*s + w) at one phi. */
+typedef struct ik_eval {
+    double f[4], df[4];
+    double disc1, disc2;          /* h^2 - ay^2, k^2 - ax^2 (unclamped) */
+} ik_eval_t;
+
+/* Outputs of ik_eval_points, structure of arrays: entry i of each array. */
+typedef struct ik_eval_out {
+    double *f[4], *df[4];
+    double *disc1, *disc2;
+    /* Optional (may be NULL): scan bits, bit br of each nibble: f > 0,
+     * f == 0, |f| decreasing, |f| increasing with phi. */
+    int64_t *bits;
+} ik_eval_out_t;
+
+/* f, df/dphi and the discriminants of the four branches at n points given
+ * by cos and sin (ik_branch_eval.c): four points per vector step, results
+ * identical on every instruction set. */
+void ik_eval_points(const ik_setup_t *k, int n, const double *c, const double *s,
+                    const ik_eval_out_t *out);
+
+/* One point. */
+static inline void ik_eval_at(const ik_setup_t *k, double cp, double sp, ik_eval_t *e)
+{
+    const ik_eval_out_t o = {{&e->f[0], &e->f[1], &e->f[2], &e->f[3]},
+                             {&e->df[0], &e->df[1], &e->df[2], &e->df[3]}, &e->disc1, &e->disc2, NULL};
+    ik_eval_points(k, 1, &cp, &sp, &o);
+}
+
+/* cos and sin of a + t from those of a, for |t| <= ~0.15 (one sample
+ * interval): Taylor series to 1e-17, cheaper than the library calls. */
+static inline void ik_rotate(double ca, double sa, double t, double *c, double *s)
+{
+    const double t2 = t * t;
+    const double st = t * (1.0 + t2 * (-1.0 / 6 + t2 * (1.0 / 120 + t2 * (-1.0 / 5040 +
+                      t2 * (1.0 / 362880 + t2 * (-1.0 / 39916800))))));
+    const double ct = 1.0 + t2 * (-0.5 + t2 * (1.0 / 24 + t2 * (-1.0 / 720 + t2 * (1.0 / 40320 +
+                      t2 * (-1.0 / 3628800 + t2 * (1.0 / 479001600))))));
+    *c = ca * ct - sa * st;
+    *s = sa * ct + ca * st;
+}
+
+typedef struct ik_root_list {
+    int n;
+    double phi[RSP_IK_MAX_SOLUTIONS];
+    int branch[RSP_IK_MAX_SOLUTIONS];
+    double slope[RSP_IK_MAX_SOLUTIONS]; /* df/dphi at the root: the elbow bit */
+} ik_root_list_t;
+
+/* Every root of the four branches on the elbow circle (ik_root_search.c). */
+void ik_find_all_roots(const ik_setup_t *k, ik_root_list_t *rl);
+
+#endif

@@ -1,0 +1,519 @@
+/* Root search of the geometric IK on the elbow circle; the method is
+ * described in the header comment of ik_geometric.c. */
+#include "ik_branch_eval.h"
+
+#include <float.h>
+#include <string.h>
+
+#define GRID_N 48                 /* phi samples on the circle */
+#define GRID_N_FINE (4 * GRID_N)  /* retry grid for odd counts / grazed edges */
+#define NEAR_EDGE_REL 0.02        /* discriminant / its scale that counts as grazing */
+#define TANGENT_TOL 1e-12         /* |f| accepted as a double root */
+#define ROOT_TOL 1e-12            /* |f| target of the refinement */
+#define DISC_TOL 1e-12            /* allowed negative discriminant (relative) */
+
+/* Bound on the refined grid: the regular samples; branch edges (disc1 and
+ * disc2 are trigonometric quadratics, so at most 4 + 4 edges) with 7 points
+ * each; and at most 3 subdivision points per regular interval. */
+#define MAX_PTS (GRID_N_FINE + 8 * 7 + 3 * GRID_N_FINE)
+#define MAX_JOBS 32               /* root refinements run side by side */
+
+static inline double min_d(double a, double b) { return a < b ? a : b; }
+static inline double max_d(double a, double b) { return a > b ? a : b; }
+
+/* The refined phi grid in structure-of-arrays form (evaluated four points
+ * per vector step): the regular samples first, then every branch edge
+ * located between them and the points clustered around it; seq lists all
+ * of them in phi order. */
+typedef struct samples {
+    double phi[MAX_PTS], c[MAX_PTS], s[MAX_PTS];
+    double f[4][MAX_PTS], df[4][MAX_PTS];
+    double d1[MAX_PTS], d2[MAX_PTS];
+    /* Per-branch bit masks (see ik_eval_out_t): they let the scan skip,
+     * four branches at a time, the intervals with no sign change and no
+     * interior minimum of |f|. */
+    int64_t bits[MAX_PTS];
+    unsigned char edge[MAX_PTS]; /* 1: disc1 = 0 here, 2: disc2 = 0 here */
+    short seq[MAX_PTS];
+} samples_t;
+
+/* A point with known cos/sin; evaluations nearby rotate from it. */
+typedef struct base {
+    double phi, c, s;
+} base_t;
+
+static void eval_near(const ik_setup_t *k, const base_t *o, double x, ik_eval_t *e)
+{
+    double c, s;
+    ik_rotate(o->c, o->s, x - o->phi, &c, &s);
+    ik_eval_at(k, c, s, e);
+}
+
+/* A root in the making: either known (state DONE, phi = x) or a bracket
+ * [a, b] of branch br (fa, fb of opposite sign) being refined by Newton with
+ * the analytic slope, falling back to bisection whenever the step leaves
+ * the bracket or stalls (near a branch edge the slope diverges). All jobs
+ * of a search advance together, so their evaluations share vector steps. */
+enum { JOB_DONE, JOB_NEWTON, JOB_FINAL };
+typedef struct job {
+    base_t o;
+    double a, fa, b, x, xe, dx, dx_old;
+    int br, state, it;
+    ik_eval_t at; /* evaluation at the root */
+} job_t;
+
+typedef struct jobs {
+    int n;
+    job_t j[MAX_JOBS];
+} jobs_t;
+
+/* One refinement step of job J after its evaluation at J->x. */
+static void job_step(job_t *J)
+{
+    const double fx = J->at.f[J->br], dfx = J->at.df[J->br], x = J->x;
+    if (J->state == JOB_FINAL) {
+        J->state = JOB_DONE;
+        return;
+    }
+    J->xe = x;
+    /* Converged when f is tiny AND the Newton step it implies is below
+     * 1e-13 rad: near a close root pair the slope is small and |f| alone
+     * would leave phi (and the joints) visibly off. */
+    if ((fabs(fx) <= ROOT_TOL && fabs(fx) <= 1e-13 * fabs(dfx)) || fx == 0.0) {
+        J->state = JOB_DONE;
+        return;
+    }
+    if ((fx > 0.0) == (J->fa > 0.0)) {
+        J->a = x;
+        J->fa = fx;
+    } else {
+        J->b = x;
+    }
+    const double xn = x - fx / dfx;
+    if (!(dfx != 0.0) || !(xn > min_d(J->a, J->b) && xn < max_d(J->a, J->b)) ||
+        fabs(2.0 * fx) > fabs(J->dx_old * dfx)) {
+        J->dx_old = J->dx;
+        J->dx = 0.5 * (J->b - J->a);
+        J->x = 0.5 * (J->a + J->b);
+    } else {
+        J->dx_old = J->dx;
+        J->dx = xn - x;
+        J->x = xn;
+    }
+    if (fabs(J->dx) < 1e-12 || fabs(J->b - J->a) < 1e-13)
+        J->state = JOB_FINAL; /* return the evaluation of x itself */
+    else if (++J->it >= 100) {
+        J->x = J->xe; /* bounded: keep the last evaluated point */
+        J->state = JOB_DONE;
+    }
+}
+
+/* Record a root with its evaluation `ev` at phi. */
+static void add_root(const ik_setup_t *k, ik_root_list_t *rl, double phi, int br, const ik_eval_t *ev)
+{
+    /* A root where a branch does not exist (clamped discriminant) is no solution. */
+    if (ev->disc1 < -DISC_TOL * k->ell2 || ev->disc2 < -DISC_TOL * k->ax2)
+        return;
+    phi = remainder(phi, 2.0 * M_PI);
+    for (int i = 0; i < rl->n; i++) {
+        const double d = fabs(rl->phi[i] - phi); /* both in [-pi, pi] */
+        if (rl->branch[i] == br && min_d(d, 2.0 * M_PI - d) < 1e-9)
+            return;
+    }
+    if (rl->n < RSP_IK_MAX_SOLUTIONS) {
+        rl->phi[rl->n] = phi;
+        rl->branch[rl->n] = br;
+        rl->slope[rl->n] = ev->df[br];
+        rl->n++;
+    }
+}
+
+/* Runs every pending job to the end (their evaluations batched) and
+ * records the roots in job order. */
+static void flush_jobs(const ik_setup_t *k, jobs_t *Q, ik_root_list_t *rl)
+{
+    for (int round = 0; round <= 101; round++) {
+        double c[MAX_JOBS], s[MAX_JOBS], f[4][MAX_JOBS], df[4][MAX_JOBS], d1[MAX_JOBS], d2[MAX_JOBS];
+        int idx[MAX_JOBS], na = 0;
+        for (int i = 0; i < Q->n; i++) {
+            job_t *J = &Q->j[i];
+            if (J->state == JOB_DONE)
+                continue;
+            ik_rotate(J->o.c, J->o.s, J->x - J->o.phi, &c[na], &s[na]);
+            idx[na++] = i;
+        }
+        if (na == 0)
+            break;
+        const ik_eval_out_t out = {{f[0], f[1], f[2], f[3]}, {df[0], df[1], df[2], df[3]}, d1, d2, NULL};
+        ik_eval_points(k, na, c, s, &out);
+        for (int m = 0; m < na; m++) {
+            job_t *J = &Q->j[idx[m]];
+            for (int br = 0; br < 4; br++) {
+                J->at.f[br] = f[br][m];
+                J->at.df[br] = df[br][m];
+            }
+            J->at.disc1 = d1[m];
+            J->at.disc2 = d2[m];
+            job_step(J);
+        }
+    }
+    for (int i = 0; i < Q->n; i++)
+        add_root(k, rl, Q->j[i].x, Q->j[i].br, &Q->j[i].at);
+    Q->n = 0;
+}
+
+static job_t *new_job(const ik_setup_t *k, jobs_t *Q, ik_root_list_t *rl)
+{
+    if (Q->n == MAX_JOBS)
+        flush_jobs(k, Q, rl);
+    return &Q->j[Q->n++];
+}
+
+static void push_root(const ik_setup_t *k, jobs_t *Q, ik_root_list_t *rl, double phi, int br,
+                      const ik_eval_t *ev)
+{
+    job_t *J = new_job(k, Q, rl);
+    J->x = phi;
+    J->br = br;
+    J->at = *ev;
+    J->state = JOB_DONE;
+}
+
+static void push_bracket(const ik_setup_t *k, jobs_t *Q, ik_root_list_t *rl, const base_t *o,
+                         int br, double a, double fa, double b, double fb)
+{
+    job_t *J = new_job(k, Q, rl);
+    J->o = *o;
+    J->br = br;
+    J->a = a;
+    J->fa = fa;
+    J->b = b;
+    J->x = a - fa * (b - a) / (fb - fa); /* secant start */
+    J->xe = J->x;
+    J->dx = J->dx_old = fabs(b - a);
+    J->it = 0;
+    J->state = JOB_NEWTON;
+}
+
+/* Golden-section minimisation of sg*f on [a, b], where |f| may dip to zero
+ * between samples (close root pair or tangential root). Stops as soon as
+ * sg*f turns negative. Returns the argmin and sg*f there. */
+static double minimise(const ik_setup_t *k, const base_t *o, int br, double sg, double a, double b,
+                       double *fmin_out)
+{
+    const double gr = 0.6180339887498949;
+    ik_eval_t e;
+    double x1 = b - gr * (b - a), x2 = a + gr * (b - a);
+    eval_near(k, o, x1, &e);
+    double f1 = sg * e.f[br];
+    eval_near(k, o, x2, &e);
+    double f2 = sg * e.f[br];
+    for (int it = 0; it < 80 && (b - a) > 1e-10; it++) {
+        if (f1 < 0.0 || f2 < 0.0)
+            break;
+        if (f1 < f2) {
+            b = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = b - gr * (b - a);
+            eval_near(k, o, x1, &e);
+            f1 = sg * e.f[br];
+        } else {
+            a = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = a + gr * (b - a);
+            eval_near(k, o, x2, &e);
+            f2 = sg * e.f[br];
+        }
+    }
+    *fmin_out = (f1 < f2) ? f1 : f2;
+    return (f1 < f2) ? x1 : x2;
+}
+
+/* Discriminant `which` (1: |d_A|^2 - ay^2, 2: |e_6|^2 - ax^2) and its slope. */
+static double disc_at(const ik_setup_t *k, int which, double cp, double sp, double *slope)
+{
+    const double *P0 = which == 1 ? k->P0 : k->Q0, *P1 = which == 1 ? k->P1 : k->Q1;
+    const double *P2 = which == 1 ? k->P2 : k->Q2;
+    const double sgn = which == 1 ? 1.0 : -1.0, lim = which == 1 ? k->ell2 : k->ax2;
+    const double v0 = P0[0] + sgn * (cp * P1[0] + sp * P2[0]);
+    const double v1 = P0[1] + sgn * (cp * P1[1] + sp * P2[1]);
+    *slope = 2.0 * sgn * (v0 * (-sp * P1[0] + cp * P2[0]) + v1 * (-sp * P1[1] + cp * P2[1]));
+    return v0 * v0 + v1 * v1 - lim;
+}
+
+/* Zero of a discriminant (a smooth trigonometric quadratic) between the
+ * grid point o and b: Newton from the linear interpolate, safeguarded by
+ * the bracket. Once a step is below 1e-9 rad the next one is accurate to
+ * ~1e-16 (quadratic convergence), so it is taken without another test. */
+static double find_edge(const ik_setup_t *k, int which, const base_t *o, double da, double b,
+                        double db)
+{
+    double a = o->phi;
+    double x = a + (b - a) * (da / (da - db));
+    for (int it = 0; it < 60; it++) {
+        double c, s, dg;
+        ik_rotate(o->c, o->s, x - o->phi, &c, &s);
+        const double g = disc_at(k, which, c, s, &dg);
+        if (g == 0.0)
+            return x;
+        if ((g > 0.0) == (da > 0.0))
+            a = x;
+        else
+            b = x;
+        double xn = x - g / dg;
+        if (!(dg != 0.0) || !(xn > min_d(a, b) && xn < max_d(a, b)))
+            xn = 0.5 * (a + b);
+        if (fabs(xn - x) < 1e-9 || fabs(b - a) < 1e-14)
+            return xn;
+        x = xn;
+    }
+    return x;
+}
+
+static ik_eval_out_t samples_out(samples_t *S, int off)
+{
+    const ik_eval_out_t o = {{S->f[0] + off, S->f[1] + off, S->f[2] + off, S->f[3] + off},
+                             {S->df[0] + off, S->df[1] + off, S->df[2] + off, S->df[3] + off},
+                             S->d1 + off, S->d2 + off, S->bits + off};
+    return o;
+}
+
+static void sample_eval(const samples_t *S, int i, ik_eval_t *e)
+{
+    for (int br = 0; br < 4; br++) {
+        e->f[br] = S->f[br][i];
+        e->df[br] = S->df[br][i];
+    }
+    e->disc1 = S->d1[i];
+    e->disc2 = S->d2[i];
+}
+
+/* Evaluates the refined grid for a regular grid of grid_n points into S and
+ * returns its size; *min_rel gets the smallest positive local minimum of a
+ * relative discriminant on the regular grid (how close the pose passes to a
+ * branch edge without crossing it). */
+static int build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *min_rel)
+{
+    const double h = 2.0 * M_PI / grid_n;
+    /* cos/sin of the grid by exact rotation steps (no table, no global state,
+     * so the solver is reentrant); rounding drift is far below what the
+     * bracketing needs. */
+    const double ch = cos(h), sh = sin(h);
+    double cp = 1.0, sp = 0.0;
+    for (int i = 0; i < grid_n; i++) {
+        S->phi[i] = h * i;
+        S->c[i] = cp;
+        S->s[i] = sp;
+        S->edge[i] = 0;
+        const double cn = cp * ch - sp * sh;
+        sp = sp * ch + cp * sh;
+        cp = cn;
+    }
+    ik_eval_out_t out = samples_out(S, 0);
+    ik_eval_points(k, grid_n, S->c, S->s, &out);
+    int n = grid_n, m = 0;
+    for (int i = 0; i < grid_n; i++) {
+        const int ip = i + 1 == grid_n ? 0 : i + 1;
+        S->seq[m++] = (short)i;
+        /* Insert branch edges inside (phi_i, phi_i+1), plus points clustered
+         * quadratically towards each edge: there f behaves like
+         * g +- c sqrt(|phi - phi_edge|), whose curvature diverges, so close
+         * roots hide next to edges. */
+        const base_t o = {S->phi[i], S->c[i], S->s[i]};
+        const double a = h * i, b = h * (i + 1);
+        double ins[2 + 2 * 2 * 3];
+        unsigned char ins_edge[2 + 2 * 2 * 3];
+        int ni = 0;
+        for (int which = 1; which <= 2; which++) {
+            const double da = which == 1 ? S->d1[i] : S->d2[i];
+            const double db = which == 1 ? S->d1[ip] : S->d2[ip];
+            if ((da >= 0.0) == (db >= 0.0))
+                continue;
+            const double e = find_edge(k, which, &o, da, b, db);
+            /* tau^2 for tau = 0.6, 0.3, 0.1, in ascending phi */
+            static const double tau2[3] = {0.36, 0.09, 0.01};
+            for (int j = 0; j < 3; j++) {
+                ins[ni] = e - (e - a) * tau2[j];
+                ins_edge[ni++] = 0;
+            }
+            ins[ni] = e;
+            ins_edge[ni++] = (unsigned char)which;
+            for (int j = 2; j >= 0; j--) {
+                ins[ni] = e + (b - e) * tau2[j];
+                ins_edge[ni++] = 0;
+            }
+        }
+        if (ni > 7) /* two edges in one interval: merge the sorted halves */
+            for (int x = 1; x < ni; x++)
+                for (int y = x; y > 0 && ins[y] < ins[y - 1]; y--) {
+                    const double t = ins[y];
+                    ins[y] = ins[y - 1];
+                    ins[y - 1] = t;
+                    const unsigned char te = ins_edge[y];
+                    ins_edge[y] = ins_edge[y - 1];
+                    ins_edge[y - 1] = te;
+                }
+        /* Close to a branch edge without crossing it the curvature is large
+         * as well: sample such intervals four times finer. */
+        if (ni == 0) {
+            const double m1 = min_d(S->d1[i], S->d1[ip]) / k->ell2;
+            const double m2 = min_d(S->d2[i], S->d2[ip]) / k->ax2;
+            /* Only where every branch exists (both discriminants positive
+             * at both ends); elsewhere there is nothing to find. */
+            if (m1 > 0.0 && m2 > 0.0 && min_d(m1, m2) < 0.1)
+                for (int j = 1; j < 4; j++) {
+                    ins[ni] = a + 0.25 * j * (b - a);
+                    ins_edge[ni++] = 0;
+                }
+        }
+        for (int x = 0; x < ni; x++) {
+            if (!(ins[x] > a && ins[x] < b) || (x > 0 && ins[x] == ins[x - 1]))
+                continue;
+            if (n >= MAX_PTS)
+                break; /* cannot happen by the bound above; never overflow */
+            S->phi[n] = ins[x];
+            ik_rotate(o.c, o.s, ins[x] - a, &S->c[n], &S->s[n]);
+            S->edge[n] = ins_edge[x];
+            S->seq[m++] = (short)n;
+            n++;
+        }
+    }
+    out = samples_out(S, grid_n);
+    ik_eval_points(k, n - grid_n, S->c + grid_n, S->s + grid_n, &out);
+    /* Grazing: a positive local minimum of a discriminant on the regular grid. */
+    double mr = INFINITY;
+    const double s1 = 1.0 / k->ell2, s2 = 1.0 / k->ax2;
+    for (int i = 0; i < grid_n; i++) {
+        const int im = i == 0 ? grid_n - 1 : i - 1, ip = i + 1 == grid_n ? 0 : i + 1;
+        const double *d = S->d1;
+        if (d[i] > 0.0 && d[i] <= d[im] && d[i] <= d[ip] && d[im] > 0.0 && d[ip] > 0.0)
+            mr = min_d(mr, d[i] * s1);
+        d = S->d2;
+        if (d[i] > 0.0 && d[i] <= d[im] && d[i] <= d[ip] && d[im] > 0.0 && d[ip] > 0.0)
+            mr = min_d(mr, d[i] * s2);
+    }
+    *min_rel = mr;
+    return n;
+}
+
+static int valid_at(const samples_t *S, int i)
+{
+    /* An edge point counts as valid with its discriminant at 0 (it may
+     * round below). Validity is the same for the four branches. */
+    return (S->edge[i] == 1 || S->d1[i] >= 0.0) && (S->edge[i] == 2 || S->d2[i] >= 0.0);
+}
+
+/* Roots of branch br between samples ia and ib of S (ia valid). */
+static void search_interval(const ik_setup_t *k, const samples_t *S, int ia, int ib, int br,
+                            jobs_t *Q, ik_root_list_t *rl)
+{
+    const base_t o = {S->phi[ia], S->c[ia], S->s[ia]};
+    const double fa = S->f[br][ia];
+    if (fa == 0.0 || (S->edge[ia] && fabs(fa) <= TANGENT_TOL)) {
+        ik_eval_t e;
+        sample_eval(S, ia, &e);
+        push_root(k, Q, rl, o.phi, br, &e);
+        return;
+    }
+    if (!valid_at(S, ib))
+        return;
+    const double fb = S->f[br][ib];
+    double b = S->phi[ib];
+    if (b <= o.phi)
+        b += 2.0 * M_PI;
+    if ((fa > 0.0) != (fb > 0.0)) {
+        if (fb != 0.0)
+            push_bracket(k, Q, rl, &o, br, o.phi, fa, b, fb);
+        return;
+    }
+    /* No sign change: look for an interior minimum of |f| that could touch
+     * or cross zero (a close root pair or a tangential root). */
+    const double sg = fa > 0.0 ? 1.0 : -1.0, len = b - o.phi;
+    const double fmn_ab = min_d(fabs(fa), fabs(fb));
+    int suspect;
+    if (S->edge[ia] || S->edge[ib]) {
+        /* The slope diverges at a branch edge, so no Hermite model: suspect
+         * when the edge value is small or the straight line from the
+         * regular end reaches zero inside the interval. */
+        const int reg = S->edge[ia] ? ib : ia, edg = S->edge[ia] ? ia : ib;
+        const double fr = S->f[br][reg], dr = S->df[br][reg] * (S->edge[ia] ? -1.0 : 1.0);
+        suspect = (S->edge[ia] && S->edge[ib]) || fabs(S->f[br][edg]) < 0.1 * fabs(fr) ||
+                  (sg * dr < 0.0 && fabs(fr) < fabs(dr) * len);
+    } else {
+        const double da = S->df[br][ia] * len, db = S->df[br][ib] * len;
+        if (!(sg * da < 0.0 && sg * db > 0.0))
+            return; /* |f| has no interior minimum */
+        /* Cubic Hermite model of f on the interval predicts the minimum. */
+        double hmin = fmn_ab;
+        for (int j = 1; j < 16; j++) {
+            const double t = j / 16.0, t2 = t * t, t3 = t2 * t;
+            const double v = (2 * t3 - 3 * t2 + 1) * fa + (t3 - 2 * t2 + t) * da +
+                             (-2 * t3 + 3 * t2) * fb + (t3 - t2) * db;
+            hmin = min_d(hmin, sg * v);
+        }
+        suspect = hmin < 0.5 * fmn_ab || fmn_ab < 0.01 * max_d(fabs(fa), fabs(fb));
+    }
+    if (!suspect)
+        return;
+    double fmn;
+    const double xm = minimise(k, &o, br, sg, o.phi, b, &fmn);
+    if (fmn < 0.0) {
+        const double fxm = sg * fmn;
+        push_bracket(k, Q, rl, &o, br, o.phi, fa, xm, fxm);
+        push_bracket(k, Q, rl, &o, br, xm, fxm, b, fb);
+    } else if (fmn < TANGENT_TOL) {
+        ik_eval_t at;
+        eval_near(k, &o, xm, &at);
+        push_root(k, Q, rl, xm, br, &at);
+    }
+}
+
+/* Roots on a regular grid of grid_n points; returns min_rel of build_grid. */
+static double find_roots(const ik_setup_t *k, ik_root_list_t *rl, int grid_n, samples_t *S)
+{
+    double min_rel;
+    const int n = build_grid(k, grid_n, S, &min_rel);
+    jobs_t Q;
+    Q.n = 0;
+    int va = valid_at(S, S->seq[0]);
+    for (int j = 0; j < n; j++) {
+        const int ia = S->seq[j], ib = S->seq[j + 1 == n ? 0 : j + 1];
+        const int vb = valid_at(S, ib);
+        if (va) {
+            /* Between two regular points only a zero at a, a sign change or
+             * an interior minimum of |f| (decreasing at a, increasing at b)
+             * can hold a root; the per-branch tests in search_interval are
+             * exactly these. */
+            unsigned todo = 0xF;
+            if (vb && !S->edge[ia] && !S->edge[ib]) {
+                const int64_t ba = S->bits[ia], bb = S->bits[ib];
+                todo = (unsigned)(((ba >> 4) | (ba ^ bb) | ((ba >> 8) & (bb >> 12))) & 0xF);
+            }
+            for (int br = 0; br < 4; br++)
+                if ((todo >> br) & 1u)
+                    search_interval(k, S, ia, ib, br, &Q, rl);
+        }
+        va = vb;
+    }
+    flush_jobs(k, &Q, rl);
+    return min_rel;
+}
+
+void ik_find_all_roots(const ik_setup_t *k, ik_root_list_t *rl)
+{
+    samples_t S;
+    rl->n = 0;
+    const double min_rel = find_roots(k, rl, GRID_N, &S);
+    /* Along each closed branch loop the roots of f come in pairs (the two
+     * branches of a pair meet at the edges), so an odd total means a root
+     * was missed between samples; a pose that grazes a branch edge can hide
+     * a whole pair. Either way, search again on a four times finer grid. */
+    if ((rl->n & 1) || min_rel < NEAR_EDGE_REL) {
+        ik_root_list_t fine = {0};
+        find_roots(k, &fine, GRID_N_FINE, &S);
+        if (fine.n > rl->n)
+            *rl = fine;
+    }
+}
