@@ -47,6 +47,12 @@ void ik_eval_points(const ik_setup_t *k, int n, const double *c, const double *s
         const v4d h2 = dA0 * dA0 + dA1 * dA1, k2 = e60 * e60 + e61 * e61;
         const v4d h2d = 2.0 * (dA0 * gA0 + dA1 * gA1), k2d = 2.0 * (e60 * g60 + e61 * g61);
         const v4d disc1 = h2 - k->ell2, disc2 = k2 - k->ax2;
+        /* Where no branch exists f is never looked at (about half the
+         * circle): skip four such points at once. The wide margin keeps
+         * branch edges evaluated, whose discriminant may be slightly below 0. */
+        const __typeof__(h2 > zero) exists = (disc1 > -1e-3 * k->ell2) & (disc2 > -1e-3 * k->ax2);
+        v4d res[11] = {zero, zero, zero, zero, zero, zero, zero, zero, disc1, disc2, zero};
+        if (exists[0] | exists[1] | exists[2] | exists[3]) {
         /* a = d_A.w_A, b = perp(d_A).w_A, c = e_6.w_6, d = perp(e_6).w_6
          * with perp(x) = (-x1, x0); d_A.e_A = a - h^2, e_6.d_6 = c - k^2. */
         const double wA0 = k->wA[0], wA1 = k->wA[1], w60 = k->w6[0], w61 = k->w6[1];
@@ -110,34 +116,35 @@ void ik_eval_points(const ik_setup_t *k, int n, const double *c, const double *s
             ((f2 * df2 < zero) & 1024) | ((f3 * df3 < zero) & 2048) |
             ((f0 * df0 > zero) & 4096) | ((f1 * df1 > zero) & 8192) |
             ((f2 * df2 > zero) & 16384) | ((f3 * df3 > zero) & 32768);
+        res[0] = f0;
+        res[1] = f1;
+        res[2] = f2;
+        res[3] = f3;
+        res[4] = df0;
+        res[5] = df1;
+        res[6] = df2;
+        res[7] = df3;
+        res[10] = (v4d)bits;
+        }
         if (m == 4) {
-            memcpy(out->f[0] + i0, &f0, sizeof f0);
-            memcpy(out->f[1] + i0, &f1, sizeof f0);
-            memcpy(out->f[2] + i0, &f2, sizeof f0);
-            memcpy(out->f[3] + i0, &f3, sizeof f0);
-            memcpy(out->df[0] + i0, &df0, sizeof f0);
-            memcpy(out->df[1] + i0, &df1, sizeof f0);
-            memcpy(out->df[2] + i0, &df2, sizeof f0);
-            memcpy(out->df[3] + i0, &df3, sizeof f0);
-            memcpy(out->disc1 + i0, &disc1, sizeof f0);
-            memcpy(out->disc2 + i0, &disc2, sizeof f0);
+            memcpy(out->f[0] + i0, &res[0], sizeof res[0]);
+            memcpy(out->f[1] + i0, &res[1], sizeof res[0]);
+            memcpy(out->f[2] + i0, &res[2], sizeof res[0]);
+            memcpy(out->f[3] + i0, &res[3], sizeof res[0]);
+            memcpy(out->df[0] + i0, &res[4], sizeof res[0]);
+            memcpy(out->df[1] + i0, &res[5], sizeof res[0]);
+            memcpy(out->df[2] + i0, &res[6], sizeof res[0]);
+            memcpy(out->df[3] + i0, &res[7], sizeof res[0]);
+            memcpy(out->disc1 + i0, &res[8], sizeof res[0]);
+            memcpy(out->disc2 + i0, &res[9], sizeof res[0]);
             if (out->bits)
-                memcpy(out->bits + i0, &bits, sizeof bits);
+                memcpy(out->bits + i0, &res[10], sizeof res[0]);
         } else {
-            for (int l = 0; l < m; l++) {
-                out->f[0][i0 + l] = f0[l];
-                out->f[1][i0 + l] = f1[l];
-                out->f[2][i0 + l] = f2[l];
-                out->f[3][i0 + l] = f3[l];
-                out->df[0][i0 + l] = df0[l];
-                out->df[1][i0 + l] = df1[l];
-                out->df[2][i0 + l] = df2[l];
-                out->df[3][i0 + l] = df3[l];
-                out->disc1[i0 + l] = disc1[l];
-                out->disc2[i0 + l] = disc2[l];
-                if (out->bits)
-                    out->bits[i0 + l] = bits[l];
-            }
+            double *const dst[11] = {out->f[0],  out->f[1],  out->f[2],  out->f[3],
+                                     out->df[0], out->df[1], out->df[2], out->df[3],
+                                     out->disc1, out->disc2, (double *)out->bits};
+            for (int j = 0; j < (out->bits ? 11 : 10); j++)
+                memcpy(dst[j] + i0, &res[j], sizeof(double) * (size_t)m);
         }
     }
 }

@@ -21,14 +21,13 @@
 static inline double min_d(double a, double b) { return a < b ? a : b; }
 static inline double max_d(double a, double b) { return a > b ? a : b; }
 
-/* The refined phi grid in structure-of-arrays form (evaluated four points
- * per vector step): the regular samples first, then every branch edge
- * located between them and the points clustered around it; seq lists all
- * of them in phi order. */
+/* The refined phi grid: the regular samples at [0, grid_n), then every
+ * branch edge located between them and the points clustered around it;
+ * seq lists all of them in phi order. */
 typedef struct samples {
     double phi[MAX_PTS], c[MAX_PTS], s[MAX_PTS];
-    double f[4][MAX_PTS], df[4][MAX_PTS];
     double d1[MAX_PTS], d2[MAX_PTS];
+    double f[4][MAX_PTS], df[4][MAX_PTS];
     /* Per-branch bit masks (see ik_eval_out_t): they let the scan skip,
      * four branches at a time, the intervals with no sign change and no
      * interior minimum of |f|. */
@@ -262,10 +261,14 @@ static double find_edge(const ik_setup_t *k, int which, const base_t *o, double 
             a = x;
         else
             b = x;
-        double xn = x - g / dg;
-        if (!(dg != 0.0) || !(xn > min_d(a, b) && xn < max_d(a, b)))
-            xn = 0.5 * (a + b);
-        if (fabs(xn - x) < 1e-9 || fabs(b - a) < 1e-14)
+        const double xn = x - g / dg;
+        if (!(dg != 0.0) || !(xn > min_d(a, b) && xn < max_d(a, b))) {
+            x = 0.5 * (a + b);
+            if (fabs(b - a) < 1e-14)
+                return x;
+            continue;
+        }
+        if (fabs(xn - x) < 1e-9)
             return xn;
         x = xn;
     }
@@ -288,6 +291,13 @@ static void sample_eval(const samples_t *S, int i, ik_eval_t *e)
     }
     e->disc1 = S->d1[i];
     e->disc2 = S->d2[i];
+}
+
+static int valid_at(const samples_t *S, int i)
+{
+    /* An edge point counts as valid with its discriminant at 0 (it may
+     * round below). Validity is the same for the four branches. */
+    return (S->edge[i] == 1 || S->d1[i] >= 0.0) && (S->edge[i] == 2 || S->d2[i] >= 0.0);
 }
 
 /* Evaluates the refined grid for a regular grid of grid_n points into S and
@@ -313,22 +323,23 @@ static int build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *min
     }
     ik_eval_out_t out = samples_out(S, 0);
     ik_eval_points(k, grid_n, S->c, S->s, &out);
+    const double *g1 = S->d1, *g2 = S->d2;
     int n = grid_n, m = 0;
     for (int i = 0; i < grid_n; i++) {
         const int ip = i + 1 == grid_n ? 0 : i + 1;
+        const double a = S->phi[i], b = h * (i + 1);
         S->seq[m++] = (short)i;
         /* Insert branch edges inside (phi_i, phi_i+1), plus points clustered
          * quadratically towards each edge: there f behaves like
          * g +- c sqrt(|phi - phi_edge|), whose curvature diverges, so close
          * roots hide next to edges. */
-        const base_t o = {S->phi[i], S->c[i], S->s[i]};
-        const double a = h * i, b = h * (i + 1);
+        const base_t o = {a, S->c[i], S->s[i]};
         double ins[2 + 2 * 2 * 3];
         unsigned char ins_edge[2 + 2 * 2 * 3];
         int ni = 0;
         for (int which = 1; which <= 2; which++) {
-            const double da = which == 1 ? S->d1[i] : S->d2[i];
-            const double db = which == 1 ? S->d1[ip] : S->d2[ip];
+            const double da = which == 1 ? g1[i] : g2[i];
+            const double db = which == 1 ? g1[ip] : g2[ip];
             if ((da >= 0.0) == (db >= 0.0))
                 continue;
             const double e = find_edge(k, which, &o, da, b, db);
@@ -358,8 +369,8 @@ static int build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *min
         /* Close to a branch edge without crossing it the curvature is large
          * as well: sample such intervals four times finer. */
         if (ni == 0) {
-            const double m1 = min_d(S->d1[i], S->d1[ip]) / k->ell2;
-            const double m2 = min_d(S->d2[i], S->d2[ip]) / k->ax2;
+            const double m1 = min_d(g1[i], g1[ip]) / k->ell2;
+            const double m2 = min_d(g2[i], g2[ip]) / k->ax2;
             /* Only where every branch exists (both discriminants positive
              * at both ends); elsewhere there is nothing to find. */
             if (m1 > 0.0 && m2 > 0.0 && min_d(m1, m2) < 0.1)
@@ -376,33 +387,22 @@ static int build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *min
             S->phi[n] = ins[x];
             ik_rotate(o.c, o.s, ins[x] - a, &S->c[n], &S->s[n]);
             S->edge[n] = ins_edge[x];
-            S->seq[m++] = (short)n;
-            n++;
+            S->seq[m++] = (short)n++;
         }
     }
     out = samples_out(S, grid_n);
     ik_eval_points(k, n - grid_n, S->c + grid_n, S->s + grid_n, &out);
     /* Grazing: a positive local minimum of a discriminant on the regular grid. */
     double mr = INFINITY;
-    const double s1 = 1.0 / k->ell2, s2 = 1.0 / k->ax2;
     for (int i = 0; i < grid_n; i++) {
         const int im = i == 0 ? grid_n - 1 : i - 1, ip = i + 1 == grid_n ? 0 : i + 1;
-        const double *d = S->d1;
-        if (d[i] > 0.0 && d[i] <= d[im] && d[i] <= d[ip] && d[im] > 0.0 && d[ip] > 0.0)
-            mr = min_d(mr, d[i] * s1);
-        d = S->d2;
-        if (d[i] > 0.0 && d[i] <= d[im] && d[i] <= d[ip] && d[im] > 0.0 && d[ip] > 0.0)
-            mr = min_d(mr, d[i] * s2);
+        if (g1[i] > 0.0 && g1[i] <= g1[im] && g1[i] <= g1[ip] && g1[im] > 0.0 && g1[ip] > 0.0)
+            mr = min_d(mr, g1[i] / k->ell2);
+        if (g2[i] > 0.0 && g2[i] <= g2[im] && g2[i] <= g2[ip] && g2[im] > 0.0 && g2[ip] > 0.0)
+            mr = min_d(mr, g2[i] / k->ax2);
     }
     *min_rel = mr;
-    return n;
-}
-
-static int valid_at(const samples_t *S, int i)
-{
-    /* An edge point counts as valid with its discriminant at 0 (it may
-     * round below). Validity is the same for the four branches. */
-    return (S->edge[i] == 1 || S->d1[i] >= 0.0) && (S->edge[i] == 2 || S->d2[i] >= 0.0);
+    return m;
 }
 
 /* Roots of branch br between samples ia and ib of S (ia valid). */
