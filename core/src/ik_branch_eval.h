@@ -70,6 +70,7 @@ static inline void ik_rotate(double ca, double sa, double t, double *c, double *
 typedef struct ik_root_list {
     int n;
     double phi[RSP_IK_MAX_SOLUTIONS];
+    double c[RSP_IK_MAX_SOLUTIONS], s[RSP_IK_MAX_SOLUTIONS]; /* cos, sin of phi */
     int branch[RSP_IK_MAX_SOLUTIONS];
     double slope[RSP_IK_MAX_SOLUTIONS]; /* df/dphi at the root: the elbow bit */
 } ik_root_list_t;

@@ -33,6 +33,7 @@ typedef struct samples {
      * interior minimum of |f|. */
     int64_t bits[MAX_PTS];
     unsigned char edge[MAX_PTS]; /* 1: disc1 = 0 here, 2: disc2 = 0 here */
+    unsigned char valid[MAX_PTS]; /* a branch exists here */
     short seq[MAX_PTS];
 } samples_t;
 
@@ -57,6 +58,8 @@ enum { JOB_DONE, JOB_NEWTON, JOB_FINAL };
 typedef struct job {
     base_t o;
     double a, fa, b, x, xe, dx, dx_old;
+    double xp, dfp; /* previous evaluated point and slope (curvature estimate) */
+    double c, s;  /* cos, sin of x at the last evaluation */
     int br, state, it;
     ik_eval_t at; /* evaluation at the root */
 } job_t;
@@ -89,6 +92,9 @@ static void job_step(job_t *J)
         J->b = x;
     }
     const double xn = x - fx / dfx;
+    const double xp = J->xp, dfp = J->dfp;
+    J->xp = x;
+    J->dfp = dfx;
     if (!(dfx != 0.0) || !(xn > min_d(J->a, J->b) && xn < max_d(J->a, J->b)) ||
         fabs(2.0 * fx) > fabs(J->dx_old * dfx)) {
         J->dx_old = J->dx;
@@ -98,6 +104,17 @@ static void job_step(job_t *J)
         J->dx_old = J->dx;
         J->dx = xn - x;
         J->x = xn;
+        /* A small Newton step leaves an error of about |f''/(2 f')| dx^2
+         * (f'' from the last two slopes): once that is below 1e-15 rad the
+         * step is final and needs no evaluation; the one at x serves for
+         * the elbow bit and the branch check (1e-9 rad away). */
+        const double dx = J->dx;
+        if (fabs(dx) < 1e-9 && xp != x &&
+            fabs(0.5 * (dfx - dfp) / ((x - xp) * dfx)) * dx * dx < 1e-15) {
+            J->state = JOB_DONE;
+            ik_rotate(J->o.c, J->o.s, J->x - J->o.phi, &J->c, &J->s);
+            return;
+        }
     }
     if (fabs(J->dx) < 1e-12 || fabs(J->b - J->a) < 1e-13)
         J->state = JOB_FINAL; /* return the evaluation of x itself */
@@ -108,7 +125,8 @@ static void job_step(job_t *J)
 }
 
 /* Record a root with its evaluation `ev` at phi. */
-static void add_root(const ik_setup_t *k, ik_root_list_t *rl, double phi, int br, const ik_eval_t *ev)
+static void add_root(const ik_setup_t *k, ik_root_list_t *rl, double phi, double c, double s,
+                     int br, const ik_eval_t *ev)
 {
     /* A root where a branch does not exist (clamped discriminant) is no solution. */
     if (ev->disc1 < -DISC_TOL * k->ell2 || ev->disc2 < -DISC_TOL * k->ax2)
@@ -121,6 +139,8 @@ static void add_root(const ik_setup_t *k, ik_root_list_t *rl, double phi, int br
     }
     if (rl->n < RSP_IK_MAX_SOLUTIONS) {
         rl->phi[rl->n] = phi;
+        rl->c[rl->n] = c;
+        rl->s[rl->n] = s;
         rl->branch[rl->n] = br;
         rl->slope[rl->n] = ev->df[br];
         rl->n++;
@@ -139,6 +159,8 @@ static void flush_jobs(const ik_setup_t *k, jobs_t *Q, ik_root_list_t *rl)
             if (J->state == JOB_DONE)
                 continue;
             ik_rotate(J->o.c, J->o.s, J->x - J->o.phi, &c[na], &s[na]);
+            J->c = c[na];
+            J->s = s[na];
             idx[na++] = i;
         }
         if (na == 0)
@@ -157,7 +179,7 @@ static void flush_jobs(const ik_setup_t *k, jobs_t *Q, ik_root_list_t *rl)
         }
     }
     for (int i = 0; i < Q->n; i++)
-        add_root(k, rl, Q->j[i].x, Q->j[i].br, &Q->j[i].at);
+        add_root(k, rl, Q->j[i].x, Q->j[i].c, Q->j[i].s, Q->j[i].br, &Q->j[i].at);
     Q->n = 0;
 }
 
@@ -168,18 +190,42 @@ static job_t *new_job(const ik_setup_t *k, jobs_t *Q, ik_root_list_t *rl)
     return &Q->j[Q->n++];
 }
 
-static void push_root(const ik_setup_t *k, jobs_t *Q, ik_root_list_t *rl, double phi, int br,
-                      const ik_eval_t *ev)
+static void push_root(const ik_setup_t *k, jobs_t *Q, ik_root_list_t *rl, double phi, double c,
+                      double s, int br, const ik_eval_t *ev)
 {
     job_t *J = new_job(k, Q, rl);
     J->x = phi;
+    J->c = c;
+    J->s = s;
     J->br = br;
     J->at = *ev;
     J->state = JOB_DONE;
 }
 
+/* Root in (0, 1) of the cubic Hermite interpolant with values fa, fb and
+ * slopes (times the interval length) da, db: a few Newton steps from the
+ * secant, kept inside the interval. */
+static double hermite_root(double fa, double da, double fb, double db)
+{
+    double t = fa / (fa - fb);
+    for (int it = 0; it < 2; it++) {
+        const double t2 = t * t, t3 = t2 * t;
+        const double p = (2 * t3 - 3 * t2 + 1) * fa + (t3 - 2 * t2 + t) * da +
+                         (-2 * t3 + 3 * t2) * fb + (t3 - t2) * db;
+        const double dp = (6 * t2 - 6 * t) * (fa - fb) + (3 * t2 - 4 * t + 1) * da + (3 * t2 - 2 * t) * db;
+        const double tn = t - p / dp;
+        if (!(tn > 0.0 && tn < 1.0))
+            break;
+        t = tn;
+    }
+    return t;
+}
+
+/* A bracket [a, b] of branch br; with slopes (dfa, dfb not NAN) Newton
+ * starts from the Hermite interpolant's root, within ~1e-6 rad of the root
+ * on a regular interval, else from the secant. */
 static void push_bracket(const ik_setup_t *k, jobs_t *Q, ik_root_list_t *rl, const base_t *o,
-                         int br, double a, double fa, double b, double fb)
+                         int br, double a, double fa, double dfa, double b, double fb, double dfb)
 {
     job_t *J = new_job(k, Q, rl);
     J->o = *o;
@@ -187,8 +233,13 @@ static void push_bracket(const ik_setup_t *k, jobs_t *Q, ik_root_list_t *rl, con
     J->a = a;
     J->fa = fa;
     J->b = b;
-    J->x = a - fa * (b - a) / (fb - fa); /* secant start */
+    if (isnan(dfa) || isnan(dfb))
+        J->x = a - fa * (b - a) / (fb - fa); /* secant start */
+    else
+        J->x = a + (b - a) * hermite_root(fa, dfa * (b - a), fb, dfb * (b - a));
     J->xe = J->x;
+    J->xp = a;
+    J->dfp = NAN; /* no curvature estimate before two evaluations */
     J->dx = J->dx_old = fabs(b - a);
     J->it = 0;
     J->state = JOB_NEWTON;
@@ -275,6 +326,50 @@ static double find_edge(const ik_setup_t *k, int which, const base_t *o, double 
     return x;
 }
 
+/* Branch edges inside (o, b) (where a discriminant changes sign; its
+ * values at the ends are d1a, d1b and d2a, d2b), plus points clustered
+ * quadratically towards each edge: there f behaves like
+ * g +- c sqrt(|phi - phi_edge|), whose curvature diverges, so close roots
+ * hide next to edges. Writes at most 10 points in ascending order; returns
+ * their count. */
+static int edge_points(const ik_setup_t *k, const base_t *o, double b, double d1a, double d1b,
+                       double d2a, double d2b, double ins[10], unsigned char ins_edge[10])
+{
+    const double a = o->phi;
+    int ni = 0;
+    for (int which = 1; which <= 2; which++) {
+        const double da = which == 1 ? d1a : d2a;
+        const double db = which == 1 ? d1b : d2b;
+        if ((da >= 0.0) == (db >= 0.0))
+            continue;
+        const double e = find_edge(k, which, o, da, b, db);
+        /* tau^2 for tau = 0.6, 0.3, 0.1, in ascending phi; on the side
+         * where no branch exists only the nearest point, as a separator. */
+        static const double tau2[3] = {0.36, 0.09, 0.01};
+        for (int j = da >= 0.0 ? 0 : 2; j < 3; j++) {
+            ins[ni] = e - (e - a) * tau2[j];
+            ins_edge[ni++] = 0;
+        }
+        ins[ni] = e;
+        ins_edge[ni++] = (unsigned char)which;
+        for (int j = 2; j >= (db >= 0.0 ? 0 : 2); j--) {
+            ins[ni] = e + (b - e) * tau2[j];
+            ins_edge[ni++] = 0;
+        }
+    }
+    if (ni > 5) /* two edges in one interval: merge the sorted halves */
+        for (int x = 1; x < ni; x++)
+            for (int y = x; y > 0 && ins[y] < ins[y - 1]; y--) {
+                const double t = ins[y];
+                ins[y] = ins[y - 1];
+                ins[y - 1] = t;
+                const unsigned char te = ins_edge[y];
+                ins_edge[y] = ins_edge[y - 1];
+                ins_edge[y - 1] = te;
+            }
+    return ni;
+}
+
 static ik_eval_out_t samples_out(samples_t *S, int off)
 {
     const ik_eval_out_t o = {{S->f[0] + off, S->f[1] + off, S->f[2] + off, S->f[3] + off},
@@ -293,12 +388,7 @@ static void sample_eval(const samples_t *S, int i, ik_eval_t *e)
     e->disc2 = S->d2[i];
 }
 
-static int valid_at(const samples_t *S, int i)
-{
-    /* An edge point counts as valid with its discriminant at 0 (it may
-     * round below). Validity is the same for the four branches. */
-    return (S->edge[i] == 1 || S->d1[i] >= 0.0) && (S->edge[i] == 2 || S->d2[i] >= 0.0);
-}
+static int valid_at(const samples_t *S, int i) { return S->valid[i]; }
 
 /* Evaluates the refined grid for a regular grid of grid_n points into S and
  * returns its size; *min_rel gets the smallest positive local minimum of a
@@ -323,62 +413,32 @@ static int build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *min
     }
     ik_eval_out_t out = samples_out(S, 0);
     ik_eval_points(k, grid_n, S->c, S->s, &out);
-    const double *g1 = S->d1, *g2 = S->d2;
+    const double *g1 = S->d1, *g2 = S->d2, i_ell2 = 1.0 / k->ell2, i_ax2 = 1.0 / k->ax2;
     int n = grid_n, m = 0;
     for (int i = 0; i < grid_n; i++) {
         const int ip = i + 1 == grid_n ? 0 : i + 1;
         const double a = S->phi[i], b = h * (i + 1);
         S->seq[m++] = (short)i;
-        /* Insert branch edges inside (phi_i, phi_i+1), plus points clustered
-         * quadratically towards each edge: there f behaves like
-         * g +- c sqrt(|phi - phi_edge|), whose curvature diverges, so close
-         * roots hide next to edges. */
+        const int x1 = (g1[i] >= 0.0) != (g1[ip] >= 0.0), x2 = (g2[i] >= 0.0) != (g2[ip] >= 0.0);
+        const double r1 = min_d(g1[i], g1[ip]) * i_ell2, r2 = min_d(g2[i], g2[ip]) * i_ax2;
+        /* Close to a branch edge without crossing it the curvature is large
+         * as well: sample such intervals four times finer, but only where
+         * every branch exists (both discriminants positive at both ends);
+         * elsewhere there is nothing to find. */
+        const int near = r1 > 0.0 && r2 > 0.0 && min_d(r1, r2) < 0.1;
+        if (!x1 && !x2 && !near)
+            continue; /* the common case: nothing to insert */
         const base_t o = {a, S->c[i], S->s[i]};
         double ins[2 + 2 * 2 * 3];
         unsigned char ins_edge[2 + 2 * 2 * 3];
         int ni = 0;
-        for (int which = 1; which <= 2; which++) {
-            const double da = which == 1 ? g1[i] : g2[i];
-            const double db = which == 1 ? g1[ip] : g2[ip];
-            if ((da >= 0.0) == (db >= 0.0))
-                continue;
-            const double e = find_edge(k, which, &o, da, b, db);
-            /* tau^2 for tau = 0.6, 0.3, 0.1, in ascending phi */
-            static const double tau2[3] = {0.36, 0.09, 0.01};
-            for (int j = 0; j < 3; j++) {
-                ins[ni] = e - (e - a) * tau2[j];
+        if (near)
+            for (int j = 1; j < 4; j++) {
+                ins[ni] = a + 0.25 * j * (b - a);
                 ins_edge[ni++] = 0;
             }
-            ins[ni] = e;
-            ins_edge[ni++] = (unsigned char)which;
-            for (int j = 2; j >= 0; j--) {
-                ins[ni] = e + (b - e) * tau2[j];
-                ins_edge[ni++] = 0;
-            }
-        }
-        if (ni > 7) /* two edges in one interval: merge the sorted halves */
-            for (int x = 1; x < ni; x++)
-                for (int y = x; y > 0 && ins[y] < ins[y - 1]; y--) {
-                    const double t = ins[y];
-                    ins[y] = ins[y - 1];
-                    ins[y - 1] = t;
-                    const unsigned char te = ins_edge[y];
-                    ins_edge[y] = ins_edge[y - 1];
-                    ins_edge[y - 1] = te;
-                }
-        /* Close to a branch edge without crossing it the curvature is large
-         * as well: sample such intervals four times finer. */
-        if (ni == 0) {
-            const double m1 = min_d(g1[i], g1[ip]) / k->ell2;
-            const double m2 = min_d(g2[i], g2[ip]) / k->ax2;
-            /* Only where every branch exists (both discriminants positive
-             * at both ends); elsewhere there is nothing to find. */
-            if (m1 > 0.0 && m2 > 0.0 && min_d(m1, m2) < 0.1)
-                for (int j = 1; j < 4; j++) {
-                    ins[ni] = a + 0.25 * j * (b - a);
-                    ins_edge[ni++] = 0;
-                }
-        }
+        else
+            ni = edge_points(k, &o, b, g1[i], g1[ip], g2[i], g2[ip], ins, ins_edge);
         for (int x = 0; x < ni; x++) {
             if (!(ins[x] > a && ins[x] < b) || (x > 0 && ins[x] == ins[x - 1]))
                 continue;
@@ -392,6 +452,11 @@ static int build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *min
     }
     out = samples_out(S, grid_n);
     ik_eval_points(k, n - grid_n, S->c + grid_n, S->s + grid_n, &out);
+    /* An edge point counts as valid with its discriminant at 0 (it may round
+     * below). Validity is the same for the four branches. */
+    for (int i = 0; i < n; i++)
+        S->valid[i] = (unsigned char)((S->edge[i] == 1 || S->d1[i] >= 0.0) &&
+                                      (S->edge[i] == 2 || S->d2[i] >= 0.0));
     /* Grazing: a positive local minimum of a discriminant on the regular grid. */
     double mr = INFINITY;
     for (int i = 0; i < grid_n; i++) {
@@ -414,7 +479,7 @@ static void search_interval(const ik_setup_t *k, const samples_t *S, int ia, int
     if (fa == 0.0 || (S->edge[ia] && fabs(fa) <= TANGENT_TOL)) {
         ik_eval_t e;
         sample_eval(S, ia, &e);
-        push_root(k, Q, rl, o.phi, br, &e);
+        push_root(k, Q, rl, o.phi, o.c, o.s, br, &e);
         return;
     }
     if (!valid_at(S, ib))
@@ -425,7 +490,8 @@ static void search_interval(const ik_setup_t *k, const samples_t *S, int ia, int
         b += 2.0 * M_PI;
     if ((fa > 0.0) != (fb > 0.0)) {
         if (fb != 0.0)
-            push_bracket(k, Q, rl, &o, br, o.phi, fa, b, fb);
+            push_bracket(k, Q, rl, &o, br, o.phi, fa, S->edge[ia] ? NAN : S->df[br][ia], b, fb,
+                         S->edge[ib] ? NAN : S->df[br][ib]);
         return;
     }
     /* No sign change: look for an interior minimum of |f| that could touch
@@ -461,12 +527,14 @@ static void search_interval(const ik_setup_t *k, const samples_t *S, int ia, int
     const double xm = minimise(k, &o, br, sg, o.phi, b, &fmn);
     if (fmn < 0.0) {
         const double fxm = sg * fmn;
-        push_bracket(k, Q, rl, &o, br, o.phi, fa, xm, fxm);
-        push_bracket(k, Q, rl, &o, br, xm, fxm, b, fb);
+        push_bracket(k, Q, rl, &o, br, o.phi, fa, NAN, xm, fxm, NAN);
+        push_bracket(k, Q, rl, &o, br, xm, fxm, NAN, b, fb, NAN);
     } else if (fmn < TANGENT_TOL) {
         ik_eval_t at;
-        eval_near(k, &o, xm, &at);
-        push_root(k, Q, rl, xm, br, &at);
+        double c, s;
+        ik_rotate(o.c, o.s, xm - o.phi, &c, &s);
+        ik_eval_at(k, c, s, &at);
+        push_root(k, Q, rl, xm, c, s, br, &at);
     }
 }
 
