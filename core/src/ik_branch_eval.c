@@ -18,9 +18,11 @@ typedef double v4d __attribute__((vector_size(32)));
  * slope of r at a branch edge is reported as 0. Written on 4-lane vectors,
  * without fused multiply-adds (-ffp-contract=off for this file), so the
  * AVX2 clone and the baseline SSE2 code give identical bits. */
+#ifndef RSP_IK_NO_CLONES /* define it to build and test the baseline path alone */
 __attribute__((target_clones("avx2", "default")))
-void ik_eval_points(const ik_setup_t *k, int n, const double *c, const double *s,
-                    const ik_eval_out_t *out)
+#endif
+static void eval_points(const ik_setup_t *k, int n, const double *c, const double *s,
+                        const ik_eval_out_t *out)
 {
     for (int i0 = 0; i0 < n; i0 += 4) {
         const int m = n - i0 < 4 ? n - i0 : 4;
@@ -147,4 +149,10 @@ void ik_eval_points(const ik_setup_t *k, int n, const double *c, const double *s
                 memcpy(dst[j] + i0, &res[j], sizeof(double) * (size_t)m);
         }
     }
+}
+
+void ik_eval_points(const ik_setup_t *k, int n, const double *c, const double *s,
+                    const ik_eval_out_t *out)
+{
+    eval_points(k, n, c, s, out);
 }

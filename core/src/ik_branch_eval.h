@@ -54,15 +54,16 @@ static inline void ik_eval_at(const ik_setup_t *k, double cp, double sp, ik_eval
     ik_eval_points(k, 1, &cp, &sp, &o);
 }
 
-/* cos and sin of a + t from those of a, for |t| <= ~0.15 (one sample
- * interval): Taylor series to 1e-17, cheaper than the library calls. */
+/* cos and sin of a + t from those of a, for |t| <= 2 pi / 48 (one sample
+ * interval): Taylor series, truncation below 5e-18, cheaper than the
+ * library calls. */
 static inline void ik_rotate(double ca, double sa, double t, double *c, double *s)
 {
     const double t2 = t * t;
     const double st = t * (1.0 + t2 * (-1.0 / 6 + t2 * (1.0 / 120 + t2 * (-1.0 / 5040 +
-                      t2 * (1.0 / 362880 + t2 * (-1.0 / 39916800))))));
+                      t2 * (1.0 / 362880)))));
     const double ct = 1.0 + t2 * (-0.5 + t2 * (1.0 / 24 + t2 * (-1.0 / 720 + t2 * (1.0 / 40320 +
-                      t2 * (-1.0 / 3628800 + t2 * (1.0 / 479001600))))));
+                      t2 * (-1.0 / 3628800)))));
     *c = ca * ct - sa * st;
     *s = sa * ct + ca * st;
 }

@@ -11,31 +11,42 @@
  * blue and red links meet orthogonally, f(phi) = x2.y4 = 0, usually two roots
  * per (choice 1, choice 2) branch.
  *
- * Everything in f reduces to 2-D projections, so one evaluation of all four
- * branches (f and df/dphi, analytic) costs ~200 flops and two square roots.
+ * Everything in f reduces to 2-D projections: h^2 k^2 f = A0 + s r1 A1 +
+ * w r2 A2 + s w r1 r2 A3 with trigonometric polynomials A_i and r1, r2 the
+ * square roots of the discriminants h^2 - a_y^2, k^2 - a_x^2, so one
+ * evaluation of all four branches (f and df/dphi, analytic) costs ~200
+ * flops, two square roots and one division (ik_branch_eval.c, four phi
+ * samples per vector step, AVX2 where available, identical results on the
+ * SSE2 baseline).
  *
- * Root search (find_roots):
- *  - f is sampled on a uniform phi grid. The discriminants (h^2 - a_y^2 and
- *    k^2 - a_x^2) are clamped at 0 so f stays continuous; a root where a
- *    branch does not exist is rejected.
+ * Root search (ik_root_search.c):
+ *  - f is sampled on a uniform phi grid. The discriminants are clamped at 0
+ *    so f stays continuous; a root where a branch does not exist is
+ *    rejected, and where none exists f is not evaluated.
  *  - At a branch edge f behaves like g +- c sqrt(|phi - phi_edge|), so each
- *    edge is located (Newton on the smooth discriminant) and samples are
- *    clustered quadratically towards it; intervals close to an edge without
- *    crossing it are sampled four times finer.
- *  - A sign change is refined by safeguarded Newton (bisection fallback),
- *    stopped on a step below 1e-13 rad. Without a sign change, a cubic
- *    Hermite model (values and slopes) flags an interior minimum of |f| that
- *    may reach zero; it is minimised (golden section) to split a close root
- *    pair or accept a tangential (double) root.
+ *    edge is located (Newton on the smooth discriminant from the linear
+ *    interpolate) and samples are clustered quadratically towards it;
+ *    intervals close to an edge without crossing it are sampled four times
+ *    finer.
+ *  - A sign change is refined by safeguarded Newton (bisection fallback)
+ *    started at the root of the cubic Hermite interpolant of the bracket,
+ *    stopped on a step below 1e-13 rad or once the curvature estimate puts
+ *    the last step's error below 1e-15 rad; all refinements of a search
+ *    advance together and share vector evaluations. Without a sign change,
+ *    the Hermite model (values and slopes) flags an interior minimum of |f|
+ *    that may reach zero; it is minimised (golden section) to split a close
+ *    root pair or accept a tangential (double) root.
  *  - Roots come in pairs along each closed branch loop, so an odd count, or
  *    a pose grazing a branch edge, triggers a search on a 4x finer grid.
  * Validated by test_ik (10 000 random poses against a multi-start numeric
- * solver, no miss) and a 100 000-pose stress run (2 misses, both clusters of
- * three roots within one sample interval at near-singular poses).
+ * solver, no miss) and 100 000-pose stress runs (random joints, all limbs:
+ * about 4 in 100 000 originals missed, clusters of roots within one sample
+ * interval at near-singular poses).
  *
- * Ideas for the speed target (5 us, now ~17 us): see the issue notes; the
- * product of the four branches times (h^2 k^2)^4 is a sqrt-free
- * trigonometric polynomial of degree 16 in phi. */
+ * Not yet tried for more speed: the product of the four branches times
+ * (h^2 k^2)^4 is a sqrt-free trigonometric polynomial of degree 16 in phi,
+ * and products of branch pairs are smooth across an edge (they could
+ * replace the clustered samples). */
 #include "rsp/rsp_ik.h"
 #include "rsp/rsp_collision.h"
 

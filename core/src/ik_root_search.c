@@ -555,9 +555,10 @@ static double find_roots(const ik_setup_t *k, ik_root_list_t *rl, int grid_n, sa
              * can hold a root; the per-branch tests in search_interval are
              * exactly these. */
             unsigned todo = 0xF;
-            if (vb && !S->edge[ia] && !S->edge[ib]) {
+            if (!S->edge[ia] && !(vb && S->edge[ib])) {
                 const int64_t ba = S->bits[ia], bb = S->bits[ib];
-                todo = (unsigned)(((ba >> 4) | (ba ^ bb) | ((ba >> 8) & (bb >> 12))) & 0xF);
+                todo = vb ? (unsigned)(((ba >> 4) | (ba ^ bb) | ((ba >> 8) & (bb >> 12))) & 0xF)
+                          : (unsigned)((ba >> 4) & 0xF); /* only a zero at a */
             }
             for (int br = 0; br < 4; br++)
                 if ((todo >> br) & 1u)
