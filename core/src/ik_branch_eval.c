@@ -5,9 +5,10 @@
 #include <string.h>
 
 typedef double v4d __attribute__((vector_size(32)));
+typedef double v2d __attribute__((vector_size(16)));
 
 /* Bitwise select on vector lanes: m ? a : 0 (m from a lane comparison). */
-#define V_AND(m, a) ((v4d)((__typeof__(m))(a) & (m)))
+#define V_AND(m, a) ((VD)((__typeof__(m))(a) & (m)))
 
 /* With h^2 = |d_A|^2, k^2 = |e_6|^2 and r1, r2 the square roots of the
  * discriminants,
@@ -18,141 +19,36 @@ typedef double v4d __attribute__((vector_size(32)));
  * slope of r at a branch edge is reported as 0. Written on 4-lane vectors,
  * without fused multiply-adds (-ffp-contract=off for this file), so the
  * AVX2 clone and the baseline SSE2 code give identical bits. */
-#ifndef RSP_IK_NO_CLONES /* define it to build and test the baseline path alone */
-__attribute__((target_clones("avx2", "default")))
+/* Four lanes with AVX2, two with the SSE2 baseline (GCC splits wider
+ * generic vectors badly there), same operations in the same order. */
+#ifndef RSP_IK_NO_AVX2 /* define it to build and test the baseline path alone */
+#define VD v4d
+#define VW 4
+#define KERNEL eval_points_avx2
+#define KERNEL_ATTR __attribute__((target("avx2")))
+#define any_lane(m) ((m)[0] | (m)[1] | (m)[2] | (m)[3])
+#include "ik_branch_kernel.inc"
+#undef VD
+#undef VW
+#undef KERNEL
+#undef KERNEL_ATTR
+#undef any_lane
 #endif
-static void eval_points(const ik_setup_t *k, int n, const double *c, const double *s,
-                        const ik_eval_out_t *out)
-{
-    for (int i0 = 0; i0 < n; i0 += 4) {
-        const int m = n - i0 < 4 ? n - i0 : 4;
-        v4d cp = {1, 1, 1, 1}, sp = {0, 0, 0, 0};
-        if (m == 4) {
-            memcpy(&cp, c + i0, sizeof cp);
-            memcpy(&sp, s + i0, sizeof sp);
-        } else {
-            for (int l = 0; l < m; l++) {
-                cp[l] = c[i0 + l];
-                sp[l] = s[i0 + l];
-            }
-        }
-        const v4d zero = {0, 0, 0, 0}, one = {1, 1, 1, 1};
-        const v4d dA0 = k->P0[0] + cp * k->P1[0] + sp * k->P2[0];
-        const v4d dA1 = k->P0[1] + cp * k->P1[1] + sp * k->P2[1];
-        const v4d e60 = k->Q0[0] - cp * k->Q1[0] - sp * k->Q2[0];
-        const v4d e61 = k->Q0[1] - cp * k->Q1[1] - sp * k->Q2[1];
-        /* d/dphi of d_A and e_6 */
-        const v4d gA0 = -sp * k->P1[0] + cp * k->P2[0];
-        const v4d gA1 = -sp * k->P1[1] + cp * k->P2[1];
-        const v4d g60 = sp * k->Q1[0] - cp * k->Q2[0];
-        const v4d g61 = sp * k->Q1[1] - cp * k->Q2[1];
-        const v4d h2 = dA0 * dA0 + dA1 * dA1, k2 = e60 * e60 + e61 * e61;
-        const v4d h2d = 2.0 * (dA0 * gA0 + dA1 * gA1), k2d = 2.0 * (e60 * g60 + e61 * g61);
-        const v4d disc1 = h2 - k->ell2, disc2 = k2 - k->ax2;
-        /* Where no branch exists f is never looked at (about half the
-         * circle): skip four such points at once. The wide margin keeps
-         * branch edges evaluated, whose discriminant may be slightly below 0. */
-        const __typeof__(h2 > zero) exists = (disc1 > -1e-3 * k->ell2) & (disc2 > -1e-3 * k->ax2);
-        v4d res[11] = {zero, zero, zero, zero, zero, zero, zero, zero, disc1, disc2, zero};
-        if (exists[0] | exists[1] | exists[2] | exists[3]) {
-        /* a = d_A.w_A, b = perp(d_A).w_A, c = e_6.w_6, d = perp(e_6).w_6
-         * with perp(x) = (-x1, x0); d_A.e_A = a - h^2, e_6.d_6 = c - k^2. */
-        const double wA0 = k->wA[0], wA1 = k->wA[1], w60 = k->w6[0], w61 = k->w6[1];
-        const v4d a = dA0 * wA0 + dA1 * wA1, ad = gA0 * wA0 + gA1 * wA1;
-        const v4d b = dA0 * wA1 - dA1 * wA0, bd = gA0 * wA1 - gA1 * wA0;
-        const v4d cc = e60 * w60 + e61 * w61, cd = g60 * w60 + g61 * w61;
-        const v4d d = e60 * w61 - e61 * w60, dd = g60 * w61 - g61 * w60;
-        /* u = C d_A, v = C perp(d_A); m_ij = (e_6 or perp e_6) . (u or v). */
-        const double C0 = k->C[0], C1 = k->C[1], C2 = k->C[2], C3 = k->C[3];
-        const v4d u0 = C0 * dA0 + C1 * dA1, u1 = C2 * dA0 + C3 * dA1;
-        const v4d v0 = C1 * dA0 - C0 * dA1, v1 = C3 * dA0 - C2 * dA1;
-        const v4d ud0 = C0 * gA0 + C1 * gA1, ud1 = C2 * gA0 + C3 * gA1;
-        const v4d vd0 = C1 * gA0 - C0 * gA1, vd1 = C3 * gA0 - C2 * gA1;
-        const v4d m00 = e60 * u0 + e61 * u1;
-        const v4d m00d = g60 * u0 + g61 * u1 + e60 * ud0 + e61 * ud1;
-        const v4d m01 = e60 * v0 + e61 * v1;
-        const v4d m01d = g60 * v0 + g61 * v1 + e60 * vd0 + e61 * vd1;
-        const v4d m10 = e60 * u1 - e61 * u0;
-        const v4d m10d = g60 * u1 - g61 * u0 + e60 * ud1 - e61 * ud0;
-        const v4d m11 = e60 * v1 - e61 * v0;
-        const v4d m11d = g60 * v1 - g61 * v0 + e60 * vd1 - e61 * vd0;
-        /* From (d - ay y2).(e - ax x4) with y2 = (ay d_A + s r1 perp d_A)/h^2
-         * and x4 = (ax e_6 + w r2 perp e_6)/k^2, times h^2 k^2. */
-        const v4d ca = cc - k2, cad = cd - k2d, aa = a - h2, aad = ad - h2d;
-        const v4d A0 = k->de * h2 * k2 - k->ax2 * h2 * ca - k->ell2 * k2 * aa + k->ax2ell2 * m00;
-        const v4d A0d = k->de * (h2d * k2 + h2 * k2d) - k->ax2 * (h2d * ca + h2 * cad) -
-                        k->ell2 * (k2d * aa + k2 * aad) + k->ax2ell2 * m00d;
-        const v4d A1 = -k->ay * k2 * b + k->ax2ay * m01;
-        const v4d A1d = -k->ay * (k2d * b + k2 * bd) + k->ax2ay * m01d;
-        const v4d A2 = -k->ax * h2 * d + k->axell2 * m10;
-        const v4d A2d = -k->ax * (h2d * d + h2 * dd) + k->axell2 * m10d;
-        const v4d A3 = k->axay * m11, A3d = k->axay * m11d;
-        const v4d D1 = V_AND(disc1 > zero, disc1), D2 = V_AND(disc2 > zero, disc2);
-        v4d r1, r2;
-        for (int l = 0; l < 4; l++) {
-            r1[l] = sqrt(D1[l]);
-            r2[l] = sqrt(D2[l]);
-        }
-        const __typeof__(r1 > zero) p1 = r1 > zero, p2 = r2 > zero;
-        /* r' = D'/(2r), 0 where r = 0 (the divisor is made 1 there). */
-        const v4d r1d = V_AND(p1, 0.5 * h2d / (r1 + V_AND(~p1, one)));
-        const v4d r2d = V_AND(p2, 0.5 * k2d / (r2 + V_AND(~p2, one)));
-        const v4d r12 = r1 * r2, r12d = r1d * r2 + r1 * r2d;
-        const v4d T1 = r1 * A1, T1d = r1d * A1 + r1 * A1d;
-        const v4d T2 = r2 * A2, T2d = r2d * A2 + r2 * A2d;
-        const v4d T3 = r12 * A3, T3d = r12d * A3 + r12 * A3d;
-        const v4d Hd = h2d * k2 + h2 * k2d, inv = 1.0 / (h2 * k2);
-        /* f = F / H, f' = (F' - f H') / H with H = h^2 k^2 */
-        const v4d f0 = (A0 + T1 + T2 + T3) * inv, f1 = (A0 + T1 - T2 - T3) * inv;
-        const v4d f2 = (A0 - T1 + T2 - T3) * inv, f3 = (A0 - T1 - T2 + T3) * inv;
-        const v4d df0 = (A0d + T1d + T2d + T3d - f0 * Hd) * inv;
-        const v4d df1 = (A0d + T1d - T2d - T3d - f1 * Hd) * inv;
-        const v4d df2 = (A0d - T1d + T2d - T3d - f2 * Hd) * inv;
-        const v4d df3 = (A0d - T1d - T2d + T3d - f3 * Hd) * inv;
-        /* Sign bits for the root scan, bit br of each nibble: f > 0, f == 0,
-         * |f| decreasing, |f| increasing. */
-        const __typeof__(r1 > zero) bits =
-            ((f0 > zero) & 1) | ((f1 > zero) & 2) | ((f2 > zero) & 4) | ((f3 > zero) & 8) |
-            ((f0 == zero) & 16) | ((f1 == zero) & 32) | ((f2 == zero) & 64) |
-            ((f3 == zero) & 128) | ((f0 * df0 < zero) & 256) | ((f1 * df1 < zero) & 512) |
-            ((f2 * df2 < zero) & 1024) | ((f3 * df3 < zero) & 2048) |
-            ((f0 * df0 > zero) & 4096) | ((f1 * df1 > zero) & 8192) |
-            ((f2 * df2 > zero) & 16384) | ((f3 * df3 > zero) & 32768);
-        res[0] = f0;
-        res[1] = f1;
-        res[2] = f2;
-        res[3] = f3;
-        res[4] = df0;
-        res[5] = df1;
-        res[6] = df2;
-        res[7] = df3;
-        res[10] = (v4d)bits;
-        }
-        if (m == 4) {
-            memcpy(out->f[0] + i0, &res[0], sizeof res[0]);
-            memcpy(out->f[1] + i0, &res[1], sizeof res[0]);
-            memcpy(out->f[2] + i0, &res[2], sizeof res[0]);
-            memcpy(out->f[3] + i0, &res[3], sizeof res[0]);
-            memcpy(out->df[0] + i0, &res[4], sizeof res[0]);
-            memcpy(out->df[1] + i0, &res[5], sizeof res[0]);
-            memcpy(out->df[2] + i0, &res[6], sizeof res[0]);
-            memcpy(out->df[3] + i0, &res[7], sizeof res[0]);
-            memcpy(out->disc1 + i0, &res[8], sizeof res[0]);
-            memcpy(out->disc2 + i0, &res[9], sizeof res[0]);
-            if (out->bits)
-                memcpy(out->bits + i0, &res[10], sizeof res[0]);
-        } else {
-            double *const dst[11] = {out->f[0],  out->f[1],  out->f[2],  out->f[3],
-                                     out->df[0], out->df[1], out->df[2], out->df[3],
-                                     out->disc1, out->disc2, (double *)out->bits};
-            for (int j = 0; j < (out->bits ? 11 : 10); j++)
-                memcpy(dst[j] + i0, &res[j], sizeof(double) * (size_t)m);
-        }
-    }
-}
+#define VD v2d
+#define VW 2
+#define KERNEL eval_points_sse2
+#define KERNEL_ATTR
+#define any_lane(m) ((m)[0] | (m)[1])
+#include "ik_branch_kernel.inc"
 
 void ik_eval_points(const ik_setup_t *k, int n, const double *c, const double *s,
                     const ik_eval_out_t *out)
 {
-    eval_points(k, n, c, s, out);
+#ifndef RSP_IK_NO_AVX2
+    if (__builtin_cpu_supports("avx2")) {
+        eval_points_avx2(k, n, c, s, out);
+        return;
+    }
+#endif
+    eval_points_sse2(k, n, c, s, out);
 }
