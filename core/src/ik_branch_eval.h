@@ -41,8 +41,8 @@ typedef struct ik_eval_out {
 } ik_eval_out_t;
 
 /* f, df/dphi and the discriminants of the four branches at n points given
- * by cos and sin (ik_branch_eval.c): four points per vector step, results
- * identical on every instruction set. */
+ * by cos and sin (ik_branch_eval.c): four points per vector step with AVX2,
+ * two on the SSE2 baseline, results identical on both. */
 void ik_eval_points(const ik_setup_t *k, int n, const double *c, const double *s,
                     const ik_eval_out_t *out);
 
