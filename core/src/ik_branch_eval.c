@@ -1,0 +1,54 @@
+/* Evaluation of the four IK branches on the elbow circle, four phi samples
+ * per step (see ik_branch_eval.h and the header of ik_geometric.c). */
+#include "ik_branch_eval.h"
+
+#include <string.h>
+
+typedef double v4d __attribute__((vector_size(32)));
+typedef double v2d __attribute__((vector_size(16)));
+
+/* Bitwise select on vector lanes: m ? a : 0 (m from a lane comparison). */
+#define V_AND(m, a) ((VD)((__typeof__(m))(a) & (m)))
+
+/* With h^2 = |d_A|^2, k^2 = |e_6|^2 and r1, r2 the square roots of the
+ * discriminants,
+ *   h^2 k^2 f = A0 + s r1 A1 + w r2 A2 + s w r1 r2 A3,
+ * where A0..A3 are trigonometric polynomials (degree 4, 3, 3, 2) in the 2-D
+ * projections: about 200 flops and no division but 1/(h^2 k^2) per point.
+ * A discriminant below 0 is clamped (f stays continuous); the infinite
+ * slope of r at a branch edge is reported as 0. Written on 4-lane vectors,
+ * without fused multiply-adds (-ffp-contract=off for this file), so the
+ * AVX2 clone and the baseline SSE2 code give identical bits. */
+/* Four lanes with AVX2, two with the SSE2 baseline (GCC splits wider
+ * generic vectors badly there), same operations in the same order. */
+#ifndef RSP_IK_NO_AVX2 /* define it to build and test the baseline path alone */
+#define VD v4d
+#define VW 4
+#define KERNEL eval_points_avx2
+#define KERNEL_ATTR __attribute__((target("avx2")))
+#define any_lane(m) ((m)[0] | (m)[1] | (m)[2] | (m)[3])
+#include "ik_branch_kernel.inc"
+#undef VD
+#undef VW
+#undef KERNEL
+#undef KERNEL_ATTR
+#undef any_lane
+#endif
+#define VD v2d
+#define VW 2
+#define KERNEL eval_points_sse2
+#define KERNEL_ATTR
+#define any_lane(m) ((m)[0] | (m)[1])
+#include "ik_branch_kernel.inc"
+
+void ik_eval_points(const ik_setup_t *k, int n, const double *c, const double *s,
+                    const ik_eval_out_t *out)
+{
+#ifndef RSP_IK_NO_AVX2
+    if (__builtin_cpu_supports("avx2")) {
+        eval_points_avx2(k, n, c, s, out);
+        return;
+    }
+#endif
+    eval_points_sse2(k, n, c, s, out);
+}
