@@ -1,0 +1,89 @@
+#!/usr/bin/env bash
+# rsp-precompute vi + rsp-crawl on a small mesh: the VI tables verify, every
+# method gives a feasible cycle whose JSON obeys eq. (4) and the units, the
+# polish is used (or says why not), the exported trajectory replays exactly
+# the reported speed with no joint above v_max, and bad input exits 2 (1 for
+# missing tables) with a message.
+# Usage: crawl.sh BUILD_DIR SOURCE_DIR
+set -euo pipefail
+BUILD=$1
+PRE="$BUILD/tools/rsp-precompute"
+CRAWL="$BUILD/tools/rsp-crawl"
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+[ -x "$PRE" ] && [ -x "$CRAWL" ] || fail "tools not built"
+
+"$PRE" vi --family 3 --step-height 0.06 --vmax 1 --out "$TMP/vi" --x 0:0.8:0.04 --y -0.49:-0.41:0.04 \
+    --z-levels 2 --lengths 0.56:0.64:0.04 --candidates 8 --quiet || fail "rsp-precompute vi failed"
+"$PRE" verify "$TMP/vi.policy.rspt" > "$TMP/verify.txt" || fail "verify of the VI pair failed"
+grep -q "^OK " "$TMP/verify.txt" || fail "verify did not say OK"
+
+check_json() { # file method
+python3 - "$1" "$2" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert j["method"] == sys.argv[2], j["method"]
+for k in ("step_length", "t_swing", "t_lift", "t_lower", "t_shift", "speed_ftmin", "speed_mps", "cycle_time"):
+    assert isinstance(j[k], float) and j[k] > 0, (k, j[k])
+assert abs(j["cycle_time"] - (4 * j["t_swing"] + j["t_shift"])) < 1e-9
+assert abs(j["speed_mps"] - j["step_length"] / j["cycle_time"]) < 1e-12
+assert abs(j["speed_ftmin"] - j["speed_mps"] * 60 / 0.3048) < 1e-9
+assert abs(j["t_swing"] - (j["t_lift"] + j["t_free"] + j["t_lower"])) < 1e-9
+print(j["speed_ftmin"])
+PY
+}
+"$CRAWL" --vmax 1 --method vi --vi "$TMP/vi" --json > "$TMP/vi.json" || fail "rsp-crawl vi failed"
+v_vi=$(check_json "$TMP/vi.json" vi) || fail "vi JSON wrong"
+"$CRAWL" --vmax 1 --method gradient-vi --vi "$TMP/vi" --iterations 15 --seed 3 --json > "$TMP/g.json" \
+    || fail "rsp-crawl gradient-vi failed"
+v_g=$(check_json "$TMP/g.json" gradient-vi) || fail "gradient-vi JSON wrong"
+python3 -c "import sys; assert float(sys.argv[2]) >= float(sys.argv[1]) - 1e-9" "$v_vi" "$v_g" \
+    || fail "gradient-vi ($v_g) slower than its VI start ($v_vi)"
+# The same seed gives the same answer.
+"$CRAWL" --vmax 1 --method gradient-vi --vi "$TMP/vi" --iterations 15 --seed 3 --json > "$TMP/g2.json"
+python3 -c "import json,sys; a,b=(json.load(open(f)) for f in sys.argv[1:]); assert a['speed_mps']==b['speed_mps']" \
+    "$TMP/g.json" "$TMP/g2.json" || fail "gradient search not reproducible"
+"$CRAWL" --vmax 1 --method polish --vi "$TMP/vi" --iterations 15 --json --trajectory-out "$TMP/traj.csv" \
+    --cycles 2 > "$TMP/p.json" || fail "rsp-crawl polish failed"
+v_p=$(check_json "$TMP/p.json" polish) || fail "polish JSON wrong"
+python3 - "$TMP/p.json" "$TMP/traj.csv" <<'PY' || fail "polish report or trajectory wrong"
+import csv, json, sys
+j = json.load(open(sys.argv[1]))
+p = j["polish"]
+assert p["hessian"] == "limited-memory"
+assert p["polished"] in (True, False) and p["message"]
+if p["polished"]:
+    assert p["t_swing_after"] < p["t_swing_before"], p
+rows = list(csv.reader(open(sys.argv[2])))
+head, data = rows[0], [list(map(float, r)) for r in rows[1:]]
+want = ["t", "body_x", "body_y", "body_z", "body_yaw"] + [f"{l}_q{k}" for l in ("FR", "FL", "RR", "RL") for k in range(1, 8)]
+assert head == want, head
+T = data[-1][0]
+assert abs(T - 2 * j["cycle_time"]) < 1e-8, (T, j["cycle_time"])
+speed = (data[-1][1] - data[0][1]) / (data[-1][0] - data[0][0])
+assert abs(speed - j["speed_mps"]) < 1e-8, (speed, j["speed_mps"])
+worst = 0.0
+for a, b in zip(data, data[1:]):
+    dt = b[0] - a[0]
+    assert 0 < dt <= 0.01 + 1e-9
+    worst = max(worst, max(abs(y - x) / dt for x, y in zip(a[5:], b[5:])))
+assert worst <= j["vmax"] * (1 + 1e-6), worst
+PY
+# Bad input.
+expect() { # code args...
+  local want=$1; shift
+  set +e; "$CRAWL" "$@" > "$TMP/out" 2> "$TMP/err"; local got=$?; set -e
+  [ "$got" = "$want" ] || fail "rsp-crawl $* exited $got, expected $want"
+  [ -s "$TMP/err" ] || fail "rsp-crawl $* printed no message"
+}
+expect 2 --method vi --vi "$TMP/vi"
+expect 2 --vmax 0 --vi "$TMP/vi"
+expect 2 --vmax nan --vi "$TMP/vi"
+expect 2 --vmax 1 --method fastest --vi "$TMP/vi"
+expect 2 --vmax 1 --vi "$TMP/vi" --step-length 0.9
+expect 2 --vmax 1 --vi "$TMP/vi" --family 6
+expect 2 --vmax 1 --vi "$TMP/vi" --dt 0.5
+expect 1 --vmax 1 --tables "$TMP/nothing-here"
+grep -q "make tables" "$TMP/err" || fail "missing-table message does not say how to build them"
+echo "crawl.sh: OK (vi $v_vi, gradient-vi $v_g, polish $v_p ft/min)"

@@ -1,0 +1,285 @@
+/* rsp-crawl: plan the one-at-a-time crawl gait and report its timing and
+ * speed (Ha & Byl sec. III.B-C, eq. (4); rsp_crawl_planner.h).
+ *   rsp-crawl --vmax V --method vi|gradient-vi|gradient-heuristic|polish
+ *             [--family F] [--step-height H] [--step-length L] [--json]
+ *             [--trajectory-out FILE.csv] [--dt DT] [--cycles N] ...
+ * Exit codes: 0 ok, 1 no feasible gait or runtime failure, 2 bad arguments. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "cli_args.h"
+#include "json_out.h"
+#include "rsp/rsp_crawl_planner.h"
+#include "trajectory_csv.h"
+#include "vi_paths.h"
+
+static const char *PROG = "rsp-crawl";
+
+static void usage(FILE *o)
+{
+    fprintf(o,
+            "usage: rsp-crawl --vmax V [--method vi|gradient-vi|gradient-heuristic|polish]\n"
+            "                 [--family F] [--step-height H] [--step-length L] [--json]\n"
+            "                 [--tables DIR | --vi PREFIX] [--iterations N] [--seed S]\n"
+            "                 [--polish-cpu SEC] [--trajectory-out FILE.csv] [--dt DT]\n"
+            "                 [--cycles N]\n"
+            "  Plans the crawl of the front-right swing (others mirrored) for joint-speed\n"
+            "  limit V (rad/s) from the value-iteration tables of IK family F (default 3,\n"
+            "  the paper's 8th) and step height H (m, default 0.06): DIR/vi_familyF_hHHH\n"
+            "  (HHH in mm; DIR default tables/default, made by `make tables`) or PREFIX\n"
+            "  (.value.rspt/.policy.rspt). --step-length must be one of the table's lengths;\n"
+            "  without it the table's fastest VI length is used. Method default: polish.\n"
+            "  --iterations/--seed: the gradient search (default 300, 1). --polish-cpu:\n"
+            "  Ipopt max_cpu_time (default 1 s). Prints step length, swing, lift, lower and\n"
+            "  shift times and the gait speed (speed_ftmin, speed_mps), as JSON with --json.\n"
+            "  --trajectory-out writes N cycles (default 1) every DT s (default 0.01, at\n"
+            "  most 0.01) plus the exact end: t, body_x, body_y, body_z, body_yaw,\n"
+            "  FR_q1..FR_q7, FL_q1.., RR_q1.., RL_q1.. (SI, world body pose, x forward).\n"
+            "  Exit status: 0 ok, 1 no feasible gait or failure, 2 bad arguments.\n");
+}
+
+static int take_range(int argc, char **argv, int *i, double *v, double lo, double hi)
+{
+    const char *flag = argv[*i];
+    if (cli_take_double(PROG, argc, argv, i, v))
+        return -1;
+    if (!(*v >= lo && *v <= hi)) {
+        cli_error(PROG, "%s expects a value in [%g, %g], got %g", flag, lo, hi, *v);
+        return -1;
+    }
+    return 0;
+}
+
+static void json_report(json_t *w, const rsp_crawl_report_t *r)
+{
+    json_field_number(w, "step_length", r->step_length);
+    json_field_number(w, "t_swing", r->t_swing);
+    json_field_number(w, "t_lift", r->t_lift);
+    json_field_number(w, "t_free", r->t_free);
+    json_field_number(w, "t_lower", r->t_lower);
+    json_field_number(w, "t_shift", r->t_shift_total);
+    json_key(w, "t_shift_each");
+    json_number_array(w, r->t_shift, 4);
+    json_field_number(w, "cycle_time", r->cycle_time);
+    json_field_number(w, "speed_mps", r->speed_mps);
+    json_field_number(w, "speed_ftmin", r->speed_ftmin);
+    json_field_number(w, "com_margin", r->min_com_margin);
+    json_field_number(w, "clearance", r->min_clearance);
+    json_field_number(w, "yaw_start", r->psi_s);
+    json_field_number(w, "yaw_end", r->psi_e);
+}
+
+static void json_gradient(json_t *w, const char *key, const rsp_gradient_report_t *g)
+{
+    json_key(w, key);
+    json_begin_object(w);
+    json_field_int(w, "iterations", g->iterations);
+    json_field_int(w, "accepted", g->accepted);
+    json_field_bool(w, "start_feasible", g->start_feasible);
+    json_field_number(w, "speed_start_ftmin", g->speed_start * RSP_FTMIN_PER_MPS);
+    json_field_number(w, "speed_best_ftmin", g->speed_best * RSP_FTMIN_PER_MPS);
+    json_end_object(w);
+}
+
+int main(int argc, char **argv)
+{
+    rsp_crawl_request_t rq;
+    rsp_crawl_request_default(&rq);
+    int family = 3, json = 0, cycles = 1, have_vmax = 0, family_given = 0, h_given = 0;
+    double H = 0.06, dt = 0.01;
+    const char *tables = "tables/default", *vi = NULL, *traj = NULL;
+    for (int i = 1; i < argc;) {
+        const char *a = argv[i], *v = NULL;
+        if (cli_is_flag(a, "--help") || cli_is_flag(a, "-h")) {
+            usage(stdout);
+            return 0;
+        } else if (cli_is_flag(a, "--vmax")) {
+            if (take_range(argc, argv, &i, &rq.v_max, 0.01, 100.0))
+                return CLI_EXIT_USAGE;
+            have_vmax = 1;
+        } else if (cli_is_flag(a, "--method")) {
+            if (cli_take_string(PROG, argc, argv, &i, &v))
+                return CLI_EXIT_USAGE;
+            if (rsp_crawl_method_from_name(v, &rq.method)) {
+                cli_error(PROG, "--method expects vi, gradient-vi, gradient-heuristic or polish, got '%s'", v);
+                return CLI_EXIT_USAGE;
+            }
+        } else if (cli_is_flag(a, "--family")) {
+            if (cli_take_int(PROG, argc, argv, &i, &family))
+                return CLI_EXIT_USAGE;
+            if (family < 1 || family > 8) {
+                cli_error(PROG, "--family expects 1..8, got %d", family);
+                return CLI_EXIT_USAGE;
+            }
+            family_given = 1;
+        } else if (cli_is_flag(a, "--step-height")) {
+            if (take_range(argc, argv, &i, &H, 0.01, 0.3))
+                return CLI_EXIT_USAGE;
+            h_given = 1;
+        } else if (cli_is_flag(a, "--step-length")) {
+            if (take_range(argc, argv, &i, &rq.step_length, 0.01, 2.0))
+                return CLI_EXIT_USAGE;
+        } else if (cli_is_flag(a, "--iterations")) {
+            if (cli_take_int(PROG, argc, argv, &i, &rq.gradient.iterations))
+                return CLI_EXIT_USAGE;
+            if (rq.gradient.iterations < 0 || rq.gradient.iterations > 100000) {
+                cli_error(PROG, "--iterations expects 0..100000, got %d", rq.gradient.iterations);
+                return CLI_EXIT_USAGE;
+            }
+        } else if (cli_is_flag(a, "--seed")) {
+            int s;
+            if (cli_take_int(PROG, argc, argv, &i, &s))
+                return CLI_EXIT_USAGE;
+            if (s < 0) {
+                cli_error(PROG, "--seed expects a non-negative integer, got %d", s);
+                return CLI_EXIT_USAGE;
+            }
+            rq.gradient.seed = (uint64_t)s;
+        } else if (cli_is_flag(a, "--polish-cpu")) {
+            if (take_range(argc, argv, &i, &rq.polish.max_cpu_time, 0.001, 3600.0))
+                return CLI_EXIT_USAGE;
+        } else if (cli_is_flag(a, "--tables") || cli_is_flag(a, "--vi") || cli_is_flag(a, "--trajectory-out")) {
+            if (cli_take_string(PROG, argc, argv, &i, &v))
+                return CLI_EXIT_USAGE;
+            if (!v[0]) {
+                cli_error(PROG, "%s expects a path", a);
+                return CLI_EXIT_USAGE;
+            }
+            if (!strcmp(a, "--tables"))
+                tables = v;
+            else if (!strcmp(a, "--vi"))
+                vi = v;
+            else
+                traj = v;
+        } else if (cli_is_flag(a, "--dt")) {
+            if (take_range(argc, argv, &i, &dt, 1e-4, 0.01))
+                return CLI_EXIT_USAGE;
+        } else if (cli_is_flag(a, "--cycles")) {
+            if (cli_take_int(PROG, argc, argv, &i, &cycles))
+                return CLI_EXIT_USAGE;
+            if (cycles < 1 || cycles > 1000) {
+                cli_error(PROG, "--cycles expects 1..1000, got %d", cycles);
+                return CLI_EXIT_USAGE;
+            }
+        } else if (cli_is_flag(a, "--json")) {
+            json = 1;
+            i++;
+        } else {
+            cli_error(PROG, "unknown argument '%s' (see --help)", a);
+            return CLI_EXIT_USAGE;
+        }
+    }
+    if (!have_vmax) {
+        cli_error(PROG, "--vmax is required (see --help)");
+        return CLI_EXIT_USAGE;
+    }
+    char prefix[4096], vpath[4200], ppath[4200];
+    if (vi) {
+        if (strlen(vi) >= sizeof prefix) {
+            cli_error(PROG, "--vi: path too long");
+            return CLI_EXIT_USAGE;
+        }
+        strcpy(prefix, vi);
+    } else if (cli_vi_prefix(prefix, sizeof prefix, tables, family, H)) {
+        cli_error(PROG, "--step-height %g is not a whole number of millimetres (table names use mm)", H);
+        return CLI_EXIT_USAGE;
+    }
+    snprintf(vpath, sizeof vpath, "%s.value.rspt", prefix);
+    snprintf(ppath, sizeof ppath, "%s.policy.rspt", prefix);
+    rsp_model_t *model = cli_default_model(PROG);
+    if (!model)
+        return 1;
+    rsp_err_t err;
+    rsp_vi_table_t *T = NULL;
+    if (rsp_vi_table_open(model, vpath, ppath, &T, &err)) {
+        cli_error(PROG, "%s\n  (build the tables with `make tables`, or `rsp-precompute vi --family %d "
+                  "--step-height %g --vmax 1 --out %s`)",
+                  err.message, family, H, prefix);
+        rsp_model_destroy(model);
+        return 1;
+    }
+    rsp_crawl_params_t base;
+    rsp_crawl_params_default(&base);
+    base.swing.family = rsp_vi_table_family(T);
+    base.swing.step_height = rsp_vi_table_step_height(T);
+    base.swing.ground_z = rsp_vi_table_ground_z(T);
+    if ((family_given && base.swing.family != family) || (h_given && fabs(base.swing.step_height - H) > 1e-9)) {
+        cli_error(PROG, "%s is for family %d, H %.3f m, not the requested family %d, H %.3f m", vpath,
+                  base.swing.family, base.swing.step_height, family, H);
+        rsp_vi_table_close(T);
+        rsp_model_destroy(model);
+        return CLI_EXIT_USAGE;
+    }
+    rsp_crawl_planner_t *P = NULL;
+    rsp_crawl_result_t res;
+    int rc = rsp_crawl_planner_create(model, 1 << 16, &P, &err);
+    if (!rc)
+        rc = rsp_crawl_planner_run(P, T, &base, &rq, &res, &err);
+    int status = 0;
+    if (rc) {
+        cli_error(PROG, "%s", err.message);
+        status = rc == RSP_EINVAL ? CLI_EXIT_USAGE : 1;
+    } else if (traj && crawl_write_csv(rsp_crawl_planner_plan(P), traj, dt, cycles)) {
+        cli_error(PROG, "cannot write %s", traj);
+        status = 1;
+    }
+    if (!rc) {
+        const rsp_crawl_report_t *r = &res.report;
+        if (json) {
+            json_t w;
+            json_init(&w, stdout);
+            json_begin_object(&w);
+            json_field_string(&w, "method", rsp_crawl_method_name(res.method));
+            json_field_int(&w, "family", base.swing.family);
+            json_field_number(&w, "step_height", base.swing.step_height);
+            json_field_number(&w, "vmax", rq.v_max);
+            json_report(&w, r);
+            json_field_number(&w, "vi_value", res.vi_value);
+            json_field_number(&w, "speed_vi_ftmin", res.speed_vi * RSP_FTMIN_PER_MPS);
+            if (res.method == RSP_CRAWL_GRADIENT_VI || res.method == RSP_CRAWL_POLISH)
+                json_gradient(&w, "gradient_vi", &res.grad_vi);
+            if (res.method == RSP_CRAWL_GRADIENT_HEURISTIC || res.method == RSP_CRAWL_POLISH)
+                json_gradient(&w, "gradient_heuristic", &res.grad_heuristic);
+            if (res.method == RSP_CRAWL_POLISH) {
+                const rsp_polish_report_t *p = &res.polish;
+                json_key(&w, "polish");
+                json_begin_object(&w);
+                json_field_string(&w, "from", rsp_crawl_method_name((rsp_crawl_method_t)res.polish_from));
+                json_field_bool(&w, "polished", p->polished);
+                json_field_string(&w, "message", p->message);
+                json_field_int(&w, "ipopt_status", p->ipopt_status);
+                json_field_int(&w, "iterations", p->iterations);
+                json_field_string(&w, "hessian", "limited-memory");
+                json_field_number(&w, "solve_seconds", p->solve_seconds);
+                json_field_number(&w, "t_swing_before", p->t_before);
+                json_field_number(&w, "t_swing_after", p->t_after);
+                json_field_int(&w, "variables", p->variables);
+                json_field_int(&w, "constraints", p->constraints);
+                json_end_object(&w);
+            }
+            json_field_number(&w, "planning_seconds", res.seconds);
+            if (traj)
+                json_field_string(&w, "trajectory", traj);
+            json_end_object(&w);
+            json_newline(&w);
+            if (json_status(&w))
+                status = 1;
+        } else {
+            printf("%s: family %d, H %.3f m, v_max %.3f rad/s, L %.3f m\n", rsp_crawl_method_name(res.method),
+                   base.swing.family, base.swing.step_height, rq.v_max, r->step_length);
+            printf("  swing %.3f s (lift %.3f, free %.3f, lower %.3f), shifts %.3f s, cycle %.3f s\n", r->t_swing,
+                   r->t_lift, r->t_free, r->t_lower, r->t_shift_total, r->cycle_time);
+            printf("  speed %.2f ft/min (%.4f m/s); VI path %.2f ft/min; planned in %.2f s\n", r->speed_ftmin,
+                   r->speed_mps, res.speed_vi * RSP_FTMIN_PER_MPS, res.seconds);
+            if (res.method == RSP_CRAWL_POLISH)
+                printf("  polish (from %s): %s, Ipopt status %d, %d iterations, %.3f s\n",
+                       rsp_crawl_method_name((rsp_crawl_method_t)res.polish_from), res.polish.message,
+                       res.polish.ipopt_status, res.polish.iterations, res.polish.solve_seconds);
+        }
+    }
+    rsp_crawl_planner_destroy(P);
+    rsp_vi_table_close(T);
+    rsp_model_destroy(model);
+    return status;
+}
