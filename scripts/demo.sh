@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# `make demo` (foundation stage): report the robot model and the IK tables.
+# `make demo` (crawl stage): report the robot model and the tables, then plan
+# the polished crawl at 1 rad/s and write its trajectory.
 # The daemon + fake-robot loopback joins this demo with the daemon issue.
 set -euo pipefail
 build=${1:-build}
@@ -12,7 +13,7 @@ echo "== IK of the nominal stance (FR J7 = (0.60, -0.50, -0.60), yaw -90 deg)"
 echo
 echo "== IK lookup tables in $tables"
 shopt -s nullglob
-files=("$tables"/*.rspt)
+files=("$tables"/ik_*.rspt "$tables"/vi_*.policy.rspt)
 if [[ ${#files[@]} -eq 0 ]]; then
   echo "no tables found (run: make tables)" >&2
   exit 1
@@ -20,3 +21,17 @@ fi
 for f in "${files[@]}"; do
   "$build/tools/rsp-precompute" verify "$f" | sed 's/^/  /'
 done
+echo
+echo "== crawl gait, family 3, step height 6 cm, v_max 1 rad/s (all four methods)"
+mkdir -p demo-out
+for m in vi gradient-vi gradient-heuristic polish; do
+  "$build/tools/rsp-crawl" --vmax 1 --method "$m" --tables "$tables" --json \
+      --trajectory-out "demo-out/crawl_$m.csv" > "demo-out/crawl_$m.json"
+  python3 - "demo-out/crawl_$m.json" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+print(f"  {j['method']:<19} L {j['step_length']:.2f} m  swing {j['t_swing']:.3f} s  shift {j['t_shift']:.3f} s"
+      f"  {j['speed_ftmin']:6.2f} ft/min ({j['speed_mps']:.4f} m/s)  planned in {j['planning_seconds']:.1f} s")
+PY
+done
+echo "  trajectories and JSON reports in demo-out/"

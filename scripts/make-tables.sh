@@ -1,8 +1,12 @@
 #!/usr/bin/env bash
-# Build the default IK table set (families 1..8, default grid of
-# rsp_ik_table.h) into OUT_DIR as ik_family1.rspt .. ik_family8.rspt, two
-# families at a time (one thread each; 2 cores), verify each, and print one
-# summary line per file. Usage: scripts/make-tables.sh BUILD_DIR OUT_DIR
+# Build the default table set into OUT_DIR, two jobs at a time (one thread
+# each; 2 cores), verify each, and print one summary line per file:
+#  - IK tables of families 1..8 (default grid of rsp_ik_table.h):
+#    ik_family1.rspt .. ik_family8.rspt;
+#  - crawl value-iteration tables of the default family 3 (the paper's 8th)
+#    at step heights 6 and 10 cm, v_max 1 rad/s (rsp_vi_table.h):
+#    vi_family3_h060.{value,policy}.rspt, vi_family3_h100.{value,policy}.rspt.
+# Usage: scripts/make-tables.sh BUILD_DIR OUT_DIR
 set -euo pipefail
 if [ $# -ne 2 ]; then
     echo "usage: $0 BUILD_DIR OUT_DIR" >&2
@@ -35,6 +39,36 @@ for pair in "1 2" "3 4" "5 6" "7 8"; do
     done
 done
 [ $status = 0 ] || { echo "$0: some builds failed" >&2; exit 1; }
+build_vi() {
+    local h=$1 mm t0 t1
+    mm=$(awk -v h="$h" 'BEGIN { printf "%03d", h * 1000 + 0.5 }')
+    t0=$(date +%s.%N)
+    "$TOOL" vi --family 3 --step-height "$h" --vmax 1 --threads 1 --quiet \
+        --out "$OUT/vi_family3_h$mm" 2>"$LOG/errvi$mm" \
+        || { echo "vi H $h failed: $(cat "$LOG/errvi$mm")" >&2; return 1; }
+    t1=$(date +%s.%N)
+    awk -v a="$t0" -v b="$t1" 'BEGIN { print b - a }' >"$LOG/timevi$mm"
+}
+pids=()
+for h in 0.06 0.10; do
+    build_vi "$h" &
+    pids+=($!)
+done
+for p in "${pids[@]}"; do
+    wait "$p" || status=1
+done
+[ $status = 0 ] || { echo "$0: some VI builds failed" >&2; exit 1; }
+for mm in 060 100; do
+    file="$OUT/vi_family3_h$mm.policy.rspt"
+    if ! "$TOOL" verify "$file" >"$LOG/verifyvi$mm" 2>&1; then
+        echo "$0: verify failed for $file:" >&2
+        cat "$LOG/verifyvi$mm" >&2
+        status=1
+        continue
+    fi
+    printf '%s (+ .value.rspt)  %s feasible lengths  build %.1f s  verify OK\n' "$file" \
+        "$(grep -c 'start x' "$LOG/verifyvi$mm")" "$(cat "$LOG/timevi$mm")"
+done
 for f in 1 2 3 4 5 6 7 8; do
     file="$OUT/ik_family$f.rspt"
     if ! "$TOOL" verify "$file" >"$LOG/verify$f" 2>&1; then

@@ -193,6 +193,18 @@ int rsp_crawl_planner_run(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const
                 start = h;
             }
         }
+        for (int b = 0; b < 3 && best <= 0.0; b++) {
+            rsp_swing_path_t h;
+            double v;
+            if ((rc = rsp_heuristic_swing_linear_scan(m, &C, L, vi_path.w[0][0], vi_path.w[0][1], bulges[b], 7, 24,
+                                                      P->plan, &h, &v, err)))
+                return rc;
+            if (v > 0.0 && v > best) {
+                best = v;
+                start = h;
+                res->heuristic_linear_yaw = 1;
+            }
+        }
         if ((rc = rsp_gradient_search(m, &C, &start, &rq->gradient, P->plan, &g_h, &res->grad_heuristic, err)))
             return rc;
         v_gh = res->grad_heuristic.speed_best;

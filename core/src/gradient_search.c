@@ -38,10 +38,10 @@ static double gauss(uint64_t *s)
 }
 
 int rsp_heuristic_swing(const rsp_swing_params_t *sw, double xs, double xe, double y, double bulge, double yaw,
-                        int n, rsp_swing_path_t *out)
+                        double yaw_end, int n, rsp_swing_path_t *out)
 {
     if (!sw || !out || n < 3 || n > RSP_SWING_MAX_WAYPOINTS || !isfinite(xs) || !isfinite(xe) ||
-        !isfinite(y) || !isfinite(bulge) || !isfinite(yaw) || !(xe > xs))
+        !isfinite(y) || !isfinite(bulge) || !isfinite(yaw) || !isfinite(yaw_end) || !(xe > xs))
         return RSP_EINVAL;
     memset(out, 0, sizeof *out);
     out->n = n;
@@ -51,10 +51,10 @@ int rsp_heuristic_swing(const rsp_swing_params_t *sw, double xs, double xe, doub
         out->w[i][0] = xs + f * (xe - xs);
         out->w[i][1] = y - bulge * sin(M_PI * f); /* outward = away from the body (FR: -y) */
         out->w[i][2] = z;
-        out->w[i][3] = yaw;
+        out->w[i][3] = yaw + f * (yaw_end - yaw);
         out->w[i][4] = 0.0;
     }
-    out->foot_yaw = yaw;
+    out->foot_yaw = 0.5 * (yaw + yaw_end);
     return RSP_OK;
 }
 
@@ -99,7 +99,7 @@ int rsp_heuristic_swing_scan(const rsp_model_t *m, const rsp_crawl_params_t *c, 
     if (!(L > 0.0) || !isfinite(x0) || !(x1 >= x0) || !(dx > 0.0) || (x1 - x0) / dx > 10000.0)
         return rsp_err_set(err, RSP_EINVAL, "heuristic: bad scan (L %g, x %g..%g step %g)", L, x0, x1, dx);
     *speed = 0.0;
-    if (rsp_heuristic_swing(&c->swing, x0, x0 + L, y, bulge, 0.0, n, out))
+    if (rsp_heuristic_swing(&c->swing, x0, x0 + L, y, bulge, 0.0, 0.0, n, out))
         return rsp_err_set(err, RSP_EINVAL, "heuristic: bad path parameters (y %g, bulge %g, n %d)", y, bulge, n);
     /* Fallback when nothing is feasible: the fastest cycle whose swing is
      * feasible and only a cycle check (COM, clearance) fails, a start the
@@ -109,7 +109,41 @@ int rsp_heuristic_swing_scan(const rsp_model_t *m, const rsp_crawl_params_t *c, 
         for (int k = 0; k < yaw_count; k++) {
             const double xs = x0 + i * dx;
             rsp_swing_path_t h;
-            rsp_heuristic_swing(&c->swing, xs, xs + L, y, bulge, -M_PI + 2.0 * M_PI * k / yaw_count, n, &h);
+            const double yaw = -M_PI + 2.0 * M_PI * k / yaw_count;
+            rsp_heuristic_swing(&c->swing, xs, xs + L, y, bulge, yaw, yaw, n, &h);
+            rsp_crawl_report_t r;
+            const int rc = rsp_crawl_plan_build(m, c, &h, NULL, plan, &r, err);
+            if (rc)
+                return rc;
+            if (r.feasible && r.speed_mps > *speed) {
+                *speed = r.speed_mps;
+                *out = h;
+            } else if (!r.feasible && *speed == 0.0 && r.cycle_time > 0.0 && r.speed_mps > fallback) {
+                fallback = r.speed_mps;
+                *out = h;
+            }
+        }
+    return RSP_OK;
+}
+
+int rsp_heuristic_swing_linear_scan(const rsp_model_t *m, const rsp_crawl_params_t *c, double L, double xs,
+                                    double y, double bulge, int n, int yaw_count, rsp_crawl_plan_t *plan,
+                                    rsp_swing_path_t *out, double *speed, rsp_err_t *err)
+{
+    if (!m || !c || !plan || !out || !speed || yaw_count < 1 || yaw_count > 180 || !(L > 0.0))
+        return rsp_err_set(err, RSP_EINVAL, "heuristic: bad linear-yaw scan (L %g, yaw_count %d)", L, yaw_count);
+    *speed = 0.0;
+    if (rsp_heuristic_swing(&c->swing, xs, xs + L, y, bulge, 0.0, 0.0, n, out))
+        return rsp_err_set(err, RSP_EINVAL, "heuristic: bad path parameters (x %g, y %g, bulge %g, n %d)", xs, y,
+                           bulge, n);
+    double fallback = 0.0;
+    for (int a = 0; a < yaw_count; a++)
+        for (int b = 0; b < yaw_count; b++) {
+            const double ya = -M_PI + 2.0 * M_PI * a / yaw_count;
+            /* The end yaw within pi of the start: the short way round. */
+            const double yb = ya + remainder(2.0 * M_PI * (b - a) / yaw_count, 2.0 * M_PI);
+            rsp_swing_path_t h;
+            rsp_heuristic_swing(&c->swing, xs, xs + L, y, bulge, ya, yb, n, &h);
             rsp_crawl_report_t r;
             const int rc = rsp_crawl_plan_build(m, c, &h, NULL, plan, &r, err);
             if (rc)

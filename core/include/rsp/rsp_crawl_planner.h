@@ -9,7 +9,10 @@
  *   gradient-heuristic  the gradient search from the heuristic path (Fig.
  *                       11), the start chosen by rsp_heuristic_swing_scan
  *                       over start x (-0.10..0.40 m, 0.02 m), constant yaw
- *                       (24) and bulges 0, 0.05, 0.10 m;
+ *                       (24) and bulges 0, 0.05, 0.10 m; when no constant
+ *                       yaw gives a feasible cycle, by the linear-yaw scan
+ *                       (rsp_heuristic_swing_linear_scan, 24 x 24 end yaws)
+ *                       at the VI path's start x (heuristic_linear_yaw = 1);
  *   polish              the faster of gradient-vi and gradient-heuristic
  *                       ("the best path found"), polished with Ipopt
  *                       (rsp_swing_polish.h) against the FR swing's stance
@@ -61,6 +64,7 @@ typedef struct rsp_crawl_result {
     double vi_value;              /* V(start) of the table at v_max, s */
     double speed_vi;              /* m/s of the table's path as a cycle */
     rsp_gradient_report_t grad_vi, grad_heuristic; /* when run */
+    int heuristic_linear_yaw;     /* the heuristic start needed the linear-yaw fallback */
     int polish_from;              /* RSP_CRAWL_GRADIENT_VI or _HEURISTIC */
     rsp_polish_report_t polish;   /* when run */
     double seconds;               /* wall time of the run */

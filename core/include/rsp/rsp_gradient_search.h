@@ -70,11 +70,20 @@ int rsp_gradient_search(const rsp_model_t *model, const rsp_crawl_params_t *craw
                         rsp_crawl_plan_t *plan, rsp_swing_path_t *best,
                         rsp_gradient_report_t *report, rsp_err_t *err);
 
-/* The heuristic start path with constant yaw `yaw` (above). Returns 0 or
- * RSP_EINVAL (n outside 3..RSP_SWING_MAX_WAYPOINTS, x_e <= x_s, non-finite
- * input). */
+/* The heuristic start path with yaw `yaw` at the start and `yaw_end` at the
+ * end, linear in x between (equal for the paper's constant yaw; above).
+ * Returns 0 or RSP_EINVAL (n outside 3..RSP_SWING_MAX_WAYPOINTS, x_e <= x_s,
+ * non-finite input). */
 int rsp_heuristic_swing(const rsp_swing_params_t *swing, double x_s, double x_e, double y, double bulge,
-                        double yaw, int n, rsp_swing_path_t *out);
+                        double yaw, double yaw_end, int n, rsp_swing_path_t *out);
+
+/* Fallback heuristic when no constant yaw works (our model's families reach
+ * the step lengths only while turning): start x fixed, the yaw linear in x
+ * between any two of yaw_count yaws. Same outputs as the scan below. */
+int rsp_heuristic_swing_linear_scan(const rsp_model_t *model, const rsp_crawl_params_t *crawl,
+                                    double L, double x_s, double y, double bulge, int n,
+                                    int yaw_count, rsp_crawl_plan_t *plan, rsp_swing_path_t *out,
+                                    double *speed, rsp_err_t *err);
 
 /* The heuristic path of step length L over start x = x_s_min + k x_s_step
  * (up to x_s_max) and yaw = -pi + 2 pi j / yaw_count: the fastest feasible
