@@ -4,24 +4,10 @@
 #include "rsp/rsp_crawl.h"
 #include "rsp/rsp_ik.h"
 #include "rsp_test.h"
+#include "support/crawl_paths.h"
 #include "support/default_model.h"
 
 #include <string.h>
-
-/* A feasible family-3 swing of 0.56 m from the value-iteration mesh. */
-static void vi_path(rsp_swing_path_t *p)
-{
-    static const double w[10][5] = {
-        {0.12, -0.45, -0.64, 1.5707963267948966, 0}, {0.16, -0.41, -0.64, 1.3089969389957465, 0},
-        {0.20, -0.41, -0.64, 1.3089969389957465, 0}, {0.32, -0.41, -0.64, 1.0471975511965974, 0},
-        {0.36, -0.41, -0.64, 1.0471975511965974, 0}, {0.40, -0.41, -0.64, 1.0471975511965974, 0},
-        {0.44, -0.41, -0.64, 1.0471975511965974, 0}, {0.56, -0.41, -0.64, 1.0471975511965974, 0},
-        {0.64, -0.41, -0.64, 1.0471975511965974, 0}, {0.68, -0.45, -0.64, 1.0471975511965974, 0}};
-    memset(p, 0, sizeof *p);
-    p->n = 10;
-    memcpy(p->w, w, sizeof w);
-    p->foot_yaw = 1.308996938995747;
-}
 
 static void sole_world(const rsp_model_t *m, int limb, const double q[28], const double body[4], double out[3])
 {
@@ -45,7 +31,7 @@ int main(void)
     rsp_crawl_plan_t *plan = NULL;
     CHECK_EQ_INT(rsp_crawl_plan_create(m, 1 << 15, &plan, &err), 0);
     rsp_swing_path_t path;
-    vi_path(&path);
+    test_vi_path_056(&path);
     rsp_crawl_report_t r;
     CHECK_EQ_INT(rsp_crawl_plan_build(m, &P, &path, NULL, plan, &r, &err), 0);
     CHECK_MSG(r.feasible, "%s", r.reason);

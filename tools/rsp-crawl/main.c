@@ -22,7 +22,8 @@ static void usage(FILE *o)
             "usage: rsp-crawl --vmax V [--method vi|gradient-vi|gradient-heuristic|polish]\n"
             "                 [--family F] [--step-height H] [--step-length L] [--json]\n"
             "                 [--tables DIR | --vi PREFIX] [--iterations N] [--seed S]\n"
-            "                 [--polish-cpu SEC] [--trajectory-out FILE.csv] [--dt DT]\n"
+            "                 [--polish-cpu SEC] [--polish-spans M] [--trajectory-out FILE.csv]\n"
+            "                 [--dt DT]\n"
             "                 [--cycles N]\n"
             "  Plans the crawl of the front-right swing (others mirrored) for joint-speed\n"
             "  limit V (rad/s) from the value-iteration tables of IK family F (default 3,\n"
@@ -31,7 +32,8 @@ static void usage(FILE *o)
             "  (.value.rspt/.policy.rspt). --step-length must be one of the table's lengths;\n"
             "  without it the table's fastest VI length is used. Method default: polish.\n"
             "  --iterations/--seed: the gradient search (default 300, 1). --polish-cpu:\n"
-            "  Ipopt max_cpu_time (default 1 s). Prints step length, swing, lift, lower and\n"
+            "  Ipopt max_cpu_time (default 1 s); --polish-spans: B-spline spans (default 10).\n"
+            "  Prints step length, swing, lift, lower and\n"
             "  shift times and the gait speed (speed_ftmin, speed_mps), as JSON with --json.\n"
             "  --trajectory-out writes N cycles (default 1) every DT s (default 0.01, at\n"
             "  most 0.01) plus the exact end: t, body_x, body_y, body_z, body_yaw,\n"
@@ -136,6 +138,13 @@ int main(int argc, char **argv)
                 return CLI_EXIT_USAGE;
             }
             rq.gradient.seed = (uint64_t)s;
+        } else if (cli_is_flag(a, "--polish-spans")) {
+            if (cli_take_int(PROG, argc, argv, &i, &rq.polish.spans))
+                return CLI_EXIT_USAGE;
+            if (rq.polish.spans < 2 || rq.polish.spans > 64) {
+                cli_error(PROG, "--polish-spans expects 2..64, got %d", rq.polish.spans);
+                return CLI_EXIT_USAGE;
+            }
         } else if (cli_is_flag(a, "--polish-cpu")) {
             if (take_range(argc, argv, &i, &rq.polish.max_cpu_time, 0.001, 3600.0))
                 return CLI_EXIT_USAGE;
@@ -239,13 +248,16 @@ int main(int argc, char **argv)
             json_field_number(&w, "speed_vi_ftmin", res.speed_vi * RSP_FTMIN_PER_MPS);
             if (res.method == RSP_CRAWL_GRADIENT_VI || res.method == RSP_CRAWL_POLISH)
                 json_gradient(&w, "gradient_vi", &res.grad_vi);
-            if (res.method == RSP_CRAWL_GRADIENT_HEURISTIC || res.method == RSP_CRAWL_POLISH)
+            if (res.method == RSP_CRAWL_GRADIENT_HEURISTIC || res.method == RSP_CRAWL_POLISH) {
                 json_gradient(&w, "gradient_heuristic", &res.grad_heuristic);
+                json_field_string(&w, "heuristic_yaw", res.heuristic_linear_yaw ? "linear" : "constant");
+            }
             if (res.method == RSP_CRAWL_POLISH) {
                 const rsp_polish_report_t *p = &res.polish;
                 json_key(&w, "polish");
                 json_begin_object(&w);
                 json_field_string(&w, "from", rsp_crawl_method_name((rsp_crawl_method_t)res.polish_from));
+                json_field_int(&w, "spans", rq.polish.spans);
                 json_field_bool(&w, "polished", p->polished);
                 json_field_string(&w, "message", p->message);
                 json_field_int(&w, "ipopt_status", p->ipopt_status);
