@@ -1,8 +1,10 @@
 // Joint-speed analysis (Ha & Byl sec. II.C): joint rates from the 6x6
 // link-6 Jacobian of joints 1-6, the joint-limited end-effector speed and the
 // smallest singular value. See rsp/rsp_joint_speed.h.
+#include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 
+#include <algorithm>
 #include <cmath>
 
 extern "C" {
@@ -100,6 +102,15 @@ extern "C" double rsp_limb_sigma_min(const rsp_model_t *model, rsp_limb_t limb,
 {
     if (!model || !q || !valid_limb(limb) || !all_finite(q, RSP_LIMB_JOINTS))
         return NAN;
-    const Eigen::JacobiSVD<Mat6> svd(link6_jacobian(model, limb, q));
+    /* The smallest eigenvalue of J^T J gives sigma_min 3x faster than an SVD
+     * (the smoothness check runs this at every dense sample of every path),
+     * but squaring loses the small end: below 1e-4 the SVD decides, exact
+     * to rounding even at a singularity. */
+    const Mat6 J = link6_jacobian(model, limb, q);
+    const Eigen::SelfAdjointEigenSolver<Mat6> es(J.transpose() * J, Eigen::EigenvaluesOnly);
+    const double s = std::sqrt(std::max(0.0, es.eigenvalues()(0)));
+    if (es.info() == Eigen::Success && s >= 1e-4)
+        return s;
+    const Eigen::JacobiSVD<Mat6> svd(J);
     return svd.singularValues()(5);
 }

@@ -74,6 +74,7 @@ struct Colloc {
     double u;
     int span, s;
     double N[4], dN[4];
+    int na = 4; // control points s..s+na-1 carry the coefficients
 };
 
 // Joint axis and origin of joint k (the convention of rsp_limb_jacobian).
@@ -211,7 +212,7 @@ class PolishNLP : public Ipopt::TNLP {
     {
         for (int i = 0; i < NJ; i++) {
             double v = 0, d = 0;
-            for (int a = 0; a < 4; a++) {
+            for (int a = 0; a < c.na; a++) {
                 const double p = P(x, c.s + a, i);
                 v += c.N[a] * p;
                 d += c.dN[a] * p;
@@ -231,7 +232,7 @@ class PolishNLP : public Ipopt::TNLP {
         mm = n_vel_con() + n_nl_con();
         nnz = 0;
         for (const Colloc &c : vel)
-            for (int a = 0; a < 4; a++)
+            for (int a = 0; a < c.na; a++)
                 if (pidx(c.s + a, 0) >= 0)
                     nnz += 2 * NJ;
         nnz += (int)vel.size() * 2 * NJ; // h
@@ -335,7 +336,7 @@ class PolishNLP : public Ipopt::TNLP {
         for (const Colloc &c : vel) {
             for (int i = 0; i < NJ; i++)
                 for (int sign = 0; sign < 2; sign++, r++) {
-                    for (int a = 0; a < 4; a++) {
+                    for (int a = 0; a < c.na; a++) {
                         const int col = pidx(c.s + a, i);
                         if (col < 0)
                             continue;
@@ -419,7 +420,7 @@ void rsp_polish_params_default(rsp_polish_params_t *p)
     if (!p)
         return;
     p->spans = 10;
-    p->colloc = 4;
+    p->colloc = 2;
     p->max_iter = 300;
     p->max_cpu_time = 1.0;
     p->tol = 1e-6;
@@ -540,12 +541,22 @@ int rsp_swing_polish(const rsp_model_t *model, const rsp_swing_params_t *sp, con
     const int M = pp->spans, C = pp->colloc;
     std::memcpy(nlp->qa, sq[a], sizeof nlp->qa);
     std::memcpy(nlp->qb, sq[b], sizeof nlp->qb);
+    /* Speed: dq/du is a quadratic B-spline with control points
+     * Q_j = 3 (P_{j+1} - P_j) / (t_{j+4} - t_{j+1}), and on span k it stays in
+     * the convex hull of Q_k, Q_{k+1}, Q_{k+2}; bounding those by v_max h_k
+     * bounds |dq/dt| everywhere, not only at sample points (linear). */
     for (int k = 0; k < M; k++)
-        for (int c = 0; c <= C; c++) {
+        for (int j = k; j <= k + 2; j++) {
             Colloc cc;
-            cc.u = k + (double)c / C;
+            cc.u = k;
             cc.span = k;
-            nlp->B.eval(cc.u, &cc.s, cc.N, cc.dN);
+            cc.s = j;
+            cc.na = 2;
+            const double c = 3.0 / (nlp->B.knot(j + 4) - nlp->B.knot(j + 1));
+            cc.dN[0] = -c;
+            cc.dN[1] = c;
+            cc.dN[2] = cc.dN[3] = 0.0;
+            cc.N[0] = cc.N[1] = cc.N[2] = cc.N[3] = 0.0;
             nlp->vel.push_back(cc);
         }
     for (int j = 1; j < M * C; j++) {

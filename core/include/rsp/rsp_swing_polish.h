@@ -7,11 +7,13 @@
  * is a clamped uniform cubic B-spline q(u), u in [0, M], with control points
  * P_0..P_{M+2} in joint space (7 joints; P_0, P_{M+2} fixed) and one duration
  * h_k per knot span (t advances h_k over span k). Variables: P_1..P_{M+1} and
- * h_0..h_{M-1}. Minimise the swing time sum h_k subject to, at C+1
- * collocation points per span:
- *   |dq_i/du| <= v_max h_k               (|dq_i/dt| <= v_max; linear)
+ * h_0..h_{M-1}. Minimise the swing time sum h_k subject to
+ *   |Q_j,i| <= v_max h_k for the three control points Q_j of dq/du active
+ *     on span k (dq/du is a quadratic B-spline inside their convex hull, so
+ *     |dq_i/dt| <= v_max holds everywhere; linear);
  *   joint limits                          (bounds on the control points: the
  *                                          curve stays in their convex hull)
+ * and, at C collocation points per span (interior of the free part):
  *   lowest sole point >= ground + H + 0.2 mm, as the smooth conservative
  *     F_z - r sqrt(1 - x7_z^2 + eps^2) + r eps, eps = 2 mm (the exact lowest
  *     point has a kink at a vertical foot);
@@ -19,8 +21,8 @@
  *   the family kept: the signs of sin q2, sin q5 and det J6 (the family's
  *     three bits can only flip where one of them vanishes, rsp_ik.h) stay
  *     those of the start, with |sin q2|, |sin q5| >= 0.02 and |det J6| >=
- *     1e-4 (collocation points next to the fixed ends are exempt from
- *     nothing: the ends are far from singular on a feasible swing).
+ *     min(1e-4, half the smallest |det J6| of the start).
+ * Between collocation points the dense re-check below decides.
  * Derivatives: exact for the objective, the velocity constraints (linear),
  * the standoff (the J7/sole Jacobian and d x7 = a_k x x7), sin q2, sin q5
  * and det J6 (d det = det tr(J^-1 dJ), dJ from the geometric Jacobian's
@@ -30,6 +32,9 @@
  * limited-memory), since the clearance has no second derivatives.
  * Options set on every solve: print_level 0, sb yes, max_iter, max_cpu_time,
  * tol 1e-6, acceptable_tol 1e-4, mu_strategy adaptive, linear_solver mumps.
+ * Size with the defaults (M = 10, C = 2): 87 variables, 420 linear and 95
+ * nonlinear constraints; 70-90 ms and 10-17 iterations a swing here
+ * (bench/bench_crawl.c), about 80 % of it inside MUMPS and BLAS.
  *
  * Start: the unpolished free part fitted by least squares (u proportional to
  * its saturation time), h_k = its time / M.
@@ -54,7 +59,7 @@ extern "C" {
 
 typedef struct rsp_polish_params {
     int spans;              /* M, knot spans of the B-spline (default 10) */
-    int colloc;             /* C, collocation intervals per span (default 4) */
+    int colloc;             /* C, collocation intervals per span (default 2) */
     int max_iter;           /* Ipopt max_iter (default 300) */
     double max_cpu_time;    /* Ipopt max_cpu_time, s (default 1.0) */
     double tol;             /* Ipopt tol (default 1e-6) */
@@ -69,7 +74,7 @@ typedef struct rsp_polish_report {
     double solve_seconds;   /* wall time of the solve (Ipopt only) */
     double total_seconds;   /* wall time of rsp_swing_polish */
     double t_before, t_after; /* swing time (lift + free + lower) unpolished and returned, s */
-    double nlp_objective;   /* sum h_k at the end, s (free part, collocation-point timing) */
+    double nlp_objective;   /* sum h_k at the end, s (free part; >= its saturation time) */
     int variables, constraints;
     char message[200];      /* why the polish was not used, or "polished" */
     rsp_swing_report_t verified; /* the returned swing's checks (always feasible) */
