@@ -1,5 +1,5 @@
 /* The rsp table container: one versioned, checksummed, mmap-loadable file per
- * precomputed table (IK lookup tables now, value-iteration tables later).
+ * precomputed table (IK lookup tables, crawl value-iteration tables).
  * The byte layout is specified in tables/FORMAT.md; this is its C API.
  *
  * A table is a dense grid of fixed-size records over up to RSP_TABLE_MAX_DIMS
@@ -30,8 +30,8 @@ extern "C" {
 /* Kinds of table (the `kind` header field). */
 enum {
     RSP_TABLE_KIND_IK = 1,        /* IK lookup table (rsp_ik_table.h) */
-    RSP_TABLE_KIND_VI_VALUE = 2,  /* value-iteration values (crawl issue) */
-    RSP_TABLE_KIND_VI_POLICY = 3  /* value-iteration policy (crawl issue) */
+    RSP_TABLE_KIND_VI_VALUE = 2,  /* crawl value-iteration values (rsp_vi_table.h) */
+    RSP_TABLE_KIND_VI_POLICY = 3  /* crawl value-iteration policy (rsp_vi_table.h) */
 };
 
 typedef struct rsp_table_dim {

@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# rsp-figures crawl --quick: builds its small VI tables, writes Fig. 8 as CSV
+# and a real PNG (gnuplot pngcairo), the methods table with the paper's
+# numbers, every method feasible at one step length; bad arguments exit 2.
+# Usage: figures.sh BUILD_DIR SOURCE_DIR
+set -euo pipefail
+BUILD=$1
+TOOL="$BUILD/tools/rsp-figures"
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+[ -x "$TOOL" ] || fail "$TOOL not built"
+"$TOOL" crawl --out "$TMP/fig" --quick > "$TMP/out.txt" 2> "$TMP/err.txt" || { cat "$TMP/err.txt" >&2; fail "rsp-figures crawl failed"; }
+for f in fig8_speed_vs_length.csv fig8_speed_vs_length.png crawl_methods.csv crawl_methods.md; do
+  [ -s "$TMP/fig/$f" ] || fail "$f missing"
+done
+head -c 8 "$TMP/fig/fig8_speed_vs_length.png" | od -An -tx1 | grep -q "89 50 4e 47 0d 0a 1a 0a" || fail "not a PNG"
+python3 - "$TMP/fig" <<'PY' || fail "figure data wrong"
+import csv, sys
+d = sys.argv[1]
+rows = list(csv.DictReader(open(f"{d}/fig8_speed_vs_length.csv")))
+assert {(r["family"], r["step_height_m"]) for r in rows} == {("3", "0.060"), ("3", "0.100"), ("6", "0.060"), ("6", "0.100")}
+ok = [r for r in rows if r["feasible"] == "1"]
+assert ok, "no feasible point"
+for r in ok:
+    v = float(r["speed_mps"]); L = float(r["step_length_m"]); T = float(r["cycle_s"])
+    assert v > 0 and abs(v - L / T) < 1e-5 and abs(float(r["speed_ftmin"]) - v * 60 / 0.3048) < 1e-3
+# Lower steps are faster at the same length (the paper's Fig. 8 trend).
+for fam in ("3", "6"):
+    for L in {r["step_length_m"] for r in ok}:
+        s = {r["step_height_m"]: float(r["speed_mps"]) for r in ok if r["family"] == fam and r["step_length_m"] == L}
+        if len(s) == 2:
+            assert s["0.060"] > s["0.100"], (fam, L, s)
+m = {r["method"]: r for r in csv.DictReader(open(f"{d}/crawl_methods.csv"))}
+for k, paper in (("vi", 9.04), ("gradient-vi", 12.64), ("gradient-heuristic", 15.04)):
+    assert abs(float(m[k]["paper_ftmin"]) - paper) < 1e-9
+    assert float(m[k]["speed_ftmin"]) > 0
+assert float(m["gradient-vi"]["speed_ftmin"]) >= float(m["vi"]["speed_ftmin"]) - 1e-9
+assert float(m["polish"]["speed_ftmin"]) >= max(float(m["gradient-vi"]["speed_ftmin"]),
+                                                float(m["gradient-heuristic"]["speed_ftmin"])) - 1e-9
+assert len({m[k]["step_length_m"] for k in ("vi", "gradient-vi", "gradient-heuristic", "polish")}) == 1
+PY
+set +e
+"$TOOL" crawl > /dev/null 2> "$TMP/e1"; c1=$?
+"$TOOL" crawl --out "$TMP/x" --iterations -1 > /dev/null 2> "$TMP/e2"; c2=$?
+"$TOOL" bogus > /dev/null 2> "$TMP/e3"; c3=$?
+set -e
+[ "$c1" = 2 ] && [ "$c2" = 2 ] && [ "$c3" = 2 ] || fail "bad arguments exit $c1 $c2 $c3, expected 2"
+echo "figures.sh: OK"

@@ -1,0 +1,330 @@
+/* rsp-figures crawl: the paper's Fig. 8 (crawl gait speed vs step length for
+ * two IK families x two step heights) and its table of methods (sec. III.B-C)
+ * on our model, as CSV, a markdown table and PNGs drawn by gnuplot. */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "cli_args.h"
+#include "commands.h"
+#include "plot.h"
+#include "rsp/rsp_crawl_planner.h"
+#include "rsp/rsp_ik.h"
+#include "vi_paths.h"
+
+static const char *PROG = "rsp-figures crawl";
+
+static void usage(FILE *o)
+{
+    fprintf(o,
+            "usage: rsp-figures crawl --out DIR [--tables DIR] [--vmax V] [--iterations N]\n"
+            "                         [--seed S] [--quick]\n"
+            "  Fig. 8: crawl gait speed vs step length for IK families 3 and 6 (the paper's\n"
+            "  8th and 3rd) at step heights 6 and 10 cm (VI policy paths evaluated as full\n"
+            "  crawl cycles), and the table of methods (vi, gradient-vi, gradient-heuristic,\n"
+            "  polish) for family 3, H 6 cm, at the fastest VI step length, next to the\n"
+            "  paper's numbers. VI tables come from --tables (default tables/default,\n"
+            "  vi_familyF_hHHH.*); missing ones are built into DIR. Writes DIR/fig8_speed_vs_\n"
+            "  length.{csv,png}, DIR/crawl_methods.{csv,md,png}. --iterations: gradient search\n"
+            "  (default 300). --quick: a small mesh and 10 iterations (for tests).\n"
+            "  Exit status: 0 ok, 1 failure, 2 bad arguments.\n");
+}
+
+typedef struct row {
+    int family;
+    double H, L;
+    int feasible;
+    rsp_crawl_report_t r;
+} row_t;
+
+static int ensure_dir(const char *d)
+{
+    if (mkdir(d, 0755) == 0 || errno == EEXIST) {
+        struct stat st;
+        return (stat(d, &st) == 0 && S_ISDIR(st.st_mode)) ? 0 : -1;
+    }
+    return -1;
+}
+
+/* Open the VI table of (family, H): from tables_dir, else build into out_dir. */
+static int get_table(const rsp_model_t *m, const char *tables_dir, const char *out_dir, int family, double H,
+                     double vmax, int quick, rsp_vi_table_t **T, rsp_err_t *err)
+{
+    char prefix[4096], v[4200], p[4200];
+    if (cli_vi_prefix(prefix, sizeof prefix, tables_dir, family, H))
+        return rsp_err_set(err, RSP_EINVAL, "table path too long");
+    snprintf(v, sizeof v, "%s.value.rspt", prefix);
+    snprintf(p, sizeof p, "%s.policy.rspt", prefix);
+    if (!quick && rsp_vi_table_open(m, v, p, T, err) == 0)
+        return RSP_OK;
+    if (cli_vi_prefix(prefix, sizeof prefix, out_dir, family, H))
+        return rsp_err_set(err, RSP_EINVAL, "output path too long");
+    snprintf(v, sizeof v, "%s.value.rspt", prefix);
+    snprintf(p, sizeof p, "%s.policy.rspt", prefix);
+    fprintf(stderr, "%s: building the VI tables of family %d, H %.2f m into %s (about %s)\n", PROG, family, H,
+            prefix, quick ? "2 s" : "30 s");
+    rsp_vi_params_t vp;
+    rsp_vi_params_default(&vp);
+    vp.family = family;
+    vp.v_max = vmax;
+    rsp_vi_params_set_height(&vp, vp.ground_z, H);
+    rsp_crawl_vi_params_t sp;
+    rsp_crawl_vi_params_default(&sp);
+    if (quick) {
+        vp.x = (rsp_vi_axis_t){0.0, 0.04, 21};
+        vp.y = (rsp_vi_axis_t){-0.49, 0.04, 3};
+        vp.z.count = 2;
+        sp.length_min = 0.56;
+        sp.length_step = 0.04;
+        sp.length_count = 3;
+        sp.candidates = 8;
+    }
+    rsp_crawl_params_t cp;
+    rsp_crawl_params_default(&cp);
+    cp.swing.family = family;
+    cp.swing.v_max = vmax;
+    cp.swing.step_height = H;
+    rsp_vi_mesh_t *mesh = NULL;
+    rsp_crawl_plan_t *plan = NULL;
+    static rsp_crawl_vi_entry_t e[RSP_CRAWL_VI_MAX_LENGTHS];
+    int rc = rsp_vi_mesh_build(m, &vp, &mesh, err);
+    if (!rc)
+        rc = rsp_crawl_plan_create(m, 1 << 16, &plan, err);
+    if (!rc)
+        rc = rsp_crawl_vi_search(m, &cp, mesh, &sp, plan, e, err);
+    if (!rc)
+        rc = rsp_vi_table_write(m, mesh, &sp, e, prefix, err);
+    rsp_crawl_plan_destroy(plan);
+    rsp_vi_mesh_destroy(mesh);
+    if (!rc)
+        rc = rsp_vi_table_open(m, v, p, T, err);
+    return rc;
+}
+
+static int write_fig8(const char *out, const row_t *rows, int n, const char *prog)
+{
+    char path[4200], png[4200], gp[4200];
+    snprintf(path, sizeof path, "%s/fig8_speed_vs_length.csv", out);
+    FILE *f = fopen(path, "w");
+    if (!f) {
+        cli_error(prog, "cannot write %s", path);
+        return -1;
+    }
+    fprintf(f, "family,step_height_m,step_length_m,feasible,speed_ftmin,speed_mps,t_swing_s,t_shift_s,cycle_s\n");
+    for (int i = 0; i < n; i++)
+        fprintf(f, "%d,%.3f,%.3f,%d,%.4f,%.6f,%.4f,%.4f,%.4f\n", rows[i].family, rows[i].H, rows[i].L, rows[i].feasible,
+                rows[i].feasible ? rows[i].r.speed_ftmin : 0.0, rows[i].feasible ? rows[i].r.speed_mps : 0.0,
+                rows[i].r.t_swing, rows[i].r.t_shift_total, rows[i].r.cycle_time);
+    const int bad = fclose(f) != 0;
+    if (bad) {
+        cli_error(prog, "cannot write %s", path);
+        return -1;
+    }
+    snprintf(png, sizeof png, "%s/fig8_speed_vs_length.png", out);
+    snprintf(gp, sizeof gp, "%s/fig8_speed_vs_length.gp", out);
+    f = fopen(gp, "w");
+    if (!f)
+        return -1;
+    fprintf(f,
+            "set terminal pngcairo size 900,600 font 'Sans,11'\n"
+            "set output '%s'\n"
+            "set datafile separator ','\n"
+            "set title 'Crawl gait speed vs step length (value iteration, v_{max} = 1 rad/s; cf. Ha and Byl Fig. 8)'\n"
+            "set xlabel 'step length (m)'\nset ylabel 'gait speed (ft/min)'\n"
+            "set y2label 'gait speed (m/s)'\nset y2tics\nset ytics nomirror\n"
+            "set grid\nset key outside below\n"
+            "set link y2 via y*0.3048/60 inverse y*60/0.3048\n"
+            "plot '%s' using ($1==3 && $2<0.08 && $4==1 ? $3 : 1/0):5 with linespoints lw 2 pt 7 title "
+            "'family 3 (paper 8th), H 6 cm', \\\n"
+            "     '' using ($1==3 && $2>0.08 && $4==1 ? $3 : 1/0):5 with linespoints lw 2 pt 5 title "
+            "'family 3 (paper 8th), H 10 cm', \\\n"
+            "     '' using ($1==6 && $2<0.08 && $4==1 ? $3 : 1/0):5 with linespoints lw 2 pt 9 dt 2 title "
+            "'family 6 (paper 3rd), H 6 cm', \\\n"
+            "     '' using ($1==6 && $2>0.08 && $4==1 ? $3 : 1/0):5 with linespoints lw 2 pt 11 dt 2 title "
+            "'family 6 (paper 3rd), H 10 cm'\n",
+            png, path);
+    if (fclose(f) != 0)
+        return -1;
+    return plot_run_gnuplot(prog, gp);
+}
+
+int figures_crawl(int argc, char **argv)
+{
+    const char *out = NULL, *tables = "tables/default";
+    double vmax = 1.0;
+    int quick = 0, iterations = -1, seed = 1;
+    for (int i = 1; i < argc;) {
+        const char *a = argv[i];
+        if (cli_is_flag(a, "--help") || cli_is_flag(a, "-h")) {
+            usage(stdout);
+            return 0;
+        } else if (cli_is_flag(a, "--out") || cli_is_flag(a, "--tables")) {
+            const char *v;
+            if (cli_take_string(PROG, argc, argv, &i, &v))
+                return CLI_EXIT_USAGE;
+            if (!v[0] || strlen(v) > 3000) {
+                cli_error(PROG, "%s expects a directory", a);
+                return CLI_EXIT_USAGE;
+            }
+            if (!strcmp(a, "--out"))
+                out = v;
+            else
+                tables = v;
+        } else if (cli_is_flag(a, "--vmax")) {
+            if (cli_take_double(PROG, argc, argv, &i, &vmax))
+                return CLI_EXIT_USAGE;
+            if (!(vmax > 0.0 && vmax <= 100.0)) {
+                cli_error(PROG, "--vmax expects (0, 100] rad/s, got %g", vmax);
+                return CLI_EXIT_USAGE;
+            }
+        } else if (cli_is_flag(a, "--iterations") || cli_is_flag(a, "--seed")) {
+            int v;
+            if (cli_take_int(PROG, argc, argv, &i, &v))
+                return CLI_EXIT_USAGE;
+            if (v < 0 || v > 100000) {
+                cli_error(PROG, "%s expects 0..100000, got %d", a, v);
+                return CLI_EXIT_USAGE;
+            }
+            if (!strcmp(a, "--seed"))
+                seed = v;
+            else
+                iterations = v;
+        } else if (cli_is_flag(a, "--quick")) {
+            quick = 1;
+            i++;
+        } else {
+            cli_error(PROG, "unknown argument '%s' (see --help)", a);
+            return CLI_EXIT_USAGE;
+        }
+    }
+    if (!out) {
+        cli_error(PROG, "--out DIR is required (see --help)");
+        return CLI_EXIT_USAGE;
+    }
+    if (ensure_dir(out)) {
+        cli_error(PROG, "cannot create the directory %s", out);
+        return 1;
+    }
+    if (iterations < 0)
+        iterations = quick ? 10 : 300;
+    rsp_model_t *m = cli_default_model(PROG);
+    if (!m)
+        return 1;
+    rsp_err_t err;
+    int status = 0;
+    static row_t rows[4 * RSP_CRAWL_VI_MAX_LENGTHS];
+    int nr = 0;
+    rsp_crawl_planner_t *P = NULL;
+    rsp_vi_table_t *T3 = NULL;
+    if (rsp_crawl_planner_create(m, 1 << 16, &P, &err)) {
+        cli_error(PROG, "%s", err.message);
+        rsp_model_destroy(m);
+        return 1;
+    }
+    static const int fams[2] = {RSP_IK_PAPER_8TH_FAMILY, RSP_IK_PAPER_3RD_FAMILY};
+    static const double Hs[2] = {0.06, 0.10};
+    for (int fi = 0; fi < 2 && !status; fi++)
+        for (int hi = 0; hi < 2 && !status; hi++) {
+            rsp_vi_table_t *T = NULL;
+            if (get_table(m, tables, out, fams[fi], Hs[hi], vmax, quick, &T, &err)) {
+                cli_error(PROG, "%s", err.message);
+                status = 1;
+                break;
+            }
+            rsp_crawl_params_t cp;
+            rsp_crawl_params_default(&cp);
+            cp.swing.family = fams[fi];
+            cp.swing.step_height = Hs[hi];
+            cp.swing.ground_z = rsp_vi_table_ground_z(T);
+            for (int k = 0; k < rsp_vi_table_length_count(T); k++) {
+                row_t *r = &rows[nr++];
+                memset(r, 0, sizeof *r);
+                r->family = fams[fi];
+                r->H = Hs[hi];
+                r->L = rsp_vi_table_length(T, k);
+                rsp_crawl_request_t rq;
+                rsp_crawl_request_default(&rq);
+                rq.method = RSP_CRAWL_VI;
+                rq.v_max = vmax;
+                rq.step_length = r->L;
+                rsp_crawl_result_t res;
+                if (rsp_vi_table_has_path(T, k) && rsp_crawl_planner_run(P, T, &cp, &rq, &res, &err) == 0) {
+                    r->feasible = 1;
+                    r->r = res.report;
+                }
+            }
+            if (fi == 0 && hi == 0)
+                T3 = T;
+            else
+                rsp_vi_table_close(T);
+        }
+    if (!status && write_fig8(out, rows, nr, PROG))
+        status = 1;
+    /* The table of methods: family 3, H 6 cm, the fastest VI length. */
+    if (!status && T3) {
+        static const double paper[4] = {9.04, 12.64, 15.04, NAN};
+        char path[4200];
+        snprintf(path, sizeof path, "%s/crawl_methods.csv", out);
+        FILE *csv = fopen(path, "w");
+        snprintf(path, sizeof path, "%s/crawl_methods.md", out);
+        FILE *md = fopen(path, "w");
+        if (!csv || !md) {
+            cli_error(PROG, "cannot write the methods table in %s", out);
+            status = 1;
+        } else {
+            fprintf(csv, "method,step_length_m,speed_ftmin,speed_mps,paper_ftmin,t_swing_s,t_shift_s,planning_s,note\n");
+            fprintf(md, "| method | step length (m) | speed (ft/min) | speed (m/s) | paper (ft/min, its robot) | swing (s) "
+                        "| shift (s) | note |\n|---|---|---|---|---|---|---|---|\n");
+            rsp_crawl_params_t cp;
+            rsp_crawl_params_default(&cp);
+            cp.swing.family = rsp_vi_table_family(T3);
+            cp.swing.step_height = rsp_vi_table_step_height(T3);
+            cp.swing.ground_z = rsp_vi_table_ground_z(T3);
+            double L = NAN;
+            for (int mth = 0; mth < 4; mth++) {
+                rsp_crawl_request_t rq;
+                rsp_crawl_request_default(&rq);
+                rq.method = (rsp_crawl_method_t)mth;
+                rq.v_max = vmax;
+                rq.step_length = L;
+                rq.gradient.iterations = iterations;
+                rq.gradient.seed = (uint64_t)seed;
+                rsp_crawl_result_t res;
+                const char *name = rsp_crawl_method_name(rq.method);
+                if (rsp_crawl_planner_run(P, T3, &cp, &rq, &res, &err)) {
+                    fprintf(csv, "%s,%.3f,,,%.2f,,,,\"%s\"\n", name, L, paper[mth], err.message);
+                    fprintf(md, "| %s | %.2f | none | none | %.2f | | | %s |\n", name, L, paper[mth], err.message);
+                    fprintf(stderr, "%s: %s: %s\n", PROG, name, err.message);
+                    continue;
+                }
+                L = res.report.step_length; /* every method at the VI method's length */
+                char note[256] = "";
+                if (mth == RSP_CRAWL_GRADIENT_HEURISTIC && res.heuristic_linear_yaw)
+                    snprintf(note, sizeof note, "heuristic start needed a linear yaw (no constant yaw feasible)");
+                if (mth == RSP_CRAWL_POLISH)
+                    snprintf(note, sizeof note, "from %s; %.180s", rsp_crawl_method_name((rsp_crawl_method_t)res.polish_from),
+                             res.polish.message);
+                fprintf(csv, "%s,%.3f,%.4f,%.6f,%.2f,%.4f,%.4f,%.2f,\"%s\"\n", name, L, res.report.speed_ftmin,
+                        res.report.speed_mps, paper[mth], res.report.t_swing, res.report.t_shift_total, res.seconds, note);
+                fprintf(md, "| %s | %.2f | %.2f | %.4f | %s | %.3f | %.3f | %s |\n", name, L, res.report.speed_ftmin,
+                        res.report.speed_mps, mth < 3 ? (mth == 0 ? "9.04 (L 0.72)" : mth == 1 ? "12.64" : "15.04") : "—",
+                        res.report.t_swing, res.report.t_shift_total, note);
+                printf("%-19s L %.2f m  %6.2f ft/min (%.4f m/s)  paper %s  [%.1f s]\n", name, L, res.report.speed_ftmin,
+                       res.report.speed_mps, mth < 3 ? (mth == 0 ? "9.04" : mth == 1 ? "12.64" : "15.04") : "-",
+                       res.seconds);
+            }
+            fprintf(csv, "rrt (paper only),,,,6.00,,,,\"earlier RRT planner, about 6 ft/min\"\n");
+            fprintf(md, "| RRT (paper's earlier planner) | | | | about 6 | | | not implemented here |\n");
+        }
+        if ((csv && fclose(csv) != 0) || (md && fclose(md) != 0))
+            status = 1;
+    }
+    rsp_vi_table_close(T3);
+    rsp_crawl_planner_destroy(P);
+    rsp_model_destroy(m);
+    if (!status)
+        printf("wrote %s/fig8_speed_vs_length.{csv,png} and %s/crawl_methods.{csv,md}\n", out, out);
+    return status;
+}

@@ -1,0 +1,36 @@
+/* gnuplot runner (plot.h): fork + execvp, so no path is ever parsed by a
+ * shell; the PNGs come from gnuplot's pngcairo terminal. */
+#include "plot.h"
+
+#include "cli_args.h"
+
+#include <errno.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+int plot_run_gnuplot(const char *prog, const char *script)
+{
+    const pid_t pid = fork();
+    if (pid < 0) {
+        cli_error(prog, "cannot start gnuplot: %s", strerror(errno));
+        return -1;
+    }
+    if (pid == 0) {
+        char *const argv[] = {(char *)"gnuplot", (char *)script, NULL};
+        execvp("gnuplot", argv);
+        _exit(127);
+    }
+    int st = 0;
+    while (waitpid(pid, &st, 0) < 0)
+        if (errno != EINTR) {
+            cli_error(prog, "waiting for gnuplot: %s", strerror(errno));
+            return -1;
+        }
+    if (!WIFEXITED(st) || WEXITSTATUS(st) != 0) {
+        cli_error(prog, "gnuplot %s failed (exit %d; is gnuplot-nox installed? `make deps`)", script,
+                  WIFEXITED(st) ? WEXITSTATUS(st) : -1);
+        return -1;
+    }
+    return 0;
+}
