@@ -102,3 +102,17 @@ struct rsp_model *cli_default_model(const char *prog)
     }
     return m;
 }
+
+int cli_take_double_in(const char *prog, int argc, char **argv, int *i, double *out, double lo, double hi)
+{
+    const char *flag = argv[*i];
+    double v;
+    if (cli_take_double(prog, argc, argv, i, &v))
+        return -1;
+    if (!(v >= lo && v <= hi)) {
+        cli_error(prog, "%s expects a value in [%g, %g], got %g", flag, lo, hi, v);
+        return -1;
+    }
+    *out = v;
+    return 0;
+}

@@ -463,6 +463,14 @@ range:
 }
 
 
+static void swing_times(rsp_crawl_report_t *r, const rsp_swing_report_t *sr)
+{
+    r->t_swing = sr->t_total;
+    r->t_lift = sr->t_lift;
+    r->t_free = sr->t_free;
+    r->t_lower = sr->t_lower;
+}
+
 int rsp_crawl_plan_build(const rsp_model_t *model, const rsp_crawl_params_t *P,
                          const rsp_swing_path_t *path, const double *q_hint, rsp_crawl_plan_t *p,
                          rsp_crawl_report_t *r, rsp_err_t *err)
@@ -475,10 +483,7 @@ int rsp_crawl_plan_build(const rsp_model_t *model, const rsp_crawl_params_t *P,
     rc = rsp_swing_evaluate(model, &P->swing, path, q_hint, NULL, p->sw, &sr, err);
     if (rc)
         return rc;
-    r->t_swing = sr.t_total;
-    r->t_lift = sr.t_lift;
-    r->t_free = sr.t_free;
-    r->t_lower = sr.t_lower;
+    swing_times(r, &sr);
     if (!sr.feasible) {
         snprintf(r->reason, sizeof r->reason, "swing: %s", sr.reason);
         return RSP_OK;
@@ -509,10 +514,7 @@ int rsp_crawl_plan_build_samples(const rsp_model_t *model, const rsp_crawl_param
                                   p->swt, &sr, err);
     if (rc)
         return rc;
-    r->t_swing = sr.t_total;
-    r->t_lift = sr.t_lift;
-    r->t_free = sr.t_free;
-    r->t_lower = sr.t_lower;
+    swing_times(r, &sr);
     /* The samples must start and end at the ends the stance legs use. */
     rsp_foot_pose_t a, b;
     rsp_limb_fk_pose(model, RSP_LIMB_FR, q[0], &a, NULL);

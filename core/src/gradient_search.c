@@ -90,6 +90,26 @@ static int speed_of(const rsp_model_t *m, const rsp_crawl_params_t *c, const rsp
     return RSP_OK;
 }
 
+/* One candidate start of a scan: keep the fastest feasible cycle; while none
+ * is feasible, the fastest one whose swing is feasible and only a cycle
+ * check (COM, clearance) fails, a start the search can often repair. */
+static int try_start(const rsp_model_t *m, const rsp_crawl_params_t *c, const rsp_swing_path_t *h,
+                     rsp_crawl_plan_t *plan, rsp_swing_path_t *out, double *speed, double *fallback, rsp_err_t *err)
+{
+    rsp_crawl_report_t r;
+    const int rc = rsp_crawl_plan_build(m, c, h, NULL, plan, &r, err);
+    if (rc)
+        return rc;
+    if (r.feasible && r.speed_mps > *speed) {
+        *speed = r.speed_mps;
+        *out = *h;
+    } else if (!r.feasible && *speed == 0.0 && r.cycle_time > 0.0 && r.speed_mps > *fallback) {
+        *fallback = r.speed_mps;
+        *out = *h;
+    }
+    return RSP_OK;
+}
+
 int rsp_heuristic_swing_scan(const rsp_model_t *m, const rsp_crawl_params_t *c, double L, double x0, double x1,
                              double dx, double y, double bulge, int n, int yaw_count, rsp_crawl_plan_t *plan,
                              rsp_swing_path_t *out, double *speed, rsp_err_t *err)
@@ -101,9 +121,6 @@ int rsp_heuristic_swing_scan(const rsp_model_t *m, const rsp_crawl_params_t *c, 
     *speed = 0.0;
     if (rsp_heuristic_swing(&c->swing, x0, x0 + L, y, bulge, 0.0, 0.0, n, out))
         return rsp_err_set(err, RSP_EINVAL, "heuristic: bad path parameters (y %g, bulge %g, n %d)", y, bulge, n);
-    /* Fallback when nothing is feasible: the fastest cycle whose swing is
-     * feasible and only a cycle check (COM, clearance) fails, a start the
-     * search can often repair. */
     double fallback = 0.0;
     for (int i = 0; x0 + i * dx <= x1 + 1e-9; i++)
         for (int k = 0; k < yaw_count; k++) {
@@ -111,17 +128,9 @@ int rsp_heuristic_swing_scan(const rsp_model_t *m, const rsp_crawl_params_t *c, 
             rsp_swing_path_t h;
             const double yaw = -M_PI + 2.0 * M_PI * k / yaw_count;
             rsp_heuristic_swing(&c->swing, xs, xs + L, y, bulge, yaw, yaw, n, &h);
-            rsp_crawl_report_t r;
-            const int rc = rsp_crawl_plan_build(m, c, &h, NULL, plan, &r, err);
+            const int rc = try_start(m, c, &h, plan, out, speed, &fallback, err);
             if (rc)
                 return rc;
-            if (r.feasible && r.speed_mps > *speed) {
-                *speed = r.speed_mps;
-                *out = h;
-            } else if (!r.feasible && *speed == 0.0 && r.cycle_time > 0.0 && r.speed_mps > fallback) {
-                fallback = r.speed_mps;
-                *out = h;
-            }
         }
     return RSP_OK;
 }
@@ -144,17 +153,9 @@ int rsp_heuristic_swing_linear_scan(const rsp_model_t *m, const rsp_crawl_params
             const double yb = ya + remainder(2.0 * M_PI * (b - a) / yaw_count, 2.0 * M_PI);
             rsp_swing_path_t h;
             rsp_heuristic_swing(&c->swing, xs, xs + L, y, bulge, ya, yb, n, &h);
-            rsp_crawl_report_t r;
-            const int rc = rsp_crawl_plan_build(m, c, &h, NULL, plan, &r, err);
+            const int rc = try_start(m, c, &h, plan, out, speed, &fallback, err);
             if (rc)
                 return rc;
-            if (r.feasible && r.speed_mps > *speed) {
-                *speed = r.speed_mps;
-                *out = h;
-            } else if (!r.feasible && *speed == 0.0 && r.cycle_time > 0.0 && r.speed_mps > fallback) {
-                fallback = r.speed_mps;
-                *out = h;
-            }
         }
     return RSP_OK;
 }

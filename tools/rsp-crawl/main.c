@@ -41,17 +41,6 @@ static void usage(FILE *o)
             "  Exit status: 0 ok, 1 no feasible gait or failure, 2 bad arguments.\n");
 }
 
-static int take_range(int argc, char **argv, int *i, double *v, double lo, double hi)
-{
-    const char *flag = argv[*i];
-    if (cli_take_double(PROG, argc, argv, i, v))
-        return -1;
-    if (!(*v >= lo && *v <= hi)) {
-        cli_error(PROG, "%s expects a value in [%g, %g], got %g", flag, lo, hi, *v);
-        return -1;
-    }
-    return 0;
-}
 
 static void json_report(json_t *w, const rsp_crawl_report_t *r)
 {
@@ -97,7 +86,7 @@ int main(int argc, char **argv)
             usage(stdout);
             return 0;
         } else if (cli_is_flag(a, "--vmax")) {
-            if (take_range(argc, argv, &i, &rq.v_max, 0.01, 100.0))
+            if (cli_take_double_in(PROG, argc, argv, &i, &rq.v_max, 0.01, 100.0))
                 return CLI_EXIT_USAGE;
             have_vmax = 1;
         } else if (cli_is_flag(a, "--method")) {
@@ -116,11 +105,11 @@ int main(int argc, char **argv)
             }
             family_given = 1;
         } else if (cli_is_flag(a, "--step-height")) {
-            if (take_range(argc, argv, &i, &H, 0.01, 0.3))
+            if (cli_take_double_in(PROG, argc, argv, &i, &H, 0.01, 0.3))
                 return CLI_EXIT_USAGE;
             h_given = 1;
         } else if (cli_is_flag(a, "--step-length")) {
-            if (take_range(argc, argv, &i, &rq.step_length, 0.01, 2.0))
+            if (cli_take_double_in(PROG, argc, argv, &i, &rq.step_length, 0.01, 2.0))
                 return CLI_EXIT_USAGE;
         } else if (cli_is_flag(a, "--iterations")) {
             if (cli_take_int(PROG, argc, argv, &i, &rq.gradient.iterations))
@@ -146,7 +135,7 @@ int main(int argc, char **argv)
                 return CLI_EXIT_USAGE;
             }
         } else if (cli_is_flag(a, "--polish-cpu")) {
-            if (take_range(argc, argv, &i, &rq.polish.max_cpu_time, 0.001, 3600.0))
+            if (cli_take_double_in(PROG, argc, argv, &i, &rq.polish.max_cpu_time, 0.001, 3600.0))
                 return CLI_EXIT_USAGE;
         } else if (cli_is_flag(a, "--tables") || cli_is_flag(a, "--vi") || cli_is_flag(a, "--trajectory-out")) {
             if (cli_take_string(PROG, argc, argv, &i, &v))
@@ -162,7 +151,7 @@ int main(int argc, char **argv)
             else
                 traj = v;
         } else if (cli_is_flag(a, "--dt")) {
-            if (take_range(argc, argv, &i, &dt, 1e-4, 0.01))
+            if (cli_take_double_in(PROG, argc, argv, &i, &dt, 1e-4, 0.01))
                 return CLI_EXIT_USAGE;
         } else if (cli_is_flag(a, "--cycles")) {
             if (cli_take_int(PROG, argc, argv, &i, &cycles))

@@ -31,17 +31,6 @@ static void usage(FILE *o)
             "  Exit status: 0 ok, 1 failure, 2 bad arguments.\n");
 }
 
-static int take_pos(int argc, char **argv, int *i, double *v, double lo, double hi)
-{
-    const char *flag = argv[*i];
-    if (cli_take_double(PROG, argc, argv, i, v))
-        return -1;
-    if (!(*v >= lo && *v <= hi)) {
-        cli_error(PROG, "%s expects a value in [%g, %g], got %g", flag, lo, hi, *v);
-        return -1;
-    }
-    return 0;
-}
 
 int cmd_vi(int argc, char **argv)
 {
@@ -68,18 +57,18 @@ int cmd_vi(int argc, char **argv)
                 return CLI_EXIT_USAGE;
             }
         } else if (cli_is_flag(a, "--step-height")) {
-            if (take_pos(argc, argv, &i, &H, 0.01, 0.3))
+            if (cli_take_double_in(PROG, argc, argv, &i, &H, 0.01, 0.3))
                 return CLI_EXIT_USAGE;
             have_h = 1;
         } else if (cli_is_flag(a, "--vmax")) {
-            if (take_pos(argc, argv, &i, &vmax, 0.01, 100.0))
+            if (cli_take_double_in(PROG, argc, argv, &i, &vmax, 0.01, 100.0))
                 return CLI_EXIT_USAGE;
             have_v = 1;
         } else if (cli_is_flag(a, "--ground-z")) {
-            if (take_pos(argc, argv, &i, &gz, -1.5, 0.0))
+            if (cli_take_double_in(PROG, argc, argv, &i, &gz, -1.5, 0.0))
                 return CLI_EXIT_USAGE;
         } else if (cli_is_flag(a, "--stance-y")) {
-            if (take_pos(argc, argv, &i, &sp.stance_y, -1.5, 0.0))
+            if (cli_take_double_in(PROG, argc, argv, &i, &sp.stance_y, -1.5, 0.0))
                 return CLI_EXIT_USAGE;
         } else if (cli_is_flag(a, "--lengths") || cli_is_flag(a, "--x") || cli_is_flag(a, "--y")) {
             if (cli_take_string(PROG, argc, argv, &i, &v) || pc_parse_range(PROG, a, v, 0, &r))
