@@ -307,7 +307,9 @@ static int verify(const gait_t *g, rsp_crawl_plan_t *p, rsp_crawl_report_t *r)
         double com[3];
         if (rsp_model_com(m, p->data, &cfg, com))
             return fail(r, "COM evaluation failed at t = %.3f s%.0f", p->t[k], 0);
-        const double mg = support_margin((const double(*)[2])soles, ns, com);
+        /* The support polygon is the convex hull of the foot discs, i.e.
+         * the sole centres' polygon widened by the foot radius. */
+        const double mg = support_margin((const double(*)[2])soles, ns, com) + m->p.foot_radius;
         if (swing >= 0)
             r->min_com_margin = fmin(r->min_com_margin, mg);
         if (mg < g->P->com_margin)

@@ -220,31 +220,68 @@ int rsp_crawl_planner_run(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const
                                NAMES[rq->method], L, h ? " (no feasible heuristic start)" : "");
         return RSP_OK;
     }
-    /* Polish the best path found. */
+    /* Polish the paths found (both gradient results: the faster one
+     * unpolished need not be the faster one polished) and keep the fastest
+     * feasible cycle; the last one built is rebuilt at the end so the plan
+     * holds the winner. */
     if (v_gvi <= 0.0 && v_gh <= 0.0)
         return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: nothing feasible to polish at L = %.3f m", L);
-    res->polish_from = v_gh > v_gvi ? RSP_CRAWL_GRADIENT_HEURISTIC : RSP_CRAWL_GRADIENT_VI;
-    res->path = v_gh > v_gvi ? g_h : g_vi;
-    if ((rc = rsp_crawl_plan_build(m, &C, &res->path, NULL, P->plan, &rep, err)))
-        return rc;
-    rsp_swing_obstacles_t obs;
-    fr_neighbours(m, P->plan, &obs);
-    if ((rc = rsp_swing_polish(m, &C.swing, &res->path, NULL, &obs, &rq->polish, P->polish, &res->polish, err)))
-        return rc;
-    const double(*q)[RSP_LIMB_JOINTS];
-    const int *part;
-    const int n = rsp_polish_samples(P->polish, &q, &part, NULL);
-    if ((rc = rsp_crawl_plan_build_samples(m, &C, &res->path, n, q, part, P->plan, &res->report, err)))
-        return rc;
-    if (!res->report.feasible && res->polish.polished) {
-        /* The polished swing passed its own checks but not the whole cycle
-         * (another leg's swing, mirrored): keep the unpolished one. */
-        snprintf(res->polish.message, sizeof res->polish.message,
-                 "polished swing failed the cycle check (%.100s); unpolished kept", res->report.reason);
-        res->polish.polished = 0;
-        if ((rc = rsp_crawl_plan_build(m, &C, &res->path, NULL, P->plan, &res->report, err)))
+    double v_best = 0.0;
+    int have = 0;
+    for (int which = 0; which < 2; which++) {
+        const int from = which ? RSP_CRAWL_GRADIENT_HEURISTIC : RSP_CRAWL_GRADIENT_VI;
+        const rsp_swing_path_t *path = which ? &g_h : &g_vi;
+        if ((which ? v_gh : v_gvi) <= 0.0)
+            continue;
+        if ((rc = rsp_crawl_plan_build(m, &C, path, NULL, P->plan, &rep, err)))
             return rc;
-        res->polish.t_after = res->report.t_swing;
+        rsp_swing_obstacles_t obs;
+        fr_neighbours(m, P->plan, &obs);
+        rsp_polish_report_t pr;
+        if ((rc = rsp_swing_polish(m, &C.swing, path, NULL, &obs, &rq->polish, P->polish, &pr, err)))
+            return rc;
+        const double(*q)[RSP_LIMB_JOINTS];
+        const int *part;
+        const int n = rsp_polish_samples(P->polish, &q, &part, NULL);
+        rsp_crawl_report_t cr;
+        if ((rc = rsp_crawl_plan_build_samples(m, &C, path, n, q, part, P->plan, &cr, err)))
+            return rc;
+        if (!cr.feasible && pr.polished) {
+            /* The polished swing passed its own checks but not the whole
+             * cycle (another leg's mirrored swing): the unpolished one. */
+            snprintf(pr.message, sizeof pr.message, "polished swing failed the cycle check (%.100s); unpolished kept",
+                     cr.reason);
+            pr.polished = 0;
+            if ((rc = rsp_crawl_plan_build(m, &C, path, NULL, P->plan, &cr, err)))
+                return rc;
+            pr.t_after = cr.t_swing;
+        }
+        if (cr.feasible && cr.speed_mps > v_best) {
+            v_best = cr.speed_mps;
+            have = which + 1;
+            res->polish_from = from;
+            res->path = *path;
+            res->polish = pr;
+            res->report = cr;
+        }
+    }
+    /* Leave the winner in the plan. */
+    if (have == 1 && v_gh > 0.0) {
+        const rsp_swing_path_t *path = &g_vi;
+        if ((rc = rsp_crawl_plan_build(m, &C, path, NULL, P->plan, &rep, err)))
+            return rc;
+        rsp_swing_obstacles_t obs;
+        fr_neighbours(m, P->plan, &obs);
+        rsp_polish_report_t pr;
+        if ((rc = rsp_swing_polish(m, &C.swing, path, NULL, &obs, &rq->polish, P->polish, &pr, err)))
+            return rc;
+        const double(*q)[RSP_LIMB_JOINTS];
+        const int *part;
+        const int n = rsp_polish_samples(P->polish, &q, &part, NULL);
+        rsp_crawl_report_t cr;
+        if ((rc = res->polish.polished ? rsp_crawl_plan_build_samples(m, &C, path, n, q, part, P->plan, &cr, err)
+                                       : rsp_crawl_plan_build(m, &C, path, NULL, P->plan, &cr, err)))
+            return rc;
     }
     res->seconds = now_s() - t0;
     if (!res->report.feasible)

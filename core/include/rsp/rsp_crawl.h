@@ -35,8 +35,10 @@
  * legs; capsule clearance limb-limb, limb-body and within each limb above the
  * swing's coll_margin; during each swing the whole-body COM (198 point
  * masses' parent bodies, rsp_model_com) projected on the ground inside the
- * triangle of the three stance soles by com_margin, and during shifts inside
- * their quadrilateral; each leg's joint path smooth (rsp_check_joint_path);
+ * support polygon by com_margin, the polygon being the convex hull of the
+ * stance feet's sole discs (the triangle of the three stance sole centres
+ * widened by the foot radius, 5.5 cm; the same widening the two-at-a-time
+ * gait's support uses), and during shifts inside the four feet's hull; each leg's joint path smooth (rsp_check_joint_path);
  * joints continuous at phase boundaries. */
 #ifndef RSP_CRAWL_H
 #define RSP_CRAWL_H

@@ -13,11 +13,12 @@
  *                       yaw gives a feasible cycle, by the linear-yaw scan
  *                       (rsp_heuristic_swing_linear_scan, 24 x 24 end yaws)
  *                       at the VI path's start x (heuristic_linear_yaw = 1);
- *   polish              the faster of gradient-vi and gradient-heuristic
- *                       ("the best path found"), polished with Ipopt
+ *   polish              the gradient-vi and gradient-heuristic results
+ *                       (the best paths found), each polished with Ipopt
  *                       (rsp_swing_polish.h) against the FR swing's stance
- *                       neighbours; falls back to the unpolished swing, and
- *                       says so, when the polish does not help or fails.
+ *                       neighbours, the faster cycle kept; a polish that
+ *                       does not help or fails falls back to its unpolished
+ *                       swing, and says so.
  * Step length: the requested one must be a table length (within half a
  * table step); NAN picks the table length whose VI crawl is fastest. Every
  * method's result is a feasible, checked cycle or an error saying why none
