@@ -220,19 +220,23 @@ int rsp_crawl_planner_run(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const
                                NAMES[rq->method], L, h ? " (no feasible heuristic start)" : "");
         return RSP_OK;
     }
-    /* Polish the paths found (both gradient results: the faster one
-     * unpolished need not be the faster one polished) and keep the fastest
-     * feasible cycle; the last one built is rebuilt at the end so the plan
-     * holds the winner. */
+    /* Polish the paths found (both gradient results and the VI path: the
+     * faster one unpolished need not be the faster one polished; a polish
+     * costs under 0.1 s) and keep the fastest feasible cycle; the winner is
+     * rebuilt at the end so the plan holds it. */
     if (v_gvi <= 0.0 && v_gh <= 0.0)
         return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: nothing feasible to polish at L = %.3f m", L);
     double v_best = 0.0;
-    int have = 0;
-    for (int which = 0; which < 2; which++) {
-        const int from = which ? RSP_CRAWL_GRADIENT_HEURISTIC : RSP_CRAWL_GRADIENT_VI;
-        const rsp_swing_path_t *path = which ? &g_h : &g_vi;
-        if ((which ? v_gh : v_gvi) <= 0.0)
+    int have = 0, last = -1;
+    const rsp_swing_path_t *cand[3] = {&g_vi, &g_h, &vi_path};
+    const int cand_from[3] = {RSP_CRAWL_GRADIENT_VI, RSP_CRAWL_GRADIENT_HEURISTIC, RSP_CRAWL_VI};
+    const double cand_v[3] = {v_gvi, v_gh, res->speed_vi};
+    for (int which = 0; which < 3; which++) {
+        const int from = cand_from[which];
+        const rsp_swing_path_t *path = cand[which];
+        if (cand_v[which] <= 0.0)
             continue;
+        last = which;
         if ((rc = rsp_crawl_plan_build(m, &C, path, NULL, P->plan, &rep, err)))
             return rc;
         rsp_swing_obstacles_t obs;
@@ -258,7 +262,7 @@ int rsp_crawl_planner_run(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const
         }
         if (cr.feasible && cr.speed_mps > v_best) {
             v_best = cr.speed_mps;
-            have = which + 1;
+            have = which;
             res->polish_from = from;
             res->path = *path;
             res->polish = pr;
@@ -266,8 +270,8 @@ int rsp_crawl_planner_run(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const
         }
     }
     /* Leave the winner in the plan. */
-    if (have == 1 && v_gh > 0.0) {
-        const rsp_swing_path_t *path = &g_vi;
+    if (v_best > 0.0 && have != last) {
+        const rsp_swing_path_t *path = cand[have];
         if ((rc = rsp_crawl_plan_build(m, &C, path, NULL, P->plan, &rep, err)))
             return rc;
         rsp_swing_obstacles_t obs;

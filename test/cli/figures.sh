@@ -30,14 +30,18 @@ for fam in ("3", "6"):
     best = {h: max([float(r["speed_mps"]) for r in ok if r["family"] == fam and r["step_height_m"] == h] or [0])
             for h in ("0.060", "0.100")}
     assert best["0.060"] > best["0.100"], (fam, best)
-m = {r["method"]: r for r in csv.DictReader(open(f"{d}/crawl_methods.csv"))}
-for k, paper in (("vi", 9.04), ("gradient-vi", 12.64), ("gradient-heuristic", 15.04)):
-    assert abs(float(m[k]["paper_ftmin"]) - paper) < 1e-9
-    assert float(m[k]["speed_ftmin"]) > 0
-assert float(m["gradient-vi"]["speed_ftmin"]) >= float(m["vi"]["speed_ftmin"]) - 1e-9
-assert float(m["polish"]["speed_ftmin"]) >= max(float(m["gradient-vi"]["speed_ftmin"]),
-                                                float(m["gradient-heuristic"]["speed_ftmin"])) - 1e-9
-assert len({m[k]["step_length_m"] for k in ("vi", "gradient-vi", "gradient-heuristic", "polish")}) == 1
+rows = [r for r in csv.DictReader(open(f"{d}/crawl_methods.csv")) if r["step_length_m"]]
+lengths = sorted({r["step_length_m"] for r in rows})
+assert 1 <= len(lengths) <= 3, lengths
+for L in lengths:
+    m = {r["method"]: r for r in rows if r["step_length_m"] == L}
+    assert set(m) == {"vi", "gradient-vi", "gradient-heuristic", "polish"}, (L, sorted(m))
+    for k, paper in (("vi", 9.04), ("gradient-vi", 12.64), ("gradient-heuristic", 15.04)):
+        assert abs(float(m[k]["paper_ftmin"]) - paper) < 1e-9
+        assert float(m[k]["speed_ftmin"]) > 0
+    assert float(m["gradient-vi"]["speed_ftmin"]) >= float(m["vi"]["speed_ftmin"]) - 1e-9
+    assert float(m["polish"]["speed_ftmin"]) >= max(float(m["gradient-vi"]["speed_ftmin"]),
+                                                    float(m["gradient-heuristic"]["speed_ftmin"])) - 1e-9
 PY
 set +e
 "$TOOL" crawl > /dev/null 2> "$TMP/e1"; c1=$?

@@ -24,8 +24,8 @@ static void usage(FILE *o)
             "  Fig. 8: crawl gait speed vs step length for IK families 3 and 6 (the paper's\n"
             "  8th and 3rd) at step heights 6 and 10 cm (VI policy paths evaluated as full\n"
             "  crawl cycles), and the table of methods (vi, gradient-vi, gradient-heuristic,\n"
-            "  polish) for family 3, H 6 cm, at the fastest VI step length, next to the\n"
-            "  paper's numbers. VI tables come from --tables (default tables/default,\n"
+            "  polish) for family 3, H 6 cm, at the three fastest VI step lengths, next to\n"
+            "  the paper's numbers. VI tables come from --tables (default tables/default,\n"
             "  vi_familyF_hHHH.*); missing ones are built into DIR. Writes DIR/fig8_speed_vs_\n"
             "  length.{csv,png}, DIR/crawl_methods.{csv,md,png}. --iterations: gradient search\n"
             "  (default 300). --quick: a small mesh and 10 iterations (for tests).\n"
@@ -262,7 +262,25 @@ int figures_crawl(int argc, char **argv)
         }
     if (!status && write_fig8(out, rows, nr, PROG))
         status = 1;
-    /* The table of methods: family 3, H 6 cm, the fastest VI length. */
+    /* The table of methods: family 3, H 6 cm, at the three fastest VI
+     * lengths (the paper compared its methods at the fastest VI length; on
+     * our model the ranking of lengths changes once the path is optimised,
+     * so the neighbours are shown too). */
+    double lengths[3] = {NAN, NAN, NAN};
+    for (int pick = 0; pick < 3; pick++) {
+        double best = 0.0;
+        for (int i = 0; i < nr; i++) {
+            if (rows[i].family != RSP_IK_PAPER_8TH_FAMILY || rows[i].H > 0.08 || !rows[i].feasible)
+                continue;
+            int used = 0;
+            for (int q = 0; q < pick; q++)
+                used |= fabs(lengths[q] - rows[i].L) < 1e-9;
+            if (!used && rows[i].r.speed_mps > best) {
+                best = rows[i].r.speed_mps;
+                lengths[pick] = rows[i].L;
+            }
+        }
+    }
     if (!status && T3) {
         static const double paper[4] = {9.04, 12.64, 15.04, NAN};
         char path[4200];
@@ -282,7 +300,10 @@ int figures_crawl(int argc, char **argv)
             cp.swing.family = rsp_vi_table_family(T3);
             cp.swing.step_height = rsp_vi_table_step_height(T3);
             cp.swing.ground_z = rsp_vi_table_ground_z(T3);
-            double L = NAN;
+            for (int li = 0; li < 3; li++) {
+            const double L = lengths[li];
+            if (isnan(L))
+                continue;
             for (int mth = 0; mth < 4; mth++) {
                 rsp_crawl_request_t rq;
                 rsp_crawl_request_default(&rq);
@@ -299,7 +320,6 @@ int figures_crawl(int argc, char **argv)
                     fprintf(stderr, "%s: %s: %s\n", PROG, name, err.message);
                     continue;
                 }
-                L = res.report.step_length; /* every method at the VI method's length */
                 char note[256] = "";
                 if (mth == RSP_CRAWL_GRADIENT_HEURISTIC && res.heuristic_linear_yaw)
                     snprintf(note, sizeof note, "heuristic start needed a linear yaw (no constant yaw feasible)");
@@ -314,6 +334,7 @@ int figures_crawl(int argc, char **argv)
                 printf("%-19s L %.2f m  %6.2f ft/min (%.4f m/s)  paper %s  [%.1f s]\n", name, L, res.report.speed_ftmin,
                        res.report.speed_mps, mth < 3 ? (mth == 0 ? "9.04" : mth == 1 ? "12.64" : "15.04") : "-",
                        res.seconds);
+            }
             }
             fprintf(csv, "rrt (paper only),,,,6.00,,,,\"earlier RRT planner, about 6 ft/min\"\n");
             fprintf(md, "| RRT (paper's earlier planner) | | | | about 6 | | | not implemented here |\n");

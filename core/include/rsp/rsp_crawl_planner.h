@@ -14,7 +14,8 @@
  *                       (rsp_heuristic_swing_linear_scan, 24 x 24 end yaws)
  *                       at the VI path's start x (heuristic_linear_yaw = 1);
  *   polish              the gradient-vi and gradient-heuristic results
- *                       (the best paths found), each polished with Ipopt
+ *                       (the best paths found) and the VI path, each
+ *                       polished with Ipopt
  *                       (rsp_swing_polish.h) against the FR swing's stance
  *                       neighbours, the faster cycle kept; a polish that
  *                       does not help or fails falls back to its unpolished
@@ -66,7 +67,7 @@ typedef struct rsp_crawl_result {
     double speed_vi;              /* m/s of the table's path as a cycle */
     rsp_gradient_report_t grad_vi, grad_heuristic; /* when run */
     int heuristic_linear_yaw;     /* the heuristic start needed the linear-yaw fallback */
-    int polish_from;              /* RSP_CRAWL_GRADIENT_VI or _HEURISTIC */
+    int polish_from;              /* RSP_CRAWL_GRADIENT_VI, _HEURISTIC or RSP_CRAWL_VI */
     rsp_polish_report_t polish;   /* when run */
     double seconds;               /* wall time of the run */
 } rsp_crawl_result_t;
