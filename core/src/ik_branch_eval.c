@@ -24,21 +24,34 @@ typedef double v2d __attribute__((vector_size(16)));
 #ifndef RSP_IK_NO_AVX2 /* define it to build and test the baseline path alone */
 #define VD v4d
 #define VW 4
-#define KERNEL eval_points_avx2
 #define KERNEL_ATTR __attribute__((target("avx2")))
 #define any_lane(m) ((m)[0] | (m)[1] | (m)[2] | (m)[3])
+#define KERNEL eval_points_avx2
+#define KERNEL_EDGES 0
 #include "ik_branch_kernel.inc"
+#undef KERNEL
+#undef KERNEL_EDGES
+#define KERNEL eval_edges_avx2
+#define KERNEL_EDGES 1
+#include "ik_branch_kernel.inc"
+#undef KERNEL
+#undef KERNEL_EDGES
 #undef VD
 #undef VW
-#undef KERNEL
 #undef KERNEL_ATTR
 #undef any_lane
 #endif
 #define VD v2d
 #define VW 2
-#define KERNEL eval_points_sse2
 #define KERNEL_ATTR
 #define any_lane(m) ((m)[0] | (m)[1])
+#define KERNEL eval_points_sse2
+#define KERNEL_EDGES 0
+#include "ik_branch_kernel.inc"
+#undef KERNEL
+#undef KERNEL_EDGES
+#define KERNEL eval_edges_sse2
+#define KERNEL_EDGES 1
 #include "ik_branch_kernel.inc"
 
 void ik_eval_points(const ik_setup_t *k, int n, const double *c, const double *s,
@@ -46,9 +59,9 @@ void ik_eval_points(const ik_setup_t *k, int n, const double *c, const double *s
 {
 #ifndef RSP_IK_NO_AVX2
     if (__builtin_cpu_supports("avx2")) {
-        eval_points_avx2(k, n, c, s, out);
+        (out->edge ? eval_edges_avx2 : eval_points_avx2)(k, n, c, s, out);
         return;
     }
 #endif
-    eval_points_sse2(k, n, c, s, out);
+    (out->edge ? eval_edges_sse2 : eval_points_sse2)(k, n, c, s, out);
 }

@@ -38,11 +38,19 @@ typedef struct ik_eval_out {
     /* Optional (may be NULL): scan bits, bit br of each nibble: f > 0,
      * f == 0, |f| decreasing, |f| increasing with phi. */
     int64_t *bits;
+    /* Optional input (may be NULL): 1 or 2 marks a located branch edge,
+     * where disc1 or disc2 is taken as exactly 0 (it rounds either way)
+     * and df reports the finite dF/dt, t = sqrt(|phi - phi_edge|), instead
+     * of the infinite phi slope: F(t) is smooth across the edge (t < 0 is
+     * the other shoulder or wrist branch), so the edge intervals get the
+     * same Hermite tests as regular ones. */
+    const unsigned char *edge;
 } ik_eval_out_t;
 
 /* f, df/dphi and the discriminants of the four branches at n points given
  * by cos and sin (ik_branch_eval.c): four points per vector step with AVX2,
- * two on the SSE2 baseline, results identical on both. */
+ * two on the SSE2 baseline, results identical on both. With out->edge set a
+ * separate kernel instance handles the edge lanes. */
 void ik_eval_points(const ik_setup_t *k, int n, const double *c, const double *s,
                     const ik_eval_out_t *out);
 
@@ -50,7 +58,8 @@ void ik_eval_points(const ik_setup_t *k, int n, const double *c, const double *s
 static inline void ik_eval_at(const ik_setup_t *k, double cp, double sp, ik_eval_t *e)
 {
     const ik_eval_out_t o = {{&e->f[0], &e->f[1], &e->f[2], &e->f[3]},
-                             {&e->df[0], &e->df[1], &e->df[2], &e->df[3]}, &e->disc1, &e->disc2, NULL};
+                             {&e->df[0], &e->df[1], &e->df[2], &e->df[3]}, &e->disc1, &e->disc2, NULL,
+                             NULL};
     ik_eval_points(k, 1, &cp, &sp, &o);
 }
 

@@ -1,5 +1,7 @@
 /* Body of the IK branch kernel, included by ik_branch_eval.c once per
- * vector width (VD: vector type of VW doubles, KERNEL: function name). */
+ * vector width (VD: vector type of VW doubles, KERNEL: function name) and
+ * edge handling (KERNEL_EDGES: honour out->edge; a separate instance, as
+ * the few edge samples would cost every other step ~10 %). */
 KERNEL_ATTR static void KERNEL(const ik_setup_t *k, int n, const double *c, const double *s,
                                 const ik_eval_out_t *out)
 {
@@ -28,7 +30,19 @@ KERNEL_ATTR static void KERNEL(const ik_setup_t *k, int n, const double *c, cons
         const VD g61 = sp * k->Q1[1] - cp * k->Q2[1];
         const VD h2 = dA0 * dA0 + dA1 * dA1, k2 = e60 * e60 + e61 * e61;
         const VD h2d = 2.0 * (dA0 * gA0 + dA1 * gA1), k2d = 2.0 * (e60 * g60 + e61 * g61);
-        const VD disc1 = h2 - k->ell2, disc2 = k2 - k->ax2;
+        /* Lanes at a located edge (out->edge): that discriminant is 0. */
+        VD disc1 = h2 - k->ell2, disc2 = k2 - k->ax2;
+#if KERNEL_EDGES
+        int any_edge = 0;
+        for (int l = 0; l < m; l++) {
+            const int e = out->edge[i0 + l];
+            if (e == 1)
+                disc1[l] = 0.0;
+            else if (e == 2)
+                disc2[l] = 0.0;
+            any_edge |= e;
+        }
+#endif
         /* Where no branch exists f is never looked at (about half the
          * circle): skip four such points at once. The wide margin keeps
          * branch edges evaluated, whose discriminant may be slightly below 0. */
@@ -85,10 +99,10 @@ KERNEL_ATTR static void KERNEL(const ik_setup_t *k, int n, const double *c, cons
         /* f = F / H, f' = (F' - f H') / H with H = h^2 k^2 */
         const VD f0 = (A0 + T1 + T2 + T3) * inv, f1 = (A0 + T1 - T2 - T3) * inv;
         const VD f2 = (A0 - T1 + T2 - T3) * inv, f3 = (A0 - T1 - T2 + T3) * inv;
-        const VD df0 = (A0d + T1d + T2d + T3d - f0 * Hd) * inv;
-        const VD df1 = (A0d + T1d - T2d - T3d - f1 * Hd) * inv;
-        const VD df2 = (A0d - T1d + T2d - T3d - f2 * Hd) * inv;
-        const VD df3 = (A0d - T1d - T2d + T3d - f3 * Hd) * inv;
+        VD df0 = (A0d + T1d + T2d + T3d - f0 * Hd) * inv;
+        VD df1 = (A0d + T1d - T2d - T3d - f1 * Hd) * inv;
+        VD df2 = (A0d - T1d + T2d - T3d - f2 * Hd) * inv;
+        VD df3 = (A0d - T1d - T2d + T3d - f3 * Hd) * inv;
         /* Sign bits for the root scan, bit br of each nibble: f > 0, f == 0,
          * |f| decreasing, |f| increasing. */
         const __typeof__(r1 > zero) bits =
@@ -98,6 +112,30 @@ KERNEL_ATTR static void KERNEL(const ik_setup_t *k, int n, const double *c, cons
             ((f2 * df2 < zero) & 1024) | ((f3 * df3 < zero) & 2048) |
             ((f0 * df0 > zero) & 4096) | ((f1 * df1 > zero) & 8192) |
             ((f2 * df2 > zero) & 16384) | ((f3 * df3 > zero) & 32768);
+#if KERNEL_EDGES
+        if (any_edge) {
+            /* At a disc1 edge r1 = t sqrt|disc1'| + O(t^3), so
+             * dF/dt = s (A1 + w r2 A3) sqrt|disc1'| / H; likewise at a
+             * disc2 edge w (A2 + s r1 A3) sqrt|disc2'| / H. */
+            VD q1, q2;
+            for (int l = 0; l < VW; l++) {
+                q1[l] = sqrt(fabs(h2d[l]));
+                q2[l] = sqrt(fabs(k2d[l]));
+            }
+            const VD e1p = (A1 + r2 * A3) * inv * q1, e1m = (A1 - r2 * A3) * inv * q1;
+            const VD e2p = (A2 + r1 * A3) * inv * q2, e2m = (A2 - r1 * A3) * inv * q2;
+            __typeof__(h2 > zero) on1 = zero > one, on2 = on1; /* all false */
+            for (int l = 0; l < m; l++) {
+                on1[l] = -(long)(out->edge[i0 + l] == 1);
+                on2[l] = -(long)(out->edge[i0 + l] == 2);
+            }
+            const __typeof__(on1) o2 = ~on1 & on2, reg = ~(on1 | on2);
+            df0 = V_AND(on1, e1p) + V_AND(o2, e2p) + V_AND(reg, df0);
+            df1 = V_AND(on1, e1m) + V_AND(o2, -e2p) + V_AND(reg, df1);
+            df2 = V_AND(on1, -e1p) + V_AND(o2, e2m) + V_AND(reg, df2);
+            df3 = V_AND(on1, -e1m) + V_AND(o2, -e2m) + V_AND(reg, df3);
+        }
+#endif
         res[0] = f0;
         res[1] = f1;
         res[2] = f2;

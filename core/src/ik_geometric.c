@@ -25,9 +25,13 @@
  *    rejected, and where none exists f is not evaluated.
  *  - At a branch edge f behaves like g +- c sqrt(|phi - phi_edge|), so each
  *    edge is located (Newton on the smooth discriminant from the linear
- *    interpolate) and samples are clustered quadratically towards it;
- *    intervals close to an edge without crossing it are sampled four times
- *    finer.
+ *    interpolate). In t = sqrt(|phi - phi_edge|) the two branches that meet
+ *    there form one smooth curve, and the kernel reports dF/dt at the edge:
+ *    a cubic model in t decides whether roots may hide between the edge and
+ *    the regular sample, and only then are samples clustered quadratically
+ *    towards the edge (always so for an interval with two edges or a small
+ *    second discriminant). Intervals close to an edge without crossing it
+ *    are sampled four times finer.
  *  - A sign change is refined by safeguarded Newton (bisection fallback)
  *    started at the root of the cubic Hermite interpolant of the bracket,
  *    stopped on a step below 1e-13 rad or once the curvature estimate puts
@@ -40,13 +44,14 @@
  *    a pose grazing a branch edge, triggers a search on a 4x finer grid.
  * Validated by test_ik (10 000 random poses against a multi-start numeric
  * solver, no miss) and 100 000-pose stress runs (random joints, all limbs:
- * about 4 in 100 000 originals missed, clusters of roots within one sample
+ * about 3 in 100 000 originals missed, clusters of roots within one sample
  * interval at near-singular poses).
  *
  * Not yet tried for more speed: the product of the four branches times
- * (h^2 k^2)^4 is a sqrt-free trigonometric polynomial of degree 16 in phi,
- * and products of branch pairs are smooth across an edge (they could
- * replace the clustered samples). */
+ * (h^2 k^2)^4 is a sqrt-free trigonometric polynomial of degree 16 in phi.
+ * Tried and dropped: Hermite tests on products of branch pairs instead of
+ * the finer sampling near an edge; they missed clusters of roots of tiny
+ * |f| unless made so loose that they cost more than the samples. */
 #include "rsp/rsp_ik.h"
 #include "rsp/rsp_collision.h"
 

@@ -14,9 +14,13 @@
 
 /* Bound on the refined grid: the regular samples; branch edges (disc1 and
  * disc2 are trigonometric quadratics, so at most 4 + 4 edges) with 7 points
- * each; and at most 3 subdivision points per regular interval. */
+ * each (an edge tested in t first takes 1, then 3 more if clustered); and at
+ * most 3 subdivision points per regular interval. */
 #define MAX_PTS (GRID_N_FINE + 8 * 7 + 3 * GRID_N_FINE)
 #define MAX_JOBS 32               /* root refinements run side by side */
+#define NEAR_REL 0.1              /* relative discriminant counted as small (r stiff) */
+
+enum { KIND_PLAIN = 0, KIND_T_EDGE = 1 };
 
 static inline double min_d(double a, double b) { return a < b ? a : b; }
 static inline double max_d(double a, double b) { return a > b ? a : b; }
@@ -33,8 +37,12 @@ typedef struct samples {
      * interior minimum of |f|. */
     int64_t bits[MAX_PTS];
     unsigned char edge[MAX_PTS]; /* 1: disc1 = 0 here, 2: disc2 = 0 here */
+    /* KIND_T_EDGE: the interval starting here has one end at an edge whose
+     * t-slope is known and no clustered samples yet (search_tedge). */
+    unsigned char kind[MAX_PTS];
     unsigned char valid[MAX_PTS]; /* a branch exists here */
     short seq[MAX_PTS];
+    int n; /* samples in use */
 } samples_t;
 
 /* A point with known cos/sin; evaluations nearby rotate from it. */
@@ -165,7 +173,7 @@ static void flush_jobs(const ik_setup_t *k, jobs_t *Q, ik_root_list_t *rl)
         }
         if (na == 0)
             break;
-        const ik_eval_out_t out = {{f[0], f[1], f[2], f[3]}, {df[0], df[1], df[2], df[3]}, d1, d2, NULL};
+        const ik_eval_out_t out = {{f[0], f[1], f[2], f[3]}, {df[0], df[1], df[2], df[3]}, d1, d2, NULL, NULL};
         ik_eval_points(k, na, c, s, &out);
         for (int m = 0; m < na; m++) {
             job_t *J = &Q->j[idx[m]];
@@ -224,6 +232,24 @@ static double hermite_root(double fa, double da, double fb, double db)
 /* A bracket [a, b] of branch br; with slopes (dfa, dfb not NAN) Newton
  * starts from the Hermite interpolant's root, within ~1e-6 rad of the root
  * on a regular interval, else from the secant. */
+static void push_bracket_at(const ik_setup_t *k, jobs_t *Q, ik_root_list_t *rl, const base_t *o,
+                            int br, double a, double fa, double b, double x0)
+{
+    job_t *J = new_job(k, Q, rl);
+    J->o = *o;
+    J->br = br;
+    J->a = a;
+    J->fa = fa;
+    J->b = b;
+    J->x = x0;
+    J->xe = J->x;
+    J->xp = a;
+    J->dfp = NAN; /* no curvature estimate before two evaluations */
+    J->dx = J->dx_old = fabs(b - a);
+    J->it = 0;
+    J->state = JOB_NEWTON;
+}
+
 static void push_bracket(const ik_setup_t *k, jobs_t *Q, ik_root_list_t *rl, const base_t *o,
                          int br, double a, double fa, double dfa, double b, double fb, double dfb)
 {
@@ -247,17 +273,17 @@ static void push_bracket(const ik_setup_t *k, jobs_t *Q, ik_root_list_t *rl, con
 
 /* Golden-section minimisation of sg*f on [a, b], where |f| may dip to zero
  * between samples (close root pair or tangential root). Stops as soon as
- * sg*f turns negative. Returns the argmin and sg*f there. */
+ * sg*f turns negative. Returns the argmin, sg*f and the evaluation there. */
 static double minimise(const ik_setup_t *k, const base_t *o, int br, double sg, double a, double b,
-                       double *fmin_out)
+                       double *fmin_out, ik_eval_t *at)
 {
     const double gr = 0.6180339887498949;
-    ik_eval_t e;
+    ik_eval_t e1, e2;
     double x1 = b - gr * (b - a), x2 = a + gr * (b - a);
-    eval_near(k, o, x1, &e);
-    double f1 = sg * e.f[br];
-    eval_near(k, o, x2, &e);
-    double f2 = sg * e.f[br];
+    eval_near(k, o, x1, &e1);
+    double f1 = sg * e1.f[br];
+    eval_near(k, o, x2, &e2);
+    double f2 = sg * e2.f[br];
     for (int it = 0; it < 80 && (b - a) > 1e-10; it++) {
         if (f1 < 0.0 || f2 < 0.0)
             break;
@@ -265,19 +291,22 @@ static double minimise(const ik_setup_t *k, const base_t *o, int br, double sg, 
             b = x2;
             x2 = x1;
             f2 = f1;
+            e2 = e1;
             x1 = b - gr * (b - a);
-            eval_near(k, o, x1, &e);
-            f1 = sg * e.f[br];
+            eval_near(k, o, x1, &e1);
+            f1 = sg * e1.f[br];
         } else {
             a = x1;
             x1 = x2;
             f1 = f2;
+            e1 = e2;
             x2 = a + gr * (b - a);
-            eval_near(k, o, x2, &e);
-            f2 = sg * e.f[br];
+            eval_near(k, o, x2, &e2);
+            f2 = sg * e2.f[br];
         }
     }
     *fmin_out = (f1 < f2) ? f1 : f2;
+    *at = (f1 < f2) ? e1 : e2;
     return (f1 < f2) ? x1 : x2;
 }
 
@@ -374,7 +403,7 @@ static ik_eval_out_t samples_out(samples_t *S, int off)
 {
     const ik_eval_out_t o = {{S->f[0] + off, S->f[1] + off, S->f[2] + off, S->f[3] + off},
                              {S->df[0] + off, S->df[1] + off, S->df[2] + off, S->df[3] + off},
-                             S->d1 + off, S->d2 + off, S->bits + off};
+                             S->d1 + off, S->d2 + off, S->bits + off, S->edge + off};
     return o;
 }
 
@@ -407,11 +436,13 @@ static int build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *min
         S->c[i] = cp;
         S->s[i] = sp;
         S->edge[i] = 0;
+        S->kind[i] = KIND_PLAIN;
         const double cn = cp * ch - sp * sh;
         sp = sp * ch + cp * sh;
         cp = cn;
     }
     ik_eval_out_t out = samples_out(S, 0);
+    out.edge = NULL; /* no edges among the regular samples */
     ik_eval_points(k, grid_n, S->c, S->s, &out);
     const double *g1 = S->d1, *g2 = S->d2, i_ell2 = 1.0 / k->ell2, i_ax2 = 1.0 / k->ax2;
     int n = grid_n, m = 0;
@@ -421,23 +452,37 @@ static int build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *min
         S->seq[m++] = (short)i;
         const int x1 = (g1[i] >= 0.0) != (g1[ip] >= 0.0), x2 = (g2[i] >= 0.0) != (g2[ip] >= 0.0);
         const double r1 = min_d(g1[i], g1[ip]) * i_ell2, r2 = min_d(g2[i], g2[ip]) * i_ax2;
-        /* Close to a branch edge without crossing it the curvature is large
-         * as well: sample such intervals four times finer, but only where
-         * every branch exists (both discriminants positive at both ends);
-         * elsewhere there is nothing to find. */
-        const int near = r1 > 0.0 && r2 > 0.0 && min_d(r1, r2) < 0.1;
-        if (!x1 && !x2 && !near)
-            continue; /* the common case: nothing to insert */
         const base_t o = {a, S->c[i], S->s[i]};
         double ins[2 + 2 * 2 * 3];
         unsigned char ins_edge[2 + 2 * 2 * 3];
         int ni = 0;
-        if (near)
+        unsigned char kind = KIND_PLAIN; /* of the intervals after the inserted points */
+        if (!x1 && !x2) {
+            /* Close to a branch edge without crossing it the curvature is
+             * large as well: sample such intervals four times finer, but
+             * only where every branch exists (both discriminants positive
+             * at both ends); elsewhere there is nothing to find. (Products
+             * of the branch pairs, smooth there, missed root clusters of
+             * tiny |f| unless tested so loosely that the tests cost more
+             * than these samples.) */
+            if (!(r1 > 0.0 && r2 > 0.0 && min_d(r1, r2) < NEAR_REL))
+                continue; /* the common case: nothing to insert */
             for (int j = 1; j < 4; j++) {
                 ins[ni] = a + 0.25 * j * (b - a);
                 ins_edge[ni++] = 0;
             }
-        else
+        } else if (x1 != x2 && (x1 ? r2 : r1) >= NEAR_REL) {
+            /* One edge, the other discriminant well positive: in t =
+             * sqrt|phi - phi_edge| each branch pair is one smooth curve, so
+             * the edge (with its t-slope) is the only extra sample. */
+            const int which = x1 ? 1 : 2;
+            ins[0] = find_edge(k, which, &o, x1 ? g1[i] : g2[i], b, x1 ? g1[ip] : g2[ip]);
+            ins_edge[0] = (unsigned char)which;
+            ni = 1;
+            kind = KIND_T_EDGE;
+        } else if (x1 != x2 && max_d(x1 ? g2[i] : g1[i], x1 ? g2[ip] : g1[ip]) < 0.0) {
+            continue; /* the other discriminant is negative at both ends: no branch */
+        } else
             ni = edge_points(k, &o, b, g1[i], g1[ip], g2[i], g2[ip], ins, ins_edge);
         for (int x = 0; x < ni; x++) {
             if (!(ins[x] > a && ins[x] < b) || (x > 0 && ins[x] == ins[x - 1]))
@@ -447,6 +492,8 @@ static int build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *min
             S->phi[n] = ins[x];
             ik_rotate(o.c, o.s, ins[x] - a, &S->c[n], &S->s[n]);
             S->edge[n] = ins_edge[x];
+            S->kind[n] = kind;
+            S->kind[i] = kind;
             S->seq[m++] = (short)n++;
         }
     }
@@ -467,12 +514,116 @@ static int build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *min
             mr = min_d(mr, g2[i] / k->ax2);
     }
     *min_rel = mr;
+    S->n = n;
     return m;
 }
 
+/* Whether the cubic Hermite model of a smooth g on an interval (values ga,
+ * gb, slopes times the length da, db, no sign change) has an interior
+ * minimum of |g| that may reach zero (a close root pair or a tangential
+ * root). */
+static int hermite_suspect(double ga, double da, double gb, double db)
+{
+    const double sg = ga > 0.0 ? 1.0 : -1.0;
+    if (!(sg * da < 0.0 && sg * db > 0.0))
+        return 0; /* |g| has no interior minimum */
+    const double gmn = min_d(fabs(ga), fabs(gb));
+    double hmin = gmn;
+    for (int j = 1; j < 16; j++) {
+        const double t = j / 16.0, t2 = t * t, t3 = t2 * t;
+        const double v = (2 * t3 - 3 * t2 + 1) * ga + (t3 - 2 * t2 + t) * da +
+                         (-2 * t3 + 3 * t2) * gb + (t3 - t2) * db;
+        hmin = min_d(hmin, sg * v);
+    }
+    return hmin < 0.5 * gmn || gmn < 0.01 * max_d(fabs(ga), fabs(gb));
+}
+
+/* Whether the cubic Hermite model of g on an interval (values ga, gb,
+ * slopes times the length da, db) may hide roots that its end values do
+ * not show: one end value is tiny, or at an interior critical point the
+ * model comes closer to zero than both ends (either side of zero if the
+ * ends differ in sign), or it has three roots. Looser than hermite_suspect
+ * (the model in t is less certain; stress runs missed roots of tiny |f|
+ * with the threshold at half the end value), and exact, as it decides
+ * whether an edge interval gets clustered samples. */
+static int cubic_suspect(double ga, double da, double gb, double db)
+{
+    const double gmn = min_d(fabs(ga), fabs(gb));
+    if (gmn < 0.01 * max_d(fabs(ga), fabs(gb)))
+        return 1;
+    const int change = (ga > 0.0) != (gb > 0.0);
+    /* g(t) = ga + da t + c2 t^2 + c3 t^3, g'(t) = da + 2 c2 t + 3 c3 t^2 */
+    const double c2 = 3.0 * (gb - ga) - 2.0 * da - db, c3 = 2.0 * (ga - gb) + da + db;
+    const double A = 3.0 * c3, B = 2.0 * c2, disc = B * B - 4.0 * A * da;
+    if (!(disc >= 0.0))
+        return 0; /* monotone */
+    double tc[2];
+    int nc = 0;
+    if (A == 0.0) {
+        if (B != 0.0)
+            tc[nc++] = -da / B;
+    } else {
+        const double q = -0.5 * (B + (B < 0.0 ? -1.0 : 1.0) * sqrt(disc));
+        tc[nc++] = q / A;
+        if (q != 0.0)
+            tc[nc++] = da / q;
+    }
+    double v[2];
+    int nin = 0;
+    for (int j = 0; j < nc; j++) {
+        const double t = tc[j];
+        if (!(t > 0.0 && t < 1.0))
+            continue;
+        v[nin] = ga + t * (da + t * (c2 + t * c3));
+        if (change ? fabs(v[nin]) < gmn : (ga > 0.0 ? v[nin] : -v[nin]) < gmn)
+            return 1;
+        nin++;
+    }
+    return change && nin == 2 && (v[0] > 0.0) != (v[1] > 0.0);
+}
+
+/* Follows up a suspect interior minimum of sg * f_br on [o, b]: a negative
+ * minimum splits a root pair, a vanishing one is a tangential root. */
+static void search_minimum(const ik_setup_t *k, const samples_t *S, const base_t *o, int ia,
+                           int ib, double b, int br, double sg, jobs_t *Q,
+                           ik_root_list_t *rl)
+{
+    double fmn;
+    ik_eval_t at;
+    const double xm = minimise(k, o, br, sg, o->phi, b, &fmn, &at);
+    if (fmn < 0.0) {
+        push_bracket(k, Q, rl, o, br, o->phi, S->f[br][ia], NAN, xm, at.f[br], NAN);
+        push_bracket(k, Q, rl, o, br, xm, at.f[br], NAN, b, S->f[br][ib], NAN);
+        return;
+    }
+    if (fmn < TANGENT_TOL) {
+        double c, s;
+        ik_rotate(o->c, o->s, xm - o->phi, &c, &s);
+        push_root(k, Q, rl, xm, c, s, br, &at);
+    }
+}
+
 /* Roots of branch br between samples ia and ib of S (ia valid). */
+/* Slopes (times the length) of branch br on [ia, ib], one end an edge, in
+ * tau in [0, 1] with phi = a + len tau^2 from an edge at a, phi = b - len
+ * (1 - tau)^2 towards an edge at b: the edge's t-slope times sqrt(len) and
+ * 2 len f' at the regular end. */
+static void t_slopes(const samples_t *S, int ia, int ib, int br, double len, double *da,
+                     double *db)
+{
+    const int ea = S->edge[ia] != 0;
+    const double T = sqrt(len);
+    *da = ea ? T * S->df[br][ia] : 2.0 * len * S->df[br][ia];
+    *db = ea ? 2.0 * len * S->df[br][ib] : -T * S->df[br][ib];
+}
+
+/* Modes of search_interval: T_EDGE, one end is an edge with its t-slope
+ * (sign changes start Newton from the cubic in t); T_TEST, with the
+ * interior test in t as well. */
+enum { MODE_PLAIN = 0, MODE_T_EDGE = 1, MODE_T_TEST = 2 };
+
 static void search_interval(const ik_setup_t *k, const samples_t *S, int ia, int ib, int br,
-                            jobs_t *Q, ik_root_list_t *rl)
+                            int mode, jobs_t *Q, ik_root_list_t *rl)
 {
     const base_t o = {S->phi[ia], S->c[ia], S->s[ia]};
     const double fa = S->f[br][ia];
@@ -488,6 +639,23 @@ static void search_interval(const ik_setup_t *k, const samples_t *S, int ia, int
     double b = S->phi[ib];
     if (b <= o.phi)
         b += 2.0 * M_PI;
+    const double len = b - o.phi;
+    if (mode & MODE_T_EDGE) {
+        const int ea = S->edge[ia] != 0;
+        double da, db;
+        t_slopes(S, ia, ib, br, len, &da, &db);
+        if ((fa > 0.0) != (fb > 0.0)) {
+            if (fb != 0.0) {
+                const double t = hermite_root(fa, da, fb, db);
+                const double x0 = ea ? o.phi + len * t * t : b - len * (1.0 - t) * (1.0 - t);
+                push_bracket_at(k, Q, rl, &o, br, o.phi, fa, b, x0);
+            }
+            return;
+        }
+        if ((mode & MODE_T_TEST) && cubic_suspect(fa, da, fb, db))
+            search_minimum(k, S, &o, ia, ib, b, br, fa > 0.0 ? 1.0 : -1.0, Q, rl);
+        return;
+    }
     if ((fa > 0.0) != (fb > 0.0)) {
         if (fb != 0.0)
             push_bracket(k, Q, rl, &o, br, o.phi, fa, S->edge[ia] ? NAN : S->df[br][ia], b, fb,
@@ -496,8 +664,7 @@ static void search_interval(const ik_setup_t *k, const samples_t *S, int ia, int
     }
     /* No sign change: look for an interior minimum of |f| that could touch
      * or cross zero (a close root pair or a tangential root). */
-    const double sg = fa > 0.0 ? 1.0 : -1.0, len = b - o.phi;
-    const double fmn_ab = min_d(fabs(fa), fabs(fb));
+    const double sg = fa > 0.0 ? 1.0 : -1.0;
     int suspect;
     if (S->edge[ia] || S->edge[ib]) {
         /* The slope diverges at a branch edge, so no Hermite model: suspect
@@ -507,34 +674,65 @@ static void search_interval(const ik_setup_t *k, const samples_t *S, int ia, int
         const double fr = S->f[br][reg], dr = S->df[br][reg] * (S->edge[ia] ? -1.0 : 1.0);
         suspect = (S->edge[ia] && S->edge[ib]) || fabs(S->f[br][edg]) < 0.1 * fabs(fr) ||
                   (sg * dr < 0.0 && fabs(fr) < fabs(dr) * len);
-    } else {
-        const double da = S->df[br][ia] * len, db = S->df[br][ib] * len;
-        if (!(sg * da < 0.0 && sg * db > 0.0))
-            return; /* |f| has no interior minimum */
-        /* Cubic Hermite model of f on the interval predicts the minimum. */
-        double hmin = fmn_ab;
-        for (int j = 1; j < 16; j++) {
-            const double t = j / 16.0, t2 = t * t, t3 = t2 * t;
-            const double v = (2 * t3 - 3 * t2 + 1) * fa + (t3 - 2 * t2 + t) * da +
-                             (-2 * t3 + 3 * t2) * fb + (t3 - t2) * db;
-            hmin = min_d(hmin, sg * v);
-        }
-        suspect = hmin < 0.5 * fmn_ab || fmn_ab < 0.01 * max_d(fabs(fa), fabs(fb));
+    } else
+        suspect = hermite_suspect(fa, S->df[br][ia] * len, fb, S->df[br][ib] * len);
+    if (suspect)
+        search_minimum(k, S, &o, ia, ib, b, br, sg, Q, rl);
+}
+
+static unsigned scan_bits(const samples_t *S, int ia, int ib)
+{
+    const int64_t ba = S->bits[ia], bb = S->bits[ib];
+    return (unsigned)(((ba >> 4) | (ba ^ bb) | ((ba >> 8) & (bb >> 12))) & 0xF);
+}
+
+/* An interval [ia, ib] between a regular sample and a located edge: in t
+ * each branch is smooth, so its cubic model tells whether roots may hide;
+ * only then are samples clustered towards the edge (tau = 0.1, 0.3, 0.6). */
+static void search_tedge(const ik_setup_t *k, samples_t *S, int ia, int ib, jobs_t *Q,
+                         ik_root_list_t *rl)
+{
+    double b = S->phi[ib];
+    if (b <= S->phi[ia])
+        b += 2.0 * M_PI;
+    const double a = S->phi[ia], len = b - a;
+    int sus = 0;
+    for (int br = 0; br < 4 && !sus; br++) {
+        double da, db;
+        t_slopes(S, ia, ib, br, len, &da, &db);
+        if (S->f[br][ia] != 0.0 && S->f[br][ib] != 0.0)
+            sus = cubic_suspect(S->f[br][ia], da, S->f[br][ib], db);
     }
-    if (!suspect)
+    if (!sus || S->n + 3 > MAX_PTS) {
+        for (int br = 0; br < 4; br++)
+            search_interval(k, S, ia, ib, br, MODE_T_EDGE, Q, rl);
         return;
-    double fmn;
-    const double xm = minimise(k, &o, br, sg, o.phi, b, &fmn);
-    if (fmn < 0.0) {
-        const double fxm = sg * fmn;
-        push_bracket(k, Q, rl, &o, br, o.phi, fa, NAN, xm, fxm, NAN);
-        push_bracket(k, Q, rl, &o, br, xm, fxm, NAN, b, fb, NAN);
-    } else if (fmn < TANGENT_TOL) {
-        ik_eval_t at;
-        double c, s;
-        ik_rotate(o.c, o.s, xm - o.phi, &c, &s);
-        ik_eval_at(k, c, s, &at);
-        push_root(k, Q, rl, xm, c, s, br, &at);
+    }
+    const int n0 = S->n, ea = S->edge[ia] != 0;
+    static const double tau2[3] = {0.01, 0.09, 0.36};
+    int idx[5] = {ia, n0, n0 + 1, n0 + 2, ib};
+    for (int j = 0; j < 3; j++) {
+        const double x = ea ? a + len * tau2[j] : b - len * tau2[2 - j];
+        S->phi[n0 + j] = x;
+        ik_rotate(S->c[ia], S->s[ia], x - a, &S->c[n0 + j], &S->s[n0 + j]);
+        S->edge[n0 + j] = 0;
+        S->kind[n0 + j] = KIND_PLAIN;
+    }
+    ik_eval_out_t out = samples_out(S, n0);
+    out.edge = NULL;
+    ik_eval_points(k, 3, S->c + n0, S->s + n0, &out);
+    for (int j = 0; j < 3; j++)
+        S->valid[n0 + j] = (unsigned char)(S->d1[n0 + j] >= 0.0 && S->d2[n0 + j] >= 0.0);
+    S->n = n0 + 3;
+    for (int j = 0; j < 4; j++) {
+        const int ja = idx[j], jb = idx[j + 1];
+        if (!valid_at(S, ja))
+            continue;
+        const int mode = (ea && j == 0) || (!ea && j == 3) ? MODE_T_EDGE | MODE_T_TEST : MODE_PLAIN;
+        const unsigned todo = mode != MODE_PLAIN || !valid_at(S, jb) ? 0xF : scan_bits(S, ja, jb);
+        for (int br = 0; br < 4; br++)
+            if ((todo >> br) & 1u)
+                search_interval(k, S, ja, jb, br, mode, Q, rl);
     }
 }
 
@@ -560,9 +758,12 @@ static double find_roots(const ik_setup_t *k, ik_root_list_t *rl, int grid_n, sa
                 todo = vb ? (unsigned)(((ba >> 4) | (ba ^ bb) | ((ba >> 8) & (bb >> 12))) & 0xF)
                           : (unsigned)((ba >> 4) & 0xF); /* only a zero at a */
             }
-            for (int br = 0; br < 4; br++)
-                if ((todo >> br) & 1u)
-                    search_interval(k, S, ia, ib, br, &Q, rl);
+            if (vb && S->kind[ia] == KIND_T_EDGE && !S->edge[ia] != !S->edge[ib])
+                search_tedge(k, S, ia, ib, &Q, rl);
+            else
+                for (int br = 0; br < 4; br++)
+                    if ((todo >> br) & 1u)
+                        search_interval(k, S, ia, ib, br, MODE_PLAIN, &Q, rl);
         }
         va = vb;
     }
