@@ -11,7 +11,7 @@ trap 'rm -rf "$TMP"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 [ -x "$TOOL" ] || fail "$TOOL not built"
 "$TOOL" crawl --out "$TMP/fig" --quick > "$TMP/out.txt" 2> "$TMP/err.txt" || { cat "$TMP/err.txt" >&2; fail "rsp-figures crawl failed"; }
-for f in fig8_speed_vs_length.csv fig8_speed_vs_length.png crawl_methods.csv crawl_methods.md; do
+for f in fig8_speed_vs_length.csv fig8_speed_vs_length.png crawl_methods.csv crawl_methods.md crawl_polish_vs_length.csv; do
   [ -s "$TMP/fig/$f" ] || fail "$f missing"
 done
 head -c 8 "$TMP/fig/fig8_speed_vs_length.png" | od -An -tx1 | grep -q "89 50 4e 47 0d 0a 1a 0a" || fail "not a PNG"

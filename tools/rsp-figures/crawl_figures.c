@@ -24,9 +24,11 @@ static void usage(FILE *o)
             "  Fig. 8: crawl gait speed vs step length for IK families 3 and 6 (the paper's\n"
             "  8th and 3rd) at step heights 6 and 10 cm (VI policy paths evaluated as full\n"
             "  crawl cycles), and the table of methods (vi, gradient-vi, gradient-heuristic,\n"
-            "  polish) for family 3, H 6 cm, at the three fastest VI step lengths, next to\n"
-            "  the paper's numbers. VI tables come from --tables (default tables/default,\n"
-            "  vi_familyF_hHHH.*); missing ones are built into DIR. Writes DIR/fig8_speed_vs_\n"
+            "  polish) for family 3, H 6 cm, at the two fastest VI step lengths and the\n"
+            "  fastest polished one, next to the paper's numbers; the polished crawl at\n"
+            "  every length (crawl_polish_vs_length.csv, also drawn in Fig. 8). VI tables come from --tables (default tables/default,\n"
+            "  vi_familyF_hHHH.*); missing ones are built into DIR (and reused from there).\n"
+            "  Writes DIR/fig8_speed_vs_\n"
             "  length.{csv,png}, DIR/crawl_methods.{csv,md,png}. --iterations: gradient search\n"
             "  (default 300). --quick: a small mesh and 10 iterations (for tests).\n"
             "  Exit status: 0 ok, 1 failure, 2 bad arguments.\n");
@@ -63,6 +65,8 @@ static int get_table(const rsp_model_t *m, const char *tables_dir, const char *o
         return rsp_err_set(err, RSP_EINVAL, "output path too long");
     snprintf(v, sizeof v, "%s.value.rspt", prefix);
     snprintf(p, sizeof p, "%s.policy.rspt", prefix);
+    if (!quick && rsp_vi_table_open(m, v, p, T, err) == 0)
+        return RSP_OK; /* built by an earlier run into the same directory */
     fprintf(stderr, "%s: building the VI tables of family %d, H %.2f m into %s (about %s)\n", PROG, family, H,
             prefix, quick ? "2 s" : "30 s");
     rsp_vi_params_t vp;
@@ -103,7 +107,7 @@ static int get_table(const rsp_model_t *m, const char *tables_dir, const char *o
     return rc;
 }
 
-static int write_fig8(const char *out, const row_t *rows, int n, const char *prog)
+static int write_fig8(const char *out, const row_t *rows, int n, const row_t *prow, int np, const char *prog)
 {
     char path[4200], png[4200], gp[4200];
     snprintf(path, sizeof path, "%s/fig8_speed_vs_length.csv", out);
@@ -117,9 +121,24 @@ static int write_fig8(const char *out, const row_t *rows, int n, const char *pro
         fprintf(f, "%d,%.3f,%.3f,%d,%.4f,%.6f,%.4f,%.4f,%.4f\n", rows[i].family, rows[i].H, rows[i].L, rows[i].feasible,
                 rows[i].feasible ? rows[i].r.speed_ftmin : 0.0, rows[i].feasible ? rows[i].r.speed_mps : 0.0,
                 rows[i].r.t_swing, rows[i].r.t_shift_total, rows[i].r.cycle_time);
-    const int bad = fclose(f) != 0;
-    if (bad) {
+    if (fclose(f) != 0) {
         cli_error(prog, "cannot write %s", path);
+        return -1;
+    }
+    char ppath[4200];
+    snprintf(ppath, sizeof ppath, "%s/crawl_polish_vs_length.csv", out);
+    f = fopen(ppath, "w");
+    if (!f) {
+        cli_error(prog, "cannot write %s", ppath);
+        return -1;
+    }
+    fprintf(f, "family,step_height_m,step_length_m,feasible,speed_ftmin,speed_mps,t_swing_s,t_shift_s,cycle_s\n");
+    for (int i = 0; i < np; i++)
+        fprintf(f, "%d,%.3f,%.3f,%d,%.4f,%.6f,%.4f,%.4f,%.4f\n", prow[i].family, prow[i].H, prow[i].L, prow[i].feasible,
+                prow[i].feasible ? prow[i].r.speed_ftmin : 0.0, prow[i].feasible ? prow[i].r.speed_mps : 0.0,
+                prow[i].r.t_swing, prow[i].r.t_shift_total, prow[i].r.cycle_time);
+    if (fclose(f) != 0) {
+        cli_error(prog, "cannot write %s", ppath);
         return -1;
     }
     snprintf(png, sizeof png, "%s/fig8_speed_vs_length.png", out);
@@ -131,7 +150,7 @@ static int write_fig8(const char *out, const row_t *rows, int n, const char *pro
             "set terminal pngcairo size 900,600 font 'Sans,11'\n"
             "set output '%s'\n"
             "set datafile separator ','\n"
-            "set title 'Crawl gait speed vs step length (value iteration, v_{max} = 1 rad/s; cf. Ha and Byl Fig. 8)'\n"
+            "set title 'Crawl gait speed vs step length (v_{max} = 1 rad/s; value iteration as in Ha and Byl Fig. 8, and polished)'\n"
             "set xlabel 'step length (m)'\nset ylabel 'gait speed (ft/min)'\n"
             "set y2label 'gait speed (m/s)'\nset y2tics\nset ytics nomirror\n"
             "set grid\nset key outside below\n"
@@ -143,8 +162,10 @@ static int write_fig8(const char *out, const row_t *rows, int n, const char *pro
             "     '' using ($1==6 && $2<0.08 && $4==1 ? $3 : 1/0):5 with linespoints lw 2 pt 9 dt 2 title "
             "'family 6 (paper 3rd), H 6 cm', \\\n"
             "     '' using ($1==6 && $2>0.08 && $4==1 ? $3 : 1/0):5 with linespoints lw 2 pt 11 dt 2 title "
-            "'family 6 (paper 3rd), H 10 cm'\n",
-            png, path);
+            "'family 6 (paper 3rd), H 10 cm', \\\n"
+            "     '%s' using ($4==1 ? $3 : 1/0):5 with linespoints lw 3 pt 13 lc rgb 'black' title "
+            "'family 3, H 6 cm, gradient + Ipopt polish'\n",
+            png, path, ppath);
     if (fclose(f) != 0)
         return -1;
     return plot_run_gnuplot(prog, gp);
@@ -260,14 +281,52 @@ int figures_crawl(int argc, char **argv)
             else
                 rsp_vi_table_close(T);
         }
-    if (!status && write_fig8(out, rows, nr, PROG))
+    /* The polished crawl at every feasible length (family 3, H 6 cm): the
+     * gradient searches and the Ipopt polish of rsp_crawl_planner.h. */
+    static row_t prow[RSP_CRAWL_VI_MAX_LENGTHS];
+    int np = 0;
+    double best_polish_L = NAN, best_polish = 0.0;
+    if (!status && T3) {
+        rsp_crawl_params_t cp;
+        rsp_crawl_params_default(&cp);
+        cp.swing.family = rsp_vi_table_family(T3);
+        cp.swing.step_height = rsp_vi_table_step_height(T3);
+        cp.swing.ground_z = rsp_vi_table_ground_z(T3);
+        for (int k = 0; k < rsp_vi_table_length_count(T3); k++) {
+            if (!rsp_vi_table_has_path(T3, k))
+                continue;
+            rsp_crawl_request_t rq;
+            rsp_crawl_request_default(&rq);
+            rq.method = RSP_CRAWL_POLISH;
+            rq.v_max = vmax;
+            rq.step_length = rsp_vi_table_length(T3, k);
+            rq.gradient.iterations = iterations;
+            rq.gradient.seed = (uint64_t)seed;
+            rsp_crawl_result_t res;
+            row_t *r = &prow[np++];
+            memset(r, 0, sizeof *r);
+            r->family = cp.swing.family;
+            r->H = cp.swing.step_height;
+            r->L = rq.step_length;
+            if (rsp_crawl_planner_run(P, T3, &cp, &rq, &res, &err) == 0) {
+                r->feasible = 1;
+                r->r = res.report;
+                if (res.report.speed_mps > best_polish) {
+                    best_polish = res.report.speed_mps;
+                    best_polish_L = r->L;
+                }
+            }
+            fprintf(stderr, "%s: polish at L %.2f m: %.2f ft/min\n", PROG, r->L, r->feasible ? r->r.speed_ftmin : 0.0);
+        }
+    }
+    if (!status && write_fig8(out, rows, nr, prow, np, PROG))
         status = 1;
-    /* The table of methods: family 3, H 6 cm, at the three fastest VI
-     * lengths (the paper compared its methods at the fastest VI length; on
-     * our model the ranking of lengths changes once the path is optimised,
-     * so the neighbours are shown too). */
+    /* The table of methods: family 3, H 6 cm, at the two fastest VI lengths
+     * (the paper compared its methods at the fastest VI length) and at the
+     * length where the polished crawl is fastest (on our model the ranking
+     * of lengths changes once the path is optimised). */
     double lengths[3] = {NAN, NAN, NAN};
-    for (int pick = 0; pick < 3; pick++) {
+    for (int pick = 0; pick < 2; pick++) {
         double best = 0.0;
         for (int i = 0; i < nr; i++) {
             if (rows[i].family != RSP_IK_PAPER_8TH_FAMILY || rows[i].H > 0.08 || !rows[i].feasible)
@@ -281,6 +340,8 @@ int figures_crawl(int argc, char **argv)
             }
         }
     }
+    if (!(fabs(best_polish_L - lengths[0]) < 1e-9 || fabs(best_polish_L - lengths[1]) < 1e-9))
+        lengths[2] = best_polish_L;
     if (!status && T3) {
         static const double paper[4] = {9.04, 12.64, 15.04, NAN};
         char path[4200];
