@@ -26,11 +26,12 @@ static void usage(FILE *o)
             "  crawl cycles), and the table of methods (vi, gradient-vi, gradient-heuristic,\n"
             "  polish) for family 3, H 6 cm, at the two fastest VI step lengths and the\n"
             "  fastest polished one, next to the paper's numbers; the polished crawl at\n"
-            "  every length (crawl_polish_vs_length.csv, also drawn in Fig. 8). VI tables come from --tables (default tables/default,\n"
+            "  every length (also drawn in Fig. 8). VI tables come from --tables (default\n"
+            "  tables/default,\n"
             "  vi_familyF_hHHH.*); missing ones are built into DIR (and reused from there).\n"
-            "  Writes DIR/fig8_speed_vs_\n"
-            "  length.{csv,png}, DIR/crawl_methods.{csv,md,png}. --iterations: gradient search\n"
-            "  (default 300). --quick: a small mesh and 10 iterations (for tests).\n"
+            "  Writes DIR/fig8_speed_vs_length.{csv,png}, DIR/crawl_polish_vs_length.csv,\n"
+            "  DIR/crawl_methods.{csv,md}. --iterations: gradient search (default 300).\n"
+            "  --quick: a small mesh and 10 iterations (for tests).\n"
             "  Exit status: 0 ok, 1 failure, 2 bad arguments.\n");
 }
 
@@ -293,8 +294,14 @@ int figures_crawl(int argc, char **argv)
         cp.swing.step_height = rsp_vi_table_step_height(T3);
         cp.swing.ground_z = rsp_vi_table_ground_z(T3);
         for (int k = 0; k < rsp_vi_table_length_count(T3); k++) {
-            if (!rsp_vi_table_has_path(T3, k))
+            if (!rsp_vi_table_has_path(T3, k)) { /* a gap in the curve, not a join */
+                row_t *r = &prow[np++];
+                memset(r, 0, sizeof *r);
+                r->family = cp.swing.family;
+                r->H = cp.swing.step_height;
+                r->L = rsp_vi_table_length(T3, k);
                 continue;
+            }
             rsp_crawl_request_t rq;
             rsp_crawl_request_default(&rq);
             rq.method = RSP_CRAWL_POLISH;
