@@ -20,7 +20,9 @@ void rsp_crawl_vi_params_default(rsp_crawl_vi_params_t *p)
     if (!p)
         return;
     memset(p, 0, sizeof *p);
-    p->stance_y = -0.45;
+    p->n_stance_y = 2;
+    p->stance_y[0] = -0.45;
+    p->stance_y[1] = -0.41;
     p->length_min = 0.32;
     p->length_step = 0.04;
     p->length_count = 17;
@@ -113,10 +115,20 @@ int rsp_crawl_vi_search(const rsp_model_t *model, const rsp_crawl_params_t *craw
                            "match the crawl parameters (family %d, H %.3f, ground_z %.3f, v_max %.3f)",
                            vp->family, vp->step_height, vp->ground_z, vp->v_max, crawl->swing.family,
                            crawl->swing.step_height, crawl->swing.ground_z, crawl->swing.v_max);
-    const double fy = (P->stance_y - vp->y.min) / vp->y.step;
-    const int iy = (int)lround(fy);
-    if (!isfinite(fy) || fabs(fy - iy) > 1e-6 || iy < 0 || iy >= vp->y.count)
-        return rsp_err_set(err, RSP_EINVAL, "crawl vi: stance y %.4f is not a mesh y", P->stance_y);
+    if (P->n_stance_y < 1 || P->n_stance_y > RSP_CRAWL_VI_MAX_STANCE_Y)
+        return rsp_err_set(err, RSP_EINVAL, "crawl vi: %d stance y values (1..%d)", P->n_stance_y,
+                           RSP_CRAWL_VI_MAX_STANCE_Y);
+    int iys[RSP_CRAWL_VI_MAX_STANCE_Y];
+    const int ny = P->n_stance_y;
+    for (int j = 0; j < ny; j++) {
+        const double fy = (P->stance_y[j] - vp->y.min) / vp->y.step;
+        iys[j] = (int)lround(fy);
+        if (!isfinite(fy) || fabs(fy - iys[j]) > 1e-6 || iys[j] < 0 || iys[j] >= vp->y.count)
+            return rsp_err_set(err, RSP_EINVAL, "crawl vi: stance y %.4f is not a mesh y", P->stance_y[j]);
+        for (int i = 0; i < j; i++)
+            if (iys[i] == iys[j])
+                return rsp_err_set(err, RSP_EINVAL, "crawl vi: stance y %.4f given twice", P->stance_y[j]);
+    }
     if (P->length_count < 1 || P->length_count > RSP_CRAWL_VI_MAX_LENGTHS || P->candidates < 1 ||
         P->candidates > MAX_CANDIDATES || P->max_iterations < 1)
         return rsp_err_set(err, RSP_EINVAL, "crawl vi: %d lengths (1..%d), %d candidates (1..%d)",
@@ -129,15 +141,16 @@ int rsp_crawl_vi_search(const rsp_model_t *model, const rsp_crawl_params_t *craw
             return rsp_err_set(err, RSP_EINVAL, "crawl vi: step length %.4f is not a multiple of the mesh x step %.4f",
                                L, vp->x.step);
     }
-    /* Candidates per (L, start x): the PER_START_X smallest VI values, so
-     * the evaluation below can spread over the start positions (the best
-     * values alone cluster at one x that may fail the cycle checks). */
-    const int nx = vp->x.count;
-    const size_t nslots = (size_t)P->length_count * (size_t)nx;
+    /* Candidates per (L, start x, stance y): the PER_START_X smallest VI
+     * values, so the evaluation below can spread over the start positions
+     * (the best values alone cluster at one x that may fail the cycle
+     * checks). A column is one (stance y, x) of the stance lines. */
+    const int nx = vp->x.count, ncol = nx * ny;
+    const size_t nslots = (size_t)P->length_count * (size_t)ncol;
     candidate_t *cand = malloc(sizeof *cand * nslots * PER_START_X);
     int *ncand = calloc(nslots, sizeof *ncand);
-    unsigned char *ground = malloc((size_t)nx * (size_t)vp->yaw_count);
-    const candidate_t **order = malloc(sizeof *order * (size_t)nx * PER_START_X);
+    unsigned char *ground = malloc((size_t)ncol * (size_t)vp->yaw_count);
+    const candidate_t **order = malloc(sizeof *order * (size_t)ncol * PER_START_X);
     rsp_vi_solution_t *sol = NULL;
     int rc = (cand && ncand && ground && order) ? rsp_vi_solution_create(mesh, &sol, err)
                                        : rsp_err_set(err, RSP_ENOMEM, "crawl vi: out of memory");
@@ -150,8 +163,9 @@ int rsp_crawl_vi_search(const rsp_model_t *model, const rsp_crawl_params_t *craw
     }
     /* Liftoff and touchdown poses on the ground that the family reaches
      * within limits and clear of collisions: a pair needs both. */
-    for (int ix = 0; ix < nx; ix++)
+    for (int col = 0; col < ncol; col++)
         for (int ky = 0; ky < vp->yaw_count; ky++) {
+            const int ix = col % nx, iy = iys[col / nx];
             double c[4];
             rsp_vi_state_coords(mesh, rsp_vi_state_index(mesh, ix, iy, 0, ky), c);
             const rsp_foot_pose_t g = {{c[0], c[1], vp->ground_z}, c[3], 0.0, 0.0};
@@ -161,16 +175,17 @@ int rsp_crawl_vi_search(const rsp_model_t *model, const rsp_crawl_params_t *craw
                 for (int i = 0; i < r.count && !ok; i++)
                     ok = r.sol[i].family == vp->family && r.sol[i].within_limits &&
                          rsp_limb_collision_free(model, RSP_LIMB_FR, r.sol[i].q, vp->coll_margin);
-            ground[ix * vp->yaw_count + ky] = (unsigned char)ok;
+            ground[col * vp->yaw_count + ky] = (unsigned char)ok;
         }
-    const uint64_t total = (uint64_t)vp->x.count * vp->yaw_count;
+    const uint64_t total = (uint64_t)ncol * vp->yaw_count;
     uint64_t done = 0;
-    for (int ix = 0; ix < vp->x.count && !rc; ix++)
+    for (int col = 0; col < ncol && !rc; col++)
         for (int ky = 0; ky < vp->yaw_count && !rc; ky++, done++) {
             if (P->progress)
                 P->progress(P->progress_ctx, "vi goals", done, total);
+            const int ix = col % nx, iy = iys[col / nx], col0 = col - ix; /* column of x index 0 */
             const int goal = rsp_vi_state_index(mesh, ix, iy, 0, ky);
-            if (!mesh->valid[goal] || !ground[ix * vp->yaw_count + ky])
+            if (!mesh->valid[goal] || !ground[col * vp->yaw_count + ky])
                 continue;
             int need = 0;
             for (int k = 0; k < P->length_count; k++)
@@ -183,10 +198,11 @@ int rsp_crawl_vi_search(const rsp_model_t *model, const rsp_crawl_params_t *craw
             for (int k = 0; k < P->length_count; k++) {
                 if (ix - dx[k] < 0)
                     continue;
-                const size_t slot = (size_t)k * nx + (size_t)(ix - dx[k]);
+                const int scol = col0 + ix - dx[k];
+                const size_t slot = (size_t)k * ncol + (size_t)scol;
                 for (int ks = 0; ks < vp->yaw_count; ks++) {
                     const int s = rsp_vi_state_index(mesh, ix - dx[k], iy, 0, ks);
-                    if (isfinite(sol->value[s]) && ground[(ix - dx[k]) * vp->yaw_count + ks])
+                    if (isfinite(sol->value[s]) && ground[scol * vp->yaw_count + ks])
                         offer(&cand[slot * PER_START_X], &ncand[slot], PER_START_X, sol->value[s], s, goal, sol);
                 }
             }
@@ -206,8 +222,8 @@ int rsp_crawl_vi_search(const rsp_model_t *model, const rsp_crawl_params_t *craw
         int no = 0;
         for (int rank = 0; rank < PER_START_X; rank++) {
             const int first = no;
-            for (int ix = 0; ix < nx; ix++) {
-                const size_t slot = (size_t)k * nx + (size_t)ix;
+            for (int col = 0; col < ncol; col++) {
+                const size_t slot = (size_t)k * ncol + (size_t)col;
                 if (ncand[slot] > rank)
                     order[no++] = &cand[slot * PER_START_X + rank];
             }

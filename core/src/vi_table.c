@@ -47,7 +47,11 @@ static int header_for(rsp_table_header_t *h, uint32_t kind, uint32_t rsize, cons
     const named_t prm[] = {
         {"family", p->family},         {"step_height", p->step_height},
         {"ground_z", p->ground_z},     {"v_max", p->v_max},
-        {"stance_y", P->stance_y},     {"coll_margin", p->coll_margin},
+        {"n_stance_y", P->n_stance_y}, {"stance_y0", P->stance_y[0]},
+        {"stance_y1", P->n_stance_y > 1 ? P->stance_y[1] : 0.0},
+        {"stance_y2", P->n_stance_y > 2 ? P->stance_y[2] : 0.0},
+        {"stance_y3", P->n_stance_y > 3 ? P->stance_y[3] : 0.0},
+        {"coll_margin", p->coll_margin},
         {"n_radii", p->n_radii},       {"radius0", p->radii[0]},
         {"radius1", p->n_radii > 1 ? p->radii[1] : 0.0},
         {"radius2", p->n_radii > 2 ? p->radii[2] : 0.0},

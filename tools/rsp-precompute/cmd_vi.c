@@ -24,7 +24,8 @@ static void usage(FILE *o)
             "  limit V (rad/s), solves eq. (3) for every goal on the stance line, keeps for\n"
             "  each step length the fastest feasible crawl cycle, and writes\n"
             "  PREFIX.value.rspt and PREFIX.policy.rspt. Defaults: --ground-z -0.70 (J7\n"
-            "  height on the ground), --stance-y -0.45, --lengths 0.32:0.96:0.04, --x -0.2:1:0.04,\n"
+            "  height on the ground), --stance-y -0.45,-0.41 (candidate stance lines; the\n"
+            "  crawl picks the faster), --lengths 0.32:0.96:0.04, --x -0.2:1:0.04,\n"
             "  --y -0.77:-0.37:0.04, --z-levels 4 (0.04 m apart from ground-z + H),\n"
             "  --yaw-count 24, --candidates 24, --threads 2. Step lengths must be multiples of\n"
             "  the x step and the stance y a mesh y. Progress on stderr when it is a terminal.\n"
@@ -68,8 +69,30 @@ int cmd_vi(int argc, char **argv)
             if (cli_take_double_in(PROG, argc, argv, &i, &gz, -1.5, 0.0))
                 return CLI_EXIT_USAGE;
         } else if (cli_is_flag(a, "--stance-y")) {
-            if (cli_take_double_in(PROG, argc, argv, &i, &sp.stance_y, -1.5, 0.0))
+            /* Y or Y1,Y2,.. (up to RSP_CRAWL_VI_MAX_STANCE_Y), each a mesh y. */
+            if (cli_take_string(PROG, argc, argv, &i, &v))
                 return CLI_EXIT_USAGE;
+            char buf[256];
+            if (strlen(v) >= sizeof buf) {
+                cli_error(PROG, "--stance-y: value too long");
+                return CLI_EXIT_USAGE;
+            }
+            strcpy(buf, v);
+            sp.n_stance_y = 0;
+            char *save = NULL;
+            for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+                double y;
+                if (sp.n_stance_y >= RSP_CRAWL_VI_MAX_STANCE_Y || cli_parse_double(tok, &y) || !(y >= -1.5 && y <= 0.0)) {
+                    cli_error(PROG, "--stance-y expects 1..%d comma-separated values in [-1.5, 0], got '%s'",
+                              RSP_CRAWL_VI_MAX_STANCE_Y, v);
+                    return CLI_EXIT_USAGE;
+                }
+                sp.stance_y[sp.n_stance_y++] = y;
+            }
+            if (sp.n_stance_y == 0) {
+                cli_error(PROG, "--stance-y expects a value");
+                return CLI_EXIT_USAGE;
+            }
         } else if (cli_is_flag(a, "--lengths") || cli_is_flag(a, "--x") || cli_is_flag(a, "--y")) {
             if (cli_take_string(PROG, argc, argv, &i, &v) || pc_parse_range(PROG, a, v, 0, &r))
                 return CLI_EXIT_USAGE;
@@ -151,7 +174,7 @@ int cmd_vi(int argc, char **argv)
                "(%d valid), %llu edges, %.1f s\n",
                out, out, family, H, vmax, rsp_vi_state_count(mesh), rsp_vi_valid_count(mesh),
                (unsigned long long)rsp_vi_edge_count(mesh), pc_now_s() - pr.t0);
-        printf("%8s %8s %8s %8s %8s %8s %8s %9s %9s %6s\n", "L_m", "x_s_m", "vi_s", "swing_s", "lift_s",
+        printf("%8s %8s %8s %8s %8s %8s %8s %8s %9s %9s %6s\n", "L_m", "x_s_m", "y_m", "vi_s", "swing_s", "lift_s",
                "lower_s", "shift_s", "speed_mps", "ft_min", "sweeps");
         for (int k = 0; k < sp.length_count; k++) {
             const rsp_crawl_vi_entry_t *e = &entries[k];
@@ -160,7 +183,8 @@ int cmd_vi(int argc, char **argv)
                 continue;
             }
             const rsp_crawl_report_t *r = &e->report;
-            printf("%8.3f %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f %9.4f %9.2f %6d\n", e->length, e->path.w[0][0],
+            printf("%8.3f %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f %9.4f %9.2f %6d\n", e->length, e->path.w[0][0],
+                   e->path.w[0][1],
                    e->vi_value, r->t_swing, r->t_lift, r->t_lower, r->t_shift_total, r->speed_mps,
                    r->speed_ftmin, e->vi_iterations);
         }

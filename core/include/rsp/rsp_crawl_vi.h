@@ -5,11 +5,11 @@
  * start-end combination for any given step length is selected"; Fig. 8).
  *
  * Goals: every VALID mesh state at the top of the lift (z = ground_z + H)
- * on the stance line y = stance_y, any x and yaw; one value iteration per
+ * on a stance line y = stance_y[j], any x and yaw; one value iteration per
  * goal. Starts: the states on the same line at x_e - L, any yaw. Both ends
  * must also be reachable on the ground below them (liftoff and touchdown
- * poses: the family's IK within limits and collision-free). For each L and
- * start x the 3 pairs with the smallest VI value (the swing's free-part
+ * poses: the family's IK within limits and collision-free). For each L,
+ * stance y and start x the 3 pairs with the smallest VI value (the swing's free-part
  * time on the mesh) are kept; up to `candidates` of them are evaluated, first
  * every start x's best (by value), then every second best, so the
  * evaluations spread over the start positions. Each is turned into a swing
@@ -31,9 +31,11 @@ extern "C" {
 #endif
 
 #define RSP_CRAWL_VI_MAX_LENGTHS 64
+#define RSP_CRAWL_VI_MAX_STANCE_Y 4
 
 typedef struct rsp_crawl_vi_params {
-    double stance_y;      /* FR foot y, must be a mesh y (default -0.45) */
+    int n_stance_y;       /* candidate stance lines, 1..RSP_CRAWL_VI_MAX_STANCE_Y */
+    double stance_y[RSP_CRAWL_VI_MAX_STANCE_Y]; /* FR foot y, mesh ys (default -0.45, -0.41) */
     double length_min, length_step; /* L = length_min + k length_step, multiples of the x step */
     int length_count;     /* 1..RSP_CRAWL_VI_MAX_LENGTHS */
     int candidates;       /* full evaluations per L (default 24) */
@@ -42,7 +44,13 @@ typedef struct rsp_crawl_vi_params {
     void *progress_ctx;
 } rsp_crawl_vi_params_t;
 
-/* Defaults: y -0.45, L 0.32..0.96 in 0.04 steps (17 lengths), 24 candidates. */
+/* Defaults: stance y -0.45 and -0.41, L 0.32..0.96 in 0.04 steps (17
+ * lengths), 24 candidates. The stance y: the joint-speed map over y-z
+ * (rsp-precompute workspace, docs/workspace.md) peaks at y = -0.45 and is
+ * flat within 3 % from -0.45 to -0.40 at the swing height (z -0.65); the
+ * paper fixed y from its map "to limit the number of iterations". We keep
+ * the map's best and its neighbouring mesh y inside that plateau and let
+ * the crawl cycle decide (on our model -0.41 is about 10 % faster). */
 void rsp_crawl_vi_params_default(rsp_crawl_vi_params_t *p);
 
 typedef struct rsp_crawl_vi_entry {
