@@ -1,0 +1,56 @@
+/* Preview-control benchmark (`make bench`): time to compute the gains
+ * (Riccati + preview gains) and one control step, for the default
+ * controller (z_c 0.5475 m, dt 5 ms, 1.6 s preview, N = 320). Prints
+ * figures; asserts nothing. */
+#include "rsp/rsp_preview.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+
+static double now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+int main(void)
+{
+    rsp_preview_params_t p;
+    rsp_preview_params_default(&p);
+    rsp_err_t err;
+    rsp_preview_t *pc = NULL;
+    const int reps = 200;
+    double t0 = now();
+    for (int i = 0; i < reps; i++) {
+        rsp_preview_destroy(pc);
+        pc = NULL;
+        if (rsp_preview_create(&p, &pc, &err)) {
+            fprintf(stderr, "bench_preview: %s\n", err.message);
+            return 1;
+        }
+    }
+    const double t_gain = (now() - t0) / reps;
+    rsp_preview_info_t I;
+    rsp_preview_get_info(pc, &I);
+    const int steps = 200000;
+    double *ref = malloc(sizeof(double) * (size_t)(steps + I.n_preview + 1));
+    if (!ref)
+        return 1;
+    for (int k = 0; k < steps + I.n_preview + 1; k++)
+        ref[k] = 0.1 * ((k / 400) % 3);
+    rsp_preview_state_t s;
+    rsp_preview_reset(pc, &s, 0.0);
+    double acc = 0.0;
+    t0 = now();
+    for (int k = 0; k < steps; k++)
+        acc += rsp_preview_step(pc, &s, &ref[k], NULL);
+    const double t_step = (now() - t0) / steps;
+    printf("bench_preview: gains (N %d, %d doubling steps, residual %.2g) %.3f ms; one control step %.3f us "
+           "(checksum %.3g)\n",
+           I.n_preview, I.riccati_iterations, I.riccati_residual, t_gain * 1e3, t_step * 1e6, acc);
+    free(ref);
+    rsp_preview_destroy(pc);
+    return 0;
+}
