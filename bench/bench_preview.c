@@ -3,6 +3,7 @@
  * controller (z_c 0.5475 m, dt 5 ms, 1.6 s preview, N = 320). Prints
  * figures; asserts nothing. */
 #include "rsp/rsp_preview.h"
+#include "rsp/rsp_zmp_opt.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -41,7 +42,7 @@ int main(void)
     for (int k = 0; k < steps + I.n_preview + 1; k++)
         ref[k] = 0.1 * ((k / 400) % 3);
     rsp_preview_state_t s;
-    rsp_preview_reset(pc, &s, 0.0);
+    rsp_preview_reset(pc, &s, 0.0, ref);
     double acc = 0.0;
     t0 = now();
     for (int k = 0; k < steps; k++)
@@ -50,6 +51,15 @@ int main(void)
     printf("bench_preview: gains (N %d, %d doubling steps, residual %.2g) %.3f ms; one control step %.3f us "
            "(checksum %.3g)\n",
            I.n_preview, I.riccati_iterations, I.riccati_residual, t_gain * 1e3, t_step * 1e6, acc);
+    /* The finite-horizon optimum of a 20 s reference with CHOLMOD. */
+    const int n = (int)(20.0 / p.dt);
+    rsp_zmp_opt_info_t zi;
+    if (rsp_zmp_optimize(&p, n, ref, 0.0, NULL, NULL, &zi, &err) == 0)
+        printf("bench_preview: finite-horizon ZMP optimum (CHOLMOD LDL', %d samples, %d unknowns, nnz L %ld, %d "
+               "refinements) %.1f ms\n",
+               n, zi.unknowns, zi.nnz_factor, zi.refinements, zi.seconds * 1e3);
+    else
+        printf("bench_preview: finite-horizon optimum failed: %s\n", err.message);
     free(ref);
     rsp_preview_destroy(pc);
     return 0;

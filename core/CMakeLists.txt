@@ -5,7 +5,7 @@ file(GLOB RSP_CORE_SOURCES CONFIGURE_DEPENDS
 add_library(rsp_core STATIC ${RSP_CORE_SOURCES})
 target_include_directories(rsp_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(rsp_core PUBLIC Eigen3::Eigen PkgConfig::IPOPT m)
+target_link_libraries(rsp_core PUBLIC Eigen3::Eigen PkgConfig::IPOPT SuiteSparse::CHOLMOD m)
 if(RSP_FUZZ)
   target_compile_options(rsp_core PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
 endif()

@@ -40,7 +40,7 @@ int main(void)
     rsp_preview_model(pc, A, B, C);
     CHECK_NEAR(C[2], -p.z_c / p.g, 1e-15);
     rsp_preview_state_t s;
-    rsp_preview_reset(pc, &s, 0.0);
+    rsp_preview_reset(pc, &s, 0.0, ref);
     double worst = 0.0, worst_com = 0.0, zmp_pred_err = 0.0;
     for (int k = 0; k < T; k++) {
         double z;
@@ -66,7 +66,7 @@ int main(void)
     CHECK(zmp_pred_err < 1e-15);
     /* The ZMP anticipates a step: it moves before the reference does. */
     {
-        rsp_preview_reset(pc, &s, 0.0);
+        rsp_preview_reset(pc, &s, 0.0, ref);
         double z = 0.0, before = 0.0;
         for (int k = 0; k < (int)(2.0 / p.dt); k++) {
             rsp_preview_step(pc, &s, &ref[k], &z);
@@ -79,7 +79,7 @@ int main(void)
     {
         for (int k = 0; k < T + N + 1; k++)
             ref[k] = 0.42;
-        rsp_preview_reset(pc, &s, 0.42);
+        rsp_preview_reset(pc, &s, 0.42, NULL);
         double drift = 0.0;
         for (int k = 0; k < 2000; k++) {
             const double u = rsp_preview_step(pc, &s, &ref[k], NULL);

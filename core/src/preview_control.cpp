@@ -198,18 +198,18 @@ void rsp_preview_model(const rsp_preview_t *pc, double A[9], double B[3], double
     }
 }
 
-void rsp_preview_reset(const rsp_preview_t *pc, rsp_preview_state_t *s, double x0)
+void rsp_preview_reset(const rsp_preview_t *pc, rsp_preview_state_t *s, double x0, const double *ref)
 {
     if (!pc || !s)
         return;
     s->x[0] = x0;
     s->x[1] = s->x[2] = 0.0;
     s->e_sum = 0.0;
-    /* The increment law summed from rest at x0 under the reference x0. */
-    double sum = 0.0;
-    for (double g : pc->gp)
-        sum += g;
-    s->u0 = (pc->gx[0] + sum) * x0;
+    /* u(k) - u(-1) = -Gi sum e - Gx (x(k) - x(-1)) - sum_j Gp(j) (p_ref(k+j) - p_ref(j-1)). */
+    double c = pc->gx[0] * x0;
+    for (int j = 1; j <= pc->N; j++)
+        c += pc->gp[(size_t)j - 1] * (ref ? ref[j - 1] : x0);
+    s->u0 = c;
 }
 
 double rsp_preview_step(const rsp_preview_t *pc, rsp_preview_state_t *s, const double *ref, double *zmp)

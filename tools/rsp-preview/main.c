@@ -210,7 +210,7 @@ int main(int argc, char **argv)
             for (long k = 0; k < n + N + 1; k++)
                 ext[k] = ref[k < n ? k : n - 1];
             rsp_preview_state_t s;
-            rsp_preview_reset(pc, &s, ref[0]);
+            rsp_preview_reset(pc, &s, ref[0], ext);
             fprintf(f, "t,zmp_ref,x,xd,xdd,zmp\n");
             for (long k = 0; k < n; k++) {
                 const double x = s.x[0], xd = s.x[1], xdd = s.x[2];

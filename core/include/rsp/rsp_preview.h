@@ -25,10 +25,10 @@
  *   Gp(j) = S^-1 Bt' X(j-1), X(j) = Ac' X(j-1)    (j = 2..N),
  * It = (1, 0, 0, 0)'. Control law (the sum form of the same controller):
  *   u(k) = -Gi sum_{i<=k} e(i) - Gx x(k) - sum_{j=1..N} Gp(j) p_ref(k+j).
- * The sum form equals the optimal increment law summed from rest at the
- * origin; rsp_preview_reset(s, x0) starts at rest at x0 and adds the
- * constant that the summation leaves there, so starting at rest under a
- * constant reference x0 gives u = 0. Closed-loop poles are the eigenvalues
+ * The sum form is the optimal increment law summed from the start;
+ * rsp_preview_reset adds the constant that the summation leaves (it depends
+ * on the start and on the reference in the first preview window), so
+ * starting at rest under a constant reference gives u = 0. Closed-loop poles are the eigenvalues
  * of Ac. Gains are computed once (rsp_preview_create); one control step
  * allocates nothing. Note that the ZMP moves before a reference step (the
  * preview anticipates it by up to the horizon). */
@@ -84,8 +84,13 @@ typedef struct rsp_preview_state {
     double u0;
 } rsp_preview_state_t;
 
-/* Start at rest at position x0 (ZMP x0), the reference having been x0. */
-void rsp_preview_reset(const rsp_preview_t *pc, rsp_preview_state_t *s, double x0);
+/* Start at rest at position x0 (ZMP x0) with the jerk 0 before the start.
+ * ref: the first N reference values p_ref(0..N-1), or NULL for a constant
+ * x0. The summed law needs them: summing the optimal increment law from
+ * k = 0 leaves the constant Gx x(-1) + sum_j Gp(j) p_ref(j-1), and only with
+ * it is the controller the optimum (test_zmp_opt checks this against the
+ * finite-horizon solution to rounding). */
+void rsp_preview_reset(const rsp_preview_t *pc, rsp_preview_state_t *s, double x0, const double *ref);
 
 /* One step: ref[0..N] holds p_ref(k) .. p_ref(k+N) (N+1 values); returns the
  * jerk u(k) and advances the state to k+1. zmp (may be NULL) receives p(k),
