@@ -101,6 +101,36 @@ static void fr_neighbours(const rsp_model_t *m, const rsp_crawl_plan_t *plan, rs
         }
 }
 
+/* Polish one swing path against its FR stance neighbours and build its
+ * cycle into the planner's plan; a polished swing that fails the whole
+ * cycle (another leg's mirrored swing) falls back to the unpolished one. */
+static int polish_cycle(rsp_crawl_planner_t *P, const rsp_crawl_params_t *C, const rsp_swing_path_t *path,
+                        const rsp_polish_params_t *pp, rsp_polish_report_t *pr, rsp_crawl_report_t *cr, rsp_err_t *err)
+{
+    const rsp_model_t *m = P->model;
+    int rc = rsp_crawl_plan_build(m, C, path, NULL, P->plan, cr, err);
+    if (rc)
+        return rc;
+    rsp_swing_obstacles_t obs;
+    fr_neighbours(m, P->plan, &obs);
+    if ((rc = rsp_swing_polish(m, &C->swing, path, NULL, &obs, pp, P->polish, pr, err)))
+        return rc;
+    const double(*q)[RSP_LIMB_JOINTS];
+    const int *part;
+    const int n = rsp_polish_samples(P->polish, &q, &part, NULL);
+    if ((rc = rsp_crawl_plan_build_samples(m, C, path, n, q, part, P->plan, cr, err)))
+        return rc;
+    if (!cr->feasible && pr->polished) {
+        snprintf(pr->message, sizeof pr->message, "polished swing failed the cycle check (%.100s); unpolished kept",
+                 cr->reason);
+        pr->polished = 0;
+        if ((rc = rsp_crawl_plan_build(m, C, path, NULL, P->plan, cr, err)))
+            return rc;
+        pr->t_after = cr->t_swing;
+    }
+    return RSP_OK;
+}
+
 int rsp_crawl_planner_run(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const rsp_crawl_params_t *base,
                           const rsp_crawl_request_t *rq, rsp_crawl_result_t *res, rsp_err_t *err)
 {
@@ -232,59 +262,27 @@ int rsp_crawl_planner_run(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const
     const int cand_from[3] = {RSP_CRAWL_GRADIENT_VI, RSP_CRAWL_GRADIENT_HEURISTIC, RSP_CRAWL_VI};
     const double cand_v[3] = {v_gvi, v_gh, res->speed_vi};
     for (int which = 0; which < 3; which++) {
-        const int from = cand_from[which];
-        const rsp_swing_path_t *path = cand[which];
         if (cand_v[which] <= 0.0)
             continue;
         last = which;
-        if ((rc = rsp_crawl_plan_build(m, &C, path, NULL, P->plan, &rep, err)))
-            return rc;
-        rsp_swing_obstacles_t obs;
-        fr_neighbours(m, P->plan, &obs);
         rsp_polish_report_t pr;
-        if ((rc = rsp_swing_polish(m, &C.swing, path, NULL, &obs, &rq->polish, P->polish, &pr, err)))
-            return rc;
-        const double(*q)[RSP_LIMB_JOINTS];
-        const int *part;
-        const int n = rsp_polish_samples(P->polish, &q, &part, NULL);
         rsp_crawl_report_t cr;
-        if ((rc = rsp_crawl_plan_build_samples(m, &C, path, n, q, part, P->plan, &cr, err)))
+        if ((rc = polish_cycle(P, &C, cand[which], &rq->polish, &pr, &cr, err)))
             return rc;
-        if (!cr.feasible && pr.polished) {
-            /* The polished swing passed its own checks but not the whole
-             * cycle (another leg's mirrored swing): the unpolished one. */
-            snprintf(pr.message, sizeof pr.message, "polished swing failed the cycle check (%.100s); unpolished kept",
-                     cr.reason);
-            pr.polished = 0;
-            if ((rc = rsp_crawl_plan_build(m, &C, path, NULL, P->plan, &cr, err)))
-                return rc;
-            pr.t_after = cr.t_swing;
-        }
         if (cr.feasible && cr.speed_mps > v_best) {
             v_best = cr.speed_mps;
             have = which;
-            res->polish_from = from;
-            res->path = *path;
+            res->polish_from = cand_from[which];
+            res->path = *cand[which];
             res->polish = pr;
             res->report = cr;
         }
     }
-    /* Leave the winner in the plan. */
+    /* Leave the winner in the plan (the polish is deterministic). */
     if (v_best > 0.0 && have != last) {
-        const rsp_swing_path_t *path = cand[have];
-        if ((rc = rsp_crawl_plan_build(m, &C, path, NULL, P->plan, &rep, err)))
-            return rc;
-        rsp_swing_obstacles_t obs;
-        fr_neighbours(m, P->plan, &obs);
         rsp_polish_report_t pr;
-        if ((rc = rsp_swing_polish(m, &C.swing, path, NULL, &obs, &rq->polish, P->polish, &pr, err)))
-            return rc;
-        const double(*q)[RSP_LIMB_JOINTS];
-        const int *part;
-        const int n = rsp_polish_samples(P->polish, &q, &part, NULL);
         rsp_crawl_report_t cr;
-        if ((rc = res->polish.polished ? rsp_crawl_plan_build_samples(m, &C, path, n, q, part, P->plan, &cr, err)
-                                       : rsp_crawl_plan_build(m, &C, path, NULL, P->plan, &cr, err)))
+        if ((rc = polish_cycle(P, &C, cand[have], &rq->polish, &pr, &cr, err)))
             return rc;
     }
     res->seconds = now_s() - t0;

@@ -108,10 +108,9 @@ static int get_table(const rsp_model_t *m, const char *tables_dir, const char *o
     return rc;
 }
 
-static int write_fig8(const char *out, const row_t *rows, int n, const row_t *prow, int np, const char *prog)
+/* Rows of (family, H, L) crawl results as CSV. */
+static int write_rows(const char *path, const row_t *rows, int n, const char *prog)
 {
-    char path[4200], png[4200], gp[4200];
-    snprintf(path, sizeof path, "%s/fig8_speed_vs_length.csv", out);
     FILE *f = fopen(path, "w");
     if (!f) {
         cli_error(prog, "cannot write %s", path);
@@ -126,22 +125,18 @@ static int write_fig8(const char *out, const row_t *rows, int n, const row_t *pr
         cli_error(prog, "cannot write %s", path);
         return -1;
     }
+    return 0;
+}
+
+static int write_fig8(const char *out, const row_t *rows, int n, const row_t *prow, int np, const char *prog)
+{
+    char path[4200], png[4200], gp[4200];
+    snprintf(path, sizeof path, "%s/fig8_speed_vs_length.csv", out);
     char ppath[4200];
     snprintf(ppath, sizeof ppath, "%s/crawl_polish_vs_length.csv", out);
-    f = fopen(ppath, "w");
-    if (!f) {
-        cli_error(prog, "cannot write %s", ppath);
+    if (write_rows(path, rows, n, prog) || write_rows(ppath, prow, np, prog))
         return -1;
-    }
-    fprintf(f, "family,step_height_m,step_length_m,feasible,speed_ftmin,speed_mps,t_swing_s,t_shift_s,cycle_s\n");
-    for (int i = 0; i < np; i++)
-        fprintf(f, "%d,%.3f,%.3f,%d,%.4f,%.6f,%.4f,%.4f,%.4f\n", prow[i].family, prow[i].H, prow[i].L, prow[i].feasible,
-                prow[i].feasible ? prow[i].r.speed_ftmin : 0.0, prow[i].feasible ? prow[i].r.speed_mps : 0.0,
-                prow[i].r.t_swing, prow[i].r.t_shift_total, prow[i].r.cycle_time);
-    if (fclose(f) != 0) {
-        cli_error(prog, "cannot write %s", ppath);
-        return -1;
-    }
+    FILE *f;
     snprintf(png, sizeof png, "%s/fig8_speed_vs_length.png", out);
     snprintf(gp, sizeof gp, "%s/fig8_speed_vs_length.gp", out);
     f = fopen(gp, "w");
