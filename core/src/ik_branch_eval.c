@@ -36,6 +36,9 @@ typedef double v2d __attribute__((vector_size(16)));
 #include "ik_branch_kernel.inc"
 #undef KERNEL
 #undef KERNEL_EDGES
+#define ATAN2_KERNEL atan2_avx2
+#include "ik_atan2_kernel.inc"
+#undef ATAN2_KERNEL
 #undef VD
 #undef VW
 #undef KERNEL_ATTR
@@ -53,6 +56,8 @@ typedef double v2d __attribute__((vector_size(16)));
 #define KERNEL eval_edges_sse2
 #define KERNEL_EDGES 1
 #include "ik_branch_kernel.inc"
+#define ATAN2_KERNEL atan2_sse2
+#include "ik_atan2_kernel.inc"
 
 void ik_eval_points(const ik_setup_t *k, int n, const double *c, const double *s,
                     const ik_eval_out_t *out)
@@ -64,4 +69,15 @@ void ik_eval_points(const ik_setup_t *k, int n, const double *c, const double *s
     }
 #endif
     (out->edge ? eval_edges_sse2 : eval_points_sse2)(k, n, c, s, out);
+}
+
+void ik_atan2_n(int n, const double *y, const double *x, double *out)
+{
+#ifndef RSP_IK_NO_AVX2
+    if (__builtin_cpu_supports("avx2")) {
+        atan2_avx2(n, y, x, out);
+        return;
+    }
+#endif
+    atan2_sse2(n, y, x, out);
 }

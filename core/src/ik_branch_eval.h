@@ -54,6 +54,10 @@ typedef struct ik_eval_out {
 void ik_eval_points(const ik_setup_t *k, int n, const double *c, const double *s,
                     const ik_eval_out_t *out);
 
+/* out[i] = atan2(y[i], x[i]) to 2 ulp, vectorised like ik_eval_points
+ * (ik_atan2_kernel.inc); the joint angles of all solutions in one call. */
+void ik_atan2_n(int n, const double *y, const double *x, double *out);
+
 /* One point. */
 static inline void ik_eval_at(const ik_setup_t *k, double cp, double sp, ik_eval_t *e)
 {

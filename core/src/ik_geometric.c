@@ -128,41 +128,10 @@ static int setup(const rsp_model_t *m, const rsp_foot_pose_t *pose, ik_setup_t *
     return 1;
 }
 
-/* atan2 to 2 ulp at a fraction of the library's cost (six per solution):
- * reduction to [0, 1] by octant, then the rational approximation of atan
- * on [0, 0.66] and of pi/4 + atan((t-1)/(t+1)) above, coefficients from
- * Cephes atan.c (S. L. Moshier). The pi constants carry their rounding
- * remainders. */
-static double atan2_fast(double y, double x)
-{
-    const double ax = fabs(x), ay = fabs(y);
-    const double mx = ax > ay ? ax : ay, mn = ax > ay ? ay : ax;
-    if (!(mx > 0.0) || !(mx < INFINITY))
-        return atan2(y, x); /* zeros, infinities, NaN */
-    double t = mn / mx, base = 0.0, extra = 0.0;
-    if (t > 0.66) {
-        t = (t - 1.0) / (t + 1.0);
-        base = M_PI_4;
-        extra = 0.5 * 6.123233995736765886130e-17;
-    }
-    const double z = t * t;
-    const double p = (((-8.750608600031904122785e-1 * z - 1.615753718733365076637e1) * z -
-                       7.500855792314704667340e1) * z - 1.228866684490136173410e2) * z -
-                     6.485021904942025371773e1;
-    const double q = ((((z + 2.485846490142306297962e1) * z + 1.650270098316988542046e2) * z +
-                       4.328810604912902668951e2) * z + 4.853903996359136964868e2) * z +
-                     1.945506571482613964425e2;
-    double a = base + (t + (t * (z * p / q) + extra));
-    if (ay > ax)
-        a = M_PI_2 - a + 6.123233995736765886130e-17;
-    if (x < 0.0)
-        a = M_PI - a + 1.2246467991473532e-16;
-    return y < 0.0 ? -a : a;
-}
-
-/* Joint angles of the FR chain for the elbow at (cos phi, sin phi) = (cp,
- * sp) on branch br. */
-static void joints_at(const ik_setup_t *k, double cp, double sp, int br, double q[6])
+/* The joint angles of the FR chain for the elbow at (cos phi, sin phi) =
+ * (cp, sp) on branch br are q[j] = atan2(y[j], x[j]); this gives the
+ * arguments, so that the atan2 of all solutions run as one vector batch. */
+static void joint_args(const ik_setup_t *k, double cp, double sp, int br, double y[6], double x[6])
 {
     const int s = br >> 1, wr = br & 1;
     double d[3], e[3], y2[3], x2[3], x4[3], y4[3], t[3];
@@ -186,25 +155,31 @@ static void joints_at(const ik_setup_t *k, double cp, double sp, int br, double 
     v3_scale(x2, x2, 1.0 / v3_norm(x2));
     v3_axpy(y4, e, -k->ax, x4);
     v3_scale(y4, y4, (k->ay < 0.0 ? -1.0 : 1.0) / v3_norm(y4));
-    q[0] = atan2_fast(y2b, y2a);
+    y[0] = y2b;
+    x[0] = y2a;
     /* y2 = cos q1 y_A + sin q1 z_A, so (y2a, y2b) normalised are cos/sin of q1. */
     const double n2 = 1.0 / sqrt(y2a * y2a + y2b * y2b);
     const double c1 = y2a * n2, s1 = y2b * n2;
     double z1[3];
     for (int i = 0; i < 3; i++)
         z1[i] = -s1 * k->yA[i] + c1 * k->zA[i];
-    q[1] = atan2_fast(v3_dot(x2, z1), v3_dot(x2, k->xA));       /* x2 = c2 x1 + s2 z1 */
+    y[1] = v3_dot(x2, z1);
+    x[1] = v3_dot(x2, k->xA); /* x2 = c2 x1 + s2 z1 */
     double z2[3];
     v3_cross(z2, x2, y2);
-    q[2] = atan2_fast(v3_dot(y4, z2), v3_dot(y4, y2));           /* y3 = c3 y2 + s3 z2 */
+    y[2] = v3_dot(y4, z2);
+    x[2] = v3_dot(y4, y2); /* y3 = c3 y2 + s3 z2 */
     double z3[3];
     v3_cross(z3, x2, y4);
-    q[3] = atan2_fast(v3_dot(x4, z3), v3_dot(x4, x2));           /* x4 = c4 x3 + s4 z3 */
+    y[3] = v3_dot(x4, z3);
+    x[3] = v3_dot(x4, x2); /* x4 = c4 x3 + s4 z3 */
     double z4[3];
     v3_cross(z4, x4, y4);
-    q[4] = atan2_fast(v3_dot(k->y6, z4), v3_dot(k->y6, y4));     /* y5 = c5 y4 + s5 z4 */
+    y[4] = v3_dot(k->y6, z4);
+    x[4] = v3_dot(k->y6, y4); /* y5 = c5 y4 + s5 z4 */
     v3_cross(t, x4, k->y6);
-    q[5] = atan2_fast(v3_dot(k->x6, t), v3_dot(k->x6, x4));      /* x6 = c6 x5 + s6 z5 */
+    y[5] = v3_dot(k->x6, t);
+    x[5] = v3_dot(k->x6, x4); /* x6 = c6 x5 + s6 z5 */
 }
 
 /* Family of an FR solution on branch br with elbow slope df at its root. */
@@ -271,9 +246,14 @@ int rsp_ik_solve_raw(const rsp_model_t *model, rsp_limb_t limb, const rsp_foot_p
     ik_root_list_t rl;
     ik_find_all_roots(&k, &rl);
     const double q7 = isnan(foot_yaw) ? 0.0 : wrap_pi(pf.yaw - rsp_mirror_yaw(limb, foot_yaw));
+    double ya[RSP_IK_MAX_SOLUTIONS][6], xa[RSP_IK_MAX_SOLUTIONS][6], qa[RSP_IK_MAX_SOLUTIONS][6];
+    for (int i = 0; i < rl.n; i++)
+        joint_args(&k, rl.c[i], rl.s[i], rl.branch[i], ya[i], xa[i]);
+    ik_atan2_n(6 * rl.n, &ya[0][0], &xa[0][0], &qa[0][0]);
     for (int i = 0; i < rl.n; i++) {
         double qf[RSP_LIMB_JOINTS];
-        joints_at(&k, rl.c[i], rl.s[i], rl.branch[i], qf);
+        for (int j = 0; j < 6; j++)
+            qf[j] = qa[i][j];
         qf[6] = q7;
         rsp_ik_solution_t *s = &out->sol[out->count++];
         rsp_mirror_joints(limb, qf, s->q);

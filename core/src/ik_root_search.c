@@ -139,7 +139,13 @@ static void add_root(const ik_setup_t *k, ik_root_list_t *rl, double phi, double
     /* A root where a branch does not exist (clamped discriminant) is no solution. */
     if (ev->disc1 < -DISC_TOL * k->ell2 || ev->disc2 < -DISC_TOL * k->ax2)
         return;
-    phi = remainder(phi, 2.0 * M_PI);
+    /* Into [-pi, pi]: phi lies within one turn of [0, 2 pi) (the grid plus
+     * an interval), and phi -+ 2 pi is exact there (Sterbenz), as the
+     * library remainder would be. */
+    if (phi > M_PI)
+        phi -= 2.0 * M_PI;
+    else if (phi < -M_PI)
+        phi += 2.0 * M_PI;
     for (int i = 0; i < rl->n; i++) {
         const double d = fabs(rl->phi[i] - phi); /* both in [-pi, pi] */
         if (rl->branch[i] == br && min_d(d, 2.0 * M_PI - d) < 1e-9)
