@@ -11,17 +11,20 @@ KERNEL_ATTR static void ATAN2_KERNEL(int n, const double *y, const double *x, do
 {
     for (int i0 = 0; i0 < n; i0 += VW) {
         const int m = n - i0 < VW ? n - i0 : VW;
-        VD vy = {0}, vx = {0}, fx, fy;
+        VD vy = {0}, vx = {0};
         vx += 1.0;
-        for (int l = 0; l < m; l++) {
-            vy[l] = y[i0 + l];
-            vx[l] = x[i0 + l];
-        }
-        for (int l = 0; l < VW; l++) {
-            fx[l] = fabs(vx[l]);
-            fy[l] = fabs(vy[l]);
-        }
+        if (m == VW) { /* whole vectors: no store-forwarding stall */
+            memcpy(&vy, y + i0, sizeof vy);
+            memcpy(&vx, x + i0, sizeof vx);
+        } else
+            for (int l = 0; l < m; l++) {
+                vy[l] = y[i0 + l];
+                vx[l] = x[i0 + l];
+            }
         const VD zero = {0};
+        __typeof__(vx > zero) absm = vx > zero; /* lane type; all bits but the sign: */
+        absm = absm * 0 + 0x7fffffffffffffffLL;
+        const VD fx = V_AND(absm, vx), fy = V_AND(absm, vy);
         const __typeof__(fx > zero) swap = fy > fx;
         const VD mx = V_AND(swap, fy) + V_AND(~swap, fx), mn = V_AND(swap, fx) + V_AND(~swap, fy);
         const __typeof__(fx > zero) big = mn > 0.66 * mx;
@@ -39,7 +42,12 @@ KERNEL_ATTR static void ATAN2_KERNEL(int n, const double *y, const double *x, do
         const __typeof__(fx > zero) nx = vx < zero, ny = vy < zero;
         a = V_AND(nx, (M_PI - a) + 1.2246467991473532e-16) + V_AND(~nx, a);
         a = V_AND(ny, -a) + V_AND(~ny, a);
+        const __typeof__(fx > zero) special = ~((mx > zero) & (mx < zero + INFINITY));
+        if (m == VW && !any_lane(special)) {
+            memcpy(out + i0, &a, sizeof a);
+            continue;
+        }
         for (int l = 0; l < m; l++)
-            out[i0 + l] = mx[l] > 0.0 && mx[l] < INFINITY ? a[l] : atan2(vy[l], vx[l]);
+            out[i0 + l] = special[l] ? atan2(vy[l], vx[l]) : a[l];
     }
 }
