@@ -47,8 +47,22 @@ KERNEL_ATTR static void KERNEL(const ik_setup_t *k, int n, const double *c, cons
          * circle): skip four such points at once. The wide margin keeps
          * branch edges evaluated, whose discriminant may be slightly below 0. */
         const __typeof__(h2 > zero) exists = (disc1 > -1e-3 * k->ell2) & (disc2 > -1e-3 * k->ax2);
-        VD res[11] = {zero, zero, zero, zero, zero, zero, zero, zero, disc1, disc2, zero};
-        if (any_lane(exists)) {
+        /* Filled field by field: an initialiser of the whole array costs a
+         * rep stos per step, 15 % of the kernel. */
+        VD res[11];
+        res[8] = disc1;
+        res[9] = disc2;
+        if (!any_lane(exists)) {
+            res[0] = zero;
+            res[1] = zero;
+            res[2] = zero;
+            res[3] = zero;
+            res[4] = zero;
+            res[5] = zero;
+            res[6] = zero;
+            res[7] = zero;
+            res[10] = zero;
+        } else {
         /* a = d_A.w_A, b = perp(d_A).w_A, c = e_6.w_6, d = perp(e_6).w_6
          * with perp(x) = (-x1, x0); d_A.e_A = a - h^2, e_6.d_6 = c - k^2. */
         const double wA0 = k->wA[0], wA1 = k->wA[1], w60 = k->w6[0], w61 = k->w6[1];

@@ -787,7 +787,8 @@ void ik_find_all_roots(const ik_setup_t *k, ik_root_list_t *rl)
      * was missed between samples; a pose that grazes a branch edge can hide
      * a whole pair. Either way, search again on a four times finer grid. */
     if ((rl->n & 1) || min_rel < NEAR_EDGE_REL) {
-        ik_root_list_t fine = {0};
+        ik_root_list_t fine;
+        fine.n = 0; /* no initialiser: only the first n entries are read */
         find_roots(k, &fine, GRID_N_FINE, &S);
         if (fine.n > rl->n)
             *rl = fine;
