@@ -33,15 +33,17 @@ KERNEL_ATTR static void KERNEL(const ik_setup_t *k, int n, const double *c, cons
         /* Lanes at a located edge (out->edge): that discriminant is 0. */
         VD disc1 = h2 - k->ell2, disc2 = k2 - k->ax2;
 #if KERNEL_EDGES
-        int any_edge = 0;
-        for (int l = 0; l < m; l++) {
-            const int e = out->edge[i0 + l];
-            if (e == 1)
-                disc1[l] = 0.0;
-            else if (e == 2)
-                disc2[l] = 0.0;
-            any_edge |= e;
+        /* Lane masks (constant lane indices, so no round trip through
+         * memory; most steps hold no edge). */
+        __typeof__(h2 > zero) on1 = h2 > h2, on2 = on1; /* all false */
+        for (int l = 0; l < VW; l++) {
+            const int e = l < m ? out->edge[i0 + l] : 0;
+            on1[l] = -(long)(e == 1);
+            on2[l] = -(long)(e == 2);
         }
+        const int any_edge = (int)any_lane(on1 | on2);
+        disc1 = V_AND(~on1, disc1);
+        disc2 = V_AND(~on2, disc2);
 #endif
         /* Where no branch exists f is never looked at (about half the
          * circle): skip four such points at once. The wide margin keeps
@@ -138,11 +140,6 @@ KERNEL_ATTR static void KERNEL(const ik_setup_t *k, int n, const double *c, cons
             }
             const VD e1p = (A1 + r2 * A3) * inv * q1, e1m = (A1 - r2 * A3) * inv * q1;
             const VD e2p = (A2 + r1 * A3) * inv * q2, e2m = (A2 - r1 * A3) * inv * q2;
-            __typeof__(h2 > zero) on1 = zero > one, on2 = on1; /* all false */
-            for (int l = 0; l < m; l++) {
-                on1[l] = -(long)(out->edge[i0 + l] == 1);
-                on2[l] = -(long)(out->edge[i0 + l] == 2);
-            }
             const __typeof__(on1) o2 = ~on1 & on2, reg = ~(on1 | on2);
             df0 = V_AND(on1, e1p) + V_AND(o2, e2p) + V_AND(reg, df0);
             df1 = V_AND(on1, e1m) + V_AND(o2, -e2p) + V_AND(reg, df1);
