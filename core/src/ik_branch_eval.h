@@ -31,12 +31,15 @@ typedef struct ik_eval {
     double disc1, disc2;          /* h^2 - ay^2, k^2 - ax^2 (unclamped) */
 } ik_eval_t;
 
+#define IK_BIT_VALID 65536
+
 /* Outputs of ik_eval_points, structure of arrays: entry i of each array. */
 typedef struct ik_eval_out {
     double *f[4], *df[4];
     double *disc1, *disc2;
     /* Optional (may be NULL): scan bits, bit br of each nibble: f > 0,
-     * f == 0, |f| decreasing, |f| increasing with phi. */
+     * f == 0, |f| decreasing, |f| increasing with phi; IK_BIT_VALID: both
+     * discriminants >= 0 (a located edge's counting as 0). */
     int64_t *bits;
     /* Optional input (may be NULL): 1 or 2 marks a located branch edge,
      * where disc1 or disc2 is taken as exactly 0 (it rounds either way)

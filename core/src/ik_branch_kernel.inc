@@ -120,14 +120,16 @@ KERNEL_ATTR static void KERNEL(const ik_setup_t *k, int n, const double *c, cons
         VD df2 = (A0d - T1d + T2d - T3d - f2 * Hd) * inv;
         VD df3 = (A0d - T1d - T2d + T3d - f3 * Hd) * inv;
         /* Sign bits for the root scan, bit br of each nibble: f > 0, f == 0,
-         * |f| decreasing, |f| increasing. */
+         * |f| decreasing, |f| increasing; bit 16: the branches exist (both
+         * discriminants >= 0, an edge lane's taken as 0). */
         const __typeof__(r1 > zero) bits =
             ((f0 > zero) & 1) | ((f1 > zero) & 2) | ((f2 > zero) & 4) | ((f3 > zero) & 8) |
             ((f0 == zero) & 16) | ((f1 == zero) & 32) | ((f2 == zero) & 64) |
             ((f3 == zero) & 128) | ((f0 * df0 < zero) & 256) | ((f1 * df1 < zero) & 512) |
             ((f2 * df2 < zero) & 1024) | ((f3 * df3 < zero) & 2048) |
             ((f0 * df0 > zero) & 4096) | ((f1 * df1 > zero) & 8192) |
-            ((f2 * df2 > zero) & 16384) | ((f3 * df3 > zero) & 32768);
+            ((f2 * df2 > zero) & 16384) | ((f3 * df3 > zero) & 32768) |
+            ((disc1 >= zero) & (disc2 >= zero) & 65536);
 #if KERNEL_EDGES
         if (any_edge) {
             /* At a disc1 edge r1 = t sqrt|disc1'| + O(t^3), so

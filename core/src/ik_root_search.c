@@ -40,7 +40,6 @@ typedef struct samples {
     /* KIND_T_EDGE: the interval starting here has one end at an edge whose
      * t-slope is known and no clustered samples yet (search_tedge). */
     unsigned char kind[MAX_PTS];
-    unsigned char valid[MAX_PTS]; /* a branch exists here */
     short seq[MAX_PTS];
     int n; /* samples in use */
 } samples_t;
@@ -423,7 +422,8 @@ static void sample_eval(const samples_t *S, int i, ik_eval_t *e)
     e->disc2 = S->d2[i];
 }
 
-static int valid_at(const samples_t *S, int i) { return S->valid[i]; }
+/* A branch exists at sample i (all four or none). */
+static int valid_at(const samples_t *S, int i) { return (S->bits[i] & IK_BIT_VALID) != 0; }
 
 /* Evaluates the refined grid for a regular grid of grid_n points into S and
  * returns its size; *min_rel gets the smallest positive local minimum of a
@@ -505,11 +505,8 @@ static int build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *min
     }
     out = samples_out(S, grid_n);
     ik_eval_points(k, n - grid_n, S->c + grid_n, S->s + grid_n, &out);
-    /* An edge point counts as valid with its discriminant at 0 (it may round
-     * below). Validity is the same for the four branches. */
-    for (int i = 0; i < n; i++)
-        S->valid[i] = (unsigned char)((S->edge[i] == 1 || S->d1[i] >= 0.0) &&
-                                      (S->edge[i] == 2 || S->d2[i] >= 0.0));
+    /* Validity comes with the scan bits; an edge point counts as valid with
+     * its discriminant at 0 (it may round below). */
     /* Grazing: a positive local minimum of a discriminant on the regular grid. */
     double mr = INFINITY;
     for (int i = 0; i < grid_n; i++) {
@@ -563,6 +560,14 @@ static int cubic_suspect(double ga, double da, double gb, double db)
     const double A = 3.0 * c3, B = 2.0 * c2, disc = B * B - 4.0 * A * da;
     if (!(disc >= 0.0))
         return 0; /* monotone */
+    /* Slopes of one sign at both ends and the vertex of g' outside (0, 1):
+     * g' keeps its sign on [0, 1], no critical point (and no sqrt or
+     * division, the common case). */
+    const double d1 = da + B + A; /* g'(1) */
+    if ((da > 0.0 && d1 > 0.0) || (da < 0.0 && d1 < 0.0)) {
+        if (A > 0.0 ? (B >= 0.0 || -B >= 2.0 * A) : A < 0.0 && (B <= 0.0 || -B <= 2.0 * A))
+            return 0;
+    }
     double tc[2];
     int nc = 0;
     if (A == 0.0) {
@@ -727,8 +732,6 @@ static void search_tedge(const ik_setup_t *k, samples_t *S, int ia, int ib, jobs
     ik_eval_out_t out = samples_out(S, n0);
     out.edge = NULL;
     ik_eval_points(k, 3, S->c + n0, S->s + n0, &out);
-    for (int j = 0; j < 3; j++)
-        S->valid[n0 + j] = (unsigned char)(S->d1[n0 + j] >= 0.0 && S->d2[n0 + j] >= 0.0);
     S->n = n0 + 3;
     for (int j = 0; j < 4; j++) {
         const int ja = idx[j], jb = idx[j + 1];
