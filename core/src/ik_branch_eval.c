@@ -1,5 +1,7 @@
 /* Evaluation of the four IK branches on the elbow circle, four phi samples
- * per step (see ik_branch_eval.h and the header of ik_geometric.c). */
+ * per step (see ik_branch_eval.h and the header of ik_geometric.c), and the
+ * batched atan2 of the joint angles (ik_atan2_kernel.inc), with the same
+ * AVX2 / SSE2 dispatch. */
 #include "ik_branch_eval.h"
 
 #include <string.h>

@@ -144,8 +144,11 @@ static void joint_args(const ik_setup_t *k, double cp, double sp, int br, double
     const double h2 = dA0 * dA0 + dA1 * dA1, k2 = e60 * e60 + e61 * e61;
     const double r1 = sqrt(fmax(h2 - k->ell2, 0.0)), r2 = sqrt(fmax(k2 - k->ax2, 0.0));
     const double sg = s ? -1.0 : 1.0, sw = wr ? -1.0 : 1.0;
-    const double y2a = (k->ay * dA0 - sg * r1 * dA1) / h2, y2b = (k->ay * dA1 + sg * r1 * dA0) / h2;
-    const double x4a = (k->ax * e60 - sw * r2 * e61) / k2, x4b = (k->ax * e61 + sw * r2 * e60) / k2;
+    /* One division per vector instead of two (the divides sit on the
+     * latency chain of every solution). */
+    const double ih2 = 1.0 / h2, ik2 = 1.0 / k2;
+    const double y2a = (k->ay * dA0 - sg * r1 * dA1) * ih2, y2b = (k->ay * dA1 + sg * r1 * dA0) * ih2;
+    const double x4a = (k->ax * e60 - sw * r2 * e61) * ik2, x4b = (k->ax * e61 + sw * r2 * e60) * ik2;
     for (int i = 0; i < 3; i++) {
         y2[i] = y2a * k->yA[i] + y2b * k->zA[i];
         x4[i] = x4a * k->x6[i] + x4b * k->z6[i];
