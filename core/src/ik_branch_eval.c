@@ -1,7 +1,7 @@
 /* Evaluation of the four IK branches on the elbow circle, four phi samples
  * per step (see ik_branch_eval.h and the header of ik_geometric.c), and the
- * batched atan2 of the joint angles (ik_atan2_kernel.inc), with the same
- * AVX2 / SSE2 dispatch. */
+ * joint angles of the solutions (ik_joints_kernel.inc, ik_atan2_kernel.inc),
+ * with the same AVX2 / SSE2 dispatch. */
 #include "ik_branch_eval.h"
 
 #include <string.h>
@@ -41,6 +41,9 @@ typedef double v2d __attribute__((vector_size(16)));
 #define ATAN2_KERNEL atan2_avx2
 #include "ik_atan2_kernel.inc"
 #undef ATAN2_KERNEL
+#define JOINTS_KERNEL joint_args_avx2
+#include "ik_joints_kernel.inc"
+#undef JOINTS_KERNEL
 #undef VD
 #undef VW
 #undef KERNEL_ATTR
@@ -60,6 +63,8 @@ typedef double v2d __attribute__((vector_size(16)));
 #include "ik_branch_kernel.inc"
 #define ATAN2_KERNEL atan2_sse2
 #include "ik_atan2_kernel.inc"
+#define JOINTS_KERNEL joint_args_sse2
+#include "ik_joints_kernel.inc"
 
 void ik_eval_points(const ik_setup_t *k, int n, const double *c, const double *s,
                     const ik_eval_out_t *out)
@@ -82,4 +87,16 @@ void ik_atan2_n(int n, const double *y, const double *x, double *out)
     }
 #endif
     atan2_sse2(n, y, x, out);
+}
+
+void ik_joint_args_n(const ik_setup_t *k, int n, const double *c, const double *s, const int *br,
+                     double *y, double *x)
+{
+#ifndef RSP_IK_NO_AVX2
+    if (__builtin_cpu_supports("avx2")) {
+        joint_args_avx2(k, n, c, s, br, y, x, n);
+        return;
+    }
+#endif
+    joint_args_sse2(k, n, c, s, br, y, x, n);
 }

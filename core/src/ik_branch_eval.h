@@ -57,6 +57,15 @@ typedef struct ik_eval_out {
 void ik_eval_points(const ik_setup_t *k, int n, const double *c, const double *s,
                     const ik_eval_out_t *out);
 
+/* The joint angles of the FR chain for n elbows at (cos phi, sin phi) =
+ * (c[i], s[i]) on branches br[i] are q_j = atan2(y[j n + i], x[j n + i]),
+ * j = 0..5 (ik_joints_kernel.inc): with y2 from choice 1 and x4 from
+ * choice 2 (ik_geometric.c), x2 = (d - ay y2) / ax and y4 = (e - ax x4) / ay
+ * renormalised, each joint's cos and sin are projections on the previous
+ * frame. */
+void ik_joint_args_n(const ik_setup_t *k, int n, const double *c, const double *s, const int *br,
+                     double *y, double *x);
+
 /* out[i] = atan2(y[i], x[i]) to 2 ulp, vectorised like ik_eval_points
  * (ik_atan2_kernel.inc); the joint angles of all solutions in one call. */
 void ik_atan2_n(int n, const double *y, const double *x, double *out);

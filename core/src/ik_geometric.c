@@ -128,63 +128,6 @@ static int setup(const rsp_model_t *m, const rsp_foot_pose_t *pose, ik_setup_t *
     return 1;
 }
 
-/* The joint angles of the FR chain for the elbow at (cos phi, sin phi) =
- * (cp, sp) on branch br are q[j] = atan2(y[j], x[j]); this gives the
- * arguments, so that the atan2 of all solutions run as one vector batch. */
-static void joint_args(const ik_setup_t *k, double cp, double sp, int br, double y[6], double x[6])
-{
-    const int s = br >> 1, wr = br & 1;
-    double d[3], e[3], y2[3], x2[3], x4[3], y4[3], t[3];
-    for (int i = 0; i < 3; i++) {
-        d[i] = 0.5 * k->w[i] + cp * k->U[i] + sp * k->V[i];
-        e[i] = k->w[i] - d[i];
-    }
-    const double dA0 = v3_dot(d, k->yA), dA1 = v3_dot(d, k->zA);
-    const double e60 = v3_dot(e, k->x6), e61 = v3_dot(e, k->z6);
-    const double h2 = dA0 * dA0 + dA1 * dA1, k2 = e60 * e60 + e61 * e61;
-    const double r1 = sqrt(fmax(h2 - k->ell2, 0.0)), r2 = sqrt(fmax(k2 - k->ax2, 0.0));
-    const double sg = s ? -1.0 : 1.0, sw = wr ? -1.0 : 1.0;
-    /* One division per vector instead of two (the divides sit on the
-     * latency chain of every solution). */
-    const double ih2 = 1.0 / h2, ik2 = 1.0 / k2;
-    const double y2a = (k->ay * dA0 - sg * r1 * dA1) * ih2, y2b = (k->ay * dA1 + sg * r1 * dA0) * ih2;
-    const double x4a = (k->ax * e60 - sw * r2 * e61) * ik2, x4b = (k->ax * e61 + sw * r2 * e60) * ik2;
-    for (int i = 0; i < 3; i++) {
-        y2[i] = y2a * k->yA[i] + y2b * k->zA[i];
-        x4[i] = x4a * k->x6[i] + x4b * k->z6[i];
-    }
-    /* x2 = (d - ay y2) / ax, y4 = (e - ax x4) / ay; renormalise against rounding. */
-    v3_axpy(x2, d, -k->ay, y2);
-    v3_scale(x2, x2, 1.0 / v3_norm(x2));
-    v3_axpy(y4, e, -k->ax, x4);
-    v3_scale(y4, y4, (k->ay < 0.0 ? -1.0 : 1.0) / v3_norm(y4));
-    y[0] = y2b;
-    x[0] = y2a;
-    /* y2 = cos q1 y_A + sin q1 z_A, so (y2a, y2b) normalised are cos/sin of q1. */
-    const double n2 = 1.0 / sqrt(y2a * y2a + y2b * y2b);
-    const double c1 = y2a * n2, s1 = y2b * n2;
-    double z1[3];
-    for (int i = 0; i < 3; i++)
-        z1[i] = -s1 * k->yA[i] + c1 * k->zA[i];
-    y[1] = v3_dot(x2, z1);
-    x[1] = v3_dot(x2, k->xA); /* x2 = c2 x1 + s2 z1 */
-    double z2[3];
-    v3_cross(z2, x2, y2);
-    y[2] = v3_dot(y4, z2);
-    x[2] = v3_dot(y4, y2); /* y3 = c3 y2 + s3 z2 */
-    double z3[3];
-    v3_cross(z3, x2, y4);
-    y[3] = v3_dot(x4, z3);
-    x[3] = v3_dot(x4, x2); /* x4 = c4 x3 + s4 z3 */
-    double z4[3];
-    v3_cross(z4, x4, y4);
-    y[4] = v3_dot(k->y6, z4);
-    x[4] = v3_dot(k->y6, y4); /* y5 = c5 y4 + s5 z4 */
-    v3_cross(t, x4, k->y6);
-    y[5] = v3_dot(k->x6, t);
-    x[5] = v3_dot(k->x6, x4); /* x6 = c6 x5 + s6 z5 */
-}
-
 /* Family of an FR solution on branch br with elbow slope df at its root. */
 static int family_of(int br, double df)
 {
@@ -249,14 +192,14 @@ int rsp_ik_solve_raw(const rsp_model_t *model, rsp_limb_t limb, const rsp_foot_p
     ik_root_list_t rl;
     ik_find_all_roots(&k, &rl);
     const double q7 = isnan(foot_yaw) ? 0.0 : wrap_pi(pf.yaw - rsp_mirror_yaw(limb, foot_yaw));
-    double ya[RSP_IK_MAX_SOLUTIONS][6], xa[RSP_IK_MAX_SOLUTIONS][6], qa[RSP_IK_MAX_SOLUTIONS][6];
-    for (int i = 0; i < rl.n; i++)
-        joint_args(&k, rl.c[i], rl.s[i], rl.branch[i], ya[i], xa[i]);
-    ik_atan2_n(6 * rl.n, &ya[0][0], &xa[0][0], &qa[0][0]);
+    /* All solutions' joints at once, vectorised: qa[j n + i] is joint j of root i. */
+    double ya[6 * RSP_IK_MAX_SOLUTIONS], xa[6 * RSP_IK_MAX_SOLUTIONS], qa[6 * RSP_IK_MAX_SOLUTIONS];
+    ik_joint_args_n(&k, rl.n, rl.c, rl.s, rl.branch, ya, xa);
+    ik_atan2_n(6 * rl.n, ya, xa, qa);
     for (int i = 0; i < rl.n; i++) {
         double qf[RSP_LIMB_JOINTS];
         for (int j = 0; j < 6; j++)
-            qf[j] = qa[i][j];
+            qf[j] = qa[j * rl.n + i];
         qf[6] = q7;
         rsp_ik_solution_t *s = &out->sol[out->count++];
         rsp_mirror_joints(limb, qf, s->q);
