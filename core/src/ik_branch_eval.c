@@ -1,5 +1,7 @@
 /* Evaluation of the four IK branches on the elbow circle, four phi samples
- * per step (see ik_branch_eval.h and the header of ik_geometric.c). */
+ * per step (see ik_branch_eval.h and the header of ik_geometric.c), and the
+ * joint angles of the solutions (ik_joints_kernel.inc, ik_atan2_kernel.inc),
+ * with the same AVX2 / SSE2 dispatch. */
 #include "ik_branch_eval.h"
 
 #include <string.h>
@@ -36,6 +38,12 @@ typedef double v2d __attribute__((vector_size(16)));
 #include "ik_branch_kernel.inc"
 #undef KERNEL
 #undef KERNEL_EDGES
+#define ATAN2_KERNEL atan2_avx2
+#include "ik_atan2_kernel.inc"
+#undef ATAN2_KERNEL
+#define JOINTS_KERNEL joint_args_avx2
+#include "ik_joints_kernel.inc"
+#undef JOINTS_KERNEL
 #undef VD
 #undef VW
 #undef KERNEL_ATTR
@@ -53,6 +61,10 @@ typedef double v2d __attribute__((vector_size(16)));
 #define KERNEL eval_edges_sse2
 #define KERNEL_EDGES 1
 #include "ik_branch_kernel.inc"
+#define ATAN2_KERNEL atan2_sse2
+#include "ik_atan2_kernel.inc"
+#define JOINTS_KERNEL joint_args_sse2
+#include "ik_joints_kernel.inc"
 
 void ik_eval_points(const ik_setup_t *k, int n, const double *c, const double *s,
                     const ik_eval_out_t *out)
@@ -64,4 +76,27 @@ void ik_eval_points(const ik_setup_t *k, int n, const double *c, const double *s
     }
 #endif
     (out->edge ? eval_edges_sse2 : eval_points_sse2)(k, n, c, s, out);
+}
+
+void ik_atan2_n(int n, const double *y, const double *x, double *out)
+{
+#ifndef RSP_IK_NO_AVX2
+    if (__builtin_cpu_supports("avx2")) {
+        atan2_avx2(n, y, x, out);
+        return;
+    }
+#endif
+    atan2_sse2(n, y, x, out);
+}
+
+void ik_joint_args_n(const ik_setup_t *k, int n, const double *c, const double *s, const int *br,
+                     double *y, double *x)
+{
+#ifndef RSP_IK_NO_AVX2
+    if (__builtin_cpu_supports("avx2")) {
+        joint_args_avx2(k, n, c, s, br, y, x, n);
+        return;
+    }
+#endif
+    joint_args_sse2(k, n, c, s, br, y, x, n);
 }

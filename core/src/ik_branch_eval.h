@@ -31,12 +31,15 @@ typedef struct ik_eval {
     double disc1, disc2;          /* h^2 - ay^2, k^2 - ax^2 (unclamped) */
 } ik_eval_t;
 
+#define IK_BIT_VALID 65536
+
 /* Outputs of ik_eval_points, structure of arrays: entry i of each array. */
 typedef struct ik_eval_out {
     double *f[4], *df[4];
     double *disc1, *disc2;
     /* Optional (may be NULL): scan bits, bit br of each nibble: f > 0,
-     * f == 0, |f| decreasing, |f| increasing with phi. */
+     * f == 0, |f| decreasing, |f| increasing with phi; IK_BIT_VALID: both
+     * discriminants >= 0 (a located edge's counting as 0). */
     int64_t *bits;
     /* Optional input (may be NULL): 1 or 2 marks a located branch edge,
      * where disc1 or disc2 is taken as exactly 0 (it rounds either way)
@@ -53,6 +56,19 @@ typedef struct ik_eval_out {
  * separate kernel instance handles the edge lanes. */
 void ik_eval_points(const ik_setup_t *k, int n, const double *c, const double *s,
                     const ik_eval_out_t *out);
+
+/* The joint angles of the FR chain for n elbows at (cos phi, sin phi) =
+ * (c[i], s[i]) on branches br[i] are q_j = atan2(y[j n + i], x[j n + i]),
+ * j = 0..5 (ik_joints_kernel.inc): with y2 from choice 1 and x4 from
+ * choice 2 (ik_geometric.c), x2 = (d - ay y2) / ax and y4 = (e - ax x4) / ay
+ * renormalised, each joint's cos and sin are projections on the previous
+ * frame. */
+void ik_joint_args_n(const ik_setup_t *k, int n, const double *c, const double *s, const int *br,
+                     double *y, double *x);
+
+/* out[i] = atan2(y[i], x[i]) to 2 ulp, vectorised like ik_eval_points
+ * (ik_atan2_kernel.inc); the joint angles of all solutions in one call. */
+void ik_atan2_n(int n, const double *y, const double *x, double *out);
 
 /* One point. */
 static inline void ik_eval_at(const ik_setup_t *k, double cp, double sp, ik_eval_t *e)

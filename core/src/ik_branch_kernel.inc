@@ -33,22 +33,38 @@ KERNEL_ATTR static void KERNEL(const ik_setup_t *k, int n, const double *c, cons
         /* Lanes at a located edge (out->edge): that discriminant is 0. */
         VD disc1 = h2 - k->ell2, disc2 = k2 - k->ax2;
 #if KERNEL_EDGES
-        int any_edge = 0;
-        for (int l = 0; l < m; l++) {
-            const int e = out->edge[i0 + l];
-            if (e == 1)
-                disc1[l] = 0.0;
-            else if (e == 2)
-                disc2[l] = 0.0;
-            any_edge |= e;
+        /* Lane masks (constant lane indices, so no round trip through
+         * memory; most steps hold no edge). */
+        __typeof__(h2 > zero) on1 = h2 > h2, on2 = on1; /* all false */
+        for (int l = 0; l < VW; l++) {
+            const int e = l < m ? out->edge[i0 + l] : 0;
+            on1[l] = -(long)(e == 1);
+            on2[l] = -(long)(e == 2);
         }
+        const int any_edge = (int)any_lane(on1 | on2);
+        disc1 = V_AND(~on1, disc1);
+        disc2 = V_AND(~on2, disc2);
 #endif
         /* Where no branch exists f is never looked at (about half the
          * circle): skip four such points at once. The wide margin keeps
          * branch edges evaluated, whose discriminant may be slightly below 0. */
         const __typeof__(h2 > zero) exists = (disc1 > -1e-3 * k->ell2) & (disc2 > -1e-3 * k->ax2);
-        VD res[11] = {zero, zero, zero, zero, zero, zero, zero, zero, disc1, disc2, zero};
-        if (any_lane(exists)) {
+        /* Filled field by field: an initialiser of the whole array costs a
+         * rep stos per step, 15 % of the kernel. */
+        VD res[11];
+        res[8] = disc1;
+        res[9] = disc2;
+        if (!any_lane(exists)) {
+            res[0] = zero;
+            res[1] = zero;
+            res[2] = zero;
+            res[3] = zero;
+            res[4] = zero;
+            res[5] = zero;
+            res[6] = zero;
+            res[7] = zero;
+            res[10] = zero;
+        } else {
         /* a = d_A.w_A, b = perp(d_A).w_A, c = e_6.w_6, d = perp(e_6).w_6
          * with perp(x) = (-x1, x0); d_A.e_A = a - h^2, e_6.d_6 = c - k^2. */
         const double wA0 = k->wA[0], wA1 = k->wA[1], w60 = k->w6[0], w61 = k->w6[1];
@@ -104,14 +120,16 @@ KERNEL_ATTR static void KERNEL(const ik_setup_t *k, int n, const double *c, cons
         VD df2 = (A0d - T1d + T2d - T3d - f2 * Hd) * inv;
         VD df3 = (A0d - T1d - T2d + T3d - f3 * Hd) * inv;
         /* Sign bits for the root scan, bit br of each nibble: f > 0, f == 0,
-         * |f| decreasing, |f| increasing. */
+         * |f| decreasing, |f| increasing; bit 16: the branches exist (both
+         * discriminants >= 0, an edge lane's taken as 0). */
         const __typeof__(r1 > zero) bits =
             ((f0 > zero) & 1) | ((f1 > zero) & 2) | ((f2 > zero) & 4) | ((f3 > zero) & 8) |
             ((f0 == zero) & 16) | ((f1 == zero) & 32) | ((f2 == zero) & 64) |
             ((f3 == zero) & 128) | ((f0 * df0 < zero) & 256) | ((f1 * df1 < zero) & 512) |
             ((f2 * df2 < zero) & 1024) | ((f3 * df3 < zero) & 2048) |
             ((f0 * df0 > zero) & 4096) | ((f1 * df1 > zero) & 8192) |
-            ((f2 * df2 > zero) & 16384) | ((f3 * df3 > zero) & 32768);
+            ((f2 * df2 > zero) & 16384) | ((f3 * df3 > zero) & 32768) |
+            ((disc1 >= zero) & (disc2 >= zero) & 65536);
 #if KERNEL_EDGES
         if (any_edge) {
             /* At a disc1 edge r1 = t sqrt|disc1'| + O(t^3), so
@@ -124,11 +142,6 @@ KERNEL_ATTR static void KERNEL(const ik_setup_t *k, int n, const double *c, cons
             }
             const VD e1p = (A1 + r2 * A3) * inv * q1, e1m = (A1 - r2 * A3) * inv * q1;
             const VD e2p = (A2 + r1 * A3) * inv * q2, e2m = (A2 - r1 * A3) * inv * q2;
-            __typeof__(h2 > zero) on1 = zero > one, on2 = on1; /* all false */
-            for (int l = 0; l < m; l++) {
-                on1[l] = -(long)(out->edge[i0 + l] == 1);
-                on2[l] = -(long)(out->edge[i0 + l] == 2);
-            }
             const __typeof__(on1) o2 = ~on1 & on2, reg = ~(on1 | on2);
             df0 = V_AND(on1, e1p) + V_AND(o2, e2p) + V_AND(reg, df0);
             df1 = V_AND(on1, e1m) + V_AND(o2, -e2p) + V_AND(reg, df1);
