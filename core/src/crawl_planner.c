@@ -14,16 +14,16 @@ struct rsp_crawl_planner {
     rsp_polish_work_t *polish;
 };
 
-static const char *NAMES[4] = {"vi", "gradient-vi", "gradient-heuristic", "polish"};
+static const char *NAMES[5] = {"vi", "gradient-vi", "gradient-heuristic", "polish", "vi-polish"};
 
 const char *rsp_crawl_method_name(rsp_crawl_method_t m)
 {
-    return ((unsigned)m < 4u) ? NAMES[m] : "unknown";
+    return ((unsigned)m < 5u) ? NAMES[m] : "unknown";
 }
 
 int rsp_crawl_method_from_name(const char *name, rsp_crawl_method_t *m)
 {
-    for (int i = 0; name && m && i < 4; i++)
+    for (int i = 0; name && m && i < 5; i++)
         if (!strcmp(name, NAMES[i])) {
             *m = (rsp_crawl_method_t)i;
             return RSP_OK;
@@ -139,7 +139,7 @@ int rsp_crawl_planner_run(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const
         return rsp_err_set(err, RSP_EINVAL, "crawl planner: NULL argument");
     memset(res, 0, sizeof *res);
     res->method = rq->method;
-    if ((unsigned)rq->method > 3u)
+    if ((unsigned)rq->method > 4u)
         return rsp_err_set(err, RSP_EINVAL, "crawl planner: unknown method %d", (int)rq->method);
     if (!(rq->v_max > 0.0 && rq->v_max <= 100.0))
         return rsp_err_set(err, RSP_EINVAL, "crawl planner: v_max %g outside (0, 100] rad/s", rq->v_max);
@@ -198,6 +198,20 @@ int rsp_crawl_planner_run(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const
         if (!rep.feasible)
             return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: the VI path of L = %.3f m is infeasible: %s", L,
                                rep.reason);
+        return RSP_OK;
+    }
+    if (rq->method == RSP_CRAWL_VI_POLISH) {
+        if (!rep.feasible)
+            return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: the VI path of L = %.3f m is infeasible: %s", L,
+                               rep.reason);
+        res->polish_from = RSP_CRAWL_VI;
+        res->path = vi_path;
+        if ((rc = polish_cycle(P, &C, &vi_path, &rq->polish, &res->polish, &res->report, err)))
+            return rc;
+        res->seconds = now_s() - t0;
+        if (!res->report.feasible)
+            return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: vi-polish produced no feasible cycle: %s",
+                               res->report.reason);
         return RSP_OK;
     }
     rsp_swing_path_t g_vi = vi_path, g_h = vi_path;

@@ -70,6 +70,11 @@ for a, b in zip(data, data[1:]):
     worst = max(worst, max(abs(y - x) / dt for x, y in zip(a[5:], b[5:])))
 assert worst <= j["vmax"] * (1 + 1e-6), worst
 PY
+# vi-polish: the table path polished directly (the on-request planner).
+"$CRAWL" --vmax 1 --method vi-polish --vi "$TMP/vi" --json > "$TMP/vp.json" || fail "rsp-crawl vi-polish failed"
+v_vp=$(check_json "$TMP/vp.json" vi-polish) || fail "vi-polish JSON wrong"
+python3 -c "import sys; assert float(sys.argv[2]) >= float(sys.argv[1]) - 1e-9" "$v_vi" "$v_vp" \
+    || fail "vi-polish ($v_vp) slower than vi ($v_vi)"
 # Bad input.
 expect() { # code args...
   local want=$1; shift

@@ -19,7 +19,7 @@ static const char *PROG = "rsp-crawl";
 static void usage(FILE *o)
 {
     fprintf(o,
-            "usage: rsp-crawl --vmax V [--method vi|gradient-vi|gradient-heuristic|polish]\n"
+            "usage: rsp-crawl --vmax V [--method vi|gradient-vi|gradient-heuristic|polish|vi-polish]\n"
             "                 [--family F] [--step-height H] [--step-length L] [--json]\n"
             "                 [--tables DIR | --vi PREFIX] [--iterations N] [--seed S]\n"
             "                 [--polish-cpu SEC] [--polish-spans M] [--trajectory-out FILE.csv]\n"
@@ -93,7 +93,7 @@ int main(int argc, char **argv)
             if (cli_take_string(PROG, argc, argv, &i, &v))
                 return CLI_EXIT_USAGE;
             if (rsp_crawl_method_from_name(v, &rq.method)) {
-                cli_error(PROG, "--method expects vi, gradient-vi, gradient-heuristic or polish, got '%s'", v);
+                cli_error(PROG, "--method expects vi, gradient-vi, gradient-heuristic, polish or vi-polish, got '%s'", v);
                 return CLI_EXIT_USAGE;
             }
         } else if (cli_is_flag(a, "--family")) {
@@ -241,7 +241,7 @@ int main(int argc, char **argv)
                 json_gradient(&w, "gradient_heuristic", &res.grad_heuristic);
                 json_field_string(&w, "heuristic_yaw", res.heuristic_linear_yaw ? "linear" : "constant");
             }
-            if (res.method == RSP_CRAWL_POLISH) {
+            if (res.method == RSP_CRAWL_POLISH || res.method == RSP_CRAWL_VI_POLISH) {
                 const rsp_polish_report_t *p = &res.polish;
                 json_key(&w, "polish");
                 json_begin_object(&w);
@@ -273,7 +273,7 @@ int main(int argc, char **argv)
                    r->t_lift, r->t_free, r->t_lower, r->t_shift_total, r->cycle_time);
             printf("  speed %.2f ft/min (%.4f m/s); VI path %.2f ft/min; planned in %.2f s\n", r->speed_ftmin,
                    r->speed_mps, res.speed_vi * RSP_FTMIN_PER_MPS, res.seconds);
-            if (res.method == RSP_CRAWL_POLISH)
+            if (res.method == RSP_CRAWL_POLISH || res.method == RSP_CRAWL_VI_POLISH)
                 printf("  polish (from %s): %s, Ipopt status %d, %d iterations, %.3f s\n",
                        rsp_crawl_method_name((rsp_crawl_method_t)res.polish_from), res.polish.message,
                        res.polish.ipopt_status, res.polish.iterations, res.polish.solve_seconds);

@@ -20,6 +20,9 @@
  *                       neighbours, the faster cycle kept; a polish that
  *                       does not help or fails falls back to its unpolished
  *                       swing, and says so.
+ *   vi-polish           the table's path polished directly, without the
+ *                       gradient searches: under a second, for planning
+ *                       on request (the daemon), at some speed cost.
  * Step length: the requested one must be a table length (within half a
  * table step); NAN picks the table length whose VI crawl is fastest. Every
  * method's result is a feasible, checked cycle or an error saying why none
@@ -40,7 +43,8 @@ typedef enum rsp_crawl_method {
     RSP_CRAWL_VI = 0,
     RSP_CRAWL_GRADIENT_VI = 1,
     RSP_CRAWL_GRADIENT_HEURISTIC = 2,
-    RSP_CRAWL_POLISH = 3
+    RSP_CRAWL_POLISH = 3,
+    RSP_CRAWL_VI_POLISH = 4
 } rsp_crawl_method_t;
 
 const char *rsp_crawl_method_name(rsp_crawl_method_t m); /* "vi", "gradient-vi", ... */
