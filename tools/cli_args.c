@@ -116,3 +116,17 @@ int cli_take_double_in(const char *prog, int argc, char **argv, int *i, double *
     *out = v;
     return 0;
 }
+
+int cli_take_int_in(const char *prog, int argc, char **argv, int *i, int *out, int lo, int hi)
+{
+    const char *flag = argv[*i];
+    int v;
+    if (cli_take_int(prog, argc, argv, i, &v))
+        return -1;
+    if (v < lo || v > hi) {
+        cli_error(prog, "%s expects %d..%d, got %d", flag, lo, hi, v);
+        return -1;
+    }
+    *out = v;
+    return 0;
+}

@@ -40,6 +40,8 @@ struct rsp_model *cli_default_model(const char *prog);
 int cli_take_string(const char *prog, int argc, char **argv, int *i, const char **out);
 int cli_take_double(const char *prog, int argc, char **argv, int *i, double *out);
 int cli_take_int(const char *prog, int argc, char **argv, int *i, int *out);
+/* cli_take_int, then "PROG: --x expects lo..hi, got v" when outside. */
+int cli_take_int_in(const char *prog, int argc, char **argv, int *i, int *out, int lo, int hi);
 /* cli_take_double, then "PROG: --x expects a value in [lo, hi], got v" when
  * outside (nothing is clamped). */
 int cli_take_double_in(const char *prog, int argc, char **argv, int *i, double *out, double lo, double hi);

@@ -97,12 +97,8 @@ int main(int argc, char **argv)
                 return CLI_EXIT_USAGE;
             }
         } else if (cli_is_flag(a, "--family")) {
-            if (cli_take_int(PROG, argc, argv, &i, &family))
+            if (cli_take_int_in(PROG, argc, argv, &i, &family, 1, 8))
                 return CLI_EXIT_USAGE;
-            if (family < 1 || family > 8) {
-                cli_error(PROG, "--family expects 1..8, got %d", family);
-                return CLI_EXIT_USAGE;
-            }
             family_given = 1;
         } else if (cli_is_flag(a, "--step-height")) {
             if (cli_take_double_in(PROG, argc, argv, &i, &H, 0.01, 0.3))
@@ -112,12 +108,8 @@ int main(int argc, char **argv)
             if (cli_take_double_in(PROG, argc, argv, &i, &rq.step_length, 0.01, 2.0))
                 return CLI_EXIT_USAGE;
         } else if (cli_is_flag(a, "--iterations")) {
-            if (cli_take_int(PROG, argc, argv, &i, &rq.gradient.iterations))
+            if (cli_take_int_in(PROG, argc, argv, &i, &rq.gradient.iterations, 0, 100000))
                 return CLI_EXIT_USAGE;
-            if (rq.gradient.iterations < 0 || rq.gradient.iterations > 100000) {
-                cli_error(PROG, "--iterations expects 0..100000, got %d", rq.gradient.iterations);
-                return CLI_EXIT_USAGE;
-            }
         } else if (cli_is_flag(a, "--seed")) {
             int s;
             if (cli_take_int(PROG, argc, argv, &i, &s))
@@ -128,12 +120,8 @@ int main(int argc, char **argv)
             }
             rq.gradient.seed = (uint64_t)s;
         } else if (cli_is_flag(a, "--polish-spans")) {
-            if (cli_take_int(PROG, argc, argv, &i, &rq.polish.spans))
+            if (cli_take_int_in(PROG, argc, argv, &i, &rq.polish.spans, 2, 64))
                 return CLI_EXIT_USAGE;
-            if (rq.polish.spans < 2 || rq.polish.spans > 64) {
-                cli_error(PROG, "--polish-spans expects 2..64, got %d", rq.polish.spans);
-                return CLI_EXIT_USAGE;
-            }
         } else if (cli_is_flag(a, "--polish-cpu")) {
             if (cli_take_double_in(PROG, argc, argv, &i, &rq.polish.max_cpu_time, 0.001, 3600.0))
                 return CLI_EXIT_USAGE;
@@ -154,12 +142,8 @@ int main(int argc, char **argv)
             if (cli_take_double_in(PROG, argc, argv, &i, &dt, 1e-4, 0.01))
                 return CLI_EXIT_USAGE;
         } else if (cli_is_flag(a, "--cycles")) {
-            if (cli_take_int(PROG, argc, argv, &i, &cycles))
+            if (cli_take_int_in(PROG, argc, argv, &i, &cycles, 1, 1000))
                 return CLI_EXIT_USAGE;
-            if (cycles < 1 || cycles > 1000) {
-                cli_error(PROG, "--cycles expects 1..1000, got %d", cycles);
-                return CLI_EXIT_USAGE;
-            }
         } else if (cli_is_flag(a, "--json")) {
             json = 1;
             i++;

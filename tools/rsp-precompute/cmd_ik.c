@@ -59,12 +59,8 @@ int cmd_ik(int argc, char **argv)
             usage(stdout);
             return 0;
         } else if (cli_is_flag(a, "--family")) {
-            if (cli_take_int(PROG, argc, argv, &i, &family))
+            if (cli_take_int_in(PROG, argc, argv, &i, &family, 1, 8))
                 return CLI_EXIT_USAGE;
-            if (family < 1 || family > 8) {
-                cli_error(PROG, "--family expects 1..8, got %d", family);
-                return CLI_EXIT_USAGE;
-            }
         } else if (cli_is_flag(a, "--out")) {
             if (cli_take_string(PROG, argc, argv, &i, &out))
                 return CLI_EXIT_USAGE;
@@ -91,12 +87,8 @@ int cmd_ik(int argc, char **argv)
                 }
             }
         } else if (cli_is_flag(a, "--threads")) {
-            if (cli_take_int(PROG, argc, argv, &i, &bp.threads))
+            if (cli_take_int_in(PROG, argc, argv, &i, &bp.threads, 1, 64))
                 return CLI_EXIT_USAGE;
-            if (bp.threads < 1 || bp.threads > 64) {
-                cli_error(PROG, "--threads expects 1..64, got %d", bp.threads);
-                return CLI_EXIT_USAGE;
-            }
         } else if (cli_is_flag(a, "--smooth-dq")) {
             if (cli_take_double(PROG, argc, argv, &i, &bp.smooth_dq))
                 return CLI_EXIT_USAGE;

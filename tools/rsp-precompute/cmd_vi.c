@@ -51,12 +51,8 @@ int cmd_vi(int argc, char **argv)
             usage(stdout);
             return 0;
         } else if (cli_is_flag(a, "--family")) {
-            if (cli_take_int(PROG, argc, argv, &i, &family))
+            if (cli_take_int_in(PROG, argc, argv, &i, &family, 1, 8))
                 return CLI_EXIT_USAGE;
-            if (family < 1 || family > 8) {
-                cli_error(PROG, "--family expects 1..8, got %d", family);
-                return CLI_EXIT_USAGE;
-            }
         } else if (cli_is_flag(a, "--step-height")) {
             if (cli_take_double_in(PROG, argc, argv, &i, &H, 0.01, 0.3))
                 return CLI_EXIT_USAGE;
