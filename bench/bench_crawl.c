@@ -87,15 +87,9 @@ int main(void)
         source = "a small mesh (no tables/default: run make tables)";
         rsp_vi_params_default(&vp);
         vp.family = 3;
-        vp.x = (rsp_vi_axis_t){0.0, 0.04, 21};
-        vp.y = (rsp_vi_axis_t){-0.49, 0.04, 3};
-        vp.z.count = 2;
         rsp_crawl_vi_params_t sp;
         rsp_crawl_vi_params_default(&sp);
-        sp.length_min = 0.56;
-        sp.length_step = 0.04;
-        sp.length_count = 3;
-        sp.candidates = 8;
+        rsp_crawl_vi_params_quick(&vp, &sp);
         rsp_crawl_params_t cp;
         rsp_crawl_params_default(&cp);
         cp.swing.family = 3;

@@ -16,14 +16,8 @@ static void small(rsp_crawl_params_t *cp, rsp_vi_params_t *vp, rsp_crawl_vi_para
     cp->swing.family = 3;
     rsp_vi_params_default(vp);
     vp->family = 3;
-    vp->x = (rsp_vi_axis_t){0.0, 0.04, 21};
-    vp->y = (rsp_vi_axis_t){-0.49, 0.04, 3};
-    vp->z.count = 2;
     rsp_crawl_vi_params_default(sp);
-    sp->length_min = 0.56;
-    sp->length_step = 0.04;
-    sp->length_count = 3;
-    sp->candidates = 8;
+    rsp_crawl_vi_params_quick(vp, sp);
 }
 
 static int write_copy(const char *path, const unsigned char *data, size_t n)

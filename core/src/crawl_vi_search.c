@@ -30,6 +30,21 @@ void rsp_crawl_vi_params_default(rsp_crawl_vi_params_t *p)
     p->max_iterations = 100000;
 }
 
+void rsp_crawl_vi_params_quick(rsp_vi_params_t *vp, rsp_crawl_vi_params_t *sp)
+{
+    if (vp) {
+        vp->x = (rsp_vi_axis_t){0.0, 0.04, 21};
+        vp->y = (rsp_vi_axis_t){-0.49, 0.04, 3};
+        vp->z.count = 2;
+    }
+    if (sp) {
+        sp->length_min = 0.56;
+        sp->length_step = 0.04;
+        sp->length_count = 3;
+        sp->candidates = 8;
+    }
+}
+
 int vi_states_to_swing(const rsp_vi_params_t *p, const int32_t *states, int n, int n_states,
                        rsp_swing_path_t *path)
 {

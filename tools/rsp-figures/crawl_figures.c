@@ -77,15 +77,8 @@ static int get_table(const rsp_model_t *m, const char *tables_dir, const char *o
     rsp_vi_params_set_height(&vp, vp.ground_z, H);
     rsp_crawl_vi_params_t sp;
     rsp_crawl_vi_params_default(&sp);
-    if (quick) {
-        vp.x = (rsp_vi_axis_t){0.0, 0.04, 21};
-        vp.y = (rsp_vi_axis_t){-0.49, 0.04, 3};
-        vp.z.count = 2;
-        sp.length_min = 0.56;
-        sp.length_step = 0.04;
-        sp.length_count = 3;
-        sp.candidates = 8;
-    }
+    if (quick)
+        rsp_crawl_vi_params_quick(&vp, &sp);
     rsp_crawl_params_t cp;
     rsp_crawl_params_default(&cp);
     cp.swing.family = family;

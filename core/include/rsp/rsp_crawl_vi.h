@@ -65,6 +65,12 @@ typedef struct rsp_crawl_vi_entry {
     char reason[200];         /* when not found: why the best candidate failed */
 } rsp_crawl_vi_entry_t;
 
+/* A small mesh and sweep for tests and quick runs (rsp-figures --quick, the
+ * benchmark without tables): x 0.00..0.80, y -0.49..-0.41 (both default
+ * stance lines), 2 z levels, L 0.56..0.64 m, 8 candidates; the rest as the
+ * defaults. About 2 s. Family, H and v_max are left as they are in vp. */
+void rsp_crawl_vi_params_quick(rsp_vi_params_t *vp, rsp_crawl_vi_params_t *sp);
+
 /* Search every length. mesh: built for the crawl's family, H, ground_z and
  * v_max (checked). plan: scratch for the evaluations (its content after the
  * call is unspecified). entries: length_count of them. Returns 0,
