@@ -63,7 +63,7 @@ int main(void)
     for (int j = 0; j < 28; j++)
         gap = fmax(gap, fabs(qT[j] - q0[j]));
     CHECK(gap < 1e-6);
-    CHECK_NEAR(b0[2], m ? 0.15 + 0.70 : 0, 1e-12); /* foot_length - ground_z */
+    CHECK_NEAR(b0[2], 0.15 + 0.70, 1e-12); /* foot_length - ground_z: the soles on the ground */
     double prev[28], pb[4], fixed[4][3];
     int prev_phase = -1, speed_ok = 1, fixed_ok = 1, phases_seen = 0;
     unsigned prev_mask = 0;

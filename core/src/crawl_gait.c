@@ -8,6 +8,7 @@
 #include "model_internal.h"
 #include "rsp_math.h"
 
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -249,10 +250,15 @@ static double support_margin(const double (*pts)[2], int n, const double c[2])
     return m;
 }
 
-static int fail(rsp_crawl_report_t *r, const char *fmt, double a, double b)
+/* An infeasible cycle: the verdict and its reason (printf-style). */
+static int fail(rsp_crawl_report_t *r, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static int fail(rsp_crawl_report_t *r, const char *fmt, ...)
 {
     r->feasible = 0;
-    snprintf(r->reason, sizeof r->reason, fmt, a, b);
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(r->reason, sizeof r->reason, fmt, ap);
+    va_end(ap);
     return RSP_OK;
 }
 
@@ -278,7 +284,7 @@ static int verify(const gait_t *g, rsp_crawl_plan_t *p, rsp_crawl_report_t *r)
             }
         rsp_collision_report_t cr;
         if (rsp_config_collision_report(m, cfg.q, &cr))
-            return fail(r, "collision check failed at t = %.3f s%.0f", p->t[k], 0);
+            return fail(r, "collision check failed at t = %.3f s (non-finite joints)", p->t[k]);
         const double clr = fmin(cr.min_limb_limb, fmin(cr.min_limb_body, cr.min_intra_limb));
         r->min_clearance = fmin(r->min_clearance, clr);
         if (!(clr > g->P->swing.coll_margin)) {
@@ -306,7 +312,7 @@ static int verify(const gait_t *g, rsp_crawl_plan_t *p, rsp_crawl_report_t *r)
         }
         double com[3];
         if (rsp_model_com(m, p->data, &cfg, com))
-            return fail(r, "COM evaluation failed at t = %.3f s%.0f", p->t[k], 0);
+            return fail(r, "COM evaluation failed at t = %.3f s (non-finite configuration)", p->t[k]);
         /* The support polygon is the convex hull of the foot discs, i.e.
          * the sole centres' polygon widened by the foot radius. */
         const double mg = support_margin((const double(*)[2])soles, ns, com) + m->p.foot_radius;
@@ -321,7 +327,8 @@ static int verify(const gait_t *g, rsp_crawl_plan_t *p, rsp_crawl_report_t *r)
         rsp_smoothness_report_t sm;
         if (rsp_check_joint_path(m, (rsp_limb_t)l, (const double(*)[RSP_LIMB_JOINTS])p->leg, p->n, NULL,
                                  &g->P->swing.smooth, &sm))
-            return fail(r, "smoothness check rejected its parameters%.0f%.0f", 0, 0);
+            return fail(r, "the smoothness check rejected its parameters or the %s path",
+                        rsp_limb_name((rsp_limb_t)l));
         if (!sm.ok) {
             r->feasible = 0;
             snprintf(r->reason, sizeof r->reason, "%s joint path not smooth at t = %.3f s: %s",
