@@ -7,6 +7,7 @@
 
 #include "model_internal.h"
 #include "rsp_math.h"
+#include "support_polygon.h"
 
 #include <stdarg.h>
 #include <stdio.h>
@@ -216,40 +217,6 @@ static int shift_samples(const gait_t *g, rsp_crawl_plan_t *p, double X[4],
     return RSP_ENOCONVERGE;
 }
 
-/* Signed distance of point c to the convex hull of pts (positive inside). */
-static double support_margin(const double (*pts)[2], int n, const double c[2])
-{
-    /* Order the (<= 4) points by angle about their centroid: the feet form
-     * a convex polygon in every stance here, and a reflex corner would show
-     * up as a negative edge distance. */
-    double cx = 0.0, cy = 0.0, ang[4];
-    int idx[4];
-    for (int i = 0; i < n; i++) {
-        cx += pts[i][0] / n;
-        cy += pts[i][1] / n;
-    }
-    for (int i = 0; i < n; i++) {
-        ang[i] = atan2(pts[i][1] - cy, pts[i][0] - cx);
-        idx[i] = i;
-    }
-    for (int i = 1; i < n; i++)
-        for (int j = i; j > 0 && ang[idx[j]] < ang[idx[j - 1]]; j--) {
-            const int t = idx[j];
-            idx[j] = idx[j - 1];
-            idx[j - 1] = t;
-        }
-    double m = INFINITY;
-    for (int i = 0; i < n; i++) {
-        const double *a = pts[idx[i]], *b = pts[idx[(i + 1) % n]];
-        const double ex = b[0] - a[0], ey = b[1] - a[1], len = sqrt(ex * ex + ey * ey);
-        if (!(len > 0.0))
-            continue;
-        /* counter-clockwise order: inside is to the left */
-        m = fmin(m, (ex * (c[1] - a[1]) - ey * (c[0] - a[0])) / len);
-    }
-    return m;
-}
-
 /* An infeasible cycle: the verdict and its reason (printf-style). */
 static int fail(rsp_crawl_report_t *r, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 static int fail(rsp_crawl_report_t *r, const char *fmt, ...)
@@ -315,7 +282,7 @@ static int verify(const gait_t *g, rsp_crawl_plan_t *p, rsp_crawl_report_t *r)
             return fail(r, "COM evaluation failed at t = %.3f s (non-finite configuration)", p->t[k]);
         /* The support polygon is the convex hull of the foot discs, i.e.
          * the sole centres' polygon widened by the foot radius. */
-        const double mg = support_margin((const double(*)[2])soles, ns, com) + m->p.foot_radius;
+        const double mg = rsp_support_margin((const double(*)[2])soles, ns, com) + m->p.foot_radius;
         if (swing >= 0)
             r->min_com_margin = fmin(r->min_com_margin, mg);
         if (mg < g->P->com_margin)

@@ -1,0 +1,337 @@
+/* The two-at-a-time gait: timing, ZMP reference, preview control, COB from
+ * the COM through the nominal map, and the 28 joint trajectories
+ * (rsp_zmp_gait.h; Ha & Byl sec. II.B, Fig. 4). */
+#include "zmp_gait_internal.h"
+
+#include "model_internal.h"
+#include "rsp/rsp_ik.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+void rsp_zmp_gait_params_default(rsp_zmp_gait_params_t *p)
+{
+    if (!p)
+        return;
+    memset(p, 0, sizeof *p);
+    rsp_swing_params_default(&p->legs);
+    p->legs.family = RSP_IK_PAPER_3RD_FAMILY; /* the in-house table family (N1); see the header */
+    p->step_length = 0.2;
+    p->stance_x = 0.60;
+    p->stance_y = -0.45;
+    rsp_zmp_timing_default(&p->timing, RSP_ZMP_TIMING_SQRT);
+    p->timing.step_height = p->legs.step_height;
+    rsp_preview_params_default(&p->preview);
+    p->preview.z_c = NAN;
+    p->cycles = 4;
+    p->t_start = 1.6;
+    p->t_stop = 1.6;
+    p->zmp_margin = 0.0;
+}
+
+int rsp_zmp_plan_create(const rsp_model_t *model, const rsp_ik_table_t *table, int capacity,
+                        rsp_zmp_plan_t **out, rsp_err_t *err)
+{
+    if (!model || !table || !out || capacity < 16 || capacity > (1 << 22))
+        return rsp_err_set(err, RSP_EINVAL, "zmp plan: NULL model or table, or capacity %d outside 16..4194304",
+                           capacity);
+    *out = NULL;
+    rsp_zmp_plan_t *p = calloc(1, sizeof *p);
+    if (!p)
+        return rsp_err_set(err, RSP_ENOMEM, "zmp plan: out of memory");
+    p->model = model;
+    p->table = table;
+    p->cap = capacity;
+    const size_t n = (size_t)capacity;
+    p->t = malloc(sizeof *p->t * n);
+    p->body = malloc(sizeof *p->body * n);
+    p->q = malloc(sizeof *p->q * n);
+    p->phase = malloc(sizeof *p->phase * n);
+    p->stance = malloc(sizeof *p->stance * n);
+    p->com_x = malloc(sizeof *p->com_x * n);
+    p->com_v = malloc(sizeof *p->com_v * n);
+    p->zmp_pm = malloc(sizeof *p->zmp_pm * n);
+    p->zmp_ref = malloc(sizeof *p->zmp_ref * n);
+    p->zmp_true = malloc(sizeof *p->zmp_true * n);
+    p->leg = malloc(sizeof *p->leg * n);
+    int rc = RSP_OK;
+    if (!p->t || !p->body || !p->q || !p->phase || !p->stance || !p->com_x || !p->com_v || !p->zmp_pm ||
+        !p->zmp_ref || !p->zmp_true || !p->leg)
+        rc = rsp_err_set(err, RSP_ENOMEM, "zmp plan: out of memory for %d samples", capacity);
+    if (!rc)
+        rc = rsp_data_create(model, &p->data, err);
+    if (!rc)
+        rc = rsp_zmp_work_create(model, &p->zw, err);
+    if (rc) {
+        rsp_zmp_plan_destroy(p);
+        return rc;
+    }
+    *out = p;
+    return RSP_OK;
+}
+
+void rsp_zmp_plan_destroy(rsp_zmp_plan_t *p)
+{
+    if (!p)
+        return;
+    free(p->t);
+    free(p->body);
+    free(p->q);
+    free(p->phase);
+    free(p->stance);
+    free(p->com_x);
+    free(p->com_v);
+    free(p->zmp_pm);
+    free(p->zmp_ref);
+    free(p->zmp_true);
+    free(p->leg);
+    rsp_data_destroy(p->data);
+    rsp_zmp_work_destroy(p->zw);
+    free(p);
+}
+
+double rsp_zmp_plan_duration(const rsp_zmp_plan_t *p)
+{
+    return p && p->feasible ? (p->n - 1) * p->dt : NAN;
+}
+
+int rsp_zmp_plan_dense(const rsp_zmp_plan_t *p, rsp_zmp_dense_t *o)
+{
+    if (!p || !o)
+        return 0;
+    o->t = p->t;
+    o->body = (const double(*)[2])p->body;
+    o->q = (const double(*)[RSP_NUM_JOINTS])p->q;
+    o->phase = p->phase;
+    o->com_x = p->com_x;
+    o->zmp_pm = p->zmp_pm;
+    o->zmp_ref = p->zmp_ref;
+    o->zmp_true = (const double(*)[2])p->zmp_true;
+    return p->n;
+}
+
+int rsp_zmp_plan_map(const rsp_zmp_plan_t *p, const double **b, const double (**off)[3])
+{
+    if (!p || !p->have_map)
+        return 0;
+    if (b)
+        *b = p->map.b;
+    if (off)
+        *off = (const double(*)[3])p->map.off;
+    return p->map.n;
+}
+
+static int bad(rsp_err_t *err, const char *what) { return rsp_err_set(err, RSP_EINVAL, "zmp gait: %s", what); }
+
+static int validate(const rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_err_t *err)
+{
+    const rsp_swing_params_t *s = &P->legs;
+    if (!(s->v_max > 0.0) || !isfinite(s->v_max))
+        return bad(err, "v_max must be a positive finite joint speed (rad/s)");
+    if (!(s->step_height > 0.0 && s->step_height <= 0.3))
+        return bad(err, "step height must be in (0, 0.3] m");
+    if (!isfinite(s->ground_z) || !(s->coll_margin >= 0.0) || !isfinite(s->coll_margin))
+        return bad(err, "ground_z must be finite and coll_margin finite and >= 0");
+    if (s->family != rsp_ik_table_family(p->table))
+        return rsp_err_set(err, RSP_EINVAL, "zmp gait: family %d requested but the IK table is family %d",
+                           s->family, rsp_ik_table_family(p->table));
+    if (!(P->step_length > 0.0 && P->step_length <= 1.0))
+        return bad(err, "step length must be in (0, 1] m");
+    if (!(P->stance_x > 0.0 && P->stance_x <= 1.5) || !(P->stance_y < 0.0 && P->stance_y >= -1.5))
+        return bad(err, "stance_x must be in (0, 1.5] m and stance_y in [-1.5, 0) m");
+    if (P->timing.step_height != s->step_height)
+        return rsp_err_set(err, RSP_EINVAL,
+                           "zmp gait: the timing rule's step height %.4f m differs from the legs' %.4f m",
+                           P->timing.step_height, s->step_height);
+    if (P->cycles < 1 || P->cycles > 10000)
+        return bad(err, "cycles must be in 1..10000");
+    if (!(P->t_start >= 0.0 && P->t_start <= 60.0) || !(P->t_stop >= 0.0 && P->t_stop <= 60.0))
+        return bad(err, "t_start and t_stop must be in [0, 60] s");
+    if (!(P->zmp_margin >= 0.0 && P->zmp_margin < 0.1))
+        return bad(err, "zmp_margin must be in [0, 0.1) m");
+    if (!rsp_ik_table_yaw_law(p->table)->valid)
+        return bad(err, "the IK table has no yaw law");
+    return RSP_OK;
+}
+
+/* ZMP reference x at gait time tg (the standing phases hold it). */
+static double ref_at(const zmp_geom_t *g, double tg, int *phase)
+{
+    if (tg < 0.0) {
+        *phase = RSP_ZMP_PHASE_STAND;
+        return 0.0;
+    }
+    if (tg >= g->cycles * g->ph.cycle) {
+        *phase = RSP_ZMP_PHASE_STAND;
+        return g->cycles * g->L;
+    }
+    return rsp_zmp_reference_x(g->L, &g->ph, tg, phase, NULL);
+}
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+int rsp_zmp_plan_build(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zmp_gait_report_t *r,
+                       rsp_err_t *err)
+{
+    if (!p || !P || !r)
+        return rsp_err_set(err, RSP_EINVAL, "zmp gait: NULL argument");
+    const double t0 = now();
+    memset(r, 0, sizeof *r);
+    p->feasible = 0;
+    p->n = 0;
+    p->have_map = 0;
+    int rc = validate(p, P, err);
+    if (rc)
+        return rc;
+    rsp_zmp_phases_t ph;
+    if ((rc = rsp_zmp_timing_eval(&P->timing, P->step_length, &ph, err)))
+        return rc;
+    if (!(2.0 * ph.t_lift < ph.t_swing))
+        return rsp_err_set(err, RSP_EINVAL, "zmp gait: lift and lower (%.3f s each) fill the %.3f s swing",
+                           ph.t_lift, ph.t_swing);
+    zmp_geom_t g;
+    zmp_geom_init(&g, p->model, p->table, P, &ph);
+    p->body_z = g.body_z;
+    r->step_length = g.L;
+    r->phases = ph;
+    r->speed_mps = ph.speed;
+    r->speed_ftmin = ph.speed * 60.0 / 0.3048;
+    r->min_zmp_margin = r->min_zmp_margin_steady = r->min_clearance = INFINITY;
+
+    rsp_err_t e;
+    rsp_err_clear(&e);
+    if (zmp_map_build(&g, p->data, &p->map, &e)) {
+        snprintf(r->reason, sizeof r->reason, "%.230s", e.message);
+        r->plan_seconds = now() - t0;
+        return RSP_OK;
+    }
+    p->have_map = 1;
+    r->map_min_slope = p->map.min_slope;
+    r->map_off_min = p->map.off_min;
+    r->map_off_max = p->map.off_max;
+    if (!(p->map.min_slope > 0.0)) {
+        snprintf(r->reason, sizeof r->reason,
+                 "the COB-to-COM map of the nominal motion is not monotonic (min slope %.4f)", p->map.min_slope);
+        r->plan_seconds = now() - t0;
+        return RSP_OK;
+    }
+
+    rsp_preview_params_t pp = P->preview;
+    if (isnan(pp.z_c))
+        pp.z_c = p->map.z_mean;
+    r->z_c = pp.z_c;
+    rsp_preview_t *pc = NULL;
+    if ((rc = rsp_preview_create(&pp, &pc, err)))
+        return rc;
+    rsp_preview_info_t info;
+    rsp_preview_get_info(pc, &info);
+    const double dt = pp.dt;
+    const double total = P->t_start + P->cycles * ph.cycle + P->t_stop;
+    const double nd = floor(total / dt + 1e-9) + 1.0;
+    if (nd > p->cap) {
+        rsp_preview_destroy(pc);
+        return rsp_err_set(err, RSP_ERANGE, "zmp gait: the plan needs %.0f samples, capacity %d", nd, p->cap);
+    }
+    const int n = (int)nd, N = info.n_preview;
+    double *ref = malloc(sizeof *ref * (size_t)(n + N + 1));
+    if (!ref) {
+        rsp_preview_destroy(pc);
+        return rsp_err_set(err, RSP_ENOMEM, "zmp gait: out of memory for the reference");
+    }
+    p->dt = dt;
+    p->t_start = P->t_start;
+    for (int k = 0; k < n + N + 1; k++) {
+        int ph_k;
+        ref[k] = ref_at(&g, k * dt - P->t_start, &ph_k);
+        if (k < n) {
+            p->phase[k] = ph_k;
+            p->zmp_ref[k] = ref[k];
+        }
+    }
+    rsp_preview_state_t st;
+    rsp_preview_reset(pc, &st, 0.0, ref);
+    for (int k = 0; k < n; k++) {
+        p->com_x[k] = st.x[0];
+        p->com_v[k] = st.x[1];
+        rsp_preview_step(pc, &st, ref + k, &p->zmp_pm[k]);
+    }
+    free(ref);
+    rsp_preview_destroy(pc);
+
+    /* The COB from the COM (COM y = 0: the reference's y is 0), the feet
+     * from the schedule, the joints from the table. */
+    for (int k = 0; k < n; k++) {
+        const double tg = k * dt - P->t_start;
+        double foot[4][3], off[3];
+        unsigned mask = 0;
+        for (int l = 0; l < RSP_NUM_LIMBS; l++)
+            if (zmp_foot_world(&g, l, tg, foot[l]))
+                mask |= 1u << l;
+        const double bx = zmp_map_invert(&p->map, p->com_x[k]);
+        zmp_map_offset(&p->map, bx, off);
+        p->t[k] = k * dt;
+        p->body[k][0] = bx;
+        p->body[k][1] = -off[1];
+        p->stance[k] = mask;
+        p->zmp_true[k][0] = p->zmp_true[k][1] = NAN;
+        int limb = 0;
+        if (zmp_legs_ik(&g, bx, -off[1], (const double(*)[3])foot, p->q[k], &limb, &e)) {
+            p->n = k;
+            snprintf(r->reason, sizeof r->reason, "%s foot outside the IK table's reach at t = %.3f s: %.150s",
+                     rsp_limb_name((rsp_limb_t)limb), k * dt, e.message);
+            r->samples = k;
+            r->plan_seconds = now() - t0;
+            return RSP_OK;
+        }
+        /* The table wraps angles; a motor does not: keep every joint within
+         * pi of its previous sample (the limit check sees the real angle). */
+        if (k > 0)
+            for (int j = 0; j < RSP_NUM_JOINTS; j++)
+                p->q[k][j] += 2.0 * M_PI * round((p->q[k - 1][j] - p->q[k][j]) / (2.0 * M_PI));
+    }
+    p->n = n;
+    r->samples = n;
+    r->duration = (n - 1) * dt;
+    const int cs = P->cycles / 2;
+    r->steady_first = (int)ceil((P->t_start + cs * ph.cycle) / dt - 1e-9);
+    r->steady_last = (int)floor((P->t_start + (cs + 1) * ph.cycle) / dt + 1e-9);
+    if (r->steady_last > n - 1)
+        r->steady_last = n - 1;
+    if ((rc = zmp_plan_check(p, P, r)))
+        return rc;
+    p->feasible = r->feasible;
+    r->plan_seconds = now() - t0;
+    return RSP_OK;
+}
+
+int rsp_zmp_plan_sample(const rsp_zmp_plan_t *p, double t, double q[RSP_NUM_JOINTS], double body[4], int *phase,
+                        unsigned *stance_mask)
+{
+    if (!p || !p->feasible || !q || !body || !isfinite(t) || t < 0.0 || t > (p->n - 1) * p->dt * (1 + 1e-12))
+        return RSP_EINVAL;
+    const double s = t / p->dt;
+    int k = (int)floor(s);
+    if (k > p->n - 2)
+        k = p->n - 2;
+    const double f = s - k;
+    for (int j = 0; j < RSP_NUM_JOINTS; j++)
+        q[j] = p->q[k][j] + f * (p->q[k + 1][j] - p->q[k][j]);
+    body[0] = p->body[k][0] + f * (p->body[k + 1][0] - p->body[k][0]);
+    body[1] = p->body[k][1] + f * (p->body[k + 1][1] - p->body[k][1]);
+    body[2] = p->body_z;
+    body[3] = 0.0;
+    const int kk = f > 0.5 ? k + 1 : k;
+    if (phase)
+        *phase = p->phase[kk];
+    if (stance_mask)
+        *stance_mask = p->stance[kk];
+    return RSP_OK;
+}

@@ -1,0 +1,191 @@
+/* Checks and statistics of a two-at-a-time plan (rsp_zmp_gait.h): joint
+ * limits, capsule clearance, smoothness, the true ZMP of the 198 point masses
+ * (Ha & Byl eq. (2)) against the cart-table ZMP and the support, and the
+ * joint speed the gait needs (Fig. 7). */
+#include "zmp_gait_internal.h"
+#include "rsp/rsp_ik.h"
+
+#include "model_internal.h"
+#include "rsp_math.h"
+#include "support_polygon.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+static void config_at(const rsp_zmp_plan_t *p, int k, rsp_config_t *c)
+{
+    memset(c, 0, sizeof *c);
+    c->base_pos[0] = p->body[k][0];
+    c->base_pos[1] = p->body[k][1];
+    c->base_pos[2] = p->body_z;
+    m3_identity(c->base_R);
+    memcpy(c->q, p->q[k], sizeof c->q);
+}
+
+/* The first defect found becomes the reason; the scan goes on so that the
+ * statistics cover the whole plan. */
+static void defect(rsp_zmp_gait_report_t *r, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void defect(rsp_zmp_gait_report_t *r, const char *fmt, ...)
+{
+    if (!r->feasible)
+        return;
+    r->feasible = 0;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(r->reason, sizeof r->reason, fmt, ap);
+    va_end(ap);
+}
+
+/* Joints linear between samples at plan time t (for the periodicity). */
+static void joints_at(const rsp_zmp_plan_t *p, double t, double q[RSP_NUM_JOINTS])
+{
+    const double s = t / p->dt;
+    int k = (int)floor(s);
+    if (k < 0)
+        k = 0;
+    if (k > p->n - 2)
+        k = p->n - 2;
+    const double f = s - k;
+    for (int j = 0; j < RSP_NUM_JOINTS; j++)
+        q[j] = p->q[k][j] + f * (p->q[k + 1][j] - p->q[k][j]);
+}
+
+int zmp_plan_check(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zmp_gait_report_t *r)
+{
+    const rsp_model_t *m = p->model;
+    const int n = p->n, k0 = r->steady_first, k1 = r->steady_last;
+    if (n < 3)
+        return RSP_EINVAL;
+    r->feasible = 1;
+    r->min_clearance = r->min_zmp_margin = r->min_zmp_margin_steady = INFINITY;
+    for (int k = 0; k < n; k++) {
+        rsp_config_t cfg;
+        config_at(p, k, &cfg);
+        for (int l = 0; l < RSP_NUM_LIMBS; l++)
+            if (!rsp_within_limits(m, &cfg.q[RSP_LIMB_JOINTS * l]))
+                defect(r, "%s joint limit exceeded at t = %.3f s", rsp_limb_name((rsp_limb_t)l), p->t[k]);
+        rsp_collision_report_t cr;
+        if (rsp_config_collision_report(m, cfg.q, &cr))
+            return RSP_EINVAL;
+        const double clr = fmin(cr.min_limb_limb, fmin(cr.min_limb_body, cr.min_intra_limb));
+        r->min_clearance = fmin(r->min_clearance, clr);
+        if (!(clr > P->legs.coll_margin)) {
+            if (cr.min_limb_limb <= clr)
+                defect(r, "capsule clearance %.4f m between %s and %s at t = %.3f s", clr,
+                       rsp_limb_name((rsp_limb_t)cr.limb_a), rsp_limb_name((rsp_limb_t)cr.limb_b), p->t[k]);
+            else
+                defect(r, "capsule clearance %.4f m (%s) at t = %.3f s", clr,
+                       cr.min_limb_body <= clr ? "limb-body" : "within a limb", p->t[k]);
+        }
+    }
+    for (int l = 0; l < RSP_NUM_LIMBS; l++) {
+        for (int k = 0; k < n; k++)
+            memcpy(p->leg[k], &p->q[k][RSP_LIMB_JOINTS * l], sizeof p->leg[k]);
+        rsp_smoothness_report_t sm;
+        if (rsp_check_joint_path(m, (rsp_limb_t)l, (const double(*)[RSP_LIMB_JOINTS])p->leg, n, NULL,
+                                 &P->legs.smooth, &sm))
+            return RSP_EINVAL;
+        if (!sm.ok)
+            defect(r, "%s joint path not smooth at t = %.3f s: %s", rsp_limb_name((rsp_limb_t)l),
+                   p->t[sm.first_bad_index], sm.reason);
+    }
+
+    /* True ZMP (central differences of the configurations) against the
+     * cart-table ZMP and the support. */
+    double sum[2] = {0, 0}, sum2[2] = {0, 0};
+    int cnt = 0;
+    r->zmp_err_max = 0.0;
+    r->com_map_error = 0.0;
+    r->preview_error = 0.0;
+    rsp_config_t c3[3];
+    config_at(p, 0, &c3[1]);
+    config_at(p, 1, &c3[2]);
+    for (int k = 1; k + 1 < n; k++) {
+        c3[0] = c3[1];
+        c3[1] = c3[2];
+        config_at(p, k + 1, &c3[2]);
+        double z[2], com[3];
+        if (rsp_true_zmp(m, p->zw, c3, p->dt, z, com))
+            return RSP_EINVAL;
+        p->zmp_true[k][0] = z[0];
+        p->zmp_true[k][1] = z[1];
+        const double ex = z[0] - p->zmp_pm[k], ey = z[1]; /* the cart-table ZMP's y is 0 */
+        r->zmp_err_max = fmax(r->zmp_err_max, hypot(ex, ey));
+        r->com_map_error = fmax(r->com_map_error, fabs(com[0] - p->com_x[k]));
+        const int ph = p->phase[k];
+        if (ph == RSP_ZMP_PHASE_SWING_A || ph == RSP_ZMP_PHASE_SWING_B)
+            r->preview_error = fmax(r->preview_error, fabs(p->zmp_pm[k] - p->zmp_ref[k]));
+        if (k >= k0 && k <= k1) {
+            sum[0] += ex;
+            sum[1] += ey;
+            sum2[0] += ex * ex;
+            sum2[1] += ey * ey;
+            cnt++;
+        }
+        double soles[4][2];
+        int ns = 0;
+        for (int l = 0; l < RSP_NUM_LIMBS; l++) {
+            if (!(p->stance[k] & (1u << l)))
+                continue;
+            rsp_limb_frames_t f;
+            rsp_limb_fk(m, (rsp_limb_t)l, &c3[1].q[RSP_LIMB_JOINTS * l], &f);
+            soles[ns][0] = f.sole[0] + c3[1].base_pos[0];
+            soles[ns][1] = f.sole[1] + c3[1].base_pos[1];
+            ns++;
+        }
+        const double mg = rsp_support_margin((const double(*)[2])soles, ns, z) + m->p.foot_radius;
+        r->min_zmp_margin = fmin(r->min_zmp_margin, mg);
+        if (k >= k0 && k <= k1)
+            r->min_zmp_margin_steady = fmin(r->min_zmp_margin_steady, mg);
+        if (mg < P->zmp_margin)
+            defect(r, "true ZMP %.4f m outside the %s support at t = %.3f s", -mg,
+                   ns == 2 ? "two-foot" : "four-foot", p->t[k]);
+    }
+    for (int i = 0; i < 2 && cnt > 0; i++) {
+        r->zmp_bias[i] = sum[i] / cnt;
+        r->zmp_std[i] = sqrt(fmax(0.0, sum2[i] / cnt - r->zmp_bias[i] * r->zmp_bias[i]));
+    }
+
+    /* Joint speeds (finite differences of the dt samples) and the body's. */
+    r->peak_joint_speed = r->peak_joint_speed_steady = r->body_speed_max = 0.0;
+    r->peak_joint = -1;
+    for (int k = 0; k + 1 < n; k++) {
+        for (int j = 0; j < RSP_NUM_JOINTS; j++) {
+            const double v = fabs(p->q[k + 1][j] - p->q[k][j]) / p->dt;
+            r->peak_joint_speed = fmax(r->peak_joint_speed, v);
+            if (k >= k0 && k < k1 && v > r->peak_joint_speed_steady) {
+                r->peak_joint_speed_steady = v;
+                r->peak_joint = j;
+                r->peak_time = p->t[k] + 0.5 * p->dt;
+            }
+        }
+        r->body_speed_max = fmax(r->body_speed_max, fabs(p->body[k + 1][0] - p->body[k][0]) / p->dt);
+    }
+    double qa[RSP_NUM_JOINTS], qb[RSP_NUM_JOINTS];
+    const double ta = P->t_start + (P->cycles / 2) * r->phases.cycle;
+    joints_at(p, ta, qa);
+    joints_at(p, fmin(ta + r->phases.cycle, (n - 1) * p->dt), qb);
+    r->periodicity = 0.0;
+    for (int j = 0; j < RSP_NUM_JOINTS; j++)
+        r->periodicity = fmax(r->periodicity, fabs(qb[j] - qa[j]));
+
+    r->within_limit = r->feasible && r->peak_joint_speed <= P->legs.v_max * (1.0 + 1e-9);
+    if (r->feasible && !r->within_limit) {
+        int jj = 0;
+        double best = -1.0;
+        for (int k = 0; k + 1 < n; k++)
+            for (int j = 0; j < RSP_NUM_JOINTS; j++) {
+                const double v = fabs(p->q[k + 1][j] - p->q[k][j]) / p->dt;
+                if (v > best) {
+                    best = v;
+                    jj = j;
+                }
+            }
+        snprintf(r->reason, sizeof r->reason, "the gait needs %.3f rad/s (%s q%d), above the limit %.3f rad/s",
+                 r->peak_joint_speed, rsp_limb_name((rsp_limb_t)(jj / RSP_LIMB_JOINTS)), jj % RSP_LIMB_JOINTS + 1,
+                 P->legs.v_max);
+    }
+    return RSP_OK;
+}
