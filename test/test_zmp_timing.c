@@ -49,7 +49,7 @@ int main(void)
     CHECK_EQ_INT(rsp_zmp_timing_from_name("drake", &r), RSP_EINVAL);
     char buf[160];
     rsp_zmp_timing_describe(&t, buf, sizeof buf);
-    CHECK(strstr(buf, "sqrt") != NULL && strstr(buf, "2.000") != NULL);
+    CHECK(strstr(buf, "sqrt") != NULL && strstr(buf, "3.698") != NULL);
     /* bad input */
     CHECK_EQ_INT(rsp_zmp_timing_eval(&t, 0.0, &ph, &err), RSP_EINVAL);
     CHECK_EQ_INT(rsp_zmp_timing_eval(&t, NAN, &ph, &err), RSP_EINVAL);

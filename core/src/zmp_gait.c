@@ -19,7 +19,7 @@ void rsp_zmp_gait_params_default(rsp_zmp_gait_params_t *p)
     memset(p, 0, sizeof *p);
     rsp_swing_params_default(&p->legs);
     p->legs.family = RSP_IK_PAPER_3RD_FAMILY; /* the in-house table family (N1); see the header */
-    p->step_length = 0.2;
+    p->step_length = 0.1;
     p->stance_x = 0.60;
     p->stance_y = -0.45;
     rsp_zmp_timing_default(&p->timing, RSP_ZMP_TIMING_SQRT);
@@ -30,6 +30,7 @@ void rsp_zmp_gait_params_default(rsp_zmp_gait_params_t *p)
     p->t_start = 1.6;
     p->t_stop = 1.6;
     p->zmp_margin = 0.0;
+    p->com_iterations = 0;
 }
 
 int rsp_zmp_plan_create(const rsp_model_t *model, const rsp_ik_table_t *table, int capacity,
@@ -152,6 +153,8 @@ static int validate(const rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp
         return bad(err, "t_start and t_stop must be in [0, 60] s");
     if (!(P->zmp_margin >= 0.0 && P->zmp_margin < 0.1))
         return bad(err, "zmp_margin must be in [0, 0.1) m");
+    if (P->com_iterations < 0 || P->com_iterations > 10)
+        return bad(err, "com_iterations must be in 0..10");
     if (!rsp_ik_table_yaw_law(p->table)->valid)
         return bad(err, "the IK table has no yaw law");
     return RSP_OK;
@@ -176,6 +179,29 @@ static double now(void)
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+/* Feet at sample k from the schedule, the joints for the body at
+ * p->body[k] from the table, unwrapped against sample k - 1. */
+static int solve_joints(rsp_zmp_plan_t *p, const zmp_geom_t *g, const rsp_zmp_gait_params_t *P, int k, int *limb,
+                        rsp_err_t *e)
+{
+    const double tg = k * p->dt - P->t_start;
+    double foot[4][3];
+    unsigned mask = 0;
+    for (int l = 0; l < RSP_NUM_LIMBS; l++)
+        if (zmp_foot_world(g, l, tg, foot[l]))
+            mask |= 1u << l;
+    p->stance[k] = mask;
+    const int rc = zmp_legs_ik(g, p->body[k][0], p->body[k][1], (const double(*)[3])foot, p->q[k], limb, e);
+    if (rc)
+        return rc;
+    /* The table wraps angles; a motor does not: keep every joint within
+     * pi of its previous sample (the limit check sees the real angle). */
+    if (k > 0)
+        for (int j = 0; j < RSP_NUM_JOINTS; j++)
+            p->q[k][j] += 2.0 * M_PI * round((p->q[k - 1][j] - p->q[k][j]) / (2.0 * M_PI));
+    return RSP_OK;
 }
 
 int rsp_zmp_plan_build(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zmp_gait_report_t *r,
@@ -266,36 +292,49 @@ int rsp_zmp_plan_build(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zm
     free(ref);
     rsp_preview_destroy(pc);
 
-    /* The COB from the COM (COM y = 0: the reference's y is 0), the feet
-     * from the schedule, the joints from the table. */
+    /* The COB from the COM through the nominal map (COM y = 0: the
+     * reference's y is 0), then com_iterations corrections by the plan's own
+     * whole-body COM; the feet from the schedule, the joints from the table. */
     for (int k = 0; k < n; k++) {
-        const double tg = k * dt - P->t_start;
-        double foot[4][3], off[3];
-        unsigned mask = 0;
-        for (int l = 0; l < RSP_NUM_LIMBS; l++)
-            if (zmp_foot_world(&g, l, tg, foot[l]))
-                mask |= 1u << l;
+        double off[3];
         const double bx = zmp_map_invert(&p->map, p->com_x[k]);
         zmp_map_offset(&p->map, bx, off);
         p->t[k] = k * dt;
         p->body[k][0] = bx;
         p->body[k][1] = -off[1];
-        p->stance[k] = mask;
         p->zmp_true[k][0] = p->zmp_true[k][1] = NAN;
-        int limb = 0;
-        if (zmp_legs_ik(&g, bx, -off[1], (const double(*)[3])foot, p->q[k], &limb, &e)) {
-            p->n = k;
-            snprintf(r->reason, sizeof r->reason, "%s foot outside the IK table's reach at t = %.3f s: %.150s",
-                     rsp_limb_name((rsp_limb_t)limb), k * dt, e.message);
-            r->samples = k;
-            r->plan_seconds = now() - t0;
-            return RSP_OK;
+    }
+    for (int it = 0; it <= P->com_iterations; it++) {
+        double worst = 0.0;
+        for (int k = 0; k < n; k++) {
+            int limb = 0;
+            if (solve_joints(p, &g, P, k, &limb, &e)) {
+                p->n = k;
+                snprintf(r->reason, sizeof r->reason, "%s foot outside the IK table's reach at t = %.3f s: %.150s",
+                         rsp_limb_name((rsp_limb_t)limb), k * dt, e.message);
+                r->samples = k;
+                r->plan_seconds = now() - t0;
+                return RSP_OK;
+            }
+            rsp_config_t cfg;
+            memset(&cfg, 0, sizeof cfg);
+            cfg.base_pos[0] = p->body[k][0];
+            cfg.base_pos[1] = p->body[k][1];
+            cfg.base_pos[2] = g.body_z;
+            cfg.base_R[0] = cfg.base_R[4] = cfg.base_R[8] = 1.0;
+            memcpy(cfg.q, p->q[k], sizeof cfg.q);
+            double com[3];
+            if (rsp_model_com(p->model, p->data, &cfg, com))
+                return rsp_err_set(err, RSP_EINVAL, "zmp gait: COM failed at t = %.3f s", k * dt);
+            const double ex = p->com_x[k] - com[0], ey = -com[1];
+            worst = fmax(worst, fabs(ex));
+            if (it < P->com_iterations) {
+                p->body[k][0] += ex;
+                p->body[k][1] += ey;
+            }
         }
-        /* The table wraps angles; a motor does not: keep every joint within
-         * pi of its previous sample (the limit check sees the real angle). */
-        if (k > 0)
-            for (int j = 0; j < RSP_NUM_JOINTS; j++)
-                p->q[k][j] += 2.0 * M_PI * round((p->q[k - 1][j] - p->q[k][j]) / (2.0 * M_PI));
+        if (it == 0)
+            r->com_map_error_nominal = worst;
     }
     p->n = n;
     r->samples = n;
@@ -305,7 +344,7 @@ int rsp_zmp_plan_build(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zm
     r->steady_last = (int)floor((P->t_start + (cs + 1) * ph.cycle) / dt + 1e-9);
     if (r->steady_last > n - 1)
         r->steady_last = n - 1;
-    if ((rc = zmp_plan_check(p, P, r)))
+    if ((rc = zmp_plan_check(p, P, r, err)))
         return rc;
     p->feasible = r->feasible;
     r->plan_seconds = now() - t0;

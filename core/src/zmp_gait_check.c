@@ -52,12 +52,12 @@ static void joints_at(const rsp_zmp_plan_t *p, double t, double q[RSP_NUM_JOINTS
         q[j] = p->q[k][j] + f * (p->q[k + 1][j] - p->q[k][j]);
 }
 
-int zmp_plan_check(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zmp_gait_report_t *r)
+int zmp_plan_check(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zmp_gait_report_t *r, rsp_err_t *err)
 {
     const rsp_model_t *m = p->model;
     const int n = p->n, k0 = r->steady_first, k1 = r->steady_last;
     if (n < 3)
-        return RSP_EINVAL;
+        return rsp_err_set(err, RSP_EINVAL, "zmp gait: a plan of %d samples is too short to check", n);
     r->feasible = 1;
     r->min_clearance = r->min_zmp_margin = r->min_zmp_margin_steady = INFINITY;
     for (int k = 0; k < n; k++) {
@@ -68,7 +68,7 @@ int zmp_plan_check(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zmp_ga
                 defect(r, "%s joint limit exceeded at t = %.3f s", rsp_limb_name((rsp_limb_t)l), p->t[k]);
         rsp_collision_report_t cr;
         if (rsp_config_collision_report(m, cfg.q, &cr))
-            return RSP_EINVAL;
+            return rsp_err_set(err, RSP_EINVAL, "zmp gait: non-finite joints at t = %.3f s", p->t[k]);
         const double clr = fmin(cr.min_limb_limb, fmin(cr.min_limb_body, cr.min_intra_limb));
         r->min_clearance = fmin(r->min_clearance, clr);
         if (!(clr > P->legs.coll_margin)) {
@@ -86,7 +86,8 @@ int zmp_plan_check(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zmp_ga
         rsp_smoothness_report_t sm;
         if (rsp_check_joint_path(m, (rsp_limb_t)l, (const double(*)[RSP_LIMB_JOINTS])p->leg, n, NULL,
                                  &P->legs.smooth, &sm))
-            return RSP_EINVAL;
+            return rsp_err_set(err, RSP_EINVAL, "zmp gait: the smoothness check rejected its parameters or "
+                               "the %s path", rsp_limb_name((rsp_limb_t)l));
         if (!sm.ok)
             defect(r, "%s joint path not smooth at t = %.3f s: %s", rsp_limb_name((rsp_limb_t)l),
                    p->t[sm.first_bad_index], sm.reason);
@@ -107,8 +108,12 @@ int zmp_plan_check(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zmp_ga
         c3[1] = c3[2];
         config_at(p, k + 1, &c3[2]);
         double z[2], com[3];
-        if (rsp_true_zmp(m, p->zw, c3, p->dt, z, com))
-            return RSP_EINVAL;
+        if (rsp_true_zmp(m, p->zw, c3, p->dt, z, com)) {
+            /* inputs are finite here, so the total vertical force is not
+             * positive: the motion would lift the robot off the ground */
+            defect(r, "no upward ground force at t = %.3f s (the legs accelerate down faster than g)", p->t[k]);
+            continue;
+        }
         p->zmp_true[k][0] = z[0];
         p->zmp_true[k][1] = z[1];
         const double ex = z[0] - p->zmp_pm[k], ey = z[1]; /* the cart-table ZMP's y is 0 */

@@ -83,7 +83,9 @@ struct rsp_zmp_plan {
 };
 
 /* The checks and statistics of rsp_zmp_gait.h over samples 0..n-1; fills
- * the verdict part of the report. Returns 0 (verdict in r) or RSP_EINVAL. */
-int zmp_plan_check(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zmp_gait_report_t *r);
+ * the verdict part of the report. Returns 0 (verdict in r) or RSP_EINVAL
+ * (a check could not run; named in err). */
+int zmp_plan_check(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zmp_gait_report_t *r,
+                   rsp_err_t *err);
 
 #endif

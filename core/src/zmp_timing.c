@@ -32,7 +32,11 @@ void rsp_zmp_timing_default(rsp_zmp_timing_t *t, rsp_zmp_timing_rule_t rule)
     t->step_speed = 0.5;
     t->min_swing = 0.75;
     t->hold = 1.0;
-    t->c = 2.0;
+    /* Calibrated (rsp-figures zmp --calibrate; docs/zmp.md) so that the
+     * two-at-a-time gait's minimum need on our model is the paper's
+     * 1.1 rad/s (Fig. 7); the minimum then falls at L = 0.11 m, against the
+     * paper's ~0.1 m, which is the check. */
+    t->c = RSP_ZMP_SQRT_C_DEFAULT;
     t->k = 0.5;
     t->share = 0.3;
 }

@@ -36,7 +36,11 @@
  * is not), and inverted by bisection on its piecewise-linear interpolation;
  * the COB's y is -off_y(b), its z fixed, its yaw 0. The real plan differs
  * from the nominal motion (the swing feet lift and lower vertically), which
- * is why its true ZMP is checked.
+ * is why its true ZMP is checked. Beyond the paper, com_iterations fixed-
+ * point corrections then move the COB by the difference between the preview
+ * COM and the plan's own whole-body COM (rsp_model_com) at every sample, so
+ * the plan's COM follows the preview's (the map's error is reported before
+ * and after).
  *
  * Legs: every foot's link-6 yaw follows the IK table's yaw law at its J7
  * position (rsp_yaw_law_eval_limb), pitch and roll 0 (the foot stays
@@ -80,10 +84,17 @@ typedef struct rsp_zmp_gait_params {
     int cycles;                   /* 1..10000 (default 4) */
     double t_start, t_stop;       /* standing before and after, s (default 1.6 each) */
     double zmp_margin;            /* true ZMP at least this inside the support, m (default 0) */
+    int com_iterations;           /* COB corrections by the plan's own COM, 0..10 (default 0:
+                                     the paper's nominal map alone; 2 brings the ZMP bias
+                                     under 1 mm but the need up by ~20 %, docs/zmp.md) */
 } rsp_zmp_gait_params_t;
 
-/* Defaults as above: family RSP_IK_PAPER_8TH_FAMILY, H 0.06, ground_z
- * -0.70, v_max 1, L 0.2, timing RSP_ZMP_TIMING_SQRT (rsp_zmp_timing_default). */
+/* Defaults as above: family RSP_IK_PAPER_3RD_FAMILY (our family 6, the one
+ * holding the nominal stance N1, whose table and yaw law are the "in-house
+ * IK table" the paper's stance legs come from; family 3's yaw law reaches
+ * only x in [0.48, 0.66] at y -0.45, z -0.70, too little for a trot), H 0.06,
+ * ground_z -0.70, v_max 1, L 0.1, timing RSP_ZMP_TIMING_SQRT
+ * (rsp_zmp_timing_default). */
 void rsp_zmp_gait_params_default(rsp_zmp_gait_params_t *p);
 
 typedef struct rsp_zmp_gait_report {
@@ -102,7 +113,8 @@ typedef struct rsp_zmp_gait_report {
     double peak_time;             /* plan time of the steady peak, s */
     double map_min_slope;         /* min dCOM_x/dCOB_x of the nominal map (> 0: monotonic) */
     double map_off_min, map_off_max; /* COM_x - COB_x over the nominal motion, m */
-    double com_map_error;         /* max |COM of the plan - preview COM| (x), m */
+    double com_map_error_nominal; /* max |COM - preview COM| (x) with the nominal map alone, m */
+    double com_map_error;         /* the same after the corrections, m */
     double preview_error;         /* max |cart-table ZMP - reference| during swings, m */
     double zmp_bias[2], zmp_std[2]; /* true - cart-table ZMP over the steady cycle (x, y), m */
     double zmp_err_max;           /* max |true - cart-table| (x, y) over the plan, m */

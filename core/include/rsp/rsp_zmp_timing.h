@@ -44,9 +44,15 @@ typedef struct rsp_zmp_timing {
     double share;         /* f */
 } rsp_zmp_timing_t;
 
+/* The SQRT rule's time constant, calibrated on our model (family 6, H
+ * 0.06 m, the gait defaults of rsp_zmp_gait.h) so that the minimum need over
+ * step lengths 0.02..0.34 m is the paper's 1.1 rad/s (Fig. 7); test_zmp_sweep
+ * re-checks it. */
+#define RSP_ZMP_SQRT_C_DEFAULT 3.698
 /* Defaults of each rule (H 0.06 m): FIXED 1.0 s / 0.5 s / 0.3; FOOT_SPEED
- * as Drake; SQRT c = 2.0 s/sqrt(m), k = 0.5, f = 0.3 (c is to be calibrated
- * against the paper's Fig. 7 minimum; k and f are checked, not fitted). */
+ * as Drake; SQRT c = RSP_ZMP_SQRT_C_DEFAULT s/sqrt(m), k = 0.5, f = 0.3 (only
+ * c is calibrated, against the paper's Fig. 7 minimum; k and f are the
+ * zmp-timing.md recommendation, checked, not fitted). */
 void rsp_zmp_timing_default(rsp_zmp_timing_t *t, rsp_zmp_timing_rule_t rule);
 
 /* Name ("fixed", "foot-speed", "sqrt") and parse. */
