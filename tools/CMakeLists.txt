@@ -1,6 +1,6 @@
 # Command-line tools: each tools/rsp-NAME/ directory's *.c files form one binary rsp-NAME.
 file(GLOB RSP_TOOL_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/rsp-*)
-add_library(rsp_cli STATIC cli_args.c json_out.c vi_paths.c)
+add_library(rsp_cli STATIC cli_args.c json_out.c trajectory_csv.c vi_paths.c)
 target_include_directories(rsp_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rsp_cli PUBLIC rsp_core)
 foreach(dir ${RSP_TOOL_DIRS})

@@ -58,9 +58,10 @@ int rsp_zmp_plan_create(const rsp_model_t *model, const rsp_ik_table_t *table, i
     p->zmp_ref = malloc(sizeof *p->zmp_ref * n);
     p->zmp_true = malloc(sizeof *p->zmp_true * n);
     p->leg = malloc(sizeof *p->leg * n);
+    p->aux = malloc(sizeof *p->aux * n);
     int rc = RSP_OK;
     if (!p->t || !p->body || !p->q || !p->phase || !p->stance || !p->com_x || !p->com_v || !p->zmp_pm ||
-        !p->zmp_ref || !p->zmp_true || !p->leg)
+        !p->zmp_ref || !p->zmp_true || !p->leg || !p->aux)
         rc = rsp_err_set(err, RSP_ENOMEM, "zmp plan: out of memory for %d samples", capacity);
     if (!rc)
         rc = rsp_data_create(model, &p->data, err);
@@ -89,6 +90,7 @@ void rsp_zmp_plan_destroy(rsp_zmp_plan_t *p)
     free(p->zmp_ref);
     free(p->zmp_true);
     free(p->leg);
+    free(p->aux);
     rsp_data_destroy(p->data);
     rsp_zmp_work_destroy(p->zw);
     free(p);
@@ -304,8 +306,12 @@ int rsp_zmp_plan_build(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zm
         p->body[k][1] = -off[1];
         p->zmp_true[k][0] = p->zmp_true[k][1] = NAN;
     }
+    double sens = 0.7, sxy = 0.0, sxx = 0.0;
     for (int it = 0; it <= P->com_iterations; it++) {
         double worst = 0.0;
+        if (it > 1 && sxx > 0.0 && sxy / sxx > 0.2 && sxy / sxx < 1.5)
+            sens = sxy / sxx;
+        sxy = sxx = 0.0;
         for (int k = 0; k < n; k++) {
             int limb = 0;
             if (solve_joints(p, &g, P, k, &limb, &e)) {
@@ -328,9 +334,22 @@ int rsp_zmp_plan_build(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zm
                 return rsp_err_set(err, RSP_EINVAL, "zmp gait: COM failed at t = %.3f s", k * dt);
             const double ex = p->com_x[k] - com[0], ey = -com[1];
             worst = fmax(worst, fabs(ex));
+            if (it > 0) {
+                const double db = p->body[k][0] - p->aux[k][0], dc = com[0] - p->aux[k][1];
+                sxy += db * dc;
+                sxx += db * db;
+            }
             if (it < P->com_iterations) {
-                p->body[k][0] += ex;
-                p->body[k][1] += ey;
+                /* A Newton step with one sensitivity dCOM/dCOB (feet
+                 * fixed) for the whole plan, so the correction stays as
+                 * smooth as the error (per-sample secants add noise that the
+                 * true ZMP's second differences amplify): first the share of
+                 * the mass that moves with the body, 0.7, then the least-
+                 * squares secant of the last two iterations. */
+                p->aux[k][0] = p->body[k][0];
+                p->aux[k][1] = com[0];
+                p->body[k][0] += ex / sens;
+                p->body[k][1] += ey / sens;
             }
         }
         if (it == 0)

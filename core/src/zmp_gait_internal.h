@@ -76,6 +76,7 @@ struct rsp_zmp_plan {
     unsigned *stance;
     double *com_x, *com_v, *zmp_pm, *zmp_ref, (*zmp_true)[2];
     double (*leg)[RSP_LIMB_JOINTS]; /* one leg's path for the smoothness check */
+    double (*aux)[2];             /* COB x and COM x of the last COM correction */
     rsp_data_t *data;
     rsp_zmp_work_t *zw;
     zmp_map_t map;
