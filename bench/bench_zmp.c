@@ -4,7 +4,6 @@
  * (L 0.11 m, 4 cycles), and one need sweep over 0.02..0.34 m (Fig. 7).
  * The gains and one preview step are timed by bench_preview. */
 #include "rsp/rsp_zmp_sweep.h"
-#include "support/default_model.h"
 #include "support/gait_table.h"
 
 #include <math.h>
@@ -12,7 +11,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
-#include <unistd.h>
 
 static double now(void)
 {
@@ -29,13 +27,11 @@ static int cmp(const void *a, const void *b)
 
 int main(void)
 {
-    rsp_model_t *m = test_default_model();
-    char dir[] = "/tmp/rsp_bench_zmp_XXXXXX";
-    if (!m || !mkdtemp(dir))
+    test_gait_fixture_t fx;
+    if (test_gait_fixture_open(&fx))
         return 1;
-    rsp_ik_table_t *T = test_gait_table(m, dir);
-    if (!T)
-        return 1;
+    rsp_model_t *m = fx.model;
+    rsp_ik_table_t *T = fx.table;
     rsp_err_t err;
     rsp_zmp_plan_t *p = NULL;
     if (rsp_zmp_plan_create(m, T, 40000, &p, &err)) {
@@ -84,11 +80,6 @@ int main(void)
     printf("bench_zmp: need sweep of %d step lengths %.2f s; minimum need %.3f rad/s at L %.2f m\n", n, ts,
            k >= 0 ? s[k].need : NAN, k >= 0 ? s[k].step_length : NAN);
     rsp_zmp_plan_destroy(p);
-    rsp_ik_table_close(T);
-    char path[4200];
-    snprintf(path, sizeof path, "%s/ik_family6.rspt", dir);
-    unlink(path);
-    rmdir(dir);
-    rsp_model_destroy(m);
+    test_gait_fixture_close(&fx);
     return 0;
 }

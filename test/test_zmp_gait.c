@@ -9,12 +9,10 @@
 #include "rsp/rsp_zmp_gait.h"
 #include "rsp/rsp_zmp_reference.h"
 #include "rsp_test.h"
-#include "support/default_model.h"
 #include "support/gait_table.h"
 
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
 static void sole_world(const rsp_model_t *m, const double body[2], double body_z, const double *q, int l,
                        double out[3], double axis[3])
@@ -31,13 +29,12 @@ static void sole_world(const rsp_model_t *m, const double body[2], double body_z
 
 int main(void)
 {
-    rsp_model_t *m = test_default_model();
-    char dir[] = "/tmp/rsp_test_zmp_gait_XXXXXX";
-    CHECK(m != NULL && mkdtemp(dir) != NULL);
-    rsp_ik_table_t *T = m ? test_gait_table(m, dir) : NULL;
-    CHECK(T != NULL);
-    if (!T)
+    test_gait_fixture_t fx;
+    CHECK(test_gait_fixture_open(&fx) == 0);
+    if (!fx.table)
         return rsp_test_finish("test_zmp_gait");
+    rsp_model_t *m = fx.model;
+    rsp_ik_table_t *T = fx.table;
     rsp_err_t err;
     rsp_zmp_plan_t *p = NULL;
     CHECK_EQ_INT(rsp_zmp_plan_create(m, T, 20000, &p, &err), 0);
@@ -225,11 +222,6 @@ int main(void)
     CHECK_EQ_INT(rsp_zmp_plan_create(NULL, T, 1000, &small, &err), RSP_EINVAL);
 
     rsp_zmp_plan_destroy(p);
-    rsp_ik_table_close(T);
-    char path[4200];
-    snprintf(path, sizeof path, "%s/ik_family6.rspt", dir);
-    unlink(path);
-    rmdir(dir);
-    rsp_model_destroy(m);
+    test_gait_fixture_close(&fx);
     return rsp_test_finish("test_zmp_gait");
 }

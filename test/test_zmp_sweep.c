@@ -6,12 +6,10 @@
  * the paper's 1.1 rad/s, and the crossover windows are found exactly. */
 #include "rsp/rsp_zmp_sweep.h"
 #include "rsp_test.h"
-#include "support/default_model.h"
 #include "support/gait_table.h"
 
 #include <stdio.h>
 #include <string.h>
-#include <unistd.h>
 
 static void windows_logic(void)
 {
@@ -45,13 +43,12 @@ static void windows_logic(void)
 int main(void)
 {
     windows_logic();
-    rsp_model_t *m = test_default_model();
-    char dir[] = "/tmp/rsp_test_zmp_sweep_XXXXXX";
-    CHECK(m != NULL && mkdtemp(dir) != NULL);
-    rsp_ik_table_t *T = m ? test_gait_table(m, dir) : NULL;
-    CHECK(T != NULL);
-    if (!T)
+    test_gait_fixture_t fx;
+    CHECK(test_gait_fixture_open(&fx) == 0);
+    if (!fx.table)
         return rsp_test_finish("test_zmp_sweep");
+    rsp_model_t *m = fx.model;
+    rsp_ik_table_t *T = fx.table;
     rsp_err_t err;
     rsp_zmp_plan_t *p = NULL;
     CHECK_EQ_INT(rsp_zmp_plan_create(m, T, 40000, &p, &err), 0);
@@ -102,11 +99,6 @@ int main(void)
     CHECK_EQ_INT(rsp_zmp_need_sweep(p, &P, L, 0, s, &err), RSP_EINVAL);
 
     rsp_zmp_plan_destroy(p);
-    rsp_ik_table_close(T);
-    char path[4200];
-    snprintf(path, sizeof path, "%s/ik_family6.rspt", dir);
-    unlink(path);
-    rmdir(dir);
-    rsp_model_destroy(m);
+    test_gait_fixture_close(&fx);
     return rsp_test_finish("test_zmp_sweep");
 }

@@ -1,7 +1,12 @@
 /* See gait_table.h. */
 #include "gait_table.h"
 
+#include "default_model.h"
+
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
 
 rsp_ik_table_t *test_gait_table(const rsp_model_t *m, const char *dir)
 {
@@ -27,4 +32,31 @@ rsp_ik_table_t *test_gait_table(const rsp_model_t *m, const char *dir)
         return NULL;
     }
     return t;
+}
+
+int test_gait_fixture_open(test_gait_fixture_t *f)
+{
+    memset(f, 0, sizeof *f);
+    snprintf(f->dir, sizeof f->dir, "/tmp/rsp_gait_fixture_XXXXXX");
+    f->model = test_default_model();
+    if (!f->model || !mkdtemp(f->dir)) {
+        fprintf(stderr, "gait fixture: no model or no temporary directory\n");
+        f->dir[0] = 0;
+        return -1;
+    }
+    f->table = test_gait_table(f->model, f->dir);
+    return f->table ? 0 : -1;
+}
+
+void test_gait_fixture_close(test_gait_fixture_t *f)
+{
+    rsp_ik_table_close(f->table);
+    if (f->dir[0]) {
+        char path[128];
+        snprintf(path, sizeof path, "%s/ik_family6.rspt", f->dir);
+        unlink(path);
+        rmdir(f->dir);
+    }
+    rsp_model_destroy(f->model);
+    memset(f, 0, sizeof *f);
 }

@@ -12,4 +12,14 @@
  * failure (printed). */
 rsp_ik_table_t *test_gait_table(const rsp_model_t *m, const char *dir);
 
+/* The default model and that table in a fresh temporary directory, and
+ * their removal. open returns 0, or -1 after printing why. */
+typedef struct test_gait_fixture {
+    rsp_model_t *model;
+    rsp_ik_table_t *table;
+    char dir[64];
+} test_gait_fixture_t;
+int test_gait_fixture_open(test_gait_fixture_t *f);
+void test_gait_fixture_close(test_gait_fixture_t *f);
+
 #endif

@@ -1,11 +1,9 @@
 /* rsp-figures crawl: the paper's Fig. 8 (crawl gait speed vs step length for
  * two IK families x two step heights) and its table of methods (sec. III.B-C)
  * on our model, as CSV, a markdown table and PNGs drawn by gnuplot. */
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
-#include <sys/stat.h>
 
 #include "cli_args.h"
 #include "commands.h"
@@ -41,15 +39,6 @@ typedef struct row {
     int feasible;
     rsp_crawl_report_t r;
 } row_t;
-
-static int ensure_dir(const char *d)
-{
-    if (mkdir(d, 0755) == 0 || errno == EEXIST) {
-        struct stat st;
-        return (stat(d, &st) == 0 && S_ISDIR(st.st_mode)) ? 0 : -1;
-    }
-    return -1;
-}
 
 /* Open the VI table of (family, H): from tables_dir, else build into out_dir. */
 static int get_table(const rsp_model_t *m, const char *tables_dir, const char *out_dir, int family, double H,
@@ -213,7 +202,7 @@ int figures_crawl(int argc, char **argv)
         cli_error(PROG, "--out DIR is required (see --help)");
         return CLI_EXIT_USAGE;
     }
-    if (ensure_dir(out)) {
+    if (figures_ensure_dir(out)) {
         cli_error(PROG, "cannot create the directory %s", out);
         return 1;
     }

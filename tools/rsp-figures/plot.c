@@ -1,12 +1,15 @@
 /* gnuplot runner (plot.h): fork + execvp, so no path is ever parsed by a
- * shell; the PNGs come from gnuplot's pngcairo terminal. */
+ * shell; the PNGs come from gnuplot's pngcairo terminal. Also the output
+ * directory and the progress clock. */
 #include "plot.h"
 
 #include "cli_args.h"
 
 #include <errno.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 int plot_run_gnuplot(const char *prog, const char *script)
@@ -33,4 +36,20 @@ int plot_run_gnuplot(const char *prog, const char *script)
         return -1;
     }
     return 0;
+}
+
+int figures_ensure_dir(const char *d)
+{
+    if (mkdir(d, 0755) == 0 || errno == EEXIST) {
+        struct stat st;
+        return (stat(d, &st) == 0 && S_ISDIR(st.st_mode)) ? 0 : -1;
+    }
+    return -1;
+}
+
+double figures_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }

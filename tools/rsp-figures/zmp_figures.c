@@ -1,0 +1,256 @@
+/* rsp-figures zmp: the paper's Fig. 7 (the joint speed the two-at-a-time
+ * gait needs vs its step length, Ha & Byl sec. III.A) on our model, for each
+ * timing rule of rsp_zmp_timing.h, as CSV and a PNG drawn by gnuplot; with
+ * --calibrate also the SQRT rule's time constant fitted to the paper's
+ * 1.1 rad/s minimum (rsp_zmp_calibrate_sqrt). */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "cli_args.h"
+#include "commands.h"
+#include "plot.h"
+#include "rsp/rsp_crawl.h"
+#include "zmp_common.h"
+
+static const char *PROG = "rsp-figures zmp";
+
+static void usage(FILE *o)
+{
+    fprintf(o,
+            "usage: rsp-figures zmp --out DIR [--tables DIR] [--quick] [--calibrate]\n"
+            "  Fig. 7: the largest joint speed of the two-at-a-time gait's steady cycle\n"
+            "  (family 6, the paper's 3rd; H 6 cm) vs step length L = 0.02..0.34 m, step\n"
+            "  0.01 m (--quick: 0.04 m), for each timing rule (fixed, foot-speed, sqrt;\n"
+            "  rsp_zmp_timing.h defaults), and per rule the minimum need and its L (the\n"
+            "  feasibility threshold) next to the paper's 1.1 rad/s at about 0.1 m.\n"
+            "  The IK table is DIR/ik_family6.rspt of --tables (default tables/default).\n"
+            "  --calibrate: also fit the sqrt rule's c to a 1.1 rad/s minimum (c in [2, 6],\n"
+            "  relative tolerance 1e-4, the same L grid), next to the built-in %.3f.\n"
+            "  Writes DIR/fig7_need_vs_step.{csv,png}.\n"
+            "  Exit status: 0 ok, 1 failure, 2 bad arguments.\n",
+            RSP_ZMP_SQRT_C_DEFAULT);
+}
+
+static const rsp_zmp_timing_rule_t RULES[3] = {RSP_ZMP_TIMING_FIXED, RSP_ZMP_TIMING_FOOT_SPEED,
+                                               RSP_ZMP_TIMING_SQRT};
+
+/* A finite value, or an empty CSV field. */
+static void csv_num(FILE *f, const char *fmt, double v)
+{
+    fputc(',', f);
+    if (isfinite(v))
+        fprintf(f, fmt, v);
+}
+
+/* A CSV string field, quoted ("" for a quote). */
+static void csv_str(FILE *f, const char *s)
+{
+    fputs(",\"", f);
+    for (; *s; s++) {
+        if (*s == '"')
+            fputc('"', f);
+        fputc(*s == '\n' ? ' ' : *s, f);
+    }
+    fputc('"', f);
+}
+
+static int write_csv(const char *path, rsp_zmp_sweep_point_t (*pts)[ZMP_GRID_MAX], int n)
+{
+    FILE *f = fopen(path, "w");
+    if (!f)
+        return -1;
+    fprintf(f, "rule,step_length_m,feasible,need_rad_s,need_whole_rad_s,speed_mps,speed_ftmin,t_swing_s,"
+               "t_transfer_s,t_lift_s,zmp_bias_x_m,zmp_std_x_m,min_zmp_margin_m,reason\n");
+    for (int r = 0; r < 3; r++)
+        for (int i = 0; i < n; i++) {
+            const rsp_zmp_sweep_point_t *p = &pts[r][i];
+            const int ok = p->feasible;
+            fprintf(f, "%s,%.3f,%d", rsp_zmp_timing_name(RULES[r]), p->step_length, ok);
+            csv_num(f, "%.6f", ok ? p->need : NAN);
+            csv_num(f, "%.6f", ok ? p->need_whole : NAN);
+            csv_num(f, "%.8f", p->speed_mps);
+            csv_num(f, "%.6f", p->speed_mps * RSP_FTMIN_PER_MPS);
+            csv_num(f, "%.6f", p->phases.t_swing);
+            csv_num(f, "%.6f", p->phases.t_transfer);
+            csv_num(f, "%.6f", p->phases.t_lift);
+            csv_num(f, "%.6f", ok ? p->zmp_bias_x : NAN);
+            csv_num(f, "%.6f", ok ? p->zmp_std_x : NAN);
+            csv_num(f, "%.6f", ok ? p->min_zmp_margin : NAN);
+            csv_str(f, ok ? "" : p->reason);
+            fputc('\n', f);
+        }
+    return fclose(f) != 0 ? -1 : 0;
+}
+
+static int write_png(const char *out, const char *csv, char desc[3][256])
+{
+    char png[4200], gp[4200];
+    snprintf(png, sizeof png, "%s/fig7_need_vs_step.png", out);
+    snprintf(gp, sizeof gp, "%s/fig7_need_vs_step.gp", out);
+    FILE *f = fopen(gp, "w");
+    if (!f)
+        return -1;
+    static const char *style[3] = {"lw 2 pt 7", "lw 2 pt 5 dt 2", "lw 3 pt 9"};
+    fprintf(f,
+            "set terminal pngcairo size 1000,650 font 'Sans,11'\n"
+            "set output '%s'\n"
+            "set datafile separator ','\n"
+            "set title 'Two-at-a-time gait: required joint speed vs step length (family 6, H 6 cm; Ha and Byl "
+            "Fig. 7)'\n"
+            "set xlabel 'step length L (m)'\n"
+            "set ylabel 'required joint speed, steady cycle (rad/s)'\n"
+            "set grid\nset key outside below\n"
+            "set xrange [0:0.36]\nset yrange [0:*]\n"
+            "$paper << EOD\n%.2f,%.2f\nEOD\n"
+            "plot ",
+            png, ZMP_PAPER_MIN_L, ZMP_PAPER_MIN_NEED);
+    for (int r = 0; r < 3; r++)
+        fprintf(f, "'%s' using (strcol(1) eq '%s' && $3==1 ? $2 : 1/0):4 with linespoints %s title '%s', \\\n     ",
+                csv, rsp_zmp_timing_name(RULES[r]), style[r], desc[r]);
+    fprintf(f, "$paper using 1:2 with points pt 3 ps 3 lw 2 lc rgb 'black' title "
+               "'paper (Ha and Byl, its robot): minimum 1.1 rad/s at about 0.1 m'\n");
+    if (fclose(f) != 0)
+        return -1;
+    return plot_run_gnuplot(PROG, gp);
+}
+
+int figures_zmp(int argc, char **argv)
+{
+    const char *out = NULL, *tables = "tables/default";
+    int quick = 0, calibrate = 0;
+    for (int i = 1; i < argc;) {
+        const char *a = argv[i];
+        if (cli_is_flag(a, "--help") || cli_is_flag(a, "-h")) {
+            usage(stdout);
+            return 0;
+        } else if (cli_is_flag(a, "--out") || cli_is_flag(a, "--tables")) {
+            const char *v;
+            if (cli_take_string(PROG, argc, argv, &i, &v))
+                return CLI_EXIT_USAGE;
+            if (!v[0] || strlen(v) > 3000) {
+                cli_error(PROG, "%s expects a directory", a);
+                return CLI_EXIT_USAGE;
+            }
+            if (!strcmp(a, "--out"))
+                out = v;
+            else
+                tables = v;
+        } else if (cli_is_flag(a, "--quick")) {
+            quick = 1;
+            i++;
+        } else if (cli_is_flag(a, "--calibrate")) {
+            calibrate = 1;
+            i++;
+        } else {
+            cli_error(PROG, "unknown argument '%s' (see --help)", a);
+            return CLI_EXIT_USAGE;
+        }
+    }
+    if (!out) {
+        cli_error(PROG, "--out DIR is required (see --help)");
+        return CLI_EXIT_USAGE;
+    }
+    if (figures_ensure_dir(out)) {
+        cli_error(PROG, "cannot create the directory %s", out);
+        return 1;
+    }
+    double L[ZMP_GRID_MAX], step;
+    const int n = zmp_grid(quick, L, &step);
+    rsp_zmp_gait_params_t P[3];
+    char desc[3][256];
+    int cap = 0;
+    rsp_err_t err;
+    for (int r = 0; r < 3; r++) {
+        zmp_base_params(&P[r], RULES[r]);
+        rsp_zmp_timing_describe(&P[r].timing, desc[r], sizeof desc[r]);
+        int c = 0;
+        if (zmp_capacity(&P[r], L, n, &c, &err)) {
+            cli_error(PROG, "%s", err.message);
+            return 1;
+        }
+        if (c > cap)
+            cap = c;
+    }
+    rsp_zmp_gait_params_t Pcal = P[2];
+    if (calibrate) { /* the largest c of the bracket gives the longest plans */
+        Pcal.timing.c = 6.0;
+        int c = 0;
+        if (zmp_capacity(&Pcal, L, n, &c, &err)) {
+            cli_error(PROG, "%s", err.message);
+            return 1;
+        }
+        if (c > cap)
+            cap = c;
+        Pcal.timing.c = P[2].timing.c;
+    }
+    rsp_model_t *m = cli_default_model(PROG);
+    if (!m)
+        return 1;
+    rsp_ik_table_t *T = zmp_open_table(PROG, m, tables, P[0].legs.family);
+    rsp_zmp_plan_t *plan = NULL;
+    int status = 0;
+    if (!T)
+        status = 1;
+    else if (rsp_zmp_plan_create(m, T, cap, &plan, &err)) {
+        cli_error(PROG, "%s", err.message);
+        status = 1;
+    }
+    static rsp_zmp_sweep_point_t pts[3][ZMP_GRID_MAX];
+    for (int r = 0; r < 3 && !status; r++)
+        if (zmp_sweep(PROG, plan, &P[r], L, n, pts[r]))
+            status = 1;
+    char csv[4200];
+    snprintf(csv, sizeof csv, "%s/fig7_need_vs_step.csv", out);
+    if (!status && write_csv(csv, pts, n)) {
+        cli_error(PROG, "cannot write %s", csv);
+        status = 1;
+    }
+    if (!status && write_png(out, csv, desc))
+        status = 1;
+    if (!status) {
+        printf("Fig. 7, two-at-a-time gait on our model: family %d, H %.3f m, L %.2f..%.2f m step %.2f m "
+               "(%d lengths)\n",
+               P[0].legs.family, P[0].legs.step_height, L[0], L[n - 1], step, n);
+        printf("need = largest joint speed of the steady (middle) cycle; the paper: minimum %.1f rad/s at about "
+               "%.1f m\n",
+               ZMP_PAPER_MIN_NEED, ZMP_PAPER_MIN_L);
+        for (int r = 0; r < 3; r++) {
+            int feas = 0;
+            for (int i = 0; i < n; i++)
+                feas += pts[r][i].feasible;
+            const int k = rsp_zmp_min_need(pts[r], n);
+            printf("%-10s %s\n", rsp_zmp_timing_name(RULES[r]), desc[r]);
+            if (k < 0)
+                printf("           no step length feasible (%d of %d); L %.2f m: %s\n", feas, n, L[0],
+                       pts[r][0].reason);
+            else
+                printf("           minimum need %.3f rad/s at L %.2f m (threshold; paper %.1f at about %.1f m); "
+                       "there %.2f ft/min (%.4f m/s); feasible at %d of %d lengths\n",
+                       pts[r][k].need, pts[r][k].step_length, ZMP_PAPER_MIN_NEED, ZMP_PAPER_MIN_L,
+                       pts[r][k].speed_mps * RSP_FTMIN_PER_MPS, pts[r][k].speed_mps, feas, n);
+        }
+    }
+    if (!status && calibrate) {
+        static rsp_zmp_sweep_point_t cal[ZMP_GRID_MAX];
+        double c = NAN;
+        const double t0 = figures_now();
+        if (rsp_zmp_calibrate_sqrt(plan, &Pcal, L, n, ZMP_PAPER_MIN_NEED, 2.0, 6.0, 1e-4, &c, cal, &err)) {
+            cli_error(PROG, "calibration: %s", err.message);
+            status = 1;
+        } else {
+            const int k = rsp_zmp_min_need(cal, n);
+            fprintf(stderr, "%s: calibration: %.1f s\n", PROG, figures_now() - t0);
+            printf("calibrated sqrt rule (target %.1f rad/s, c in [2, 6], rel_tol 1e-4, this L grid): c = %.4f "
+                   "s/sqrt(m), built-in RSP_ZMP_SQRT_C_DEFAULT = %.3f; minimum need %.4f rad/s at L %.2f m\n",
+                   ZMP_PAPER_MIN_NEED, c, RSP_ZMP_SQRT_C_DEFAULT, k < 0 ? NAN : cal[k].need,
+                   k < 0 ? NAN : cal[k].step_length);
+        }
+    }
+    if (!status)
+        printf("wrote %s/fig7_need_vs_step.{csv,png}\n", out);
+    rsp_zmp_plan_destroy(plan);
+    rsp_ik_table_close(T);
+    rsp_model_destroy(m);
+    return status;
+}

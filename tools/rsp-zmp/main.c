@@ -1,0 +1,469 @@
+/* rsp-zmp: plan the two-at-a-time (trot-walk) ZMP gait and report its
+ * timing, speed, joint-speed need and ZMP checks (Ha & Byl sec. II.B,
+ * sec. III.A; rsp_zmp_gait.h, rsp_zmp_sweep.h).
+ *   rsp-zmp --vmax V [--step-length L] [--timing fixed|foot-speed|sqrt]
+ *           [--step-height H] [--family F] [--tables DIR] [--cycles N]
+ *           [--com-iterations K] [--json] [--trajectory-out FILE.csv] [--dt DT]
+ * Without --step-length the fastest step length of a need sweep over
+ * 0.02..0.40 m whose need is at most V is planned.
+ * Exit codes: 0 feasible and within the limit, 1 no feasible plan within the
+ * limit or runtime failure, 2 bad arguments. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+
+#include "cli_args.h"
+#include "json_out.h"
+#include "rsp/rsp_ik_table.h"
+#include "rsp/rsp_model.h"
+#include "rsp/rsp_zmp_gait.h"
+#include "rsp/rsp_zmp_sweep.h"
+#include "rsp/rsp_zmp_timing.h"
+#include "trajectory_csv.h"
+
+static const char *PROG = "rsp-zmp";
+
+/* The sweep's step lengths: 0.02, 0.03, ..., 0.40 m. */
+#define SWEEP_N 39
+static double sweep_length(int i) { return (2 + i) / 100.0; }
+
+static void usage(FILE *o)
+{
+    fprintf(o,
+            "usage: rsp-zmp --vmax V [--step-length L] [--timing fixed|foot-speed|sqrt]\n"
+            "               [--step-height H] [--family F] [--tables DIR] [--cycles N]\n"
+            "               [--com-iterations K] [--json] [--trajectory-out FILE.csv] [--dt DT]\n"
+            "  Plans the two-at-a-time (trot-walk) gait by ZMP preview control for joint-speed\n"
+            "  limit V (rad/s, 0.01..100) with the IK table DIR/ik_familyF.rspt (F default 6,\n"
+            "  the paper's 3rd family; DIR default tables/default, made by `make tables`),\n"
+            "  step height H (m, 0.01..0.3, default 0.06), the timing rule's defaults\n"
+            "  (default sqrt), N cycles (1..100, default 4) and K COB corrections by the\n"
+            "  plan's own COM (0..10, default 0).\n"
+            "  --step-length L (m, 0.01..1): plan at L. Without it: sweep the need (steady-cycle\n"
+            "  peak joint speed) over L = 0.02, 0.03, .., 0.40 m and plan the fastest L whose\n"
+            "  need is at most V (or say that none is feasible at V and what the gait needs).\n"
+            "  Prints feasibility, step length, phase times, speed (ft/min and m/s), peak joint\n"
+            "  speed and need, the ZMP and COM-map checks; one JSON object with --json.\n"
+            "  --trajectory-out writes the plan (only when feasible and within the limit) every\n"
+            "  DT s (default 0.01, 1e-4..0.01) from 0 to the plan's end inclusive: t, body_x,\n"
+            "  body_y, body_z, body_yaw, FR_q1..FR_q7, FL_q1.., RR_q1.., RL_q1.. (SI, world\n"
+            "  body pose, x forward).\n"
+            "  Exit status: 0 feasible and within V, 1 no feasible plan within V or failure,\n"
+            "  2 bad arguments.\n");
+}
+
+/* Samples of a plan at step length L with `cycles` cycles (rsp_zmp_plan_build's count). */
+static int plan_samples(const rsp_zmp_gait_params_t *P, double L, int cycles, double *out, rsp_err_t *err)
+{
+    rsp_zmp_phases_t ph;
+    const int rc = rsp_zmp_timing_eval(&P->timing, L, &ph, err);
+    if (rc)
+        return rc;
+    *out = floor((P->t_start + cycles * ph.cycle + P->t_stop) / P->preview.dt + 1e-9) + 1.0;
+    return 0;
+}
+
+static int sample_zmp(void *ctx, double t, double q[28], double body[4])
+{
+    return rsp_zmp_plan_sample((const rsp_zmp_plan_t *)ctx, t, q, body, NULL, NULL) ? -1 : 0;
+}
+
+/* A number; non-finite values (parts of an infeasible report never filled)
+ * are written as null on purpose when lenient, so they do not count as a
+ * writer error. */
+static void num(json_t *w, const char *key, double v, int lenient)
+{
+    if (lenient && !isfinite(v)) {
+        json_key(w, key);
+        json_null(w);
+    } else {
+        json_field_number(w, key, v);
+    }
+}
+
+static void joint_name(int j, char *buf, size_t n)
+{
+    if (j >= 0 && j < RSP_NUM_JOINTS)
+        snprintf(buf, n, "%s q%d", rsp_limb_name((rsp_limb_t)(j / RSP_LIMB_JOINTS)), j % RSP_LIMB_JOINTS + 1);
+    else
+        snprintf(buf, n, "?");
+}
+
+typedef struct sweep_info {
+    int ran;              /* the sweep chose (or failed to choose) the step length */
+    int feasible_points;  /* of SWEEP_N */
+    int best, min_i;      /* indices (-1: none) */
+    double best_need, min_need, min_need_L;
+    double seconds;
+} sweep_info_t;
+
+static void json_sweep(json_t *w, const sweep_info_t *s)
+{
+    json_key(w, "sweep");
+    json_begin_object(w);
+    json_field_number(w, "step_length_min", sweep_length(0));
+    json_field_number(w, "step_length_max", sweep_length(SWEEP_N - 1));
+    json_field_int(w, "points", SWEEP_N);
+    json_field_int(w, "feasible_points", s->feasible_points);
+    num(w, "min_need", s->min_i >= 0 ? s->min_need : NAN, 1);
+    num(w, "min_need_step_length", s->min_i >= 0 ? s->min_need_L : NAN, 1);
+    json_field_number(w, "seconds", s->seconds);
+    json_end_object(w);
+}
+
+static void json_plan(json_t *w, const rsp_zmp_gait_report_t *r, const char *traj)
+{
+    const int l = !r->feasible;
+    char jn[32];
+    json_field_bool(w, "feasible", r->feasible);
+    json_field_bool(w, "within_limit", r->within_limit);
+    if (r->reason[0])
+        json_field_string(w, "reason", r->reason);
+    else {
+        json_key(w, "reason");
+        json_null(w);
+    }
+    json_field_number(w, "step_length", r->step_length);
+    json_field_number(w, "speed_ftmin", r->speed_ftmin);
+    json_field_number(w, "speed_mps", r->speed_mps);
+    json_key(w, "phases");
+    json_begin_object(w);
+    json_field_number(w, "t_swing", r->phases.t_swing);
+    json_field_number(w, "t_transfer", r->phases.t_transfer);
+    json_field_number(w, "t_lift", r->phases.t_lift);
+    json_field_number(w, "cycle", r->phases.cycle);
+    json_end_object(w);
+    num(w, "peak_joint_velocity", l ? NAN : r->peak_joint_speed, l);
+    num(w, "need", l ? NAN : r->peak_joint_speed_steady, l);
+    if (r->feasible) {
+        joint_name(r->peak_joint, jn, sizeof jn);
+        json_field_string(w, "peak_joint", jn);
+    } else {
+        json_key(w, "peak_joint");
+        json_null(w);
+    }
+    num(w, "peak_time", l ? NAN : r->peak_time, l);
+    num(w, "z_c", r->z_c > 0.0 ? r->z_c : NAN, l);
+    json_key(w, "zmp");
+    json_begin_object(w);
+    num(w, "bias_x", r->zmp_bias[0], l);
+    num(w, "bias_y", r->zmp_bias[1], l);
+    num(w, "std_x", r->zmp_std[0], l);
+    num(w, "std_y", r->zmp_std[1], l);
+    num(w, "max_error", r->zmp_err_max, l);
+    num(w, "min_margin", r->min_zmp_margin, l);
+    num(w, "min_margin_steady", r->min_zmp_margin_steady, l);
+    num(w, "preview_error", r->preview_error, l);
+    json_end_object(w);
+    num(w, "com_map_error_nominal", r->com_map_error_nominal, l);
+    num(w, "com_map_error", r->com_map_error, l);
+    json_key(w, "map");
+    json_begin_object(w);
+    num(w, "min_slope", r->map_min_slope, l);
+    json_field_bool(w, "monotonic", r->map_min_slope > 0.0);
+    num(w, "off_min", r->map_off_min, l);
+    num(w, "off_max", r->map_off_max, l);
+    json_end_object(w);
+    num(w, "min_clearance", r->min_clearance, l);
+    num(w, "periodicity", r->periodicity, l);
+    num(w, "body_speed_max", r->body_speed_max, l);
+    num(w, "duration", r->duration, l);
+    json_field_int(w, "samples", r->samples);
+    json_field_number(w, "plan_seconds", r->plan_seconds);
+    json_field_string(w, "trajectory", traj); /* NULL: null */
+}
+
+static void human_plan(const rsp_zmp_gait_report_t *r, const char *traj, double vmax)
+{
+    char jn[32];
+    printf("  phases: swing %.3f s (lift and lower %.3f s each), transfer %.3f s, cycle %.3f s\n", r->phases.t_swing,
+           r->phases.t_lift, r->phases.t_transfer, r->phases.cycle);
+    printf("  speed %.2f ft/min (%.4f m/s)\n", r->speed_ftmin, r->speed_mps);
+    if (r->feasible) {
+        joint_name(r->peak_joint, jn, sizeof jn);
+        printf("  joint speed: peak %.3f rad/s over the plan (limit %.3f); need %.3f rad/s in the steady "
+               "cycle (%s at t = %.3f s)\n",
+               r->peak_joint_speed, vmax, r->peak_joint_speed_steady, jn, r->peak_time);
+        printf("  ZMP (true - cart-table, z_c %.4f m): bias x %.4f y %.4f m, std x %.4f y %.4f m, max %.4f m;\n"
+               "    support margin min %.4f m (steady cycle %.4f m); preview error %.2e m\n",
+               r->z_c, r->zmp_bias[0], r->zmp_bias[1], r->zmp_std[0], r->zmp_std[1], r->zmp_err_max,
+               r->min_zmp_margin, r->min_zmp_margin_steady, r->preview_error);
+        printf("  COB-to-COM map: min slope %.4f (%s), COM - COB x %.4f..%.4f m; COM error %.4f m nominal, "
+               "%.4f m after corrections\n",
+               r->map_min_slope, r->map_min_slope > 0.0 ? "monotonic" : "NOT monotonic", r->map_off_min,
+               r->map_off_max, r->com_map_error_nominal, r->com_map_error);
+        printf("  clearance %.4f m, periodicity %.2e rad, duration %.3f s (%d samples), planned in %.2f s\n",
+               r->min_clearance, r->periodicity, r->duration, r->samples, r->plan_seconds);
+    } else {
+        printf("  planned in %.2f s (%d samples before it stopped)\n", r->plan_seconds, r->samples);
+    }
+    if (r->within_limit)
+        printf("  feasible and within the limit\n");
+    else if (r->feasible)
+        printf("  feasible but NOT within the limit: %s\n", r->reason[0] ? r->reason : "peak above v_max");
+    else
+        printf("  NOT feasible: %s\n", r->reason[0] ? r->reason : "(no reason given)");
+    if (traj)
+        printf("  trajectory: %s\n", traj);
+}
+
+int main(int argc, char **argv)
+{
+    rsp_zmp_gait_params_t P;
+    rsp_zmp_gait_params_default(&P);
+    rsp_zmp_timing_rule_t rule = RSP_ZMP_TIMING_SQRT;
+    int family = P.legs.family, cycles = 4, com_iter = 0, json = 0, have_vmax = 0, have_L = 0;
+    double vmax = 0.0, L = 0.0, H = 0.06, dt = 0.01;
+    const char *tables = "tables/default", *traj = NULL;
+    for (int i = 1; i < argc;) {
+        const char *a = argv[i], *v = NULL;
+        if (cli_is_flag(a, "--help") || cli_is_flag(a, "-h")) {
+            usage(stdout);
+            return 0;
+        } else if (cli_is_flag(a, "--vmax")) {
+            if (cli_take_double_in(PROG, argc, argv, &i, &vmax, 0.01, 100.0))
+                return CLI_EXIT_USAGE;
+            have_vmax = 1;
+        } else if (cli_is_flag(a, "--step-length")) {
+            if (cli_take_double_in(PROG, argc, argv, &i, &L, 0.01, 1.0))
+                return CLI_EXIT_USAGE;
+            have_L = 1;
+        } else if (cli_is_flag(a, "--timing")) {
+            if (cli_take_string(PROG, argc, argv, &i, &v))
+                return CLI_EXIT_USAGE;
+            if (rsp_zmp_timing_from_name(v, &rule)) {
+                cli_error(PROG, "--timing expects fixed, foot-speed or sqrt, got '%s'", v);
+                return CLI_EXIT_USAGE;
+            }
+        } else if (cli_is_flag(a, "--step-height")) {
+            if (cli_take_double_in(PROG, argc, argv, &i, &H, 0.01, 0.3))
+                return CLI_EXIT_USAGE;
+        } else if (cli_is_flag(a, "--family")) {
+            if (cli_take_int_in(PROG, argc, argv, &i, &family, 1, 8))
+                return CLI_EXIT_USAGE;
+        } else if (cli_is_flag(a, "--cycles")) {
+            if (cli_take_int_in(PROG, argc, argv, &i, &cycles, 1, 100))
+                return CLI_EXIT_USAGE;
+        } else if (cli_is_flag(a, "--com-iterations")) {
+            if (cli_take_int_in(PROG, argc, argv, &i, &com_iter, 0, 10))
+                return CLI_EXIT_USAGE;
+        } else if (cli_is_flag(a, "--tables") || cli_is_flag(a, "--trajectory-out")) {
+            if (cli_take_string(PROG, argc, argv, &i, &v))
+                return CLI_EXIT_USAGE;
+            if (!v[0]) {
+                cli_error(PROG, "%s expects a path", a);
+                return CLI_EXIT_USAGE;
+            }
+            if (!strcmp(a, "--tables"))
+                tables = v;
+            else
+                traj = v;
+        } else if (cli_is_flag(a, "--dt")) {
+            if (cli_take_double_in(PROG, argc, argv, &i, &dt, 1e-4, 0.01))
+                return CLI_EXIT_USAGE;
+        } else if (cli_is_flag(a, "--json")) {
+            json = 1;
+            i++;
+        } else {
+            cli_error(PROG, "unknown argument '%s' (see --help)", a);
+            return CLI_EXIT_USAGE;
+        }
+    }
+    if (!have_vmax) {
+        cli_error(PROG, "--vmax is required (see --help)");
+        return CLI_EXIT_USAGE;
+    }
+
+    P.legs.v_max = vmax;
+    P.legs.family = family;
+    P.legs.step_height = H;
+    rsp_zmp_timing_default(&P.timing, rule);
+    P.timing.step_height = H;
+    P.cycles = cycles;
+    P.com_iterations = com_iter;
+    if (have_L)
+        P.step_length = L;
+
+    /* Samples the plan buffer must hold: the one plan, or every sweep plan
+     * (its own cycle counts) and the chosen one. */
+    rsp_err_t err;
+    rsp_err_clear(&err);
+    double need_samples = 0.0, s;
+    const int nL = have_L ? 1 : SWEEP_N;
+    for (int i = 0; i < nL; i++) {
+        const double Li = have_L ? L : sweep_length(i);
+        int c = cycles;
+        if (plan_samples(&P, Li, c, &s, &err)) {
+            cli_error(PROG, "%s", err.message);
+            return CLI_EXIT_USAGE;
+        }
+        need_samples = fmax(need_samples, s);
+        if (!have_L) {
+            if (rsp_zmp_steady_cycles(&P, Li, &c, &err) || plan_samples(&P, Li, c, &s, &err)) {
+                cli_error(PROG, "%s", err.message);
+                return CLI_EXIT_USAGE;
+            }
+            need_samples = fmax(need_samples, s);
+        }
+    }
+    if (need_samples > (double)(1 << 22)) {
+        cli_error(PROG, "the plan would need %.0f samples (at most %d); use fewer --cycles", need_samples, 1 << 22);
+        return CLI_EXIT_USAGE;
+    }
+
+    char tpath[4200];
+    if (snprintf(tpath, sizeof tpath, "%s/ik_family%d.rspt", tables, family) >= (int)sizeof tpath) {
+        cli_error(PROG, "--tables: path too long");
+        return CLI_EXIT_USAGE;
+    }
+    rsp_model_t *model = cli_default_model(PROG);
+    if (!model)
+        return 1;
+    rsp_ik_table_t *T = NULL;
+    if (rsp_ik_table_open(model, tpath, &T, &err)) {
+        cli_error(PROG, "%s\n  (build the tables with `make tables`, or `rsp-precompute ik --family %d --out %s`)",
+                  err.message, family, tpath);
+        rsp_model_destroy(model);
+        return 1;
+    }
+    if (rsp_ik_table_family(T) != family) {
+        cli_error(PROG, "%s is for family %d, not the requested family %d", tpath, rsp_ik_table_family(T), family);
+        rsp_ik_table_close(T);
+        rsp_model_destroy(model);
+        return CLI_EXIT_USAGE;
+    }
+    rsp_zmp_plan_t *plan = NULL;
+    int rc = rsp_zmp_plan_create(model, T, (int)need_samples, &plan, &err);
+
+    sweep_info_t sw;
+    memset(&sw, 0, sizeof sw);
+    sw.best = sw.min_i = -1;
+    static rsp_zmp_sweep_point_t pts[SWEEP_N];
+    if (!rc && !have_L) {
+        double Ls[SWEEP_N];
+        for (int i = 0; i < SWEEP_N; i++)
+            Ls[i] = sweep_length(i);
+        struct timespec t0, t1;
+        clock_gettime(CLOCK_MONOTONIC, &t0);
+        rc = rsp_zmp_need_sweep(plan, &P, Ls, SWEEP_N, pts, &err);
+        clock_gettime(CLOCK_MONOTONIC, &t1);
+        sw.ran = 1;
+        sw.seconds = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
+        if (!rc) {
+            for (int i = 0; i < SWEEP_N; i++)
+                sw.feasible_points += pts[i].feasible;
+            sw.best = rsp_zmp_best_at_limit(pts, SWEEP_N, vmax);
+            sw.min_i = rsp_zmp_min_need(pts, SWEEP_N);
+            if (sw.min_i >= 0) {
+                sw.min_need = pts[sw.min_i].need;
+                sw.min_need_L = pts[sw.min_i].step_length;
+            }
+            if (sw.best >= 0) {
+                sw.best_need = pts[sw.best].need;
+                P.step_length = pts[sw.best].step_length;
+            }
+        }
+    }
+    rsp_zmp_gait_report_t r;
+    memset(&r, 0, sizeof r);
+    const int have_plan = !rc && (have_L || sw.best >= 0);
+    if (have_plan)
+        rc = rsp_zmp_plan_build(plan, &P, &r, &err);
+
+    int status = 0;
+    if (rc) {
+        cli_error(PROG, "%s", err.message);
+        status = rc == RSP_EINVAL ? CLI_EXIT_USAGE : 1;
+        rsp_zmp_plan_destroy(plan);
+        rsp_ik_table_close(T);
+        rsp_model_destroy(model);
+        return status;
+    }
+    char reason[400] = "";
+    if (!have_plan) {
+        if (sw.min_i >= 0)
+            snprintf(reason, sizeof reason,
+                     "no step length is feasible at %.2f rad/s: the gait needs at least %.3f rad/s (at L = %.2f m)",
+                     vmax, sw.min_need, sw.min_need_L);
+        else
+            snprintf(reason, sizeof reason,
+                     "no step length in %.2f..%.2f m is feasible at all (L = %.2f m: %.200s)", sweep_length(0),
+                     sweep_length(SWEEP_N - 1), sweep_length(0), pts[0].reason);
+        status = 1;
+    } else if (!r.within_limit) {
+        status = 1;
+    }
+    const char *written = NULL;
+    if (traj) {
+        if (have_plan && r.within_limit) {
+            if (trajectory_write_csv(traj, rsp_zmp_plan_duration(plan), dt, sample_zmp, plan)) {
+                cli_error(PROG, "cannot write %s", traj);
+                status = 1;
+            } else {
+                written = traj;
+            }
+        } else {
+            cli_error(PROG, "--trajectory-out %s not written: no feasible plan within the limit", traj);
+        }
+    }
+
+    char timing[200];
+    rsp_zmp_timing_describe(&P.timing, timing, sizeof timing);
+    if (json) {
+        json_t w;
+        json_init(&w, stdout);
+        json_begin_object(&w);
+        json_field_number(&w, "vmax", vmax);
+        json_field_int(&w, "family", family);
+        json_field_number(&w, "step_height", H);
+        json_field_string(&w, "timing_rule", rsp_zmp_timing_name(rule));
+        json_field_string(&w, "timing", timing);
+        json_field_int(&w, "cycles", cycles);
+        json_field_int(&w, "com_iterations", com_iter);
+        json_field_bool(&w, "chosen_from_sweep", !have_L);
+        if (!have_L) {
+            if (have_plan)
+                json_field_number(&w, "sweep_need", sw.best_need);
+            json_sweep(&w, &sw);
+        }
+        if (have_plan) {
+            json_plan(&w, &r, written);
+        } else {
+            json_field_bool(&w, "feasible", 0);
+            json_field_bool(&w, "within_limit", 0);
+            json_field_string(&w, "reason", reason);
+            json_key(&w, "trajectory");
+            json_null(&w);
+        }
+        json_end_object(&w);
+        json_newline(&w);
+        if (json_status(&w))
+            status = 1;
+    } else {
+        printf("two-at-a-time ZMP gait: family %d, H %.3f m, v_max %.3f rad/s, %d cycles, %d COM corrections\n",
+               family, H, vmax, cycles, com_iter);
+        printf("  timing %s\n", timing);
+        if (!have_L) {
+            printf("  sweep of L = %.2f..%.2f m: %d of %d feasible", sweep_length(0), sweep_length(SWEEP_N - 1),
+                   sw.feasible_points, SWEEP_N);
+            if (sw.min_i >= 0)
+                printf(", smallest need %.3f rad/s at L = %.2f m", sw.min_need, sw.min_need_L);
+            printf(" (%.1f s)\n", sw.seconds);
+        }
+        if (have_plan) {
+            if (have_L)
+                printf("  step length %.3f m (given)\n", r.step_length);
+            else
+                printf("  step length %.3f m: the fastest with need <= %.3f rad/s (sweep need %.3f rad/s)\n",
+                       r.step_length, vmax, sw.best_need);
+            human_plan(&r, written, vmax);
+        } else {
+            printf("  %s\n", reason);
+        }
+    }
+    rsp_zmp_plan_destroy(plan);
+    rsp_ik_table_close(T);
+    rsp_model_destroy(model);
+    return status;
+}
