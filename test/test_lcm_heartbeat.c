@@ -1,6 +1,7 @@
 /* The lcmtypes wiring: lcm-gen output for package rsp compiles, links and
  * round-trips through LCM's in-process memq:// transport (no network). */
 #include "rsp_heartbeat_t.h"
+#include "rsp_joint_setpoint_t.h"
 #include "rsp_test.h"
 
 #include <lcm/lcm.h>
@@ -43,7 +44,14 @@ int main(void)
     CHECK(strcmp(last_process, "rsp-test") == 0);
     /* Encoded size is fixed by the schema: a change to the message shows here. */
     rsp_heartbeat_t msg = {.utime = 1, .seq = 1, .process = name, .pid = 1, .model_hash = hash};
-    CHECK_EQ_INT(rsp_heartbeat_t_encoded_size(&msg), 8 + 8 + 8 + (4 + 9) + 4 + (4 + 9));
+    /* hash, utime, seq, process, pid, model_hash, state, request_id,
+     * num_tables (0 tables), 5 counters */
+    CHECK_EQ_INT(rsp_heartbeat_t_encoded_size(&msg), 8 + 8 + 8 + (4 + 9) + 4 + (4 + 9) + 1 + 8 + 4 + 5 * 8);
+    /* A joint setpoint must fit one UDP datagram (issue: under 1400 bytes). */
+    rsp_joint_setpoint_t sp;
+    memset(&sp, 0, sizeof sp);
+    CHECK_EQ_INT(rsp_joint_setpoint_t_encoded_size(&sp), 8 + 4 * 8 + 2 * 28 * 8 + 4 * 8 + 3 + 8);
+    CHECK(rsp_joint_setpoint_t_encoded_size(&sp) < 1400);
     rsp_heartbeat_t_unsubscribe(lcm, sub);
     lcm_destroy(lcm);
     return rsp_test_finish("test_lcm_heartbeat");
