@@ -26,7 +26,8 @@ static void usage(FILE *o)
             "  feasibility threshold) next to the paper's 1.1 rad/s at about 0.1 m.\n"
             "  The IK table is DIR/ik_family6.rspt of --tables (default tables/default).\n"
             "  --calibrate: also fit the sqrt rule's c to a 1.1 rad/s minimum (c in [2, 6],\n"
-            "  relative tolerance 1e-4, the same L grid), next to the built-in %.3f.\n"
+            "  relative tolerance 1e-4, the same L grid; about 17 sweeps, 2-3 min on the\n"
+            "  full grid), next to the built-in %.3f.\n"
             "  Writes DIR/fig7_need_vs_step.{csv,png}.\n"
             "  Exit status: 0 ok, 1 failure, 2 bad arguments.\n",
             RSP_ZMP_SQRT_C_DEFAULT);
@@ -98,7 +99,7 @@ static int write_png(const char *out, const char *csv, char desc[3][256])
             "set datafile separator ','\n"
             "set title 'Two-at-a-time gait: required joint speed vs step length (family 6, H 6 cm; Ha and Byl "
             "Fig. 7)'\n"
-            "set xlabel 'step length L (m)'\n"
+            "set xlabel 'step length L (m)   (a gap or a missing end point: no feasible plan there)'\n"
             "set ylabel 'required joint speed, steady cycle (rad/s)'\n"
             "set grid\nset key outside below\n"
             "set xrange [0:0.36]\nset yrange [0:*]\n"
@@ -242,8 +243,8 @@ int figures_zmp(int argc, char **argv)
             const int k = rsp_zmp_min_need(cal, n);
             fprintf(stderr, "%s: calibration: %.1f s\n", PROG, figures_now() - t0);
             printf("calibrated sqrt rule (target %.1f rad/s, c in [2, 6], rel_tol 1e-4, this L grid): c = %.4f "
-                   "s/sqrt(m), built-in RSP_ZMP_SQRT_C_DEFAULT = %.3f; minimum need %.4f rad/s at L %.2f m\n",
-                   ZMP_PAPER_MIN_NEED, c, RSP_ZMP_SQRT_C_DEFAULT, k < 0 ? NAN : cal[k].need,
+                   "s/sqrt(m) (+-%.4f), built-in RSP_ZMP_SQRT_C_DEFAULT = %.3f; minimum need %.4f rad/s at L %.2f m\n",
+                   ZMP_PAPER_MIN_NEED, c, 0.5e-4 * c, RSP_ZMP_SQRT_C_DEFAULT, k < 0 ? NAN : cal[k].need,
                    k < 0 ? NAN : cal[k].step_length);
         }
     }
