@@ -39,7 +39,8 @@ import csv, math, re, sys
 d = sys.argv[1]
 H7 = ("rule,step_length_m,feasible,need_rad_s,need_whole_rad_s,speed_mps,speed_ftmin,t_swing_s,t_transfer_s,"
       "t_lift_s,zmp_bias_x_m,zmp_std_x_m,min_zmp_margin_m,reason")
-H12 = "v_limit_rad_s,zmp_speed_mps,zmp_speed_ftmin,zmp_step_length_m,crawl_speed_mps,crawl_speed_ftmin"
+H12 = ("v_limit_rad_s,zmp_speed_mps,zmp_speed_ftmin,zmp_step_length_m,crawl_speed_mps,crawl_speed_ftmin,"
+       "zmp_retimed_speed_mps,zmp_retimed_speed_ftmin,zmp_retimed_step_length_m,zmp_retimed_c")
 assert open(f"{d}/z/fig7_need_vs_step.csv").readline().strip() == H7
 assert open(f"{d}/c/fig12_speed_vs_limit.csv").readline().strip() == H12
 F = 60 / 0.3048

@@ -30,6 +30,12 @@ static const char *PROG = "rsp-figures compare";
 #define PAPER_WIN_LO 1.62 /* rad/s, sec. III.D */
 #define PAPER_WIN_HI 3.62
 #define PAPER_CRAWL_FTMIN 15.04 /* the paper's best crawl at 1 rad/s, its robot */
+/* The re-timed two-at-a-time curve: the SQRT rule's time constant c is not a
+ * property of the robot, so at each limit the fastest (L, c) pair whose need
+ * is within it is taken, c from this list and the calibrated default. */
+static const double RETIME_C[] = {0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0};
+#define RETIME_NC ((int)(sizeof RETIME_C / sizeof RETIME_C[0]))
+#define RETIME_MAX (ZMP_GRID_MAX * (RETIME_NC + 1))
 #define CRAWL_L 0.52            /* m, our fastest polished crawl (docs/crawl.md) */
 #define CRAWL_H 0.06
 
@@ -37,7 +43,7 @@ static void usage(FILE *o)
 {
     fprintf(o,
             "usage: rsp-figures compare --out DIR [--tables DIR] [--quick]\n"
-            "                           [--crawl-ftmin-per-rad-s S | --crawl-method M]\n"
+            "                           [--crawl-ftmin-per-rad-s S | --crawl-method M] [--no-retime]\n"
             "  Fig. 12: gait speed vs joint-velocity limit V = %.1f..%.1f rad/s (step %.2f)\n"
             "  for the two-at-a-time gait (sqrt timing rule, the fastest feasible step\n"
             "  length L = 0.02..0.34 m, step 0.01 m, --quick 0.04 m, whose need is <= V)\n"
@@ -48,7 +54,11 @@ static void usage(FILE *o)
             "  there too), 300 gradient iterations (--quick: 10), seed 1; or S ft/min per\n"
             "  rad/s given with --crawl-ftmin-per-rad-s (no crawl planning). Prints the\n"
             "  two-at-a-time feasibility threshold and the windows of V where it is faster,\n"
-            "  next to the paper's %.2f-%.2f rad/s. Writes DIR/fig12_speed_vs_limit.{csv,png}.\n"
+            "  next to the paper's %.2f-%.2f rad/s. Also a re-timed two-at-a-time curve\n"
+            "  (--no-retime skips it): at each V the fastest pair of L (every other grid\n"
+            "  length) and time constant c in 0.5..3 s/sqrt(m) or the default whose need\n"
+            "  is <= V, since c is a choice, not a property of the robot.\n"
+            "  Writes DIR/fig12_speed_vs_limit.{csv,png}.\n"
             "  Exit status: 0 ok, 1 failure, 2 bad arguments.\n",
             V_LO, V_HI, V_STEP, CRAWL_L, RSP_IK_PAPER_8TH_FAMILY, CRAWL_H, PAPER_WIN_LO, PAPER_WIN_HI);
 }
@@ -101,23 +111,35 @@ static int crawl_at_1(const rsp_model_t *m, const char *tables, rsp_crawl_method
 }
 
 static int write_csv(const char *path, const double *V, int m, const double *zmp, const int *best,
-                     const rsp_zmp_sweep_point_t *pts, const double *crawl)
+                     const rsp_zmp_sweep_point_t *pts, const double *crawl, const double *re, const int *rbest,
+                     const rsp_zmp_sweep_point_t *rpts, const double *rc)
 {
     FILE *f = fopen(path, "w");
     if (!f)
         return -1;
-    fprintf(f, "v_limit_rad_s,zmp_speed_mps,zmp_speed_ftmin,zmp_step_length_m,crawl_speed_mps,crawl_speed_ftmin\n");
+    fprintf(f, "v_limit_rad_s,zmp_speed_mps,zmp_speed_ftmin,zmp_step_length_m,crawl_speed_mps,crawl_speed_ftmin,"
+               "zmp_retimed_speed_mps,zmp_retimed_speed_ftmin,zmp_retimed_step_length_m,zmp_retimed_c\n");
     for (int i = 0; i < m; i++) {
         fprintf(f, "%.2f,%.10f,%.8f,", V[i], zmp[i], zmp[i] * RSP_FTMIN_PER_MPS);
         if (best[i] >= 0)
             fprintf(f, "%.3f", pts[best[i]].step_length);
-        fprintf(f, ",%.12f,%.10f\n", crawl[i], crawl[i] * RSP_FTMIN_PER_MPS);
+        fprintf(f, ",%.12f,%.10f,", crawl[i], crawl[i] * RSP_FTMIN_PER_MPS);
+        if (re) {
+            fprintf(f, "%.10f,%.8f,", re[i], re[i] * RSP_FTMIN_PER_MPS);
+            if (rbest[i] >= 0)
+                fprintf(f, "%.3f,%.4f", rpts[rbest[i]].step_length, rc[rbest[i]]);
+            else
+                fputc(',', f);
+        } else {
+            fputs(",,,", f);
+        }
+        fputc('\n', f);
     }
     return fclose(f) != 0 ? -1 : 0;
 }
 
 static int write_png(const char *out, const char *csv, const double (*win)[2], int nw, double threshold,
-                     const char *crawl_title)
+                     const char *crawl_title, int retimed)
 {
     char png[4200], gp[4200];
     snprintf(png, sizeof png, "%s/fig12_speed_vs_limit.png", out);
@@ -160,10 +182,14 @@ static int write_png(const char *out, const char *csv, const double (*win)[2], i
     fprintf(f,
             "plot '%s' using 1:($2 > 0 ? $3 : 1/0) with lines lw 3 lc rgb 'dark-red' title "
             "'two-at-a-time (ZMP, sqrt timing rule): fastest feasible step length', \\\n"
-            "     '' using 1:6 with lines lw 3 lc rgb 'navy' title '%s', \\\n"
+            "     '' using 1:6 with lines lw 3 lc rgb 'navy' title '%s', \\\n%s"
             "     NaN with lines dt 2 lw 2 lc rgb 'gray30' title \"paper's window where two-at-a-time is faster "
             "(%.2f-%.2f rad/s)\"%s%s\n",
-            csv, crawl_title, PAPER_WIN_LO, PAPER_WIN_HI, thr,
+            csv, crawl_title,
+            retimed ? "     '' using 1:($7 > 0 ? $8 : 1/0) with lines lw 2 dt 4 lc rgb 'orange-red' title "
+                      "'two-at-a-time re-timed: fastest (L, c) with need <= V', \\\n"
+                    : "",
+            PAPER_WIN_LO, PAPER_WIN_HI, thr,
             nw > 0 ? ", \\\n     NaN with filledcurves y1=0 fc rgb '#a8dba8' fs solid 0.5 title "
                      "'ours: two-at-a-time faster'"
                    : "");
@@ -178,7 +204,7 @@ int figures_compare(int argc, char **argv)
     int quick = 0, have_slope = 0;
     double slope_ftmin = NAN;
     rsp_crawl_method_t method = RSP_CRAWL_POLISH;
-    int have_method = 0;
+    int have_method = 0, retime = 1;
     for (int i = 1; i < argc;) {
         const char *a = argv[i];
         if (cli_is_flag(a, "--help") || cli_is_flag(a, "-h")) {
@@ -216,6 +242,9 @@ int figures_compare(int argc, char **argv)
             have_method = 1;
         } else if (cli_is_flag(a, "--quick")) {
             quick = 1;
+            i++;
+        } else if (cli_is_flag(a, "--no-retime")) {
+            retime = 0;
             i++;
         } else {
             cli_error(PROG, "unknown argument '%s' (see --help)", a);
@@ -290,6 +319,34 @@ int figures_compare(int argc, char **argv)
     static rsp_zmp_sweep_point_t pts[ZMP_GRID_MAX];
     if (!status && zmp_sweep(PROG, plan, &P, L, n, pts))
         status = 1;
+    /* the re-timed set: every other grid length at each c, plus the sweep */
+    static rsp_zmp_sweep_point_t rpts[RETIME_MAX];
+    static double rc_of[RETIME_MAX];
+    int nr = 0;
+    if (!status && retime) {
+        double Lr[ZMP_GRID_MAX];
+        int nl = 0;
+        for (int k = 0; k < n; k += 2)
+            Lr[nl++] = L[k];
+        for (int ci = 0; ci < RETIME_NC && !status; ci++) {
+            rsp_zmp_gait_params_t Q = P;
+            Q.timing.c = RETIME_C[ci];
+            fprintf(stderr, "%s: re-timed sweep c = %.2f s/sqrt(m)\n", PROG, RETIME_C[ci]);
+            if (zmp_sweep(PROG, plan, &Q, Lr, nl, rpts + nr))
+                status = 1;
+            for (int k = 0; k < nl; k++)
+                rc_of[nr + k] = RETIME_C[ci];
+            nr += nl;
+        }
+        for (int k = 0; k < n; k++) {
+            rpts[nr] = pts[k];
+            rc_of[nr++] = P.timing.c;
+        }
+    }
+    static double re[V_MAX_N], rcrawl[V_MAX_N];
+    static int rbest[V_MAX_N];
+    double rwin[MAX_WINDOWS][2];
+    int nrw = 0;
     static double V[V_MAX_N], zmp[V_MAX_N], crawl[V_MAX_N];
     static int best[V_MAX_N];
     double win[MAX_WINDOWS][2];
@@ -304,12 +361,17 @@ int figures_compare(int argc, char **argv)
             best[i] = rsp_zmp_best_at_limit(pts, n, V[i]);
         }
         nw = rsp_zmp_compare(pts, n, slope_mps, V, nv, zmp, crawl, win, MAX_WINDOWS);
+        if (nr) {
+            nrw = rsp_zmp_compare(rpts, nr, slope_mps, V, nv, re, rcrawl, rwin, MAX_WINDOWS);
+            for (int i = 0; i < nv; i++)
+                rbest[i] = rsp_zmp_best_at_limit(rpts, nr, V[i]);
+        }
         char csv[4200];
         snprintf(csv, sizeof csv, "%s/fig12_speed_vs_limit.csv", out);
-        if (write_csv(csv, V, nv, zmp, best, pts, crawl)) {
+        if (write_csv(csv, V, nv, zmp, best, pts, crawl, nr ? re : NULL, rbest, rpts, rc_of)) {
             cli_error(PROG, "cannot write %s", csv);
             status = 1;
-        } else if (write_png(out, csv, (const double(*)[2])win, nw, threshold, crawl_title))
+        } else if (write_png(out, csv, (const double(*)[2])win, nw, threshold, crawl_title, nr > 0))
             status = 1;
     }
     if (!status) {
@@ -382,6 +444,35 @@ int figures_compare(int argc, char **argv)
                    "(L %.2f m: %.*s), so the two-at-a-time speed stays at %.2f ft/min above it\n",
                    pts[kf].need, pts[kf].step_length, kf == n - 1 ? pts[kf].step_length : pts[kf + 1].step_length,
                    wl, why, pts[kf].speed_mps * RSP_FTMIN_PER_MPS);
+        }
+        if (nr) {
+            printf("re-timed two-at-a-time (the fastest (L, c), c in 0.5..3 s/sqrt(m) or %.3f, with need <= V):\n",
+                   P.timing.c);
+            if (nrw == 0)
+                printf("  windows where it is faster than the crawl: none in [%.1f, %.0f] rad/s\n", V_LO, V_HI);
+            else {
+                printf("  windows where it is faster than the crawl:");
+                for (int w = 0; w < nrw; w++)
+                    printf("%s %.3f to %.3f rad/s", w ? "," : "", rwin[w][0], rwin[w][1]);
+                printf("\n");
+            }
+            int imr = -1;
+            double rr = 0.0;
+            for (int i = 0; i < nv; i++)
+                if (rcrawl[i] > 0.0 && re[i] / rcrawl[i] > rr) {
+                    rr = re[i] / rcrawl[i];
+                    imr = i;
+                }
+            static const double show2[] = {1.1, 1.62, 2.0, 3.0, 3.62, 5.0, 8.0};
+            for (size_t q = 0; q < sizeof show2 / sizeof show2[0]; q++) {
+                const int i = (int)lround((show2[q] - V_LO) / V_STEP);
+                if (i < 0 || i >= nv || rbest[i] < 0)
+                    continue;
+                printf("   %7.2f | %8.2f (%.4f)   L %.2f m, c %.2f | crawl %6.2f\n", V[i], re[i] * RSP_FTMIN_PER_MPS,
+                       re[i], rpts[rbest[i]].step_length, rc_of[rbest[i]], rcrawl[i] * RSP_FTMIN_PER_MPS);
+            }
+            if (imr >= 0)
+                printf("  largest ratio re-timed / crawl: %.3f at %.2f rad/s\n", rr, V[imr]);
         }
         printf("wrote %s/fig12_speed_vs_limit.{csv,png}\n", out);
     }
