@@ -96,6 +96,8 @@ typedef struct sweep_info {
     int best, min_i;      /* indices (-1: none) */
     double best_need, min_need, min_need_L;
     double seconds;
+    int passed_over;      /* faster L with need <= V whose N-cycle plan exceeded V */
+    double passed[SWEEP_N];
 } sweep_info_t;
 
 static void json_sweep(json_t *w, const sweep_info_t *s)
@@ -112,9 +114,13 @@ static void json_sweep(json_t *w, const sweep_info_t *s)
     json_end_object(w);
 }
 
-static void json_plan(json_t *w, const rsp_zmp_gait_report_t *r, const char *traj)
+/* For an infeasible plan the statistics of the checks are null (the build
+ * stopped before them); the map's are given when it was built. */
+static void json_plan(json_t *w, const rsp_zmp_gait_report_t *r, int have_map, const char *traj)
 {
     const int l = !r->feasible;
+#define CHK(v) (l ? NAN : (v))
+#define MAP(v) (have_map ? (v) : NAN)
     char jn[32];
     json_field_bool(w, "feasible", r->feasible);
     json_field_bool(w, "within_limit", r->within_limit);
@@ -147,34 +153,41 @@ static void json_plan(json_t *w, const rsp_zmp_gait_report_t *r, const char *tra
     num(w, "z_c", r->z_c > 0.0 ? r->z_c : NAN, l);
     json_key(w, "zmp");
     json_begin_object(w);
-    num(w, "bias_x", r->zmp_bias[0], l);
-    num(w, "bias_y", r->zmp_bias[1], l);
-    num(w, "std_x", r->zmp_std[0], l);
-    num(w, "std_y", r->zmp_std[1], l);
-    num(w, "max_error", r->zmp_err_max, l);
-    num(w, "min_margin", r->min_zmp_margin, l);
-    num(w, "min_margin_steady", r->min_zmp_margin_steady, l);
-    num(w, "preview_error", r->preview_error, l);
+    num(w, "bias_x", CHK(r->zmp_bias[0]), l);
+    num(w, "bias_y", CHK(r->zmp_bias[1]), l);
+    num(w, "std_x", CHK(r->zmp_std[0]), l);
+    num(w, "std_y", CHK(r->zmp_std[1]), l);
+    num(w, "max_error", CHK(r->zmp_err_max), l);
+    num(w, "min_margin", CHK(r->min_zmp_margin), l);
+    num(w, "min_margin_steady", CHK(r->min_zmp_margin_steady), l);
+    num(w, "preview_error", CHK(r->preview_error), l);
     json_end_object(w);
-    num(w, "com_map_error_nominal", r->com_map_error_nominal, l);
-    num(w, "com_map_error", r->com_map_error, l);
+    num(w, "com_map_error_nominal", CHK(r->com_map_error_nominal), l);
+    num(w, "com_map_error", CHK(r->com_map_error), l);
     json_key(w, "map");
     json_begin_object(w);
-    num(w, "min_slope", r->map_min_slope, l);
-    json_field_bool(w, "monotonic", r->map_min_slope > 0.0);
-    num(w, "off_min", r->map_off_min, l);
-    num(w, "off_max", r->map_off_max, l);
+    num(w, "min_slope", MAP(r->map_min_slope), l);
+    if (have_map)
+        json_field_bool(w, "monotonic", r->map_min_slope > 0.0);
+    else {
+        json_key(w, "monotonic");
+        json_null(w);
+    }
+    num(w, "off_min", MAP(r->map_off_min), l);
+    num(w, "off_max", MAP(r->map_off_max), l);
     json_end_object(w);
-    num(w, "min_clearance", r->min_clearance, l);
-    num(w, "periodicity", r->periodicity, l);
-    num(w, "body_speed_max", r->body_speed_max, l);
-    num(w, "duration", r->duration, l);
+    num(w, "min_clearance", CHK(r->min_clearance), l);
+    num(w, "periodicity", CHK(r->periodicity), l);
+    num(w, "body_speed_max", CHK(r->body_speed_max), l);
+    num(w, "duration", CHK(r->duration), l);
     json_field_int(w, "samples", r->samples);
     json_field_number(w, "plan_seconds", r->plan_seconds);
     json_field_string(w, "trajectory", traj); /* NULL: null */
+#undef CHK
+#undef MAP
 }
 
-static void human_plan(const rsp_zmp_gait_report_t *r, const char *traj, double vmax)
+static void human_plan(const rsp_zmp_gait_report_t *r, const char *traj, double vmax, int com_iter)
 {
     char jn[32];
     printf("  phases: swing %.3f s (lift and lower %.3f s each), transfer %.3f s, cycle %.3f s\n", r->phases.t_swing,
@@ -190,13 +203,13 @@ static void human_plan(const rsp_zmp_gait_report_t *r, const char *traj, double 
                r->z_c, r->zmp_bias[0], r->zmp_bias[1], r->zmp_std[0], r->zmp_std[1], r->zmp_err_max,
                r->min_zmp_margin, r->min_zmp_margin_steady, r->preview_error);
         printf("  COB-to-COM map: min slope %.4f (%s), COM - COB x %.4f..%.4f m; COM error %.4f m nominal, "
-               "%.4f m after corrections\n",
+               "%.4f m after %d corrections\n",
                r->map_min_slope, r->map_min_slope > 0.0 ? "monotonic" : "NOT monotonic", r->map_off_min,
-               r->map_off_max, r->com_map_error_nominal, r->com_map_error);
+               r->map_off_max, r->com_map_error_nominal, r->com_map_error, com_iter);
         printf("  clearance %.4f m, periodicity %.2e rad, duration %.3f s (%d samples), planned in %.2f s\n",
                r->min_clearance, r->periodicity, r->duration, r->samples, r->plan_seconds);
     } else {
-        printf("  planned in %.2f s (%d samples before it stopped)\n", r->plan_seconds, r->samples);
+        printf("  planned in %.2f s (%d samples)\n", r->plan_seconds, r->samples);
     }
     if (r->within_limit)
         printf("  feasible and within the limit\n");
@@ -370,6 +383,34 @@ int main(int argc, char **argv)
     const int have_plan = !rc && (have_L || sw.best >= 0);
     if (have_plan)
         rc = rsp_zmp_plan_build(plan, &P, &r, &err);
+    /* The sweep's need is the steady cycle's peak; the N-cycle plan's
+     * standing start and stop can add up to ~0.01 rad/s to its whole-plan
+     * peak. If that puts the chosen L over V, take the next-fastest L whose
+     * need is at most V (in the sweep's order), and if none is within V,
+     * report the first choice. */
+    if (!rc && have_plan && !have_L && !r.within_limit && r.feasible) {
+        rsp_zmp_sweep_point_t cand[SWEEP_N];
+        memcpy(cand, pts, sizeof cand);
+        for (int i = sw.best; !rc && i >= 0 && !r.within_limit; i = rsp_zmp_best_at_limit(cand, SWEEP_N, vmax)) {
+            if (i != sw.best) {
+                P.step_length = pts[i].step_length;
+                rc = rsp_zmp_plan_build(plan, &P, &r, &err);
+                if (!rc && r.within_limit) {
+                    sw.best = i;
+                    sw.best_need = pts[i].need;
+                    break;
+                }
+            }
+            if (sw.passed_over < SWEEP_N)
+                sw.passed[sw.passed_over++] = pts[i].step_length;
+            cand[i].feasible = 0;
+        }
+        if (!rc && !r.within_limit) { /* none: back to the first choice */
+            sw.passed_over = 0;
+            P.step_length = pts[sw.best].step_length;
+            rc = rsp_zmp_plan_build(plan, &P, &r, &err);
+        }
+    }
 
     int status = 0;
     if (rc) {
@@ -423,12 +464,15 @@ int main(int argc, char **argv)
         json_field_int(&w, "com_iterations", com_iter);
         json_field_bool(&w, "chosen_from_sweep", !have_L);
         if (!have_L) {
-            if (have_plan)
+            if (have_plan) {
                 json_field_number(&w, "sweep_need", sw.best_need);
+                json_key(&w, "passed_over");
+                json_number_array(&w, sw.passed, sw.passed_over);
+            }
             json_sweep(&w, &sw);
         }
         if (have_plan) {
-            json_plan(&w, &r, written);
+            json_plan(&w, &r, rsp_zmp_plan_map(plan, NULL, NULL) > 0, written);
         } else {
             json_field_bool(&w, "feasible", 0);
             json_field_bool(&w, "within_limit", 0);
@@ -457,7 +501,10 @@ int main(int argc, char **argv)
             else
                 printf("  step length %.3f m: the fastest with need <= %.3f rad/s (sweep need %.3f rad/s)\n",
                        r.step_length, vmax, sw.best_need);
-            human_plan(&r, written, vmax);
+            for (int i = 0; i < sw.passed_over; i++)
+                printf("  (L = %.2f m passed over: its need is within the limit, but its %d-cycle plan with the "
+                       "standing start and stop peaks above it)\n", sw.passed[i], cycles);
+            human_plan(&r, written, vmax, com_iter);
         } else {
             printf("  %s\n", reason);
         }

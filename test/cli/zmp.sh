@@ -1,0 +1,122 @@
+#!/usr/bin/env bash
+# rsp-zmp on a reduced family-6 IK table (the default grid's points around
+# the gait, as test/support/gait_table.c): a plan at a given step length is
+# feasible and within the limit with a JSON report that obeys the units; the
+# exported trajectory has rsp-crawl's columns, a row every dt up to exactly
+# the plan's end, walks cycles x L and never moves a joint faster than v_max;
+# the step-length sweep says plainly when no step length is feasible at the
+# limit and otherwise picks one within it; bad input exits 2 (1 for a
+# missing table) with a message.
+# Usage: zmp.sh BUILD_DIR SOURCE_DIR
+set -euo pipefail
+BUILD=$1
+PRE="$BUILD/tools/rsp-precompute"
+CRAWL="$BUILD/tools/rsp-crawl"
+ZMP="$BUILD/tools/rsp-zmp"
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+[ -x "$PRE" ] && [ -x "$CRAWL" ] && [ -x "$ZMP" ] || fail "tools not built"
+
+"$PRE" ik --family 6 --out "$TMP/ik_family6.rspt" --x 0.28:0.84:0.04 --y -0.62:-0.34:0.035 \
+    --z -0.725:-0.5:0.025 --quiet || fail "rsp-precompute ik failed"
+# rsp-crawl's trajectory header, from a crawl on a small VI mesh (as crawl.sh).
+"$PRE" vi --family 3 --step-height 0.06 --vmax 1 --out "$TMP/vi" --x 0:0.8:0.04 --y -0.49:-0.41:0.04 \
+    --z-levels 2 --lengths 0.56:0.64:0.04 --candidates 8 --quiet || fail "rsp-precompute vi failed"
+"$CRAWL" --vmax 1 --method vi --vi "$TMP/vi" --trajectory-out "$TMP/crawl.csv" > /dev/null || fail "rsp-crawl failed"
+
+# A given step length, with its trajectory at the default dt and at one that
+# does not divide the duration.
+"$ZMP" --vmax 1.5 --step-length 0.1 --tables "$TMP" --json --trajectory-out "$TMP/traj.csv" > "$TMP/a.json" \
+    || fail "rsp-zmp --vmax 1.5 --step-length 0.1 failed"
+"$ZMP" --vmax 1.5 --step-length 0.1 --tables "$TMP" --cycles 2 --dt 0.0075 --json \
+    --trajectory-out "$TMP/traj2.csv" > "$TMP/b.json" || fail "rsp-zmp --cycles 2 --dt 0.0075 failed"
+python3 - "$TMP" <<'PY' || fail "report or trajectory wrong"
+import csv, json, sys
+d = sys.argv[1]
+for name, traj, dt, cycles in (("a", "traj", 0.01, 4), ("b", "traj2", 0.0075, 2)):
+    j = json.load(open(f"{d}/{name}.json"))
+    assert j["feasible"] is True and j["within_limit"] is True and j["reason"] is None, j
+    assert j["chosen_from_sweep"] is False and j["cycles"] == cycles and j["family"] == 6
+    L, ph = j["step_length"], j["phases"]
+    assert abs(L - 0.1) < 1e-12
+    assert abs(ph["cycle"] - 2 * (ph["t_swing"] + ph["t_transfer"])) < 1e-12
+    assert 0 < ph["t_lift"] < ph["t_swing"] / 2
+    assert abs(j["speed_mps"] - L / ph["cycle"]) < 1e-9, j["speed_mps"]
+    assert abs(j["speed_ftmin"] - j["speed_mps"] * 60 / 0.3048) < 1e-9
+    assert 0 < j["need"] <= j["peak_joint_velocity"] <= 1.5, (j["need"], j["peak_joint_velocity"])
+    assert j["peak_joint"][:2] in ("FR", "FL", "RR", "RL") and j["peak_joint"][3] == "q", j["peak_joint"]
+    z = j["zmp"]
+    assert z["min_margin"] > 0 and z["min_margin_steady"] >= z["min_margin"], z
+    for k in ("bias_x", "bias_y", "std_x", "std_y", "max_error"):
+        assert isinstance(z[k], float), (k, z[k])
+    assert j["map"]["monotonic"] is True and j["map"]["min_slope"] > 0
+    assert j["map"]["off_min"] <= j["map"]["off_max"]
+    assert j["min_clearance"] > 0 and 0.4 < j["z_c"] < 0.8
+    assert j["com_map_error"] >= 0 and j["com_map_error_nominal"] >= 0 and j["periodicity"] >= 0
+    assert j["samples"] > 1 and j["duration"] > cycles * ph["cycle"]
+    assert j["trajectory"] == f"{d}/{traj}.csv", j["trajectory"]
+
+    rows = list(csv.reader(open(f"{d}/{traj}.csv")))
+    head, data = rows[0], [list(map(float, r)) for r in rows[1:]]
+    assert head == next(csv.reader(open(f"{d}/crawl.csv"))), head
+    assert len(head) == 33 and all(len(r) == 33 for r in data)
+    assert data[0][0] == 0.0
+    assert abs(data[-1][0] - j["duration"]) < 1e-9, (data[-1][0], j["duration"])
+    for k, r in enumerate(data[:-1]):
+        assert abs(r[0] - k * dt) < 1e-8, (k, r[0])
+    assert 0 < data[-1][0] - data[-2][0] <= dt + 1e-9
+    assert abs(data[-1][1] - cycles * L) < 0.05, (data[-1][1], cycles * L)
+    assert abs(data[-1][1] - data[0][1] - cycles * L) < 0.05, (data[0][1], data[-1][1])
+    worst = 0.0
+    for a, b in zip(data, data[1:]):
+        worst = max(worst, max(abs(y - x) for x, y in zip(a[5:], b[5:])) / (b[0] - a[0]))
+    assert worst <= j["vmax"] * (1 + 1e-6), worst
+    assert worst <= j["peak_joint_velocity"] * (1 + 1e-6), (worst, j["peak_joint_velocity"])
+PY
+
+# The sweep (a few seconds each): nothing at 0.8 rad/s (the gait needs
+# ~1.1), a step length within 1.3 rad/s otherwise.
+set +e; "$ZMP" --vmax 0.8 --tables "$TMP" > "$TMP/slow.txt" 2> "$TMP/slow.err"; c=$?; set -e
+[ "$c" = 1 ] || fail "rsp-zmp --vmax 0.8 exited $c, expected 1"
+grep -q "no step length is feasible at 0.80 rad/s: the gait needs at least 1\.[0-9]* rad/s (at L = 0\.[0-9]* m)" \
+    "$TMP/slow.txt" || fail "rsp-zmp --vmax 0.8 does not say that no step length is feasible: $(cat "$TMP/slow.txt")"
+"$ZMP" --vmax 1.3 --tables "$TMP" --json > "$TMP/s.json" || fail "rsp-zmp --vmax 1.3 (sweep) failed"
+python3 - "$TMP/s.json" <<'PY' || fail "sweep choice wrong"
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert j["chosen_from_sweep"] is True and j["feasible"] is True and j["within_limit"] is True, j
+L = j["step_length"]
+assert 0.02 - 1e-12 <= L <= 0.40 + 1e-12 and abs(L * 100 - round(L * 100)) < 1e-9, L
+assert j["sweep_need"] <= 1.3 and j["need"] <= 1.3 and j["peak_joint_velocity"] <= 1.3, j
+s = j["sweep"]
+assert s["points"] == 39 and 0 < s["feasible_points"] <= 39
+assert 1.0 < s["min_need"] <= j["sweep_need"], s
+# The fastest within the limit: longer than the minimum-need step length.
+assert L > s["min_need_step_length"], (L, s)
+assert abs(j["speed_mps"] - L / j["phases"]["cycle"]) < 1e-9
+PY
+
+# Bad input.
+expect() { # code args...
+  local want=$1; shift
+  set +e; "$ZMP" "$@" > "$TMP/out" 2> "$TMP/err"; local got=$?; set -e
+  [ "$got" = "$want" ] || fail "rsp-zmp $* exited $got, expected $want"
+  [ -s "$TMP/err" ] || fail "rsp-zmp $* printed no message"
+  [ "$(wc -l < "$TMP/err")" -le 2 ] || fail "rsp-zmp $* printed more than a short message"
+}
+expect 2 --vmax 1 --step-length 0.1 --tables "$TMP" --bogus
+expect 2 --step-length 0.1 --tables "$TMP"
+expect 2 --vmax abc --step-length 0.1 --tables "$TMP"
+expect 2 --vmax 0 --step-length 0.1 --tables "$TMP"
+expect 2 --vmax nan --step-length 0.1 --tables "$TMP"
+expect 2 --vmax 1 --timing bogus --step-length 0.1 --tables "$TMP"
+expect 2 --vmax 1 --step-length 5 --tables "$TMP"
+expect 2 --vmax 1 --step-length 0.1 --tables "$TMP" --dt 0.5
+expect 2 --vmax 1 --step-length 0.1 --tables "$TMP" --cycles 0
+expect 2 --vmax 1 --step-length 0.1 --tables "$TMP" --family 9
+expect 2 --vmax 1 --step-length 0.1 --tables "$TMP" --vmax
+expect 1 --vmax 1 --step-length 0.1 --tables "$TMP/nothing-here"
+grep -q "make tables" "$TMP/err" || fail "missing-table message does not say how to build them"
+grep -q "ik_family6.rspt" "$TMP/err" || fail "missing-table message does not name the file"
+echo "zmp.sh: OK"
