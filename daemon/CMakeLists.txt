@@ -1,2 +1,22 @@
-# rspd, the real-time daemon, arrives with the daemon issue (see README.md).
-# Nothing is built here yet on purpose: no placeholder binary.
+# rsp_snapshot: off-screen PNG snapshots of the robot for the daemon's logs
+# (snapshot.h). OSMesa must come before anything GL on the link line, or every
+# gl* call goes to GLVND without a context and the images come out black
+# (../shared/deps.md sec. 4); never add OpenGL::GL here.
+add_library(rsp_snapshot STATIC snapshot.c)
+target_include_directories(rsp_snapshot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rsp_snapshot PUBLIC rsp_core PkgConfig::OSMESA PkgConfig::GLU PNG::PNG m)
+# The by-eye tool tools/rsp-snapshot needs it too; tools/ creates its targets
+# after this directory, so link it once the top-level directory is done.
+function(rsp_link_snapshot_tool)
+  if(TARGET rsp-snapshot)
+    target_link_libraries(rsp-snapshot PRIVATE rsp_snapshot)
+  endif()
+endfunction()
+cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL rsp_link_snapshot_tool)
+
+# rspd: the onboard daemon (README "The daemon"). Threads: LCM (main), planner,
+# setpoint loop, snapshots.
+find_package(Threads REQUIRED)
+file(GLOB RSPD_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/rspd_*.c)
+add_executable(rspd ${RSPD_SOURCES})
+target_link_libraries(rspd PRIVATE rsp_snapshot rsp_cli rsp_core rsp_lcmtypes Threads::Threads m)

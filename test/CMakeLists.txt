@@ -22,6 +22,9 @@ foreach(src ${RSP_UNIT_TESTS})
   set_tests_properties(${name} PROPERTIES LABELS unit TIMEOUT 900
                        ENVIRONMENT "RSP_SOURCE_DIR=${PROJECT_SOURCE_DIR};RSP_BINARY_DIR=${PROJECT_BINARY_DIR}")
 endforeach()
+if(TARGET rsp_snapshot)
+  target_link_libraries(test_snapshot PRIVATE rsp_snapshot)
+endif()
 
 # CLI-level tests (shell scripts driving the tools), label "cli".
 file(GLOB RSP_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
@@ -37,3 +40,28 @@ if(RSP_FUZZ)
   target_link_options(fuzz_table_loader PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(fuzz_table_loader PRIVATE rsp_core)
 endif()
+
+# Loopback tests (label "loopback"): rspd, rsp-fake-robot and rsp-send as
+# separate processes, each scenario (test/loopback/test_*.sh) in a private
+# network namespace of its own (in_netns.sh + test/lcm_netns_run.sh), so
+# LCM's udpm never reaches the host's network and scenarios cannot hear each
+# other under ctest -j. Readiness by heartbeat, never by sleep. The fixture
+# test builds their small table directory once.
+add_executable(rsp_test_send_raw loopback/send_raw.c)
+target_link_libraries(rsp_test_send_raw PRIVATE rsp_lcmtypes)
+add_test(NAME loopback_tables COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/loopback/make_tables.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(loopback_tables PROPERTIES FIXTURES_SETUP loopback_tables LABELS loopback TIMEOUT 300)
+file(GLOB RSP_LOOPBACK_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/loopback/test_*.sh)
+foreach(script ${RSP_LOOPBACK_TESTS})
+  get_filename_component(name ${script} NAME_WE)
+  string(REGEX REPLACE "^test_" "" name ${name})
+  add_test(NAME loopback_${name}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/loopback/in_netns.sh ${PROJECT_SOURCE_DIR} ${script}
+                   ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  # alone: each runs a 500 Hz daemon and a fake robot, and on a 2-core
+  # container under a CPU quota even a SCHED_FIFO loop is throttled for
+  # 10-20 ms when other tests saturate both cores (measured: missed deadlines
+  # that the fake robot rightly counts as setpoint gaps)
+  set_tests_properties(loopback_${name} PROPERTIES FIXTURES_REQUIRED loopback_tables LABELS loopback TIMEOUT 400
+                       RUN_SERIAL TRUE)
+endforeach()

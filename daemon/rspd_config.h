@@ -1,0 +1,23 @@
+/* rspd's options: flags, and an optional config file of `key = value` lines
+ * (the flags' names without "--"; '#' starts a comment). Flags given on the
+ * command line win over the file. Everything is validated; a bad value is
+ * named and start-up refused (exit 2). */
+#ifndef RSPD_CONFIG_H
+#define RSPD_CONFIG_H
+
+typedef struct rspd_config {
+    char lcm_url[512];     /* "" = LCM_DEFAULT_URL if set, else LCM's default */
+    char tables[4096];     /* table directory (default "tables/default") */
+    char log_dir[4096];    /* JSON-lines log and snapshots (default "rspd-log") */
+    double rate;           /* setpoint rate, Hz (default 500; 10..2000) */
+    int watchdog_ms;       /* robot_state_t timeout (default 500; 20..60000) */
+    double polish_budget;  /* Ipopt CPU budget for the crawl polish, s (default 2; 0.05..60) */
+    int snapshot_width, snapshot_height; /* default 640 x 480 */
+    double status_hz;      /* executing status rate (default 2) */
+} rspd_config_t;
+
+/* Defaults, then the config file (if --config FILE), then the flags.
+ * Returns 0; 1 when --help was printed; -1 after printing the error. */
+int rspd_config_parse(rspd_config_t *c, int argc, char **argv);
+
+#endif

@@ -1,0 +1,577 @@
+/* The setpoint thread (rspd_exec.h). Everything the loop touches is
+ * allocated in rspd_exec_create; the loop's work per tick is bounded (28
+ * joints, a plan sample, one encode and one publish). */
+#include "rspd_exec.h"
+
+#include "rsp_gait_request_t.h"
+#include "rsp_heartbeat_t.h"
+#include "rsp_joint_setpoint_t.h"
+
+#include <errno.h>
+#include <math.h>
+#include <pthread.h>
+#include <sched.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+enum { M_WAIT = 0, M_HOLD, M_REPOSITION, M_PLAY, M_STOP_WAIT, M_STOPPING };
+
+struct rspd_exec {
+    const rsp_model_t *model;
+    lcm_t *lcm;                  /* publish-only instance of this thread */
+    double rate, dt;
+    int64_t period_ns, watchdog_ns;
+    rspd_slot_t *slots;
+    pthread_t thread;
+    int started;
+
+    /* commands */
+    atomic_llong stop_id;        /* latest stop request (0 none) */
+    atomic_llong last_state_ns;  /* receipt of the last robot state */
+    atomic_int quit, finished;
+    atomic_uint robot_seq;       /* seqlock over robot_q / robot_body */
+    double robot_q[RSP_NUM_JOINTS], robot_body[4];
+    atomic_int have_robot;
+
+    /* events and snapshot rings (single producer: this thread) */
+    rspd_event_t ev[RSPD_EVENTS];
+    atomic_uint ev_head, ev_tail;
+    rspd_snap_job_t snap[RSPD_SNAP_JOBS];
+    atomic_uint snap_head, snap_tail;
+
+    /* counters */
+    atomic_llong setpoints, missed, snap_drops, cur_id, progress_ppm;
+    atomic_int hb_state, realtime;
+    uint32_t lat[RSPD_LAT_BINS + 1];
+    double lat_max_us, step_max_us, publish_max_us;
+
+    /* loop state (this thread only) */
+    int mode, cur;               /* cur: active slot or -1 */
+    int64_t handled_stop, stop_for; /* stop request being served */
+    int cause;
+    int64_t cause_by;
+    double t, tau, ramp, rep_T, rep_tau, x_off;
+    int stop_rep;                /* the stop ramps a repositioning move */
+    int next_stop;
+    int last_phase;
+    double q[RSP_NUM_JOINTS], q_prev[RSP_NUM_JOINTS], body[4];
+    double q_from[RSP_NUM_JOINTS], body_from[4], q0[RSP_NUM_JOINTS], body0[4];
+    unsigned mask;
+    int phase;
+    int64_t seq;
+    uint8_t buf[2048];
+};
+
+static int64_t mono_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (int64_t)ts.tv_sec * 1000000000LL + ts.tv_nsec;
+}
+
+int rspd_exec_create(const rsp_model_t *model, const char *lcm_url, double rate, int watchdog_ms,
+                     rspd_slot_t *slots, rspd_exec_t **out, rsp_err_t *err)
+{
+    rspd_exec_t *e = calloc(1, sizeof *e);
+    if (!e)
+        return rsp_err_set(err, RSP_ENOMEM, "rspd: out of memory");
+    e->model = model;
+    e->rate = rate;
+    e->dt = 1.0 / rate;
+    e->period_ns = (int64_t)llround(1e9 / rate);
+    e->watchdog_ns = (int64_t)watchdog_ms * 1000000LL;
+    e->slots = slots;
+    e->cur = -1;
+    e->last_phase = -2;
+    e->lcm = lcm_create(lcm_url && lcm_url[0] ? lcm_url : NULL);
+    if (!e->lcm) {
+        free(e);
+        return rsp_err_set(err, RSP_EIO, "rspd: LCM (setpoint publisher) could not start on %s",
+                           lcm_url && lcm_url[0] ? lcm_url : "the default URL");
+    }
+    *out = e;
+    return RSP_OK;
+}
+
+void rspd_exec_destroy(rspd_exec_t *e)
+{
+    if (!e)
+        return;
+    if (e->lcm)
+        lcm_destroy(e->lcm);
+    free(e);
+}
+
+void rspd_exec_request_stop(rspd_exec_t *e, int64_t stop_id) { atomic_store(&e->stop_id, stop_id); }
+void rspd_exec_quit(rspd_exec_t *e) { atomic_store(&e->quit, 1); }
+int rspd_exec_finished(const rspd_exec_t *e) { return atomic_load(&e->finished); }
+
+void rspd_exec_robot_state(rspd_exec_t *e, const double q[RSP_NUM_JOINTS], const double body[4])
+{
+    /* one writer (the LCM thread); the loop reads with the seqlock */
+    atomic_fetch_add(&e->robot_seq, 1);
+    memcpy(e->robot_q, q, sizeof e->robot_q);
+    memcpy(e->robot_body, body, sizeof e->robot_body);
+    atomic_fetch_add(&e->robot_seq, 1);
+    atomic_store(&e->have_robot, 1);
+    atomic_store(&e->last_state_ns, mono_ns());
+}
+
+int rspd_exec_robot_alive(const rspd_exec_t *e)
+{
+    const int64_t last = atomic_load(&e->last_state_ns);
+    return last > 0 && mono_ns() - last <= e->watchdog_ns;
+}
+
+static void push_event(rspd_exec_t *e, int type, int64_t id, int cause, int64_t by, double progress)
+{
+    const unsigned h = atomic_load(&e->ev_head), t = atomic_load(&e->ev_tail);
+    if (h - t >= RSPD_EVENTS)
+        return; /* the main thread drains every 50 ms; 64 events cannot fill in that time */
+    rspd_event_t *v = &e->ev[h % RSPD_EVENTS];
+    v->type = type;
+    v->id = id;
+    v->cause = cause;
+    v->by = by;
+    v->plan_time = e->t;
+    v->progress = progress;
+    atomic_store(&e->ev_head, h + 1);
+}
+
+int rspd_exec_next_event(rspd_exec_t *e, rspd_event_t *ev)
+{
+    const unsigned t = atomic_load(&e->ev_tail);
+    if (t == atomic_load(&e->ev_head))
+        return 0;
+    *ev = e->ev[t % RSPD_EVENTS];
+    atomic_store(&e->ev_tail, t + 1);
+    return 1;
+}
+
+int rspd_exec_next_snapshot(rspd_exec_t *e, rspd_snap_job_t *job)
+{
+    const unsigned t = atomic_load(&e->snap_tail);
+    if (t == atomic_load(&e->snap_head))
+        return 0;
+    *job = e->snap[t % RSPD_SNAP_JOBS];
+    atomic_store(&e->snap_tail, t + 1);
+    return 1;
+}
+
+static void push_snapshot(rspd_exec_t *e)
+{
+    const unsigned h = atomic_load(&e->snap_head), t = atomic_load(&e->snap_tail);
+    if (h - t >= RSPD_SNAP_JOBS) {
+        atomic_fetch_add(&e->snap_drops, 1);
+        return;
+    }
+    rspd_snap_job_t *j = &e->snap[h % RSPD_SNAP_JOBS];
+    rspd_slot_t *s = &e->slots[e->cur];
+    atomic_fetch_add(&s->readers, 1);
+    j->slot = e->cur;
+    j->request_id = s->request_id;
+    j->gait = s->gait;
+    j->phase = e->phase;
+    j->plan_time = e->t;
+    memcpy(j->q, e->q, sizeof j->q);
+    memcpy(j->body, e->body, sizeof j->body);
+    j->stance_mask = e->mask;
+    j->x_offset = e->x_off;
+    atomic_store(&e->snap_head, h + 1);
+}
+
+/* The active plan at plan time t into e->q, body, phase, mask. */
+static int sample(rspd_exec_t *e, double t)
+{
+    const rspd_slot_t *s = &e->slots[e->cur];
+    int ph = 0;
+    unsigned mk = 0;
+    int rc;
+    if (s->gait == RSP_GAIT_REQUEST_T_GAIT_CRAWL)
+        rc = rsp_crawl_plan_sample(s->crawl, t, e->q, e->body, &ph, &mk);
+    else
+        rc = rsp_zmp_plan_sample(s->zmp, fmin(t, s->duration), e->q, e->body, &ph, &mk);
+    if (rc)
+        return rc;
+    e->body[0] += e->x_off;
+    e->phase = ph;
+    e->mask = mk;
+    return 0;
+}
+
+static double progress(const rspd_exec_t *e)
+{
+    const rspd_slot_t *s = &e->slots[e->cur];
+    return s->duration > 0.0 ? fmin(1.0, e->t / s->duration) : 1.0;
+}
+
+static void begin_stop(rspd_exec_t *e, int cause, int64_t by, double ramp)
+{
+    if (e->mode != M_PLAY && e->mode != M_REPOSITION && e->mode != M_STOP_WAIT)
+        return;
+    e->cause = cause;
+    e->cause_by = by;
+    e->stop_rep = e->mode == M_REPOSITION;
+    if (e->stop_rep) {
+        /* not walking yet: the placement move's own clock ramps down */
+        e->ramp = ramp;
+        e->tau = 0.0;
+        e->mode = M_STOPPING;
+        return;
+    }
+    const rspd_slot_t *s = &e->slots[e->cur];
+    e->ramp = ramp;
+    e->tau = 0.0;
+    if (s->gait == RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME && cause != RSPD_CAUSE_WATCHDOG) {
+        /* run on to the next four-foot phase with room for the ramp */
+        while (e->next_stop < s->n_stop && s->stop_times[e->next_stop] < e->t)
+            e->next_stop++;
+        e->mode = M_STOP_WAIT;
+    } else {
+        e->mode = M_STOPPING;
+    }
+}
+
+static void to_hold(rspd_exec_t *e)
+{
+    e->mode = M_HOLD;
+    e->phase = -1;
+}
+
+static void finish_stop(rspd_exec_t *e)
+{
+    const rspd_slot_t *s = &e->slots[e->cur];
+    push_event(e, RSPD_EV_ABORTED, s->request_id, e->cause, e->cause_by, progress(e));
+    if (e->cause == RSPD_CAUSE_STOP && e->stop_for) {
+        push_event(e, RSPD_EV_STOP_DONE, e->stop_for, 0, 0, 1.0);
+        e->stop_for = 0;
+    }
+    to_hold(e);
+}
+
+static double min_jerk(double s)
+{
+    s = s < 0.0 ? 0.0 : (s > 1.0 ? 1.0 : s);
+    return s * s * s * (10.0 + s * (-15.0 + 6.0 * s));
+}
+
+/* Take a pending plan (the robot is holding): reposition to its start. */
+static void take_pending(rspd_exec_t *e)
+{
+    for (int i = 0; i < RSPD_SLOTS; i++) {
+        int expect = RSPD_SLOT_PENDING;
+        if (i == e->cur || !atomic_compare_exchange_strong(&e->slots[i].state, &expect, RSPD_SLOT_ACTIVE))
+            continue;
+        if (e->cur >= 0)
+            atomic_store(&e->slots[e->cur].state, RSPD_SLOT_FREE);
+        e->cur = i;
+        const rspd_slot_t *s = &e->slots[i];
+        memcpy(e->q_from, e->q, sizeof e->q_from);
+        memcpy(e->body_from, e->body, sizeof e->body_from);
+        e->x_off = 0.0;
+        e->t = 0.0;
+        if (sample(e, 0.0)) {
+            /* cannot happen for a checked plan; refuse it rather than move */
+            memcpy(e->q, e->q_from, sizeof e->q);
+            memcpy(e->body, e->body_from, sizeof e->body);
+            push_event(e, RSPD_EV_ABORTED, s->request_id, RSPD_CAUSE_SHUTDOWN, 0, 0.0);
+            to_hold(e);
+            return;
+        }
+        /* the plan continues from where the body is */
+        e->x_off = e->body_from[0] - e->body[0];
+        e->body[0] += e->x_off;
+        memcpy(e->q0, e->q, sizeof e->q0);
+        memcpy(e->body0, e->body, sizeof e->body0);
+        double dq = 0.0;
+        for (int j = 0; j < RSP_NUM_JOINTS; j++)
+            dq = fmax(dq, fabs(e->q0[j] - e->q_from[j]));
+        dq = fmax(dq, fabs(e->body0[1] - e->body_from[1]) / 0.3);
+        /* minimum jerk peaks at 1.875 x the mean speed: half the limit */
+        e->rep_T = fmax(0.2, 1.875 * dq / (0.5 * s->vmax));
+        e->rep_tau = 0.0;
+        e->stop_rep = 0;
+        e->next_stop = 0;
+        e->last_phase = -2;
+        e->mode = M_REPOSITION;
+        memcpy(e->q, e->q_from, sizeof e->q);
+        memcpy(e->body, e->body_from, sizeof e->body);
+        e->phase = -1;
+        e->mask = 0;
+        atomic_store(&e->cur_id, s->request_id);
+        push_event(e, RSPD_EV_STARTED, s->request_id, 0, 0, 0.0);
+        return;
+    }
+}
+
+static int pending_exists(const rspd_exec_t *e)
+{
+    for (int i = 0; i < RSPD_SLOTS; i++)
+        if (i != e->cur && atomic_load(&e->slots[i].state) == RSPD_SLOT_PENDING)
+            return 1;
+    return 0;
+}
+
+static int64_t pending_id(const rspd_exec_t *e)
+{
+    for (int i = 0; i < RSPD_SLOTS; i++)
+        if (i != e->cur && atomic_load(&e->slots[i].state) == RSPD_SLOT_PENDING)
+            return e->slots[i].request_id;
+    return 0;
+}
+
+/* The repositioning move at its clock rep_tau (minimum jerk). */
+static void reposition_at(rspd_exec_t *e)
+{
+    const double f = min_jerk(e->rep_tau / e->rep_T);
+    for (int j = 0; j < RSP_NUM_JOINTS; j++)
+        e->q[j] = e->q_from[j] + f * (e->q0[j] - e->q_from[j]);
+    for (int k = 0; k < 4; k++)
+        e->body[k] = e->body_from[k] + f * (e->body0[k] - e->body_from[k]);
+    e->phase = -1;
+    e->mask = 0;
+}
+
+/* One tick: the command checks, then the motion. */
+static void step(rspd_exec_t *e, int64_t now)
+{
+    const int moving = e->mode == M_PLAY || e->mode == M_REPOSITION || e->mode == M_STOP_WAIT;
+    const rspd_slot_t *s = e->cur >= 0 ? &e->slots[e->cur] : NULL;
+    const double ramp = s ? s->ramp_time : 0.5;
+    if (e->mode == M_WAIT && atomic_load(&e->have_robot)) {
+        unsigned a, b;
+        int tries = 0;
+        do { /* bounded: the writer holds the lock for a 256-byte copy */
+            a = atomic_load(&e->robot_seq);
+            memcpy(e->q, e->robot_q, sizeof e->q);
+            memcpy(e->body, e->robot_body, sizeof e->body);
+            b = atomic_load(&e->robot_seq);
+        } while ((a != b || (a & 1u)) && ++tries < 100);
+        if (a == b && !(a & 1u)) {
+            memcpy(e->q_prev, e->q, sizeof e->q_prev);
+            e->mask = 15u; /* standing */
+            to_hold(e);
+        }
+    }
+    /* stop requests */
+    const int64_t sid = atomic_load(&e->stop_id);
+    if (sid && sid != e->handled_stop) {
+        e->handled_stop = sid;
+        if (moving) {
+            e->stop_for = sid;
+            begin_stop(e, RSPD_CAUSE_STOP, sid, ramp);
+        } else if (e->mode == M_STOPPING) {
+            e->stop_for = sid; /* answered when the current ramp ends */
+        } else {
+            push_event(e, RSPD_EV_STOP_DONE, sid, 0, 0, 1.0);
+        }
+    }
+    if (atomic_load(&e->quit) && moving)
+        begin_stop(e, RSPD_CAUSE_SHUTDOWN, 0, ramp);
+    if (moving && pending_exists(e) && e->mode != M_STOP_WAIT && e->mode != M_STOPPING)
+        begin_stop(e, RSPD_CAUSE_PREEMPT, pending_id(e), ramp);
+    /* watchdog: the robot must report while anything moves */
+    if ((e->mode == M_PLAY || e->mode == M_REPOSITION || e->mode == M_STOP_WAIT ||
+         (e->mode == M_STOPPING && e->cause != RSPD_CAUSE_WATCHDOG)) &&
+        now - atomic_load(&e->last_state_ns) > e->watchdog_ns) {
+        if (e->mode == M_STOPPING) {
+            e->cause = RSPD_CAUSE_WATCHDOG;
+            e->ramp = fmin(e->ramp, 0.3);
+        } else {
+            begin_stop(e, RSPD_CAUSE_WATCHDOG, 0, 0.3);
+        }
+    }
+    if (e->mode == M_HOLD && !atomic_load(&e->quit) && pending_exists(e) &&
+        atomic_load(&e->last_state_ns) > 0 && now - atomic_load(&e->last_state_ns) <= e->watchdog_ns)
+        take_pending(e);
+
+    s = e->cur >= 0 ? &e->slots[e->cur] : NULL;
+    switch (e->mode) {
+    case M_REPOSITION:
+        e->rep_tau += e->dt;
+        reposition_at(e);
+        if (e->rep_tau >= e->rep_T) {
+            e->mode = M_PLAY;
+            e->t = 0.0;
+            (void)sample(e, 0.0);
+            if (s->snapshots != RSP_GAIT_REQUEST_T_SNAPSHOT_NONE)
+                push_snapshot(e); /* at plan start */
+            e->last_phase = e->phase;
+        }
+        break;
+    case M_PLAY:
+        e->t += e->dt;
+        if (e->t >= s->duration) {
+            e->t = s->duration;
+            (void)sample(e, e->t);
+            push_event(e, RSPD_EV_DONE, s->request_id, 0, 0, 1.0);
+            to_hold(e);
+        } else {
+            (void)sample(e, e->t);
+        }
+        break;
+    case M_STOP_WAIT:
+        e->t += e->dt;
+        if (e->t >= s->duration) {
+            e->t = s->duration;
+            (void)sample(e, e->t);
+            finish_stop(e);
+            break;
+        }
+        (void)sample(e, e->t);
+        if (e->next_stop < s->n_stop && e->t >= s->stop_times[e->next_stop]) {
+            e->mode = M_STOPPING;
+            e->tau = 0.0;
+        }
+        break;
+    case M_STOPPING: {
+        const double r = fmax(0.0, 1.0 - e->tau / e->ramp);
+        e->tau += e->dt;
+        if (e->stop_rep) {
+            e->rep_tau = fmin(e->rep_T, e->rep_tau + r * e->dt);
+            reposition_at(e);
+        } else {
+            e->t = fmin(s->duration, e->t + r * e->dt);
+            (void)sample(e, e->t);
+        }
+        if (e->tau >= e->ramp || (!e->stop_rep && e->t >= s->duration))
+            finish_stop(e);
+        break;
+    }
+    default:
+        break;
+    }
+    /* snapshots at phase changes */
+    if (s && (e->mode == M_PLAY || e->mode == M_STOP_WAIT || e->mode == M_STOPPING) && e->phase != e->last_phase) {
+        if (e->last_phase != -2 && s->snapshots == RSP_GAIT_REQUEST_T_SNAPSHOT_PHASES)
+            push_snapshot(e);
+        e->last_phase = e->phase;
+    }
+}
+
+static void publish(rspd_exec_t *e, int64_t deadline)
+{
+    rsp_joint_setpoint_t m;
+    memset(&m, 0, sizeof m);
+    m.utime = deadline / 1000;
+    m.seq = ++e->seq;
+    const int playing = e->mode == M_PLAY || e->mode == M_STOP_WAIT || e->mode == M_STOPPING ||
+                        e->mode == M_REPOSITION;
+    m.request_id = playing && e->cur >= 0 ? e->slots[e->cur].request_id : 0;
+    m.plan_time = e->t;
+    for (int j = 0; j < RSP_NUM_JOINTS; j++) {
+        m.q[j] = e->q[j];
+        m.qd[j] = (e->q[j] - e->q_prev[j]) / e->dt;
+    }
+    memcpy(m.body, e->body, sizeof m.body);
+    m.stance_mask = (int8_t)e->mask;
+    m.phase = (int8_t)(playing && e->mode != M_REPOSITION ? e->phase : -1);
+    m.gait = (int8_t)(playing && e->cur >= 0 ? e->slots[e->cur].gait : 0);
+    m.vmax = e->cur >= 0 ? e->slots[e->cur].vmax : 0.0;
+    memcpy(e->q_prev, e->q, sizeof e->q_prev);
+    /* encode into the preallocated buffer: the generated _publish mallocs */
+    const int n = rsp_joint_setpoint_t_encode(e->buf, 0, (int)sizeof e->buf, &m);
+    if (n > 0 && lcm_publish(e->lcm, "RSP_JOINT_SETPOINT", e->buf, (unsigned)n) == 0)
+        atomic_fetch_add(&e->setpoints, 1);
+}
+
+static void *loop(void *arg)
+{
+    rspd_exec_t *e = arg;
+    /* Real-time priority where the system allows it (root or CAP_SYS_NICE);
+     * otherwise the loop runs at normal priority and says so in the log. */
+    struct sched_param sp = {.sched_priority = 40};
+    atomic_store(&e->realtime, pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0);
+    int64_t deadline = mono_ns() + e->period_ns;
+    for (;;) {
+        struct timespec ts = {(time_t)(deadline / 1000000000LL), (long)(deadline % 1000000000LL)};
+        int rc;
+        do
+            rc = clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL);
+        while (rc == EINTR);
+        const int64_t now = mono_ns();
+        const int64_t late = now - deadline;
+        const int64_t bin = late < 0 ? 0 : late / 1000;
+        e->lat[bin < RSPD_LAT_BINS ? bin : RSPD_LAT_BINS]++;
+        e->lat_max_us = fmax(e->lat_max_us, late / 1e3);
+        step(e, now);
+        if (e->cur >= 0)
+            atomic_store(&e->progress_ppm, (long long)llround(1e6 * progress(e)));
+        const int64_t t_step = mono_ns();
+        e->step_max_us = fmax(e->step_max_us, (t_step - now) / 1e3);
+        if (e->mode != M_WAIT)
+            publish(e, deadline);
+        e->publish_max_us = fmax(e->publish_max_us, (mono_ns() - t_step) / 1e3);
+        const int m = e->mode;
+        atomic_store(&e->hb_state, m == M_WAIT || m == M_HOLD ? RSP_HEARTBEAT_T_STATE_IDLE
+                                   : m == M_STOPPING || m == M_STOP_WAIT ? RSP_HEARTBEAT_T_STATE_STOPPING
+                                                                         : RSP_HEARTBEAT_T_STATE_EXECUTING);
+        if (atomic_load(&e->quit) && (m == M_WAIT || m == M_HOLD))
+            break;
+        deadline += e->period_ns;
+        const int64_t after = mono_ns();
+        if (after > deadline) {
+            /* the next deadline already passed: count the periods lost and
+             * keep the schedule aligned instead of bursting */
+            const int64_t lost = (after - deadline) / e->period_ns + 1;
+            atomic_fetch_add(&e->missed, lost);
+            deadline += lost * e->period_ns;
+        }
+    }
+    atomic_store(&e->finished, 1);
+    return NULL;
+}
+
+int rspd_exec_start(rspd_exec_t *e, rsp_err_t *err)
+{
+    if (pthread_create(&e->thread, NULL, loop, e))
+        return rsp_err_set(err, RSP_ENOMEM, "rspd: cannot start the setpoint thread");
+    e->started = 1;
+    return RSP_OK;
+}
+
+void rspd_exec_join(rspd_exec_t *e)
+{
+    if (e->started)
+        pthread_join(e->thread, NULL);
+    e->started = 0;
+}
+
+static double percentile(const rspd_exec_t *e, double q)
+{
+    uint64_t total = 0;
+    for (int i = 0; i <= RSPD_LAT_BINS; i++)
+        total += e->lat[i];
+    if (!total)
+        return NAN;
+    const uint64_t want = (uint64_t)ceil(q * total);
+    uint64_t acc = 0;
+    for (int i = 0; i <= RSPD_LAT_BINS; i++) {
+        acc += e->lat[i];
+        if (acc >= want)
+            return i + 0.5;
+    }
+    return RSPD_LAT_BINS;
+}
+
+void rspd_exec_get_stats(const rspd_exec_t *e, rspd_exec_stats_t *s)
+{
+    memset(s, 0, sizeof *s);
+    s->setpoints = atomic_load(&e->setpoints);
+    s->missed_deadlines = atomic_load(&e->missed);
+    s->snapshot_drops = atomic_load(&e->snap_drops);
+    s->state = atomic_load(&e->hb_state);
+    s->request_id = atomic_load(&e->cur_id);
+    s->progress = atomic_load(&e->progress_ppm) * 1e-6;
+    s->realtime = atomic_load(&e->realtime);
+    if (atomic_load(&e->finished)) {
+        s->lat_p50_us = percentile(e, 0.5);
+        s->lat_p99_us = percentile(e, 0.99);
+        s->lat_max_us = e->lat_max_us;
+        s->step_max_us = e->step_max_us;
+        s->publish_max_us = e->publish_max_us;
+    } else {
+        s->lat_p50_us = s->lat_p99_us = s->lat_max_us = NAN;
+    }
+}

@@ -1,0 +1,122 @@
+/* rspd's setpoint streaming (the real-time path): one thread that, at the
+ * configured rate on CLOCK_MONOTONIC with absolute deadlines, samples the
+ * active plan and publishes joint_setpoint_t. It allocates nothing after
+ * rspd_exec_create, every loop is bounded, and it never blocks on another
+ * thread: plans arrive through slots (an atomic FREE -> PENDING -> ACTIVE
+ * handshake with the planner thread), commands through atomics, and events
+ * (started, done, aborted, stop done) leave through a single-producer ring
+ * that the main thread drains.
+ *
+ * Motion rules:
+ *  - a new plan starts with a repositioning move from the current setpoint
+ *    to the plan's first configuration (joint space, minimum-jerk, its peak
+ *    joint speed half the plan's limit; phase -1, stance mask 0: the feet
+ *    are being placed, not walked on);
+ *  - a stop (stop request, preemption by a new plan, shutdown, watchdog)
+ *    is a smooth time-scaling ramp: the plan keeps its path while its clock
+ *    rate falls linearly from 1 to 0 over the ramp time, so every joint
+ *    speed falls smoothly to zero and never exceeds the plan's; the
+ *    two-at-a-time gait first runs on to the start of its next four-foot
+ *    phase so that it stops with all feet down (the crawl is statically
+ *    stable at every instant);
+ *  - the end of a plan and every stop leave the robot holding the last
+ *    setpoint (velocity 0);
+ *  - watchdog: while a plan moves, robot_state_t must arrive within the
+ *    timeout, or the plan stops (fast ramp) and is reported aborted; the
+ *    daemon then holds position. */
+#ifndef RSPD_EXEC_H
+#define RSPD_EXEC_H
+
+#include "rsp/rsp_crawl_planner.h"
+#include "rsp/rsp_zmp_gait.h"
+
+#include <lcm/lcm.h>
+#include <stdatomic.h>
+#include <stdint.h>
+
+#define RSPD_MAX_STOP_TIMES 4096
+#define RSPD_SLOTS 2
+#define RSPD_EVENTS 64
+#define RSPD_SNAP_JOBS 16
+#define RSPD_LAT_BINS 20000 /* wake-up latency histogram, 1 us bins */
+
+enum { RSPD_SLOT_FREE = 0, RSPD_SLOT_PENDING = 1, RSPD_SLOT_ACTIVE = 2 };
+
+/* A plan ready to stream, with the storage it lives in. */
+typedef struct rspd_slot {
+    atomic_int state;
+    atomic_int readers;            /* snapshot jobs still reading the plan */
+    rsp_crawl_planner_t *crawl_planner;
+    rsp_zmp_plan_t *zmp_plan;
+    /* filled by the planner before PENDING */
+    int gait;                      /* RSP_GAIT_REQUEST_T_GAIT_CRAWL or _TWO_AT_A_TIME */
+    int64_t request_id;
+    const rsp_crawl_plan_t *crawl; /* the one in use */
+    const rsp_zmp_plan_t *zmp;
+    double duration;               /* s of plan time to run */
+    double vmax;                   /* rad/s */
+    double ramp_time;              /* s, the stop ramp */
+    int snapshots;
+    int n_stop;                    /* two-at-a-time: plan times where four-foot phases start */
+    double stop_times[RSPD_MAX_STOP_TIMES];
+} rspd_slot_t;
+
+enum {
+    RSPD_EV_STARTED = 1,   /* id: the plan's repositioning began */
+    RSPD_EV_DONE = 2,      /* id ran to its end */
+    RSPD_EV_ABORTED = 3,   /* id stopped early: cause, by */
+    RSPD_EV_STOP_DONE = 4  /* the stop request id is complete (robot holding) */
+};
+enum { RSPD_CAUSE_STOP = 1, RSPD_CAUSE_PREEMPT = 2, RSPD_CAUSE_WATCHDOG = 3, RSPD_CAUSE_SHUTDOWN = 4 };
+
+typedef struct rspd_event {
+    int type, cause;
+    int64_t id, by;        /* by: the stop or preempting request */
+    double plan_time, progress;
+} rspd_event_t;
+
+/* A snapshot to render (rspd_snapshots.c), copied out of the loop. */
+typedef struct rspd_snap_job {
+    int slot;              /* plan slot (its readers count holds it), -1 none */
+    int64_t request_id;
+    int gait, phase;
+    double plan_time;
+    double q[RSP_NUM_JOINTS], body[4];
+    unsigned stance_mask;
+    double x_offset;       /* world x of the plan's origin */
+} rspd_snap_job_t;
+
+typedef struct rspd_exec rspd_exec_t;
+
+int rspd_exec_create(const rsp_model_t *model, const char *lcm_url, double rate, int watchdog_ms,
+                     rspd_slot_t *slots, rspd_exec_t **out, rsp_err_t *err);
+void rspd_exec_destroy(rspd_exec_t *e);
+/* Start / join the thread (join after rspd_exec_quit and the final stop). */
+int rspd_exec_start(rspd_exec_t *e, rsp_err_t *err);
+void rspd_exec_join(rspd_exec_t *e);
+
+/* Commands (any thread). */
+void rspd_exec_request_stop(rspd_exec_t *e, int64_t stop_id);
+void rspd_exec_robot_state(rspd_exec_t *e, const double q[RSP_NUM_JOINTS], const double body[4]);
+void rspd_exec_quit(rspd_exec_t *e);           /* smooth stop, then the thread ends */
+int rspd_exec_finished(const rspd_exec_t *e);  /* the thread has ended */
+/* 1 if a robot state arrived within the watchdog timeout. */
+int rspd_exec_robot_alive(const rspd_exec_t *e);
+
+/* Events and snapshot jobs (one consumer thread each). 1 if one was taken. */
+int rspd_exec_next_event(rspd_exec_t *e, rspd_event_t *ev);
+int rspd_exec_next_snapshot(rspd_exec_t *e, rspd_snap_job_t *job);
+
+typedef struct rspd_exec_stats {
+    int64_t setpoints, missed_deadlines, snapshot_drops;
+    int state;             /* heartbeat_t STATE_* */
+    int64_t request_id;    /* the plan streamed last */
+    double progress;       /* 0..1 of its duration */
+    int realtime;          /* the loop runs under SCHED_FIFO */
+    double lat_p50_us, lat_p99_us, lat_max_us; /* wake-up latency after the deadline */
+    double step_max_us, publish_max_us;        /* longest plan step and publish */
+} rspd_exec_stats_t;
+/* Counters any time; the latency percentiles only after the thread ended. */
+void rspd_exec_get_stats(const rspd_exec_t *e, rspd_exec_stats_t *s);
+
+#endif

@@ -1,0 +1,329 @@
+/* rspd: the onboard gait planner daemon (issue 5; README "The daemon").
+ * Threads: this one (LCM: requests, robot states, statuses, heartbeats),
+ * the planner (rspd_planner.c), the setpoint loop (rspd_exec.c, the
+ * real-time path) and the snapshot renderer (rspd_snapshots.c). */
+#include "rspd_config.h"
+#include "rspd_exec.h"
+#include "rspd_planner.h"
+#include "rspd_request.h"
+#include "rspd_snapshots.h"
+#include "rspd_status.h"
+#include "rspd_tables.h"
+
+#include "rsp_gait_request_t.h"
+#include "rsp_heartbeat_t.h"
+#include "rsp_robot_state_t.h"
+
+#include <errno.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+static volatile sig_atomic_t g_quit = 0;
+static void on_signal(int sig) { (void)sig; g_quit = 1; }
+
+typedef struct daemon_ctx {
+    rspd_config_t cfg;
+    rsp_model_t *model;
+    rspd_tables_t tables;
+    rspd_slot_t slots[RSPD_SLOTS];
+    rspd_exec_t *exec;
+    rspd_planner_t *planner;
+    rspd_snapshots_t *snaps;
+    rspd_status_store_t status;
+    lcm_t *lcm;
+    char model_hash[65];
+    int64_t requests, rejected, robot_states, hb_seq;
+    int locked;                /* mlockall succeeded */
+} daemon_ctx_t;
+
+static int64_t mono_us(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
+}
+
+static void on_request(const lcm_recv_buf_t *rb, const char *ch, const rsp_gait_request_t *m, void *user)
+{
+    (void)rb;
+    (void)ch;
+    daemon_ctx_t *d = user;
+    if (m->request_id > 0 && rspd_status_resend(&d->status, m->request_id))
+        return; /* a resend: answered again, not acted on twice */
+    d->requests++;
+    rspd_request_t r;
+    char reason[256];
+    if (rspd_request_validate(m, &d->tables, &r, reason, sizeof reason)) {
+        d->rejected++;
+        rspd_status_info_t info;
+        memset(&info, 0, sizeof info);
+        info.gait = m->gait;
+        rspd_status_report(&d->status, m->request_id, RSP_PLAN_STATUS_T_STATE_REJECTED, reason, &info);
+        return;
+    }
+    rspd_status_info_t info;
+    memset(&info, 0, sizeof info);
+    info.gait = r.gait;
+    char note[160];
+    snprintf(note, sizeof note, "%s at %.3f rad/s", rspd_gait_name(r.gait), r.vmax);
+    rspd_status_report(&d->status, r.id, RSP_PLAN_STATUS_T_STATE_ACCEPTED, note, &info);
+    if (r.gait == RSP_GAIT_REQUEST_T_GAIT_STOP) {
+        rspd_planner_cancel(d->planner, r.id);
+        rspd_exec_request_stop(d->exec, r.id);
+    } else {
+        rspd_planner_submit(d->planner, &r);
+    }
+}
+
+static void on_robot_state(const lcm_recv_buf_t *rb, const char *ch, const rsp_robot_state_t *m, void *user)
+{
+    (void)rb;
+    (void)ch;
+    daemon_ctx_t *d = user;
+    for (int j = 0; j < 28; j++)
+        if (!isfinite(m->q[j]))
+            return; /* a corrupt state is not a sign of life */
+    for (int k = 0; k < 4; k++)
+        if (!isfinite(m->body[k]))
+            return;
+    d->robot_states++;
+    rspd_exec_robot_state(d->exec, m->q, m->body);
+}
+
+static void heartbeat(daemon_ctx_t *d)
+{
+    rspd_exec_stats_t st;
+    rspd_exec_get_stats(d->exec, &st);
+    rsp_heartbeat_t hb;
+    memset(&hb, 0, sizeof hb);
+    hb.utime = mono_us();
+    hb.seq = ++d->hb_seq;
+    char proc[] = "rspd";
+    hb.process = proc;
+    hb.pid = (int32_t)getpid();
+    hb.model_hash = d->model_hash;
+    hb.state = (int8_t)(st.state == RSP_HEARTBEAT_T_STATE_IDLE && rspd_planner_busy(d->planner)
+                            ? RSP_HEARTBEAT_T_STATE_PLANNING
+                            : st.state);
+    if (st.state == RSP_HEARTBEAT_T_STATE_IDLE && !rspd_exec_robot_alive(d->exec) && st.setpoints > 0)
+        hb.state = RSP_HEARTBEAT_T_STATE_HOLDING;
+    hb.request_id = st.request_id;
+    hb.num_tables = d->tables.n_files;
+    char *names[RSPD_MAX_TABLE_FILES], *hashes[RSPD_MAX_TABLE_FILES];
+    for (int i = 0; i < d->tables.n_files; i++) {
+        names[i] = d->tables.names[i];
+        hashes[i] = d->tables.hashes[i];
+    }
+    hb.table_names = names;
+    hb.table_hashes = hashes;
+    hb.requests = d->requests;
+    hb.rejected = d->rejected;
+    hb.setpoints = st.setpoints;
+    hb.missed_deadlines = st.missed_deadlines;
+    hb.robot_states = d->robot_states;
+    (void)rsp_heartbeat_t_publish(d->lcm, "RSP_HEARTBEAT", &hb);
+}
+
+static const char *cause_text(const rspd_event_t *ev, char *buf, size_t n, int watchdog_ms)
+{
+    switch (ev->cause) {
+    case RSPD_CAUSE_STOP: snprintf(buf, n, "stopped by request %lld", (long long)ev->by); break;
+    case RSPD_CAUSE_PREEMPT: snprintf(buf, n, "preempted by request %lld", (long long)ev->by); break;
+    case RSPD_CAUSE_WATCHDOG:
+        snprintf(buf, n, "robot state lost (no robot_state_t for %d ms); holding position", watchdog_ms);
+        break;
+    case RSPD_CAUSE_SHUTDOWN: snprintf(buf, n, "the daemon is shutting down"); break;
+    default: snprintf(buf, n, "aborted"); break;
+    }
+    return buf;
+}
+
+static void drain_events(daemon_ctx_t *d, int64_t *executing_id)
+{
+    rspd_event_t ev;
+    while (rspd_exec_next_event(d->exec, &ev)) {
+        char why[160];
+        switch (ev.type) {
+        case RSPD_EV_STARTED:
+            *executing_id = ev.id;
+            rspd_status_report(&d->status, ev.id, RSP_PLAN_STATUS_T_STATE_EXECUTING, "", NULL);
+            break;
+        case RSPD_EV_DONE:
+        case RSPD_EV_ABORTED: {
+            const int st = ev.type == RSPD_EV_DONE ? RSP_PLAN_STATUS_T_STATE_DONE : RSP_PLAN_STATUS_T_STATE_ABORTED;
+            rspd_status_info_t info;
+            const int have = rspd_status_info(&d->status, ev.id, &info);
+            info.progress = ev.progress;
+            rspd_status_report(&d->status, ev.id, st, st == RSP_PLAN_STATUS_T_STATE_DONE ? "completed"
+                                                      : cause_text(&ev, why, sizeof why, d->cfg.watchdog_ms),
+                               have ? &info : NULL);
+            if (*executing_id == ev.id)
+                *executing_id = 0;
+            break;
+        }
+        case RSPD_EV_STOP_DONE:
+            rspd_status_report(&d->status, ev.id, RSP_PLAN_STATUS_T_STATE_DONE, "stopped; holding", NULL);
+            break;
+        default:
+            break;
+        }
+    }
+}
+
+static int make_dir(const char *dir)
+{
+    if (mkdir(dir, 0775) == 0 || errno == EEXIST) {
+        struct stat st;
+        return stat(dir, &st) == 0 && S_ISDIR(st.st_mode) && access(dir, W_OK) == 0 ? 0 : -1;
+    }
+    return -1;
+}
+
+int main(int argc, char **argv)
+{
+    static daemon_ctx_t d; /* large (plan slots' metadata); zeroed */
+    const int prc = rspd_config_parse(&d.cfg, argc, argv);
+    if (prc)
+        return prc > 0 ? 0 : 2;
+    if (!d.cfg.lcm_url[0] && getenv("LCM_DEFAULT_URL"))
+        snprintf(d.cfg.lcm_url, sizeof d.cfg.lcm_url, "%s", getenv("LCM_DEFAULT_URL"));
+    rsp_model_params_t mp;
+    rsp_model_params_default(&mp);
+    rsp_err_t err;
+    if (rsp_model_create(&mp, &d.model, &err)) {
+        fprintf(stderr, "rspd: cannot build the robot model: %s\n", err.message);
+        return 1;
+    }
+    rsp_model_hash_hex(d.model, d.model_hash);
+    if (make_dir(d.cfg.log_dir)) {
+        fprintf(stderr, "rspd: the log dir %s cannot be created or written\n", d.cfg.log_dir);
+        return 1;
+    }
+    if (rspd_tables_load(d.model, d.cfg.tables, &d.tables, &err)) {
+        fprintf(stderr, "rspd: refusing to start: %s\n", err.message);
+        rsp_model_destroy(d.model);
+        return 1;
+    }
+    d.lcm = lcm_create(d.cfg.lcm_url[0] ? d.cfg.lcm_url : NULL);
+    if (!d.lcm) {
+        fprintf(stderr, "rspd: LCM could not start on %s\n", d.cfg.lcm_url[0] ? d.cfg.lcm_url : "the default URL");
+        rspd_tables_close(&d.tables);
+        rsp_model_destroy(d.model);
+        return 1;
+    }
+    char log_path[4200], why[300];
+    snprintf(log_path, sizeof log_path, "%s/requests.jsonl", d.cfg.log_dir);
+    if (rspd_status_init(&d.status, d.lcm, log_path, why, sizeof why)) {
+        fprintf(stderr, "rspd: %s\n", why);
+        return 1;
+    }
+    int rc = rspd_exec_create(d.model, d.cfg.lcm_url, d.cfg.rate, d.cfg.watchdog_ms, d.slots, &d.exec, &err);
+    if (!rc)
+        rc = rspd_planner_create(d.model, &d.tables, d.slots, d.exec, &d.status, d.cfg.polish_budget, &d.planner,
+                                 &err);
+    if (!rc)
+        rc = rspd_snapshots_start(d.model, d.exec, d.slots, &d.status, d.cfg.log_dir, d.cfg.snapshot_width,
+                                  d.cfg.snapshot_height, &d.snaps, &err);
+    /* everything the setpoint loop touches exists now: keep it resident (no
+     * page faults in the loop; needs CAP_IPC_LOCK or a memlock limit) */
+    d.locked = !rc && mlockall(MCL_CURRENT) == 0;
+    if (!rc)
+        rc = rspd_exec_start(d.exec, &err);
+    if (rc) {
+        fprintf(stderr, "rspd: %s\n", err.message);
+        return 1;
+    }
+    rsp_gait_request_t_subscription_t *sr = rsp_gait_request_t_subscribe(d.lcm, "RSP_GAIT_REQUEST", on_request, &d);
+    rsp_robot_state_t_subscription_t *ss = rsp_robot_state_t_subscribe(d.lcm, "RSP_ROBOT_STATE", on_robot_state, &d);
+    if (!sr || !ss) {
+        fprintf(stderr, "rspd: LCM subscriptions failed\n");
+        return 1;
+    }
+    rsp_gait_request_t_subscription_set_queue_capacity(sr, 100);
+    rsp_robot_state_t_subscription_set_queue_capacity(ss, 1000);
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    char fields[12000];
+    int off = snprintf(fields, sizeof fields, "\"pid\": %d, \"lcm_url\": \"%s\", \"tables\": \"%s\", \"rate\": %g, "
+                                              "\"model_hash\": \"%s\", \"files\": [",
+                       (int)getpid(), d.cfg.lcm_url, d.cfg.tables, d.cfg.rate, d.model_hash);
+    for (int i = 0; i < d.tables.n_files && off < (int)sizeof fields - 200; i++)
+        off += snprintf(fields + off, sizeof fields - (size_t)off, "%s{\"name\": \"%s\", \"sha256\": \"%s\"}",
+                        i ? ", " : "", d.tables.names[i], d.tables.hashes[i]);
+    snprintf(fields + off, sizeof fields - (size_t)off, "]");
+    rspd_status_log(&d.status, "start", fields);
+    fprintf(stderr, "rspd: running (pid %d, %d table files from %s, %.0f Hz)\n", (int)getpid(), d.tables.n_files,
+            d.cfg.tables, d.cfg.rate);
+
+    int64_t next_hb = mono_us(), next_status = mono_us(), executing = 0, quit_at = 0;
+    const int64_t status_period = (int64_t)(1e6 / d.cfg.status_hz);
+    for (;;) {
+        const int r = lcm_handle_timeout(d.lcm, 20);
+        if (r < 0 && !g_quit && errno != EINTR) {
+            fprintf(stderr, "rspd: LCM receive failed; shutting down\n");
+            g_quit = 1;
+        }
+        drain_events(&d, &executing);
+        const int64_t now = mono_us();
+        if (now >= next_hb) {
+            heartbeat(&d);
+            next_hb += 1000000;
+        }
+        if (executing && now >= next_status) {
+            rspd_exec_stats_t st;
+            rspd_exec_get_stats(d.exec, &st);
+            if (st.request_id == executing && rspd_status_state(&d.status, executing) == RSP_PLAN_STATUS_T_STATE_EXECUTING) {
+                /* progress in the stored info */
+                rspd_status_info_t info;
+                (void)rspd_status_info(&d.status, executing, &info);
+                info.progress = st.progress;
+                rspd_status_report(&d.status, executing, RSP_PLAN_STATUS_T_STATE_EXECUTING, "", &info);
+            }
+            next_status = now + status_period;
+        }
+        if (g_quit && !quit_at) {
+            quit_at = now;
+            rspd_planner_cancel(d.planner, 0);
+            rspd_exec_quit(d.exec);
+        }
+        if (quit_at && (rspd_exec_finished(d.exec) || now - quit_at > 15000000))
+            break;
+    }
+    rspd_exec_join(d.exec);
+    drain_events(&d, &executing);
+    heartbeat(&d);
+    const long long snaps_written = (long long)rspd_snapshots_written(d.snaps);
+    rspd_snapshots_stop(d.snaps);
+    rspd_planner_destroy(d.planner);
+    rspd_exec_stats_t st;
+    rspd_exec_get_stats(d.exec, &st);
+    snprintf(fields, sizeof fields,
+             "\"setpoints\": %lld, \"missed_deadlines\": %lld, \"latency_p50_us\": %.1f, \"latency_p99_us\": %.1f, "
+             "\"latency_max_us\": %.1f, \"step_max_us\": %.1f, \"publish_max_us\": %.1f, \"snapshots\": %lld, \"snapshot_drops\": %lld, \"requests\": %lld, "
+             "\"rejected\": %lld, \"robot_states\": %lld, \"sched_fifo\": %s, \"mlockall\": %s",
+             (long long)st.setpoints, (long long)st.missed_deadlines, st.lat_p50_us, st.lat_p99_us, st.lat_max_us, st.step_max_us, st.publish_max_us,
+             snaps_written, (long long)st.snapshot_drops, (long long)d.requests,
+             (long long)d.rejected, (long long)d.robot_states, st.realtime ? "true" : "false",
+             d.locked ? "true" : "false");
+    rspd_status_log(&d.status, "exit", fields);
+    fprintf(stderr, "rspd: exit {%s}\n", fields);
+    rsp_gait_request_t_unsubscribe(d.lcm, sr);
+    rsp_robot_state_t_unsubscribe(d.lcm, ss);
+    rspd_exec_destroy(d.exec);
+    rspd_status_close(&d.status);
+    lcm_destroy(d.lcm);
+    rspd_tables_close(&d.tables);
+    rsp_model_destroy(d.model);
+    return 0;
+}

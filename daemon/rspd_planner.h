@@ -1,0 +1,40 @@
+/* rspd's planning thread: takes validated requests (the newest wins: a
+ * request still waiting when a newer one arrives is reported aborted,
+ * superseded), plans them off the setpoint thread and hands the checked plan
+ * to the streaming loop through a free slot (rspd_exec.h).
+ *  - crawl: the VI policy table's path for the step length (the table's
+ *    fastest if none is given), Ipopt-polished under the configured CPU
+ *    budget (method vi-polish; without polish, or when the polish fails or
+ *    does not help, the unpolished spline, reported as not polished);
+ *  - two-at-a-time: ZMP preview control (rsp_zmp_gait.h); without a step
+ *    length the fastest one whose steady need is within the limit, from a
+ *    need sweep over 0.02..0.34 m (computed once at start for the default
+ *    family and height, on request otherwise), each candidate rebuilt with
+ *    the requested cycles until one is within the limit over the whole plan;
+ *  - auto: both predicted at the limit, the faster planned.
+ * Every plan is checked by its builder (joint limits, the velocity limit,
+ * smoothness, COM / true-ZMP support) before it can reach a slot. */
+#ifndef RSPD_PLANNER_H
+#define RSPD_PLANNER_H
+
+#include "rspd_exec.h"
+#include "rspd_request.h"
+#include "rspd_status.h"
+
+typedef struct rspd_planner rspd_planner_t;
+
+int rspd_planner_create(const rsp_model_t *model, const rspd_tables_t *tables, rspd_slot_t *slots,
+                        rspd_exec_t *exec, rspd_status_store_t *status, double polish_budget,
+                        rspd_planner_t **out, rsp_err_t *err);
+void rspd_planner_destroy(rspd_planner_t *p); /* stops and joins the thread */
+/* Queue a validated request (the newest replaces one still waiting). */
+void rspd_planner_submit(rspd_planner_t *p, const rspd_request_t *r);
+/* A stop: the queued request (if any) is aborted, and a request being
+ * planned now is aborted instead of handed over. */
+void rspd_planner_cancel(rspd_planner_t *p, int64_t stop_id);
+/* 1 while planning or a request is queued. */
+int rspd_planner_busy(rspd_planner_t *p);
+/* 1 once the start-up sweep is done (requests are accepted before, and wait). */
+int rspd_planner_ready(rspd_planner_t *p);
+
+#endif

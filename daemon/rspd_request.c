@@ -1,0 +1,84 @@
+/* Gait request validation (rspd_request.h). */
+#include "rspd_request.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+const char *rspd_gait_name(int gait)
+{
+    switch (gait) {
+    case RSP_GAIT_REQUEST_T_GAIT_CRAWL: return "crawl";
+    case RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME: return "two-at-a-time";
+    case RSP_GAIT_REQUEST_T_GAIT_AUTO: return "auto";
+    case RSP_GAIT_REQUEST_T_GAIT_STOP: return "stop";
+    default: return "?";
+    }
+}
+
+static int no(char *reason, size_t n, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+static int no(char *reason, size_t n, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(reason, n, fmt, ap);
+    va_end(ap);
+    return -1;
+}
+
+int rspd_request_validate(const rsp_gait_request_t *m, const rspd_tables_t *t, rspd_request_t *o, char *reason,
+                          size_t n)
+{
+    memset(o, 0, sizeof *o);
+    o->id = m->request_id;
+    if (m->request_id <= 0)
+        return no(reason, n, "request_id must be positive, got %lld", (long long)m->request_id);
+    o->gait = m->gait;
+    if (m->gait < RSP_GAIT_REQUEST_T_GAIT_CRAWL || m->gait > RSP_GAIT_REQUEST_T_GAIT_STOP)
+        return no(reason, n, "unknown gait %d (1 crawl, 2 two-at-a-time, 3 auto, 4 stop)", m->gait);
+    if (m->gait == RSP_GAIT_REQUEST_T_GAIT_STOP)
+        return 0; /* a stop needs nothing else */
+    if (!isfinite(m->vmax) || m->vmax < RSPD_VMAX_MIN || m->vmax > RSPD_VMAX_MAX)
+        return no(reason, n, "vmax must be a joint-velocity limit in [%g, %g] rad/s, got %g", RSPD_VMAX_MIN,
+                  RSPD_VMAX_MAX, m->vmax);
+    o->vmax = m->vmax;
+    if (!isfinite(m->distance) || m->distance < 0.0 || m->distance > 100.0)
+        return no(reason, n, "distance must be in [0, 100] m (0: use cycles), got %g", m->distance);
+    if (m->cycles < 0 || m->cycles > 1000)
+        return no(reason, n, "cycles must be in 0..1000 (0: use distance), got %d", m->cycles);
+    if ((m->cycles == 0) == (m->distance == 0.0))
+        return no(reason, n, "give exactly one of cycles (%d) and distance (%g m)", m->cycles, m->distance);
+    o->cycles = m->cycles;
+    o->distance = m->distance;
+    if (!isfinite(m->step_height) || (m->step_height != 0.0 && (m->step_height < 0.01 || m->step_height > 0.3)))
+        return no(reason, n, "step_height must be 0 (default 0.06 m) or in [0.01, 0.3] m, got %g", m->step_height);
+    o->step_height = m->step_height == 0.0 ? 0.06 : m->step_height;
+    if (!isfinite(m->step_length) || (m->step_length != 0.0 && (m->step_length <= 0.0 || m->step_length > 1.0)))
+        return no(reason, n, "step_length must be 0 (the planner chooses) or in (0, 1] m, got %g", m->step_length);
+    o->step_length = m->step_length == 0.0 ? NAN : m->step_length;
+    if (m->ik_family < 0 || m->ik_family > 8)
+        return no(reason, n, "ik_family must be 0 (default) or 1..8, got %d", m->ik_family);
+    o->family = m->ik_family;
+    o->polish = m->polish ? 1 : 0;
+    if (m->snapshots < RSP_GAIT_REQUEST_T_SNAPSHOT_NONE || m->snapshots > RSP_GAIT_REQUEST_T_SNAPSHOT_PHASES)
+        return no(reason, n, "unknown snapshot policy %d (0 none, 1 start, 2 phases)", m->snapshots);
+    o->snapshots = m->snapshots;
+    /* the tables this gait needs */
+    const int crawl = m->gait != RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME, trot = m->gait != RSP_GAIT_REQUEST_T_GAIT_CRAWL;
+    if (crawl && m->gait == RSP_GAIT_REQUEST_T_GAIT_CRAWL) {
+        const int f = o->family ? o->family : 3;
+        if (!rspd_tables_vi(t, f, o->step_height))
+            return no(reason, n, "no crawl VI table for family %d at step height %.3f m is loaded", f,
+                      o->step_height);
+    }
+    if (trot && m->gait == RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME && o->family && o->family != 6)
+        /* the gait's footholds are reachable with the stance yaw law of
+         * family 6 only (rsp_zmp_gait.h: family 3's law reaches 18 cm of x) */
+        return no(reason, n, "the two-at-a-time gait runs on IK family 6 (0 for the default), got %d", o->family);
+    if (trot && !t->ik[6])
+        return no(reason, n, "no IK table for family 6 is loaded (the two-at-a-time gait needs it)");
+    if (m->gait == RSP_GAIT_REQUEST_T_GAIT_AUTO && o->family)
+        return no(reason, n, "auto chooses each gait's own family; ik_family must be 0, got %d", o->family);
+    return 0;
+}

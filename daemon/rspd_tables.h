@@ -1,0 +1,35 @@
+/* The daemon's tables (rspd): every IK table ik_family{1..8}.rspt and every
+ * crawl VI pair vi_family{F}_h{mm}.{value,policy}.rspt found in the table
+ * directory, each fully validated (container checksums, the model hash,
+ * layout; rsp_ik_table_open, rsp_vi_table_open). The two-at-a-time gait needs
+ * the IK table of its family (6 by default), the crawl a VI pair of its
+ * family and step height, so start-up refuses a directory without
+ * ik_family6.rspt or without any VI pair, and any file that fails its
+ * checks, naming the file and the reason: nothing is half-loaded. */
+#ifndef RSPD_TABLES_H
+#define RSPD_TABLES_H
+
+#include "rsp/rsp_ik_table.h"
+#include "rsp/rsp_vi_table.h"
+
+#define RSPD_MAX_VI 16
+#define RSPD_MAX_TABLE_FILES (8 + 2 * RSPD_MAX_VI)
+
+typedef struct rspd_tables {
+    rsp_ik_table_t *ik[9];            /* by family 1..8, NULL if absent */
+    int n_vi;
+    rsp_vi_table_t *vi[RSPD_MAX_VI];
+    int vi_family[RSPD_MAX_VI];
+    double vi_step_height[RSPD_MAX_VI];
+    int n_files;                      /* for the heartbeat */
+    char names[RSPD_MAX_TABLE_FILES][64];
+    char hashes[RSPD_MAX_TABLE_FILES][65]; /* payload SHA-256, hex */
+} rspd_tables_t;
+
+/* Load dir; on failure everything loaded is closed and err names the file. */
+int rspd_tables_load(const rsp_model_t *model, const char *dir, rspd_tables_t *t, rsp_err_t *err);
+void rspd_tables_close(rspd_tables_t *t);
+/* The VI pair for family and step height (within 0.5 mm), or NULL. */
+const rsp_vi_table_t *rspd_tables_vi(const rspd_tables_t *t, int family, double step_height);
+
+#endif

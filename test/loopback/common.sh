@@ -1,0 +1,89 @@
+# Shared by the loopback scenarios (sourced; runs inside the private network
+# namespace set up by in_netns.sh). Usage in a scenario:
+#   source "$SRC/test/loopback/common.sh"; lb_init "$@"
+# Every process started here is remembered by PID and ended by PID at exit.
+
+lb_init() {
+  BUILD=$1
+  SRC=$2
+  TABLES="$BUILD/test-tables/loopback"
+  RSPD="$BUILD/daemon/rspd"
+  ROBOT="$BUILD/tools/rsp-fake-robot"
+  SEND="$BUILD/tools/rsp-send"
+  RAW="$BUILD/test/rsp_test_send_raw"
+  TMP=$(mktemp -d)
+  LOG="$TMP/log"
+  mkdir -p "$LOG"
+  PIDS=()
+  trap lb_cleanup EXIT
+  [ -f "$TABLES/ik_family6.rspt" ] || lb_fail "loopback tables missing (the loopback_tables fixture builds them)"
+  [ -n "${LCM_DEFAULT_URL:-}" ] || lb_fail "not inside lcm_netns_run.sh"
+}
+
+lb_fail() {
+  echo "FAIL: $*" >&2
+  for f in "$LOG"/*.err "$LOG"/*.out; do
+    [ -s "$f" ] && { echo "--- $f" >&2; tail -n 15 "$f" >&2; }
+  done
+  exit 1
+}
+
+lb_cleanup() {
+  local p
+  for p in "${PIDS[@]:-}"; do
+    [ -n "$p" ] && kill -TERM "$p" 2> /dev/null || true
+  done
+  for p in "${PIDS[@]:-}"; do
+    [ -n "$p" ] && wait "$p" 2> /dev/null || true
+  done
+  [ -n "${LB_KEEP:-}" ] && cp -r "$LOG" "$LB_KEEP" 2> /dev/null; rm -rf "$TMP"
+}
+
+# lb_daemon [ARGS...]: rspd in the background; RSPD_PID
+lb_daemon() {
+  "$RSPD" --tables "$TABLES" --log-dir "$LOG" "$@" > "$LOG/rspd.out" 2> "$LOG/rspd.err" &
+  RSPD_PID=$!
+  PIDS+=("$RSPD_PID")
+}
+
+# lb_robot: the fake robot in the background; ROBOT_PID, summary in $LOG/robot.json
+lb_robot() {
+  "$ROBOT" --summary-out "$LOG/robot.json" > "$LOG/robot.out" 2> "$LOG/robot.err" &
+  ROBOT_PID=$!
+  PIDS+=("$ROBOT_PID")
+}
+
+# lb_stop_robot: SIGTERM by PID, wait for its summary
+lb_stop_robot() {
+  kill -TERM "$ROBOT_PID"
+  wait "$ROBOT_PID" || lb_fail "the fake robot exited $?"
+  [ -s "$LOG/robot.json" ] || lb_fail "no fake-robot summary"
+}
+
+# lb_wait_line FILE REGEX SECONDS: wait until FILE has a line matching REGEX
+lb_wait_line() {
+  local i
+  for ((i = 0; i < $3 * 10; i++)); do
+    grep -Eq "$2" "$1" 2> /dev/null && return 0
+    sleep 0.1
+  done
+  lb_fail "no line matching '$2' in $1 within $3 s"
+}
+
+# lb_check_robot MIN_SETPOINTS [SPEED_TOL]: zero violations; if SPEED_TOL, the
+# measured speed within SPEED_TOL (relative) of the predicted one
+lb_check_robot() {
+  python3 - "$LOG/robot.json" "$1" "${2:-}" << 'PY' || lb_fail "fake-robot summary: $(cat "$LOG/robot.json")"
+import json, sys
+j = json.load(open(sys.argv[1]))
+v = j["violations"]
+assert all(x == 0 for x in v.values()), ("violations", v)
+assert j["setpoints"] >= int(sys.argv[2]), ("setpoints", j["setpoints"])
+if sys.argv[3]:
+    m, p = j["measured_speed_mps"], j["predicted_speed_mps"]
+    assert p and p > 0 and m and m > 0, (m, p)
+    assert abs(m / p - 1) <= float(sys.argv[3]), ("speed", m, p, j.get("cycle_speeds_mps"))
+    print("measured %.5f m/s, predicted %.5f m/s (%+.2f %%), %d cycles, %d setpoints, no violations"
+          % (m, p, 100 * (m / p - 1), j["cycles_measured"], j["setpoints"]))
+PY
+}

@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Loopback: rspd + rsp-fake-robot + rsp-send, a crawl of 3 cycles at 1 rad/s
+# with the Ipopt polish and snapshots at every phase: rsp-send exits 0, the
+# fake robot sees no violation and measures the predicted speed within 2 %,
+# snapshots and the request log are written.
+set -euo pipefail
+source "$2/test/loopback/common.sh"
+lb_init "$@"
+lb_daemon
+lb_robot
+"$SEND" --gait crawl --cycles 3 --vmax 1 --snapshots phases --wait-ready 30 --timeout 200 > "$LOG/send.out" 2>&1 \
+  || lb_fail "rsp-send crawl exited $?"
+grep -q "DONE" "$LOG/send.out" || lb_fail "no DONE status"
+grep -q "polished yes" "$LOG/send.out" || lb_fail "the crawl was not polished"
+lb_stop_robot
+lb_check_robot 5000 0.02
+n=$(ls "$LOG"/snap_*.png 2> /dev/null | wc -l)
+[ "$n" -ge 8 ] || lb_fail "only $n snapshots"
+head -c 8 "$(ls "$LOG"/snap_*.png | head -1)" | od -An -tx1 | grep -q "89 50 4e 47" || lb_fail "snapshot is not a PNG"
+grep -q '"state": "done"' "$LOG/requests.jsonl" || lb_fail "the request log lacks the done state"
+kill -TERM "$RSPD_PID"; wait "$RSPD_PID" || lb_fail "rspd exited $? on SIGTERM"
+grep -q '"event": "exit"' "$LOG/requests.jsonl" || lb_fail "no exit record"
+echo "PASS: crawl loopback ($n snapshots)"

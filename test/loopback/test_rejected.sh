@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# Loopback: bad requests are rejected with a reason (ranges, NaN/inf, unknown
+# enums, missing tables, bad combinations), the daemon survives all of them
+# and then still runs a good request.
+set -euo pipefail
+source "$2/test/loopback/common.sh"
+lb_init "$@"
+lb_daemon
+lb_robot
+"$SEND" --watch --timeout 30 > "$LOG/watch.out" 2>&1 &
+W=$!
+PIDS+=("$W")
+lb_wait_line "$LOG/watch.out" "rspd" 30
+reject() { # expected-reason-word key=value...
+  local word=$1
+  shift
+  out=$("$RAW" --timeout 20 "$@") || lb_fail "no answer to $*"
+  case "$out" in
+    "REJECTED "*"$word"*) ;;
+    *) lb_fail "request $* answered '$out', expected REJECTED with '$word'" ;;
+  esac
+}
+reject "vmax" gait=1 cycles=1 vmax=0
+reject "vmax" gait=1 cycles=1 vmax=nan
+reject "vmax" gait=2 cycles=1 vmax=inf
+reject "vmax" gait=2 cycles=1 vmax=-1
+reject "unknown gait" gait=9 cycles=1 vmax=1
+reject "unknown gait" gait=0 cycles=1 vmax=1
+reject "exactly one" gait=1 cycles=0 vmax=1
+reject "exactly one" gait=1 cycles=2 distance=1 vmax=1
+reject "cycles" gait=1 cycles=100000 vmax=1
+reject "distance" gait=1 distance=nan vmax=1
+reject "step_height" gait=1 cycles=1 vmax=1 step_height=5
+reject "step_length" gait=2 cycles=1 vmax=1 step_length=-0.1
+reject "ik_family" gait=1 cycles=1 vmax=1 ik_family=12
+reject "snapshot" gait=1 cycles=1 vmax=1 snapshots=7
+reject "request_id" id=-5 gait=1 cycles=1 vmax=1
+reject "no crawl VI table" gait=1 cycles=1 vmax=1 step_height=0.10
+reject "family 6" gait=2 cycles=1 vmax=1 ik_family=3
+reject "no step length is feasible" gait=2 cycles=1 vmax=0.5
+kill -0 "$RSPD_PID" || lb_fail "rspd died"
+"$SEND" --gait crawl --cycles 1 --vmax 1 --no-polish --timeout 200 > "$LOG/send.out" 2>&1 \
+  || lb_fail "a good request after the bad ones failed ($?)"
+lb_stop_robot
+lb_check_robot 100
+n=$(grep -c '"state": "rejected"' "$LOG/requests.jsonl")
+[ "$n" -ge 18 ] || lb_fail "only $n rejections logged"
+echo "PASS: rejected requests ($n)"

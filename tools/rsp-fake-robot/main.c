@@ -1,0 +1,416 @@
+/* rsp-fake-robot: the stand-in for the robot in loopback tests and demos.
+ *   rsp-fake-robot [--lcm-url URL] [--rate HZ] [--slip-tol M] [--zmp-margin M]
+ *                  [--summary-out FILE]
+ * It follows RSP_JOINT_SETPOINT (every joint moves toward the latest
+ * setpoint at most at that setpoint's vmax), publishes robot_state_t on
+ * RSP_ROBOT_STATE at --rate and heartbeat_t on RSP_HEARTBEAT at 1 Hz, judges
+ * the setpoint stream (monitor.h) and, on SIGINT or SIGTERM, prints one JSON
+ * summary. Exit codes: 0 ok, 1 runtime failure (LCM, model, I/O), 2 bad
+ * arguments. */
+#include <errno.h>
+#include <math.h>
+#include <poll.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <lcm/lcm.h>
+
+#include "cli_args.h"
+#include "json_out.h"
+#include "monitor.h"
+#include "rsp/rsp_kinematics.h"
+#include "rsp/rsp_model.h"
+#include "rsp_heartbeat_t.h"
+#include "rsp_joint_setpoint_t.h"
+#include "rsp_plan_status_t.h"
+#include "rsp_robot_state_t.h"
+
+static const char *PROG = "rsp-fake-robot";
+
+#define CH_SETPOINT "RSP_JOINT_SETPOINT"
+#define CH_STATE "RSP_ROBOT_STATE"
+#define CH_HEARTBEAT "RSP_HEARTBEAT"
+#define CH_STATUS "RSP_PLAN_STATUS"
+
+static volatile sig_atomic_t g_stop = 0;
+static void on_signal(int sig)
+{
+    (void)sig;
+    g_stop = 1;
+}
+
+static void usage(FILE *o)
+{
+    fprintf(o,
+            "usage: rsp-fake-robot [--lcm-url URL] [--rate HZ] [--slip-tol M] [--zmp-margin M]\n"
+            "                      [--summary-out FILE]\n"
+            "  The stand-in for the robot. Follows the joint setpoints on RSP_JOINT_SETPOINT\n"
+            "  (each joint moves toward the latest setpoint at most at its vmax), publishes\n"
+            "  robot_state_t on RSP_ROBOT_STATE at HZ (default 200) and heartbeat_t\n"
+            "  (process \"rsp-fake-robot\") on RSP_HEARTBEAT at 1 Hz, and listens to\n"
+            "  RSP_PLAN_STATUS for the predicted speed. It judges every setpoint: joint\n"
+            "  speed over vmax, joint limits, a stance sole slipping more than --slip-tol\n"
+            "  (default 0.001 m), the true ZMP (or the COM) closer than --zmp-margin\n"
+            "  (default 0 m) to the edge of the support (stance soles' hull widened by the\n"
+            "  foot radius), and gaps in the stream; the first few of each are described\n"
+            "  on stderr. The body's progress is integrated from the stance feet.\n"
+            "  On SIGINT or SIGTERM it prints one JSON object to stdout (and to --summary-out\n"
+            "  FILE): distance (m), duration (s), measured_speed_mps (median over complete\n"
+            "  gait cycles, null if none), average_speed_mps (distance / duration over the\n"
+            "  setpoints of a plan), predicted_speed_mps (last plan_status_t speed, null if\n"
+            "  none heard), cycles_measured, cycle_speeds_mps, setpoints, violations\n"
+            "  {velocity, joint_limit, slip, support, gaps}; then exits 0.\n"
+            "  --lcm-url defaults to LCM's default (LCM_DEFAULT_URL).\n"
+            "  Exit status: 0 ok, 1 runtime failure (LCM, model, I/O), 2 bad arguments.\n");
+}
+
+typedef struct robot {
+    const rsp_model_t *model;
+    fr_monitor_t mon;
+    double q[RSP_NUM_JOINTS], qd[RSP_NUM_JOINTS]; /* tracked joints */
+    int have_target;
+    rsp_joint_setpoint_t target; /* latest setpoint */
+    long long setpoints_in;
+} robot_t;
+
+static void on_setpoint(const lcm_recv_buf_t *rbuf, const char *channel, const rsp_joint_setpoint_t *msg, void *user)
+{
+    (void)rbuf;
+    (void)channel;
+    robot_t *r = user;
+    r->setpoints_in++;
+    fr_monitor_add(&r->mon, msg);
+    r->target = *msg;
+    r->have_target = 1;
+}
+
+static void on_status(const lcm_recv_buf_t *rbuf, const char *channel, const rsp_plan_status_t *msg, void *user)
+{
+    (void)rbuf;
+    (void)channel;
+    robot_t *r = user;
+    /* A prediction: a plan's status with a positive finite speed (rejections
+     * and stop requests carry none). */
+    if (msg->state != RSP_PLAN_STATUS_T_STATE_REJECTED && isfinite(msg->speed_mps) && msg->speed_mps > 0) {
+        r->mon.have_predicted = 1;
+        r->mon.predicted_speed = msg->speed_mps;
+    }
+}
+
+static int64_t ts_us(const struct timespec *t) { return (int64_t)t->tv_sec * 1000000 + t->tv_nsec / 1000; }
+static int64_t ts_ns(const struct timespec *t) { return (int64_t)t->tv_sec * 1000000000 + t->tv_nsec; }
+static struct timespec ns_ts(int64_t ns)
+{
+    struct timespec t = {.tv_sec = (time_t)(ns / 1000000000), .tv_nsec = (long)(ns % 1000000000)};
+    return t;
+}
+static int64_t now_ns(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return ts_ns(&t);
+}
+
+/* Handles the LCM messages that arrive until the absolute deadline (ns),
+ * then sleeps the sub-millisecond rest with clock_nanosleep TIMER_ABSTIME.
+ * Returns -1 if LCM failed. */
+static int wait_until(lcm_t *lcm, int fd, int64_t deadline)
+{
+    for (;;) {
+        if (g_stop)
+            return 0;
+        const int64_t left = deadline - now_ns();
+        if (left <= 1000000)
+            break;
+        struct pollfd pfd = {.fd = fd, .events = POLLIN};
+        const int rc = poll(&pfd, 1, (int)((left - 1000000) / 1000000));
+        if (rc < 0 && errno != EINTR)
+            return -1;
+        if (rc > 0 && lcm_handle(lcm) != 0)
+            return -1;
+    }
+    const struct timespec t = ns_ts(deadline);
+    while (!g_stop && clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, NULL) == EINTR) {
+    }
+    return 0;
+}
+
+/* Handles every message already waiting, without blocking. */
+static int drain(lcm_t *lcm, int fd)
+{
+    for (int k = 0; k < 100000; k++) {
+        struct pollfd pfd = {.fd = fd, .events = POLLIN};
+        const int rc = poll(&pfd, 1, 0);
+        if (rc < 0 && errno == EINTR)
+            continue;
+        if (rc < 0)
+            return -1;
+        if (rc == 0)
+            return 0;
+        if (lcm_handle(lcm) != 0)
+            return -1;
+    }
+    return 0;
+}
+
+/* Moves every joint toward the latest setpoint, at most at its vmax (the
+ * model's v_max when the setpoint carries none). */
+static void track(robot_t *r, double dt)
+{
+    if (!r->have_target) {
+        memset(r->qd, 0, sizeof r->qd);
+        return;
+    }
+    double v = r->target.vmax;
+    if (!(isfinite(v) && v > 0))
+        v = rsp_model_get_params(r->model)->v_max;
+    for (int j = 0; j < RSP_NUM_JOINTS; j++) {
+        const double goal = r->target.q[j];
+        if (!isfinite(goal)) {
+            r->qd[j] = 0;
+            continue;
+        }
+        double step = goal - r->q[j];
+        const double lim = v * dt;
+        if (step > lim)
+            step = lim;
+        else if (step < -lim)
+            step = -lim;
+        r->q[j] += step;
+        r->qd[j] = dt > 0 ? step / dt : 0.0;
+    }
+}
+
+int main(int argc, char **argv)
+{
+    const char *url = NULL, *summary_out = NULL;
+    double rate = 200.0;
+    fr_params_t fp = {.slip_tol = 0.001, .zmp_margin = 0.0, .report_max = 5, .report = stderr};
+    for (int i = 1; i < argc;) {
+        const char *a = argv[i];
+        if (cli_is_flag(a, "--help") || cli_is_flag(a, "-h")) {
+            usage(stdout);
+            return 0;
+        } else if (cli_is_flag(a, "--lcm-url") || cli_is_flag(a, "--summary-out")) {
+            const char *v;
+            if (cli_take_string(PROG, argc, argv, &i, &v))
+                return CLI_EXIT_USAGE;
+            if (!v[0]) {
+                cli_error(PROG, "%s expects a non-empty value", a);
+                return CLI_EXIT_USAGE;
+            }
+            if (cli_is_flag(a, "--lcm-url"))
+                url = v;
+            else
+                summary_out = v;
+        } else if (cli_is_flag(a, "--rate")) {
+            if (cli_take_double_in(PROG, argc, argv, &i, &rate, 1.0, 5000.0))
+                return CLI_EXIT_USAGE;
+        } else if (cli_is_flag(a, "--slip-tol")) {
+            if (cli_take_double_in(PROG, argc, argv, &i, &fp.slip_tol, 0.0, 1.0))
+                return CLI_EXIT_USAGE;
+            if (!(fp.slip_tol > 0)) {
+                cli_error(PROG, "--slip-tol must be > 0 m, got %g", fp.slip_tol);
+                return CLI_EXIT_USAGE;
+            }
+        } else if (cli_is_flag(a, "--zmp-margin")) {
+            if (cli_take_double_in(PROG, argc, argv, &i, &fp.zmp_margin, -1.0, 1.0))
+                return CLI_EXIT_USAGE;
+        } else {
+            cli_error(PROG, "unknown argument '%s' (see --help)", a);
+            return CLI_EXIT_USAGE;
+        }
+    }
+
+    FILE *summary = NULL;
+    if (summary_out && !(summary = fopen(summary_out, "w"))) {
+        cli_error(PROG, "cannot write %s: %s", summary_out, strerror(errno));
+        return 1;
+    }
+    rsp_model_t *model = cli_default_model(PROG);
+    if (!model) {
+        if (summary)
+            fclose(summary);
+        return 1;
+    }
+    char hash[65];
+    rsp_model_hash_hex(model, hash);
+
+    static robot_t r; /* the monitor's history is large-ish: keep it off the stack */
+    memset(&r, 0, sizeof r);
+    r.model = model;
+    rsp_err_t err;
+    if (fr_monitor_init(&r.mon, model, &fp, &err)) {
+        cli_error(PROG, "%s", err.message);
+        rsp_model_destroy(model);
+        if (summary)
+            fclose(summary);
+        return 1;
+    }
+    /* Before the first setpoint the robot stands in the nominal stance N1
+     * with its soles on the ground (z = 0). */
+    rsp_config_t nominal;
+    rsp_model_nominal_config(model, &nominal);
+    memcpy(r.q, nominal.q, sizeof r.q);
+    double body0_z = 0.0;
+    for (int l = 0; l < RSP_NUM_LIMBS; l++) {
+        rsp_limb_frames_t f;
+        rsp_limb_fk(model, (rsp_limb_t)l, &nominal.q[RSP_LIMB_JOINTS * l], &f);
+        body0_z -= f.sole[2] / RSP_NUM_LIMBS;
+    }
+
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+
+    lcm_t *lcm = lcm_create(url);
+    if (!lcm) {
+        const char *shown = url ? url : getenv("LCM_DEFAULT_URL");
+        cli_error(PROG, "cannot create an LCM instance for %s (lcm_create failed: check the URL; udpm:// "
+                  "also needs an interface that is up with a multicast route)", shown && shown[0] ? shown : "LCM's default URL");
+        fr_monitor_free(&r.mon);
+        rsp_model_destroy(model);
+        if (summary)
+            fclose(summary);
+        return 1;
+    }
+    rsp_joint_setpoint_t_subscription_t *ssub = rsp_joint_setpoint_t_subscribe(lcm, CH_SETPOINT, on_setpoint, &r);
+    rsp_plan_status_t_subscription_t *psub = rsp_plan_status_t_subscribe(lcm, CH_STATUS, on_status, &r);
+    int status = 0;
+    if (!ssub || !psub) {
+        cli_error(PROG, "cannot subscribe to %s / %s", CH_SETPOINT, CH_STATUS);
+        status = 1;
+    } else {
+        rsp_joint_setpoint_t_subscription_set_queue_capacity(ssub, 1000);
+        rsp_plan_status_t_subscription_set_queue_capacity(psub, 100);
+    }
+    const int fd = lcm_get_fileno(lcm);
+
+    const int64_t period = (int64_t)llround(1e9 / rate);
+    int64_t deadline = now_ns(), last_tick = deadline, next_beat = deadline;
+    long long state_seq = 0, beat_seq = 0, missed = 0;
+    char proc[] = "rsp-fake-robot";
+    while (!status && !g_stop) {
+        if (drain(lcm, fd)) {
+            cli_error(PROG, "LCM receive failed");
+            status = 1;
+            break;
+        }
+        const int64_t t = now_ns();
+        track(&r, 1e-9 * (double)(deadline - last_tick));
+        last_tick = deadline;
+
+        rsp_robot_state_t st;
+        memset(&st, 0, sizeof st);
+        struct timespec ts = ns_ts(t);
+        st.utime = ts_us(&ts);
+        st.seq = ++state_seq;
+        st.setpoint_seq = r.have_target ? r.target.seq : 0;
+        memcpy(st.q, r.q, sizeof st.q);
+        memcpy(st.qd, r.qd, sizeof st.qd);
+        if (r.mon.n_hist) {
+            for (int i = 0; i < 3; i++)
+                st.body[i] = r.mon.body[i];
+            st.body[3] = r.target.body[3];
+        } else {
+            st.body[2] = body0_z;
+        }
+        st.stance_mask = r.have_target ? r.target.stance_mask : 0xf;
+        if (rsp_robot_state_t_publish(lcm, CH_STATE, &st) != 0) {
+            cli_error(PROG, "cannot publish on %s", CH_STATE);
+            status = 1;
+            break;
+        }
+        if (t >= next_beat) {
+            rsp_heartbeat_t hb;
+            memset(&hb, 0, sizeof hb);
+            hb.utime = ts_us(&ts);
+            hb.seq = ++beat_seq;
+            hb.process = proc;
+            hb.pid = (int32_t)getpid();
+            hb.model_hash = hash;
+            hb.state = RSP_HEARTBEAT_T_STATE_NONE;
+            hb.request_id = r.have_target ? r.target.request_id : 0;
+            hb.num_tables = 0;
+            /* The fake robot's counters: setpoints received, robot states
+             * published, loop deadlines missed. */
+            hb.setpoints = r.setpoints_in;
+            hb.robot_states = state_seq;
+            hb.missed_deadlines = missed;
+            if (rsp_heartbeat_t_publish(lcm, CH_HEARTBEAT, &hb) != 0) {
+                cli_error(PROG, "cannot publish on %s", CH_HEARTBEAT);
+                status = 1;
+                break;
+            }
+            next_beat += 1000000000;
+            if (next_beat <= t)
+                next_beat = t + 1000000000;
+        }
+        deadline += period;
+        const int64_t after = now_ns();
+        if (after > deadline) {
+            missed++;
+            if (after > deadline + period)
+                deadline = after; /* fell behind: resynchronise rather than burst */
+        }
+        if (wait_until(lcm, fd, deadline)) {
+            cli_error(PROG, "LCM receive failed");
+            status = 1;
+        }
+    }
+    if (!status) {
+        /* Setpoints already sent count too: LCM's receive thread may still be
+         * moving them from the socket, so handle until 50 ms pass quietly
+         * (at most 0.5 s). */
+        const int64_t t_end = now_ns() + 500000000;
+        int64_t quiet_until = now_ns() + 50000000;
+        while (now_ns() < quiet_until && now_ns() < t_end) {
+            struct pollfd pfd = {.fd = fd, .events = POLLIN};
+            const int rc = poll(&pfd, 1, 10);
+            if (rc > 0) {
+                if (lcm_handle(lcm) != 0)
+                    break;
+                quiet_until = now_ns() + 50000000;
+            } else if (rc < 0 && errno != EINTR)
+                break;
+        }
+    }
+    fr_monitor_finish(&r.mon);
+    if (ssub)
+        rsp_joint_setpoint_t_unsubscribe(lcm, ssub);
+    if (psub)
+        rsp_plan_status_t_unsubscribe(lcm, psub);
+    lcm_destroy(lcm);
+
+    if (!status) {
+        json_t w;
+        json_init(&w, stdout);
+        fr_monitor_write_summary(&r.mon, &w);
+        fflush(stdout);
+        if (json_status(&w)) {
+            cli_error(PROG, "cannot write the summary to stdout");
+            status = 1;
+        }
+        if (summary) {
+            json_init(&w, summary);
+            fr_monitor_write_summary(&r.mon, &w);
+            if (json_status(&w) | (fclose(summary) != 0)) {
+                cli_error(PROG, "cannot write %s", summary_out);
+                status = 1;
+            }
+            summary = NULL;
+        }
+    }
+    if (summary)
+        fclose(summary);
+    fr_monitor_free(&r.mon);
+    rsp_model_destroy(model);
+    return status;
+}

@@ -1,0 +1,111 @@
+/* The fake robot's judge of the setpoint stream (rsp-fake-robot): it
+ * integrates the body's progress from the stance feet, measures the speed over
+ * whole gait cycles and counts what a real robot would not survive. Pure
+ * computation on joint_setpoint_t messages (no LCM, no clock), so it can be
+ * fed from memq:// or a log.
+ *
+ * Per setpoint k (in arrival order; "consecutive" = seq(k) = seq(k-1) + 1):
+ *  - joint_limit: any limb outside rsp_within_limits, or a non-finite value
+ *    (such a setpoint is otherwise ignored);
+ *  - velocity: |q_k - q_{k-1}| / dt > vmax_k (1 + 1e-3) + 1e-9 for any joint,
+ *    dt from the utimes (a valid bound across gaps too);
+ *  - slip: a limb on the ground in both of two consecutive setpoints whose
+ *    sole's world position (setpoint body pose x, y, z, yaw + limb FK) moves
+ *    by more than slip_tol;
+ *  - support: the true ZMP (rsp_true_zmp over k-1, k, k+1 when they are
+ *    consecutive and evenly spaced in time, within 1 us) or, when no such
+ *    triple exists (the first and last setpoint, around gaps), the COM, must
+ *    have a signed distance to the convex hull of the stance soles (a segment
+ *    for 2 feet) + foot_radius >= zmp_margin; 0 or 1 stance foot is a
+ *    violation;
+ *  - gaps: a seq jump, a utime that does not increase, or (while a plan runs,
+ *    request_id != 0 in both) a utime step above 3 setpoint periods (the
+ *    period is the median of the last 63 steps between consecutive seqs).
+ *
+ * Progress: for two consecutive setpoints the body displacement is minus the
+ * mean change of the world-oriented sole positions relative to the body
+ * (R(yaw) FK) over the limbs on the ground in both; without such a limb, or
+ * across a seq gap, the planned body displacement is taken instead. The
+ * integrated body starts at the first setpoint's body position. distance and
+ * duration sum the steps between two setpoints that both belong to a plan
+ * (request_id != 0).
+ *
+ * Cycles: a cycle starts at a setpoint with phase 0 (request_id != 0) whose
+ * predecessor had another phase or another request; it is complete at the
+ * next cycle start of the same request, or when the plan leaves the gait's
+ * phases (phase -1 or 4, request change) after reaching its last phase (7 for
+ * the crawl, 3 for two-at-a-time). Its speed is the integrated body x
+ * advance over the cycle divided by its duration. */
+#ifndef RSP_FAKE_ROBOT_MONITOR_H
+#define RSP_FAKE_ROBOT_MONITOR_H
+
+#include <stdint.h>
+#include <stdio.h>
+
+#include "json_out.h"
+#include "rsp/rsp_model.h"
+#include "rsp/rsp_true_zmp.h"
+#include "rsp_joint_setpoint_t.h"
+
+#define FR_PERIOD_WINDOW 63
+
+enum { FR_V_VELOCITY, FR_V_JOINT_LIMIT, FR_V_SLIP, FR_V_SUPPORT, FR_V_GAPS, FR_V_COUNT };
+
+typedef struct fr_params {
+    double slip_tol;   /* m */
+    double zmp_margin; /* m */
+    int report_max;    /* violations described per kind (stderr) */
+    FILE *report;      /* where to describe them; NULL = silent */
+} fr_params_t;
+
+typedef struct fr_monitor {
+    const rsp_model_t *model;
+    rsp_data_t *data;
+    rsp_zmp_work_t *zw;
+    fr_params_t p;
+
+    /* The last three accepted setpoints (hist[2] newest) and, per entry, the
+     * sole positions relative to the body in world orientation. */
+    int n_hist;
+    rsp_joint_setpoint_t hist[3];
+    double rel[3][RSP_NUM_LIMBS][3];
+    int support_pending; /* hist[2] still awaits its support check */
+
+    long long setpoints;
+    long long violations[FR_V_COUNT];
+    /* The last FR_PERIOD_WINDOW utime steps between consecutive seqs. */
+    int64_t steps_us[FR_PERIOD_WINDOW];
+    long long n_steps;
+
+    double body[3];    /* integrated body position (world) */
+    double distance;   /* body x advance over steps into setpoints of a plan */
+    double duration;   /* s, the same steps' time */
+
+    /* The open cycle. */
+    int cycle_open;
+    int64_t cycle_request;
+    int cycle_gait, cycle_max_phase;
+    int64_t cycle_t0;
+    double cycle_x0;
+    double *cycle_speeds;
+    int n_cycles, cap_cycles;
+
+    int have_predicted;
+    double predicted_speed;
+} fr_monitor_t;
+
+int fr_monitor_init(fr_monitor_t *m, const rsp_model_t *model, const fr_params_t *p, rsp_err_t *err);
+void fr_monitor_free(fr_monitor_t *m);
+void fr_monitor_add(fr_monitor_t *m, const rsp_joint_setpoint_t *sp);
+/* Runs the checks still pending on the last setpoint (call once at the end). */
+void fr_monitor_finish(fr_monitor_t *m);
+/* Median of the complete cycles' speeds; NAN when none. */
+double fr_monitor_measured_speed(const fr_monitor_t *m);
+/* The summary object (see rsp-fake-robot --help). */
+void fr_monitor_write_summary(const fr_monitor_t *m, json_t *w);
+
+/* Signed distance of z to the convex hull of the n points (n >= 2; a segment
+ * or a point when they are collinear or coincide): > 0 inside, < 0 outside. */
+double fr_hull_signed_distance(const double (*pts)[2], int n, const double z[2]);
+
+#endif
