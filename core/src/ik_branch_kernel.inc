@@ -173,11 +173,22 @@ KERNEL_ATTR static void KERNEL(const ik_setup_t *k, int n, const double *c, cons
             if (out->bits)
                 memcpy(out->bits + i0, &res[10], sizeof res[0]);
         } else {
-            double *const dst[11] = {out->f[0],  out->f[1],  out->f[2],  out->f[3],
-                                     out->df[0], out->df[1], out->df[2], out->df[3],
-                                     out->disc1, out->disc2, (double *)out->bits};
-            for (int j = 0; j < (out->bits ? 11 : 10); j++)
-                memcpy(dst[j] + i0, &res[j], sizeof(double) * (size_t)m);
+            /* A partial step (single-point calls among them): lane by lane,
+             * no variable-length copies. */
+            for (int l = 0; l < m; l++) {
+                out->f[0][i0 + l] = res[0][l];
+                out->f[1][i0 + l] = res[1][l];
+                out->f[2][i0 + l] = res[2][l];
+                out->f[3][i0 + l] = res[3][l];
+                out->df[0][i0 + l] = res[4][l];
+                out->df[1][i0 + l] = res[5][l];
+                out->df[2][i0 + l] = res[6][l];
+                out->df[3][i0 + l] = res[7][l];
+                out->disc1[i0 + l] = res[8][l];
+                out->disc2[i0 + l] = res[9][l];
+                if (out->bits)
+                    memcpy(out->bits + i0 + l, &res[10][l], sizeof(double));
+            }
         }
     }
 }

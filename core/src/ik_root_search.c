@@ -435,7 +435,11 @@ static int build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *min
     /* cos/sin of the grid by exact rotation steps (no table, no global state,
      * so the solver is reentrant); rounding drift is far below what the
      * bracketing needs. */
-    const double ch = cos(h), sh = sin(h);
+    /* Constants for the two grids (folded at compile time). */
+    const double ch = grid_n == GRID_N ? cos(2.0 * M_PI / GRID_N)
+                      : grid_n == GRID_N_FINE ? cos(2.0 * M_PI / GRID_N_FINE) : cos(h);
+    const double sh = grid_n == GRID_N ? sin(2.0 * M_PI / GRID_N)
+                      : grid_n == GRID_N_FINE ? sin(2.0 * M_PI / GRID_N_FINE) : sin(h);
     double cp = 1.0, sp = 0.0;
     for (int i = 0; i < grid_n; i++) {
         S->phi[i] = h * i;
@@ -508,8 +512,13 @@ static int build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *min
     /* Validity comes with the scan bits; an edge point counts as valid with
      * its discriminant at 0 (it may round below). */
     /* Grazing: a positive local minimum of a discriminant on the regular grid. */
+    /* Only a minimum below NEAR_EDGE_REL matters to the caller, so the
+     * rare samples below that bound are the only ones tested. */
     double mr = INFINITY;
+    const double lim1 = 1.01 * NEAR_EDGE_REL * k->ell2, lim2 = 1.01 * NEAR_EDGE_REL * k->ax2;
     for (int i = 0; i < grid_n; i++) {
+        if (!((g1[i] > 0.0 && g1[i] < lim1) || (g2[i] > 0.0 && g2[i] < lim2)))
+            continue;
         const int im = i == 0 ? grid_n - 1 : i - 1, ip = i + 1 == grid_n ? 0 : i + 1;
         if (g1[i] > 0.0 && g1[i] <= g1[im] && g1[i] <= g1[ip] && g1[im] > 0.0 && g1[ip] > 0.0)
             mr = min_d(mr, g1[i] / k->ell2);
