@@ -425,6 +425,37 @@ static void sample_eval(const samples_t *S, int i, ik_eval_t *e)
 /* A branch exists at sample i (all four or none). */
 static int valid_at(const samples_t *S, int i) { return (S->bits[i] & IK_BIT_VALID) != 0; }
 
+/* cos and sin of the regular grid, h i for h = 2 pi / GRID_N: the values of
+ * the rotation recurrence of build_grid from cos h and sin h (hex literals). */
+static const double grid_c[GRID_N] = {
+    0x1p+0, 0x1.fb9ea92ec689bp-1, 0x1.ee8dd4748bf14p-1, 0x1.d906bcf328d46p-1,
+    0x1.bb67ae8584caap-1, 0x1.963268b572491p-1, 0x1.6a09e667f3bcbp-1, 0x1.37af93f9513e8p-1,
+    0x1.ffffffffffffcp-2, 0x1.87de2a6aea96p-2, 0x1.0907dc193068ep-2, 0x1.0b5150f6da2cfp-3,
+    0x1p-54, -0x1.0b5150f6da2cbp-3, -0x1.0907dc193068cp-2, -0x1.87de2a6aea95cp-2,
+    -0x1.ffffffffffff8p-2, -0x1.37af93f9513e5p-1, -0x1.6a09e667f3bc7p-1, -0x1.963268b57248cp-1,
+    -0x1.bb67ae8584ca4p-1, -0x1.d906bcf328d3fp-1, -0x1.ee8dd4748bf0dp-1, -0x1.fb9ea92ec6894p-1,
+    -0x1.ffffffffffff9p-1, -0x1.fb9ea92ec6894p-1, -0x1.ee8dd4748bf0ep-1, -0x1.d906bcf328d4p-1,
+    -0x1.bb67ae8584ca5p-1, -0x1.963268b57248dp-1, -0x1.6a09e667f3bc8p-1, -0x1.37af93f9513e6p-1,
+    -0x1.ffffffffffffap-2, -0x1.87de2a6aea96p-2, -0x1.0907dc1930691p-2, -0x1.0b5150f6da2d9p-3,
+    -0x1p-51, 0x1.0b5150f6da2bap-3, 0x1.0907dc1930682p-2, 0x1.87de2a6aea951p-2,
+    0x1.fffffffffffebp-2, 0x1.37af93f9513dep-1, 0x1.6a09e667f3bbfp-1, 0x1.963268b572483p-1,
+    0x1.bb67ae8584c9ap-1, 0x1.d906bcf328d36p-1, 0x1.ee8dd4748bf04p-1, 0x1.fb9ea92ec688bp-1,
+};
+static const double grid_s[GRID_N] = {
+    0x0p+0, 0x1.0b5150f6da2dp-3, 0x1.0907dc193069p-2, 0x1.87de2a6aea962p-2,
+    0x1.ffffffffffffep-2, 0x1.37af93f9513e8p-1, 0x1.6a09e667f3bcap-1, 0x1.963268b57248fp-1,
+    0x1.bb67ae8584ca7p-1, 0x1.d906bcf328d42p-1, 0x1.ee8dd4748bf1p-1, 0x1.fb9ea92ec6896p-1,
+    0x1.ffffffffffffbp-1, 0x1.fb9ea92ec6896p-1, 0x1.ee8dd4748bf1p-1, 0x1.d906bcf328d42p-1,
+    0x1.bb67ae8584ca6p-1, 0x1.963268b57248ep-1, 0x1.6a09e667f3bc9p-1, 0x1.37af93f9513e7p-1,
+    0x1.ffffffffffffbp-2, 0x1.87de2a6aea96p-2, 0x1.0907dc193069p-2, 0x1.0b5150f6da2d4p-3,
+    0x1p-52, -0x1.0b5150f6da2c4p-3, -0x1.0907dc1930688p-2, -0x1.87de2a6aea958p-2,
+    -0x1.ffffffffffff3p-2, -0x1.37af93f9513e2p-1, -0x1.6a09e667f3bc4p-1, -0x1.963268b572488p-1,
+    -0x1.bb67ae8584c9fp-1, -0x1.d906bcf328d3ap-1, -0x1.ee8dd4748bf08p-1, -0x1.fb9ea92ec688fp-1,
+    -0x1.ffffffffffff4p-1, -0x1.fb9ea92ec689p-1, -0x1.ee8dd4748bf0ap-1, -0x1.d906bcf328d3cp-1,
+    -0x1.bb67ae8584ca1p-1, -0x1.963268b572489p-1, -0x1.6a09e667f3bc5p-1, -0x1.37af93f9513e4p-1,
+    -0x1.ffffffffffff8p-2, -0x1.87de2a6aea95fp-2, -0x1.0907dc1930691p-2, -0x1.0b5150f6da2dbp-3,
+};
+
 /* Evaluates the refined grid for a regular grid of grid_n points into S and
  * returns its size; *min_rel gets the smallest positive local minimum of a
  * relative discriminant on the regular grid (how close the pose passes to a
@@ -432,34 +463,50 @@ static int valid_at(const samples_t *S, int i) { return (S->bits[i] & IK_BIT_VAL
 static int build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *min_rel)
 {
     const double h = 2.0 * M_PI / grid_n;
-    /* cos/sin of the grid by exact rotation steps (no table, no global state,
-     * so the solver is reentrant); rounding drift is far below what the
-     * bracketing needs. */
-    /* Constants for the two grids (folded at compile time). */
-    const double ch = grid_n == GRID_N ? cos(2.0 * M_PI / GRID_N)
-                      : grid_n == GRID_N_FINE ? cos(2.0 * M_PI / GRID_N_FINE) : cos(h);
-    const double sh = grid_n == GRID_N ? sin(2.0 * M_PI / GRID_N)
-                      : grid_n == GRID_N_FINE ? sin(2.0 * M_PI / GRID_N_FINE) : sin(h);
-    double cp = 1.0, sp = 0.0;
-    for (int i = 0; i < grid_n; i++) {
-        S->phi[i] = h * i;
-        S->c[i] = cp;
-        S->s[i] = sp;
-        S->edge[i] = 0;
-        S->kind[i] = KIND_PLAIN;
-        const double cn = cp * ch - sp * sh;
-        sp = sp * ch + cp * sh;
-        cp = cn;
+    /* cos/sin of the grid by exact rotation steps (no global state, so the
+     * solver is reentrant); rounding drift is far below what the bracketing
+     * needs. The regular grid takes them from a constant table holding the
+     * same values (the rotation is a long latency chain). */
+    if (grid_n == GRID_N) {
+        memcpy(S->c, grid_c, sizeof grid_c);
+        memcpy(S->s, grid_s, sizeof grid_s);
+    } else {
+        const double ch = grid_n == GRID_N_FINE ? cos(2.0 * M_PI / GRID_N_FINE) : cos(h);
+        const double sh = grid_n == GRID_N_FINE ? sin(2.0 * M_PI / GRID_N_FINE) : sin(h);
+        double cp = 1.0, sp = 0.0;
+        for (int i = 0; i < grid_n; i++) {
+            S->c[i] = cp;
+            S->s[i] = sp;
+            const double cn = cp * ch - sp * sh;
+            sp = sp * ch + cp * sh;
+            cp = cn;
+        }
     }
+    for (int i = 0; i < grid_n; i++)
+        S->phi[i] = h * i;
+    memset(S->edge, 0, (size_t)grid_n);
+    memset(S->kind, KIND_PLAIN, (size_t)grid_n);
     ik_eval_out_t out = samples_out(S, 0);
     out.edge = NULL; /* no edges among the regular samples */
     ik_eval_points(k, grid_n, S->c, S->s, &out);
     const double *g1 = S->d1, *g2 = S->d2, i_ell2 = 1.0 / k->ell2, i_ax2 = 1.0 / k->ax2;
     int n = grid_n, m = 0;
+    /* Intervals that get points inserted, flagged without branches first
+     * (most get none, unpredictably): a discriminant changes sign, or both
+     * are positive and one is small (the tests below). */
+    unsigned char busy[GRID_N_FINE];
     for (int i = 0; i < grid_n; i++) {
         const int ip = i + 1 == grid_n ? 0 : i + 1;
-        const double a = S->phi[i], b = h * (i + 1);
+        const int x1 = (g1[i] >= 0.0) != (g1[ip] >= 0.0), x2 = (g2[i] >= 0.0) != (g2[ip] >= 0.0);
+        const double r1 = min_d(g1[i], g1[ip]) * i_ell2, r2 = min_d(g2[i], g2[ip]) * i_ax2;
+        busy[i] = (unsigned char)(x1 | x2 | ((r1 > 0.0) & (r2 > 0.0) & (min_d(r1, r2) < NEAR_REL)));
+    }
+    for (int i = 0; i < grid_n; i++) {
         S->seq[m++] = (short)i;
+        if (!busy[i])
+            continue;
+        const int ip = i + 1 == grid_n ? 0 : i + 1;
+        const double a = S->phi[i], b = h * (i + 1);
         const int x1 = (g1[i] >= 0.0) != (g1[ip] >= 0.0), x2 = (g2[i] >= 0.0) != (g2[ip] >= 0.0);
         const double r1 = min_d(g1[i], g1[ip]) * i_ell2, r2 = min_d(g2[i], g2[ip]) * i_ax2;
         const base_t o = {a, S->c[i], S->s[i]};
