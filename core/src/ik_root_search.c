@@ -49,13 +49,6 @@ typedef struct base {
     double phi, c, s;
 } base_t;
 
-static void eval_near(const ik_setup_t *k, const base_t *o, double x, ik_eval_t *e)
-{
-    double c, s;
-    ik_rotate(o->c, o->s, x - o->phi, &c, &s);
-    ik_eval_at(k, c, s, e);
-}
-
 /* A root in the making: either known (state DONE, phi = x) or a bracket
  * [a, b] of branch br (fa, fb of opposite sign) being refined by Newton with
  * the analytic slope, falling back to bisection whenever the step leaves
@@ -276,43 +269,47 @@ static void push_bracket(const ik_setup_t *k, jobs_t *Q, ik_root_list_t *rl, con
     J->state = JOB_NEWTON;
 }
 
-/* Golden-section minimisation of sg*f on [a, b], where |f| may dip to zero
- * between samples (close root pair or tangential root). Stops as soon as
- * sg*f turns negative. Returns the argmin, sg*f and the evaluation there. */
+/* Minimisation of sg*f on [a, b], where |f| may dip to zero between
+ * samples (close root pair or tangential root): each step evaluates four
+ * equally spaced interior points in one vector call and keeps the two
+ * intervals next to the smallest (the bracket shrinks to 2/5 per call,
+ * where golden section took two sequential calls for 0.38). Stops as soon
+ * as sg*f turns negative. Returns the argmin, sg*f and the evaluation there. */
 static double minimise(const ik_setup_t *k, const base_t *o, int br, double sg, double a, double b,
                        double *fmin_out, ik_eval_t *at)
 {
-    const double gr = 0.6180339887498949;
-    ik_eval_t e1, e2;
-    double x1 = b - gr * (b - a), x2 = a + gr * (b - a);
-    eval_near(k, o, x1, &e1);
-    double f1 = sg * e1.f[br];
-    eval_near(k, o, x2, &e2);
-    double f2 = sg * e2.f[br];
-    for (int it = 0; it < 80 && (b - a) > 1e-10; it++) {
-        if (f1 < 0.0 || f2 < 0.0)
-            break;
-        if (f1 < f2) {
-            b = x2;
-            x2 = x1;
-            f2 = f1;
-            e2 = e1;
-            x1 = b - gr * (b - a);
-            eval_near(k, o, x1, &e1);
-            f1 = sg * e1.f[br];
-        } else {
-            a = x1;
-            x1 = x2;
-            f1 = f2;
-            e1 = e2;
-            x2 = a + gr * (b - a);
-            eval_near(k, o, x2, &e2);
-            f2 = sg * e2.f[br];
+    double xb = 0.5 * (a + b), fbest = INFINITY;
+    for (int it = 0; it < 60 && (b - a) > 1e-10; it++) {
+        double x[4], c[4], s[4], f[4][4], df[4][4], d1[4], d2[4];
+        for (int j = 0; j < 4; j++) {
+            x[j] = a + (b - a) * (0.2 * (j + 1));
+            ik_rotate(o->c, o->s, x[j] - o->phi, &c[j], &s[j]);
         }
+        const ik_eval_out_t out = {{f[0], f[1], f[2], f[3]}, {df[0], df[1], df[2], df[3]}, d1, d2,
+                                   NULL, NULL};
+        ik_eval_points(k, 4, c, s, &out);
+        int jm = 0;
+        for (int j = 1; j < 4; j++)
+            if (sg * f[br][j] < sg * f[br][jm])
+                jm = j;
+        if (sg * f[br][jm] < fbest) {
+            fbest = sg * f[br][jm];
+            xb = x[jm];
+            for (int q = 0; q < 4; q++) {
+                at->f[q] = f[q][jm];
+                at->df[q] = df[q][jm];
+            }
+            at->disc1 = d1[jm];
+            at->disc2 = d2[jm];
+        }
+        if (fbest < 0.0)
+            break;
+        const double na = jm > 0 ? x[jm - 1] : a, nb = jm < 3 ? x[jm + 1] : b;
+        a = na;
+        b = nb;
     }
-    *fmin_out = (f1 < f2) ? f1 : f2;
-    *at = (f1 < f2) ? e1 : e2;
-    return (f1 < f2) ? x1 : x2;
+    *fmin_out = fbest;
+    return xb;
 }
 
 /* Discriminant `which` (1: |d_A|^2 - ay^2, 2: |e_6|^2 - ax^2) and its slope. */
