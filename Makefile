@@ -6,6 +6,7 @@ FUZZ_BUILD ?= build-fuzz
 TABLES_DIR ?= tables/default
 JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_ARGS ?=
+BENCH_DAEMON_SECONDS ?= 60
 
 .PHONY: all build deps configure test test-asan fuzz bench tables demo clean
 
@@ -43,6 +44,8 @@ fuzz: deps
 
 bench: build
 	@for b in $(BUILD)/bench/bench_*; do echo "== $$b"; $$b || exit 1; done
+	@echo "== rspd (scripts/bench-daemon.sh: private network namespace, $(BENCH_DAEMON_SECONDS) s stream)"
+	@scripts/bench-daemon.sh $(BUILD) $(TABLES_DIR) $(BENCH_DAEMON_SECONDS)
 
 tables: build
 	scripts/make-tables.sh $(BUILD) $(TABLES_DIR)

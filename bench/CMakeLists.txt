@@ -7,3 +7,8 @@ foreach(src ${RSP_BENCH_SOURCES})
   target_link_libraries(${name} PRIVATE rsp_core rsp_test_support m)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/test)
 endforeach()
+# The daemon benchmark's client (scripts/bench-daemon.sh runs it with rspd and
+# the fake robot in a private network namespace; `make bench` calls the
+# script). Not named bench_* so the plain benchmark loop skips it.
+add_executable(daemon_bench_client daemon_bench_client.c)
+target_link_libraries(daemon_bench_client PRIVATE rsp_lcmtypes m)
