@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# `make demo` (crawl stage): report the robot model and the tables, then plan
-# the polished crawl at 1 rad/s and write its trajectory.
-# The daemon + fake-robot loopback joins this demo with the daemon issue.
+# `make demo`: report the robot model and the tables, plan the crawl with
+# every method, then run the daemon: rspd + rsp-fake-robot + rsp-send inside a
+# private network namespace (scripts/demo-daemon.sh), one crawl request and
+# one two-at-a-time request, printing predicted and measured speeds and the
+# snapshot paths. Everything lands in demo-out/.
 set -euo pipefail
 build=${1:-build}
 tables=${2:-tables/default}
@@ -35,3 +37,7 @@ print(f"  {j['method']:<19} L {j['step_length']:.2f} m  swing {j['t_swing']:.3f}
 PY
 done
 echo "  trajectories and JSON reports in demo-out/"
+
+echo
+echo "== the daemon: rspd + rsp-fake-robot + rsp-send in a private network namespace"
+scripts/demo-daemon.sh "$build" "$tables" demo-out
