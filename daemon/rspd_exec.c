@@ -200,6 +200,24 @@ static int sample(rspd_exec_t *e, double t)
     return 0;
 }
 
+static void finish_stop(rspd_exec_t *e);
+
+/* sample() for the loop: a checked plan cannot fail to sample, but if it
+ * does the robot holds the last setpoint and the plan is aborted. */
+static void sample_or_hold(rspd_exec_t *e, double t)
+{
+    double q[RSP_NUM_JOINTS], body[4];
+    memcpy(q, e->q, sizeof q);
+    memcpy(body, e->body, sizeof body);
+    if (sample(e, t) == 0)
+        return;
+    memcpy(e->q, q, sizeof q);
+    memcpy(e->body, body, sizeof body);
+    e->cause = RSPD_CAUSE_INTERNAL;
+    e->cause_by = 0;
+    finish_stop(e);
+}
+
 static double progress(const rspd_exec_t *e)
 {
     const rspd_slot_t *s = &e->slots[e->cur];
@@ -275,7 +293,7 @@ static void take_pending(rspd_exec_t *e)
             /* cannot happen for a checked plan; refuse it rather than move */
             memcpy(e->q, e->q_from, sizeof e->q);
             memcpy(e->body, e->body_from, sizeof e->body);
-            push_event(e, RSPD_EV_ABORTED, s->request_id, RSPD_CAUSE_SHUTDOWN, 0, 0.0);
+            push_event(e, RSPD_EV_ABORTED, s->request_id, RSPD_CAUSE_INTERNAL, 0, 0.0);
             to_hold(e);
             return;
         }
@@ -394,7 +412,7 @@ static void step(rspd_exec_t *e, int64_t now)
         if (e->rep_tau >= e->rep_T) {
             e->mode = M_PLAY;
             e->t = 0.0;
-            (void)sample(e, 0.0);
+            sample_or_hold(e, 0.0);
             if (s->snapshots != RSP_GAIT_REQUEST_T_SNAPSHOT_NONE)
                 push_snapshot(e); /* at plan start */
             e->last_phase = e->phase;
@@ -404,22 +422,22 @@ static void step(rspd_exec_t *e, int64_t now)
         e->t += e->dt;
         if (e->t >= s->duration) {
             e->t = s->duration;
-            (void)sample(e, e->t);
+            sample_or_hold(e, e->t);
             push_event(e, RSPD_EV_DONE, s->request_id, 0, 0, 1.0);
             to_hold(e);
         } else {
-            (void)sample(e, e->t);
+            sample_or_hold(e, e->t);
         }
         break;
     case M_STOP_WAIT:
         e->t += e->dt;
         if (e->t >= s->duration) {
             e->t = s->duration;
-            (void)sample(e, e->t);
+            sample_or_hold(e, e->t);
             finish_stop(e);
             break;
         }
-        (void)sample(e, e->t);
+        sample_or_hold(e, e->t);
         if (e->next_stop < s->n_stop && e->t >= s->stop_times[e->next_stop]) {
             e->mode = M_STOPPING;
             e->tau = 0.0;
@@ -433,7 +451,7 @@ static void step(rspd_exec_t *e, int64_t now)
             reposition_at(e);
         } else {
             e->t = fmin(s->duration, e->t + r * e->dt);
-            (void)sample(e, e->t);
+            sample_or_hold(e, e->t);
         }
         if (e->tau >= e->ramp || (!e->stop_rep && e->t >= s->duration))
             finish_stop(e);

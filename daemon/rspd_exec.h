@@ -67,7 +67,7 @@ enum {
     RSPD_EV_ABORTED = 3,   /* id stopped early: cause, by */
     RSPD_EV_STOP_DONE = 4  /* the stop request id is complete (robot holding) */
 };
-enum { RSPD_CAUSE_STOP = 1, RSPD_CAUSE_PREEMPT = 2, RSPD_CAUSE_WATCHDOG = 3, RSPD_CAUSE_SHUTDOWN = 4 };
+enum { RSPD_CAUSE_STOP = 1, RSPD_CAUSE_PREEMPT = 2, RSPD_CAUSE_WATCHDOG = 3, RSPD_CAUSE_SHUTDOWN = 4, RSPD_CAUSE_INTERNAL = 5 };
 
 typedef struct rspd_event {
     int type, cause;

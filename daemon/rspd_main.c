@@ -140,6 +140,7 @@ static const char *cause_text(const rspd_event_t *ev, char *buf, size_t n, int w
         snprintf(buf, n, "robot state lost (no robot_state_t for %d ms); holding position", watchdog_ms);
         break;
     case RSPD_CAUSE_SHUTDOWN: snprintf(buf, n, "the daemon is shutting down"); break;
+    case RSPD_CAUSE_INTERNAL: snprintf(buf, n, "the plan could not be sampled; holding position"); break;
     default: snprintf(buf, n, "aborted"); break;
     }
     return buf;

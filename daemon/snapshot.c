@@ -66,8 +66,9 @@ struct rsp_snapshot {
     unsigned char *rd;  /* rw x rh RGB, glReadPixels target (bottom row first) */
     unsigned char *img; /* width x height RGB, top row first */
     GLUquadric *quad;
-    double frame_radius; /* radius around the target that the view must hold, m */
-    double target_drop;  /* target height below the body origin, m */
+    /* Camera, fixed relative to the body's heading (set up in create). */
+    double cam_dist;      /* eye to target, m */
+    double cam_target[3]; /* target relative to the body origin, heading-aligned frame, m */
 };
 
 /* ---- small vector helpers ------------------------------------------------ */
@@ -520,11 +521,11 @@ static void draw_scene(rsp_snapshot_t *s, const rsp_snapshot_scene_t *sc)
     const double az = yaw + CAM_AZIMUTH_DEG * M_PI / 180.0;
     const double el = CAM_ELEVATION_DEG * M_PI / 180.0;
     const double aspect = (double)s->rw / s->rh;
-    const double half_v = 0.5 * FOVY_DEG * M_PI / 180.0;
-    const double half_h = atan(aspect * tan(half_v));
-    const double dist = s->frame_radius / sin(half_v < half_h ? half_v : half_h);
-    const double tgt[3] = {c->base_pos[0], c->base_pos[1], c->base_pos[2] - s->target_drop};
+    const double cy = cos(yaw), sy = sin(yaw), *t0 = s->cam_target;
+    const double tgt[3] = {c->base_pos[0] + cy * t0[0] - sy * t0[1],
+                           c->base_pos[1] + sy * t0[0] + cy * t0[1], c->base_pos[2] + t0[2]};
     const double dir[3] = {cos(el) * cos(az), cos(el) * sin(az), sin(el)};
+    const double dist = s->cam_dist;
     const double eye[3] = {tgt[0] + dist * dir[0], tgt[1] + dist * dir[1], tgt[2] + dist * dir[2]};
 
     glViewport(0, 0, s->rw, s->rh);
@@ -845,6 +846,105 @@ static int validate_scene(const rsp_snapshot_scene_t *sc, rsp_err_t *err)
     return RSP_OK;
 }
 
+/* ---- framing ---------------------------------------------------------------- */
+
+/* Points the view must hold, in the body frame at the nominal stance: every
+ * sole ring widened by 12 cm and repeated 0.2 m higher (room for the feet
+ * of a walking robot, which move against the body by a step and lift),
+ * the link frame origins a tube radius above and below, the chassis box
+ * corners. */
+static int framing_points(const rsp_model_t *m, double (*pts)[3])
+{
+    const rsp_model_params_t *p = rsp_model_get_params(m);
+    rsp_config_t nom;
+    rsp_model_nominal_config(m, &nom);
+    int n = 0;
+    for (int l = 0; l < RSP_NUM_LIMBS; l++) {
+        rsp_limb_frames_t f;
+        rsp_limb_fk(m, (rsp_limb_t)l, &nom.q[RSP_LIMB_JOINTS * l], &f);
+        const double rr = p->foot_radius + 0.12;
+        for (int k = 0; k < 8; k++)
+            for (int up = 0; up < 2; up++) {
+                pts[n][0] = f.sole[0] + rr * cos(k * M_PI / 4);
+                pts[n][1] = f.sole[1] + rr * sin(k * M_PI / 4);
+                pts[n][2] = f.sole[2] + 0.2 * up;
+                n++;
+            }
+        for (int k = 0; k < RSP_LIMB_JOINTS; k++)
+            for (int sg = -1; sg <= 1; sg += 2) {
+                pts[n][0] = f.p[k][0];
+                pts[n][1] = f.p[k][1];
+                pts[n][2] = f.p[k][2] + sg * p->tube_radius;
+                n++;
+            }
+    }
+    for (int b = 0; b < 2; b++) {
+        const double *sz = b ? p->box_cross : p->box_main;
+        for (int k = 0; k < 8; k++) {
+            pts[n][0] = (k & 1 ? 0.5 : -0.5) * sz[0];
+            pts[n][1] = (k & 2 ? 0.5 : -0.5) * sz[1];
+            pts[n][2] = (k & 4 ? 0.5 : -0.5) * sz[2];
+            n++;
+        }
+    }
+    return n;
+}
+#define FRAMING_MAX_POINTS (RSP_NUM_LIMBS * (16 + 2 * RSP_LIMB_JOINTS) + 16)
+
+/* Camera distance and target such that the framing points of a level robot
+ * fill the view with a margin, centred: the distance from the frustum
+ * inequalities, then the target moved to the centre of the projected box
+ * (a few rounds, perspective makes it non-linear). Heading-aligned frame:
+ * the body frame with yaw removed, so this holds for every heading. */
+static void frame_camera(rsp_snapshot_t *s)
+{
+    double pts[FRAMING_MAX_POINTS][3];
+    const int n = framing_points(s->model, pts);
+    const double az = CAM_AZIMUTH_DEG * M_PI / 180.0, el = CAM_ELEVATION_DEG * M_PI / 180.0;
+    const double back[3] = {cos(el) * cos(az), cos(el) * sin(az), sin(el)}; /* target -> eye */
+    const double right[3] = {sin(az), -cos(az), 0.0};
+    double upv[3];
+    v_cross(right, (const double[3]){-back[0], -back[1], -back[2]}, upv);
+    const double margin = 0.86; /* leaves room for the caption banner too */
+    const double tv = tan(0.5 * FOVY_DEG * M_PI / 180.0) * margin;
+    const double th = tv * s->rw / s->rh;
+    double *t = s->cam_target, dist = 0.0;
+    double ground = 0.0;
+    for (int i = 0; i < n; i++)
+        if (pts[i][2] < ground)
+            ground = pts[i][2];
+    t[0] = t[1] = 0.0;
+    t[2] = 0.5 * ground;
+    for (int round = 0; round <= 4; round++) {
+        dist = 0.0;
+        for (int i = 0; i < n; i++) {
+            double d[3];
+            v_sub(pts[i], t, d);
+            const double zb = v_dot(d, back);
+            const double need = fmax(zb + fabs(v_dot(d, right)) / th, zb + fabs(v_dot(d, upv)) / tv);
+            if (need > dist)
+                dist = need;
+        }
+        if (round == 4)
+            break; /* the distance for the final target */
+        double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+        for (int i = 0; i < n; i++) {
+            double d[3];
+            v_sub(pts[i], t, d);
+            const double depth = dist - v_dot(d, back);
+            const double u = v_dot(d, right) / depth, v = v_dot(d, upv) / depth;
+            lo[0] = fmin(lo[0], u);
+            hi[0] = fmax(hi[0], u);
+            lo[1] = fmin(lo[1], v);
+            hi[1] = fmax(hi[1], v);
+        }
+        const double cu = 0.5 * (lo[0] + hi[0]) * dist, cv = 0.5 * (lo[1] + hi[1]) * dist;
+        for (int k = 0; k < 3; k++)
+            t[k] += cu * right[k] + cv * upv[k];
+    }
+    s->cam_dist = dist;
+}
+
 /* ---- API ------------------------------------------------------------------- */
 
 int rsp_snapshot_create(const rsp_model_t *model, int width, int height, rsp_snapshot_t **out,
@@ -893,35 +993,7 @@ int rsp_snapshot_create(const rsp_model_t *model, int width, int height, rsp_sna
         return rsp_err_set(err, RSP_EIO, "snapshot: GL does not answer on the OSMesa context "
                                          "(libGL linked before libOSMesa?)");
     }
-    /* Framing: every sole of the nominal stance (and the chassis) fits in
-     * the view from the target, which sits halfway between the body origin
-     * and the ground of the nominal stance. */
-    const rsp_model_params_t *p = rsp_model_get_params(model);
-    rsp_config_t nom;
-    rsp_model_nominal_config(model, &nom);
-    rsp_limb_frames_t f[RSP_NUM_LIMBS];
-    double ground = 0.0;
-    for (int l = 0; l < RSP_NUM_LIMBS; l++) {
-        rsp_limb_fk(model, (rsp_limb_t)l, &nom.q[RSP_LIMB_JOINTS * l], &f[l]);
-        if (f[l].sole[2] < ground)
-            ground = f[l].sole[2];
-    }
-    s->target_drop = -0.6 * ground;
-    const double t[3] = {0, 0, -s->target_drop};
-    double r = 0.0;
-    for (int l = 0; l < RSP_NUM_LIMBS; l++) {
-        double d[3];
-        v_sub(f[l].sole, t, d);
-        const double rr = v_norm(d) + p->foot_radius;
-        if (rr > r)
-            r = rr;
-    }
-    const double corner[3] = {0.5 * p->box_main[0], 0.5 * p->box_cross[1], 0.5 * p->box_main[2]};
-    double dc[3];
-    v_sub(corner, t, dc);
-    if (v_norm(dc) > r)
-        r = v_norm(dc);
-    s->frame_radius = 0.92 * r + 0.1;
+    frame_camera(s);
     *out = s;
     return RSP_OK;
 }
@@ -956,8 +1028,8 @@ int rsp_snapshot_render(rsp_snapshot_t *s, const rsp_snapshot_scene_t *scene, co
         return rc;
     if (!OSMesaMakeCurrent(s->ctx, s->fb, GL_UNSIGNED_BYTE, s->rw, s->rh))
         return rsp_err_set(err, RSP_EIO, "snapshot: OSMesaMakeCurrent failed");
-    while (glGetError() != GL_NO_ERROR) {
-    }
+    for (int i = 0; i < 16 && glGetError() != GL_NO_ERROR; i++) {
+    } /* clear stale errors */
     draw_scene(s, scene);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
     glReadPixels(0, 0, s->rw, s->rh, GL_RGB, GL_UNSIGNED_BYTE, s->rd);

@@ -3,27 +3,34 @@
  * into the log dir ... off the real-time path").
  *
  * One picture shows: the ground (z = 0) with a 0.1 m grid (1 m lines
- * darker); the chassis as its two collision boxes (params box_main,
- * box_cross; the front face lighter); each limb as the capsules of
- * rsp_collision.h (tube_radius; links 2 blue, 4 red, 6 green, the colours of
- * Ha & Byl's figures), dark actuator drums at S, E, W, a post from S up into
- * the chassis; the foot J7 -> F and the sole disc of foot_radius at F, black
- * for stance feet and orange for swing feet; the support region (convex hull
- * of the stance sole discs, i.e. of the sole centres widened by foot_radius)
- * filled translucent yellow on the ground, the hull of the sole centres
- * outlined in amber; the COM as a magenta sphere with a dashed drop line and
- * a magenta ring on the ground; the ZMP as a cyan diamond with a cross on
- * the ground; the planned foot path as an orange line strip with dots at
- * its ends; an optional caption on a white banner at the top left.
+ * darker, fading into the background with distance); the chassis as its two
+ * collision boxes (params box_main, box_cross; the front face lighter); each
+ * limb as the capsules of rsp_collision.h (tube_radius; links 2 blue, 4 red,
+ * 6 green, the colours of Ha & Byl's figures) with dark actuator drums on
+ * the pitch axes at S, E, W and on the foot-spin axis at J7, and a dark post
+ * from S up into the chassis; the foot J7 -> F and the sole disc of
+ * foot_radius at F, black for stance feet and orange for swing feet (a soft
+ * shadow under a sole in the air); the support region (convex hull of the
+ * stance sole discs, i.e. of the sole centres widened by foot_radius) filled
+ * translucent yellow on the ground, the hull of the sole centres outlined in
+ * amber; the COM as a magenta sphere with a dashed drop line, a magenta ring
+ * and dot on the ground; the ZMP as a cyan diamond with a dark outline and
+ * cross arms on the ground; the planned foot path as an orange line strip
+ * with balls at its ends and its dashed ground projection. Markers hidden
+ * behind the robot are drawn see-through. An optional caption goes on a
+ * white banner at the top left (5 x 8 pixel font, scaled by height / 240).
  *
  * Camera: perspective (30 deg vertical field of view), looking at the body
- * position from the robot's front-left and above (40 deg left of the body's
- * heading, 30 deg up), at a fixed distance that frames the whole standing
- * robot, so every snapshot of a walking robot has it in the same place.
- * Lighting: one directional light plus ambient, no specular term (so a lit
- * surface keeps its hue: lit colour = base colour x brightness). Rendering
- * is supersampled 2 x 2 (images up to 2048 x 2048) and box-filtered down;
- * llvmpipe is deterministic, so the same scene gives the same pixels.
+ * from the robot's front-left and above (40 deg left of the body's heading,
+ * 30 deg up; the body's roll and pitch do not move it). Distance and target
+ * (relative to the body) are fixed at create time so that the nominal stance
+ * with room around each foot (12 cm out, 20 cm up) fills the view with a
+ * margin, centred: every snapshot of a walking robot has it at the same place
+ * and scale, and the ground grid shows its motion. Lighting: one directional
+ * light plus ambient, no specular term (a lit surface keeps its hue: lit
+ * colour = base colour x brightness). Rendering is supersampled 2 x 2 (for
+ * images up to 2048 x 2048) and box-filtered down; llvmpipe is
+ * deterministic, so the same scene gives the same pixels.
  *
  * Threads: a renderer is one OSMesa context. It is bound to the calling
  * thread at the start of each render and unbound at its end (so it replaces

@@ -17,6 +17,20 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+/* LeakSanitizer (make test-asan): Mesa's OSMesa keeps a few hundred bytes
+ * it allocates in OSMesaMakeCurrent (the framebuffer object, about 184 bytes
+ * per context, plus ~300 bytes once per process) after OSMesaDestroyContext.
+ * Measured with rsp_snapshot under ASan: the amount does not grow with the
+ * number of frames, only by that much per renderer created. Nothing to free
+ * from our side, so leaks whose stack lies in libOSMesa are suppressed for
+ * this test only; our own buffers and libpng's are still checked. The hook
+ * is LSan's documented default-suppressions callback (a plain function in
+ * other builds). */
+const char *__lsan_default_suppressions(void);
+const char *__lsan_default_suppressions(void) { return "leak:libOSMesa.so\n"; }
+const char *__lsan_default_options(void);
+const char *__lsan_default_options(void) { return "print_suppressions=0"; }
+
 typedef struct image {
     int w, h;
     unsigned char *rgb; /* top row first */

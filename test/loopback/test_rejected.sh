@@ -39,10 +39,17 @@ reject "no crawl VI table" gait=1 cycles=1 vmax=1 step_height=0.10
 reject "family 6" gait=2 cycles=1 vmax=1 ik_family=3
 reject "no step length is feasible" gait=2 cycles=1 vmax=0.5
 kill -0 "$RSPD_PID" || lb_fail "rspd died"
-"$SEND" --gait crawl --cycles 1 --vmax 1 --no-polish --timeout 200 > "$LOG/send.out" 2>&1 \
-  || lb_fail "a good request after the bad ones failed ($?)"
+# a good request after the bad ones; bad ones while it runs do not touch it
+"$SEND" --gait crawl --cycles 1 --vmax 1 --no-polish --timeout 200 > "$LOG/send.out" 2>&1 &
+S=$!
+PIDS+=("$S")
+lb_wait_line "$LOG/send.out" "EXECUTING" 120
+reject "vmax" gait=1 cycles=1 vmax=nan
+reject "unknown gait" gait=77 cycles=1 vmax=1
+wait "$S" || lb_fail "the running crawl did not complete after bad requests ($?)"
+grep -q "DONE (completed)" "$LOG/send.out" || lb_fail "the running crawl was not completed"
 lb_stop_robot
 lb_check_robot 100
 n=$(grep -c '"state": "rejected"' "$LOG/requests.jsonl")
-[ "$n" -ge 18 ] || lb_fail "only $n rejections logged"
+[ "$n" -ge 20 ] || lb_fail "only $n rejections logged"
 echo "PASS: rejected requests ($n)"
