@@ -21,6 +21,13 @@
 
 static const char *PROG = "rsp-snapshot";
 
+/* Under LeakSanitizer: Mesa keeps a few hundred bytes per OSMesa context after
+ * OSMesaDestroyContext (bounded, not per frame; see test/test_snapshot.c). */
+const char *__lsan_default_suppressions(void);
+const char *__lsan_default_suppressions(void) { return "leak:libOSMesa.so\n"; }
+const char *__lsan_default_options(void);
+const char *__lsan_default_options(void) { return "print_suppressions=0"; }
+
 static void usage(FILE *o)
 {
     fprintf(o, "usage: rsp-snapshot --out FILE.png [--phase stance|crawl] [--width W] [--height H]\n"
