@@ -193,6 +193,9 @@ int main(int argc, char **argv)
     const int prc = rspd_config_parse(&d.cfg, argc, argv);
     if (prc)
         return prc > 0 ? 0 : 2;
+    /* Mesa's llvmpipe renders with one thread per core by default; one is
+     * enough for snapshots and leaves the other core to the setpoint loop */
+    setenv("LP_NUM_THREADS", "1", 0);
     if (!d.cfg.lcm_url[0] && getenv("LCM_DEFAULT_URL"))
         snprintf(d.cfg.lcm_url, sizeof d.cfg.lcm_url, "%s", getenv("LCM_DEFAULT_URL"));
     rsp_model_params_t mp;

@@ -48,7 +48,10 @@ lb_daemon() {
 
 # lb_robot: the fake robot in the background; ROBOT_PID, summary in $LOG/robot.json
 lb_robot() {
-  "$ROBOT" --summary-out "$LOG/robot.json" > "$LOG/robot.out" 2> "$LOG/robot.err" &
+  # 50 ms gaps allowed: on the 2-vCPU CI machine even the SCHED_FIFO loop was
+  # seen stalled for 10-20 ms (the daemon counts those missed deadlines; make
+  # bench reports them); a lost setpoint still counts at once
+  "$ROBOT" --max-gap-ms 50 --summary-out "$LOG/robot.json" > "$LOG/robot.out" 2> "$LOG/robot.err" &
   ROBOT_PID=$!
   PIDS+=("$ROBOT_PID")
 }

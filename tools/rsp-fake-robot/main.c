@@ -1,5 +1,5 @@
 /* rsp-fake-robot: the stand-in for the robot in loopback tests and demos.
- *   rsp-fake-robot [--lcm-url URL] [--rate HZ] [--slip-tol M] [--zmp-margin M]
+ *   rsp-fake-robot [--lcm-url URL] [--rate HZ] [--slip-tol M] [--zmp-margin M] [--max-gap-ms MS]
  *                  [--summary-out FILE]
  * It follows RSP_JOINT_SETPOINT (every joint moves toward the latest
  * setpoint at most at that setpoint's vmax), publishes robot_state_t on
@@ -46,7 +46,7 @@ static void on_signal(int sig)
 static void usage(FILE *o)
 {
     fprintf(o,
-            "usage: rsp-fake-robot [--lcm-url URL] [--rate HZ] [--slip-tol M] [--zmp-margin M]\n"
+            "usage: rsp-fake-robot [--lcm-url URL] [--rate HZ] [--slip-tol M] [--zmp-margin M] [--max-gap-ms MS]\n"
             "                      [--summary-out FILE]\n"
             "  The stand-in for the robot. Follows the joint setpoints on RSP_JOINT_SETPOINT\n"
             "  (each joint moves toward the latest setpoint at most at its vmax), publishes\n"
@@ -56,7 +56,8 @@ static void usage(FILE *o)
             "  speed over vmax, joint limits, a stance sole slipping more than --slip-tol\n"
             "  (default 0.001 m), the true ZMP (or the COM) closer than --zmp-margin\n"
             "  (default 0 m) to the edge of the support (stance soles' hull widened by the\n"
-            "  foot radius), and gaps in the stream; the first few of each are described\n"
+            "  foot radius), and gaps in the stream (a lost setpoint, or a time gap over\n"
+            "  3 setpoint periods, or over --max-gap-ms MS when given); the first few of each are described\n"
             "  on stderr. The body's progress is integrated from the stance feet.\n"
             "  On SIGINT or SIGTERM it prints one JSON object to stdout (and to --summary-out\n"
             "  FILE): distance (m), duration (s), measured_speed_mps (median over complete\n"
@@ -220,6 +221,11 @@ int main(int argc, char **argv)
         } else if (cli_is_flag(a, "--zmp-margin")) {
             if (cli_take_double_in(PROG, argc, argv, &i, &fp.zmp_margin, -1.0, 1.0))
                 return CLI_EXIT_USAGE;
+        } else if (cli_is_flag(a, "--max-gap-ms")) {
+            double ms = 0.0;
+            if (cli_take_double_in(PROG, argc, argv, &i, &ms, 0.0, 10000.0))
+                return CLI_EXIT_USAGE;
+            fp.max_gap_s = 1e-3 * ms;
         } else {
             cli_error(PROG, "unknown argument '%s' (see --help)", a);
             return CLI_EXIT_USAGE;

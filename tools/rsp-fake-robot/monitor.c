@@ -284,7 +284,11 @@ void fr_monitor_add(fr_monitor_t *m, const rsp_joint_setpoint_t *cur)
                       (long long)dt_us);
         else {
             const int64_t period = recent_period(m);
-            if (prev->request_id != 0 && cur->request_id != 0 && period > 0 && dt_us > 3 * period)
+            if (m->p.max_gap_s > 0.0) {
+                if (prev->request_id != 0 && cur->request_id != 0 && dt > m->p.max_gap_s)
+                    violation(m, FR_V_GAPS, cur, "%.4f s since the previous setpoint, over --max-gap-ms %.1f", dt,
+                              1e3 * m->p.max_gap_s);
+            } else if (prev->request_id != 0 && cur->request_id != 0 && period > 0 && dt_us > 3 * period)
                 violation(m, FR_V_GAPS, cur, "%.4f s since the previous setpoint, over 3 periods of %.4f s", dt,
                           1e-6 * (double)period);
             m->steps_us[m->n_steps++ % FR_PERIOD_WINDOW] = dt_us;

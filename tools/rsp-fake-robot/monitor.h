@@ -54,6 +54,7 @@ enum { FR_V_VELOCITY, FR_V_JOINT_LIMIT, FR_V_SLIP, FR_V_SUPPORT, FR_V_GAPS, FR_V
 typedef struct fr_params {
     double slip_tol;   /* m */
     double zmp_margin; /* m */
+    double max_gap_s;  /* a time gap counts above this; 0: above 3 setpoint periods */
     int report_max;    /* violations described per kind (stderr) */
     FILE *report;      /* where to describe them; NULL = silent */
 } fr_params_t;
