@@ -186,8 +186,11 @@ KERNEL_ATTR static void KERNEL(const ik_setup_t *k, int n, const double *c, cons
                 out->df[3][i0 + l] = res[7][l];
                 out->disc1[i0 + l] = res[8][l];
                 out->disc2[i0 + l] = res[9][l];
-                if (out->bits)
-                    memcpy(out->bits + i0 + l, &res[10][l], sizeof(double));
+                if (out->bits) {
+                    /* by value: clang refuses the address of a vector lane */
+                    const double b = res[10][l];
+                    memcpy(out->bits + i0 + l, &b, sizeof b);
+                }
             }
         }
     }
