@@ -5,7 +5,7 @@
  *                 joint setpoint that carries its id; repeated N times
  *   jitter SEC    setpoint inter-arrival over SEC seconds at the receiver:
  *                 p50 / p99 / max of |dt - period| and the sequence gaps.
- * Waits for rspd's heartbeat first (never a sleep). Prints one line per
+ * Waits for an idle rspd heartbeat first (never a sleep). Prints one line per
  * figure; exit 0, 1 on failure. */
 #include "rsp_gait_request_t.h"
 #include "rsp_heartbeat_t.h"
@@ -39,7 +39,8 @@ static int ns, collecting;
 static void on_hb(const lcm_recv_buf_t *rb, const char *ch, const rsp_heartbeat_t *m, void *u)
 {
     (void)rb, (void)ch, (void)u;
-    if (!strcmp(m->process, "rspd"))
+    /* idle: loaded, its start-up sweep done, nothing planning */
+    if (!strcmp(m->process, "rspd") && m->state == RSP_HEARTBEAT_T_STATE_IDLE)
         rspd_up = 1;
 }
 

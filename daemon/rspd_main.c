@@ -109,7 +109,9 @@ static void heartbeat(daemon_ctx_t *d)
     hb.process = proc;
     hb.pid = (int32_t)getpid();
     hb.model_hash = d->model_hash;
-    hb.state = (int8_t)(st.state == RSP_HEARTBEAT_T_STATE_IDLE && rspd_planner_busy(d->planner)
+    /* planning also while the start-up sweep runs (requests wait for it) */
+    hb.state = (int8_t)(st.state == RSP_HEARTBEAT_T_STATE_IDLE &&
+                                (rspd_planner_busy(d->planner) || !rspd_planner_ready(d->planner))
                             ? RSP_HEARTBEAT_T_STATE_PLANNING
                             : st.state);
     if (st.state == RSP_HEARTBEAT_T_STATE_IDLE && !rspd_exec_robot_alive(d->exec) && st.setpoints > 0)
