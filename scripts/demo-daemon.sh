@@ -27,7 +27,9 @@ D=$!
 PIDS+=("$D")
 
 robot_up() { # start a fake robot and wait for its heartbeat
-  "$BUILD/tools/rsp-fake-robot" --summary-out "$LOG/robot_$1.json" > /dev/null 2> "$LOG/robot_$1.err" &
+  # gaps counted over 50 ms, as in the loopback tests (the daemon reports its
+  # missed deadlines itself, in its exit line below)
+  "$BUILD/tools/rsp-fake-robot" --max-gap-ms 50 --summary-out "$LOG/robot_$1.json" > /dev/null 2> "$LOG/robot_$1.err" &
   R=$!
   PIDS+=("$R")
   for i in $(seq 1 20); do
