@@ -205,6 +205,26 @@ int main(void)
         rsp_foot_pose_t ok = {{0.6, -0.5, -0.6}, -M_PI / 2, 0, 0};
         CHECK_EQ_INT(rsp_ik_solve(m, RSP_LIMB_FR, &ok, INFINITY, &r), RSP_EINVAL);
     }
+    /* 6. A solution next to the wrist singularity (q5 = 2e-5 rad): the
+     * analytic joints lost digits there (residual 7.3e-8 m, stress seed 777
+     * pose 6374, RR) until the Newton polish of near-singular solutions. */
+    {
+        const double q0[7] = {-1.6723556740281322, -1.8189764794400607, -0.18405571249147037, -2.4273557531255587,
+                              -1.9697574332419443, 1.9317353117421554,  -1.8747009987432159};
+        rsp_foot_pose_t pose;
+        double fy;
+        rsp_limb_fk_pose(m, RSP_LIMB_RR, q0, &pose, &fy);
+        rsp_ik_result_t r;
+        CHECK_EQ_INT(rsp_ik_solve_raw(m, RSP_LIMB_RR, &pose, fy, &r), 0);
+        CHECK_EQ_INT(r.count, 8);
+        int near = 0;
+        for (int i = 0; i < r.count; i++) {
+            CHECK_MSG(ikn_pose_residual(m, RSP_LIMB_RR, r.sol[i].q, &pose) < 1e-9, "solution %d residual %.3g", i,
+                      ikn_pose_residual(m, RSP_LIMB_RR, r.sol[i].q, &pose));
+            near += fabs(r.sol[i].q[4]) < 1e-4;
+        }
+        CHECK_EQ_INT(near, 1);
+    }
     rsp_model_destroy(m);
     return rsp_test_finish("test_ik");
 }

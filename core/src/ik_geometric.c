@@ -56,9 +56,20 @@
 #include "rsp/rsp_collision.h"
 
 #include "model_internal.h"
+#include "ik_newton.h"
 #include "rsp_math.h"
 
 #include "ik_branch_eval.h"
+
+/* q2 or q5 within this of 0 or +-pi (|sin q| below it, about): the
+ * solution is polished by Newton. Joints from atan2 lie in [-pi, pi], so
+ * two comparisons replace a sin per joint. */
+#define NEAR_SINGULAR 1e-3
+static inline int near_singular(double q)
+{
+    const double a = fabs(q);
+    return a < NEAR_SINGULAR || M_PI - a < NEAR_SINGULAR;
+}
 
 static int setup(const rsp_model_t *m, const rsp_foot_pose_t *pose, ik_setup_t *k)
 {
@@ -203,6 +214,23 @@ int rsp_ik_solve_raw(const rsp_model_t *model, rsp_limb_t limb, const rsp_foot_p
         qf[6] = q7;
         rsp_ik_solution_t *s = &out->sol[out->count++];
         rsp_mirror_joints(limb, qf, s->q);
+        if (near_singular(qf[4]) || near_singular(qf[1])) {
+            /* Next to the wrist (q5) or shoulder (q2) singularity the joints
+             * on either side come from atan2 of arguments of size sin q5
+             * (sin q2) and lose digits (7e-8 m seen at q5 = 2e-5): a few
+             * Newton steps restore the 1e-9 exactness. Rare, so the median
+             * time does not see it; a polish that fails or moves a joint by
+             * more than 1e-4 rad is not taken. */
+            double qp[RSP_LIMB_JOINTS];
+            memcpy(qp, s->q, sizeof qp);
+            if (ik_newton_pose(model, limb, pose, qp, 4) == 0) {
+                double step = 0.0;
+                for (int j = 0; j < 6; j++)
+                    step = fmax(step, fabs(qp[j] - s->q[j]));
+                if (step < 1e-4)
+                    memcpy(s->q, qp, sizeof qp);
+            }
+        }
         s->family = family_of(rl.branch[i], rl.slope[i]);
         s->elbow_phi = rl.phi[i];
         s->within_limits = -1;
