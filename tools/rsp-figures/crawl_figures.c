@@ -154,23 +154,15 @@ int figures_crawl(int argc, char **argv)
     const char *out = NULL, *tables = "tables/default";
     double vmax = 1.0;
     int quick = 0, iterations = -1, seed = 1;
+    int took;
     for (int i = 1; i < argc;) {
         const char *a = argv[i];
         if (cli_is_flag(a, "--help") || cli_is_flag(a, "-h")) {
             usage(stdout);
             return 0;
-        } else if (cli_is_flag(a, "--out") || cli_is_flag(a, "--tables")) {
-            const char *v;
-            if (cli_take_string(PROG, argc, argv, &i, &v))
+        } else if ((took = figures_take_dir(PROG, argc, argv, &i, &out, &tables)) != 0) {
+            if (took < 0)
                 return CLI_EXIT_USAGE;
-            if (!v[0] || strlen(v) > 3000) {
-                cli_error(PROG, "%s expects a directory", a);
-                return CLI_EXIT_USAGE;
-            }
-            if (!strcmp(a, "--out"))
-                out = v;
-            else
-                tables = v;
         } else if (cli_is_flag(a, "--vmax")) {
             if (cli_take_double(PROG, argc, argv, &i, &vmax))
                 return CLI_EXIT_USAGE;
@@ -198,14 +190,8 @@ int figures_crawl(int argc, char **argv)
             return CLI_EXIT_USAGE;
         }
     }
-    if (!out) {
-        cli_error(PROG, "--out DIR is required (see --help)");
-        return CLI_EXIT_USAGE;
-    }
-    if (figures_ensure_dir(out)) {
-        cli_error(PROG, "cannot create the directory %s", out);
-        return 1;
-    }
+    if ((took = figures_out_ready(PROG, out)) != 0)
+        return took;
     if (iterations < 0)
         iterations = quick ? 10 : 300;
     rsp_model_t *m = cli_default_model(PROG);

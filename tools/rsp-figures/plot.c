@@ -53,3 +53,35 @@ double figures_now(void)
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
+
+int figures_take_dir(const char *prog, int argc, char **argv, int *i, const char **out, const char **tables)
+{
+    const char *a = argv[*i];
+    if (!cli_is_flag(a, "--out") && !cli_is_flag(a, "--tables"))
+        return 0;
+    const char *v;
+    if (cli_take_string(prog, argc, argv, i, &v))
+        return -1;
+    if (!v[0] || strlen(v) > 3000) {
+        cli_error(prog, "%s expects a directory", a);
+        return -1;
+    }
+    if (!strcmp(a, "--out"))
+        *out = v;
+    else
+        *tables = v;
+    return 1;
+}
+
+int figures_out_ready(const char *prog, const char *out)
+{
+    if (!out) {
+        cli_error(prog, "--out DIR is required (see --help)");
+        return CLI_EXIT_USAGE;
+    }
+    if (figures_ensure_dir(out)) {
+        cli_error(prog, "cannot create the directory %s", out);
+        return 1;
+    }
+    return 0;
+}

@@ -120,23 +120,15 @@ int figures_zmp(int argc, char **argv)
 {
     const char *out = NULL, *tables = "tables/default";
     int quick = 0, calibrate = 0;
+    int took;
     for (int i = 1; i < argc;) {
         const char *a = argv[i];
         if (cli_is_flag(a, "--help") || cli_is_flag(a, "-h")) {
             usage(stdout);
             return 0;
-        } else if (cli_is_flag(a, "--out") || cli_is_flag(a, "--tables")) {
-            const char *v;
-            if (cli_take_string(PROG, argc, argv, &i, &v))
+        } else if ((took = figures_take_dir(PROG, argc, argv, &i, &out, &tables)) != 0) {
+            if (took < 0)
                 return CLI_EXIT_USAGE;
-            if (!v[0] || strlen(v) > 3000) {
-                cli_error(PROG, "%s expects a directory", a);
-                return CLI_EXIT_USAGE;
-            }
-            if (!strcmp(a, "--out"))
-                out = v;
-            else
-                tables = v;
         } else if (cli_is_flag(a, "--quick")) {
             quick = 1;
             i++;
@@ -148,14 +140,8 @@ int figures_zmp(int argc, char **argv)
             return CLI_EXIT_USAGE;
         }
     }
-    if (!out) {
-        cli_error(PROG, "--out DIR is required (see --help)");
-        return CLI_EXIT_USAGE;
-    }
-    if (figures_ensure_dir(out)) {
-        cli_error(PROG, "cannot create the directory %s", out);
-        return 1;
-    }
+    if ((took = figures_out_ready(PROG, out)) != 0)
+        return took;
     double L[ZMP_GRID_MAX], step;
     const int n = zmp_grid(quick, L, &step);
     rsp_zmp_gait_params_t P[3];
