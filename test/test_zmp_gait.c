@@ -131,8 +131,8 @@ int main(void)
             CHECK_EQ_INT(rsp_zmp_plan_sample(p, d.t[k], q, body, &ph, &mask), 0);
             CHECK_EQ_INT(ph, RSP_ZMP_PHASE_SWING_A);
             seen_a = 1;
-            /* after the lift starts at least FR and RL are up */
-            (void)mask;
+            /* pair A (FR, RL) is up: only FL and RR stand */
+            CHECK_EQ_INT((int)mask, (1 << RSP_LIMB_FL) | (1 << RSP_LIMB_RR));
         }
     CHECK(seen_a);
     /* sampling: linear between samples, so no joint exceeds the plan's peak */
