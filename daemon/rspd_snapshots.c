@@ -115,8 +115,12 @@ static void render(rspd_snapshots_t *s, rsp_snapshot_t *r, const rspd_snap_job_t
                  (long long)j->request_id, path, j->phase, j->plan_time);
         rspd_status_log(s->status, "snapshot", fields);
     } else {
-        snprintf(fields, sizeof fields, "\"request_id\": %lld, \"error\": \"%s\"", (long long)j->request_id,
-                 "render failed");
+        /* the renderer's message, with quotes and backslashes made safe for JSON */
+        for (char *c = err.message; *c; c++)
+            if (*c == '"' || *c == '\\' || (unsigned char)*c < 0x20)
+                *c = '\'';
+        snprintf(fields, sizeof fields, "\"request_id\": %lld, \"error\": \"%.200s\"", (long long)j->request_id,
+                 err.message);
         rspd_status_log(s->status, "snapshot_failed", fields);
     }
 }
