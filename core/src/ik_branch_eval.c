@@ -26,7 +26,7 @@ typedef double v2d __attribute__((vector_size(16)));
 #ifndef RSP_IK_NO_AVX2 /* define it to build and test the baseline path alone */
 #define VD v4d
 #define VW 4
-#define KERNEL_ATTR __attribute__((target("avx2")))
+#define KERNEL_ATTR __attribute__((target("avx2,fma")))
 #define any_lane(m) ((m)[0] | (m)[1] | (m)[2] | (m)[3])
 #define KERNEL eval_points_avx2
 #define KERNEL_EDGES 0

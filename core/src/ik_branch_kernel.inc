@@ -36,14 +36,20 @@ KERNEL_ATTR static void KERNEL(const ik_setup_t *k, int n, const double *c, cons
         /* Lane masks (constant lane indices, so no round trip through
          * memory; most steps hold no edge). */
         __typeof__(h2 > zero) on1 = h2 > h2, on2 = on1; /* all false */
-        for (int l = 0; l < VW; l++) {
-            const int e = l < m ? out->edge[i0 + l] : 0;
-            on1[l] = -(long)(e == 1);
-            on2[l] = -(long)(e == 2);
+        /* Most steps hold no edge: one load of the VW marks tells. */
+        unsigned char em[VW] = {0};
+        memcpy(em, out->edge + i0, (size_t)m);
+        uint32_t ew = 0;
+        memcpy(&ew, em, sizeof em < sizeof ew ? sizeof em : sizeof ew);
+        const int any_edge = ew != 0;
+        if (any_edge) {
+            for (int l = 0; l < VW; l++) {
+                on1[l] = -(long)(em[l] == 1);
+                on2[l] = -(long)(em[l] == 2);
+            }
+            disc1 = V_AND(~on1, disc1);
+            disc2 = V_AND(~on2, disc2);
         }
-        const int any_edge = (int)any_lane(on1 | on2);
-        disc1 = V_AND(~on1, disc1);
-        disc2 = V_AND(~on2, disc2);
 #endif
         /* Where no branch exists f is never looked at (about half the
          * circle): skip four such points at once. The wide margin keeps
@@ -105,13 +111,17 @@ KERNEL_ATTR static void KERNEL(const ik_setup_t *k, int n, const double *c, cons
         }
         const __typeof__(r1 > zero) p1 = r1 > zero, p2 = r2 > zero;
         /* r' = D'/(2r), 0 where r = 0 (the divisor is made 1 there). */
-        const VD r1d = V_AND(p1, 0.5 * h2d / (r1 + V_AND(~p1, one)));
-        const VD r2d = V_AND(p2, 0.5 * k2d / (r2 + V_AND(~p2, one)));
+        /* One division for 1/r1, 1/r2 and 1/(h^2 k^2) (each r taken as 1
+         * where it is 0): a third of the divider's time. */
+        const VD r1n = r1 + V_AND(~p1, one), r2n = r2 + V_AND(~p2, one), H = h2 * k2;
+        const VD q = 1.0 / (r1n * r2n * H), qH = q * H;
+        const VD r1d = V_AND(p1, 0.5 * h2d * (qH * r2n));
+        const VD r2d = V_AND(p2, 0.5 * k2d * (qH * r1n));
         const VD r12 = r1 * r2, r12d = r1d * r2 + r1 * r2d;
         const VD T1 = r1 * A1, T1d = r1d * A1 + r1 * A1d;
         const VD T2 = r2 * A2, T2d = r2d * A2 + r2 * A2d;
         const VD T3 = r12 * A3, T3d = r12d * A3 + r12 * A3d;
-        const VD Hd = h2d * k2 + h2 * k2d, inv = 1.0 / (h2 * k2);
+        const VD Hd = h2d * k2 + h2 * k2d, inv = q * (r1n * r2n);
         /* f = F / H, f' = (F' - f H') / H with H = h^2 k^2 */
         const VD f0 = (A0 + T1 + T2 + T3) * inv, f1 = (A0 + T1 - T2 - T3) * inv;
         const VD f2 = (A0 - T1 + T2 - T3) * inv, f3 = (A0 - T1 - T2 + T3) * inv;
