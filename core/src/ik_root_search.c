@@ -52,16 +52,22 @@ typedef struct base {
 /* A root in the making: either known (state DONE, phi = x) or a bracket
  * [a, b] of branch br (fa, fb of opposite sign) being refined by Newton with
  * the analytic slope, falling back to bisection whenever the step leaves
- * the bracket or stalls (near a branch edge the slope diverges). All jobs
- * of a search advance together, so their evaluations share vector steps. */
+ * the bracket or stalls (near a branch edge the slope diverges). A bracket
+ * with one end at a branch edge e (tn set) takes Newton steps in
+ * t = sqrt|phi - e|, where f is smooth. All jobs of a search advance
+ * together, so their evaluations share vector steps. */
 enum { JOB_DONE, JOB_NEWTON, JOB_FINAL };
 typedef struct job {
     base_t o;
     double a, fa, b, x, xe, dx, dx_old;
     double xp, dfp; /* previous evaluated point and slope (curvature estimate) */
     double c, s;  /* cos, sin of x at the last evaluation */
-    int br, state, it;
-    ik_eval_t at; /* evaluation at the root */
+    /* Of the last evaluation, what add_root needs: the slope of branch br
+     * (the elbow bit) and the discriminants (the branch check). Only these,
+     * not the whole ik_eval_t: the copies cost more than the job logic. */
+    double dfr, disc1, disc2;
+    double e;     /* the branch edge of a t-Newton job */
+    int br, state, it, tn;
 } job_t;
 
 typedef struct jobs {
@@ -69,10 +75,11 @@ typedef struct jobs {
     job_t j[MAX_JOBS];
 } jobs_t;
 
-/* One refinement step of job J after its evaluation at J->x. */
-static void job_step(job_t *J)
+/* One refinement step of job J after its evaluation at J->x: f and df/dphi
+ * of its branch there. */
+static void job_step(job_t *J, double fx, double dfx)
 {
-    const double fx = J->at.f[J->br], dfx = J->at.df[J->br], x = J->x;
+    const double x = J->x;
     if (J->state == JOB_FINAL) {
         J->state = JOB_DONE;
         return;
@@ -91,7 +98,12 @@ static void job_step(job_t *J)
     } else {
         J->b = x;
     }
-    const double xn = x - fx / dfx;
+    /* Newton in t = sqrt|u|, u = phi - e, from that in phi (step d): with
+     * phi = e + sgn(u) t^2 it moves phi by d + d^2 / (4 u). Its error is
+     * |(f''/f' + 1/(2u)) / 2| d^2: the sqrt part of the curvature, which
+     * slows Newton in phi next to an edge, is taken out. */
+    const double d = -fx / dfx, u = x - J->e, ic = J->tn ? 0.5 / u : 0.0;
+    const double xn = x + d + 0.5 * ic * d * d;
     const double xp = J->xp, dfp = J->dfp;
     J->xp = x;
     J->dfp = dfx;
@@ -110,7 +122,7 @@ static void job_step(job_t *J)
          * the elbow bit and the branch check (1e-9 rad away). */
         const double dx = J->dx;
         if (fabs(dx) < 1e-9 && xp != x &&
-            fabs(0.5 * (dfx - dfp) / ((x - xp) * dfx)) * dx * dx < 1e-15) {
+            fabs(0.5 * ((dfx - dfp) / ((x - xp) * dfx) + ic)) * dx * dx < 1e-15) {
             J->state = JOB_DONE;
             ik_rotate(J->o.c, J->o.s, J->x - J->o.phi, &J->c, &J->s);
             return;
@@ -124,13 +136,15 @@ static void job_step(job_t *J)
     }
 }
 
-/* Record a root with its evaluation `ev` at phi. */
-static void add_root(const ik_setup_t *k, ik_root_list_t *rl, double phi, double c, double s,
-                     int br, const ik_eval_t *ev)
+/* Record the root of job J (its phi, cos, sin, branch, and the slope and
+ * discriminants of its last evaluation). */
+static void add_root(const ik_setup_t *k, ik_root_list_t *rl, const job_t *J)
 {
     /* A root where a branch does not exist (clamped discriminant) is no solution. */
-    if (ev->disc1 < -DISC_TOL * k->ell2 || ev->disc2 < -DISC_TOL * k->ax2)
+    if (J->disc1 < -DISC_TOL * k->ell2 || J->disc2 < -DISC_TOL * k->ax2)
         return;
+    double phi = J->x;
+    const int br = J->br;
     /* Into [-pi, pi]: phi lies within one turn of [0, 2 pi) (the grid plus
      * an interval), and phi -+ 2 pi is exact there (Sterbenz), as the
      * library remainder would be. */
@@ -145,47 +159,50 @@ static void add_root(const ik_setup_t *k, ik_root_list_t *rl, double phi, double
     }
     if (rl->n < RSP_IK_MAX_SOLUTIONS) {
         rl->phi[rl->n] = phi;
-        rl->c[rl->n] = c;
-        rl->s[rl->n] = s;
+        rl->c[rl->n] = J->c;
+        rl->s[rl->n] = J->s;
         rl->branch[rl->n] = br;
-        rl->slope[rl->n] = ev->df[br];
+        rl->slope[rl->n] = J->dfr;
         rl->n++;
     }
 }
 
 /* Runs every pending job to the end (their evaluations batched) and
- * records the roots in job order. */
+ * records the roots in job order. The active jobs are kept in a list that
+ * shrinks as they finish (in job order, so the vector lanes and results do
+ * not depend on it), rather than rescanning every job each round. */
 static void flush_jobs(const ik_setup_t *k, jobs_t *Q, ik_root_list_t *rl)
 {
-    for (int round = 0; round <= 101; round++) {
+    int act[MAX_JOBS], na = 0;
+    for (int i = 0; i < Q->n; i++)
+        if (Q->j[i].state != JOB_DONE)
+            act[na++] = i;
+    /* job_step ends every job within 101 evaluations */
+    for (int round = 0; round <= 101 && na > 0; round++) {
         double c[MAX_JOBS], s[MAX_JOBS], f[4][MAX_JOBS], df[4][MAX_JOBS], d1[MAX_JOBS], d2[MAX_JOBS];
-        int idx[MAX_JOBS], na = 0;
-        for (int i = 0; i < Q->n; i++) {
-            job_t *J = &Q->j[i];
-            if (J->state == JOB_DONE)
-                continue;
-            ik_rotate(J->o.c, J->o.s, J->x - J->o.phi, &c[na], &s[na]);
-            J->c = c[na];
-            J->s = s[na];
-            idx[na++] = i;
+        for (int m = 0; m < na; m++) {
+            const job_t *J = &Q->j[act[m]];
+            ik_rotate(J->o.c, J->o.s, J->x - J->o.phi, &c[m], &s[m]);
         }
-        if (na == 0)
-            break;
         const ik_eval_out_t out = {{f[0], f[1], f[2], f[3]}, {df[0], df[1], df[2], df[3]}, d1, d2, NULL, NULL};
         ik_eval_points(k, na, c, s, &out);
+        int nn = 0;
         for (int m = 0; m < na; m++) {
-            job_t *J = &Q->j[idx[m]];
-            for (int br = 0; br < 4; br++) {
-                J->at.f[br] = f[br][m];
-                J->at.df[br] = df[br][m];
-            }
-            J->at.disc1 = d1[m];
-            J->at.disc2 = d2[m];
-            job_step(J);
+            job_t *J = &Q->j[act[m]];
+            const int br = J->br;
+            J->c = c[m];
+            J->s = s[m];
+            J->dfr = df[br][m];
+            J->disc1 = d1[m];
+            J->disc2 = d2[m];
+            job_step(J, f[br][m], df[br][m]);
+            if (J->state != JOB_DONE)
+                act[nn++] = act[m];
         }
+        na = nn;
     }
     for (int i = 0; i < Q->n; i++)
-        add_root(k, rl, Q->j[i].x, Q->j[i].c, Q->j[i].s, Q->j[i].br, &Q->j[i].at);
+        add_root(k, rl, &Q->j[i]);
     Q->n = 0;
 }
 
@@ -204,7 +221,9 @@ static void push_root(const ik_setup_t *k, jobs_t *Q, ik_root_list_t *rl, double
     J->c = c;
     J->s = s;
     J->br = br;
-    J->at = *ev;
+    J->dfr = ev->df[br];
+    J->disc1 = ev->disc1;
+    J->disc2 = ev->disc2;
     J->state = JOB_DONE;
 }
 
@@ -227,15 +246,16 @@ static double hermite_root(double fa, double da, double fb, double db)
     return t;
 }
 
-/* A bracket [a, b] of branch br; with slopes (dfa, dfb not NAN) Newton
- * starts from the Hermite interpolant's root, within ~1e-6 rad of the root
- * on a regular interval, else from the secant. */
+/* A bracket [a, b] of branch br with a branch edge at e (a or b), Newton
+ * in t from x0. */
 static void push_bracket_at(const ik_setup_t *k, jobs_t *Q, ik_root_list_t *rl, const base_t *o,
-                            int br, double a, double fa, double b, double x0)
+                            int br, double a, double fa, double b, double x0, double e)
 {
     job_t *J = new_job(k, Q, rl);
     J->o = *o;
     J->br = br;
+    J->tn = 1;
+    J->e = e;
     J->a = a;
     J->fa = fa;
     J->b = b;
@@ -248,12 +268,17 @@ static void push_bracket_at(const ik_setup_t *k, jobs_t *Q, ik_root_list_t *rl, 
     J->state = JOB_NEWTON;
 }
 
+/* A bracket [a, b] of branch br; with slopes (dfa, dfb not NAN) Newton
+ * starts from the Hermite interpolant's root, within ~1e-6 rad of the root
+ * on a regular interval, else from the secant. */
 static void push_bracket(const ik_setup_t *k, jobs_t *Q, ik_root_list_t *rl, const base_t *o,
                          int br, double a, double fa, double dfa, double b, double fb, double dfb)
 {
     job_t *J = new_job(k, Q, rl);
     J->o = *o;
     J->br = br;
+    J->tn = 0;
+    J->e = 0.0;
     J->a = a;
     J->fa = fa;
     J->b = b;
@@ -654,6 +679,7 @@ static void search_minimum(const ik_setup_t *k, const samples_t *S, const base_t
 {
     double fmn;
     ik_eval_t at;
+    memset(&at, 0, sizeof at); /* filled by minimise unless [a, b] is already tiny */
     const double xm = minimise(k, o, br, sg, o->phi, b, &fmn, &at);
     if (fmn < 0.0) {
         push_bracket(k, Q, rl, o, br, o->phi, S->f[br][ia], NAN, xm, at.f[br], NAN);
@@ -712,7 +738,7 @@ static void search_interval(const ik_setup_t *k, const samples_t *S, int ia, int
             if (fb != 0.0) {
                 const double t = hermite_root(fa, da, fb, db);
                 const double x0 = ea ? o.phi + len * t * t : b - len * (1.0 - t) * (1.0 - t);
-                push_bracket_at(k, Q, rl, &o, br, o.phi, fa, b, x0);
+                push_bracket_at(k, Q, rl, &o, br, o.phi, fa, b, x0, ea ? o.phi : b);
             }
             return;
         }
