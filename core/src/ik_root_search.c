@@ -3,6 +3,7 @@
 #include "ik_branch_eval.h"
 
 #include <float.h>
+#include <stdint.h>
 #include <string.h>
 
 #define GRID_N 48                 /* phi samples on the circle */
@@ -25,9 +26,18 @@ enum { KIND_PLAIN = 0, KIND_T_EDGE = 1 };
 static inline double min_d(double a, double b) { return a < b ? a : b; }
 static inline double max_d(double a, double b) { return a > b ? a : b; }
 
+/* Bit sets over the regular samples or intervals (bit i: sample i, or the
+ * interval from it to the next), so the per-interval classification and the
+ * scan visit only the few intervals that need work. */
+#define MASK_WORDS ((GRID_N_FINE + 63) / 64)
+typedef struct mask {
+    uint64_t w[MASK_WORDS];
+} mask_t;
+
 /* The refined phi grid: the regular samples at [0, grid_n), then every
  * branch edge located between them and the points clustered around it;
- * seq lists all of them in phi order. */
+ * the points inserted into regular interval i (bit i of has_ins) are
+ * ins_lo[i] .. ins_lo[i] + ins_n[i] - 1, in phi order. */
 typedef struct samples {
     double phi[MAX_PTS], c[MAX_PTS], s[MAX_PTS];
     double d1[MAX_PTS], d2[MAX_PTS];
@@ -40,7 +50,10 @@ typedef struct samples {
     /* KIND_T_EDGE: the interval starting here has one end at an edge whose
      * t-slope is known and no clustered samples yet (search_tedge). */
     unsigned char kind[MAX_PTS];
-    short seq[MAX_PTS];
+    short ins_lo[GRID_N_FINE];
+    unsigned char ins_n[GRID_N_FINE];
+    mask_t has_ins;
+    mask_t scan;   /* intervals to scan: a valid start or inserted points */
     int n; /* samples in use */
 } samples_t;
 
@@ -478,11 +491,22 @@ static const double grid_s[GRID_N] = {
     -0x1.ffffffffffff8p-2, -0x1.87de2a6aea95fp-2, -0x1.0907dc1930691p-2, -0x1.0b5150f6da2dbp-3,
 };
 
-/* Evaluates the refined grid for a regular grid of grid_n points into S and
- * returns its size; *min_rel gets the smallest positive local minimum of a
- * relative discriminant on the regular grid (how close the pose passes to a
- * branch edge without crossing it). */
-static int build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *min_rel)
+/* Bit i of the result: bit i + 1 (mod n) of m. */
+static mask_t mask_next(const mask_t *m, int n)
+{
+    const int nw = (n + 63) >> 6;
+    mask_t r;
+    for (int j = 0; j < MASK_WORDS; j++)
+        r.w[j] = j < nw ? (m->w[j] >> 1) | (j + 1 < nw ? m->w[j + 1] << 63 : 0) : 0;
+    r.w[(n - 1) >> 6] |= (m->w[0] & 1u) << ((n - 1) & 63);
+    return r;
+}
+
+/* Evaluates the refined grid for a regular grid of grid_n points into S;
+ * *min_rel gets the smallest positive local minimum of a relative
+ * discriminant on the regular grid (how close the pose passes to a branch
+ * edge without crossing it). */
+static void build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *min_rel)
 {
     const double h = 2.0 * M_PI / grid_n;
     /* cos/sin of the grid by exact rotation steps (no global state, so the
@@ -507,96 +531,126 @@ static int build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *min
     for (int i = 0; i < grid_n; i++)
         S->phi[i] = h * i;
     memset(S->edge, 0, (size_t)grid_n);
-    memset(S->kind, KIND_PLAIN, (size_t)grid_n);
     ik_eval_out_t out = samples_out(S, 0);
     out.edge = NULL; /* no edges among the regular samples */
     ik_eval_points(k, grid_n, S->c, S->s, &out);
     const double *g1 = S->d1, *g2 = S->d2, i_ell2 = 1.0 / k->ell2, i_ax2 = 1.0 / k->ax2;
-    int n = grid_n, m = 0;
-    /* Intervals that get points inserted, flagged without branches first
-     * (most get none, unpredictably): a discriminant changes sign, or both
-     * are positive and one is small (the tests below). */
-    unsigned char busy[GRID_N_FINE];
-    for (int i = 0; i < grid_n; i++) {
-        const int ip = i + 1 == grid_n ? 0 : i + 1;
-        const int x1 = (g1[i] >= 0.0) != (g1[ip] >= 0.0), x2 = (g2[i] >= 0.0) != (g2[ip] >= 0.0);
-        const double r1 = min_d(g1[i], g1[ip]) * i_ell2, r2 = min_d(g2[i], g2[ip]) * i_ax2;
-        busy[i] = (unsigned char)(x1 | x2 | ((r1 > 0.0) & (r2 > 0.0) & (min_d(r1, r2) < NEAR_REL)));
-    }
-    for (int i = 0; i < grid_n; i++) {
-        S->seq[m++] = (short)i;
-        if (!busy[i])
-            continue;
-        const int ip = i + 1 == grid_n ? 0 : i + 1;
-        const double a = S->phi[i], b = h * (i + 1);
-        const int x1 = (g1[i] >= 0.0) != (g1[ip] >= 0.0), x2 = (g2[i] >= 0.0) != (g2[ip] >= 0.0);
-        const double r1 = min_d(g1[i], g1[ip]) * i_ell2, r2 = min_d(g2[i], g2[ip]) * i_ax2;
-        const base_t o = {a, S->c[i], S->s[i]};
-        double ins[2 + 2 * 2 * 3];
-        unsigned char ins_edge[2 + 2 * 2 * 3];
-        int ni = 0;
-        unsigned char kind = KIND_PLAIN; /* of the intervals after the inserted points */
-        if (!x1 && !x2) {
-            /* Close to a branch edge without crossing it the curvature is
-             * large as well: sample such intervals four times finer, but
-             * only where every branch exists (both discriminants positive
-             * at both ends); elsewhere there is nothing to find. (Products
-             * of the branch pairs, smooth there, missed root clusters of
-             * tiny |f| unless tested so loosely that the tests cost more
-             * than these samples.) */
-            if (!(r1 > 0.0 && r2 > 0.0 && min_d(r1, r2) < NEAR_REL))
-                continue; /* the common case: nothing to insert */
-            for (int j = 1; j < 4; j++) {
-                ins[ni] = a + 0.25 * j * (b - a);
-                ins_edge[ni++] = 0;
-            }
-        } else if (x1 != x2 && (x1 ? r2 : r1) >= NEAR_REL) {
-            /* One edge, the other discriminant well positive: in t =
-             * sqrt|phi - phi_edge| each branch pair is one smooth curve, so
-             * the edge (with its t-slope) is the only extra sample. */
-            const int which = x1 ? 1 : 2;
-            ins[0] = find_edge(k, which, &o, x1 ? g1[i] : g2[i], b, x1 ? g1[ip] : g2[ip]);
-            ins_edge[0] = (unsigned char)which;
-            ni = 1;
-            kind = KIND_T_EDGE;
-        } else if (x1 != x2 && max_d(x1 ? g2[i] : g1[i], x1 ? g2[ip] : g1[ip]) < 0.0) {
-            continue; /* the other discriminant is negative at both ends: no branch */
-        } else
-            ni = edge_points(k, &o, b, g1[i], g1[ip], g2[i], g2[ip], ins, ins_edge);
-        for (int x = 0; x < ni; x++) {
-            if (!(ins[x] > a && ins[x] < b) || (x > 0 && ins[x] == ins[x - 1]))
-                continue;
-            if (n >= MAX_PTS)
-                break; /* cannot happen by the bound above; never overflow */
-            S->phi[n] = ins[x];
-            ik_rotate(o.c, o.s, ins[x] - a, &S->c[n], &S->s[n]);
-            S->edge[n] = ins_edge[x];
-            S->kind[n] = kind;
-            S->kind[i] = kind;
-            S->seq[m++] = (short)n++;
+    const double lim1 = 1.01 * NEAR_EDGE_REL * k->ell2, lim2 = 1.01 * NEAR_EDGE_REL * k->ax2;
+    /* Per-sample flags in one branch-free pass: the discriminants' signs
+     * (p1, p2), both relative discriminants positive (q) or one below
+     * NEAR_REL (nr), a branch (valid). With q = disc / scale per sample,
+     * min(q_i, q_i+1) compares exactly like the scaled minimum of the two
+     * discriminants. */
+    mask_t p1, p2, q, nr, valid;
+    for (int j = 0; j < MASK_WORDS; j++) {
+        /* word by word in registers (an indexed word in memory per flag
+         * cost twice the instructions) */
+        uint64_t mp1 = 0, mp2 = 0, mq = 0, mnr = 0, mv = 0;
+        const int i0 = 64 * j, nb = grid_n - i0 < 64 ? grid_n - i0 : 64;
+        for (int b = 0; b < nb; b++) {
+            const int i = i0 + b;
+            const double q1 = g1[i] * i_ell2, q2 = g2[i] * i_ax2;
+            mp1 |= (uint64_t)(g1[i] >= 0.0) << b;
+            mp2 |= (uint64_t)(g2[i] >= 0.0) << b;
+            mq |= (uint64_t)((q1 > 0.0) & (q2 > 0.0)) << b;
+            mnr |= (uint64_t)((q1 < NEAR_REL) | (q2 < NEAR_REL)) << b;
+            mv |= (uint64_t)((S->bits[i] & IK_BIT_VALID) != 0) << b;
         }
+        p1.w[j] = mp1;
+        p2.w[j] = mp2;
+        q.w[j] = mq;
+        nr.w[j] = mnr;
+        valid.w[j] = mv;
+    }
+    /* Intervals that get points inserted: a discriminant changes sign, or
+     * both are positive at both ends and one is small (the tests below). */
+    const mask_t p1n = mask_next(&p1, grid_n), p2n = mask_next(&p2, grid_n);
+    const mask_t qn = mask_next(&q, grid_n), nrn = mask_next(&nr, grid_n);
+    int n = grid_n;
+    for (int j = 0; j < MASK_WORDS; j++) {
+        S->has_ins.w[j] = 0;
+        uint64_t busy = (p1.w[j] ^ p1n.w[j]) | (p2.w[j] ^ p2n.w[j]) |
+                        (q.w[j] & qn.w[j] & (nr.w[j] | nrn.w[j]));
+        while (busy) {
+            const int i = 64 * j + __builtin_ctzll(busy);
+            busy &= busy - 1;
+            const int ip = i + 1 == grid_n ? 0 : i + 1;
+            const double a = S->phi[i], b = h * (i + 1);
+            const int x1 = (g1[i] >= 0.0) != (g1[ip] >= 0.0), x2 = (g2[i] >= 0.0) != (g2[ip] >= 0.0);
+            const double r1 = min_d(g1[i], g1[ip]) * i_ell2, r2 = min_d(g2[i], g2[ip]) * i_ax2;
+            const base_t o = {a, S->c[i], S->s[i]};
+            double ins[2 + 2 * 2 * 3];
+            unsigned char ins_edge[2 + 2 * 2 * 3];
+            int ni = 0;
+            unsigned char kind = KIND_PLAIN; /* of the intervals after the inserted points */
+            if (!x1 && !x2) {
+                /* Close to a branch edge without crossing it the curvature
+                 * is large as well: sample such intervals four times finer
+                 * (busy only where every branch exists: both discriminants
+                 * positive at both ends; elsewhere there is nothing to
+                 * find). (Products of the branch pairs, smooth there,
+                 * missed root clusters of tiny |f| unless tested so loosely
+                 * that the tests cost more than these samples.) */
+                for (int x = 1; x < 4; x++) {
+                    ins[ni] = a + 0.25 * x * (b - a);
+                    ins_edge[ni++] = 0;
+                }
+            } else if (x1 != x2 && (x1 ? r2 : r1) >= NEAR_REL) {
+                /* One edge, the other discriminant well positive: in t =
+                 * sqrt|phi - phi_edge| each branch pair is one smooth curve,
+                 * so the edge (with its t-slope) is the only extra sample. */
+                const int which = x1 ? 1 : 2;
+                ins[0] = find_edge(k, which, &o, x1 ? g1[i] : g2[i], b, x1 ? g1[ip] : g2[ip]);
+                ins_edge[0] = (unsigned char)which;
+                ni = 1;
+                kind = KIND_T_EDGE;
+            } else if (x1 != x2 && max_d(x1 ? g2[i] : g1[i], x1 ? g2[ip] : g1[ip]) < 0.0) {
+                continue; /* the other discriminant is negative at both ends: no branch */
+            } else
+                ni = edge_points(k, &o, b, g1[i], g1[ip], g2[i], g2[ip], ins, ins_edge);
+            const int lo = n;
+            for (int x = 0; x < ni; x++) {
+                if (!(ins[x] > a && ins[x] < b) || (x > 0 && ins[x] == ins[x - 1]))
+                    continue;
+                if (n >= MAX_PTS)
+                    break; /* cannot happen by the bound above; never overflow */
+                S->phi[n] = ins[x];
+                ik_rotate(o.c, o.s, ins[x] - a, &S->c[n], &S->s[n]);
+                S->edge[n] = ins_edge[x];
+                S->kind[n] = kind;
+                n++;
+            }
+            if (n > lo) {
+                S->kind[i] = kind;
+                S->ins_lo[i] = (short)lo;
+                S->ins_n[i] = (unsigned char)(n - lo);
+                S->has_ins.w[j] |= (uint64_t)1 << (i & 63);
+            }
+        }
+        S->scan.w[j] = valid.w[j] | S->has_ins.w[j];
     }
     out = samples_out(S, grid_n);
     ik_eval_points(k, n - grid_n, S->c + grid_n, S->s + grid_n, &out);
     /* Validity comes with the scan bits; an edge point counts as valid with
      * its discriminant at 0 (it may round below). */
-    /* Grazing: a positive local minimum of a discriminant on the regular grid. */
-    /* Only a minimum below NEAR_EDGE_REL matters to the caller, so the
-     * rare samples below that bound are the only ones tested. */
+    /* Grazing: a positive local minimum of a discriminant on the regular
+     * grid. Only a minimum below NEAR_EDGE_REL matters to the caller, so
+     * the rare samples below that bound are the only ones tested; they are
+     * among those flagged nr (NEAR_EDGE_REL * 1.01 < NEAR_REL). */
     double mr = INFINITY;
-    const double lim1 = 1.01 * NEAR_EDGE_REL * k->ell2, lim2 = 1.01 * NEAR_EDGE_REL * k->ax2;
-    for (int i = 0; i < grid_n; i++) {
-        if (!((g1[i] > 0.0 && g1[i] < lim1) || (g2[i] > 0.0 && g2[i] < lim2)))
-            continue;
-        const int im = i == 0 ? grid_n - 1 : i - 1, ip = i + 1 == grid_n ? 0 : i + 1;
-        if (g1[i] > 0.0 && g1[i] <= g1[im] && g1[i] <= g1[ip] && g1[im] > 0.0 && g1[ip] > 0.0)
-            mr = min_d(mr, g1[i] / k->ell2);
-        if (g2[i] > 0.0 && g2[i] <= g2[im] && g2[i] <= g2[ip] && g2[im] > 0.0 && g2[ip] > 0.0)
-            mr = min_d(mr, g2[i] / k->ax2);
-    }
+    for (int j = 0; j < MASK_WORDS; j++)
+        for (uint64_t m = nr.w[j]; m; m &= m - 1) {
+            const int i = 64 * j + __builtin_ctzll(m);
+            if (!((g1[i] > 0.0 && g1[i] < lim1) || (g2[i] > 0.0 && g2[i] < lim2)))
+                continue;
+            const int im = i == 0 ? grid_n - 1 : i - 1, ip = i + 1 == grid_n ? 0 : i + 1;
+            if (g1[i] > 0.0 && g1[i] <= g1[im] && g1[i] <= g1[ip] && g1[im] > 0.0 && g1[ip] > 0.0)
+                mr = min_d(mr, g1[i] / k->ell2);
+            if (g2[i] > 0.0 && g2[i] <= g2[im] && g2[i] <= g2[ip] && g2[im] > 0.0 && g2[ip] > 0.0)
+                mr = min_d(mr, g2[i] / k->ax2);
+        }
     *min_rel = mr;
     S->n = n;
-    return m;
 }
 
 /* Whether the cubic Hermite model of a smooth g on an interval (values ga,
@@ -824,37 +878,54 @@ static void search_tedge(const ik_setup_t *k, samples_t *S, int ia, int ib, jobs
     }
 }
 
-/* Roots on a regular grid of grid_n points; returns min_rel of build_grid. */
+/* Roots between consecutive samples ia, ib of S (the scan's unit). */
+static inline void scan_pair(const ik_setup_t *k, samples_t *S, int ia, int ib, int vb,
+                             jobs_t *Q, ik_root_list_t *rl)
+{
+    /* Between two regular points only a zero at a, a sign change or an
+     * interior minimum of |f| (decreasing at a, increasing at b) can hold a
+     * root; the per-branch tests in search_interval are exactly these. */
+    unsigned todo = 0xF;
+    if (!S->edge[ia] && !(vb && S->edge[ib])) {
+        const int64_t ba = S->bits[ia], bb = S->bits[ib];
+        todo = vb ? (unsigned)(((ba >> 4) | (ba ^ bb) | ((ba >> 8) & (bb >> 12))) & 0xF)
+                  : (unsigned)((ba >> 4) & 0xF); /* only a zero at a */
+    }
+    if (vb && S->kind[ia] == KIND_T_EDGE && !S->edge[ia] != !S->edge[ib])
+        search_tedge(k, S, ia, ib, Q, rl);
+    else
+        for (; todo; todo &= todo - 1)
+            search_interval(k, S, ia, ib, __builtin_ctz(todo), MODE_PLAIN, Q, rl);
+}
+
+/* Roots on a regular grid of grid_n points; returns min_rel of build_grid.
+ * Intervals in phi order, each regular one followed by its inserted
+ * points, so the roots come in phi order. */
 static double find_roots(const ik_setup_t *k, ik_root_list_t *rl, int grid_n, samples_t *S)
 {
     double min_rel;
-    const int n = build_grid(k, grid_n, S, &min_rel);
+    build_grid(k, grid_n, S, &min_rel);
     jobs_t Q;
     Q.n = 0;
-    int va = valid_at(S, S->seq[0]);
-    for (int j = 0; j < n; j++) {
-        const int ia = S->seq[j], ib = S->seq[j + 1 == n ? 0 : j + 1];
-        const int vb = valid_at(S, ib);
-        if (va) {
-            /* Between two regular points only a zero at a, a sign change or
-             * an interior minimum of |f| (decreasing at a, increasing at b)
-             * can hold a root; the per-branch tests in search_interval are
-             * exactly these. */
-            unsigned todo = 0xF;
-            if (!S->edge[ia] && !(vb && S->edge[ib])) {
-                const int64_t ba = S->bits[ia], bb = S->bits[ib];
-                todo = vb ? (unsigned)(((ba >> 4) | (ba ^ bb) | ((ba >> 8) & (bb >> 12))) & 0xF)
-                          : (unsigned)((ba >> 4) & 0xF); /* only a zero at a */
+    for (int j = 0; j < MASK_WORDS; j++)
+        for (uint64_t m = S->scan.w[j]; m; m &= m - 1) {
+            const int i = 64 * j + __builtin_ctzll(m);
+            const int ip = i + 1 == grid_n ? 0 : i + 1;
+            if (!((S->has_ins.w[j] >> (i & 63)) & 1u)) {
+                /* a plain regular interval with a valid start */
+                scan_pair(k, S, i, ip, valid_at(S, ip), &Q, rl);
+                continue;
             }
-            if (vb && S->kind[ia] == KIND_T_EDGE && !S->edge[ia] != !S->edge[ib])
-                search_tedge(k, S, ia, ib, &Q, rl);
-            else
-                for (int br = 0; br < 4; br++)
-                    if ((todo >> br) & 1u)
-                        search_interval(k, S, ia, ib, br, MODE_PLAIN, &Q, rl);
+            int ia = i, va = valid_at(S, i);
+            const int lo = S->ins_lo[i], hi = lo + S->ins_n[i];
+            for (int x = lo; x <= hi; x++) {
+                const int ib = x < hi ? x : ip, vb = valid_at(S, ib);
+                if (va)
+                    scan_pair(k, S, ia, ib, vb, &Q, rl);
+                ia = ib;
+                va = vb;
+            }
         }
-        va = vb;
-    }
     flush_jobs(k, &Q, rl);
     return min_rel;
 }
