@@ -566,11 +566,19 @@ static void build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *mi
      * both are positive at both ends and one is small (the tests below). */
     const mask_t p1n = mask_next(&p1, grid_n), p2n = mask_next(&p2, grid_n);
     const mask_t qn = mask_next(&q, grid_n), nrn = mask_next(&nr, grid_n);
-    int n = grid_n;
-    for (int j = 0; j < MASK_WORDS; j++) {
+    /* Two passes: the intervals near an edge without a crossing first, so
+     * their points (no edge among them) form one block [grid_n, n_plain)
+     * for the cheaper kernel instance without edge lanes; then those with
+     * a crossing. */
+    int n = grid_n, n_plain = grid_n;
+    for (int j = 0; j < MASK_WORDS; j++)
         S->has_ins.w[j] = 0;
-        uint64_t busy = (p1.w[j] ^ p1n.w[j]) | (p2.w[j] ^ p2n.w[j]) |
-                        (q.w[j] & qn.w[j] & (nr.w[j] | nrn.w[j]));
+    for (int pass = 0; pass < 2; pass++) {
+    if (pass == 1)
+        n_plain = n;
+    for (int j = 0; j < MASK_WORDS; j++) {
+        const uint64_t cross = (p1.w[j] ^ p1n.w[j]) | (p2.w[j] ^ p2n.w[j]);
+        uint64_t busy = pass ? cross : q.w[j] & qn.w[j] & (nr.w[j] | nrn.w[j]) & ~cross;
         while (busy) {
             const int i = 64 * j + __builtin_ctzll(busy);
             busy &= busy - 1;
@@ -627,10 +635,15 @@ static void build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *mi
                 S->has_ins.w[j] |= (uint64_t)1 << (i & 63);
             }
         }
-        S->scan.w[j] = valid.w[j] | S->has_ins.w[j];
     }
+    } /* passes */
+    for (int j = 0; j < MASK_WORDS; j++)
+        S->scan.w[j] = valid.w[j] | S->has_ins.w[j];
     out = samples_out(S, grid_n);
-    ik_eval_points(k, n - grid_n, S->c + grid_n, S->s + grid_n, &out);
+    out.edge = NULL;
+    ik_eval_points(k, n_plain - grid_n, S->c + grid_n, S->s + grid_n, &out);
+    out = samples_out(S, n_plain);
+    ik_eval_points(k, n - n_plain, S->c + n_plain, S->s + n_plain, &out);
     /* Validity comes with the scan bits; an edge point counts as valid with
      * its discriminant at 0 (it may round below). */
     /* Grazing: a positive local minimum of a discriminant on the regular
