@@ -20,6 +20,8 @@
 #define MAX_PTS (GRID_N_FINE + 8 * 7 + 3 * GRID_N_FINE)
 #define MAX_JOBS 32               /* root refinements run side by side */
 #define NEAR_REL 0.1              /* relative discriminant counted as small (r stiff) */
+#define EDGE_FAR 4.0              /* edge distance, in intervals, at which r is not stiff */
+#define EDGE_BIG 1.0              /* relative discriminant at which r is never stiff */
 
 enum { KIND_PLAIN = 0, KIND_T_EDGE = 1 };
 
@@ -502,6 +504,29 @@ static mask_t mask_next(const mask_t *m, int n)
     return r;
 }
 
+/* Whether discriminant g (regular samples, relative minimum rel on
+ * interval i) leaves r = sqrt(g) smooth enough on the interval for the
+ * Hermite tests: g is large there (EDGE_BIG), or it is monotone over the
+ * interval and both neighbours and its linear extrapolation reaches 0
+ * more than EDGE_FAR intervals away. Near an edge at distance delta, r's
+ * relative Hermite error on an interval of length h grows like
+ * (h / delta)^4, whatever the value of g; NEAR_REL alone also flagged
+ * slowly varying discriminants whose edge is far. Both discriminants are
+ * tested: an interval with a small one can lie next to the other's edge
+ * (test_ik pose 4519 has a root triple there). Stress runs against a 5x
+ * finer grid (4 x 100 000 poses) and test_ik find the same solutions as
+ * without this test (EDGE_FAR 3 does too; 2.5 misses). */
+static int edge_far(const double *g, int n, int i, double rel)
+{
+    if (rel >= EDGE_BIG)
+        return 1;
+    const int im = i == 0 ? n - 1 : i - 1, ip = i + 1 == n ? 0 : i + 1;
+    const int ipp = ip + 1 == n ? 0 : ip + 1;
+    const int up = g[im] <= g[i] && g[i] <= g[ip] && g[ip] <= g[ipp];
+    const int dn = g[im] >= g[i] && g[i] >= g[ip] && g[ip] >= g[ipp];
+    return (up || dn) && min_d(g[i], g[ip]) > EDGE_FAR * fabs(g[ip] - g[i]);
+}
+
 /* Evaluates the refined grid for a regular grid of grid_n points into S;
  * *min_rel gets the smallest positive local minimum of a relative
  * discriminant on the regular grid (how close the pose passes to a branch
@@ -599,6 +624,8 @@ static void build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *mi
                  * find). (Products of the branch pairs, smooth there,
                  * missed root clusters of tiny |f| unless tested so loosely
                  * that the tests cost more than these samples.) */
+                if (edge_far(g1, grid_n, i, r1) && edge_far(g2, grid_n, i, r2))
+                    continue;
                 for (int x = 1; x < 4; x++) {
                     ins[ni] = a + 0.25 * x * (b - a);
                     ins_edge[ni++] = 0;
