@@ -21,7 +21,10 @@
 #define MAX_JOBS 32               /* root refinements run side by side */
 #define NEAR_REL 0.1              /* relative discriminant counted as small (r stiff) */
 #define EDGE_FAR 4.0              /* edge distance, in intervals, at which r is not stiff */
-#define EDGE_BIG 1.0              /* relative discriminant at which r is never stiff */
+#define EDGE_BIG 1.0
+#ifndef EDGE_MID
+#define EDGE_MID 1.0
+#endif              /* relative discriminant at which r is never stiff */
 
 enum { KIND_PLAIN = 0, KIND_T_EDGE = 1 };
 
@@ -504,18 +507,20 @@ static mask_t mask_next(const mask_t *m, int n)
     return r;
 }
 
-/* Whether discriminant g (regular samples, relative minimum rel on
- * interval i) leaves r = sqrt(g) smooth enough on the interval for the
- * Hermite tests: g is large there (EDGE_BIG), or it is monotone over the
- * interval and both neighbours and its linear extrapolation reaches 0
- * more than EDGE_FAR intervals away. Near an edge at distance delta, r's
- * relative Hermite error on an interval of length h grows like
+/* The subdivision (1, 2 or 4) that discriminant g (regular samples,
+ * relative minimum rel on interval i) needs for r = sqrt(g) to be smooth
+ * enough on the interval for the Hermite tests. Near an edge at distance
+ * delta, r's relative Hermite error on a piece of length h grows like
  * (h / delta)^4, whatever the value of g; NEAR_REL alone also flagged
- * slowly varying discriminants whose edge is far. Both discriminants are
- * tested: an interval with a small one can lie next to the other's edge
- * (test_ik pose 4519 has a root triple there). Stress runs against a 5x
- * finer grid (4 x 100 000 poses) and test_ik find the same solutions as
- * without this test (EDGE_FAR 3 does too; 2.5 misses). */
+ * slowly varying discriminants whose edge is far. So: 1 where g is large
+ * (EDGE_BIG) or monotone over the interval and both neighbours with its
+ * linear extrapolation reaching 0 more than EDGE_FAR intervals away; 2
+ * beyond EDGE_MID intervals; else 4 (the former rule for every interval
+ * below NEAR_REL). Both discriminants are tested: an interval with a
+ * small one can lie next to the other's edge (test_ik pose 4519 has a
+ * root triple there). Stress runs against a 5x finer grid (4 x 100 000
+ * poses) and test_ik find the same solutions as the 4x rule everywhere
+ * (EDGE_FAR 3 with EDGE_MID 0.5 still does; EDGE_FAR 2.5 alone misses). */
 static int edge_far(const double *g, int n, int i, double rel)
 {
     if (rel >= EDGE_BIG)
@@ -524,7 +529,10 @@ static int edge_far(const double *g, int n, int i, double rel)
     const int ipp = ip + 1 == n ? 0 : ip + 1;
     const int up = g[im] <= g[i] && g[i] <= g[ip] && g[ip] <= g[ipp];
     const int dn = g[im] >= g[i] && g[i] >= g[ip] && g[ip] >= g[ipp];
-    return (up || dn) && min_d(g[i], g[ip]) > EDGE_FAR * fabs(g[ip] - g[i]);
+    if (!(up || dn))
+        return 4;
+    const double m = min_d(g[i], g[ip]), d = fabs(g[ip] - g[i]);
+    return m > EDGE_FAR * d ? 1 : m > EDGE_MID * d ? 2 : 4;
 }
 
 /* Evaluates the refined grid for a regular grid of grid_n points into S;
@@ -624,10 +632,12 @@ static void build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *mi
                  * find). (Products of the branch pairs, smooth there,
                  * missed root clusters of tiny |f| unless tested so loosely
                  * that the tests cost more than these samples.) */
-                if (edge_far(g1, grid_n, i, r1) && edge_far(g2, grid_n, i, r2))
+                const int f1 = edge_far(g1, grid_n, i, r1), f2 = edge_far(g2, grid_n, i, r2);
+                const int sub = f1 > f2 ? f1 : f2;
+                if (sub == 1)
                     continue;
-                for (int x = 1; x < 4; x++) {
-                    ins[ni] = a + 0.25 * x * (b - a);
+                for (int x = 1; x < sub; x++) {
+                    ins[ni] = a + (double)x / sub * (b - a);
                     ins_edge[ni++] = 0;
                 }
             } else if (x1 != x2 && (x1 ? r2 : r1) >= NEAR_REL) {
