@@ -8,6 +8,9 @@
 
 typedef double v4d __attribute__((vector_size(32)));
 typedef double v2d __attribute__((vector_size(16)));
+/* The same, allowed to alias the double rows of ik_setup_t.kv. */
+typedef double v4d_a __attribute__((vector_size(32), may_alias));
+typedef double v2d_a __attribute__((vector_size(16), may_alias));
 
 /* Bitwise select on vector lanes: m ? a : 0 (m from a lane comparison). */
 #define V_AND(m, a) ((VD)((__typeof__(m))(a) & (m)))
@@ -25,6 +28,7 @@ typedef double v2d __attribute__((vector_size(16)));
  * generic vectors badly there), same operations in the same order. */
 #ifndef RSP_IK_NO_AVX2 /* define it to build and test the baseline path alone */
 #define VD v4d
+#define VDA v4d_a
 #define VW 4
 #define KERNEL_ATTR __attribute__((target("avx2,fma")))
 #define any_lane(m) ((m)[0] | (m)[1] | (m)[2] | (m)[3])
@@ -45,11 +49,13 @@ typedef double v2d __attribute__((vector_size(16)));
 #include "ik_joints_kernel.inc"
 #undef JOINTS_KERNEL
 #undef VD
+#undef VDA
 #undef VW
 #undef KERNEL_ATTR
 #undef any_lane
 #endif
 #define VD v2d
+#define VDA v2d_a
 #define VW 2
 #define KERNEL_ATTR
 #define any_lane(m) ((m)[0] | (m)[1])
@@ -65,6 +71,18 @@ typedef double v2d __attribute__((vector_size(16)));
 #include "ik_atan2_kernel.inc"
 #define JOINTS_KERNEL joint_args_sse2
 #include "ik_joints_kernel.inc"
+
+void ik_setup_vectors(ik_setup_t *k)
+{
+    const double v[IK_KV_N] = {k->P0[0], k->P0[1], k->P1[0], k->P1[1], k->P2[0], k->P2[1],
+                               k->Q0[0], k->Q0[1], k->Q1[0], k->Q1[1], k->Q2[0], k->Q2[1],
+                               k->wA[0], k->wA[1], k->w6[0], k->w6[1], k->C[0],  k->C[1],
+                               k->C[2],  k->C[3],  k->de,    k->ell2,  k->ax2,   k->ax2ell2,
+                               k->ay,    k->ax2ay, k->ax,    k->axell2, k->axay};
+    for (int i = 0; i < IK_KV_N; i++)
+        for (int l = 0; l < 4; l++)
+            k->kv[i][l] = v[i];
+}
 
 void ik_eval_points(const ik_setup_t *k, int n, const double *c, const double *s,
                     const ik_eval_out_t *out)

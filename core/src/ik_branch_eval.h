@@ -9,6 +9,8 @@
 #include <stdint.h>
 #include <stddef.h>
 
+#define IK_KV_N 29
+
 /* Per-query constants of f(phi); see ik_geometric.c. */
 typedef struct ik_setup {
     double S[3], W[3], w[3];
@@ -23,7 +25,13 @@ typedef struct ik_setup {
     double ax, ay;                /* link_a = (ax, ay, 0) */
     double ell2, ax2;             /* ay^2, ax^2 */
     double axay, ax2ay, axell2, ax2ell2;
+    /* The constants above that the branch kernel reads, each broadcast to
+     * four lanes (ik_setup_vectors; order in ik_branch_eval.c). */
+    double kv[IK_KV_N][4] __attribute__((aligned(32)));
 } ik_setup_t;
+
+/* Fills k->kv from the scalar constants (ik_branch_eval.c). */
+void ik_setup_vectors(ik_setup_t *k);
 
 /* f and df/dphi of the four branches (index 2*s + w) at one phi. */
 typedef struct ik_eval {

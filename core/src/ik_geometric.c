@@ -136,6 +136,7 @@ static int setup(const rsp_model_t *m, const rsp_foot_pose_t *pose, ik_setup_t *
     k->C[2] = v3_dot(k->z6, k->yA);
     k->C[3] = v3_dot(k->z6, k->zA);
     k->de = 0.5 * D2 - r2;
+    ik_setup_vectors(k);
     return 1;
 }
 
