@@ -12,4 +12,4 @@ endif()
 # The IK branch kernel: sqrt must vectorise (no errno) and results must not
 # depend on the instruction set its target clone runs on (no contraction).
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/ik_branch_eval.c PROPERTIES
-                            COMPILE_OPTIONS "-fno-math-errno;-ffp-contract=fast")
+                            COMPILE_OPTIONS "-fno-math-errno;-ffp-contract=off")

@@ -19,18 +19,20 @@ typedef double v2d_a __attribute__((vector_size(16), may_alias));
  * discriminants,
  *   h^2 k^2 f = A0 + s r1 A1 + w r2 A2 + s w r1 r2 A3,
  * where A0..A3 are trigonometric polynomials (degree 4, 3, 3, 2) in the 2-D
- * projections: about 200 flops and no division but 1/(h^2 k^2) per point.
- * A discriminant below 0 is clamped (f stays continuous); the infinite
- * slope of r at a branch edge is reported as 0. Written on 4-lane vectors,
- * without fused multiply-adds (-ffp-contract=off for this file), so the
- * AVX2 clone and the baseline SSE2 code give identical bits. */
+ * projections: about 200 flops and one division, 1/(r1 r2 h^2 k^2), per
+ * vector step. A discriminant below 0 is clamped (f stays continuous); the
+ * infinite slope of r at a branch edge is reported as 0. Written on 4-lane
+ * vectors, without fused multiply-adds (-ffp-contract=off for this file),
+ * so the AVX2 clone and the baseline SSE2 code give identical bits, and IK
+ * tables the same bytes on either (FMA contraction was measured at 3 %
+ * faster on this machine: not worth that). */
 /* Four lanes with AVX2, two with the SSE2 baseline (GCC splits wider
  * generic vectors badly there), same operations in the same order. */
 #ifndef RSP_IK_NO_AVX2 /* define it to build and test the baseline path alone */
 #define VD v4d
 #define VDA v4d_a
 #define VW 4
-#define KERNEL_ATTR __attribute__((target("avx2,fma")))
+#define KERNEL_ATTR __attribute__((target("avx2")))
 #define any_lane(m) ((m)[0] | (m)[1] | (m)[2] | (m)[3])
 #define KERNEL eval_points_avx2
 #define KERNEL_EDGES 0
