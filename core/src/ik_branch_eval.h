@@ -69,8 +69,8 @@ void ik_eval_points(const ik_setup_t *k, int n, const double *c, const double *s
  * (c[i], s[i]) on branches br[i] are q_j = atan2(y[j n + i], x[j n + i]),
  * j = 0..5 (ik_joints_kernel.inc): with y2 from choice 1 and x4 from
  * choice 2 (ik_geometric.c), x2 = (d - ay y2) / ax and y4 = (e - ax x4) / ay
- * renormalised, each joint's cos and sin are projections on the previous
- * frame. */
+ * (unit vectors by construction), each joint's cos and sin are projections
+ * on the previous frame. */
 void ik_joint_args_n(const ik_setup_t *k, int n, const double *c, const double *s, const int *br,
                      double *y, double *x);
 

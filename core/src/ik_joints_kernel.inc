@@ -36,33 +36,25 @@ KERNEL_ATTR static void JOINTS_KERNEL(const ik_setup_t *k, int n, const double *
             r1[l] = sqrt(D1c[l]);
             r2[l] = sqrt(D2c[l]);
         }
-        const VD ih2 = 1.0 / h2, ik2 = 1.0 / k2;
+        /* one division for 1/h^2 and 1/k^2 */
+        const VD ihk = 1.0 / (h2 * k2), ih2 = ihk * k2, ik2 = ihk * h2;
         const VD y2a = (k->ay * dA0 - sg * r1 * dA1) * ih2, y2b = (k->ay * dA1 + sg * r1 * dA0) * ih2;
         const VD x4a = (k->ax * e60 - sw * r2 * e61) * ik2, x4b = (k->ax * e61 + sw * r2 * e60) * ik2;
         for (int i = 0; i < 3; i++) {
             y2[i] = y2a * k->yA[i] + y2b * k->zA[i];
             x4[i] = x4a * k->x6[i] + x4b * k->z6[i];
         }
-        /* x2 = (d - ay y2) / ax, y4 = (e - ax x4) / ay; renormalised. */
+        /* x2 = (d - ay y2) / ax, y4 = (e - ax x4) / ay: unit vectors for
+         * any phi on the circle (|d| = |e| = |a|, d.y2 = ay, e.x4 = ax), and
+         * so is y2; no renormalisation (its three square roots and
+         * divisions moved the joints by ~1e-16 rad). */
+        const double iax = 1.0 / k->ax, iay = 1.0 / k->ay;
         for (int i = 0; i < 3; i++) {
-            x2[i] = d[i] + (-k->ay) * y2[i];
-            y4[i] = e[i] + (-k->ax) * x4[i];
-        }
-        VD nx2 = DOT3(x2, x2), ny4 = DOT3(y4, y4), n2 = y2a * y2a + y2b * y2b;
-        for (int l = 0; l < VW; l++) {
-            nx2[l] = sqrt(nx2[l]);
-            ny4[l] = sqrt(ny4[l]);
-            n2[l] = sqrt(n2[l]);
-        }
-        nx2 = 1.0 / nx2;
-        ny4 = (k->ay < 0.0 ? -1.0 : 1.0) / ny4;
-        n2 = 1.0 / n2;
-        for (int i = 0; i < 3; i++) {
-            x2[i] = x2[i] * nx2;
-            y4[i] = y4[i] * ny4;
+            x2[i] = (d[i] + (-k->ay) * y2[i]) * iax;
+            y4[i] = (e[i] + (-k->ax) * x4[i]) * iay;
         }
         /* y2 = cos q1 y_A + sin q1 z_A, so (y2a, y2b) normalised are cos/sin of q1. */
-        const VD c1 = y2a * n2, s1 = y2b * n2;
+        const VD c1 = y2a, s1 = y2b;
         VD z1[3], z[3], t[3];
         for (int i = 0; i < 3; i++)
             z1[i] = -s1 * k->yA[i] + c1 * k->zA[i];
