@@ -31,12 +31,15 @@
  *    the regular sample, and only then are samples clustered quadratically
  *    towards the edge (always so for an interval with two edges or a small
  *    second discriminant). Intervals close to an edge without crossing it
- *    are sampled four times finer.
+ *    (a discriminant below a tenth of its scale) are sampled two or four
+ *    times finer, by the distance to that edge (edge_far).
  *  - A sign change is refined by safeguarded Newton (bisection fallback)
- *    started at the root of the cubic Hermite interpolant of the bracket,
- *    stopped on a step below 1e-13 rad or once the curvature estimate puts
- *    the last step's error below 1e-15 rad; all refinements of a search
- *    advance together and share vector evaluations. Without a sign change,
+ *    started at the root of the cubic Hermite interpolant of the bracket
+ *    (for a bracket ending at a branch edge, Newton in t = sqrt|phi -
+ *    phi_edge|, where f is smooth), stopped on a step below 1e-13 rad or
+ *    once the curvature estimate puts the last step's error below 1e-15
+ *    rad; all refinements of a search advance together and share vector
+ *    evaluations. Without a sign change,
  *    the Hermite model (values and slopes) flags an interior minimum of |f|
  *    that may reach zero; it is minimised (golden section) to split a close
  *    root pair or accept a tangential (double) root.
@@ -44,14 +47,27 @@
  *    a pose grazing a branch edge, triggers a search on a 4x finer grid.
  * Validated by test_ik (10 000 random poses against a multi-start numeric
  * solver, no miss) and 100 000-pose stress runs (random joints, all limbs:
- * about 3 in 100 000 originals missed, clusters of roots within one sample
- * interval at near-singular poses).
+ * about 2 in 100 000 originals missed, clusters of roots within one sample
+ * interval at near-singular poses; 6-10 solutions per 100 000 poses missed
+ * against the same search on a 5x finer grid).
  *
- * Not yet tried for more speed: the product of the four branches times
- * (h^2 k^2)^4 is a sqrt-free trigonometric polynomial of degree 16 in phi.
- * Tried and dropped: Hermite tests on products of branch pairs instead of
- * the finer sampling near an edge; they missed clusters of roots of tiny
- * |f| unless made so loose that they cost more than the samples. */
+ * Tried and dropped (speed):
+ *  - Hermite tests on products of branch pairs instead of the finer
+ *    sampling near an edge: they missed clusters of roots of tiny |f|
+ *    unless made so loose that they cost more than the samples.
+ *  - The product of all four branches, G = Q0^2 - D1 Q1^2 with Q0 + s r1 Q1
+ *    = prod_w F_sw: a sqrt-free trigonometric polynomial of degree 16,
+ *    smooth at the edges and >= 0 where no branch exists, so its sign
+ *    changes on the plain grid are the roots. It missed solutions in 4 %
+ *    of the poses: roots of different branches lie close together in G
+ *    (8 roots on half the circle), and near an edge root clusters remain
+ *    (the per-branch search separates the first for free).
+ *  - The Fourier form of A0..A3, h^2, k^2 (coefficients once per pose,
+ *    ~70 multiply-adds per kernel step instead of ~190): the per-pose
+ *    products cost what the kernel saved (2 %).
+ *  - Fused multiply-adds: 3 % faster here, but the SSE2 path would no
+ *    longer match AVX2 bit for bit (nor the tables built on it).
+ *  - A 40-point grid: twice the misses against the finer grid. */
 #include "rsp/rsp_ik.h"
 #include "rsp/rsp_collision.h"
 
