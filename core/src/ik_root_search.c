@@ -94,8 +94,9 @@ typedef struct jobs {
 } jobs_t;
 
 /* One refinement step of job J after its evaluation at J->x: f and df/dphi
- * of its branch there. */
-static void job_step(job_t *J, double fx, double dfx)
+ * of its branch there (J->disc1, J->disc2 hold the discriminants there);
+ * dmax bounds |d disc1/dphi| and |d disc2/dphi| (disc_slope_bounds). */
+static void job_step(job_t *J, double fx, double dfx, const double dmax[2])
 {
     const double x = J->x;
     if (J->state == JOB_FINAL) {
@@ -137,10 +138,17 @@ static void job_step(job_t *J, double fx, double dfx)
         /* A small Newton step leaves an error of about |f''/(2 f')| dx^2
          * (f'' from the last two slopes): once that is below 1e-15 rad the
          * step is final and needs no evaluation; the one at x serves for
-         * the elbow bit and the branch check (1e-9 rad away). */
-        const double dx = J->dx;
-        if (fabs(dx) < 1e-9 && xp != x &&
-            fabs(0.5 * ((dfx - dfp) / ((x - xp) * dfx) + ic)) * dx * dx < 1e-15) {
+         * the elbow bit and the branch check at x + dx. The elbow bit (the
+         * sign of f') holds: f' changes by |f''| |dx| < 2e-15 |f'| / |dx|.
+         * The branch check holds within 1e-9 rad as before, and up to
+         * 1e-7 rad when neither discriminant can reach zero on the way
+         * (disc > dmax |dx|), nor, in t-Newton, is the edge within 100 |dx|:
+         * that saves the third evaluation of about one root in six. */
+        const double dx = J->dx, adx = fabs(dx);
+        if (adx < 1e-7 && xp != x &&
+            fabs(0.5 * ((dfx - dfp) / ((x - xp) * dfx) + ic)) * dx * dx < 1e-15 &&
+            (adx < 1e-9 || (J->disc1 > dmax[0] * adx && J->disc2 > dmax[1] * adx &&
+                            (!J->tn || 100.0 * adx < fabs(u))))) {
             J->state = JOB_DONE;
             ik_rotate(J->o.c, J->o.s, J->x - J->o.phi, &J->c, &J->s);
             return;
@@ -185,6 +193,20 @@ static void add_root(const ik_setup_t *k, ik_root_list_t *rl, const job_t *J)
     }
 }
 
+/* Bounds on |d disc/dphi| on the whole circle: disc1 = |v|^2 - ay^2 with
+ * v = P0 + cos P1 + sin P2 has slope 2 v . (cos P2 - sin P1), at most
+ * 2 (|P0| + |P1| + |P2|) (|P1| + |P2|), here with 1-norms (larger) and a
+ * factor 2 for rounding; disc2 likewise with the Q. */
+static void disc_slope_bounds(const ik_setup_t *k, double dmax[2])
+{
+    for (int which = 0; which < 2; which++) {
+        const double *P0 = which == 0 ? k->P0 : k->Q0, *P1 = which == 0 ? k->P1 : k->Q1;
+        const double *P2 = which == 0 ? k->P2 : k->Q2;
+        const double n12 = fabs(P1[0]) + fabs(P1[1]) + fabs(P2[0]) + fabs(P2[1]);
+        dmax[which] = 4.0 * (fabs(P0[0]) + fabs(P0[1]) + n12) * n12;
+    }
+}
+
 /* Runs every pending job to the end (their evaluations batched) and
  * records the roots in job order. The active jobs are kept in a list that
  * shrinks as they finish (in job order, so the vector lanes and results do
@@ -192,6 +214,8 @@ static void add_root(const ik_setup_t *k, ik_root_list_t *rl, const job_t *J)
 static void flush_jobs(const ik_setup_t *k, jobs_t *Q, ik_root_list_t *rl)
 {
     int act[MAX_JOBS], na = 0;
+    double dmax[2];
+    disc_slope_bounds(k, dmax);
     for (int i = 0; i < Q->n; i++)
         if (Q->j[i].state != JOB_DONE)
             act[na++] = i;
@@ -213,7 +237,7 @@ static void flush_jobs(const ik_setup_t *k, jobs_t *Q, ik_root_list_t *rl)
             J->dfr = df[br][m];
             J->disc1 = d1[m];
             J->disc2 = d2[m];
-            job_step(J, f[br][m], df[br][m]);
+            job_step(J, f[br][m], df[br][m], dmax);
             if (J->state != JOB_DONE)
                 act[nn++] = act[m];
         }
