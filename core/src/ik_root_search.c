@@ -111,11 +111,16 @@ static void job_step(job_t *J, double fx, double dfx, const double dmax[2])
         J->state = JOB_DONE;
         return;
     }
-    if ((fx > 0.0) == (J->fa > 0.0)) {
-        J->a = x;
-        J->fa = fx;
-    } else {
-        J->b = x;
+    {
+        /* x replaces the end with f of its sign: indexed stores, not a
+         * branch, as the side is a coin toss */
+        const int same = (fx > 0.0) == (J->fa > 0.0);
+        double ab[2] = {J->a, J->b};
+        const double fv[2] = {J->fa, fx};
+        ab[!same] = x;
+        J->a = ab[0];
+        J->b = ab[1];
+        J->fa = fv[same];
     }
     /* Newton in t = sqrt|u|, u = phi - e, from that in phi (step d): with
      * phi = e + sgn(u) t^2 it moves phi by d + d^2 / (4 u). Its error is
