@@ -183,11 +183,15 @@ static void add_root(const ik_setup_t *k, ik_root_list_t *rl, const job_t *J)
         phi -= 2.0 * M_PI;
     else if (phi < -M_PI)
         phi += 2.0 * M_PI;
+    /* a duplicate is rare: the tests of all earlier roots are or-ed
+     * together rather than each taken as a branch */
+    int dup = 0;
     for (int i = 0; i < rl->n; i++) {
         const double d = fabs(rl->phi[i] - phi); /* both in [-pi, pi] */
-        if (rl->branch[i] == br && min_d(d, 2.0 * M_PI - d) < 1e-9)
-            return;
+        dup |= (rl->branch[i] == br) & (min_d(d, 2.0 * M_PI - d) < 1e-9);
     }
+    if (dup)
+        return;
     if (rl->n < RSP_IK_MAX_SOLUTIONS) {
         rl->phi[rl->n] = phi;
         rl->c[rl->n] = J->c;
