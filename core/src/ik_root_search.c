@@ -2,6 +2,7 @@
  * described in the header comment of ik_geometric.c. */
 #include "ik_branch_eval.h"
 
+#include <emmintrin.h>
 #include <float.h>
 #include <stdint.h>
 #include <string.h>
@@ -575,19 +576,28 @@ static void build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *mi
      * min(q_i, q_i+1) compares exactly like the scaled minimum of the two
      * discriminants. */
     mask_t p1, p2, q, nr, valid;
+    /* Two samples per SSE2 compare, their flags by movemask (the scalar
+     * loop took ~12 cycles a sample in shifts and ors). The compares are
+     * ordered like the scalar ones (false on NaN), and q1, q2 are the
+     * same products, so the masks are the same bits. grid_n (48 or 192)
+     * is even, so the pairs never straddle a word or run past grid_n. */
+    const __m128d zero = _mm_setzero_pd(), near = _mm_set1_pd(NEAR_REL);
+    const __m128d ie = _mm_set1_pd(i_ell2), ia2 = _mm_set1_pd(i_ax2);
     for (int j = 0; j < MASK_WORDS; j++) {
-        /* word by word in registers (an indexed word in memory per flag
-         * cost twice the instructions) */
         uint64_t mp1 = 0, mp2 = 0, mq = 0, mnr = 0, mv = 0;
         const int i0 = 64 * j, nb = grid_n - i0 < 64 ? grid_n - i0 : 64;
-        for (int b = 0; b < nb; b++) {
+        for (int b = 0; b < nb; b += 2) {
             const int i = i0 + b;
-            const double q1 = g1[i] * i_ell2, q2 = g2[i] * i_ax2;
-            mp1 |= (uint64_t)(g1[i] >= 0.0) << b;
-            mp2 |= (uint64_t)(g2[i] >= 0.0) << b;
-            mq |= (uint64_t)((q1 > 0.0) & (q2 > 0.0)) << b;
-            mnr |= (uint64_t)((q1 < NEAR_REL) | (q2 < NEAR_REL)) << b;
-            mv |= (uint64_t)((S->bits[i] & IK_BIT_VALID) != 0) << b;
+            const __m128d a1 = _mm_loadu_pd(g1 + i), a2 = _mm_loadu_pd(g2 + i);
+            const __m128d q1 = _mm_mul_pd(a1, ie), q2 = _mm_mul_pd(a2, ia2);
+            /* bit 16 (IK_BIT_VALID) of each int64 moved to its sign bit */
+            _Static_assert(IK_BIT_VALID == 1 << 16, "valid flag at bit 16");
+            const __m128i bv = _mm_slli_epi64(_mm_loadu_si128((const __m128i *)(S->bits + i)), 47);
+            mp1 |= (uint64_t)_mm_movemask_pd(_mm_cmpge_pd(a1, zero)) << b;
+            mp2 |= (uint64_t)_mm_movemask_pd(_mm_cmpge_pd(a2, zero)) << b;
+            mq |= (uint64_t)_mm_movemask_pd(_mm_and_pd(_mm_cmpgt_pd(q1, zero), _mm_cmpgt_pd(q2, zero))) << b;
+            mnr |= (uint64_t)_mm_movemask_pd(_mm_or_pd(_mm_cmplt_pd(q1, near), _mm_cmplt_pd(q2, near))) << b;
+            mv |= (uint64_t)_mm_movemask_pd(_mm_castsi128_pd(bv)) << b;
         }
         p1.w[j] = mp1;
         p2.w[j] = mp2;
@@ -703,6 +713,19 @@ static void build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *mi
     S->n = n;
 }
 
+/* Hermite basis weights at t = j / 16, j = 1 .. 15 and 15 again (rows:
+ * those of ga, da, gb, db), exact (multiples of 1 / 4096). */
+static const double herm_w[4][16] __attribute__((aligned(16))) = {
+    {4050 / 4096.0, 3920 / 4096.0, 3718 / 4096.0, 3456 / 4096.0, 3146 / 4096.0, 2800 / 4096.0, 2430 / 4096.0, 2048 / 4096.0,
+     1666 / 4096.0, 1296 / 4096.0, 950 / 4096.0, 640 / 4096.0, 378 / 4096.0, 176 / 4096.0, 46 / 4096.0, 46 / 4096.0},
+    {225 / 4096.0, 392 / 4096.0, 507 / 4096.0, 576 / 4096.0, 605 / 4096.0, 600 / 4096.0, 567 / 4096.0, 512 / 4096.0,
+     441 / 4096.0, 360 / 4096.0, 275 / 4096.0, 192 / 4096.0, 117 / 4096.0, 56 / 4096.0, 15 / 4096.0, 15 / 4096.0},
+    {46 / 4096.0, 176 / 4096.0, 378 / 4096.0, 640 / 4096.0, 950 / 4096.0, 1296 / 4096.0, 1666 / 4096.0, 2048 / 4096.0,
+     2430 / 4096.0, 2800 / 4096.0, 3146 / 4096.0, 3456 / 4096.0, 3718 / 4096.0, 3920 / 4096.0, 4050 / 4096.0, 4050 / 4096.0},
+    {-15 / 4096.0, -56 / 4096.0, -117 / 4096.0, -192 / 4096.0, -275 / 4096.0, -360 / 4096.0, -441 / 4096.0, -512 / 4096.0,
+     -567 / 4096.0, -600 / 4096.0, -605 / 4096.0, -576 / 4096.0, -507 / 4096.0, -392 / 4096.0, -225 / 4096.0, -225 / 4096.0},
+};
+
 /* Whether the cubic Hermite model of a smooth g on an interval (values ga,
  * gb, slopes times the length da, db, no sign change) has an interior
  * minimum of |g| that may reach zero (a close root pair or a tangential
@@ -713,13 +736,30 @@ static int hermite_suspect(double ga, double da, double gb, double db)
     if (!(sg * da < 0.0 && sg * db > 0.0))
         return 0; /* |g| has no interior minimum */
     const double gmn = min_d(fabs(ga), fabs(gb));
-    double hmin = gmn;
-    for (int j = 1; j < 16; j++) {
-        const double t = j / 16.0, t2 = t * t, t3 = t2 * t;
-        const double v = (2 * t3 - 3 * t2 + 1) * ga + (t3 - 2 * t2 + t) * da +
-                         (-2 * t3 + 3 * t2) * gb + (t3 - t2) * db;
-        hmin = min_d(hmin, sg * v);
+    /* The model at t = j / 16, j = 1 .. 15, two points per SSE2 step (the
+     * last pair repeats j = 15): the Hermite weights at these t are exact
+     * dyadic constants (below), the sums run in the scalar order, so every
+     * value and the minimum (minpd is min_d) are the bits of the scalar
+     * loop; only the reduction order of the minimum differs. */
+    const __m128d vga = _mm_set1_pd(sg * ga), vda = _mm_set1_pd(sg * da);
+    const __m128d vgb = _mm_set1_pd(sg * gb), vdb = _mm_set1_pd(sg * db);
+    __m128d m0 = _mm_set1_pd(gmn), m1 = m0;
+    for (int j = 0; j < 16; j += 4) {
+        const __m128d v0 = _mm_add_pd(
+            _mm_add_pd(_mm_add_pd(_mm_mul_pd(_mm_load_pd(herm_w[0] + j), vga),
+                                  _mm_mul_pd(_mm_load_pd(herm_w[1] + j), vda)),
+                       _mm_mul_pd(_mm_load_pd(herm_w[2] + j), vgb)),
+            _mm_mul_pd(_mm_load_pd(herm_w[3] + j), vdb));
+        const __m128d v1 = _mm_add_pd(
+            _mm_add_pd(_mm_add_pd(_mm_mul_pd(_mm_load_pd(herm_w[0] + j + 2), vga),
+                                  _mm_mul_pd(_mm_load_pd(herm_w[1] + j + 2), vda)),
+                       _mm_mul_pd(_mm_load_pd(herm_w[2] + j + 2), vgb)),
+            _mm_mul_pd(_mm_load_pd(herm_w[3] + j + 2), vdb));
+        m0 = _mm_min_pd(m0, v0);
+        m1 = _mm_min_pd(m1, v1);
     }
+    const __m128d m = _mm_min_pd(m0, m1);
+    const double hmin = min_d(_mm_cvtsd_f64(m), _mm_cvtsd_f64(_mm_unpackhi_pd(m, m)));
     return hmin < 0.5 * gmn || gmn < 0.01 * max_d(fabs(ga), fabs(gb));
 }
 
