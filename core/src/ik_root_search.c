@@ -356,49 +356,58 @@ static double minimise(const ik_setup_t *k, const base_t *o, int br, double sg, 
     return xb;
 }
 
-/* Discriminant `which` (1: |d_A|^2 - ay^2, 2: |e_6|^2 - ax^2) and its slope. */
-static double disc_at(const ik_setup_t *k, int which, double cp, double sp, double *slope)
+/* Zero of a discriminant (a smooth trigonometric quadratic) between the
+ * grid point o and b (discriminant `which`, 1: |d_A|^2 - ay^2, 2: |e_6|^2
+ * - ax^2): Halley from the linear interpolate, safeguarded by
+ * the bracket. In o's frame the discriminant's vector is v(t) = P0 + U cos t
+ * + V sin t (t = phi - phi_o; U, V: P1, P2 rotated by phi_o, with the sign),
+ * so an iteration needs only cos t and sin t, and v'' = P0 - v gives g''
+ * for free: Halley's cubic convergence takes two evaluations from the
+ * linear start where Newton took three or more (each a long latency chain
+ * through the series and a division). Once a step is below 1e-7 rad the
+ * next is accurate to ~1e-21 * (g''/g')^2, so it is taken without another
+ * test (Newton's rule was 1e-9 for ~1e-18 * g''/g'). */
+static double find_edge(const ik_setup_t *k, int which, const base_t *o, double da, double b,
+                        double db)
 {
     const double *P0 = which == 1 ? k->P0 : k->Q0, *P1 = which == 1 ? k->P1 : k->Q1;
     const double *P2 = which == 1 ? k->P2 : k->Q2;
     const double sgn = which == 1 ? 1.0 : -1.0, lim = which == 1 ? k->ell2 : k->ax2;
-    const double v0 = P0[0] + sgn * (cp * P1[0] + sp * P2[0]);
-    const double v1 = P0[1] + sgn * (cp * P1[1] + sp * P2[1]);
-    *slope = 2.0 * sgn * (v0 * (-sp * P1[0] + cp * P2[0]) + v1 * (-sp * P1[1] + cp * P2[1]));
-    return v0 * v0 + v1 * v1 - lim;
-}
-
-/* Zero of a discriminant (a smooth trigonometric quadratic) between the
- * grid point o and b: Newton from the linear interpolate, safeguarded by
- * the bracket. Once a step is below 1e-9 rad the next one is accurate to
- * ~1e-16 (quadratic convergence), so it is taken without another test. */
-static double find_edge(const ik_setup_t *k, int which, const base_t *o, double da, double b,
-                        double db)
-{
-    double a = o->phi;
-    double x = a + (b - a) * (da / (da - db));
+    const double U0 = sgn * (o->c * P1[0] + o->s * P2[0]), U1 = sgn * (o->c * P1[1] + o->s * P2[1]);
+    const double V0 = sgn * (o->c * P2[0] - o->s * P1[0]), V1 = sgn * (o->c * P2[1] - o->s * P1[1]);
+    double lo = 0.0, hi = b - o->phi;
+    double x = hi * (da / (da - db));
     for (int it = 0; it < 60; it++) {
-        double c, s, dg;
-        ik_rotate(o->c, o->s, x - o->phi, &c, &s);
-        const double g = disc_at(k, which, c, s, &dg);
+        /* cos, sin of x by the series of ik_rotate (|x| <= one interval) */
+        const double t2 = x * x;
+        const double st = x * (1.0 + t2 * (-1.0 / 6 + t2 * (1.0 / 120 + t2 * (-1.0 / 5040 +
+                          t2 * (1.0 / 362880)))));
+        const double ct = 1.0 + t2 * (-0.5 + t2 * (1.0 / 24 + t2 * (-1.0 / 720 + t2 * (1.0 / 40320 +
+                          t2 * (-1.0 / 3628800)))));
+        const double w0 = U0 * ct + V0 * st, w1 = U1 * ct + V1 * st;
+        const double v0 = P0[0] + w0, v1 = P0[1] + w1;
+        const double e0 = V0 * ct - U0 * st, e1 = V1 * ct - U1 * st; /* v' */
+        const double g = v0 * v0 + v1 * v1 - lim;
+        const double dg = 2.0 * (v0 * e0 + v1 * e1);
+        const double ddg = 2.0 * (e0 * e0 + e1 * e1 - v0 * w0 - v1 * w1);
         if (g == 0.0)
-            return x;
+            return o->phi + x;
         if ((g > 0.0) == (da > 0.0))
-            a = x;
+            lo = x;
         else
-            b = x;
-        const double xn = x - g / dg;
-        if (!(dg != 0.0) || !(xn > min_d(a, b) && xn < max_d(a, b))) {
-            x = 0.5 * (a + b);
-            if (fabs(b - a) < 1e-14)
-                return x;
+            hi = x;
+        const double xn = x - 2.0 * g * dg / (2.0 * dg * dg - g * ddg);
+        if (!(dg != 0.0) || !(xn > min_d(lo, hi) && xn < max_d(lo, hi))) {
+            x = 0.5 * (lo + hi);
+            if (fabs(hi - lo) < 1e-14)
+                return o->phi + x;
             continue;
         }
-        if (fabs(xn - x) < 1e-9)
-            return xn;
+        if (fabs(xn - x) < 1e-7)
+            return o->phi + xn;
         x = xn;
     }
-    return x;
+    return o->phi + x;
 }
 
 /* Branch edges inside (o, b) (where a discriminant changes sign; its
