@@ -584,16 +584,18 @@ static void build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *mi
      * NEAR_REL (nr), a branch (valid). With q = disc / scale per sample,
      * min(q_i, q_i+1) compares exactly like the scaled minimum of the two
      * discriminants. */
-    mask_t p1, p2, q, nr, valid;
+    mask_t p1, p2, q, nr, valid, gz;
     /* Two samples per SSE2 compare, their flags by movemask (the scalar
      * loop took ~12 cycles a sample in shifts and ors). The compares are
      * ordered like the scalar ones (false on NaN), and q1, q2 are the
      * same products, so the masks are the same bits. grid_n (48 or 192)
-     * is even, so the pairs never straddle a word or run past grid_n. */
+     * is even, so the pairs never straddle a word or run past grid_n.
+     * gz: the samples the grazing test below looks at. */
     const __m128d zero = _mm_setzero_pd(), near = _mm_set1_pd(NEAR_REL);
+    const __m128d l1 = _mm_set1_pd(lim1), l2 = _mm_set1_pd(lim2);
     const __m128d ie = _mm_set1_pd(i_ell2), ia2 = _mm_set1_pd(i_ax2);
     for (int j = 0; j < MASK_WORDS; j++) {
-        uint64_t mp1 = 0, mp2 = 0, mq = 0, mnr = 0, mv = 0;
+        uint64_t mp1 = 0, mp2 = 0, mq = 0, mnr = 0, mv = 0, mgz = 0;
         const int i0 = 64 * j, nb = grid_n - i0 < 64 ? grid_n - i0 : 64;
         for (int b = 0; b < nb; b += 2) {
             const int i = i0 + b;
@@ -607,12 +609,17 @@ static void build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *mi
             mq |= (uint64_t)_mm_movemask_pd(_mm_and_pd(_mm_cmpgt_pd(q1, zero), _mm_cmpgt_pd(q2, zero))) << b;
             mnr |= (uint64_t)_mm_movemask_pd(_mm_or_pd(_mm_cmplt_pd(q1, near), _mm_cmplt_pd(q2, near))) << b;
             mv |= (uint64_t)_mm_movemask_pd(_mm_castsi128_pd(bv)) << b;
+            mgz |= (uint64_t)_mm_movemask_pd(
+                       _mm_or_pd(_mm_and_pd(_mm_cmpgt_pd(a1, zero), _mm_cmplt_pd(a1, l1)),
+                                 _mm_and_pd(_mm_cmpgt_pd(a2, zero), _mm_cmplt_pd(a2, l2))))
+                   << b;
         }
         p1.w[j] = mp1;
         p2.w[j] = mp2;
         q.w[j] = mq;
         nr.w[j] = mnr;
         valid.w[j] = mv;
+        gz.w[j] = mgz & mnr;
     }
     /* Intervals that get points inserted: a discriminant changes sign, or
      * both are positive at both ends and one is small (the tests below). */
@@ -655,8 +662,10 @@ static void build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *mi
                 const int sub = f1 > f2 ? f1 : f2;
                 if (sub == 1)
                     continue;
+                /* x / sub by a multiply: sub is 2 or 4, both exact */
+                const double isub = sub == 2 ? 0.5 : 0.25;
                 for (int x = 1; x < sub; x++) {
-                    ins[ni] = a + (double)x / sub * (b - a);
+                    ins[ni] = a + x * isub * (b - a);
                     ins_edge[ni++] = 0;
                 }
             } else if (x1 != x2 && (x1 ? r2 : r1) >= NEAR_REL) {
@@ -704,14 +713,14 @@ static void build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *mi
      * its discriminant at 0 (it may round below). */
     /* Grazing: a positive local minimum of a discriminant on the regular
      * grid. Only a minimum below NEAR_EDGE_REL matters to the caller, so
-     * the rare samples below that bound are the only ones tested; they are
-     * among those flagged nr (NEAR_EDGE_REL * 1.01 < NEAR_REL). */
+     * the rare samples below that bound (gz, from the mask pass: walking
+     * every nr sample with the test as a branch cost more than the rest of
+     * it) are the only ones tested; they are among those flagged nr
+     * (NEAR_EDGE_REL * 1.01 < NEAR_REL). */
     double mr = INFINITY;
     for (int j = 0; j < MASK_WORDS; j++)
-        for (uint64_t m = nr.w[j]; m; m &= m - 1) {
+        for (uint64_t m = gz.w[j]; m; m &= m - 1) {
             const int i = 64 * j + __builtin_ctzll(m);
-            if (!((g1[i] > 0.0 && g1[i] < lim1) || (g2[i] > 0.0 && g2[i] < lim2)))
-                continue;
             const int im = i == 0 ? grid_n - 1 : i - 1, ip = i + 1 == grid_n ? 0 : i + 1;
             if (g1[i] > 0.0 && g1[i] <= g1[im] && g1[i] <= g1[ip] && g1[im] > 0.0 && g1[ip] > 0.0)
                 mr = min_d(mr, g1[i] / k->ell2);
