@@ -798,16 +798,18 @@ static int cubic_suspect(double ga, double da, double gb, double db)
     /* g(t) = ga + da t + c2 t^2 + c3 t^3, g'(t) = da + 2 c2 t + 3 c3 t^2 */
     const double c2 = 3.0 * (gb - ga) - 2.0 * da - db, c3 = 2.0 * (ga - gb) + da + db;
     const double A = 3.0 * c3, B = 2.0 * c2, disc = B * B - 4.0 * A * da;
-    if (!(disc >= 0.0))
-        return 0; /* monotone */
-    /* Slopes of one sign at both ends and the vertex of g' outside (0, 1):
-     * g' keeps its sign on [0, 1], no critical point (and no sqrt or
-     * division, the common case). */
+    /* No critical point in (0, 1): g' has no zero (disc < 0, monotone), or
+     * its slopes at both ends have one sign and the vertex of g' lies
+     * outside (0, 1), so g' keeps its sign (the common case, no sqrt or
+     * division). The comparisons combine without short circuits: one
+     * branch instead of a chain of unpredictable ones. */
     const double d1 = da + B + A; /* g'(1) */
-    if ((da > 0.0 && d1 > 0.0) || (da < 0.0 && d1 < 0.0)) {
-        if (A > 0.0 ? (B >= 0.0 || -B >= 2.0 * A) : A < 0.0 && (B <= 0.0 || -B <= 2.0 * A))
-            return 0;
-    }
+    const int same = ((da > 0.0) & (d1 > 0.0)) | ((da < 0.0) & (d1 < 0.0));
+    const int vout = ((A > 0.0) & ((B >= 0.0) | (-B >= 2.0 * A))) |
+                     ((A < 0.0) & ((B <= 0.0) | (-B <= 2.0 * A)));
+    const int mono = !(disc >= 0.0);
+    if (mono | (same & vout))
+        return 0;
     double tc[2];
     int nc = 0;
     if (A == 0.0) {
