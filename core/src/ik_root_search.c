@@ -59,7 +59,7 @@ typedef struct samples {
     short ins_lo[GRID_N_FINE];
     unsigned char ins_n[GRID_N_FINE];
     mask_t has_ins;
-    mask_t scan;   /* intervals to scan: a valid start or inserted points */
+    mask_t scan;   /* intervals to scan: a valid start and work, or inserted points */
     int n; /* samples in use */
 } samples_t;
 
@@ -584,18 +584,26 @@ static void build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *mi
      * NEAR_REL (nr), a branch (valid). With q = disc / scale per sample,
      * min(q_i, q_i+1) compares exactly like the scaled minimum of the two
      * discriminants. */
-    mask_t p1, p2, q, nr, valid, gz;
+    mask_t p1, p2, q, nr, valid, gz, work;
     /* Two samples per SSE2 compare, their flags by movemask (the scalar
      * loop took ~12 cycles a sample in shifts and ors). The compares are
      * ordered like the scalar ones (false on NaN), and q1, q2 are the
      * same products, so the masks are the same bits. grid_n (48 or 192)
      * is even, so the pairs never straddle a word or run past grid_n.
-     * gz: the samples the grazing test below looks at. */
+     * gz: the samples the grazing test below looks at. work: the regular
+     * intervals where scan_pair's nibble test (a zero at the start, a sign
+     * change or an interior minimum of |f|, the latter two only with a
+     * valid end) leaves a branch to search; plain intervals without one
+     * are not visited at all (visiting them cost loop exits that branch
+     * prediction missed). bits[grid_n], not yet evaluated, holds bits[0]
+     * meanwhile, the end of the last interval. */
+    S->bits[grid_n] = S->bits[0];
+    const __m128i one = _mm_set1_epi64x(1), nib = _mm_set1_epi64x(0xF), izero = _mm_setzero_si128();
     const __m128d zero = _mm_setzero_pd(), near = _mm_set1_pd(NEAR_REL);
     const __m128d l1 = _mm_set1_pd(lim1), l2 = _mm_set1_pd(lim2);
     const __m128d ie = _mm_set1_pd(i_ell2), ia2 = _mm_set1_pd(i_ax2);
     for (int j = 0; j < MASK_WORDS; j++) {
-        uint64_t mp1 = 0, mp2 = 0, mq = 0, mnr = 0, mv = 0, mgz = 0;
+        uint64_t mp1 = 0, mp2 = 0, mq = 0, mnr = 0, mv = 0, mgz = 0, mw = 0;
         const int i0 = 64 * j, nb = grid_n - i0 < 64 ? grid_n - i0 : 64;
         for (int b = 0; b < nb; b += 2) {
             const int i = i0 + b;
@@ -613,6 +621,18 @@ static void build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *mi
                        _mm_or_pd(_mm_and_pd(_mm_cmpgt_pd(a1, zero), _mm_cmplt_pd(a1, l1)),
                                  _mm_and_pd(_mm_cmpgt_pd(a2, zero), _mm_cmplt_pd(a2, l2))))
                    << b;
+            /* the nibble test of scan_pair on (i, i + 1), two at a time */
+            const __m128i ba = _mm_loadu_si128((const __m128i *)(S->bits + i));
+            const __m128i bb = _mm_loadu_si128((const __m128i *)(S->bits + i + 1));
+            const __m128i vbm = _mm_sub_epi64(izero, _mm_and_si128(_mm_srli_epi64(bb, 16), one));
+            const __m128i t = _mm_and_si128(
+                nib, _mm_or_si128(_mm_srli_epi64(ba, 4),
+                                  _mm_and_si128(vbm, _mm_or_si128(_mm_xor_si128(ba, bb),
+                                                                  _mm_and_si128(_mm_srli_epi64(ba, 8),
+                                                                                _mm_srli_epi64(bb, 12))))));
+            /* t < 16: its low dword's zero test, moved to the sign bits */
+            const __m128i z = _mm_shuffle_epi32(_mm_cmpeq_epi32(t, izero), _MM_SHUFFLE(2, 2, 0, 0));
+            mw |= (uint64_t)(~_mm_movemask_pd(_mm_castsi128_pd(z)) & 3) << b;
         }
         p1.w[j] = mp1;
         p2.w[j] = mp2;
@@ -620,6 +640,7 @@ static void build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *mi
         nr.w[j] = mnr;
         valid.w[j] = mv;
         gz.w[j] = mgz & mnr;
+        work.w[j] = mw;
     }
     /* Intervals that get points inserted: a discriminant changes sign, or
      * both are positive at both ends and one is small (the tests below). */
@@ -703,7 +724,7 @@ static void build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *mi
     }
     } /* passes */
     for (int j = 0; j < MASK_WORDS; j++)
-        S->scan.w[j] = valid.w[j] | S->has_ins.w[j];
+        S->scan.w[j] = (valid.w[j] & work.w[j]) | S->has_ins.w[j];
     out = samples_out(S, grid_n);
     out.edge = NULL;
     ik_eval_points(k, n_plain - grid_n, S->c + grid_n, S->s + grid_n, &out);
