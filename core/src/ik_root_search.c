@@ -477,7 +477,7 @@ static int valid_at(const samples_t *S, int i) { return (S->bits[i] & IK_BIT_VAL
 
 /* cos and sin of the regular grid, h i for h = 2 pi / GRID_N: the values of
  * the rotation recurrence of build_grid from cos h and sin h (hex literals). */
-static const double grid_c[GRID_N] = {
+static const double grid_c[GRID_N] __attribute__((aligned(16))) = {
     0x1p+0, 0x1.fb9ea92ec689bp-1, 0x1.ee8dd4748bf14p-1, 0x1.d906bcf328d46p-1,
     0x1.bb67ae8584caap-1, 0x1.963268b572491p-1, 0x1.6a09e667f3bcbp-1, 0x1.37af93f9513e8p-1,
     0x1.ffffffffffffcp-2, 0x1.87de2a6aea96p-2, 0x1.0907dc193068ep-2, 0x1.0b5150f6da2cfp-3,
@@ -491,7 +491,7 @@ static const double grid_c[GRID_N] = {
     0x1.fffffffffffebp-2, 0x1.37af93f9513dep-1, 0x1.6a09e667f3bbfp-1, 0x1.963268b572483p-1,
     0x1.bb67ae8584c9ap-1, 0x1.d906bcf328d36p-1, 0x1.ee8dd4748bf04p-1, 0x1.fb9ea92ec688bp-1,
 };
-static const double grid_s[GRID_N] = {
+static const double grid_s[GRID_N] __attribute__((aligned(16))) = {
     0x0p+0, 0x1.0b5150f6da2dp-3, 0x1.0907dc193069p-2, 0x1.87de2a6aea962p-2,
     0x1.ffffffffffffep-2, 0x1.37af93f9513e8p-1, 0x1.6a09e667f3bcap-1, 0x1.963268b57248fp-1,
     0x1.bb67ae8584ca7p-1, 0x1.d906bcf328d42p-1, 0x1.ee8dd4748bf1p-1, 0x1.fb9ea92ec6896p-1,
@@ -557,8 +557,15 @@ static void build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *mi
      * needs. The regular grid takes them from a constant table holding the
      * same values (the rotation is a long latency chain). */
     if (grid_n == GRID_N) {
-        memcpy(S->c, grid_c, sizeof grid_c);
-        memcpy(S->s, grid_s, sizeof grid_s);
+        /* Two doubles a step; the empty asm keeps GCC from turning the loop
+         * back into memcpy, which it emits as rep movsq here, slow to start
+         * (~1 % of the solve for these 768 bytes). */
+        for (int i = 0; i < GRID_N; i += 2) {
+            __m128d c = _mm_load_pd(grid_c + i), s = _mm_load_pd(grid_s + i);
+            __asm__("" : "+x"(c), "+x"(s));
+            _mm_storeu_pd(S->c + i, c);
+            _mm_storeu_pd(S->s + i, s);
+        }
     } else {
         const double ch = grid_n == GRID_N_FINE ? cos(2.0 * M_PI / GRID_N_FINE) : cos(h);
         const double sh = grid_n == GRID_N_FINE ? sin(2.0 * M_PI / GRID_N_FINE) : sin(h);
