@@ -378,12 +378,15 @@ static double find_edge(const ik_setup_t *k, int which, const base_t *o, double 
     double lo = 0.0, hi = b - o->phi;
     double x = hi * (da / (da - db));
     for (int it = 0; it < 60; it++) {
-        /* cos, sin of x by the series of ik_rotate (|x| <= one interval) */
-        const double t2 = x * x;
-        const double st = x * (1.0 + t2 * (-1.0 / 6 + t2 * (1.0 / 120 + t2 * (-1.0 / 5040 +
-                          t2 * (1.0 / 362880)))));
-        const double ct = 1.0 + t2 * (-0.5 + t2 * (1.0 / 24 + t2 * (-1.0 / 720 + t2 * (1.0 / 40320 +
-                          t2 * (-1.0 / 3628800)))));
+        /* cos, sin of x by the series of ik_rotate (|x| <= one interval),
+         * summed in Estrin's order: half the latency of Horner's, which
+         * the iteration waits on (the terms are ~1e-4 and smaller, so the
+         * order changes the result by an ulp at most). */
+        const double t2 = x * x, t4 = t2 * t2, t8 = t4 * t4;
+        const double st = x * ((1.0 + t2 * (-1.0 / 6)) + t4 * (1.0 / 120 + t2 * (-1.0 / 5040)) +
+                               t8 * (1.0 / 362880));
+        const double ct = (1.0 + t2 * -0.5) +
+                          t4 * ((1.0 / 24 + t2 * (-1.0 / 720)) + t4 * (1.0 / 40320 + t2 * (-1.0 / 3628800)));
         const double w0 = U0 * ct + V0 * st, w1 = U1 * ct + V1 * st;
         const double v0 = P0[0] + w0, v1 = P0[1] + w1;
         const double e0 = V0 * ct - U0 * st, e1 = V1 * ct - U1 * st; /* v' */
