@@ -2,6 +2,7 @@
  * described in the header comment of ik_geometric.c. */
 #include "ik_branch_eval.h"
 
+#include <emmintrin.h>
 #include <float.h>
 #include <stdint.h>
 #include <string.h>
@@ -58,7 +59,7 @@ typedef struct samples {
     short ins_lo[GRID_N_FINE];
     unsigned char ins_n[GRID_N_FINE];
     mask_t has_ins;
-    mask_t scan;   /* intervals to scan: a valid start or inserted points */
+    mask_t scan;   /* intervals to scan: a valid start and work, or inserted points */
     int n; /* samples in use */
 } samples_t;
 
@@ -388,49 +389,61 @@ static double minimise(const ik_setup_t *k, const base_t *o, int br, double sg, 
     return xb;
 }
 
-/* Discriminant `which` (1: |d_A|^2 - ay^2, 2: |e_6|^2 - ax^2) and its slope. */
-static double disc_at(const ik_setup_t *k, int which, double cp, double sp, double *slope)
+/* Zero of a discriminant (a smooth trigonometric quadratic) between the
+ * grid point o and b (discriminant `which`, 1: |d_A|^2 - ay^2, 2: |e_6|^2
+ * - ax^2): Halley from the linear interpolate, safeguarded by
+ * the bracket. In o's frame the discriminant's vector is v(t) = P0 + U cos t
+ * + V sin t (t = phi - phi_o; U, V: P1, P2 rotated by phi_o, with the sign),
+ * so an iteration needs only cos t and sin t, and v'' = P0 - v gives g''
+ * for free: Halley's cubic convergence takes two evaluations from the
+ * linear start where Newton took three or more (each a long latency chain
+ * through the series and a division). Once a step is below 1e-7 rad the
+ * next is accurate to ~1e-21 * (g''/g')^2, so it is taken without another
+ * test (Newton's rule was 1e-9 for ~1e-18 * g''/g'). */
+static double find_edge(const ik_setup_t *k, int which, const base_t *o, double da, double b,
+                        double db)
 {
     const double *P0 = which == 1 ? k->P0 : k->Q0, *P1 = which == 1 ? k->P1 : k->Q1;
     const double *P2 = which == 1 ? k->P2 : k->Q2;
     const double sgn = which == 1 ? 1.0 : -1.0, lim = which == 1 ? k->ell2 : k->ax2;
-    const double v0 = P0[0] + sgn * (cp * P1[0] + sp * P2[0]);
-    const double v1 = P0[1] + sgn * (cp * P1[1] + sp * P2[1]);
-    *slope = 2.0 * sgn * (v0 * (-sp * P1[0] + cp * P2[0]) + v1 * (-sp * P1[1] + cp * P2[1]));
-    return v0 * v0 + v1 * v1 - lim;
-}
-
-/* Zero of a discriminant (a smooth trigonometric quadratic) between the
- * grid point o and b: Newton from the linear interpolate, safeguarded by
- * the bracket. Once a step is below 1e-9 rad the next one is accurate to
- * ~1e-16 (quadratic convergence), so it is taken without another test. */
-static double find_edge(const ik_setup_t *k, int which, const base_t *o, double da, double b,
-                        double db)
-{
-    double a = o->phi;
-    double x = a + (b - a) * (da / (da - db));
+    const double U0 = sgn * (o->c * P1[0] + o->s * P2[0]), U1 = sgn * (o->c * P1[1] + o->s * P2[1]);
+    const double V0 = sgn * (o->c * P2[0] - o->s * P1[0]), V1 = sgn * (o->c * P2[1] - o->s * P1[1]);
+    double lo = 0.0, hi = b - o->phi;
+    double x = hi * (da / (da - db));
     for (int it = 0; it < 60; it++) {
-        double c, s, dg;
-        ik_rotate(o->c, o->s, x - o->phi, &c, &s);
-        const double g = disc_at(k, which, c, s, &dg);
+        /* cos, sin of x by the series of ik_rotate (|x| <= one interval),
+         * summed in Estrin's order: half the latency of Horner's, which
+         * the iteration waits on (the terms are ~1e-4 and smaller, so the
+         * order changes the result by an ulp at most). */
+        const double t2 = x * x, t4 = t2 * t2, t8 = t4 * t4;
+        const double st = x * ((1.0 + t2 * (-1.0 / 6)) + t4 * (1.0 / 120 + t2 * (-1.0 / 5040)) +
+                               t8 * (1.0 / 362880));
+        const double ct = (1.0 + t2 * -0.5) +
+                          t4 * ((1.0 / 24 + t2 * (-1.0 / 720)) + t4 * (1.0 / 40320 + t2 * (-1.0 / 3628800)));
+        const double w0 = U0 * ct + V0 * st, w1 = U1 * ct + V1 * st;
+        const double v0 = P0[0] + w0, v1 = P0[1] + w1;
+        const double e0 = V0 * ct - U0 * st, e1 = V1 * ct - U1 * st; /* v' */
+        const double g = v0 * v0 + v1 * v1 - lim;
+        const double dg = 2.0 * (v0 * e0 + v1 * e1);
+        const double ddg = 2.0 * (e0 * e0 + e1 * e1 - v0 * w0 - v1 * w1);
         if (g == 0.0)
-            return x;
+            return o->phi + x;
         if ((g > 0.0) == (da > 0.0))
-            a = x;
+            lo = x;
         else
-            b = x;
-        const double xn = x - g / dg;
-        if (!(dg != 0.0) || !(xn > min_d(a, b) && xn < max_d(a, b))) {
-            x = 0.5 * (a + b);
-            if (fabs(b - a) < 1e-14)
-                return x;
+            hi = x;
+        const double xn = x - 2.0 * g * dg / (2.0 * dg * dg - g * ddg);
+        if (!(dg != 0.0) || !(xn > min_d(lo, hi) && xn < max_d(lo, hi))) {
+            x = 0.5 * (lo + hi);
+            if (fabs(hi - lo) < 1e-14)
+                return o->phi + x;
             continue;
         }
-        if (fabs(xn - x) < 1e-9)
-            return xn;
+        if (fabs(xn - x) < 1e-7)
+            return o->phi + xn;
         x = xn;
     }
-    return x;
+    return o->phi + x;
 }
 
 /* Branch edges inside (o, b) (where a discriminant changes sign; its
@@ -500,7 +513,7 @@ static int valid_at(const samples_t *S, int i) { return (S->bits[i] & IK_BIT_VAL
 
 /* cos and sin of the regular grid, h i for h = 2 pi / GRID_N: the values of
  * the rotation recurrence of build_grid from cos h and sin h (hex literals). */
-static const double grid_c[GRID_N] = {
+static const double grid_c[GRID_N] __attribute__((aligned(16))) = {
     0x1p+0, 0x1.fb9ea92ec689bp-1, 0x1.ee8dd4748bf14p-1, 0x1.d906bcf328d46p-1,
     0x1.bb67ae8584caap-1, 0x1.963268b572491p-1, 0x1.6a09e667f3bcbp-1, 0x1.37af93f9513e8p-1,
     0x1.ffffffffffffcp-2, 0x1.87de2a6aea96p-2, 0x1.0907dc193068ep-2, 0x1.0b5150f6da2cfp-3,
@@ -514,7 +527,7 @@ static const double grid_c[GRID_N] = {
     0x1.fffffffffffebp-2, 0x1.37af93f9513dep-1, 0x1.6a09e667f3bbfp-1, 0x1.963268b572483p-1,
     0x1.bb67ae8584c9ap-1, 0x1.d906bcf328d36p-1, 0x1.ee8dd4748bf04p-1, 0x1.fb9ea92ec688bp-1,
 };
-static const double grid_s[GRID_N] = {
+static const double grid_s[GRID_N] __attribute__((aligned(16))) = {
     0x0p+0, 0x1.0b5150f6da2dp-3, 0x1.0907dc193069p-2, 0x1.87de2a6aea962p-2,
     0x1.ffffffffffffep-2, 0x1.37af93f9513e8p-1, 0x1.6a09e667f3bcap-1, 0x1.963268b57248fp-1,
     0x1.bb67ae8584ca7p-1, 0x1.d906bcf328d42p-1, 0x1.ee8dd4748bf1p-1, 0x1.fb9ea92ec6896p-1,
@@ -580,8 +593,15 @@ static void build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *mi
      * needs. The regular grid takes them from a constant table holding the
      * same values (the rotation is a long latency chain). */
     if (grid_n == GRID_N) {
-        memcpy(S->c, grid_c, sizeof grid_c);
-        memcpy(S->s, grid_s, sizeof grid_s);
+        /* Two doubles a step; the empty asm keeps GCC from turning the loop
+         * back into memcpy, which it emits as rep movsq here, slow to start
+         * (~1 % of the solve for these 768 bytes). */
+        for (int i = 0; i < GRID_N; i += 2) {
+            __m128d c = _mm_load_pd(grid_c + i), s = _mm_load_pd(grid_s + i);
+            __asm__("" : "+x"(c), "+x"(s));
+            _mm_storeu_pd(S->c + i, c);
+            _mm_storeu_pd(S->s + i, s);
+        }
     } else {
         const double ch = grid_n == GRID_N_FINE ? cos(2.0 * M_PI / GRID_N_FINE) : cos(h);
         const double sh = grid_n == GRID_N_FINE ? sin(2.0 * M_PI / GRID_N_FINE) : sin(h);
@@ -607,26 +627,63 @@ static void build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *mi
      * NEAR_REL (nr), a branch (valid). With q = disc / scale per sample,
      * min(q_i, q_i+1) compares exactly like the scaled minimum of the two
      * discriminants. */
-    mask_t p1, p2, q, nr, valid;
+    mask_t p1, p2, q, nr, valid, gz, work;
+    /* Two samples per SSE2 compare, their flags by movemask (the scalar
+     * loop took ~12 cycles a sample in shifts and ors). The compares are
+     * ordered like the scalar ones (false on NaN), and q1, q2 are the
+     * same products, so the masks are the same bits. grid_n (48 or 192)
+     * is even, so the pairs never straddle a word or run past grid_n.
+     * gz: the samples the grazing test below looks at. work: the regular
+     * intervals where scan_pair's nibble test (a zero at the start, a sign
+     * change or an interior minimum of |f|, the latter two only with a
+     * valid end) leaves a branch to search; plain intervals without one
+     * are not visited at all (visiting them cost loop exits that branch
+     * prediction missed). bits[grid_n], not yet evaluated, holds bits[0]
+     * meanwhile, the end of the last interval. */
+    S->bits[grid_n] = S->bits[0];
+    const __m128i one = _mm_set1_epi64x(1), nib = _mm_set1_epi64x(0xF), izero = _mm_setzero_si128();
+    const __m128d zero = _mm_setzero_pd(), near = _mm_set1_pd(NEAR_REL);
+    const __m128d l1 = _mm_set1_pd(lim1), l2 = _mm_set1_pd(lim2);
+    const __m128d ie = _mm_set1_pd(i_ell2), ia2 = _mm_set1_pd(i_ax2);
     for (int j = 0; j < MASK_WORDS; j++) {
-        /* word by word in registers (an indexed word in memory per flag
-         * cost twice the instructions) */
-        uint64_t mp1 = 0, mp2 = 0, mq = 0, mnr = 0, mv = 0;
+        uint64_t mp1 = 0, mp2 = 0, mq = 0, mnr = 0, mv = 0, mgz = 0, mw = 0;
         const int i0 = 64 * j, nb = grid_n - i0 < 64 ? grid_n - i0 : 64;
-        for (int b = 0; b < nb; b++) {
+        for (int b = 0; b < nb; b += 2) {
             const int i = i0 + b;
-            const double q1 = g1[i] * i_ell2, q2 = g2[i] * i_ax2;
-            mp1 |= (uint64_t)(g1[i] >= 0.0) << b;
-            mp2 |= (uint64_t)(g2[i] >= 0.0) << b;
-            mq |= (uint64_t)((q1 > 0.0) & (q2 > 0.0)) << b;
-            mnr |= (uint64_t)((q1 < NEAR_REL) | (q2 < NEAR_REL)) << b;
-            mv |= (uint64_t)((S->bits[i] & IK_BIT_VALID) != 0) << b;
+            const __m128d a1 = _mm_loadu_pd(g1 + i), a2 = _mm_loadu_pd(g2 + i);
+            const __m128d q1 = _mm_mul_pd(a1, ie), q2 = _mm_mul_pd(a2, ia2);
+            /* bit 16 (IK_BIT_VALID) of each int64 moved to its sign bit */
+            _Static_assert(IK_BIT_VALID == 1 << 16, "valid flag at bit 16");
+            const __m128i bv = _mm_slli_epi64(_mm_loadu_si128((const __m128i *)(S->bits + i)), 47);
+            mp1 |= (uint64_t)_mm_movemask_pd(_mm_cmpge_pd(a1, zero)) << b;
+            mp2 |= (uint64_t)_mm_movemask_pd(_mm_cmpge_pd(a2, zero)) << b;
+            mq |= (uint64_t)_mm_movemask_pd(_mm_and_pd(_mm_cmpgt_pd(q1, zero), _mm_cmpgt_pd(q2, zero))) << b;
+            mnr |= (uint64_t)_mm_movemask_pd(_mm_or_pd(_mm_cmplt_pd(q1, near), _mm_cmplt_pd(q2, near))) << b;
+            mv |= (uint64_t)_mm_movemask_pd(_mm_castsi128_pd(bv)) << b;
+            mgz |= (uint64_t)_mm_movemask_pd(
+                       _mm_or_pd(_mm_and_pd(_mm_cmpgt_pd(a1, zero), _mm_cmplt_pd(a1, l1)),
+                                 _mm_and_pd(_mm_cmpgt_pd(a2, zero), _mm_cmplt_pd(a2, l2))))
+                   << b;
+            /* the nibble test of scan_pair on (i, i + 1), two at a time */
+            const __m128i ba = _mm_loadu_si128((const __m128i *)(S->bits + i));
+            const __m128i bb = _mm_loadu_si128((const __m128i *)(S->bits + i + 1));
+            const __m128i vbm = _mm_sub_epi64(izero, _mm_and_si128(_mm_srli_epi64(bb, 16), one));
+            const __m128i t = _mm_and_si128(
+                nib, _mm_or_si128(_mm_srli_epi64(ba, 4),
+                                  _mm_and_si128(vbm, _mm_or_si128(_mm_xor_si128(ba, bb),
+                                                                  _mm_and_si128(_mm_srli_epi64(ba, 8),
+                                                                                _mm_srli_epi64(bb, 12))))));
+            /* t < 16: its low dword's zero test, moved to the sign bits */
+            const __m128i z = _mm_shuffle_epi32(_mm_cmpeq_epi32(t, izero), _MM_SHUFFLE(2, 2, 0, 0));
+            mw |= (uint64_t)(~_mm_movemask_pd(_mm_castsi128_pd(z)) & 3) << b;
         }
         p1.w[j] = mp1;
         p2.w[j] = mp2;
         q.w[j] = mq;
         nr.w[j] = mnr;
         valid.w[j] = mv;
+        gz.w[j] = mgz & mnr;
+        work.w[j] = mw;
     }
     /* Intervals that get points inserted: a discriminant changes sign, or
      * both are positive at both ends and one is small (the tests below). */
@@ -669,8 +726,10 @@ static void build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *mi
                 const int sub = f1 > f2 ? f1 : f2;
                 if (sub == 1)
                     continue;
+                /* x / sub by a multiply: sub is 2 or 4, both exact */
+                const double isub = sub == 2 ? 0.5 : 0.25;
                 for (int x = 1; x < sub; x++) {
-                    ins[ni] = a + (double)x / sub * (b - a);
+                    ins[ni] = a + x * isub * (b - a);
                     ins_edge[ni++] = 0;
                 }
             } else if (x1 != x2 && (x1 ? r2 : r1) >= NEAR_REL) {
@@ -708,7 +767,7 @@ static void build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *mi
     }
     } /* passes */
     for (int j = 0; j < MASK_WORDS; j++)
-        S->scan.w[j] = valid.w[j] | S->has_ins.w[j];
+        S->scan.w[j] = (valid.w[j] & work.w[j]) | S->has_ins.w[j];
     out = samples_out(S, grid_n);
     out.edge = NULL;
     ik_eval_points(k, n_plain - grid_n, S->c + grid_n, S->s + grid_n, &out);
@@ -718,14 +777,14 @@ static void build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *mi
      * its discriminant at 0 (it may round below). */
     /* Grazing: a positive local minimum of a discriminant on the regular
      * grid. Only a minimum below NEAR_EDGE_REL matters to the caller, so
-     * the rare samples below that bound are the only ones tested; they are
-     * among those flagged nr (NEAR_EDGE_REL * 1.01 < NEAR_REL). */
+     * the rare samples below that bound (gz, from the mask pass: walking
+     * every nr sample with the test as a branch cost more than the rest of
+     * it) are the only ones tested; they are among those flagged nr
+     * (NEAR_EDGE_REL * 1.01 < NEAR_REL). */
     double mr = INFINITY;
     for (int j = 0; j < MASK_WORDS; j++)
-        for (uint64_t m = nr.w[j]; m; m &= m - 1) {
+        for (uint64_t m = gz.w[j]; m; m &= m - 1) {
             const int i = 64 * j + __builtin_ctzll(m);
-            if (!((g1[i] > 0.0 && g1[i] < lim1) || (g2[i] > 0.0 && g2[i] < lim2)))
-                continue;
             const int im = i == 0 ? grid_n - 1 : i - 1, ip = i + 1 == grid_n ? 0 : i + 1;
             if (g1[i] > 0.0 && g1[i] <= g1[im] && g1[i] <= g1[ip] && g1[im] > 0.0 && g1[ip] > 0.0)
                 mr = min_d(mr, g1[i] / k->ell2);
@@ -735,6 +794,19 @@ static void build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *mi
     *min_rel = mr;
     S->n = n;
 }
+
+/* Hermite basis weights at t = j / 16, j = 1 .. 15 and 15 again (rows:
+ * those of ga, da, gb, db), exact (multiples of 1 / 4096). */
+static const double herm_w[4][16] __attribute__((aligned(16))) = {
+    {4050 / 4096.0, 3920 / 4096.0, 3718 / 4096.0, 3456 / 4096.0, 3146 / 4096.0, 2800 / 4096.0, 2430 / 4096.0, 2048 / 4096.0,
+     1666 / 4096.0, 1296 / 4096.0, 950 / 4096.0, 640 / 4096.0, 378 / 4096.0, 176 / 4096.0, 46 / 4096.0, 46 / 4096.0},
+    {225 / 4096.0, 392 / 4096.0, 507 / 4096.0, 576 / 4096.0, 605 / 4096.0, 600 / 4096.0, 567 / 4096.0, 512 / 4096.0,
+     441 / 4096.0, 360 / 4096.0, 275 / 4096.0, 192 / 4096.0, 117 / 4096.0, 56 / 4096.0, 15 / 4096.0, 15 / 4096.0},
+    {46 / 4096.0, 176 / 4096.0, 378 / 4096.0, 640 / 4096.0, 950 / 4096.0, 1296 / 4096.0, 1666 / 4096.0, 2048 / 4096.0,
+     2430 / 4096.0, 2800 / 4096.0, 3146 / 4096.0, 3456 / 4096.0, 3718 / 4096.0, 3920 / 4096.0, 4050 / 4096.0, 4050 / 4096.0},
+    {-15 / 4096.0, -56 / 4096.0, -117 / 4096.0, -192 / 4096.0, -275 / 4096.0, -360 / 4096.0, -441 / 4096.0, -512 / 4096.0,
+     -567 / 4096.0, -600 / 4096.0, -605 / 4096.0, -576 / 4096.0, -507 / 4096.0, -392 / 4096.0, -225 / 4096.0, -225 / 4096.0},
+};
 
 /* Whether the cubic Hermite model of a smooth g on an interval (values ga,
  * gb, slopes times the length da, db, no sign change) has an interior
@@ -746,13 +818,30 @@ static int hermite_suspect(double ga, double da, double gb, double db)
     if (!(sg * da < 0.0 && sg * db > 0.0))
         return 0; /* |g| has no interior minimum */
     const double gmn = min_d(fabs(ga), fabs(gb));
-    double hmin = gmn;
-    for (int j = 1; j < 16; j++) {
-        const double t = j / 16.0, t2 = t * t, t3 = t2 * t;
-        const double v = (2 * t3 - 3 * t2 + 1) * ga + (t3 - 2 * t2 + t) * da +
-                         (-2 * t3 + 3 * t2) * gb + (t3 - t2) * db;
-        hmin = min_d(hmin, sg * v);
+    /* The model at t = j / 16, j = 1 .. 15, two points per SSE2 step (the
+     * last pair repeats j = 15): the Hermite weights at these t are exact
+     * dyadic constants (below), the sums run in the scalar order, so every
+     * value and the minimum (minpd is min_d) are the bits of the scalar
+     * loop; only the reduction order of the minimum differs. */
+    const __m128d vga = _mm_set1_pd(sg * ga), vda = _mm_set1_pd(sg * da);
+    const __m128d vgb = _mm_set1_pd(sg * gb), vdb = _mm_set1_pd(sg * db);
+    __m128d m0 = _mm_set1_pd(gmn), m1 = m0;
+    for (int j = 0; j < 16; j += 4) {
+        const __m128d v0 = _mm_add_pd(
+            _mm_add_pd(_mm_add_pd(_mm_mul_pd(_mm_load_pd(herm_w[0] + j), vga),
+                                  _mm_mul_pd(_mm_load_pd(herm_w[1] + j), vda)),
+                       _mm_mul_pd(_mm_load_pd(herm_w[2] + j), vgb)),
+            _mm_mul_pd(_mm_load_pd(herm_w[3] + j), vdb));
+        const __m128d v1 = _mm_add_pd(
+            _mm_add_pd(_mm_add_pd(_mm_mul_pd(_mm_load_pd(herm_w[0] + j + 2), vga),
+                                  _mm_mul_pd(_mm_load_pd(herm_w[1] + j + 2), vda)),
+                       _mm_mul_pd(_mm_load_pd(herm_w[2] + j + 2), vgb)),
+            _mm_mul_pd(_mm_load_pd(herm_w[3] + j + 2), vdb));
+        m0 = _mm_min_pd(m0, v0);
+        m1 = _mm_min_pd(m1, v1);
     }
+    const __m128d m = _mm_min_pd(m0, m1);
+    const double hmin = min_d(_mm_cvtsd_f64(m), _mm_cvtsd_f64(_mm_unpackhi_pd(m, m)));
     return hmin < 0.5 * gmn || gmn < 0.01 * max_d(fabs(ga), fabs(gb));
 }
 
@@ -773,16 +862,18 @@ static int cubic_suspect(double ga, double da, double gb, double db)
     /* g(t) = ga + da t + c2 t^2 + c3 t^3, g'(t) = da + 2 c2 t + 3 c3 t^2 */
     const double c2 = 3.0 * (gb - ga) - 2.0 * da - db, c3 = 2.0 * (ga - gb) + da + db;
     const double A = 3.0 * c3, B = 2.0 * c2, disc = B * B - 4.0 * A * da;
-    if (!(disc >= 0.0))
-        return 0; /* monotone */
-    /* Slopes of one sign at both ends and the vertex of g' outside (0, 1):
-     * g' keeps its sign on [0, 1], no critical point (and no sqrt or
-     * division, the common case). */
+    /* No critical point in (0, 1): g' has no zero (disc < 0, monotone), or
+     * its slopes at both ends have one sign and the vertex of g' lies
+     * outside (0, 1), so g' keeps its sign (the common case, no sqrt or
+     * division). The comparisons combine without short circuits: one
+     * branch instead of a chain of unpredictable ones. */
     const double d1 = da + B + A; /* g'(1) */
-    if ((da > 0.0 && d1 > 0.0) || (da < 0.0 && d1 < 0.0)) {
-        if (A > 0.0 ? (B >= 0.0 || -B >= 2.0 * A) : A < 0.0 && (B <= 0.0 || -B <= 2.0 * A))
-            return 0;
-    }
+    const int same = ((da > 0.0) & (d1 > 0.0)) | ((da < 0.0) & (d1 < 0.0));
+    const int vout = ((A > 0.0) & ((B >= 0.0) | (-B >= 2.0 * A))) |
+                     ((A < 0.0) & ((B <= 0.0) | (-B <= 2.0 * A)));
+    const int mono = !(disc >= 0.0);
+    if (mono | (same & vout))
+        return 0;
     double tc[2];
     int nc = 0;
     if (A == 0.0) {
