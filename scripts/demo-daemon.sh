@@ -32,8 +32,13 @@ robot_up() { # start a fake robot and wait for its heartbeat
   "$BUILD/tools/rsp-fake-robot" --max-gap-ms 50 --summary-out "$LOG/robot_$1.json" > /dev/null 2> "$LOG/robot_$1.err" &
   R=$!
   PIDS+=("$R")
+  # The watch output is captured, not piped into grep -q: with pipefail, grep
+  # leaving at the first match makes rsp-send's next heartbeat line fail
+  # (EPIPE, exit 1) and the check fail although the robot is up.
+  local seen
   for i in $(seq 1 20); do
-    "$BUILD/tools/rsp-send" --watch --timeout 1 2> /dev/null | grep -q "rsp-fake-robot" && return 0
+    seen=$("$BUILD/tools/rsp-send" --watch --timeout 1 2> /dev/null || true)
+    case "$seen" in *rsp-fake-robot*) return 0 ;; esac
   done
   echo "demo: the fake robot did not come up" >&2
   exit 1
