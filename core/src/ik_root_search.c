@@ -22,10 +22,8 @@
 #define MAX_JOBS 32               /* root refinements run side by side */
 #define NEAR_REL 0.1              /* relative discriminant counted as small (r stiff) */
 #define EDGE_FAR 4.0              /* edge distance, in intervals, at which r is not stiff */
-#define EDGE_BIG 1.0
-#ifndef EDGE_MID
-#define EDGE_MID 1.0
-#endif              /* relative discriminant at which r is never stiff */
+#define EDGE_BIG 1.0              /* relative discriminant at which r is never stiff */
+#define EDGE_MID 1.0              /* edge distance below which the subdivision is 4x, not 2x */
 
 enum { KIND_PLAIN = 0, KIND_T_EDGE = 1 };
 
@@ -513,7 +511,7 @@ static int valid_at(const samples_t *S, int i) { return (S->bits[i] & IK_BIT_VAL
 
 /* cos and sin of the regular grid, h i for h = 2 pi / GRID_N: the values of
  * the rotation recurrence of build_grid from cos h and sin h (hex literals). */
-static const double grid_c[GRID_N] __attribute__((aligned(16))) = {
+static const double grid_c[GRID_N] = {
     0x1p+0, 0x1.fb9ea92ec689bp-1, 0x1.ee8dd4748bf14p-1, 0x1.d906bcf328d46p-1,
     0x1.bb67ae8584caap-1, 0x1.963268b572491p-1, 0x1.6a09e667f3bcbp-1, 0x1.37af93f9513e8p-1,
     0x1.ffffffffffffcp-2, 0x1.87de2a6aea96p-2, 0x1.0907dc193068ep-2, 0x1.0b5150f6da2cfp-3,
@@ -527,7 +525,7 @@ static const double grid_c[GRID_N] __attribute__((aligned(16))) = {
     0x1.fffffffffffebp-2, 0x1.37af93f9513dep-1, 0x1.6a09e667f3bbfp-1, 0x1.963268b572483p-1,
     0x1.bb67ae8584c9ap-1, 0x1.d906bcf328d36p-1, 0x1.ee8dd4748bf04p-1, 0x1.fb9ea92ec688bp-1,
 };
-static const double grid_s[GRID_N] __attribute__((aligned(16))) = {
+static const double grid_s[GRID_N] = {
     0x0p+0, 0x1.0b5150f6da2dp-3, 0x1.0907dc193069p-2, 0x1.87de2a6aea962p-2,
     0x1.ffffffffffffep-2, 0x1.37af93f9513e8p-1, 0x1.6a09e667f3bcap-1, 0x1.963268b57248fp-1,
     0x1.bb67ae8584ca7p-1, 0x1.d906bcf328d42p-1, 0x1.ee8dd4748bf1p-1, 0x1.fb9ea92ec6896p-1,
@@ -593,15 +591,8 @@ static void build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *mi
      * needs. The regular grid takes them from a constant table holding the
      * same values (the rotation is a long latency chain). */
     if (grid_n == GRID_N) {
-        /* Two doubles a step; the empty asm keeps GCC from turning the loop
-         * back into memcpy, which it emits as rep movsq here, slow to start
-         * (~1 % of the solve for these 768 bytes). */
-        for (int i = 0; i < GRID_N; i += 2) {
-            __m128d c = _mm_load_pd(grid_c + i), s = _mm_load_pd(grid_s + i);
-            __asm__("" : "+x"(c), "+x"(s));
-            _mm_storeu_pd(S->c + i, c);
-            _mm_storeu_pd(S->s + i, s);
-        }
+        memcpy(S->c, grid_c, sizeof grid_c);
+        memcpy(S->s, grid_s, sizeof grid_s);
     } else {
         const double ch = grid_n == GRID_N_FINE ? cos(2.0 * M_PI / GRID_N_FINE) : cos(h);
         const double sh = grid_n == GRID_N_FINE ? sin(2.0 * M_PI / GRID_N_FINE) : sin(h);
@@ -795,19 +786,6 @@ static void build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *mi
     S->n = n;
 }
 
-/* Hermite basis weights at t = j / 16, j = 1 .. 15 and 15 again (rows:
- * those of ga, da, gb, db), exact (multiples of 1 / 4096). */
-static const double herm_w[4][16] __attribute__((aligned(16))) = {
-    {4050 / 4096.0, 3920 / 4096.0, 3718 / 4096.0, 3456 / 4096.0, 3146 / 4096.0, 2800 / 4096.0, 2430 / 4096.0, 2048 / 4096.0,
-     1666 / 4096.0, 1296 / 4096.0, 950 / 4096.0, 640 / 4096.0, 378 / 4096.0, 176 / 4096.0, 46 / 4096.0, 46 / 4096.0},
-    {225 / 4096.0, 392 / 4096.0, 507 / 4096.0, 576 / 4096.0, 605 / 4096.0, 600 / 4096.0, 567 / 4096.0, 512 / 4096.0,
-     441 / 4096.0, 360 / 4096.0, 275 / 4096.0, 192 / 4096.0, 117 / 4096.0, 56 / 4096.0, 15 / 4096.0, 15 / 4096.0},
-    {46 / 4096.0, 176 / 4096.0, 378 / 4096.0, 640 / 4096.0, 950 / 4096.0, 1296 / 4096.0, 1666 / 4096.0, 2048 / 4096.0,
-     2430 / 4096.0, 2800 / 4096.0, 3146 / 4096.0, 3456 / 4096.0, 3718 / 4096.0, 3920 / 4096.0, 4050 / 4096.0, 4050 / 4096.0},
-    {-15 / 4096.0, -56 / 4096.0, -117 / 4096.0, -192 / 4096.0, -275 / 4096.0, -360 / 4096.0, -441 / 4096.0, -512 / 4096.0,
-     -567 / 4096.0, -600 / 4096.0, -605 / 4096.0, -576 / 4096.0, -507 / 4096.0, -392 / 4096.0, -225 / 4096.0, -225 / 4096.0},
-};
-
 /* Whether the cubic Hermite model of a smooth g on an interval (values ga,
  * gb, slopes times the length da, db, no sign change) has an interior
  * minimum of |g| that may reach zero (a close root pair or a tangential
@@ -818,30 +796,13 @@ static int hermite_suspect(double ga, double da, double gb, double db)
     if (!(sg * da < 0.0 && sg * db > 0.0))
         return 0; /* |g| has no interior minimum */
     const double gmn = min_d(fabs(ga), fabs(gb));
-    /* The model at t = j / 16, j = 1 .. 15, two points per SSE2 step (the
-     * last pair repeats j = 15): the Hermite weights at these t are exact
-     * dyadic constants (below), the sums run in the scalar order, so every
-     * value and the minimum (minpd is min_d) are the bits of the scalar
-     * loop; only the reduction order of the minimum differs. */
-    const __m128d vga = _mm_set1_pd(sg * ga), vda = _mm_set1_pd(sg * da);
-    const __m128d vgb = _mm_set1_pd(sg * gb), vdb = _mm_set1_pd(sg * db);
-    __m128d m0 = _mm_set1_pd(gmn), m1 = m0;
-    for (int j = 0; j < 16; j += 4) {
-        const __m128d v0 = _mm_add_pd(
-            _mm_add_pd(_mm_add_pd(_mm_mul_pd(_mm_load_pd(herm_w[0] + j), vga),
-                                  _mm_mul_pd(_mm_load_pd(herm_w[1] + j), vda)),
-                       _mm_mul_pd(_mm_load_pd(herm_w[2] + j), vgb)),
-            _mm_mul_pd(_mm_load_pd(herm_w[3] + j), vdb));
-        const __m128d v1 = _mm_add_pd(
-            _mm_add_pd(_mm_add_pd(_mm_mul_pd(_mm_load_pd(herm_w[0] + j + 2), vga),
-                                  _mm_mul_pd(_mm_load_pd(herm_w[1] + j + 2), vda)),
-                       _mm_mul_pd(_mm_load_pd(herm_w[2] + j + 2), vgb)),
-            _mm_mul_pd(_mm_load_pd(herm_w[3] + j + 2), vdb));
-        m0 = _mm_min_pd(m0, v0);
-        m1 = _mm_min_pd(m1, v1);
+    double hmin = gmn;
+    for (int j = 1; j < 16; j++) {
+        const double t = j / 16.0, t2 = t * t, t3 = t2 * t;
+        const double v = (2 * t3 - 3 * t2 + 1) * ga + (t3 - 2 * t2 + t) * da +
+                         (-2 * t3 + 3 * t2) * gb + (t3 - t2) * db;
+        hmin = min_d(hmin, sg * v);
     }
-    const __m128d m = _mm_min_pd(m0, m1);
-    const double hmin = min_d(_mm_cvtsd_f64(m), _mm_cvtsd_f64(_mm_unpackhi_pd(m, m)));
     return hmin < 0.5 * gmn || gmn < 0.01 * max_d(fabs(ga), fabs(gb));
 }
 
