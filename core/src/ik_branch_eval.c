@@ -76,11 +76,28 @@ typedef double v2d_a __attribute__((vector_size(16), may_alias));
 
 void ik_setup_vectors(ik_setup_t *k)
 {
-    const double v[IK_KV_N] = {k->P0[0], k->P0[1], k->P1[0], k->P1[1], k->P2[0], k->P2[1],
-                               k->Q0[0], k->Q0[1], k->Q1[0], k->Q1[1], k->Q2[0], k->Q2[1],
-                               k->wA[0], k->wA[1], k->w6[0], k->w6[1], k->C[0],  k->C[1],
-                               k->C[2],  k->C[3],  k->de,    k->ell2,  k->ax2,   k->ax2ell2,
-                               k->ay,    k->ax2ay, k->ax,    k->axell2, k->axay};
+    double v[IK_KV_N];
+    for (int i = 0; i < 2; i++) {
+        v[IK_KV_P0X + i] = k->P0[i];
+        v[IK_KV_P1X + i] = k->P1[i];
+        v[IK_KV_P2X + i] = k->P2[i];
+        v[IK_KV_Q0X + i] = k->Q0[i];
+        v[IK_KV_Q1X + i] = k->Q1[i];
+        v[IK_KV_Q2X + i] = k->Q2[i];
+        v[IK_KV_WAX + i] = k->wA[i];
+        v[IK_KV_W6X + i] = k->w6[i];
+    }
+    for (int i = 0; i < 4; i++)
+        v[IK_KV_C0 + i] = k->C[i];
+    v[IK_KV_DE] = k->de;
+    v[IK_KV_ELL2] = k->ell2;
+    v[IK_KV_AX2] = k->ax2;
+    v[IK_KV_AX2ELL2] = k->ax2ell2;
+    v[IK_KV_AY] = k->ay;
+    v[IK_KV_AX2AY] = k->ax2ay;
+    v[IK_KV_AX] = k->ax;
+    v[IK_KV_AXELL2] = k->axell2;
+    v[IK_KV_AXAY] = k->axay;
     for (int i = 0; i < IK_KV_N; i++)
         for (int l = 0; l < 4; l++)
             k->kv[i][l] = v[i];

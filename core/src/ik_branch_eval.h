@@ -9,7 +9,16 @@
 #include <stdint.h>
 #include <stddef.h>
 
-#define IK_KV_N 29
+/* Rows of ik_setup_t.kv: the kernel's constants (X, Y: the two 2-D
+ * components). */
+enum {
+    IK_KV_P0X, IK_KV_P0Y, IK_KV_P1X, IK_KV_P1Y, IK_KV_P2X, IK_KV_P2Y,
+    IK_KV_Q0X, IK_KV_Q0Y, IK_KV_Q1X, IK_KV_Q1Y, IK_KV_Q2X, IK_KV_Q2Y,
+    IK_KV_WAX, IK_KV_WAY, IK_KV_W6X, IK_KV_W6Y, IK_KV_C0, IK_KV_C1,
+    IK_KV_C2, IK_KV_C3, IK_KV_DE, IK_KV_ELL2, IK_KV_AX2, IK_KV_AX2ELL2,
+    IK_KV_AY, IK_KV_AX2AY, IK_KV_AX, IK_KV_AXELL2, IK_KV_AXAY,
+    IK_KV_N
+};
 
 /* Per-query constants of f(phi); see ik_geometric.c. */
 typedef struct ik_setup {

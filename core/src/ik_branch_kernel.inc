@@ -6,8 +6,8 @@ KERNEL_ATTR static void KERNEL(const ik_setup_t *k, int n, const double *c, cons
                                 const ik_eval_out_t *out)
 {
     /* The pose constants, pre-broadcast (ik_setup_t.kv): used as memory
-     * operands, without a broadcast per use and step (a fifth of the
-     * instructions). */
+     * operands, without a broadcast per use and step (about an eighth of
+     * the kernel's instructions). */
 #define KV(i) ((VD)(*(const VDA *)(const void *)k->kv[i]))
     for (int i0 = 0; i0 < n; i0 += VW) {
         const int m = n - i0 < VW ? n - i0 : VW;
@@ -23,19 +23,19 @@ KERNEL_ATTR static void KERNEL(const ik_setup_t *k, int n, const double *c, cons
             }
         }
         const VD zero = {0}, one = zero + 1.0;
-        const VD dA0 = KV(0) + cp * KV(2) + sp * KV(4);
-        const VD dA1 = KV(1) + cp * KV(3) + sp * KV(5);
-        const VD e60 = KV(6) - cp * KV(8) - sp * KV(10);
-        const VD e61 = KV(7) - cp * KV(9) - sp * KV(11);
+        const VD dA0 = KV(IK_KV_P0X) + cp * KV(IK_KV_P1X) + sp * KV(IK_KV_P2X);
+        const VD dA1 = KV(IK_KV_P0Y) + cp * KV(IK_KV_P1Y) + sp * KV(IK_KV_P2Y);
+        const VD e60 = KV(IK_KV_Q0X) - cp * KV(IK_KV_Q1X) - sp * KV(IK_KV_Q2X);
+        const VD e61 = KV(IK_KV_Q0Y) - cp * KV(IK_KV_Q1Y) - sp * KV(IK_KV_Q2Y);
         /* d/dphi of d_A and e_6 */
-        const VD gA0 = -sp * KV(2) + cp * KV(4);
-        const VD gA1 = -sp * KV(3) + cp * KV(5);
-        const VD g60 = sp * KV(8) - cp * KV(10);
-        const VD g61 = sp * KV(9) - cp * KV(11);
+        const VD gA0 = -sp * KV(IK_KV_P1X) + cp * KV(IK_KV_P2X);
+        const VD gA1 = -sp * KV(IK_KV_P1Y) + cp * KV(IK_KV_P2Y);
+        const VD g60 = sp * KV(IK_KV_Q1X) - cp * KV(IK_KV_Q2X);
+        const VD g61 = sp * KV(IK_KV_Q1Y) - cp * KV(IK_KV_Q2Y);
         const VD h2 = dA0 * dA0 + dA1 * dA1, k2 = e60 * e60 + e61 * e61;
         const VD h2d = 2.0 * (dA0 * gA0 + dA1 * gA1), k2d = 2.0 * (e60 * g60 + e61 * g61);
         /* Lanes at a located edge (out->edge): that discriminant is 0. */
-        VD disc1 = h2 - KV(21), disc2 = k2 - KV(22);
+        VD disc1 = h2 - KV(IK_KV_ELL2), disc2 = k2 - KV(IK_KV_AX2);
 #if KERNEL_EDGES
         /* Lane masks (constant lane indices, so no round trip through
          * memory; most steps hold no edge). */
@@ -58,7 +58,7 @@ KERNEL_ATTR static void KERNEL(const ik_setup_t *k, int n, const double *c, cons
         /* Where no branch exists f is never looked at (about half the
          * circle): skip four such points at once. The wide margin keeps
          * branch edges evaluated, whose discriminant may be slightly below 0. */
-        const __typeof__(h2 > zero) exists = (disc1 > -1e-3 * KV(21)) & (disc2 > -1e-3 * KV(22));
+        const __typeof__(h2 > zero) exists = (disc1 > -1e-3 * KV(IK_KV_ELL2)) & (disc2 > -1e-3 * KV(IK_KV_AX2));
         /* Filled field by field: an initialiser of the whole array costs a
          * rep stos per step, 15 % of the kernel. */
         VD res[11];
@@ -77,13 +77,13 @@ KERNEL_ATTR static void KERNEL(const ik_setup_t *k, int n, const double *c, cons
         } else {
         /* a = d_A.w_A, b = perp(d_A).w_A, c = e_6.w_6, d = perp(e_6).w_6
          * with perp(x) = (-x1, x0); d_A.e_A = a - h^2, e_6.d_6 = c - k^2. */
-        const VD wA0 = KV(12), wA1 = KV(13), w60 = KV(14), w61 = KV(15);
+        const VD wA0 = KV(IK_KV_WAX), wA1 = KV(IK_KV_WAY), w60 = KV(IK_KV_W6X), w61 = KV(IK_KV_W6Y);
         const VD a = dA0 * wA0 + dA1 * wA1, ad = gA0 * wA0 + gA1 * wA1;
         const VD b = dA0 * wA1 - dA1 * wA0, bd = gA0 * wA1 - gA1 * wA0;
         const VD cc = e60 * w60 + e61 * w61, cd = g60 * w60 + g61 * w61;
         const VD d = e60 * w61 - e61 * w60, dd = g60 * w61 - g61 * w60;
         /* u = C d_A, v = C perp(d_A); m_ij = (e_6 or perp e_6) . (u or v). */
-        const VD C0 = KV(16), C1 = KV(17), C2 = KV(18), C3 = KV(19);
+        const VD C0 = KV(IK_KV_C0), C1 = KV(IK_KV_C1), C2 = KV(IK_KV_C2), C3 = KV(IK_KV_C3);
         const VD u0 = C0 * dA0 + C1 * dA1, u1 = C2 * dA0 + C3 * dA1;
         const VD v0 = C1 * dA0 - C0 * dA1, v1 = C3 * dA0 - C2 * dA1;
         const VD ud0 = C0 * gA0 + C1 * gA1, ud1 = C2 * gA0 + C3 * gA1;
@@ -99,14 +99,14 @@ KERNEL_ATTR static void KERNEL(const ik_setup_t *k, int n, const double *c, cons
         /* From (d - ay y2).(e - ax x4) with y2 = (ay d_A + s r1 perp d_A)/h^2
          * and x4 = (ax e_6 + w r2 perp e_6)/k^2, times h^2 k^2. */
         const VD ca = cc - k2, cad = cd - k2d, aa = a - h2, aad = ad - h2d;
-        const VD A0 = KV(20) * h2 * k2 - KV(22) * h2 * ca - KV(21) * k2 * aa + KV(23) * m00;
-        const VD A0d = KV(20) * (h2d * k2 + h2 * k2d) - KV(22) * (h2d * ca + h2 * cad) -
-                        KV(21) * (k2d * aa + k2 * aad) + KV(23) * m00d;
-        const VD A1 = -KV(24) * k2 * b + KV(25) * m01;
-        const VD A1d = -KV(24) * (k2d * b + k2 * bd) + KV(25) * m01d;
-        const VD A2 = -KV(26) * h2 * d + KV(27) * m10;
-        const VD A2d = -KV(26) * (h2d * d + h2 * dd) + KV(27) * m10d;
-        const VD A3 = KV(28) * m11, A3d = KV(28) * m11d;
+        const VD A0 = KV(IK_KV_DE) * h2 * k2 - KV(IK_KV_AX2) * h2 * ca - KV(IK_KV_ELL2) * k2 * aa + KV(IK_KV_AX2ELL2) * m00;
+        const VD A0d = KV(IK_KV_DE) * (h2d * k2 + h2 * k2d) - KV(IK_KV_AX2) * (h2d * ca + h2 * cad) -
+                        KV(IK_KV_ELL2) * (k2d * aa + k2 * aad) + KV(IK_KV_AX2ELL2) * m00d;
+        const VD A1 = -KV(IK_KV_AY) * k2 * b + KV(IK_KV_AX2AY) * m01;
+        const VD A1d = -KV(IK_KV_AY) * (k2d * b + k2 * bd) + KV(IK_KV_AX2AY) * m01d;
+        const VD A2 = -KV(IK_KV_AX) * h2 * d + KV(IK_KV_AXELL2) * m10;
+        const VD A2d = -KV(IK_KV_AX) * (h2d * d + h2 * dd) + KV(IK_KV_AXELL2) * m10d;
+        const VD A3 = KV(IK_KV_AXAY) * m11, A3d = KV(IK_KV_AXAY) * m11d;
         const VD D1 = V_AND(disc1 > zero, disc1), D2 = V_AND(disc2 > zero, disc2);
         VD r1, r2;
         for (int l = 0; l < VW; l++) {
