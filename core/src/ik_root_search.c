@@ -579,6 +579,27 @@ static int edge_far(const double *g, int n, int i, double rel)
     return m > EDGE_FAR * d ? 1 : m > EDGE_MID * d ? 2 : 4;
 }
 
+/* Whether an interval near a branch edge (regular samples i, ip, both
+ * valid, length h) may hide roots that its end samples do not show by the
+ * scan's nibble test (a sign change, a zero, |f| falling at i and rising at
+ * ip): some branch's |f| falls into the interval from one end steeply
+ * enough that the tangent there reaches zero inside. Near an edge the
+ * sqrt makes f stiff, so f can dip below zero and come back between two
+ * samples where it falls at both ends (a root pair of f ~ 4e-5 in stress
+ * seed 12345, pose 8315). Only the intervals that pass this or the nibble
+ * test are subdivided (edge_far): 3 of the 7 per pose that were, with the
+ * same solutions against the 5x finer grid (4 x 100 000 poses; the nibble
+ * test alone missed 12 more). Branch-free: the outcome is a coin toss. */
+static int tangent_reach(const samples_t *S, int i, int ip, double h)
+{
+    int r = 0;
+    for (int br = 0; br < 4; br++) {
+        const double fa = S->f[br][i], da = S->df[br][i], fb = S->f[br][ip], db = S->df[br][ip];
+        r |= ((fa * da < 0.0) & (fabs(fa) < h * fabs(da))) | ((fb * db > 0.0) & (fabs(fb) < h * fabs(db)));
+    }
+    return r;
+}
+
 /* Evaluates the refined grid for a regular grid of grid_n points into S;
  * *min_rel gets the smallest positive local minimum of a relative
  * discriminant on the regular grid (how close the pose passes to a branch
@@ -697,6 +718,8 @@ static void build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *mi
             const int i = 64 * j + __builtin_ctzll(busy);
             busy &= busy - 1;
             const int ip = i + 1 == grid_n ? 0 : i + 1;
+            if (!pass && !((work.w[j] >> (i & 63)) & 1u) && !tangent_reach(S, i, ip, h))
+                continue; /* near an edge, but the samples show no sign of a root */
             const double a = S->phi[i], b = h * (i + 1);
             const int x1 = (g1[i] >= 0.0) != (g1[ip] >= 0.0), x2 = (g2[i] >= 0.0) != (g2[ip] >= 0.0);
             const double r1 = min_d(g1[i], g1[ip]) * i_ell2, r2 = min_d(g2[i], g2[ip]) * i_ax2;
@@ -707,10 +730,11 @@ static void build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *mi
             unsigned char kind = KIND_PLAIN; /* of the intervals after the inserted points */
             if (!x1 && !x2) {
                 /* Close to a branch edge without crossing it the curvature
-                 * is large as well: sample such intervals four times finer
-                 * (busy only where every branch exists: both discriminants
-                 * positive at both ends; elsewhere there is nothing to
-                 * find). (Products of the branch pairs, smooth there,
+                 * is large as well: sample such intervals two or four times
+                 * finer (busy only where every branch exists: both
+                 * discriminants positive at both ends; elsewhere there is
+                 * nothing to find), when the end samples give a reason (the
+                 * test above). (Products of the branch pairs, smooth there,
                  * missed root clusters of tiny |f| unless tested so loosely
                  * that the tests cost more than these samples.) */
                 const int f1 = edge_far(g1, grid_n, i, r1), f2 = edge_far(g2, grid_n, i, r2);
