@@ -32,7 +32,12 @@
  *    towards the edge (always so for an interval with two edges or a small
  *    second discriminant). Intervals close to an edge without crossing it
  *    (a discriminant below a tenth of its scale) are sampled two or four
- *    times finer, by the distance to that edge (edge_far).
+ *    times finer, by the distance to that edge (edge_far), when their end
+ *    samples give a reason: a sign change, a zero, |f| falling into the
+ *    interval from both ends, or from one end so steeply that the tangent
+ *    reaches zero inside (tangent_reach; 3 of the 7 such intervals per
+ *    pose; in 4 x 100 000 stress poses the finer samples of the others
+ *    showed no root).
  *  - A sign change is refined by safeguarded Newton (bisection fallback)
  *    started at the root of the cubic Hermite interpolant of the bracket
  *    (for a bracket ending at a branch edge, Newton in t = sqrt|phi -
