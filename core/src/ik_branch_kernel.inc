@@ -75,6 +75,20 @@ KERNEL_ATTR static void KERNEL(const ik_setup_t *k, int n, const double *c, cons
             res[7] = zero;
             res[10] = zero;
         } else {
+        /* The square roots and the division first: their latency then
+         * overlaps the products below (GCC keeps the source order). */
+        const VD D1 = V_AND(disc1 > zero, disc1), D2 = V_AND(disc2 > zero, disc2);
+        VD r1, r2;
+        for (int l = 0; l < VW; l++) {
+            r1[l] = sqrt(D1[l]);
+            r2[l] = sqrt(D2[l]);
+        }
+        const __typeof__(r1 > zero) p1 = r1 > zero, p2 = r2 > zero;
+        /* r' = D'/(2r), 0 where r = 0 (the divisor is made 1 there). */
+        /* One division for 1/r1, 1/r2 and 1/(h^2 k^2) (each r taken as 1
+         * where it is 0): a third of the divider's time. */
+        const VD r1n = r1 + V_AND(~p1, one), r2n = r2 + V_AND(~p2, one), H = h2 * k2;
+        const VD q = 1.0 / (r1n * r2n * H), qH = q * H;
         /* a = d_A.w_A, b = perp(d_A).w_A, c = e_6.w_6, d = perp(e_6).w_6
          * with perp(x) = (-x1, x0); d_A.e_A = a - h^2, e_6.d_6 = c - k^2. */
         const VD wA0 = KV(IK_KV_WAX), wA1 = KV(IK_KV_WAY), w60 = KV(IK_KV_W6X), w61 = KV(IK_KV_W6Y);
@@ -107,18 +121,6 @@ KERNEL_ATTR static void KERNEL(const ik_setup_t *k, int n, const double *c, cons
         const VD A2 = -KV(IK_KV_AX) * h2 * d + KV(IK_KV_AXELL2) * m10;
         const VD A2d = -KV(IK_KV_AX) * (h2d * d + h2 * dd) + KV(IK_KV_AXELL2) * m10d;
         const VD A3 = KV(IK_KV_AXAY) * m11, A3d = KV(IK_KV_AXAY) * m11d;
-        const VD D1 = V_AND(disc1 > zero, disc1), D2 = V_AND(disc2 > zero, disc2);
-        VD r1, r2;
-        for (int l = 0; l < VW; l++) {
-            r1[l] = sqrt(D1[l]);
-            r2[l] = sqrt(D2[l]);
-        }
-        const __typeof__(r1 > zero) p1 = r1 > zero, p2 = r2 > zero;
-        /* r' = D'/(2r), 0 where r = 0 (the divisor is made 1 there). */
-        /* One division for 1/r1, 1/r2 and 1/(h^2 k^2) (each r taken as 1
-         * where it is 0): a third of the divider's time. */
-        const VD r1n = r1 + V_AND(~p1, one), r2n = r2 + V_AND(~p2, one), H = h2 * k2;
-        const VD q = 1.0 / (r1n * r2n * H), qH = q * H;
         const VD r1d = V_AND(p1, 0.5 * h2d * (qH * r2n));
         const VD r2d = V_AND(p2, 0.5 * k2d * (qH * r1n));
         const VD r12 = r1 * r2, r12d = r1d * r2 + r1 * r2d;
