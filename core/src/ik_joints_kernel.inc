@@ -29,6 +29,9 @@ KERNEL_ATTR static void JOINTS_KERNEL(const ik_setup_t *k, int n, const double *
         const VD dA0 = DOT3(d, k->yA), dA1 = DOT3(d, k->zA);
         const VD e60 = DOT3(e, k->x6), e61 = DOT3(e, k->z6);
         const VD h2 = dA0 * dA0 + dA1 * dA1, k2 = e60 * e60 + e61 * e61;
+        /* one division for 1/h^2 and 1/k^2, issued before the square
+         * roots: their latencies overlap (GCC keeps the source order) */
+        const VD ihk = 1.0 / (h2 * k2), ih2 = ihk * k2, ik2 = ihk * h2;
         const VD D1 = h2 - k->ell2, D2 = k2 - k->ax2;
         const VD D1c = V_AND(D1 > zero, D1), D2c = V_AND(D2 > zero, D2);
         VD r1, r2;
@@ -36,8 +39,6 @@ KERNEL_ATTR static void JOINTS_KERNEL(const ik_setup_t *k, int n, const double *
             r1[l] = sqrt(D1c[l]);
             r2[l] = sqrt(D2c[l]);
         }
-        /* one division for 1/h^2 and 1/k^2 */
-        const VD ihk = 1.0 / (h2 * k2), ih2 = ihk * k2, ik2 = ihk * h2;
         const VD y2a = (k->ay * dA0 - sg * r1 * dA1) * ih2, y2b = (k->ay * dA1 + sg * r1 * dA0) * ih2;
         const VD x4a = (k->ax * e60 - sw * r2 * e61) * ik2, x4b = (k->ax * e61 + sw * r2 * e60) * ik2;
         for (int i = 0; i < 3; i++) {
