@@ -59,21 +59,30 @@ KERNEL_ATTR static void KERNEL(const ik_setup_t *k, int n, const double *c, cons
          * circle): skip four such points at once. The wide margin keeps
          * branch edges evaluated, whose discriminant may be slightly below 0. */
         const __typeof__(h2 > zero) exists = (disc1 > -1e-3 * KV(IK_KV_ELL2)) & (disc2 > -1e-3 * KV(IK_KV_AX2));
-        /* Filled field by field: an initialiser of the whole array costs a
-         * rep stos per step, 15 % of the kernel. */
-        VD res[11];
-        res[8] = disc1;
-        res[9] = disc2;
+        /* Each result goes straight to its row (a whole vector, or lane by
+         * lane in a partial step, single-point calls among them), not
+         * through a result array on the stack: on Zen 1, which splits ymm
+         * loads and stores in halves, the kernel is bound by its memory
+         * operations (constants, spills, results) more than by its
+         * arithmetic, and the no-branch steps take a third less time. */
+#define PUT(dst, v)                                                                              \
+    do {                                                                                         \
+        const VD pv_ = (v);                                                                      \
+        if (m == VW)                                                                             \
+            memcpy((dst) + i0, &pv_, sizeof pv_);                                                \
+        else                                                                                     \
+            for (int l = 0; l < m; l++)                                                          \
+                memcpy((dst) + i0 + l, (const double *)&pv_ + l, sizeof(double));              \
+    } while (0)
+        PUT(out->disc1, disc1);
+        PUT(out->disc2, disc2);
         if (!any_lane(exists)) {
-            res[0] = zero;
-            res[1] = zero;
-            res[2] = zero;
-            res[3] = zero;
-            res[4] = zero;
-            res[5] = zero;
-            res[6] = zero;
-            res[7] = zero;
-            res[10] = zero;
+            for (int br = 0; br < 4; br++) {
+                PUT(out->f[br], zero);
+                PUT(out->df[br], zero);
+            }
+            if (out->bits)
+                PUT((double *)(void *)out->bits, zero);
         } else {
         /* The square roots and the division first: their latency then
          * overlaps the products below (GCC keeps the source order). */
@@ -165,50 +174,18 @@ KERNEL_ATTR static void KERNEL(const ik_setup_t *k, int n, const double *c, cons
             df3 = V_AND(on1, -e1m) + V_AND(o2, -e2m) + V_AND(reg, df3);
         }
 #endif
-        res[0] = f0;
-        res[1] = f1;
-        res[2] = f2;
-        res[3] = f3;
-        res[4] = df0;
-        res[5] = df1;
-        res[6] = df2;
-        res[7] = df3;
-        res[10] = (VD)bits;
-        }
-        if (m == VW) {
-            memcpy(out->f[0] + i0, &res[0], sizeof res[0]);
-            memcpy(out->f[1] + i0, &res[1], sizeof res[0]);
-            memcpy(out->f[2] + i0, &res[2], sizeof res[0]);
-            memcpy(out->f[3] + i0, &res[3], sizeof res[0]);
-            memcpy(out->df[0] + i0, &res[4], sizeof res[0]);
-            memcpy(out->df[1] + i0, &res[5], sizeof res[0]);
-            memcpy(out->df[2] + i0, &res[6], sizeof res[0]);
-            memcpy(out->df[3] + i0, &res[7], sizeof res[0]);
-            memcpy(out->disc1 + i0, &res[8], sizeof res[0]);
-            memcpy(out->disc2 + i0, &res[9], sizeof res[0]);
-            if (out->bits)
-                memcpy(out->bits + i0, &res[10], sizeof res[0]);
-        } else {
-            /* A partial step (single-point calls among them): lane by lane,
-             * no variable-length copies. */
-            for (int l = 0; l < m; l++) {
-                out->f[0][i0 + l] = res[0][l];
-                out->f[1][i0 + l] = res[1][l];
-                out->f[2][i0 + l] = res[2][l];
-                out->f[3][i0 + l] = res[3][l];
-                out->df[0][i0 + l] = res[4][l];
-                out->df[1][i0 + l] = res[5][l];
-                out->df[2][i0 + l] = res[6][l];
-                out->df[3][i0 + l] = res[7][l];
-                out->disc1[i0 + l] = res[8][l];
-                out->disc2[i0 + l] = res[9][l];
-                if (out->bits) {
-                    /* by value: clang refuses the address of a vector lane */
-                    const double b = res[10][l];
-                    memcpy(out->bits + i0 + l, &b, sizeof b);
-                }
-            }
+        PUT(out->f[0], f0);
+        PUT(out->f[1], f1);
+        PUT(out->f[2], f2);
+        PUT(out->f[3], f3);
+        PUT(out->df[0], df0);
+        PUT(out->df[1], df1);
+        PUT(out->df[2], df2);
+        PUT(out->df[3], df3);
+        if (out->bits)
+            PUT((double *)(void *)out->bits, (VD)bits);
         }
     }
 }
+#undef PUT
 #undef KV
