@@ -99,36 +99,38 @@ KERNEL_ATTR static void KERNEL(const ik_setup_t *k, int n, const double *c, cons
         const VD r1n = r1 + V_AND(~p1, one), r2n = r2 + V_AND(~p2, one), H = h2 * k2;
         const VD q = 1.0 / (r1n * r2n * H), qH = q * H;
         /* a = d_A.w_A, b = perp(d_A).w_A, c = e_6.w_6, d = perp(e_6).w_6
-         * with perp(x) = (-x1, x0); d_A.e_A = a - h^2, e_6.d_6 = c - k^2. */
+         * with perp(x) = (-x1, x0); d_A.e_A = a - h^2, e_6.d_6 = c - k^2;
+         * u = C d_A, v = C perp(d_A); m_ij = (e_6 or perp e_6) . (u or v).
+         * From (d - ay y2).(e - ax x4) with y2 = (ay d_A + s r1 perp d_A)/h^2
+         * and x4 = (ax e_6 + w r2 perp e_6)/k^2, times h^2 k^2. Ordered by
+         * the A's, the u terms (A0, A2) before the v terms (A1, A3): fewer
+         * intermediates are alive at once, so fewer spills (bench ~2 %). */
         const VD wA0 = KV(IK_KV_WAX), wA1 = KV(IK_KV_WAY), w60 = KV(IK_KV_W6X), w61 = KV(IK_KV_W6Y);
-        const VD a = dA0 * wA0 + dA1 * wA1, ad = gA0 * wA0 + gA1 * wA1;
-        const VD b = dA0 * wA1 - dA1 * wA0, bd = gA0 * wA1 - gA1 * wA0;
-        const VD cc = e60 * w60 + e61 * w61, cd = g60 * w60 + g61 * w61;
-        const VD d = e60 * w61 - e61 * w60, dd = g60 * w61 - g61 * w60;
-        /* u = C d_A, v = C perp(d_A); m_ij = (e_6 or perp e_6) . (u or v). */
         const VD C0 = KV(IK_KV_C0), C1 = KV(IK_KV_C1), C2 = KV(IK_KV_C2), C3 = KV(IK_KV_C3);
         const VD u0 = C0 * dA0 + C1 * dA1, u1 = C2 * dA0 + C3 * dA1;
-        const VD v0 = C1 * dA0 - C0 * dA1, v1 = C3 * dA0 - C2 * dA1;
         const VD ud0 = C0 * gA0 + C1 * gA1, ud1 = C2 * gA0 + C3 * gA1;
-        const VD vd0 = C1 * gA0 - C0 * gA1, vd1 = C3 * gA0 - C2 * gA1;
         const VD m00 = e60 * u0 + e61 * u1;
         const VD m00d = g60 * u0 + g61 * u1 + e60 * ud0 + e61 * ud1;
-        const VD m01 = e60 * v0 + e61 * v1;
-        const VD m01d = g60 * v0 + g61 * v1 + e60 * vd0 + e61 * vd1;
         const VD m10 = e60 * u1 - e61 * u0;
         const VD m10d = g60 * u1 - g61 * u0 + e60 * ud1 - e61 * ud0;
-        const VD m11 = e60 * v1 - e61 * v0;
-        const VD m11d = g60 * v1 - g61 * v0 + e60 * vd1 - e61 * vd0;
-        /* From (d - ay y2).(e - ax x4) with y2 = (ay d_A + s r1 perp d_A)/h^2
-         * and x4 = (ax e_6 + w r2 perp e_6)/k^2, times h^2 k^2. */
+        const VD a = dA0 * wA0 + dA1 * wA1, ad = gA0 * wA0 + gA1 * wA1;
+        const VD cc = e60 * w60 + e61 * w61, cd = g60 * w60 + g61 * w61;
         const VD ca = cc - k2, cad = cd - k2d, aa = a - h2, aad = ad - h2d;
         const VD A0 = KV(IK_KV_DE) * h2 * k2 - KV(IK_KV_AX2) * h2 * ca - KV(IK_KV_ELL2) * k2 * aa + KV(IK_KV_AX2ELL2) * m00;
         const VD A0d = KV(IK_KV_DE) * (h2d * k2 + h2 * k2d) - KV(IK_KV_AX2) * (h2d * ca + h2 * cad) -
                         KV(IK_KV_ELL2) * (k2d * aa + k2 * aad) + KV(IK_KV_AX2ELL2) * m00d;
-        const VD A1 = -KV(IK_KV_AY) * k2 * b + KV(IK_KV_AX2AY) * m01;
-        const VD A1d = -KV(IK_KV_AY) * (k2d * b + k2 * bd) + KV(IK_KV_AX2AY) * m01d;
+        const VD d = e60 * w61 - e61 * w60, dd = g60 * w61 - g61 * w60;
         const VD A2 = -KV(IK_KV_AX) * h2 * d + KV(IK_KV_AXELL2) * m10;
         const VD A2d = -KV(IK_KV_AX) * (h2d * d + h2 * dd) + KV(IK_KV_AXELL2) * m10d;
+        const VD v0 = C1 * dA0 - C0 * dA1, v1 = C3 * dA0 - C2 * dA1;
+        const VD vd0 = C1 * gA0 - C0 * gA1, vd1 = C3 * gA0 - C2 * gA1;
+        const VD m01 = e60 * v0 + e61 * v1;
+        const VD m01d = g60 * v0 + g61 * v1 + e60 * vd0 + e61 * vd1;
+        const VD m11 = e60 * v1 - e61 * v0;
+        const VD m11d = g60 * v1 - g61 * v0 + e60 * vd1 - e61 * vd0;
+        const VD b = dA0 * wA1 - dA1 * wA0, bd = gA0 * wA1 - gA1 * wA0;
+        const VD A1 = -KV(IK_KV_AY) * k2 * b + KV(IK_KV_AX2AY) * m01;
+        const VD A1d = -KV(IK_KV_AY) * (k2d * b + k2 * bd) + KV(IK_KV_AX2AY) * m01d;
         const VD A3 = KV(IK_KV_AXAY) * m11, A3d = KV(IK_KV_AXAY) * m11d;
         const VD r1d = V_AND(p1, 0.5 * h2d * (qH * r2n));
         const VD r2d = V_AND(p2, 0.5 * k2d * (qH * r1n));
