@@ -149,14 +149,21 @@ KERNEL_ATTR static void KERNEL(const ik_setup_t *k, int n, const double *c, cons
         /* Sign bits for the root scan, bit br of each nibble: f > 0, f == 0,
          * |f| decreasing, |f| increasing; bit 16: the branches exist (both
          * discriminants >= 0, an edge lane's taken as 0). */
-        const __typeof__(r1 > zero) bits =
-            ((f0 > zero) & 1) | ((f1 > zero) & 2) | ((f2 > zero) & 4) | ((f3 > zero) & 8) |
-            ((f0 == zero) & 16) | ((f1 == zero) & 32) | ((f2 == zero) & 64) |
-            ((f3 == zero) & 128) | ((f0 * df0 < zero) & 256) | ((f1 * df1 < zero) & 512) |
-            ((f2 * df2 < zero) & 1024) | ((f3 * df3 < zero) & 2048) |
-            ((f0 * df0 > zero) & 4096) | ((f1 * df1 > zero) & 8192) |
-            ((f2 * df2 > zero) & 16384) | ((f3 * df3 > zero) & 32768) |
-            ((disc1 >= zero) & (disc2 >= zero) & 65536);
+        /* The masks (-1 or 0) gathered by shifts and adds in unsigned
+         * lanes, each nibble a negated sum: no constant operands (the
+         * kernel is bound by memory operations). */
+        typedef __typeof__(r1 > zero) VM;
+        typedef unsigned long VU __attribute__((vector_size(sizeof(VM))));
+#define NIB(m0, m1, m2, m3) \
+    (((((((VU)(m3) << 1) + (VU)(m2)) << 1) + (VU)(m1)) << 1) + (VU)(m0))
+        const VD q0 = f0 * df0, q1 = f1 * df1, q2 = f2 * df2, q3 = f3 * df3;
+        const VU npos = NIB(f0 > zero, f1 > zero, f2 > zero, f3 > zero);
+        const VU nzer = NIB(f0 == zero, f1 == zero, f2 == zero, f3 == zero);
+        const VU ndec = NIB(q0 < zero, q1 < zero, q2 < zero, q3 < zero);
+        const VU ninc = NIB(q0 > zero, q1 > zero, q2 > zero, q3 > zero);
+        const VU nval = (VU)((disc1 >= zero) & (disc2 >= zero));
+#undef NIB
+        const VM bits = (VM)(-(npos + (nzer << 4) + (ndec << 8) + (ninc << 12) + (nval << 16)));
 #if KERNEL_EDGES
         if (any_edge) {
             /* At a disc1 edge r1 = t sqrt|disc1'| + O(t^3), so
