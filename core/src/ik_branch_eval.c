@@ -26,8 +26,13 @@ typedef double v2d_a __attribute__((vector_size(16), may_alias));
  * so the AVX2 clone and the baseline SSE2 code give identical bits, and IK
  * tables the same bytes on either (FMA contraction was measured at 3 %
  * faster on this machine: not worth that). */
-/* Four lanes with AVX2, two with the SSE2 baseline (GCC splits wider
- * generic vectors badly there), same operations in the same order. */
+/* Three instances of each kernel, same operations in the same order:
+ * four lanes with AVX2; two lanes with AVX2's VEX encoding, for Zen 1
+ * (family 17h up to Zen+), which executes every 256-bit operation as two
+ * 128-bit halves: the branch kernel is bound by its loads and stores
+ * (constants, spills) there, and two lanes without the split are ~10 %
+ * faster per point; and two lanes on the SSE2 baseline (GCC splits wider
+ * generic vectors badly there). */
 #ifndef RSP_IK_NO_AVX2 /* define it to build and test the baseline path alone */
 #define VD v4d
 #define VDA v4d_a
@@ -50,6 +55,28 @@ typedef double v2d_a __attribute__((vector_size(16), may_alias));
 #define JOINTS_KERNEL joint_args_avx2
 #include "ik_joints_kernel.inc"
 #undef JOINTS_KERNEL
+#undef VD
+#undef VDA
+#undef VW
+#undef KERNEL_ATTR
+#undef any_lane
+#endif
+#ifndef RSP_IK_NO_AVX2
+#define VD v2d
+#define VDA v2d_a
+#define VW 2
+#define KERNEL_ATTR __attribute__((target("avx2")))
+#define any_lane(m) ((m)[0] | (m)[1])
+#define KERNEL eval_points_vex128
+#define KERNEL_EDGES 0
+#include "ik_branch_kernel.inc"
+#undef KERNEL
+#undef KERNEL_EDGES
+#define KERNEL eval_edges_vex128
+#define KERNEL_EDGES 1
+#include "ik_branch_kernel.inc"
+#undef KERNEL
+#undef KERNEL_EDGES
 #undef VD
 #undef VDA
 #undef VW
@@ -103,37 +130,79 @@ void ik_setup_vectors(ik_setup_t *k)
             k->kv[i][l] = v[i];
 }
 
-void ik_eval_points(const ik_setup_t *k, int n, const double *c, const double *s,
-                    const ik_eval_out_t *out)
+int ik_kernel_path_auto(void)
 {
 #ifndef RSP_IK_NO_AVX2
-    if (__builtin_cpu_supports("avx2")) {
+    if (__builtin_cpu_supports("avx2"))
+        return __builtin_cpu_is("znver1") ? IK_PATH_VEX128 : IK_PATH_AVX2;
+#endif
+    return IK_PATH_SSE2;
+}
+
+int ik_kernel_path_available(int path)
+{
+#ifndef RSP_IK_NO_AVX2
+    if (path == IK_PATH_AVX2 || path == IK_PATH_VEX128)
+        return __builtin_cpu_supports("avx2");
+#endif
+    return path == IK_PATH_SSE2;
+}
+
+void ik_eval_points_on(int path, const ik_setup_t *k, int n, const double *c, const double *s,
+                       const ik_eval_out_t *out)
+{
+#ifndef RSP_IK_NO_AVX2
+    if (path == IK_PATH_AVX2) {
         (out->edge ? eval_edges_avx2 : eval_points_avx2)(k, n, c, s, out);
         return;
     }
+    if (path == IK_PATH_VEX128) {
+        (out->edge ? eval_edges_vex128 : eval_points_vex128)(k, n, c, s, out);
+        return;
+    }
 #endif
+    (void)path;
     (out->edge ? eval_edges_sse2 : eval_points_sse2)(k, n, c, s, out);
 }
 
-void ik_atan2_n(int n, const double *y, const double *x, double *out)
+void ik_eval_points(const ik_setup_t *k, int n, const double *c, const double *s,
+                    const ik_eval_out_t *out)
+{
+    ik_eval_points_on(ik_kernel_path_auto(), k, n, c, s, out);
+}
+
+void ik_atan2_n_on(int path, int n, const double *y, const double *x, double *out)
 {
 #ifndef RSP_IK_NO_AVX2
-    if (__builtin_cpu_supports("avx2")) {
+    if (path == IK_PATH_AVX2 || path == IK_PATH_VEX128) {
         atan2_avx2(n, y, x, out);
         return;
     }
 #endif
+    (void)path;
     atan2_sse2(n, y, x, out);
+}
+
+void ik_atan2_n(int n, const double *y, const double *x, double *out)
+{
+    ik_atan2_n_on(ik_kernel_path_auto(), n, y, x, out);
+}
+
+void ik_joint_args_n_on(int path, const ik_setup_t *k, int n, const double *c, const double *s,
+                        const int *br, double *y, double *x)
+{
+#ifndef RSP_IK_NO_AVX2
+    if (path == IK_PATH_AVX2 || path == IK_PATH_VEX128) {
+        joint_args_avx2(k, n, c, s, br, y, x, n);
+        return;
+    }
+#endif
+    (void)path;
+    joint_args_sse2(k, n, c, s, br, y, x, n);
 }
 
 void ik_joint_args_n(const ik_setup_t *k, int n, const double *c, const double *s, const int *br,
                      double *y, double *x)
 {
-#ifndef RSP_IK_NO_AVX2
-    if (__builtin_cpu_supports("avx2")) {
-        joint_args_avx2(k, n, c, s, br, y, x, n);
-        return;
-    }
-#endif
-    joint_args_sse2(k, n, c, s, br, y, x, n);
+    ik_joint_args_n_on(ik_kernel_path_auto(), k, n, c, s, br, y, x);
 }

@@ -87,6 +87,24 @@ void ik_joint_args_n(const ik_setup_t *k, int n, const double *c, const double *
  * (ik_atan2_kernel.inc); the joint angles of all solutions in one call. */
 void ik_atan2_n(int n, const double *y, const double *x, double *out);
 
+/* The instruction-set paths of the kernels above (ik_branch_eval.c): the
+ * same operations in the same order on each, so the same bits (test_ik_
+ * kernel_paths compares them). ik_eval_points and the others take the
+ * fastest one the CPU has; the _on variants take the one given (one that
+ * ik_kernel_path_available says the CPU has). */
+enum { IK_PATH_SSE2 = 0, IK_PATH_VEX128 = 1, IK_PATH_AVX2 = 2 };
+int ik_kernel_path_auto(void);
+int ik_kernel_path_available(int path);
+void ik_eval_points_on(int path, const ik_setup_t *k, int n, const double *c, const double *s,
+                       const ik_eval_out_t *out);
+void ik_atan2_n_on(int path, int n, const double *y, const double *x, double *out);
+void ik_joint_args_n_on(int path, const ik_setup_t *k, int n, const double *c, const double *s,
+                        const int *br, double *y, double *x);
+
+/* The per-query constants of a link-6 pose of the FR chain (ik_geometric.c);
+ * 0 when the elbow circle is degenerate (no solution). */
+int ik_setup_pose(const rsp_model_t *m, const rsp_foot_pose_t *pose, ik_setup_t *k);
+
 /* One point. */
 static inline void ik_eval_at(const ik_setup_t *k, double cp, double sp, ik_eval_t *e)
 {

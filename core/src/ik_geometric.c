@@ -16,8 +16,9 @@
  * square roots of the discriminants h^2 - a_y^2, k^2 - a_x^2, so one
  * evaluation of all four branches (f and df/dphi, analytic) costs ~200
  * flops, two square roots and one division (ik_branch_eval.c, four phi
- * samples per vector step, AVX2 where available, identical results on the
- * SSE2 baseline).
+ * samples per vector step with AVX2, two with AVX2's 128-bit form on Zen 1
+ * or on the SSE2 baseline; identical results on all three, checked by
+ * test_ik_kernel_paths).
  *
  * Root search (ik_root_search.c):
  *  - f is sampled on a uniform phi grid. The discriminants are clamped at 0
@@ -159,6 +160,11 @@ static int setup(const rsp_model_t *m, const rsp_foot_pose_t *pose, ik_setup_t *
     k->de = 0.5 * D2 - r2;
     ik_setup_vectors(k);
     return 1;
+}
+
+int ik_setup_pose(const rsp_model_t *m, const rsp_foot_pose_t *pose, ik_setup_t *k)
+{
+    return setup(m, pose, k);
 }
 
 /* Family of an FR solution on branch br with elbow slope df at its root. */
