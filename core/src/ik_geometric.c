@@ -70,10 +70,20 @@
  *    (the per-branch search separates the first for free).
  *  - The Fourier form of A0..A3, h^2, k^2 (coefficients once per pose,
  *    ~70 multiply-adds per kernel step instead of ~190): the per-pose
- *    products cost what the kernel saved (2 %).
+ *    products cost what the kernel saved (2 %); again with the products
+ *    written out by product-to-sum: the kernel steps 15 % faster, the
+ *    setup 200-250 ns, net 1 %.
  *  - Fused multiply-adds: 3 % faster here, but the SSE2 path would no
  *    longer match AVX2 bit for bit (nor the tables built on it).
- *  - A 40-point grid: twice the misses against the finer grid. */
+ *  - A 40-point grid: twice the misses against the finer grid.
+ *  - The refinement's steps branch-free on two lanes (structure of arrays),
+ *    Hermite starts of all brackets in lockstep, a division-free curvature
+ *    test, a quintic start for edge brackets through the partner branch
+ *    (it cut 3-round refinements by a third): none faster.
+ * Where the time goes on this machine (Zen 1): the branch kernel is bound
+ * by its loads and stores (pose constants, spills; ymm split in halves),
+ * not by its arithmetic, so the order of its statements matters (GCC
+ * keeps the source order on x86) and its 128-bit form is the faster. */
 #include "rsp/rsp_ik.h"
 #include "rsp/rsp_collision.h"
 
