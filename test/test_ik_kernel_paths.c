@@ -4,7 +4,7 @@
  * edges), the joint arguments and atan2, on random poses and points, for
  * every call size up to three vector steps (partial steps included). That
  * is what makes the IK tables the same bytes on any x86-64 machine. Paths
- * the CPU lacks are skipped (and said so). */
+ * the CPU (or a build with RSP_IK_NO_AVX2) lacks are skipped, and said so. */
 #include "../core/src/ik_branch_eval.h"
 #include "rsp_test.h"
 #include "support/default_model.h"
@@ -61,7 +61,7 @@ int main(void)
     int have[3];
     for (int p = 0; p < 3; p++) {
         have[p] = ik_kernel_path_available(p);
-        printf("path %s: %s\n", name[p], have[p] ? "compared" : "not on this CPU, skipped");
+        printf("path %s: %s\n", name[p], have[p] ? "compared" : "not available (CPU or build), skipped");
     }
     CHECK(have[IK_PATH_SSE2]);
     CHECK(ik_kernel_path_available(ik_kernel_path_auto()));
