@@ -26,13 +26,14 @@ typedef double v2d_a __attribute__((vector_size(16), may_alias));
  * so the AVX2 clone and the baseline SSE2 code give identical bits, and IK
  * tables the same bytes on either (FMA contraction was measured at 3 %
  * faster on this machine: not worth that). */
-/* Three instances of each kernel, same operations in the same order:
- * four lanes with AVX2; two lanes with AVX2's VEX encoding, for Zen 1
- * (family 17h up to Zen+), which executes every 256-bit operation as two
- * 128-bit halves: the branch kernel is bound by its loads and stores
- * (constants, spills) there, and two lanes without the split are ~10 %
- * faster per point; and two lanes on the SSE2 baseline (GCC splits wider
- * generic vectors badly there). */
+/* Instances, same operations in the same order: four lanes with AVX2; two
+ * lanes with AVX2's VEX encoding, for the branch kernel on Zen 1 (family
+ * 17h up to Zen+), which executes every 256-bit operation as two 128-bit
+ * halves: the branch kernel is bound by its loads and stores (constants,
+ * spills) there, and two lanes without the split are ~10 % faster per
+ * point (atan2 and the joint arguments gained nothing that way: that path
+ * uses their four-lane instances); and two lanes on the SSE2 baseline
+ * (GCC splits wider generic vectors badly there). */
 #ifndef RSP_IK_NO_AVX2 /* define it to build and test the baseline path alone */
 #define VD v4d
 #define VDA v4d_a
