@@ -40,16 +40,9 @@ typedef double v2d_a __attribute__((vector_size(16), may_alias));
 #define VW 4
 #define KERNEL_ATTR __attribute__((target("avx2")))
 #define any_lane(m) ((m)[0] | (m)[1] | (m)[2] | (m)[3])
-#define KERNEL eval_points_avx2
-#define KERNEL_EDGES 0
-#include "ik_branch_kernel.inc"
-#undef KERNEL
-#undef KERNEL_EDGES
-#define KERNEL eval_edges_avx2
-#define KERNEL_EDGES 1
-#include "ik_branch_kernel.inc"
-#undef KERNEL
-#undef KERNEL_EDGES
+#define BRANCH_POINTS eval_points_avx2
+#define BRANCH_EDGES eval_edges_avx2
+#include "ik_branch_instances.inc"
 #define ATAN2_KERNEL atan2_avx2
 #include "ik_atan2_kernel.inc"
 #undef ATAN2_KERNEL
@@ -62,41 +55,22 @@ typedef double v2d_a __attribute__((vector_size(16), may_alias));
 #undef KERNEL_ATTR
 #undef any_lane
 #endif
+/* two lanes: the VEX128 branch kernel, then the SSE2 baseline */
+#define VD v2d
+#define VDA v2d_a
+#define VW 2
+#define any_lane(m) ((m)[0] | (m)[1])
 #ifndef RSP_IK_NO_AVX2
-#define VD v2d
-#define VDA v2d_a
-#define VW 2
 #define KERNEL_ATTR __attribute__((target("avx2")))
-#define any_lane(m) ((m)[0] | (m)[1])
-#define KERNEL eval_points_vex128
-#define KERNEL_EDGES 0
-#include "ik_branch_kernel.inc"
-#undef KERNEL
-#undef KERNEL_EDGES
-#define KERNEL eval_edges_vex128
-#define KERNEL_EDGES 1
-#include "ik_branch_kernel.inc"
-#undef KERNEL
-#undef KERNEL_EDGES
-#undef VD
-#undef VDA
-#undef VW
+#define BRANCH_POINTS eval_points_vex128
+#define BRANCH_EDGES eval_edges_vex128
+#include "ik_branch_instances.inc"
 #undef KERNEL_ATTR
-#undef any_lane
 #endif
-#define VD v2d
-#define VDA v2d_a
-#define VW 2
 #define KERNEL_ATTR
-#define any_lane(m) ((m)[0] | (m)[1])
-#define KERNEL eval_points_sse2
-#define KERNEL_EDGES 0
-#include "ik_branch_kernel.inc"
-#undef KERNEL
-#undef KERNEL_EDGES
-#define KERNEL eval_edges_sse2
-#define KERNEL_EDGES 1
-#include "ik_branch_kernel.inc"
+#define BRANCH_POINTS eval_points_sse2
+#define BRANCH_EDGES eval_edges_sse2
+#include "ik_branch_instances.inc"
 #define ATAN2_KERNEL atan2_sse2
 #include "ik_atan2_kernel.inc"
 #define JOINTS_KERNEL joint_args_sse2
