@@ -6,14 +6,9 @@
 #include "rsp/rsp_ik.h"
 #include "rsp_test.h"
 #include "support/default_model.h"
+#include "support/random_joints.h"
 
 #include <string.h>
-
-static double urand(unsigned long long *s)
-{
-    *s = *s * 6364136223846793005ULL + 1442695040888963407ULL;
-    return (double)(*s >> 11) / 9007199254740992.0;
-}
 
 static int contains(const rsp_ik_result_t *r, const double q[7], double tol)
 {
@@ -40,8 +35,7 @@ int main(void)
     for (int t = 0; t < n_poses; t++) {
         const rsp_limb_t limb = (rsp_limb_t)(t % 4);
         double q[7];
-        for (int j = 0; j < 7; j++)
-            q[j] = (2.0 * urand(&seed) - 1.0) * M_PI;
+        test_random_joints(&seed, q);
         rsp_foot_pose_t pose;
         double foot_yaw;
         rsp_limb_fk_pose(m, limb, q, &pose, &foot_yaw);
@@ -108,8 +102,7 @@ int main(void)
      * mirrored FR solutions, in the same families. */
     for (int t = 0; t < 200; t++) {
         double q[7];
-        for (int j = 0; j < 7; j++)
-            q[j] = (2.0 * urand(&seed) - 1.0) * M_PI;
+        test_random_joints(&seed, q);
         rsp_foot_pose_t pf;
         rsp_limb_fk_pose(m, RSP_LIMB_FR, q, &pf, NULL);
         rsp_ik_result_t rf;
@@ -141,11 +134,12 @@ int main(void)
         for (int attempt = 0; attempt < 40 && found_merge < 3; attempt++) {
             double q[7];
             for (int j = 0; j < 7; j++)
-                q[j] = (2.0 * urand(&seed) - 1.0) * 2.0;
+                q[j] = (2.0 * test_urand(&seed) - 1.0) * 2.0;
             rsp_foot_pose_t p0, p1;
             rsp_limb_fk_pose(m, RSP_LIMB_FR, q, &p0, NULL);
             p1 = p0;
-            const double dir[3] = {urand(&seed) - 0.5, urand(&seed) - 0.5, urand(&seed) - 0.5};
+            const double dir[3] = {test_urand(&seed) - 0.5, test_urand(&seed) - 0.5,
+                                   test_urand(&seed) - 0.5};
             rsp_ik_result_t r;
             rsp_ik_solve_raw(m, RSP_LIMB_FR, &p0, NAN, &r);
             const int c0 = r.count;

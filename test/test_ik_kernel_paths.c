@@ -8,14 +8,9 @@
 #include "../core/src/ik_branch_eval.h"
 #include "rsp_test.h"
 #include "support/default_model.h"
+#include "support/random_joints.h"
 
 #include <string.h>
-
-static double urand(unsigned long long *s)
-{
-    *s = *s * 6364136223846793005ULL + 1442695040888963407ULL;
-    return (double)(*s >> 11) / 9007199254740992.0;
-}
 
 enum { NP = 13 }; /* points per call, at most: three AVX2 steps and a partial one */
 
@@ -30,7 +25,8 @@ typedef struct evals {
  * lanes computes them where one of two would skip). */
 static int same_at(const ik_setup_t *k, const evals_t *a, const evals_t *b, int i)
 {
-    if (memcmp(&a->d1[i], &b->d1[i], sizeof(double)) || memcmp(&a->d2[i], &b->d2[i], sizeof(double)))
+    if (memcmp(&a->d1[i], &b->d1[i], sizeof(double)) ||
+        memcmp(&a->d2[i], &b->d2[i], sizeof(double)))
         return 0;
     if (!(a->d1[i] > -1e-3 * k->ell2 && a->d2[i] > -1e-3 * k->ax2))
         return 1;
@@ -61,7 +57,8 @@ int main(void)
     int have[3];
     for (int p = 0; p < 3; p++) {
         have[p] = ik_kernel_path_available(p);
-        printf("path %s: %s\n", name[p], have[p] ? "compared" : "not available (CPU or build), skipped");
+        printf("path %s: %s\n", name[p],
+               have[p] ? "compared" : "not available (CPU or build), skipped");
     }
     CHECK(have[IK_PATH_SSE2]);
     CHECK(ik_kernel_path_available(ik_kernel_path_auto()));
@@ -70,8 +67,7 @@ int main(void)
     int poses = 0;
     while (poses < 1500) {
         double q[7];
-        for (int j = 0; j < 7; j++)
-            q[j] = (2.0 * urand(&seed) - 1.0) * M_PI;
+        test_random_joints(&seed, q);
         rsp_foot_pose_t pose;
         rsp_limb_fk_pose(m, RSP_LIMB_FR, q, &pose, NULL);
         ik_setup_t k;
@@ -83,12 +79,12 @@ int main(void)
         unsigned char edge[NP];
         int br[NP];
         for (int i = 0; i < n; i++) {
-            const double phi = 2.0 * M_PI * urand(&seed);
+            const double phi = 2.0 * M_PI * test_urand(&seed);
             c[i] = cos(phi);
             s[i] = sin(phi);
-            const double u = urand(&seed);
+            const double u = test_urand(&seed);
             edge[i] = (unsigned char)(u < 0.2 ? 1 : u < 0.4 ? 2 : 0);
-            br[i] = (int)(4.0 * urand(&seed)) & 3;
+            br[i] = (int)(4.0 * test_urand(&seed)) & 3;
         }
         evals_t ref, got;
         for (int with_edges = 0; with_edges < 2; with_edges++) {
