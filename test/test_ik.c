@@ -1,6 +1,7 @@
 /* Geometric IK: exactness, completeness against an independent multi-start
  * numeric solver on 10 000 random reachable poses, tangential (double)
- * roots, mirror consistency, flags and bad input. */
+ * roots, root pairs hidden next to branch edges, mirror consistency, flags
+ * and bad input. */
 #include "support/ik_numeric.h"
 #include "rsp/rsp_collision.h"
 #include "rsp/rsp_ik.h"
@@ -218,6 +219,33 @@ int main(void)
             near += fabs(r.sol[i].q[4]) < 1e-4;
         }
         CHECK_EQ_INT(near, 1);
+    }
+    /* 7. Root pairs hidden next to a branch edge, between two samples where
+     * |f| falls at both ends (the stress run's seed 12345: poses t on limb
+     * t % 4 from random joints): the near-edge subdivision must see them
+     * (tangent_reach in ik_root_search.c; without it these poses lose two
+     * solutions each). Counts from the same solver on a 5x finer grid. */
+    {
+        static const int pose_no[6] = {8315, 17938, 56985, 61890, 77801, 79778};
+        static const int count[6] = {10, 6, 12, 10, 10, 10};
+        unsigned long long s = 12345;
+        for (int t = 0, c = 0; c < 6; t++) {
+            double q[7];
+            test_random_joints(&s, q);
+            if (t != pose_no[c])
+                continue;
+            const rsp_limb_t limb = (rsp_limb_t)(t % 4);
+            rsp_foot_pose_t pose;
+            double fy;
+            rsp_limb_fk_pose(m, limb, q, &pose, &fy);
+            rsp_ik_result_t r;
+            CHECK_EQ_INT(rsp_ik_solve_raw(m, limb, &pose, fy, &r), 0);
+            CHECK_MSG(r.count == count[c], "stress pose %d: %d solutions, expected %d", t, r.count,
+                      count[c]);
+            for (int i = 0; i < r.count; i++)
+                CHECK(ikn_pose_residual(m, limb, r.sol[i].q, &pose) < 1e-9);
+            c++;
+        }
     }
     rsp_model_destroy(m);
     return rsp_test_finish("test_ik");

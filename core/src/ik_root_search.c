@@ -589,7 +589,8 @@ static int edge_far(const double *g, int n, int i, double rel)
  * seed 12345, pose 8315). Only the intervals that pass this or the nibble
  * test are subdivided (edge_far): 3 of the 7 per pose that were, with the
  * same solutions against the 5x finer grid (4 x 100 000 poses; the nibble
- * test alone missed 12 more). Branch-free: the outcome is a coin toss. */
+ * test alone missed 12 and 10 more on seeds 12345 and 777; test_ik part 7
+ * holds six of those poses). Branch-free: the outcome is a coin toss. */
 static int tangent_reach(const samples_t *S, int i, int ip, double h)
 {
     int r = 0;
