@@ -14,6 +14,8 @@ typedef double v2d_a __attribute__((vector_size(16), may_alias));
 
 /* Bitwise select on vector lanes: m ? a : 0 (m from a lane comparison). */
 #define V_AND(m, a) ((VD)((__typeof__(m))(a) & (m)))
+/* m ? a : b, lane by lane */
+#define V_SEL(m, a, b) ((VD)(((__typeof__(m))(a) & (m)) | ((__typeof__(m))(b) & ~(m))))
 
 /* With h^2 = |d_A|^2, k^2 = |e_6|^2 and r1, r2 the square roots of the
  * discriminants,
@@ -27,13 +29,15 @@ typedef double v2d_a __attribute__((vector_size(16), may_alias));
  * tables the same bytes on either (FMA contraction was measured at 3 %
  * faster on this machine: not worth that). */
 /* Instances, same operations in the same order: four lanes with AVX2; two
- * lanes with AVX2's VEX encoding, for the branch kernel on Zen 1 (family
- * 17h up to Zen+), which executes every 256-bit operation as two 128-bit
- * halves: the branch kernel is bound by its loads and stores (constants,
- * spills) there, and two lanes without the split are ~10 % faster per
- * point (atan2 and the joint arguments gained nothing that way: that path
- * uses their four-lane instances); and two lanes on the SSE2 baseline
- * (GCC splits wider generic vectors badly there). */
+ * lanes with AVX2's VEX encoding, for the branch kernel and atan2 on Zen 1
+ * (family 17h up to Zen+), which executes every 256-bit operation as two
+ * 128-bit halves: the branch kernel is bound by its loads and stores
+ * (constants, spills) there, and two lanes without the split are ~10 %
+ * faster per point; atan2 is bound by its latency chain, and two lanes
+ * keep more steps in the reorder window (~20 % faster). The joint
+ * arguments gained nothing that way (that path uses their four-lane
+ * instance). And two lanes on the SSE2 baseline (GCC splits wider generic
+ * vectors badly there). */
 #ifndef RSP_IK_NO_AVX2 /* define it to build and test the baseline path alone */
 #define VD v4d
 #define VDA v4d_a
@@ -65,6 +69,9 @@ typedef double v2d_a __attribute__((vector_size(16), may_alias));
 #define BRANCH_POINTS eval_points_vex128
 #define BRANCH_EDGES eval_edges_vex128
 #include "ik_branch_instances.inc"
+#define ATAN2_KERNEL atan2_vex128
+#include "ik_atan2_kernel.inc"
+#undef ATAN2_KERNEL
 #undef KERNEL_ATTR
 #endif
 #define KERNEL_ATTR
@@ -149,8 +156,12 @@ void ik_eval_points(const ik_setup_t *k, int n, const double *c, const double *s
 void ik_atan2_n_on(int path, int n, const double *y, const double *x, double *out)
 {
 #ifndef RSP_IK_NO_AVX2
-    if (path == IK_PATH_AVX2 || path == IK_PATH_VEX128) {
+    if (path == IK_PATH_AVX2) {
         atan2_avx2(n, y, x, out);
+        return;
+    }
+    if (path == IK_PATH_VEX128) {
+        atan2_vex128(n, y, x, out);
         return;
     }
 #endif

@@ -83,8 +83,10 @@ void ik_eval_points(const ik_setup_t *k, int n, const double *c, const double *s
 void ik_joint_args_n(const ik_setup_t *k, int n, const double *c, const double *s, const int *br,
                      double *y, double *x);
 
-/* out[i] = atan2(y[i], x[i]) to 2 ulp, vectorised like ik_eval_points
- * (ik_atan2_kernel.inc); the joint angles of all solutions in one call. */
+/* out[i] = atan2(y[i], x[i]) within 3.4e-16 rad (small angles to relative
+ * precision; zeros, infinities and NaN as the C library), vectorised like
+ * ik_eval_points (ik_atan2_kernel.inc); the joint angles of all solutions
+ * in one call. */
 void ik_atan2_n(int n, const double *y, const double *x, double *out);
 
 /* The instruction-set paths of the kernels above (ik_branch_eval.c): the
