@@ -79,7 +79,7 @@ void ik_eval_points(const ik_setup_t *k, int n, const double *c, const double *s
  * j = 0..5 (ik_joints_kernel.inc): with y2 from choice 1 and x4 from
  * choice 2 (ik_geometric.c), x2 = (d - ay y2) / ax and y4 = (e - ax x4) / ay
  * (unit vectors by construction), each joint's cos and sin are projections
- * on the previous frame. */
+ * on the previous frame, in closed form from the 2-D projections. */
 void ik_joint_args_n(const ik_setup_t *k, int n, const double *c, const double *s, const int *br,
                      double *y, double *x);
 

@@ -1,12 +1,35 @@
 /* Arguments of the six joint atan2 for n solutions, VW at a time (included
  * by ik_branch_eval.c once per vector width; JOINTS_KERNEL: function
- * name). The same operations in the same order as the scalar derivation
- * that it replaced (see ik_joint_args_n in ik_branch_eval.h): the
- * per-solution square roots and divisions overlap instead of forming one
- * long latency chain. */
+ * name); the joints of the geometric construction (Ha & Byl sec. I.B,
+ * model doc sec. 6; see ik_joint_args_n in ik_branch_eval.h).
+ *
+ * The frames' projections come in closed form, from the 2-D quantities
+ * the branch kernel uses (d_A = (d.y_A, d.z_A), e_6 = (e.x6, e.z6), h^2,
+ * k^2, r1, r2): with y2 = y2a y_A + y2b z_A and x4 = x4a x6 + x4b z6,
+ *   q1: (y2b, y2a);
+ *   q2: x2.z1 = -s r1 / ax (z1 = -y2b y_A + y2a z_A; y2 is orthogonal to
+ *       z1 and x_A), x2.x_A = d.x_A / ax;
+ *   q5: y6.(x4 x y4) = e.(y6 x x4) / ay = w r2 / ay, y6.y4 = e.y6 / ay;
+ *   q6: x6.(x4 x y6) = -x4b, x6.x4 = x4a;
+ * and q3, q4 from x2, y2, y4 in frame 6's coordinates (x4 = (x4a, 0, x4b)
+ * there). Sin q2 and sin q5 come straight from the square roots r1, r2
+ * rather than as small differences of products. This replaced 3-D frame
+ * vectors and cross products with ~40 % fewer operations and live values
+ * (the kernel is bound by its loads and stores); the joints agree with
+ * that form to ~1e-15 rad. */
 KERNEL_ATTR static void JOINTS_KERNEL(const ik_setup_t *k, int n, const double *c, const double *s,
                                       const int *br, double *y, double *x, int stride)
 {
+#define DOT3(a, b) ((a)[0] * (b)[0] + (a)[1] * (b)[1] + (a)[2] * (b)[2])
+    /* Per call: d.x_A = px0 + cos px1 + sin px2, d.y6 = qy0 + cos qy1 +
+     * sin qy2, e.y6 = qy0 - cos qy1 - sin qy2 (d = h0 + cos U + sin V,
+     * e = h0 - cos U - sin V, h0 = w / 2), and y_A.y6, z_A.y6. */
+    const double h0[3] = {0.5 * k->w[0], 0.5 * k->w[1], 0.5 * k->w[2]};
+    const double px0 = DOT3(h0, k->xA), px1 = DOT3(k->U, k->xA), px2 = DOT3(k->V, k->xA);
+    const double qy0 = DOT3(h0, k->y6), qy1 = DOT3(k->U, k->y6), qy2 = DOT3(k->V, k->y6);
+    const double cy0 = DOT3(k->yA, k->y6), cy1 = DOT3(k->zA, k->y6);
+#undef DOT3
+    const double iax = 1.0 / k->ax, iay = 1.0 / k->ay;
     for (int i0 = 0; i0 < n; i0 += VW) {
         const int m = n - i0 < VW ? n - i0 : VW;
         VD cp = {0}, sp = {0}, sg = {0}, sw = {0};
@@ -20,14 +43,10 @@ KERNEL_ATTR static void JOINTS_KERNEL(const ik_setup_t *k, int n, const double *
             sw[l] = (br[i0 + l] & 1) ? -1.0 : 1.0;
         }
         const VD zero = {0};
-        VD d[3], e[3], y2[3], x4[3], x2[3], y4[3];
-        for (int i = 0; i < 3; i++) {
-            d[i] = 0.5 * k->w[i] + cp * k->U[i] + sp * k->V[i];
-            e[i] = k->w[i] - d[i];
-        }
-#define DOT3(a, b) ((a)[0] * (b)[0] + (a)[1] * (b)[1] + (a)[2] * (b)[2])
-        const VD dA0 = DOT3(d, k->yA), dA1 = DOT3(d, k->zA);
-        const VD e60 = DOT3(e, k->x6), e61 = DOT3(e, k->z6);
+        const VD dA0 = k->P0[0] + (cp * k->P1[0] + sp * k->P2[0]);
+        const VD dA1 = k->P0[1] + (cp * k->P1[1] + sp * k->P2[1]);
+        const VD u0 = cp * k->Q1[0] + sp * k->Q2[0], u1 = cp * k->Q1[1] + sp * k->Q2[1];
+        const VD e60 = k->Q0[0] - u0, e61 = k->Q0[1] - u1;
         const VD h2 = dA0 * dA0 + dA1 * dA1, k2 = e60 * e60 + e61 * e61;
         /* one division for 1/h^2 and 1/k^2, issued before the square
          * roots: their latencies overlap (GCC keeps the source order) */
@@ -39,54 +58,32 @@ KERNEL_ATTR static void JOINTS_KERNEL(const ik_setup_t *k, int n, const double *
             r1[l] = sqrt(D1c[l]);
             r2[l] = sqrt(D2c[l]);
         }
-        const VD y2a = (k->ay * dA0 - sg * r1 * dA1) * ih2, y2b = (k->ay * dA1 + sg * r1 * dA0) * ih2;
-        const VD x4a = (k->ax * e60 - sw * r2 * e61) * ik2, x4b = (k->ax * e61 + sw * r2 * e60) * ik2;
-        for (int i = 0; i < 3; i++) {
-            y2[i] = y2a * k->yA[i] + y2b * k->zA[i];
-            x4[i] = x4a * k->x6[i] + x4b * k->z6[i];
-        }
-        /* x2 = (d - ay y2) / ax, y4 = (e - ax x4) / ay: unit vectors for
-         * any phi on the circle (|d| = |e| = |a|, d.y2 = ay, e.x4 = ax), and
-         * so is y2; no renormalisation (its three square roots and
-         * divisions moved the joints by ~1e-16 rad). */
-        const double iax = 1.0 / k->ax, iay = 1.0 / k->ay;
-        for (int i = 0; i < 3; i++) {
-            x2[i] = (d[i] + (-k->ay) * y2[i]) * iax;
-            y4[i] = (e[i] + (-k->ax) * x4[i]) * iay;
-        }
-        /* y2 = cos q1 y_A + sin q1 z_A, so (y2a, y2b) normalised are cos/sin of q1. */
-        const VD c1 = y2a, s1 = y2b;
-        VD z1[3], z[3], t[3];
-        for (int i = 0; i < 3; i++)
-            z1[i] = -s1 * k->yA[i] + c1 * k->zA[i];
+        const VD sr1 = sg * r1, wr2 = sw * r2;
+        const VD y2a = (k->ay * dA0 - sr1 * dA1) * ih2, y2b = (k->ay * dA1 + sr1 * dA0) * ih2;
+        const VD x4a = (k->ax * e60 - wr2 * e61) * ik2, x4b = (k->ax * e61 + wr2 * e60) * ik2;
         VD out[12];
         out[0] = y2b;
         out[6] = y2a;
-        out[1] = DOT3(x2, z1);
-        out[7] = DOT3(x2, k->xA); /* x2 = c2 x1 + s2 z1 */
-#define CROSS3(r, a, b)                                                                        \
-    do {                                                                                       \
-        const VD cx = (a)[1] * (b)[2] - (a)[2] * (b)[1], cy = (a)[2] * (b)[0] - (a)[0] * (b)[2], \
-                 cz = (a)[0] * (b)[1] - (a)[1] * (b)[0];                                       \
-        (r)[0] = cx;                                                                           \
-        (r)[1] = cy;                                                                           \
-        (r)[2] = cz;                                                                           \
-    } while (0)
-        CROSS3(z, x2, y2);
-        out[2] = DOT3(y4, z);
-        out[8] = DOT3(y4, y2); /* y3 = c3 y2 + s3 z2 */
-        CROSS3(z, x2, y4);
-        out[3] = DOT3(x4, z);
-        out[9] = DOT3(x4, x2); /* x4 = c4 x3 + s4 z3 */
-        CROSS3(z, x4, y4);
-        out[4] = DOT3(k->y6, z);
-        out[10] = DOT3(k->y6, y4); /* y5 = c5 y4 + s5 z4 */
-        const VD y6[3] = {zero + k->y6[0], zero + k->y6[1], zero + k->y6[2]};
-        CROSS3(t, x4, y6);
-        out[5] = DOT3(k->x6, t);
-        out[11] = DOT3(k->x6, x4); /* x6 = c6 x5 + s6 z5 */
-#undef CROSS3
-#undef DOT3
+        out[1] = -sr1 * iax;
+        out[7] = (px0 + (cp * px1 + sp * px2)) * iax;
+        /* frame 6 coordinates of y2, x2 = (d - ay y2) / ax, y4 = (e - ax x4) / ay */
+        const VD uy = cp * qy1 + sp * qy2, ey6 = qy0 - uy, dy6 = qy0 + uy;
+        const VD y2x = y2a * k->C[0] + y2b * k->C[1], y2y = y2a * cy0 + y2b * cy1;
+        const VD y2z = y2a * k->C[2] + y2b * k->C[3];
+        const VD x2x = ((k->Q0[0] + u0) - k->ay * y2x) * iax, x2y = (dy6 - k->ay * y2y) * iax;
+        const VD x2z = ((k->Q0[1] + u1) - k->ay * y2z) * iax;
+        const VD y4x = (e60 - k->ax * x4a) * iay, y4y = ey6 * iay, y4z = (e61 - k->ax * x4b) * iay;
+        /* q3: y4.(x2 x y2), y4.y2 (y3 = c3 y2 + s3 z2) */
+        out[2] = y4x * (x2y * y2z - x2z * y2y) + y4y * (x2z * y2x - x2x * y2z) +
+                 y4z * (x2x * y2y - x2y * y2x);
+        out[8] = y4x * y2x + y4y * y2y + y4z * y2z;
+        /* q4: x4.(x2 x y4), x4.x2 (x4 = c4 x3 + s4 z3) */
+        out[3] = x4a * (x2y * y4z - x2z * y4y) + x4b * (x2x * y4y - x2y * y4x);
+        out[9] = x4a * x2x + x4b * x2z;
+        out[4] = wr2 * iay;
+        out[10] = y4y;
+        out[5] = -x4b;
+        out[11] = x4a;
         for (int j = 0; j < 6; j++) {
             memcpy(y + j * stride + i0, &out[j], sizeof(double) * (size_t)m);
             memcpy(x + j * stride + i0, &out[6 + j], sizeof(double) * (size_t)m);
