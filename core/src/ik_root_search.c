@@ -1000,19 +1000,38 @@ static void search_tedge(const ik_setup_t *k, samples_t *S, int ia, int ib, jobs
     if (b <= S->phi[ia])
         b += 2.0 * M_PI;
     const double a = S->phi[ia], len = b - a;
-    int sus = 0;
-    for (int br = 0; br < 4 && !sus; br++) {
-        double da, db;
-        t_slopes(S, ia, ib, br, len, &da, &db);
-        if (S->f[br][ia] != 0.0 && S->f[br][ib] != 0.0)
-            sus = cubic_suspect(S->f[br][ia], da, S->f[br][ib], db);
+    const int ea = S->edge[ia] != 0;
+    /* the slopes of t_slopes, for all four branches at once */
+    double da[4], db[4];
+    {
+        const double T = sqrt(len), L2 = 2.0 * len;
+        for (int br = 0; br < 4; br++) {
+            da[br] = ea ? T * S->df[br][ia] : L2 * S->df[br][ia];
+            db[br] = ea ? L2 * S->df[br][ib] : -T * S->df[br][ib];
+        }
     }
+    int sus = 0;
+    for (int br = 0; br < 4 && !sus; br++)
+        if (S->f[br][ia] != 0.0 && S->f[br][ib] != 0.0)
+            sus = cubic_suspect(S->f[br][ia], da[br], S->f[br][ib], db[br]);
     if (!sus || S->n + 3 > MAX_PTS) {
-        for (int br = 0; br < 4; br++)
-            search_interval(k, S, ia, ib, br, MODE_T_EDGE, Q, rl);
+        /* search_interval's MODE_T_EDGE on each branch (ib is valid) */
+        const base_t o = {a, S->c[ia], S->s[ia]};
+        for (int br = 0; br < 4; br++) {
+            const double fa = S->f[br][ia], fb = S->f[br][ib];
+            if (fa == 0.0 || (ea && fabs(fa) <= TANGENT_TOL)) {
+                ik_eval_t e;
+                sample_eval(S, ia, &e);
+                push_root(k, Q, rl, o.phi, o.c, o.s, br, &e);
+            } else if ((fa > 0.0) != (fb > 0.0) && fb != 0.0) {
+                const double t = hermite_root(fa, da[br], fb, db[br]);
+                const double x0 = ea ? a + len * t * t : b - len * (1.0 - t) * (1.0 - t);
+                push_bracket_at(k, Q, rl, &o, br, a, fa, b, x0, ea ? a : b);
+            }
+        }
         return;
     }
-    const int n0 = S->n, ea = S->edge[ia] != 0;
+    const int n0 = S->n;
     static const double tau2[3] = {0.01, 0.09, 0.36};
     int idx[5] = {ia, n0, n0 + 1, n0 + 2, ib};
     for (int j = 0; j < 3; j++) {
