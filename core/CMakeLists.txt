@@ -13,3 +13,10 @@ endif()
 # depend on the instruction set its target clone runs on (no contraction).
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/ik_branch_eval.c PROPERTIES
                             COMPILE_OPTIONS "-fno-math-errno;-ffp-contract=off")
+# The IK root search copies the regular grid's cos/sin tables (384 bytes
+# each) per pose: GCC's default inline strategy for that size is rep movsq,
+# whose start-up costs ~1 % of an IK solve on Zen 1; vector moves instead.
+if(CMAKE_C_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/ik_root_search.c PROPERTIES
+                              COMPILE_OPTIONS "-mmemcpy-strategy=vector_loop:1024:noalign,libcall:-1:noalign")
+endif()
