@@ -41,7 +41,8 @@
  *    showed no root).
  *  - A sign change is refined by safeguarded Newton (bisection fallback)
  *    started at the root of the cubic Hermite interpolant of the bracket
- *    (for a bracket ending at a branch edge, Newton in t = sqrt|phi -
+ *    (where it and its inverse are monotone, the inverse's value at 0;
+ *    for a bracket ending at a branch edge, Newton in t = sqrt|phi -
  *    phi_edge|, where f is smooth), stopped on a step below 1e-13 rad or
  *    once the curvature estimate puts the last step's error below 1e-15
  *    rad; all refinements of a search advance together and share vector

@@ -282,6 +282,22 @@ static void push_root(const ik_setup_t *k, jobs_t *Q, ik_root_list_t *rl, double
  * secant, kept inside the interval. */
 static double hermite_root(double fa, double da, double fb, double db)
 {
+    {
+        /* Where both the cubic and its inverse are monotone on the
+         * interval (Fritsch-Carlson: the end slopes relative to the
+         * secant, da / (fb - fa) and db / (fb - fa), in (1/3, 3)), the
+         * model has one root, and the inverse cubic Hermite interpolant
+         * (t as a cubic in f through both ends with slopes 1/f') at f = 0
+         * is as close to it as the cubic's root by Newton (both are of
+         * fourth order in the interval), with its three divisions side by
+         * side instead of in a chain. Elsewhere (the model may have three
+         * roots) Newton picks the root as before. */
+        const double df = fb - fa, u = -fa / df, m0 = df / da, m1 = df / db;
+        if (m0 > 1.0 / 3.0 && m0 < 3.0 && m1 > 1.0 / 3.0 && m1 < 3.0) {
+            const double u2 = u * u, u3 = u2 * u;
+            return (u3 - 2.0 * u2 + u) * m0 + (-2.0 * u3 + 3.0 * u2) + (u3 - u2) * m1;
+        }
+    }
     double t = fa / (fa - fb);
     for (int it = 0; it < 2; it++) {
         const double t2 = t * t, t3 = t2 * t;
