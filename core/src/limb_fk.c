@@ -65,13 +65,21 @@ static const double M_G_TO_6[9] = {0, -1, 0, 0, 0, 1, -1, 0, 0};
 
 void rsp_link6_rotation(double yaw, double pitch, double roll, double R6[9])
 {
-    double Rz[9], Ry[9], Rx[9], G[9];
-    m3_rotz(Rz, yaw);
-    m3_roty(Ry, pitch);
-    m3_rotx(Rx, roll);
-    m3_mul(G, Rz, Ry);
-    m3_mul(G, G, Rx);
-    m3_mul(R6, G, M_G_TO_6);
+    /* G = Rz(yaw) Ry(pitch) Rx(roll), R6 = G M, written out: the products
+     * of the three matrices without their zero and unit terms, which are
+     * exact, so the same values as the matrix products (an IK solve calls
+     * this once; the products were ~130 flops of it). */
+    const double cy = cos(yaw), sy = sin(yaw), cp = cos(pitch), sp = sin(pitch);
+    const double cr = cos(roll), sr = sin(roll);
+    const double A[9] = {cy * cp, -sy, cy * sp, sy * cp, cy, sy * sp, -sp, 0.0, cp}; /* Rz Ry */
+    for (int i = 0; i < 3; i++) {
+        const double g0 = A[3 * i], g1 = A[3 * i + 1] * cr + A[3 * i + 2] * sr;
+        const double g2 = A[3 * i + 1] * (-sr) + A[3 * i + 2] * cr;
+        /* columns of M: x6 = -z_G, y6 = -x_G, z6 = y_G */
+        R6[3 * i] = -g2;
+        R6[3 * i + 1] = -g0;
+        R6[3 * i + 2] = g1;
+    }
 }
 
 void rsp_link6_angles(const double R6[9], double *yaw, double *pitch, double *roll)
