@@ -36,9 +36,15 @@ KERNEL_ATTR static void JOINTS_KERNEL(const ik_setup_t *k, int n, const double *
         cp += 1.0;
         sg += 1.0;
         sw += 1.0;
+        if (m == VW) {
+            memcpy(&cp, c + i0, sizeof cp);
+            memcpy(&sp, s + i0, sizeof sp);
+        } else
+            for (int l = 0; l < m; l++) {
+                cp[l] = c[i0 + l];
+                sp[l] = s[i0 + l];
+            }
         for (int l = 0; l < m; l++) {
-            cp[l] = c[i0 + l];
-            sp[l] = s[i0 + l];
             sg[l] = (br[i0 + l] >> 1) ? -1.0 : 1.0;
             sw[l] = (br[i0 + l] & 1) ? -1.0 : 1.0;
         }
@@ -84,9 +90,18 @@ KERNEL_ATTR static void JOINTS_KERNEL(const ik_setup_t *k, int n, const double *
         out[10] = y4y;
         out[5] = -x4b;
         out[11] = x4a;
-        for (int j = 0; j < 6; j++) {
-            memcpy(y + j * stride + i0, &out[j], sizeof(double) * (size_t)m);
-            memcpy(x + j * stride + i0, &out[6 + j], sizeof(double) * (size_t)m);
-        }
+        /* whole vectors, or lane by lane in the last step (a copy of
+         * variable size was expanded into a slow sequence) */
+        if (m == VW)
+            for (int j = 0; j < 6; j++) {
+                memcpy(y + j * stride + i0, &out[j], sizeof out[j]);
+                memcpy(x + j * stride + i0, &out[6 + j], sizeof out[j]);
+            }
+        else
+            for (int j = 0; j < 6; j++)
+                for (int l = 0; l < m; l++) {
+                    y[j * stride + i0 + l] = out[j][l];
+                    x[j * stride + i0 + l] = out[6 + j][l];
+                }
     }
 }
