@@ -80,11 +80,26 @@
  *  - The refinement's steps branch-free on two lanes (structure of arrays),
  *    Hermite starts of all brackets in lockstep, a division-free curvature
  *    test, a quintic start for edge brackets through the partner branch
- *    (it cut 3-round refinements by a third): none faster.
- * Where the time goes on this machine (Zen 1): the branch kernel is bound
- * by its loads and stores (pose constants, spills; ymm split in halves),
- * not by its arithmetic, so the order of its statements matters (GCC
- * keeps the source order on x86) and its 128-bit form is the faster. */
+ *    (it cut 3-round refinements by a third), a two-term rotation from
+ *    the previous evaluation instead of the full series from the
+ *    bracket's base: none faster.
+ *  - Ending a refinement after its first evaluation when the Hermite
+ *    curvature puts the Newton step's error below 1e-12 rad: only 4 % of
+ *    the roots qualified, and next to a singularity the joints amplify
+ *    phi's error (a pose residual of 6e-10 m from 7e-12 rad).
+ *  - An inverse-Hermite start for find_edge with Halley's error test: the
+ *    discriminant curves too much over an interval for a start closer
+ *    than ~1e-4 rad, so 1.8 instead of 2.1 iterations, and slower.
+ *  - cubic_suspect of the four branches in one vector pass, and the
+ *    joint arguments in two passes: slower.
+ * Where the time goes on this machine (Zen 1), median pose ~4.8 us: the
+ * setup 0.2, the regular grid's kernel 0.9, its masks 0.2, choosing and
+ * evaluating the inserted points 0.9, the scan 0.8, the refinement 1.1,
+ * joint arguments 0.2, atan2 and the output 0.4. The branch kernel is
+ * bound by its loads and stores (pose constants, spills; ymm split in
+ * halves), not by its arithmetic, so the order of its statements matters
+ * (GCC keeps the source order on x86) and its 128-bit form is the faster;
+ * atan2 is bound by its latency chain (two passes, one division). */
 #include "rsp/rsp_ik.h"
 #include "rsp/rsp_collision.h"
 
