@@ -15,8 +15,10 @@
  * there). Sin q2 and sin q5 come straight from the square roots r1, r2
  * rather than as small differences of products. This replaced 3-D frame
  * vectors and cross products with ~40 % fewer operations and live values
- * (the kernel is bound by its loads and stores); the joints agree with
- * that form to ~1e-15 rad. */
+ * (the kernel is bound by its loads and stores). The joints agree with
+ * that form to ~1e-15 rad; next to a singularity (q2 or q5 near 0 or pi)
+ * both lose digits alike (up to 3e-11 rad apart seen there), and the pose
+ * residuals are as small as before (4 x 100 000 stress poses). */
 KERNEL_ATTR static void JOINTS_KERNEL(const ik_setup_t *k, int n, const double *c, const double *s,
                                       const int *br, double *y, double *x, int stride)
 {

@@ -277,9 +277,10 @@ static void push_root(const ik_setup_t *k, jobs_t *Q, ik_root_list_t *rl, double
     J->state = JOB_DONE;
 }
 
-/* Root in (0, 1) of the cubic Hermite interpolant with values fa, fb and
- * slopes (times the interval length) da, db: a few Newton steps from the
- * secant, kept inside the interval. */
+/* Root in (0, 1) of the cubic Hermite interpolant with values fa, fb
+ * (opposite signs) and slopes (times the interval length) da, db: the
+ * inverse interpolant's value where both are monotone, else a few Newton
+ * steps from the secant, kept inside the interval. */
 static double hermite_root(double fa, double da, double fb, double db)
 {
     {
