@@ -641,24 +641,6 @@ static int newton_fast(const rsp_ik_table_t *T, const double pt[3], const double
     return -1;
 }
 
-/* rsp_link6_rotation in closed form: G = Rz(yaw) Ry(pitch) Rx(roll), R6 = G M
- * with x6 = -z_G, y6 = -x_G, z6 = y_G (limb_fk.c); no sin/cos for the zero
- * pitch and roll of a pitch-less table. */
-static void target_rotation(double yaw, double pitch, double roll, double R6[9])
-{
-    const double cy = cos(yaw), sy = sin(yaw);
-    const double cp = pitch == 0.0 ? 1.0 : cos(pitch), sp = pitch == 0.0 ? 0.0 : sin(pitch);
-    const double cr = roll == 0.0 ? 1.0 : cos(roll), sr = roll == 0.0 ? 0.0 : sin(roll);
-    const double G[9] = {cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,
-                         sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,
-                         -sp,     cp * sr,                cp * cr};
-    for (int i = 0; i < 3; i++) {
-        R6[3 * i + 0] = -G[3 * i + 2];
-        R6[3 * i + 1] = -G[3 * i + 0];
-        R6[3 * i + 2] = G[3 * i + 1];
-    }
-}
-
 /* Enclosing cell of c: lower/upper indices and weights per dimension. */
 static int locate_cell(const rsp_ik_table_t *T, const double c[IKT_MAX_DIMS],
                        uint64_t i0[IKT_MAX_DIMS], uint64_t i1[IKT_MAX_DIMS],
@@ -747,10 +729,7 @@ int rsp_ik_table_lookup_ex(const rsp_ik_table_t *T, rsp_limb_t limb, const rsp_f
     }
     const int reference = (flags & RSP_IK_LOOKUP_REFERENCE) != 0;
     double Rt[9];
-    if (reference)
-        rsp_link6_rotation(fr.yaw, fr.pitch, fr.roll, Rt);
-    else
-        target_rotation(fr.yaw, fr.pitch, fr.roll, Rt);
+    rsp_link6_rotation(fr.yaw, fr.pitch, fr.roll, Rt);
     /* Multilinear interpolation over the corners (all must be VALID); roll
      * joints (q1, q3, q5) unwrapped relative to corner 0 so a +-pi crossing
      * interpolates. */

@@ -67,10 +67,12 @@ void rsp_link6_rotation(double yaw, double pitch, double roll, double R6[9])
 {
     /* G = Rz(yaw) Ry(pitch) Rx(roll), R6 = G M, written out: the products
      * of the three matrices without their zero and unit terms, which are
-     * exact, so the same values as the matrix products (an IK solve calls
-     * this once; the products were ~130 flops of it). */
-    const double cy = cos(yaw), sy = sin(yaw), cp = cos(pitch), sp = sin(pitch);
-    const double cr = cos(roll), sr = sin(roll);
+     * exact, so the same values as the matrix products (an IK solve or
+     * table lookup calls this once; the products were ~130 flops of it).
+     * No sin/cos for a zero pitch or roll (the planners' vertical feet). */
+    const double cy = cos(yaw), sy = sin(yaw);
+    const double cp = pitch == 0.0 ? 1.0 : cos(pitch), sp = pitch == 0.0 ? 0.0 : sin(pitch);
+    const double cr = roll == 0.0 ? 1.0 : cos(roll), sr = roll == 0.0 ? 0.0 : sin(roll);
     const double A[9] = {cy * cp, -sy, cy * sp, sy * cp, cy, sy * sp, -sp, 0.0, cp}; /* Rz Ry */
     for (int i = 0; i < 3; i++) {
         const double g0 = A[3 * i], g1 = A[3 * i + 1] * cr + A[3 * i + 2] * sr;
