@@ -90,8 +90,9 @@
  *  - An inverse-Hermite start for find_edge with Halley's error test: the
  *    discriminant curves too much over an interval for a start closer
  *    than ~1e-4 rad, so 1.8 instead of 2.1 iterations, and slower.
- *  - cubic_suspect of the four branches in one vector pass, and the
- *    joint arguments in two passes: slower.
+ *  - The joint arguments in two passes, and the four branches' edge-
+ *    interval tests (cubic_suspect4) in one 4-lane generic vector (GCC
+ *    splits it badly on SSE2; two 2-lane halves are what gained): slower.
  * Where the time goes on this machine (Zen 1), median pose ~4.8 us: the
  * setup 0.2, the regular grid's kernel 0.9, its masks 0.2, choosing and
  * evaluating the inserted points 0.9, the scan 0.8, the refinement 1.1,

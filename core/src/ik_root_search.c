@@ -877,6 +877,16 @@ static int cubic_suspect(double ga, double da, double gb, double db)
     const int mono = !(disc >= 0.0);
     if (mono | (same & vout))
         return 0;
+    /* Bernstein form (control values ga, ga + da/3, gb - db/3, gb; the
+     * cubic lies in their hull): without a sign change, inner control
+     * values on the far side of gmn keep g there, so no critical point
+     * dips below the nearer end; with one, a monotone control polygon
+     * makes g monotone. Either way no square root, and the common
+     * outcome (3 of 11 calls per pose came this far). */
+    const double b1 = ga + da * (1.0 / 3.0), b2 = gb - db * (1.0 / 3.0);
+    if (!change ? (ga > 0.0 ? (b1 >= gmn && b2 >= gmn) : (-b1 >= gmn && -b2 >= gmn))
+                : (ga < 0.0 ? (ga < b1 && b1 < b2 && b2 < gb) : (ga > b1 && b1 > b2 && b2 > gb)))
+        return 0;
     double tc[2];
     int nc = 0;
     if (A == 0.0) {
@@ -900,6 +910,55 @@ static int cubic_suspect(double ga, double da, double gb, double db)
         nin++;
     }
     return change && nin == 2 && (v[0] > 0.0) != (v[1] > 0.0);
+}
+
+/* Whether cubic_suspect says any of four branches is suspect (values ga,
+ * gb, slopes da, db; a branch with a zero value is skipped): its tests
+ * that rule a branch out without a square root (the quick test and the
+ * Bernstein hull), two branches per SSE2 step with the same operations
+ * (so the same outcomes); a branch they leave open takes cubic_suspect.
+ * Nearly every edge interval rules all four out, so one call per interval
+ * instead of four, without their unpredictable branches. */
+typedef double v2d_rs __attribute__((vector_size(16)));
+typedef long long v2l_rs __attribute__((vector_size(16)));
+static int cubic_suspect4(const double ga[4], const double da[4], const double gb[4],
+                          const double db[4])
+{
+    const v2d_rs zero = {0.0, 0.0};
+    const v2l_rs absm = {0x7fffffffffffffffLL, 0x7fffffffffffffffLL};
+    int open = 0;
+    for (int h = 0; h < 4; h += 2) {
+        v2d_rs a, b, sa, sb;
+        memcpy(&a, ga + h, sizeof a);
+        memcpy(&b, gb + h, sizeof b);
+        memcpy(&sa, da + h, sizeof sa);
+        memcpy(&sb, db + h, sizeof sb);
+        const v2d_rs fa = (v2d_rs)((v2l_rs)a & absm), fb = (v2d_rs)((v2l_rs)b & absm);
+        const v2l_rs lt = fa < fb, gt = fa > fb;
+        const v2d_rs gmn = (v2d_rs)((lt & (v2l_rs)fa) | (~lt & (v2l_rs)fb));
+        const v2d_rs gmx = (v2d_rs)((gt & (v2l_rs)fa) | (~gt & (v2l_rs)fb));
+        const v2l_rs live = (a != zero) & (b != zero);
+        const v2l_rs early = gmn < 0.01 * gmx;
+        const v2l_rs apos = a > zero, change = apos ^ (b > zero);
+        const v2d_rs c2 = 3.0 * (b - a) - 2.0 * sa - sb, c3 = 2.0 * (a - b) + sa + sb;
+        const v2d_rs A = 3.0 * c3, B = 2.0 * c2, disc = B * B - 4.0 * A * sa;
+        const v2d_rs d1 = sa + B + A;
+        const v2l_rs same = ((sa > zero) & (d1 > zero)) | ((sa < zero) & (d1 < zero));
+        const v2l_rs vout = ((A > zero) & ((B >= zero) | (-B >= 2.0 * A))) |
+                            ((A < zero) & ((B <= zero) | (-B <= 2.0 * A)));
+        const v2l_rs mono = ~(disc >= zero);
+        const v2d_rs b1 = a + sa * (1.0 / 3.0), b2 = b - sb * (1.0 / 3.0);
+        const v2l_rs hull = (apos & (b1 >= gmn) & (b2 >= gmn)) | (~apos & (-b1 >= gmn) & (-b2 >= gmn));
+        const v2l_rs neg = a < zero;
+        const v2l_rs mon = (neg & (a < b1) & (b1 < b2) & (b2 < b)) | (~neg & (a > b1) & (b1 > b2) & (b2 > b));
+        const v2l_rs out = mono | (same & vout) | (~change & hull) | (change & mon);
+        const v2l_rs o = live & (early | ~out);
+        open |= (int)((o[0] & 1) | ((o[1] & 1) << 1)) << h;
+    }
+    for (int br = 0; br < 4; br++)
+        if (((open >> br) & 1) && cubic_suspect(ga[br], da[br], gb[br], db[br]))
+            return 1;
+    return 0;
 }
 
 /* Follows up a suspect interior minimum of sg * f_br on [o, b]: a negative
@@ -1027,10 +1086,12 @@ static void search_tedge(const ik_setup_t *k, samples_t *S, int ia, int ib, jobs
             db[br] = ea ? L2 * S->df[br][ib] : -T * S->df[br][ib];
         }
     }
-    int sus = 0;
-    for (int br = 0; br < 4 && !sus; br++)
-        if (S->f[br][ia] != 0.0 && S->f[br][ib] != 0.0)
-            sus = cubic_suspect(S->f[br][ia], da[br], S->f[br][ib], db[br]);
+    double fa4[4], fb4[4];
+    for (int br = 0; br < 4; br++) {
+        fa4[br] = S->f[br][ia];
+        fb4[br] = S->f[br][ib];
+    }
+    const int sus = cubic_suspect4(fa4, da, fb4, db);
     if (!sus || S->n + 3 > MAX_PTS) {
         /* search_interval's MODE_T_EDGE on each branch (ib is valid) */
         const base_t o = {a, S->c[ia], S->s[ia]};
