@@ -93,10 +93,12 @@
  *  - The joint arguments in two passes, and the four branches' edge-
  *    interval tests (cubic_suspect4) in one 4-lane generic vector (GCC
  *    splits it badly on SSE2; two 2-lane halves are what gained): slower.
- * Where the time goes on this machine (Zen 1), median pose ~4.8 us: the
+ * Where the time goes on this machine (Zen 1), median pose ~4.6 us: the
  * setup 0.2, the regular grid's kernel 0.9, its masks 0.2, choosing and
- * evaluating the inserted points 0.9, the scan 0.8, the refinement 1.1,
- * joint arguments 0.2, atan2 and the output 0.4. The branch kernel is
+ * evaluating the inserted points 0.9 (locating edges 0.17), the scan 0.7,
+ * the refinement 1.1 (its kernel calls 0.45), joint arguments 0.2, atan2
+ * and the output 0.3 (STOP stages of the scratch harness; costs of single
+ * parts by doubling them). The branch kernel is
  * bound by its loads and stores (pose constants, spills; ymm split in
  * halves), not by its arithmetic, so the order of its statements matters
  * (GCC keeps the source order on x86) and its 128-bit form is the faster;
