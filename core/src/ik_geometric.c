@@ -97,8 +97,8 @@
  * setup 0.2, the regular grid's kernel 0.9, its masks 0.2, choosing and
  * evaluating the inserted points 0.9 (locating edges 0.17), the scan 0.7,
  * the refinement 1.1 (its kernel calls 0.45), joint arguments 0.2, atan2
- * and the output 0.3 (STOP stages of the scratch harness; costs of single
- * parts by doubling them). The branch kernel is
+ * and the output 0.3 (measured by ending the solve after each stage, and
+ * single parts by running them twice). The branch kernel is
  * bound by its loads and stores (pose constants, spills; ymm split in
  * halves), not by its arithmetic, so the order of its statements matters
  * (GCC keeps the source order on x86) and its 128-bit form is the faster;
