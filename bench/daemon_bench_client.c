@@ -5,8 +5,10 @@
  *                 joint setpoint that carries its id; repeated N times
  *   jitter SEC    setpoint inter-arrival over SEC seconds at the receiver:
  *                 p50 / p99 / max of |dt - period| and the sequence gaps.
- * Waits for an idle rspd heartbeat first (never a sleep). Prints one line per
- * figure; exit 0, 1 on failure. */
+ * Waits for rspd's heartbeat first (never a sleep): idle for latency (loaded,
+ * its start-up sweep done, nothing planning), executing for jitter (the
+ * stream of the gait the script started). Prints one line per figure; exit
+ * 0, 1 on failure. */
 #include "rsp_gait_request_t.h"
 #include "rsp_heartbeat_t.h"
 #include "rsp_joint_setpoint_t.h"
@@ -27,7 +29,7 @@ static double now(void)
     return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
-static int rspd_up;
+static int rspd_up, want_state = RSP_HEARTBEAT_T_STATE_IDLE;
 static int64_t want_id, last_seq;
 static double t_first, t_sent;
 static int final_state;
@@ -39,8 +41,7 @@ static int ns, collecting;
 static void on_hb(const lcm_recv_buf_t *rb, const char *ch, const rsp_heartbeat_t *m, void *u)
 {
     (void)rb, (void)ch, (void)u;
-    /* idle: loaded, its start-up sweep done, nothing planning */
-    if (!strcmp(m->process, "rspd") && m->state == RSP_HEARTBEAT_T_STATE_IDLE)
+    if (!strcmp(m->process, "rspd") && m->state == want_state)
         rspd_up = 1;
 }
 
@@ -104,11 +105,14 @@ int main(int argc, char **argv)
     rsp_joint_setpoint_t_subscription_t *s = rsp_joint_setpoint_t_subscribe(l, "RSP_JOINT_SETPOINT", on_sp, NULL);
     rsp_joint_setpoint_t_subscription_set_queue_capacity(s, 100000);
     rsp_plan_status_t_subscribe(l, "RSP_PLAN_STATUS", on_status, NULL);
+    if (!strcmp(argv[1], "jitter"))
+        want_state = RSP_HEARTBEAT_T_STATE_EXECUTING;
     const double t0 = now();
     while (!rspd_up && now() - t0 < 60.0)
         lcm_handle_timeout(l, 50);
     if (!rspd_up) {
-        fprintf(stderr, "daemon_bench_client: no rspd heartbeat\n");
+        fprintf(stderr, "daemon_bench_client: no rspd heartbeat (%s) within 60 s\n",
+                want_state == RSP_HEARTBEAT_T_STATE_IDLE ? "idle" : "executing");
         return 1;
     }
     if (!strcmp(argv[1], "latency")) {

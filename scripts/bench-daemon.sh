@@ -9,10 +9,12 @@
 #   - rspd's CPU use over that minute and its peak memory (VmHWM).
 # Tables: TABLES_DIR if it holds the default tables, else the loopback
 # fixture (built here). Usage: bench-daemon.sh BUILD [TABLES_DIR] [SECONDS]
+# [RUNS] (latency runs per request kind, default 3).
 set -euo pipefail
 BUILD=$(cd "$1" && pwd)
 TABLES=${2:-tables/default}
 SECS=${3:-60}
+RUNS=${4:-3}
 SRC=$(cd "$(dirname "$0")/.." && pwd)
 if [ -z "${RSP_IN_NETNS:-}" ]; then
   if [ ! -f "$TABLES/ik_family6.rspt" ] || ! ls "$TABLES"/vi_family3_h060.value.rspt > /dev/null 2>&1; then
@@ -25,7 +27,7 @@ if [ -z "${RSP_IN_NETNS:-}" ]; then
     echo "bench-daemon: skipped: no private network namespace here ($U failed); LCM must not use the host network"
     exit 0
   fi
-  RSP_IN_NETNS=1 exec $U bash "$SRC/test/lcm_netns_run.sh" bash "$0" "$BUILD" "$TABLES" "$SECS"
+  RSP_IN_NETNS=1 exec $U bash "$SRC/test/lcm_netns_run.sh" bash "$0" "$BUILD" "$TABLES" "$SECS" "$RUNS"
 fi
 LOG=$(mktemp -d)
 PIDS=()
@@ -39,9 +41,9 @@ PIDS+=("$D")
 R=$!
 PIDS+=("$R")
 C="$BUILD/bench/daemon_bench_client"
-"$C" latency polish 3
-"$C" latency no-polish 3
-"$C" latency two-at-a-time 3
+"$C" latency polish "$RUNS"
+"$C" latency no-polish "$RUNS"
+"$C" latency two-at-a-time "$RUNS"
 # a long crawl to stream from while the minute is measured
 "$BUILD/tools/rsp-send" --gait crawl --cycles 30 --vmax 1 --no-polish --timeout 600 > "$LOG/send.out" 2>&1 &
 S=$!
