@@ -90,6 +90,9 @@
  *  - An inverse-Hermite start for find_edge with Halley's error test: the
  *    discriminant curves too much over an interval for a start closer
  *    than ~1e-4 rad, so 1.8 instead of 2.1 iterations, and slower.
+ *  - The edge searches of a pose two at a time in one loop (to overlap
+ *    their Halley chains), or edge_far's test before tangent_reach's:
+ *    no gain, or slower.
  *  - The joint arguments in two passes, and the four branches' edge-
  *    interval tests (cubic_suspect4) in one 4-lane generic vector (GCC
  *    splits it badly on SSE2; two 2-lane halves are what gained): slower.
