@@ -983,18 +983,28 @@ static void search_minimum(const ik_setup_t *k, const samples_t *S, const base_t
     }
 }
 
-/* Roots of branch br between samples ia and ib of S (ia valid). */
 /* Slopes (times the length) of branch br on [ia, ib], one end an edge, in
  * tau in [0, 1] with phi = a + len tau^2 from an edge at a, phi = b - len
  * (1 - tau)^2 towards an edge at b: the edge's t-slope times sqrt(len) and
- * 2 len f' at the regular end. */
-static void t_slopes(const samples_t *S, int ia, int ib, int br, double len, double *da,
-                     double *db)
+ * 2 len f' at the regular end (T = sqrt(len), taken once per interval). */
+static void t_slopes(const samples_t *S, int ia, int ib, int br, double len, double T,
+                     double *da, double *db)
 {
     const int ea = S->edge[ia] != 0;
-    const double T = sqrt(len);
     *da = ea ? T * S->df[br][ia] : 2.0 * len * S->df[br][ia];
     *db = ea ? 2.0 * len * S->df[br][ib] : -T * S->df[br][ib];
+}
+
+/* The refinement of a sign change of branch br on [o, b] (length len), one
+ * end an edge (ea: the start): Newton in t from the cubic model's root in
+ * tau (t_slopes). */
+static void push_tedge_bracket(const ik_setup_t *k, jobs_t *Q, ik_root_list_t *rl,
+                               const base_t *o, int br, int ea, double fa, double da, double fb,
+                               double db, double b, double len)
+{
+    const double t = hermite_root(fa, da, fb, db);
+    const double x0 = ea ? o->phi + len * t * t : b - len * (1.0 - t) * (1.0 - t);
+    push_bracket_at(k, Q, rl, o, br, o->phi, fa, b, x0, ea ? o->phi : b);
 }
 
 /* Modes of search_interval: T_EDGE, one end is an edge with its t-slope
@@ -1002,6 +1012,7 @@ static void t_slopes(const samples_t *S, int ia, int ib, int br, double len, dou
  * interior test in t as well. */
 enum { MODE_PLAIN = 0, MODE_T_EDGE = 1, MODE_T_TEST = 2 };
 
+/* Roots of branch br between samples ia and ib of S (ia valid). */
 static void search_interval(const ik_setup_t *k, const samples_t *S, int ia, int ib, int br,
                             int mode, jobs_t *Q, ik_root_list_t *rl)
 {
@@ -1023,13 +1034,10 @@ static void search_interval(const ik_setup_t *k, const samples_t *S, int ia, int
     if (mode & MODE_T_EDGE) {
         const int ea = S->edge[ia] != 0;
         double da, db;
-        t_slopes(S, ia, ib, br, len, &da, &db);
+        t_slopes(S, ia, ib, br, len, sqrt(len), &da, &db);
         if ((fa > 0.0) != (fb > 0.0)) {
-            if (fb != 0.0) {
-                const double t = hermite_root(fa, da, fb, db);
-                const double x0 = ea ? o.phi + len * t * t : b - len * (1.0 - t) * (1.0 - t);
-                push_bracket_at(k, Q, rl, &o, br, o.phi, fa, b, x0, ea ? o.phi : b);
-            }
+            if (fb != 0.0)
+                push_tedge_bracket(k, Q, rl, &o, br, ea, fa, da, fb, db, b, len);
             return;
         }
         if ((mode & MODE_T_TEST) && cubic_suspect(fa, da, fb, db))
@@ -1077,17 +1085,11 @@ static void search_tedge(const ik_setup_t *k, samples_t *S, int ia, int ib, jobs
         b += 2.0 * M_PI;
     const double a = S->phi[ia], len = b - a;
     const int ea = S->edge[ia] != 0;
-    /* the slopes of t_slopes, for all four branches at once */
-    double da[4], db[4];
-    {
-        const double T = sqrt(len), L2 = 2.0 * len;
-        for (int br = 0; br < 4; br++) {
-            da[br] = ea ? T * S->df[br][ia] : L2 * S->df[br][ia];
-            db[br] = ea ? L2 * S->df[br][ib] : -T * S->df[br][ib];
-        }
-    }
-    double fa4[4], fb4[4];
+    /* all four branches' t-slopes, with one square root */
+    double da[4], db[4], fa4[4], fb4[4];
+    const double T = sqrt(len);
     for (int br = 0; br < 4; br++) {
+        t_slopes(S, ia, ib, br, len, T, &da[br], &db[br]);
         fa4[br] = S->f[br][ia];
         fb4[br] = S->f[br][ib];
     }
@@ -1101,11 +1103,8 @@ static void search_tedge(const ik_setup_t *k, samples_t *S, int ia, int ib, jobs
                 ik_eval_t e;
                 sample_eval(S, ia, &e);
                 push_root(k, Q, rl, o.phi, o.c, o.s, br, &e);
-            } else if ((fa > 0.0) != (fb > 0.0) && fb != 0.0) {
-                const double t = hermite_root(fa, da[br], fb, db[br]);
-                const double x0 = ea ? a + len * t * t : b - len * (1.0 - t) * (1.0 - t);
-                push_bracket_at(k, Q, rl, &o, br, a, fa, b, x0, ea ? a : b);
-            }
+            } else if ((fa > 0.0) != (fb > 0.0) && fb != 0.0)
+                push_tedge_bracket(k, Q, rl, &o, br, ea, fa, da[br], fb, db[br], b, len);
         }
         return;
     }

@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # Loopback: the daemon part of `make bench` (scripts/bench-daemon.sh) runs
-# to the end on the loopback tables, one latency run per request kind and a
-# 3 s stream: every figure line is
-# printed and the stream arrives with no setpoint lost. It checks that the
-# benchmark works (its client once waited for an idle daemon while the
-# stream it measures was a gait in execution), not how fast anything is.
+# to the end on the loopback tables, with one latency run per request kind
+# and a 3 s stream: every figure line is printed and the stream arrives
+# with no setpoint lost. It checks that the benchmark works (its client once
+# waited for an idle daemon while the stream it measures was a gait in
+# execution), not how fast anything is.
 set -euo pipefail
 source "$2/test/loopback/common.sh"
 lb_init "$@"
