@@ -65,3 +65,5 @@ foreach(script ${RSP_LOOPBACK_TESTS})
   set_tests_properties(loopback_${name} PROPERTIES FIXTURES_REQUIRED loopback_tables LABELS loopback TIMEOUT 400
                        RUN_SERIAL TRUE)
 endforeach()
+# White-box: the time scaling's point-mass sums against central differences.
+target_include_directories(test_point_sums PRIVATE ${PROJECT_SOURCE_DIR}/core/src)

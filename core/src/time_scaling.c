@@ -78,12 +78,11 @@ int rsp_time_scaling_create(const rsp_model_t *model, int capacity, rsp_time_sca
     int rc = RSP_OK;
     if (!ts->dq_next || !ts->rows || !ts->s || !ts->x || !ts->u || !ts->t || !ts->klo || !ts->khi || !ts->bind)
         rc = rsp_err_set(err, RSP_ENOMEM, "time scaling: out of memory for %d grid points", capacity);
-    if (!rc)
-        rc = rsp_data_create(model, &ts->data, err);
     if (rc) {
         rsp_time_scaling_destroy(ts);
         return rc;
     }
+    ts_body_moments(model, ts->moments);
     *out = ts;
     return RSP_OK;
 }
@@ -101,7 +100,6 @@ void rsp_time_scaling_destroy(rsp_time_scaling_t *ts)
     free(ts->khi);
     free(ts->bind);
     free(ts->dq_next);
-    rsp_data_destroy(ts->data);
     free(ts);
 }
 

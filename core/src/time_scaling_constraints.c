@@ -13,8 +13,6 @@
 #include <stdio.h>
 #include <string.h>
 
-#define NPM RSP_NUM_POINT_MASSES
-
 void ts_config(const double body[4], const double q[RSP_NUM_JOINTS], rsp_config_t *c)
 {
     memset(c, 0, sizeof *c);
@@ -127,108 +125,209 @@ static int support_edges(const double soles[4][2], int ns, double rho, double ed
     return ne;
 }
 
-/* Point-mass sums of a grid point: positions at the configuration and its
- * first and second s-derivatives from the second-order Taylor steps c +- h c'
- * + h^2/2 c'' (central differences: the third-order terms cancel in p''). */
-
-
-/* B-frame positions of limb l's 48 point masses (8 bodies x 6, body-major). */
-static void limb_masses(const rsp_model_t *m, int l, const double q[RSP_LIMB_JOINTS], double out[][3])
+void ts_body_moments(const rsp_model_t *m, ts_moments_t mo[RSP_NUM_BODIES])
 {
-    rsp_limb_frames_t f;
-    rsp_limb_fk(m, (rsp_limb_t)l, q, &f);
-    for (int k = 0; k < RSP_LIMB_BODIES; k++) {
-        const int src = k == 7 ? 6 : k, b = RSP_BODY_INDEX(l, k); /* the wheel rides on link 7 */
+    for (int b = 0; b < RSP_NUM_BODIES; b++) {
+        ts_moments_t *o = &mo[b];
+        memset(o, 0, sizeof *o);
         for (int i = 0; i < RSP_BODY_POINT_MASSES; i++) {
-            double t[3];
-            m3_vmul(t, f.R[src], m->pm_pos[b][i]);
-            v3_add(out[RSP_BODY_POINT_MASSES * k + i], t, f.p[src]);
+            const double mi = m->pm_mass[b][i], *r = m->pm_pos[b][i];
+            o->m += mi;
+            for (int a = 0; a < 3; a++) {
+                o->c[a] += mi * r[a];
+                for (int k = 0; k < 3; k++)
+                    o->J[3 * a + k] += mi * r[a] * r[k];
+            }
         }
+    }
+    /* The wheel rides on link 7: its moments are link 7's. */
+    for (int l = 0; l < RSP_NUM_LIMBS; l++) {
+        ts_moments_t *o = &mo[RSP_BODY_INDEX(l, 6)], *w = &mo[RSP_BODY_INDEX(l, 7)];
+        o->m += w->m;
+        for (int k = 0; k < 9; k++)
+            o->J[k] += w->J[k];
+        v3_add(o->c, o->c, w->c);
+        memset(w, 0, sizeof *w);
+    }
+    for (int b = 0; b < RSP_NUM_BODIES; b++)
+        mo[b].trJ = mo[b].J[0] + mo[b].J[4] + mo[b].J[8];
+}
+
+/* The motion of one frame along the path: rotation and origin in the world,
+ * and their s-derivatives (angular velocity and acceleration, origin
+ * velocity and acceleration). */
+typedef struct motion {
+    double R[9], t[3], w[3], al[3], v[3], a[3];
+} motion_t;
+
+/* Running sums over bodies: sum m p, sum m p', sum m p'', sum m p x p',
+ * sum m p x p''. */
+typedef struct acc {
+    double M, p[3], v[3], a[3], hv[3], ha[3];
+} acc_t;
+
+/* A rigid body's share of the sums, from its moments about its frame
+ * (rho = R r): sum m rho x (w x rho) = tr(J) w - P w and sum m rho x rho''
+ * = tr(J) al - P al + (P w) x w, with P = R J R^T. */
+static void body_add(acc_t *A, const ts_moments_t *o, const motion_t *f, int still)
+{
+    double C[3], Pw[3], Pa[3], l[3], t1[3], t2[3];
+    m3_vmul(C, f->R, o->c);
+    A->M += o->m;
+    if (still) { /* only the positions count */
+        for (int k = 0; k < 3; k++)
+            A->p[k] += o->m * f->t[k] + C[k];
+        return;
+    }
+    m3_tvmul(l, f->R, f->w);
+    m3_vmul(t1, o->J, l);
+    m3_vmul(Pw, f->R, t1);
+    m3_tvmul(l, f->R, f->al);
+    m3_vmul(t1, o->J, l);
+    m3_vmul(Pa, f->R, t1);
+    double wC[3], wwC[3], aC[3], cv[3], ca[3];
+    v3_cross(wC, f->w, C);
+    v3_cross(wwC, f->w, wC);
+    v3_cross(aC, f->al, C);
+    for (int k = 0; k < 3; k++) {
+        A->p[k] += o->m * f->t[k] + C[k];
+        A->v[k] += o->m * f->v[k] + wC[k];
+        A->a[k] += o->m * f->a[k] + aC[k] + wwC[k];
+    }
+    /* sum m p x p' = m t x v + t x (w x C) + C x v + tr(J) w - P w */
+    double mv[3], ma[3], aw[3];
+    v3_scale(mv, f->v, o->m);
+    v3_cross(t1, f->t, mv);
+    v3_cross(t2, f->t, wC);
+    v3_cross(cv, C, f->v);
+    for (int k = 0; k < 3; k++)
+        A->hv[k] += t1[k] + t2[k] + cv[k] + o->trJ * f->w[k] - Pw[k];
+    /* sum m p x p'' = m t x a + t x (al x C + w x (w x C)) + C x a + sum m rho x rho'' */
+    v3_scale(ma, f->a, o->m);
+    v3_cross(t1, f->t, ma);
+    v3_add(aw, aC, wwC);
+    v3_cross(t2, f->t, aw);
+    v3_cross(ca, C, f->a);
+    double pww[3];
+    v3_cross(pww, Pw, f->w);
+    for (int k = 0; k < 3; k++)
+        A->ha[k] += t1[k] + t2[k] + ca[k] + o->trJ * f->al[k] - Pa[k] + pww[k];
+}
+
+/* Frame c rigidly attached to frame f at the world offset d = c.t - f.t:
+ * the same rotation rates, the origin's velocity and acceleration carried. */
+static void carry(const motion_t *f, const double d[3], motion_t *c)
+{
+    double wd[3], wwd[3], ad[3];
+    v3_cross(wd, f->w, d);
+    v3_cross(wwd, f->w, wd);
+    v3_cross(ad, f->al, d);
+    for (int k = 0; k < 3; k++) {
+        c->w[k] = f->w[k];
+        c->al[k] = f->al[k];
+        c->v[k] = f->v[k] + wd[k];
+        c->a[k] = f->a[k] + ad[k] + wwd[k];
     }
 }
 
-static int point_sums(const rsp_model_t *m, const rsp_ts_point_t *p, ts_sums_t *S)
+/* Point-mass sums of a grid point, exact: the forward recursion of the
+ * frames' velocities and accelerations with respect to s from the body to
+ * each limb's links (Featherstone, "Rigid Body Dynamics Algorithms", 2008,
+ * sec. 3.5), then each body's share from its mass moments; and the four
+ * sole centres (x, y in the world). */
+int ts_point_sums(rsp_time_scaling_t *ts, const rsp_ts_point_t *p, ts_sums_t *S, double soles[RSP_NUM_LIMBS][2])
 {
-    double d1 = 0.0, d2 = 0.0;
-    for (int j = 0; j < RSP_NUM_JOINTS; j++) {
-        d1 = ts_max(d1, fabs(p->dq[j]));
-        d2 = ts_max(d2, fabs(p->ddq[j]));
+    const rsp_model_t *m = ts->model;
+    const ts_moments_t *mo = ts->moments;
+    if (!isfinite(p->body[3]))
+        return RSP_EINVAL;
+    motion_t root;
+    const double cy = cos(p->body[3]), sy = sin(p->body[3]);
+    const double Rz[9] = {cy, -sy, 0.0, sy, cy, 0.0, 0.0, 0.0, 1.0};
+    memcpy(root.R, Rz, sizeof Rz);
+    for (int k = 0; k < 3; k++) {
+        root.t[k] = p->body[k];
+        root.v[k] = p->dbody[k];
+        root.a[k] = p->ddbody[k];
     }
-    int body_moves = 0;
-    for (int j = 0; j < 4; j++) {
-        d1 = ts_max(d1, fabs(p->dbody[j]));
-        d2 = ts_max(d2, fabs(p->ddbody[j]));
-        body_moves |= p->dbody[j] != 0.0 || p->ddbody[j] != 0.0;
-    }
-    /* steps of about 1 mrad in the fastest coordinate */
-    const double h = 1e-3 / ts_max(ts_max(d1, sqrt(d2)), 1e-9);
-    static const double sgn[3] = {-1.0, 0.0, 1.0};
-    /* B-frame positions at the three Taylor steps; a limb that does not move
-     * (a stance leg while the body is still) is computed once. */
-    double loc[3][NPM][3], pos[3][NPM][3];
-    for (int k = 0; k < 3; k++)
-        for (int i = 0; i < RSP_BODY_POINT_MASSES; i++)
-            v3_copy(loc[k][i], m->pm_pos[RSP_BODY_CHASSIS][i]);
+    v3_set(root.w, 0.0, 0.0, p->dbody[3]);
+    v3_set(root.al, 0.0, 0.0, p->ddbody[3]);
+    int body_still = 1;
+    for (int j = 0; j < 4; j++)
+        body_still &= p->dbody[j] == 0.0 && p->ddbody[j] == 0.0;
+    acc_t A;
+    memset(&A, 0, sizeof A);
+    body_add(&A, &mo[RSP_BODY_CHASSIS], &root, body_still);
     for (int l = 0; l < RSP_NUM_LIMBS; l++) {
-        const int o = RSP_BODY_POINT_MASSES * RSP_BODY_INDEX(l, 0);
         const double *q = &p->q[RSP_LIMB_JOINTS * l], *dq = &p->dq[RSP_LIMB_JOINTS * l],
                      *ddq = &p->ddq[RSP_LIMB_JOINTS * l];
-        int moves = 0;
+        /* A stance limb while the body is still adds positions only, the
+         * same as at the previous grid point while the pose holds. */
+        int still = body_still;
         for (int j = 0; j < RSP_LIMB_JOINTS; j++)
-            moves |= dq[j] != 0.0 || ddq[j] != 0.0;
-        for (int k = 0; k < 3; k++) {
-            if (!moves && k != 1)
-                continue;
-            const double e = sgn[k] * h, e2 = 0.5 * h * h * (k != 1);
-            double qk[RSP_LIMB_JOINTS];
-            for (int j = 0; j < RSP_LIMB_JOINTS; j++)
-                qk[j] = q[j] + e * dq[j] + e2 * ddq[j];
-            limb_masses(m, l, qk, &loc[k][o]);
+            still &= dq[j] == 0.0 && ddq[j] == 0.0;
+        ts_still_limb_t *c = &ts->still[l];
+        if (still && c->valid && !memcmp(c->q, q, sizeof c->q) && !memcmp(c->body, p->body, sizeof c->body)) {
+            A.M += c->M;
+            v3_add(A.p, A.p, c->p);
+            soles[l][0] = c->sole[0];
+            soles[l][1] = c->sole[1];
+            continue;
         }
-        if (!moves) {
-            memcpy(&loc[0][o], &loc[1][o], sizeof(double) * 3 * RSP_LIMB_BODIES * RSP_BODY_POINT_MASSES);
-            memcpy(&loc[2][o], &loc[1][o], sizeof(double) * 3 * RSP_LIMB_BODIES * RSP_BODY_POINT_MASSES);
+        const acc_t before = A;
+        rsp_limb_frames_t fk;
+        rsp_limb_fk(m, (rsp_limb_t)l, q, &fk);
+        double sw[3];
+        m3_vmul(sw, Rz, fk.sole);
+        soles[l][0] = sw[0] + root.t[0];
+        soles[l][1] = sw[1] + root.t[1];
+        motion_t prev = root, cur;
+        for (int k = 0; k < RSP_LIMB_JOINTS; k++) {
+            m3_mul(cur.R, Rz, fk.R[k]);
+            m3_vmul(cur.t, Rz, fk.p[k]);
+            v3_add(cur.t, cur.t, root.t);
+            double d[3];
+            v3_sub(d, cur.t, prev.t);
+            carry(&prev, d, &cur);
+            /* the joint's axis is fixed in the parent: +x for the roll
+             * joints, -y for the pitch joints (limb_fk.c) */
+            double z[3], wz[3];
+            m3_col(z, cur.R, (k & 1) ? 1 : 0);
+            if (k & 1)
+                v3_scale(z, z, -1.0);
+            v3_cross(wz, prev.w, z);
+            for (int i = 0; i < 3; i++) {
+                cur.w[i] += z[i] * dq[k];
+                cur.al[i] += z[i] * ddq[k] + wz[i] * dq[k];
+            }
+            body_add(&A, &mo[RSP_BODY_INDEX(l, k)], &cur, still); /* link 7 holds the wheel */
+            prev = cur;
+        }
+        c->valid = still;
+        if (still) {
+            memcpy(c->q, q, sizeof c->q);
+            memcpy(c->body, p->body, sizeof c->body);
+            c->M = A.M - before.M;
+            v3_sub(c->p, A.p, before.p);
+            c->sole[0] = soles[l][0];
+            c->sole[1] = soles[l][1];
         }
     }
-    for (int k = 0; k < 3; k++) {
-        const double e = body_moves ? sgn[k] * h : 0.0, e2 = body_moves ? 0.5 * h * h * (k != 1) : 0.0;
-        double b[4];
-        for (int j = 0; j < 4; j++)
-            b[j] = p->body[j] + e * p->dbody[j] + e2 * p->ddbody[j];
-        if (!isfinite(b[0] + b[1] + b[2] + b[3]))
-            return RSP_EINVAL;
-        const double cy = cos(b[3]), sy = sin(b[3]);
-        for (int i = 0; i < NPM; i++) {
-            const double *v = loc[k][i];
-            pos[k][i][0] = cy * v[0] - sy * v[1] + b[0];
-            pos[k][i][1] = sy * v[0] + cy * v[1] + b[1];
-            pos[k][i][2] = v[2] + b[2];
-        }
-    }
-    memset(S, 0, sizeof *S);
-    const double i2h = 1.0 / (2.0 * h), ih2 = 1.0 / (h * h);
-    for (int i = 0; i < NPM; i++) {
-        const double *a = pos[0][i], *o = pos[1][i], *b = pos[2][i], mi = m->pm_mass[i / 6][i % 6];
-        double d1[3], d2[3];
-        for (int k = 0; k < 3; k++) {
-            d1[k] = (b[k] - a[k]) * i2h;
-            d2[k] = (b[k] - 2.0 * o[k] + a[k]) * ih2;
-        }
-        S->M += mi;
-        S->Sx += mi * o[0];
-        S->Sy += mi * o[1];
-        S->Aux += mi * (o[0] * d1[2] - o[2] * d1[0]);
-        S->Axx += mi * (o[0] * d2[2] - o[2] * d2[0]);
-        S->Auy += mi * (o[1] * d1[2] - o[2] * d1[1]);
-        S->Axy += mi * (o[1] * d2[2] - o[2] * d2[1]);
-        S->Zu += mi * d1[2];
-        S->Zx += mi * d2[2];
-        S->Fxu += mi * d1[0];
-        S->Fxx += mi * d2[0];
-        S->Fyu += mi * d1[1];
-        S->Fyx += mi * d2[1];
-    }
-    return RSP_OK;
+    S->M = A.M;
+    S->Sx = A.p[0];
+    S->Sy = A.p[1];
+    /* sum m (p_x p'_z - p_z p'_x) = -(sum m p x p')_y, and so on */
+    S->Aux = -A.hv[1];
+    S->Axx = -A.ha[1];
+    S->Auy = A.hv[0];
+    S->Axy = A.ha[0];
+    S->Zu = A.v[2];
+    S->Zx = A.a[2];
+    S->Fxu = A.v[0];
+    S->Fxx = A.a[0];
+    S->Fyu = A.v[1];
+    S->Fyx = A.a[1];
+    return isfinite(S->Aux + S->Axx + S->Auy + S->Axy + S->Zu + S->Zx + S->Fxx + S->Fyx) ? RSP_OK : RSP_EINVAL;
 }
 
 static void add(ts_row_t *out, int *m, double a, double b, double c, int kind)
@@ -297,6 +396,7 @@ int ts_build_rows(rsp_time_scaling_t *ts, const rsp_ts_point_t *pts, int n, cons
     const double rho = m->p.foot_radius - L->zmp_margin;
     ts->pts = pts;
     ts->n_build = n;
+    memset(ts->still, 0, sizeof ts->still);
     ts->A = L->a_max * (1.0 - L->a_margin);
     ts->mu = L->mu * 0.92387953251128674; /* cos(pi / 8) */
     ts->g = m->p.gravity;
@@ -334,20 +434,25 @@ int ts_build_rows(rsp_time_scaling_t *ts, const rsp_ts_point_t *pts, int n, cons
         R->xmax = fmin(fmin(R->xvel, L->sd_max * L->sd_max), TS_X_CAP);
         if (!L->balance)
             continue;
-        if (point_sums(m, p, &R->S))
+        double all[RSP_NUM_LIMBS][2], soles[RSP_NUM_LIMBS][2];
+        if (ts_point_sums(ts, p, &R->S, all))
             return rsp_err_set(err, RSP_EINVAL, "time scaling: the configuration at grid point %d is not valid", i);
-        rsp_config_t c;
-        ts_config(p->body, p->q, &c);
-        double soles[4][2], edges[TS_MAX_EDGES][3];
         /* The feet down on both intervals that meet here. */
         unsigned down = p->stance;
         if (i > 0)
             down &= pts[i - 1].stance;
         if (i + 1 < n)
             down &= pts[i + 1].stance;
-        const int ns = ts_stance_soles(m, &c, down, soles);
+        int ns = 0;
+        for (int l = 0; l < RSP_NUM_LIMBS; l++)
+            if (down & (1u << l)) {
+                soles[ns][0] = all[l][0];
+                soles[ns][1] = all[l][1];
+                ns++;
+            }
         if (ns == 0)
             return rsp_err_set(err, RSP_EUNREACHABLE, "time scaling: no foot on the ground at s = %.6g", p->s);
+        double edges[TS_MAX_EDGES][3];
         const int ne = support_edges((const double(*)[2])soles, ns, rho, edges);
         memcpy(R->edge, edges, sizeof edges[0] * (size_t)ne);
         R->ne = ne;

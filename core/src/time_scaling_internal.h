@@ -38,6 +38,20 @@ typedef struct ts_sums {
     double Fxu, Fxx, Fyu, Fyx;
 } ts_sums_t;
 
+/* A body's point masses as a rigid body in its own frame: mass, first
+ * moment sum m r and second moment J = sum m r r^T. */
+typedef struct ts_moments {
+    double m, c[3], J[9], trJ;
+} ts_moments_t;
+
+/* A limb that holds still (the body still too) at the last grid point that
+ * had it so: its pose and its share of the position sums. */
+typedef struct ts_still_limb {
+    int valid;
+    double q[RSP_LIMB_JOINTS], body[4];
+    double M, p[3], sole[2];
+} ts_still_limb_t;
+
 /* What a grid point's rows are made from; the rows themselves are expanded
  * on use (ts_rows), which keeps a point at about 1 kB. */
 typedef struct ts_point_rows {
@@ -50,7 +64,8 @@ typedef struct ts_point_rows {
 
 struct rsp_time_scaling {
     const rsp_model_t *model;
-    rsp_data_t *data;
+    ts_moments_t moments[RSP_NUM_BODIES]; /* the model's bodies (ts_body_moments) */
+    ts_still_limb_t still[RSP_NUM_LIMBS];  /* point sums' reuse of still limbs */
     int cap, n, free_u;
     const rsp_ts_point_t *pts; /* the grid being solved (the caller's) */
     int n_build;               /* its size */
@@ -64,6 +79,13 @@ struct rsp_time_scaling {
     int *bind;
 };
 
+/* The mass moments of the model's bodies from their point masses (the
+ * wheel's folded into link 7's). */
+void ts_body_moments(const rsp_model_t *model, ts_moments_t mo[RSP_NUM_BODIES]);
+/* A grid point's point-mass sums, exact (the forward recursion of the
+ * frames' s-derivatives), and the four sole centres (x, y in the world).
+ * Returns 0 or RSP_EINVAL for a configuration that gives no finite sums. */
+int ts_point_sums(rsp_time_scaling_t *ts, const rsp_ts_point_t *p, ts_sums_t *S, double soles[RSP_NUM_LIMBS][2]);
 /* The rows of every grid point (time_scaling_constraints.c); sets s and
  * free_u. Returns 0 or RSP_EINVAL / RSP_EUNREACHABLE (named in err). */
 int ts_build_rows(rsp_time_scaling_t *ts, const rsp_ts_point_t *pts, int n, const rsp_ts_limits_t *L,

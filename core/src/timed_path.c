@@ -227,6 +227,22 @@ static void spline_segment(rsp_timed_path_t *p, int a, int b)
     for (int r = n - 2; r >= 0; r--)
         for (int j = 0; j < D; j++)
             M[a + r][j] -= cp[r] * M[a + r + 1][j];
+    /* A coordinate that holds still over part of the segment (a stance leg
+     * while another swings) gets second derivatives there that decay from
+     * the motion by a factor of about 3.7 per sample; below 1e-12 of the
+     * coordinate's largest they are zero, so that the spline holds it
+     * exactly (it moves less than 1e-12 of the segment's bend) and the time
+     * scaling sees a joint or limb that does not move. */
+    double big[D];
+    for (int j = 0; j < D; j++)
+        big[j] = 0.0;
+    for (int k = a; k <= b; k++)
+        for (int j = 0; j < D; j++)
+            big[j] = fmax(big[j], fabs(M[k][j]));
+    for (int k = a; k <= b; k++)
+        for (int j = 0; j < D; j++)
+            if (fabs(M[k][j]) <= 1e-12 * big[j])
+                M[k][j] = 0.0;
 }
 
 /* The spline of interval [lo, lo + 1] at f in [0, 1]: value, first and
