@@ -4,6 +4,7 @@
 #include "rsp/rsp_time_scaling.h"
 #include "rsp/rsp_timed_path.h"
 #include "rsp_test.h"
+#include "support/timed_motion.h"
 
 #include <math.h>
 #include <string.h>
@@ -115,6 +116,8 @@ int main(void)
         CHECK(rsp_timed_path_solve(p, &L, RSP_TS_REST_TO_REST, 1, 0.0, &res, &err) == 0);
         CHECK(rsp_timed_check(model, rsp_timed_path_sampler, p, 0.0, res.duration, 1e-3, &L, &chk, &err) == 0);
         CHECK(!chk.ok && strstr(chk.reason, "clearance") && chk.min_clearance < 0.0);
+        CHECK_NEAR(chk.min_clearance, test_min_clearance(model, rsp_timed_path_sampler, p, 0.0, res.duration, 1e-3),
+                   1e-12);
     }
 
     /* Braking the bang-coast-bang motion in its coast: to rest at s_stop it

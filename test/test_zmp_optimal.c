@@ -211,6 +211,10 @@ int main(void)
         rsp_timed_check_report_t ck;
         CHECK_EQ_INT(rsp_timed_check(m, rsp_timed_path_sampler, tp, 0.0, tr.duration, 1e-3, &L, &ck, &err), 0);
         CHECK(ck.min_zmp_margin > -0.002);
+        /* The check computes the clearance only where the capsules' motion
+         * does not certify it; its least clearance is that of every sample. */
+        const double clr = test_min_clearance(m, rsp_timed_path_sampler, tp, 0.0, tr.duration, 1e-3);
+        CHECK_MSG(fabs(ck.min_clearance - clr) < 1e-12, "%.15g against %.15g", ck.min_clearance, clr);
         rsp_timed_path_destroy(tp);
     }
 

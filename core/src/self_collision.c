@@ -266,22 +266,30 @@ int rsp_limb_collision_free(const rsp_model_t *m, rsp_limb_t limb, const double 
     return self_min(&c, margin) > margin;
 }
 
-int rsp_config_collision_report(const rsp_model_t *m, const double q[RSP_NUM_JOINTS],
-                                rsp_collision_report_t *out)
+int rsp_config_capsules(const rsp_model_t *m, const double q[RSP_NUM_JOINTS], rsp_limb_capsules_t c[RSP_NUM_LIMBS])
 {
-    if (!m || !q || !out)
+    if (!m || !q || !c)
         return RSP_EINVAL;
     for (int j = 0; j < RSP_NUM_JOINTS; j++)
         if (!isfinite(q[j]))
             return RSP_EINVAL;
-    rsp_limb_capsules_t c[RSP_NUM_LIMBS];
-    out->min_limb_body = out->min_intra_limb = out->min_limb_limb = DBL_MAX;
-    out->limb_a = 0;
-    out->limb_b = 1;
     for (int l = 0; l < RSP_NUM_LIMBS; l++) {
         rsp_limb_frames_t f;
         rsp_limb_fk(m, (rsp_limb_t)l, &q[RSP_LIMB_JOINTS * l], &f);
         rsp_limb_capsules(m, &f, &c[l]);
+    }
+    return RSP_OK;
+}
+
+int rsp_capsules_collision_report(const rsp_model_t *m, const rsp_limb_capsules_t c[RSP_NUM_LIMBS],
+                                  rsp_collision_report_t *out)
+{
+    if (!m || !c || !out)
+        return RSP_EINVAL;
+    out->min_limb_body = out->min_intra_limb = out->min_limb_limb = DBL_MAX;
+    out->limb_a = 0;
+    out->limb_b = 1;
+    for (int l = 0; l < RSP_NUM_LIMBS; l++) {
         const double db = rsp_limb_body_distance(m, &c[l]);
         const double ds = rsp_limb_self_distance(&c[l]);
         out->min_limb_body = db < out->min_limb_body ? db : out->min_limb_body;
@@ -297,4 +305,27 @@ int rsp_config_collision_report(const rsp_model_t *m, const double q[RSP_NUM_JOI
             }
         }
     return RSP_OK;
+}
+
+int rsp_config_collision_report(const rsp_model_t *m, const double q[RSP_NUM_JOINTS],
+                                rsp_collision_report_t *out)
+{
+    if (!out)
+        return RSP_EINVAL;
+    rsp_limb_capsules_t c[RSP_NUM_LIMBS];
+    const int rc = rsp_config_capsules(m, q, c);
+    return rc ? rc : rsp_capsules_collision_report(m, c, out);
+}
+
+double rsp_limb_capsules_displacement(const rsp_limb_capsules_t *a, const rsp_limb_capsules_t *b)
+{
+    double d2 = 0.0;
+    for (int i = 0; i < RSP_LIMB_CAPSULES; i++)
+        for (int e = 0; e < 2; e++) {
+            const double *x = e ? a->b[i] : a->a[i], *y = e ? b->b[i] : b->a[i];
+            const double dx = x[0] - y[0], dy = x[1] - y[1], dz = x[2] - y[2];
+            const double v = dx * dx + dy * dy + dz * dz;
+            d2 = v > d2 ? v : d2;
+        }
+    return sqrt(d2);
 }

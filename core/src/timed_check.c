@@ -71,20 +71,76 @@ static int violation(rsp_timed_check_report_t *r, double t, const char *fmt, ...
     return 0;
 }
 
+/* The capsule clearance, computed per item (a limb against the chassis and
+ * itself, a pair of limbs) only where it could be below the required
+ * clearance or below the least so far; elsewhere the displacement of the
+ * item's capsules since it was last computed certifies it
+ * (rsp_limb_capsules_displacement). The verdict and the least clearance
+ * are those of computing every item at every sample. */
+typedef struct clearance {
+    int have;                                   /* the references below are set */
+    rsp_limb_capsules_t now[RSP_NUM_LIMBS];     /* the sample's */
+    rsp_limb_capsules_t limb[RSP_NUM_LIMBS];    /* at the limb's last computation */
+    double limb_value[RSP_NUM_LIMBS];           /* min(chassis, self) there */
+    rsp_limb_capsules_t pair[6][2];             /* at the pair's last computation */
+    double pair_value[6];
+    double last;                                /* the least value computed at this sample */
+} clearance_t;
+
+/* Returns 1 when the sample's clearance is not above `need` (the least value
+ * in c->last), 0 when it is, -1 when it cannot be computed. */
+static int clearance(const rsp_model_t *m, clearance_t *c, const double q[RSP_NUM_JOINTS], double need,
+                     rsp_timed_check_report_t *r)
+{
+    if (rsp_config_capsules(m, q, c->now))
+        return -1;
+    double d[RSP_NUM_LIMBS];
+    for (int l = 0; l < RSP_NUM_LIMBS; l++)
+        d[l] = c->have ? rsp_limb_capsules_displacement(&c->limb[l], &c->now[l]) : INFINITY;
+    c->last = INFINITY;
+    for (int l = 0; l < RSP_NUM_LIMBS; l++) {
+        const double lb = c->limb_value[l] - 2.0 * d[l];
+        if (c->have && lb > need && lb >= r->min_clearance)
+            continue;
+        const double v = fmin(rsp_limb_body_distance(m, &c->now[l]), rsp_limb_self_distance(&c->now[l]));
+        c->limb[l] = c->now[l];
+        c->limb_value[l] = v;
+        c->last = fmin(c->last, v);
+    }
+    for (int i = 0, k = 0; i < RSP_NUM_LIMBS; i++)
+        for (int j = i + 1; j < RSP_NUM_LIMBS; j++, k++) {
+            if (c->have) {
+                const double lb = c->pair_value[k] - rsp_limb_capsules_displacement(&c->pair[k][0], &c->now[i]) -
+                                  rsp_limb_capsules_displacement(&c->pair[k][1], &c->now[j]);
+                if (lb > need && lb >= r->min_clearance)
+                    continue;
+            }
+            const double v = rsp_limb_limb_distance(&c->now[i], &c->now[j]);
+            c->pair[k][0] = c->now[i];
+            c->pair[k][1] = c->now[j];
+            c->pair_value[k] = v;
+            c->last = fmin(c->last, v);
+        }
+    c->have = 1;
+    r->min_clearance = fmin(r->min_clearance, c->last);
+    return c->last > need ? 0 : 1;
+}
+
 /* A rolling window of three samples: configurations, stances, point masses. */
 typedef struct window {
     rsp_config_t c[3];
     unsigned st[3];
     double pos[3][NPM][3];
     double mass[NPM];
+    clearance_t clr;
 } window_t;
 
 static int take(const rsp_model_t *m, rsp_data_t *data, rsp_timed_sampler_fn f, void *ctx, double t, window_t *w,
-                int slot, rsp_err_t *err)
+                int slot, int masses, rsp_err_t *err)
 {
     if (f(ctx, t, &w->c[slot], &w->st[slot]))
         return rsp_err_set(err, RSP_EINVAL, "timed check: the motion cannot be sampled at t = %.4f s", t);
-    if (rsp_model_point_mass_positions(m, data, &w->c[slot], w->pos[slot], w->mass))
+    if (masses && rsp_model_point_mass_positions(m, data, &w->c[slot], w->pos[slot], w->mass))
         return rsp_err_set(err, RSP_EINVAL, "timed check: the configuration at t = %.4f s is not valid", t);
     return RSP_OK;
 }
@@ -103,7 +159,7 @@ int rsp_timed_check(const rsp_model_t *m, rsp_timed_sampler_fn f, void *ctx, dou
     rsp_data_t *data = NULL;
     if ((rc = rsp_data_create(m, &data, err)))
         return rc;
-    window_t *w = malloc(sizeof *w); /* 15 kB: off the stack (planning threads) */
+    window_t *w = calloc(1, sizeof *w); /* 25 kB: off the stack (planning threads) */
     if (!w) {
         rsp_data_destroy(data);
         return rsp_err_set(err, RSP_ENOMEM, "timed check: out of memory");
@@ -118,12 +174,12 @@ int rsp_timed_check(const rsp_model_t *m, rsp_timed_sampler_fn f, void *ctx, dou
     const double he = (t1 - t0) / (double)(K > 0 ? K : 1);
     const double g = m->p.gravity, V = L->v_max, A = L->a_max, ih = 1.0 / he, ih2 = 1.0 / (he * he);
     long busy = 0;
-    rc = take(m, data, f, ctx, t0 - he, w, 0, err);
+    rc = take(m, data, f, ctx, t0 - he, w, 0, L->balance, err);
     if (!rc)
-        rc = take(m, data, f, ctx, t0, w, 1, err);
+        rc = take(m, data, f, ctx, t0, w, 1, L->balance, err);
     for (long k = 0; k <= K && !rc; k++) {
         const double t = t0 + k * he;
-        if ((rc = take(m, data, f, ctx, t + he, w, 2, err)))
+        if ((rc = take(m, data, f, ctx, t + he, w, 2, L->balance, err)))
             break;
         const rsp_config_t *a = &w->c[0], *o = &w->c[1], *b = &w->c[2];
         double vmax = 0.0;
@@ -153,15 +209,11 @@ int rsp_timed_check(const rsp_model_t *m, rsp_timed_sampler_fn f, void *ctx, dou
             if (!rsp_within_limits(m, &o->q[RSP_LIMB_JOINTS * l]))
                 violation(r, t, "%s joint limit exceeded at t = %.4f s", rsp_limb_name((rsp_limb_t)l), t);
         if (!isnan(L->clearance)) {
-            rsp_collision_report_t cr;
-            if (rsp_config_collision_report(m, o->q, &cr)) {
+            const int cl = clearance(m, &w->clr, o->q, L->clearance, r);
+            if (cl < 0)
                 violation(r, t, "capsule clearance not computable at t = %.4f s", t);
-            } else {
-                const double c = fmin(cr.min_limb_limb, fmin(cr.min_limb_body, cr.min_intra_limb));
-                r->min_clearance = fmin(r->min_clearance, c);
-                if (!(c > L->clearance))
-                    violation(r, t, "capsule clearance %.4f m at t = %.4f s", c, t);
-            }
+            else if (cl)
+                violation(r, t, "capsule clearance %.4f m at t = %.4f s", w->clr.last, t);
         }
         if (L->balance) {
             double nx = 0.0, ny = 0.0, fz = 0.0, fx = 0.0, fy = 0.0, M = 0.0;
@@ -210,8 +262,10 @@ int rsp_timed_check(const rsp_model_t *m, rsp_timed_sampler_fn f, void *ctx, dou
         w->c[1] = w->c[2];
         w->st[0] = w->st[1];
         w->st[1] = w->st[2];
-        memcpy(w->pos[0], w->pos[1], sizeof w->pos[0]);
-        memcpy(w->pos[1], w->pos[2], sizeof w->pos[1]);
+        if (L->balance) {
+            memcpy(w->pos[0], w->pos[1], sizeof w->pos[0]);
+            memcpy(w->pos[1], w->pos[2], sizeof w->pos[1]);
+        }
     }
     rsp_data_destroy(data);
     free(w);

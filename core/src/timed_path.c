@@ -536,10 +536,23 @@ int rsp_timed_path_solve_checked(rsp_timed_path_t *p, const rsp_ts_limits_t *lim
     if (!ck || !limits)
         return rsp_err_set(err, RSP_EINVAL, "timed path: NULL argument");
     rsp_ts_limits_t L = *limits; /* solved with; checked against *limits */
+    /* Until the joint speeds and accelerations pass, the check leaves out
+     * the balance and the clearance: the kinematic check costs a fifth of
+     * the whole one, and those rounds only refine the grid. */
+    rsp_ts_limits_t kin = *limits;
+    kin.balance = 0;
+    kin.clearance = NAN;
+    int kinematic = 1;
     int rc = rsp_timed_path_solve(p, &L, bc, grid_step, advance_x, res, err);
     for (int round = 0; !rc; round++) {
-        if ((rc = rsp_timed_check(p->model, rsp_timed_path_sampler, p, 0.0, p->T, 1e-3, limits, ck, err)))
+        if ((rc = rsp_timed_check(p->model, rsp_timed_path_sampler, p, 0.0, p->T, 1e-3, kinematic ? &kin : limits, ck,
+                                  err)))
             return rc;
+        if (kinematic && ck->ok) {
+            kinematic = 0;
+            if ((rc = rsp_timed_check(p->model, rsp_timed_path_sampler, p, 0.0, p->T, 1e-3, limits, ck, err)))
+                return rc;
+        }
         /* The saturation rule times the samples themselves: no midpoints. */
         if (ck->ok || round + 1 >= RSP_TIMED_PATH_ROUNDS || p->ts->free_u)
             return RSP_OK;

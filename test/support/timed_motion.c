@@ -1,6 +1,7 @@
 /* The tests' own 1 ms check of a timed motion (timed_motion.h). */
 #include "support/timed_motion.h"
 
+#include "rsp/rsp_collision.h"
 #include "rsp/rsp_kinematics.h"
 #include "rsp/rsp_true_zmp.h"
 
@@ -91,4 +92,20 @@ void test_check_1ms(const rsp_model_t *m, test_sampler_fn f, void *ctx, double t
         *zmin = fmin(*zmin, ns > 0 ? test_disc_hull_margin(soles, ns, rf, zmp) : -INFINITY);
     }
     rsp_zmp_work_destroy(zw);
+}
+
+double test_min_clearance(const rsp_model_t *m, test_sampler_fn f, void *ctx, double t0, double t1, double h)
+{
+    const long K = (long)ceil((t1 - t0) / h - 1e-9);
+    const double he = (t1 - t0) / (double)(K > 0 ? K : 1);
+    double least = INFINITY;
+    for (long k = 0; k <= K; k++) {
+        rsp_config_t c;
+        unsigned st;
+        rsp_collision_report_t cr;
+        if (f(ctx, t0 + k * he, &c, &st) || rsp_config_collision_report(m, c.q, &cr))
+            return NAN;
+        least = fmin(least, fmin(cr.min_limb_limb, fmin(cr.min_limb_body, cr.min_intra_limb)));
+    }
+    return least;
 }

@@ -20,4 +20,9 @@ typedef int (*test_sampler_fn)(void *ctx, double t, rsp_config_t *config, unsign
 void test_check_1ms(const rsp_model_t *m, test_sampler_fn f, void *ctx, double t0, double t1, double *vpk,
                     double *apk, double *zmin);
 
+/* The least capsule clearance (rsp_config_collision_report at every sample)
+ * over the samples rsp_timed_check takes: [t0, t1] in even steps of at most
+ * h. NAN on a sampler or collision error. */
+double test_min_clearance(const rsp_model_t *m, test_sampler_fn f, void *ctx, double t0, double t1, double h);
+
 #endif

@@ -87,6 +87,21 @@ typedef struct rsp_collision_report {
 int rsp_config_collision_report(const rsp_model_t *m, const double q[RSP_NUM_JOINTS],
                                 rsp_collision_report_t *out);
 
+/* The 28 capsules of q[28] (body frame). RSP_OK, or RSP_EINVAL for NULL
+ * arguments or non-finite q. */
+int rsp_config_capsules(const rsp_model_t *m, const double q[RSP_NUM_JOINTS], rsp_limb_capsules_t c[RSP_NUM_LIMBS]);
+/* The whole-robot report of the capsules (rsp_config_collision_report is
+ * rsp_config_capsules and this). */
+int rsp_capsules_collision_report(const rsp_model_t *m, const rsp_limb_capsules_t c[RSP_NUM_LIMBS],
+                                  rsp_collision_report_t *out);
+/* The largest distance any capsule end of a limb moved between a and b.
+ * Every surface distance (segment to segment, or to the fixed chassis
+ * boxes) is 1-Lipschitz in each segment's ends, so from a to b a limb's
+ * distance to the chassis shrinks by at most this, its self distance by
+ * twice this, and its distance to another limb by this plus the other's:
+ * bounds that certify clearance without computing it. */
+double rsp_limb_capsules_displacement(const rsp_limb_capsules_t *a, const rsp_limb_capsules_t *b);
+
 #ifdef __cplusplus
 }
 #endif
