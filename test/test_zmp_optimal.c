@@ -206,6 +206,15 @@ int main(void)
         check_1ms(m, rsp_timed_path_sampler, tp, tr.duration, &vpk, &apk, &zmin);
         printf("  its true ZMP: %.4f m %s the support\n", fabs(zmin), zmin < 0 ? "outside" : "inside");
         CHECK(zmin < -0.005);
+        {
+            /* the core's check (point-mass sums per body) sees the same ZMP
+             * as the tests' own (rsp_true_zmp point by point) */
+            rsp_timed_check_report_t c0;
+            rsp_ts_limits_t Lb = L;
+            Lb.balance = 1;
+            CHECK_EQ_INT(rsp_timed_check(m, rsp_timed_path_sampler, tp, 0.0, tr.duration, 1e-3, &Lb, &c0, &err), 0);
+            CHECK_MSG(fabs(c0.min_zmp_margin - zmin) < 1e-3, "%.6f against %.6f", c0.min_zmp_margin, zmin);
+        }
         L.balance = 1; /* and with it, the same path holds */
         CHECK_EQ_INT(rsp_timed_path_solve(tp, &L, RSP_TS_REST_TO_REST, 1, 0.0, &tr, &err), 0);
         rsp_timed_check_report_t ck;

@@ -8,6 +8,7 @@
 #include "model_internal.h"
 #include "rsp/rsp_collision.h"
 #include "rsp/rsp_ik.h"
+#include "rsp_math.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -15,7 +16,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define NPM RSP_NUM_POINT_MASSES
 
 static double seg_dist(const double a[2], const double b[2], const double c[2])
 {
@@ -87,13 +87,10 @@ typedef struct clearance {
     double last;                                /* the least value computed at this sample */
 } clearance_t;
 
-/* Returns 1 when the sample's clearance is not above `need` (the least value
- * in c->last), 0 when it is, -1 when it cannot be computed. */
-static int clearance(const rsp_model_t *m, clearance_t *c, const double q[RSP_NUM_JOINTS], double need,
-                     rsp_timed_check_report_t *r)
+/* The sample's capsules in c->now; returns 1 when its clearance is not
+ * above `need` (the least value in c->last), else 0. */
+static int clearance(const rsp_model_t *m, clearance_t *c, double need, rsp_timed_check_report_t *r)
 {
-    if (rsp_config_capsules(m, q, c->now))
-        return -1;
     double d[RSP_NUM_LIMBS];
     for (int l = 0; l < RSP_NUM_LIMBS; l++)
         d[l] = c->have ? rsp_limb_capsules_displacement(&c->limb[l], &c->now[l]) : INFINITY;
@@ -126,23 +123,108 @@ static int clearance(const rsp_model_t *m, clearance_t *c, const double q[RSP_NU
     return c->last > need ? 0 : 1;
 }
 
-/* A rolling window of three samples: configurations, stances, point masses. */
+/* One sample: configuration and stance, and from one forward kinematics
+ * per limb the bodies' world poses (balance), the capsules (clearance) and
+ * the soles. */
+typedef struct sample {
+    rsp_config_t c;
+    unsigned st;
+    double R[RSP_NUM_BODIES][9], t[RSP_NUM_BODIES][3];
+    rsp_limb_capsules_t caps[RSP_NUM_LIMBS];
+    double sole[RSP_NUM_LIMBS][2];
+} sample_t;
+
+/* A rolling window of three samples (slot k of the window is s[(head + k) % 3]). */
 typedef struct window {
-    rsp_config_t c[3];
-    unsigned st[3];
-    double pos[3][NPM][3];
-    double mass[NPM];
+    sample_t s[3];
+    int head;
+    ts_moments_t mo[RSP_NUM_BODIES];
     clearance_t clr;
 } window_t;
 
-static int take(const rsp_model_t *m, rsp_data_t *data, rsp_timed_sampler_fn f, void *ctx, double t, window_t *w,
-                int slot, int masses, rsp_err_t *err)
+static int take(const rsp_model_t *m, rsp_timed_sampler_fn f, void *ctx, double t, const rsp_ts_limits_t *L,
+                sample_t *s, rsp_err_t *err)
 {
-    if (f(ctx, t, &w->c[slot], &w->st[slot]))
+    if (f(ctx, t, &s->c, &s->st))
         return rsp_err_set(err, RSP_EINVAL, "timed check: the motion cannot be sampled at t = %.4f s", t);
-    if (masses && rsp_model_point_mass_positions(m, data, &w->c[slot], w->pos[slot], w->mass))
+    int bad = 0;
+    for (int j = 0; j < RSP_NUM_JOINTS; j++)
+        bad |= !isfinite(s->c.q[j]);
+    for (int j = 0; j < 3; j++)
+        bad |= !isfinite(s->c.base_pos[j]);
+    for (int j = 0; j < 9; j++)
+        bad |= !isfinite(s->c.base_R[j]);
+    if (bad)
         return rsp_err_set(err, RSP_EINVAL, "timed check: the configuration at t = %.4f s is not valid", t);
+    if (!L->balance && isnan(L->clearance))
+        return RSP_OK;
+    const double *BR = s->c.base_R, *Bp = s->c.base_pos;
+    memcpy(s->R[RSP_BODY_CHASSIS], BR, sizeof s->R[0]);
+    v3_copy(s->t[RSP_BODY_CHASSIS], Bp);
+    for (int l = 0; l < RSP_NUM_LIMBS; l++) {
+        rsp_limb_frames_t fr;
+        rsp_limb_fk(m, (rsp_limb_t)l, &s->c.q[RSP_LIMB_JOINTS * l], &fr);
+        if (!isnan(L->clearance))
+            rsp_limb_capsules(m, &fr, &s->caps[l]);
+        double w[3];
+        m3_vmul(w, BR, fr.sole);
+        s->sole[l][0] = w[0] + Bp[0];
+        s->sole[l][1] = w[1] + Bp[1];
+        if (!L->balance)
+            continue;
+        for (int k = 0; k < RSP_LIMB_BODIES; k++) {
+            const int src = k == 7 ? 6 : k, b = RSP_BODY_INDEX(l, k); /* the wheel rides on link 7 */
+            m3_mul(s->R[b], BR, fr.R[src]);
+            m3_vmul(w, BR, fr.p[src]);
+            v3_add(s->t[b], w, Bp);
+        }
+    }
     return RSP_OK;
+}
+
+/* The contact wrench terms of the middle sample by central differences of
+ * the point masses' positions, summed per body from its mass moments: with
+ * p = R r + t and D = p(+h) - 2 p + p(-h) = dR r + dt per point,
+ * sum m D = dR c + m dt and sum m p D^T = R J dR^T + (R c) dt^T + t (dR c)^T
+ * + m t dt^T (dR, dt the second differences of the body's pose). */
+typedef struct wrench {
+    double M, mx, my;      /* sum m, sum m x, sum m y */
+    double D[3];           /* sum m D */
+    double xDz, zDx, yDz, zDy; /* sum m x Dz, ... */
+} wrench_t;
+
+static void wrench(const window_t *w, wrench_t *o)
+{
+    const sample_t *a = &w->s[w->head], *s = &w->s[(w->head + 1) % 3], *b = &w->s[(w->head + 2) % 3];
+    memset(o, 0, sizeof *o);
+    for (int k = 0; k < RSP_NUM_BODIES; k++) {
+        const ts_moments_t *mo = &w->mo[k];
+        if (mo->m == 0.0)
+            continue;
+        const double *R = s->R[k], *t = s->t[k];
+        double dR[9], dt[3], RJ[9], C[3], dRc[3];
+        for (int i = 0; i < 9; i++)
+            dR[i] = b->R[k][i] - 2.0 * R[i] + a->R[k][i];
+        for (int i = 0; i < 3; i++)
+            dt[i] = b->t[k][i] - 2.0 * t[i] + a->t[k][i];
+        m3_mul(RJ, R, mo->J);
+        m3_vmul(C, R, mo->c);
+        m3_vmul(dRc, dR, mo->c);
+        /* entry (i, j) of sum m p D^T */
+#define PD(i, j)                                                                                                    \
+    (RJ[3 * (i)] * dR[3 * (j)] + RJ[3 * (i) + 1] * dR[3 * (j) + 1] + RJ[3 * (i) + 2] * dR[3 * (j) + 2] +            \
+     C[i] * dt[j] + t[i] * dRc[j] + mo->m * t[i] * dt[j])
+        o->xDz += PD(0, 2);
+        o->zDx += PD(2, 0);
+        o->yDz += PD(1, 2);
+        o->zDy += PD(2, 1);
+#undef PD
+        o->M += mo->m;
+        o->mx += C[0] + mo->m * t[0];
+        o->my += C[1] + mo->m * t[1];
+        for (int i = 0; i < 3; i++)
+            o->D[i] += dRc[i] + mo->m * dt[i];
+    }
 }
 
 int rsp_timed_check(const rsp_model_t *m, rsp_timed_sampler_fn f, void *ctx, double t0, double t1, double h,
@@ -156,14 +238,10 @@ int rsp_timed_check(const rsp_model_t *m, rsp_timed_sampler_fn f, void *ctx, dou
         return rc;
     if (!isfinite(t0) || !isfinite(t1) || !(t1 > t0) || !(h >= 1e-4 && h <= 0.1) || (t1 - t0) / h > 1e8)
         return rsp_err_set(err, RSP_EINVAL, "timed check: interval [%g, %g] s or step %g s out of range", t0, t1, h);
-    rsp_data_t *data = NULL;
-    if ((rc = rsp_data_create(m, &data, err)))
-        return rc;
-    window_t *w = calloc(1, sizeof *w); /* 25 kB: off the stack (planning threads) */
-    if (!w) {
-        rsp_data_destroy(data);
+    window_t *w = calloc(1, sizeof *w); /* 60 kB: off the stack (planning threads) */
+    if (!w)
         return rsp_err_set(err, RSP_ENOMEM, "timed check: out of memory");
-    }
+    ts_body_moments(m, w->mo);
     r->ok = 1;
     r->min_zmp_margin = INFINITY;
     r->min_normal = INFINITY;
@@ -174,14 +252,15 @@ int rsp_timed_check(const rsp_model_t *m, rsp_timed_sampler_fn f, void *ctx, dou
     const double he = (t1 - t0) / (double)(K > 0 ? K : 1);
     const double g = m->p.gravity, V = L->v_max, A = L->a_max, ih = 1.0 / he, ih2 = 1.0 / (he * he);
     long busy = 0;
-    rc = take(m, data, f, ctx, t0 - he, w, 0, L->balance, err);
+    rc = take(m, f, ctx, t0 - he, L, &w->s[0], err);
     if (!rc)
-        rc = take(m, data, f, ctx, t0, w, 1, L->balance, err);
+        rc = take(m, f, ctx, t0, L, &w->s[1], err);
     for (long k = 0; k <= K && !rc; k++) {
         const double t = t0 + k * he;
-        if ((rc = take(m, data, f, ctx, t + he, w, 2, L->balance, err)))
+        sample_t *mid = &w->s[(w->head + 1) % 3];
+        if ((rc = take(m, f, ctx, t + he, L, &w->s[(w->head + 2) % 3], err)))
             break;
-        const rsp_config_t *a = &w->c[0], *o = &w->c[1], *b = &w->c[2];
+        const rsp_config_t *a = &w->s[w->head].c, *o = &mid->c, *b = &w->s[(w->head + 2) % 3].c;
         double vmax = 0.0;
         for (int j = 0; j < RSP_NUM_JOINTS; j++) {
             const double v = fabs(b->q[j] - a->q[j]) * 0.5 * ih, acc = fabs(b->q[j] - 2.0 * o->q[j] + a->q[j]) * ih2;
@@ -209,25 +288,15 @@ int rsp_timed_check(const rsp_model_t *m, rsp_timed_sampler_fn f, void *ctx, dou
             if (!rsp_within_limits(m, &o->q[RSP_LIMB_JOINTS * l]))
                 violation(r, t, "%s joint limit exceeded at t = %.4f s", rsp_limb_name((rsp_limb_t)l), t);
         if (!isnan(L->clearance)) {
-            const int cl = clearance(m, &w->clr, o->q, L->clearance, r);
-            if (cl < 0)
-                violation(r, t, "capsule clearance not computable at t = %.4f s", t);
-            else if (cl)
+            memcpy(w->clr.now, mid->caps, sizeof w->clr.now);
+            if (clearance(m, &w->clr, L->clearance, r))
                 violation(r, t, "capsule clearance %.4f m at t = %.4f s", w->clr.last, t);
         }
         if (L->balance) {
-            double nx = 0.0, ny = 0.0, fz = 0.0, fx = 0.0, fy = 0.0, M = 0.0;
-            for (int i = 0; i < NPM; i++) {
-                const double *p0 = w->pos[0][i], *p = w->pos[1][i], *p2 = w->pos[2][i], mi = w->mass[i];
-                const double ax = (p2[0] - 2.0 * p[0] + p0[0]) * ih2, ay = (p2[1] - 2.0 * p[1] + p0[1]) * ih2;
-                const double az = (p2[2] - 2.0 * p[2] + p0[2]) * ih2;
-                nx += mi * (p[0] * (g + az) - p[2] * ax);
-                ny += mi * (p[1] * (g + az) - p[2] * ay);
-                fz += mi * (g + az);
-                fx += mi * ax;
-                fy += mi * ay;
-                M += mi;
-            }
+            wrench_t W;
+            wrench(w, &W);
+            const double M = W.M, fz = M * g + W.D[2] * ih2, fx = W.D[0] * ih2, fy = W.D[1] * ih2;
+            const double nx = g * W.mx + (W.xDz - W.zDx) * ih2, ny = g * W.my + (W.yDz - W.zDy) * ih2;
             r->min_normal = fmin(r->min_normal, fz / (M * g));
             if (!(fz > 0.0)) {
                 violation(r, t, "no normal force (%.1f N) at t = %.4f s: the robot would leave the ground", fz, t);
@@ -240,7 +309,13 @@ int rsp_timed_check(const rsp_model_t *m, rsp_timed_sampler_fn f, void *ctx, dou
                 if (fr > L->mu)
                     violation(r, t, "friction |F_xy| / F_z = %.3f > mu %.3f at t = %.4f s", fr, L->mu, t);
                 double soles[4][2];
-                const int ns = ts_stance_soles(m, o, w->st[1], soles);
+                int ns = 0;
+                for (int l = 0; l < RSP_NUM_LIMBS; l++)
+                    if (mid->st & (1u << l)) {
+                        soles[ns][0] = mid->sole[l][0];
+                        soles[ns][1] = mid->sole[l][1];
+                        ns++;
+                    }
                 if (ns == 0) {
                     violation(r, t, "no foot on the ground at t = %.4f s", t);
                 } else {
@@ -257,17 +332,8 @@ int rsp_timed_check(const rsp_model_t *m, rsp_timed_sampler_fn f, void *ctx, dou
             }
         }
         r->samples++;
-        /* Shift the window. */
-        w->c[0] = w->c[1];
-        w->c[1] = w->c[2];
-        w->st[0] = w->st[1];
-        w->st[1] = w->st[2];
-        if (L->balance) {
-            memcpy(w->pos[0], w->pos[1], sizeof w->pos[0]);
-            memcpy(w->pos[1], w->pos[2], sizeof w->pos[1]);
-        }
+        w->head = (w->head + 1) % 3; /* the oldest slot takes the next sample */
     }
-    rsp_data_destroy(data);
     free(w);
     if (rc)
         return rc;

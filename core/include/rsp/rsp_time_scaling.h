@@ -193,7 +193,7 @@ typedef struct rsp_timed_check_report {
     double limit_use;        /* share of the samples with some joint at >= 0.9 V */
     double min_clearance;    /* capsules, m (INFINITY when not checked) */
     int marks;               /* times of violations (at most one per 10 ms), for refinement */
-    double mark_time[64];
+    double mark_time[256];
 } rsp_timed_check_report_t;
 
 /* Sample the motion every h seconds over [t0, t1] (h in [1e-4, 0.1]) and
