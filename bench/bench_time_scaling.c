@@ -1,7 +1,8 @@
 /* Time-scaling benchmark (`make bench`): the reachability analysis of one
  * crawl cycle and of one steady two-at-a-time cycle (target <= 5 ms each),
- * a whole optimal two-at-a-time plan at 1.62 rad/s (the shape search and the
- * final re-timed, 1 ms-checked plan; target <= 100 ms), and the speeds of
+ * a whole optimal two-at-a-time plan at 1.62 rad/s (its shape from the
+ * shape table, the plan re-timed and 1 ms-checked; target <= 100 ms; and
+ * the same with the shape searched, as one table point costs), and the speeds of
  * both gaits planned at 1.0, 1.62, 2.5, 3.62 and 5 rad/s with the default
  * acceleration limit (the points of Fig. 12 that docs/time_scaling.md
  * quotes; `rsp-figures compare` draws the whole curve). Uses the default
@@ -11,6 +12,7 @@
 #include "rsp/rsp_crawl_planner.h"
 #include "rsp/rsp_ik.h"
 #include "rsp/rsp_zmp_optimal.h"
+#include "rsp/rsp_zmp_shape_table.h"
 #include "support/crawl_paths.h"
 #include "support/gait_table.h"
 
@@ -69,7 +71,10 @@ static void crawl_cycle(const rsp_model_t *m)
     rsp_crawl_plan_destroy(plan);
 }
 
-static void trot(const rsp_model_t *m, const rsp_ik_table_t *T)
+/* The whole optimal plan at 1.62 rad/s: the shape from the shape table
+ * (when tables/default has it) and the plan built and 1 ms-checked, median
+ * of 5; then the search that the table saves (one table point's cost). */
+static void trot(const rsp_model_t *m, const rsp_ik_table_t *T, const rsp_zmp_shape_table_t *shapes)
 {
     rsp_err_t err;
     rsp_zmp_plan_t *search = NULL, *plan = NULL;
@@ -83,20 +88,49 @@ static void trot(const rsp_model_t *m, const rsp_ik_table_t *T)
     rsp_zmp_optimal_params_t o;
     rsp_zmp_optimal_params_default(&o);
     rsp_zmp_optimal_result_t res;
-    const double t0 = bench_now();
+    rsp_zmp_gait_report_t r;
+    double t0 = bench_now();
     if (rsp_zmp_optimal_search(search, &P, &o, &res, &err) || !res.found) {
         fprintf(stderr, "bench_time_scaling: search: %s %s\n", err.message, res.reason);
         goto out;
     }
-    const double t1 = bench_now();
+    const double t_search = bench_now() - t0;
+    if (shapes) {
+        double t[5], gv = 0, ga = 0;
+        for (int i = 0; i < 5; i++) {
+            t0 = bench_now();
+            rsp_zmp_optimal_result_t tr;
+            rsp_zmp_gait_params_t Q = P;
+            if (rsp_zmp_shape_table_lookup(shapes, &Q, &tr, &gv, &ga, &err) || !tr.found) {
+                fprintf(stderr, "bench_time_scaling: shape table: %s\n", err.message);
+                goto out;
+            }
+            rsp_zmp_optimal_apply(&tr, &o, &Q);
+            if (rsp_zmp_plan_build(plan, &Q, &r, &err) || !r.feasible) {
+                fprintf(stderr, "bench_time_scaling: plan: %s %s\n", err.message, r.reason);
+                goto out;
+            }
+            t[i] = bench_now() - t0;
+        }
+        qsort(t, 5, sizeof t[0], bench_cmp_double);
+        printf("%-52s %8.1f ms  (target <= 100 ms: shape of %.3g rad/s, %.3g rad/s^2 from the shape table; "
+               "%.2f ft/min, %.2f s of walking, 1 ms-checked)\n",
+               "optimal two-at-a-time plan at 1.62 rad/s", 1e3 * t[2], gv, ga, r.speed_ftmin,
+               rsp_zmp_plan_duration(plan));
+    } else {
+        printf("(no tables/default/zmp_shapes_family6_h060.rspt: `make tables` builds it; the plan below searches)\n");
+    }
+    t0 = bench_now();
     rsp_zmp_gait_params_t Q = P;
     rsp_zmp_optimal_apply(&res, &o, &Q);
-    rsp_zmp_gait_report_t r;
     if (rsp_zmp_plan_build(plan, &Q, &r, &err) || !r.feasible) {
         fprintf(stderr, "bench_time_scaling: plan: %s %s\n", err.message, r.reason);
         goto out;
     }
-    const double t2 = bench_now();
+    const double t_plan = bench_now() - t0;
+    printf("%-52s %8.1f ms  (search %.1f ms, %d candidates, %.2f ft/min; plan %.1f ms)\n",
+           "  the same, shape searched (one shape-table point)", 1e3 * (t_search + t_plan), 1e3 * t_search, res.evals,
+           r.speed_ftmin, 1e3 * t_plan);
     /* One steady cycle, periodic: the search's evaluation of the best shape. */
     Q.steady_only = 1;
     if (rsp_zmp_plan_build(search, &Q, &r, &err) || !r.feasible) {
@@ -112,9 +146,6 @@ static void trot(const rsp_model_t *m, const rsp_ik_table_t *T)
     const double ts = median_solve(rsp_zmp_plan_path(search), &L, RSP_TS_PERIODIC, r.step_length, &tr, 21);
     printf("%-52s %8.2f ms  (target <= 5 ms; %d grid points, cycle %.3f s)\n",
            "time scaling, one two-at-a-time cycle (periodic)", 1e3 * ts, tr.points, tr.duration);
-    printf("%-52s %8.1f ms  (target <= 100 ms: search %.1f ms, %d candidates; plan %.1f ms, %.2f s of walking)\n",
-           "optimal two-at-a-time plan at 1.62 rad/s", 1e3 * (t2 - t0), 1e3 * (t1 - t0), res.evals, 1e3 * (t2 - t1),
-           rsp_zmp_plan_duration(plan));
 out:
     rsp_zmp_plan_destroy(search);
     rsp_zmp_plan_destroy(plan);
@@ -195,7 +226,11 @@ int main(void)
             return 1;
         T = fx.table;
     }
-    trot(m, T);
+    rsp_zmp_shape_table_t *shapes = NULL;
+    if (!fx.table && rsp_zmp_shape_table_open(m, T, "tables/default/zmp_shapes_family6_h060.rspt", &shapes, &err))
+        shapes = NULL;
+    trot(m, T, shapes);
+    rsp_zmp_shape_table_close(shapes);
     rsp_vi_table_t *vi = NULL;
     if (rsp_vi_table_open(m, "tables/default/vi_family3_h060.value.rspt", "tables/default/vi_family3_h060.policy.rspt",
                           &vi, &err) == 0)

@@ -5,7 +5,9 @@
 #    ik_family1.rspt .. ik_family8.rspt;
 #  - crawl value-iteration tables of the default family 3 (the paper's 8th)
 #    at step heights 6 and 10 cm, v_max 1 rad/s (rsp_vi_table.h):
-#    vi_family3_h060.{value,policy}.rspt, vi_family3_h100.{value,policy}.rspt.
+#    vi_family3_h060.{value,policy}.rspt, vi_family3_h100.{value,policy}.rspt;
+#  - the two-at-a-time gait's shape table on the family-6 IK table at step
+#    height 6 cm (rsp_zmp_shape_table.h): zmp_shapes_family6_h060.rspt.
 # Usage: scripts/make-tables.sh BUILD_DIR OUT_DIR
 set -euo pipefail
 if [ $# -ne 2 ]; then
@@ -58,6 +60,10 @@ for p in "${pids[@]}"; do
     wait "$p" || status=1
 done
 [ $status = 0 ] || { echo "$0: some VI builds failed" >&2; exit 1; }
+t0=$(date +%s.%N)
+"$TOOL" zmp-shapes --ik "$OUT/ik_family6.rspt" --step-height 0.06 --out "$OUT/zmp_shapes_family6_h060.rspt" \
+    --quiet 2>"$LOG/errshapes" || { echo "$0: zmp-shapes failed: $(cat "$LOG/errshapes")" >&2; exit 1; }
+t_shapes=$(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { print b - a }')
 for mm in 060 100; do
     file="$OUT/vi_family3_h$mm.policy.rspt"
     if ! "$TOOL" verify "$file" >"$LOG/verifyvi$mm" 2>&1; then
@@ -82,5 +88,13 @@ for f in 1 2 3 4 5 6 7 8; do
     printf '%s  size %d bytes  valid_frac %s  build %.1f s  verify OK\n' \
         "$file" "$size" "$frac" "$(cat "$LOG/time$f")"
 done
+file="$OUT/zmp_shapes_family6_h060.rspt"
+if "$TOOL" verify "$file" >"$LOG/verifyshapes" 2>&1; then
+    printf '%s  build %.1f s  verify OK\n' "$file" "$t_shapes"
+else
+    echo "$0: verify failed for $file:" >&2
+    cat "$LOG/verifyshapes" >&2
+    status=1
+fi
 printf 'total %.1f s\n' "$(awk -v a="$t_all" -v b="$(date +%s.%N)" 'BEGIN { print b - a }')"
 exit $status

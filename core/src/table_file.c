@@ -124,6 +124,7 @@ static const char *kind_name(uint32_t kind)
     case RSP_TABLE_KIND_IK: return "ik";
     case RSP_TABLE_KIND_VI_VALUE: return "vi-value";
     case RSP_TABLE_KIND_VI_POLICY: return "vi-policy";
+    case RSP_TABLE_KIND_ZMP_SHAPES: return "zmp-shapes";
     default: return "unknown";
     }
 }

@@ -34,7 +34,7 @@ static double now_s(void)
     return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
-static void shape_params(const double x[RSP_ZMP_SHAPES], double dt, double overlap, rsp_zmp_gait_params_t *P)
+void rsp_zmp_optimal_shape(const double x[RSP_ZMP_SHAPES], double dt, double overlap, rsp_zmp_gait_params_t *P)
 {
     const double ts = fmax(dt, dt * round(x[RSP_ZMP_SHAPE_TS] / dt));
     rsp_zmp_timing_default(&P->timing, RSP_ZMP_TIMING_OPTIMAL);
@@ -62,7 +62,7 @@ static int eval(search_t *S, const double xin[RSP_ZMP_SHAPES], double *speed, rs
     double x[RSP_ZMP_SHAPES];
     for (int i = 0; i < RSP_ZMP_SHAPES; i++)
         x[i] = fmin(fmax(xin[i], S->o->lo[i]), S->o->hi[i]);
-    shape_params(x, S->P.preview.dt, S->o->swing_overlap, &S->P);
+    rsp_zmp_optimal_shape(x, S->P.preview.dt, S->o->swing_overlap, &S->P);
     rsp_zmp_gait_report_t r;
     rsp_err_t e;
     rsp_err_clear(&e);

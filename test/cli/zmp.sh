@@ -7,7 +7,8 @@
 # the sqrt rule's step-length sweep says plainly when no step length is
 # feasible at the limit and otherwise picks one within it; the optimal
 # timing (the default) uses at least half the steady cycle at the speed
-# limit at 1.62 rad/s and exports a trajectory within v_max and a_max; bad
+# limit at 1.62 rad/s and exports a trajectory within v_max and a_max, with
+# its shape from the shape table where the table covers the limit; bad
 # input exits 2 (1 for a missing table) with a message.
 # Usage: zmp.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
@@ -129,6 +130,29 @@ PY
     || fail "rsp-zmp --amax inf failed"
 python3 -c "import json,sys; j=json.load(open(sys.argv[1])); assert j['amax']=='inf' and j['step_length']==0.2" \
     "$TMP/oi.json" || fail "--amax inf not reported as \"inf\" or --step-length not kept"
+
+# The shape table: at 1.62 rad/s the shape of its 1.5 rad/s point, built and
+# checked at 1.62; --search ignores it; below its grid the search runs and
+# says why the table was not used; `verify` checks it with its IK table.
+"$PRE" zmp-shapes --ik "$TMP/ik_family6.rspt" --out "$TMP/zmp_shapes_family6_h060.rspt" --vmax 1.5:1.75:0.25 \
+    --amax 20 --quiet || fail "rsp-precompute zmp-shapes failed"
+"$PRE" verify "$TMP/zmp_shapes_family6_h060.rspt" > "$TMP/verify.txt" || fail "verify of the shape table failed"
+grep -q "2 with a feasible shape" "$TMP/verify.txt" || fail "verify summary: $(tail -2 "$TMP/verify.txt")"
+"$ZMP" --vmax 1.62 --tables "$TMP" --json > "$TMP/t.json" || fail "rsp-zmp with the shape table failed"
+"$ZMP" --vmax 1.62 --tables "$TMP" --json --search > "$TMP/s.json" || fail "rsp-zmp --search failed"
+"$ZMP" --vmax 1.62 --amax 15 --tables "$TMP" --json > "$TMP/u.json" || fail "rsp-zmp below the table failed"
+python3 - "$TMP" <<'PY' || fail "shape table use wrong"
+import json, sys
+d = sys.argv[1]
+t, s, u = (json.load(open(f"{d}/{n}.json")) for n in "tsu")
+assert t["search"]["shape_source"] == "table" and t["search"]["table_vmax"] == 1.5, t["search"]
+assert t["search"]["table_amax"] == 20 and t["search"]["evaluations"] == 0, t["search"]
+assert t["feasible"] and t["within_limit"] and t["limit_use"] >= 0.5, (t.get("reason"), t["limit_use"])
+assert s["search"]["shape_source"] == "search" and s["search"]["evaluations"] >= 10, s["search"]
+assert 0.97 * s["speed_mps"] < t["speed_mps"], (t["speed_mps"], s["speed_mps"])
+assert u["search"]["shape_source"] == "search" and "below the grid" in u["search"]["table_not_used"], u["search"]
+PY
+rm "$TMP/zmp_shapes_family6_h060.rspt"
 
 # Bad input.
 expect() { # code args...

@@ -1,7 +1,8 @@
 /* rsp-precompute verify FILE: full validation of a table against the
  * default model (container checks of tables/FORMAT.md plus the layout
  * checks of its kind: rsp_ik_table_open for IK tables, rsp_vi_table_open on
- * the value/policy pair for VI tables), then the header and a summary. */
+ * the value/policy pair for VI tables, rsp_zmp_shape_table_open with the IK
+ * table beside it for shape tables), then the header and a summary. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -12,6 +13,7 @@
 #include "rsp/rsp_ik_table.h"
 #include "rsp/rsp_table_file.h"
 #include "rsp/rsp_vi_table.h"
+#include "rsp/rsp_zmp_shape_table.h"
 
 static const char *PROG = "rsp-precompute verify";
 
@@ -57,13 +59,61 @@ static int verify_vi(const rsp_model_t *model, const char *path, uint32_t kind)
     return 0;
 }
 
+/* A shape table: with the IK table of its family in the same directory. */
+static int verify_shapes(const rsp_model_t *model, const char *path)
+{
+    rsp_err_t err;
+    rsp_err_clear(&err);
+    rsp_table_t *c = NULL;
+    double fam = 0.0;
+    if (rsp_table_open(path, RSP_TABLE_KIND_ZMP_SHAPES, NULL, &c, &err) || rsp_table_param(c, "family", &fam) ||
+        !(fam >= 1 && fam <= 8)) {
+        cli_error(PROG, "INVALID: %s: %s", path, err.message[0] ? err.message : "no family parameter");
+        rsp_table_close(c);
+        return 1;
+    }
+    const char *slash = strrchr(path, '/');
+    char ik_path[4200];
+    snprintf(ik_path, sizeof ik_path, "%.*sik_family%d.rspt", slash ? (int)(slash - path + 1) : 0, path, (int)fam);
+    rsp_ik_table_t *ik = NULL;
+    rsp_zmp_shape_table_t *t = NULL;
+    if (rsp_ik_table_open(model, ik_path, &ik, &err) || rsp_zmp_shape_table_open(model, ik, path, &t, &err)) {
+        cli_error(PROG, "INVALID: %s (shape tables are checked with the IK table beside them, %s)", err.message,
+                  ik_path);
+        rsp_ik_table_close(ik);
+        rsp_table_close(c);
+        return 1;
+    }
+    rsp_table_print_header(c, path, stdout);
+    const rsp_zmp_shape_grid_t *g = rsp_zmp_shape_table_grid(t);
+    int found = 0;
+    for (int a = 0; a < g->amax_count; a++)
+        for (int v = 0; v < g->vmax_count; v++) {
+            rsp_zmp_gait_params_t P;
+            rsp_zmp_gait_params_default(&P);
+            P.legs.step_height = rsp_zmp_shape_table_step_height(t);
+            P.legs.v_max = g->vmax_min + v * g->vmax_step;
+            P.legs.a_max = g->amax_min + a * g->amax_step;
+            rsp_zmp_optimal_result_t r;
+            found += !rsp_zmp_shape_table_lookup(t, &P, &r, NULL, NULL, &err) && r.found;
+        }
+    printf("shape table: family %d, H %.3f m, %d x %d limits, %d with a feasible shape (IK table %s)\n", (int)fam,
+           rsp_zmp_shape_table_step_height(t), g->vmax_count, g->amax_count, found, ik_path);
+    printf("OK %s\n", path);
+    rsp_zmp_shape_table_close(t);
+    rsp_ik_table_close(ik);
+    rsp_table_close(c);
+    return 0;
+}
+
 int cmd_verify(int argc, char **argv)
 {
     if (argc == 2 && (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h"))) {
         printf("usage: rsp-precompute verify FILE\n"
                "  Validates FILE against the default robot model: an IK table (kind 1), or\n"
                "  one of a VI pair PREFIX.value.rspt / PREFIX.policy.rspt (kinds 2, 3; both\n"
-               "  files are checked together):\n"
+               "  files are checked together), or a two-at-a-time shape table (kind 4; with\n"
+               "  the IK table of its family beside it):\n"
                "  exit 0 valid, 1 invalid (message on stderr), 2 bad arguments.\n");
         return 0;
     }
@@ -86,8 +136,10 @@ int cmd_verify(int argc, char **argv)
         }
         const uint32_t kind = rsp_table_header(any)->kind;
         rsp_table_close(any);
-        if (kind == RSP_TABLE_KIND_VI_VALUE || kind == RSP_TABLE_KIND_VI_POLICY) {
-            const int rc = verify_vi(model, path, kind);
+        if (kind == RSP_TABLE_KIND_VI_VALUE || kind == RSP_TABLE_KIND_VI_POLICY ||
+            kind == RSP_TABLE_KIND_ZMP_SHAPES) {
+            const int rc =
+                kind == RSP_TABLE_KIND_ZMP_SHAPES ? verify_shapes(model, path) : verify_vi(model, path, kind);
             rsp_model_destroy(model);
             return rc;
         }

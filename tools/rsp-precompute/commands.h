@@ -8,5 +8,6 @@ int cmd_ik(int argc, char **argv);        /* cmd_ik.c: IK lookup table of one fa
 int cmd_verify(int argc, char **argv);    /* cmd_verify.c: validate + summarise a table */
 int cmd_workspace(int argc, char **argv); /* cmd_workspace.c (workspace analysis) */
 int cmd_vi(int argc, char **argv);        /* cmd_vi.c: value-iteration tables of the crawl */
+int cmd_shapes(int argc, char **argv);    /* cmd_shapes.c: fastest two-at-a-time shapes per limit */
 
 #endif

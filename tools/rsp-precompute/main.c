@@ -4,6 +4,7 @@
  *   rsp-precompute verify FILE
  *   rsp-precompute workspace ...
  *   rsp-precompute vi --family F --step-height H --vmax V --out PREFIX
+ *   rsp-precompute zmp-shapes --ik FILE --out FILE
  * Exit codes: 0 ok, 1 runtime failure, 2 bad arguments. */
 #include <stdio.h>
 #include <string.h>
@@ -18,6 +19,7 @@ static void usage(FILE *o)
                "       rsp-precompute verify FILE\n"
                "       rsp-precompute workspace ...\n"
                "       rsp-precompute vi --family F --step-height H --vmax V --out PREFIX\n"
+               "       rsp-precompute zmp-shapes --ik FILE --out FILE [--vmax ...] [--amax ...]\n"
                "       rsp-precompute SUBCOMMAND --help\n"
                "  Exit status: 0 ok, 1 failure, 2 bad arguments.\n");
 }
@@ -41,7 +43,9 @@ int main(int argc, char **argv)
         return cmd_workspace(argc - 1, argv + 1);
     if (!strcmp(sub, "vi"))
         return cmd_vi(argc - 1, argv + 1);
-    cli_error("rsp-precompute", "unknown subcommand '%s' (expected ik, vi, verify or workspace)", sub);
+    if (!strcmp(sub, "zmp-shapes"))
+        return cmd_shapes(argc - 1, argv + 1);
+    cli_error("rsp-precompute", "unknown subcommand '%s' (expected ik, vi, zmp-shapes, verify or workspace)", sub);
     usage(stderr);
     return CLI_EXIT_USAGE;
 }

@@ -12,6 +12,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+#include <unistd.h>
 #include <time.h>
 
 #include "cli_args.h"
@@ -20,6 +21,7 @@
 #include "rsp/rsp_model.h"
 #include "rsp/rsp_zmp_gait.h"
 #include "rsp/rsp_zmp_optimal.h"
+#include "rsp/rsp_zmp_shape_table.h"
 #include "rsp/rsp_zmp_sweep.h"
 #include "rsp/rsp_zmp_timing.h"
 #include "trajectory_csv.h"
@@ -36,7 +38,7 @@ static void usage(FILE *o)
             "usage: rsp-zmp --vmax V [--amax A|inf] [--step-length L]\n"
             "               [--timing optimal|fixed|foot-speed|sqrt] [--step-height H] [--family F]\n"
             "               [--tables DIR] [--cycles N] [--com-iterations K] [--json]\n"
-            "               [--trajectory-out FILE.csv] [--dt DT]\n"
+            "               [--trajectory-out FILE.csv] [--dt DT] [--search]\n"
             "  Plans the two-at-a-time (trot-walk) gait by ZMP preview control for joint-speed\n"
             "  limit V (rad/s, 0.01..100) with the IK table DIR/ik_familyF.rspt (F default 6,\n"
             "  the paper's 3rd family; DIR default tables/default, made by `make tables`),\n"
@@ -45,7 +47,10 @@ static void usage(FILE *o)
             "  --timing optimal (default): the path's shape (step length, nominal swing,\n"
             "  transfer and lift times) is searched for the fastest cycle re-timed at V and\n"
             "  the joint acceleration limit A (rad/s^2, default 20; inf: none) with the true\n"
-            "  ZMP inside the support; --step-length fixes L. The rules (fixed, foot-speed,\n"
+            "  ZMP inside the support; --step-length fixes L. The shape comes from the table\n"
+            "  DIR/zmp_shapes_familyF_hMMM.rspt (MMM: H in mm; `make tables`) at the grid\n"
+            "  point at or below V and A when it has one, else (or with --search) from the\n"
+            "  search. The rules (fixed, foot-speed,\n"
             "  sqrt: the paper's Fig. 7 timing): --step-length L plans at L; without it the\n"
             "  need (steady-cycle peak joint speed) is swept over L = 0.02, 0.03, .., 0.40 m\n"
             "  and the fastest L whose need is at most V is planned.\n"
@@ -244,9 +249,17 @@ static void human_plan(const rsp_zmp_gait_report_t *r, const char *traj, double 
 }
 
 /* The JSON report of an optimal plan. Returns 0, or -1 on a write error. */
+/* Where the shape came from: the table's grid point, or the search. */
+typedef struct shape_source {
+    int table;
+    double grid_vmax, grid_amax;
+    char why[240]; /* why the search ran, when a table was there */
+} shape_source_t;
+
 static int json_optimal(const rsp_zmp_gait_params_t *P, const rsp_zmp_optimal_params_t *po,
                         const rsp_zmp_optimal_result_t *res, const rsp_zmp_gait_report_t *rp,
-                        const rsp_zmp_plan_t *plan, const char *timing, const char *written, int L_given)
+                        const rsp_zmp_plan_t *plan, const char *timing, const char *written, int L_given,
+                        const shape_source_t *src)
 {
     json_t w;
     json_init(&w, stdout);
@@ -260,6 +273,13 @@ static int json_optimal(const rsp_zmp_gait_params_t *P, const rsp_zmp_optimal_pa
     json_field_int(&w, "cycles", P->cycles);
     json_key(&w, "search");
     json_begin_object(&w);
+    json_field_string(&w, "shape_source", src->table ? "table" : "search");
+    if (src->table) {
+        json_field_number(&w, "table_vmax", src->grid_vmax);
+        json_field_number(&w, "table_amax", src->grid_amax);
+    } else if (src->why[0]) {
+        json_field_string(&w, "table_not_used", src->why);
+    }
     json_field_int(&w, "evaluations", res->evals);
     json_field_int(&w, "feasible_evaluations", res->feasible_evals);
     json_field_number(&w, "seconds", res->seconds);
@@ -299,7 +319,33 @@ static int json_optimal(const rsp_zmp_gait_params_t *P, const rsp_zmp_optimal_pa
 }
 
 /* The OPTIMAL rule: the shape search (L fixed when given), then the plan. */
-static int run_optimal(rsp_zmp_gait_params_t *P, double L, const char *tables, const char *traj, double dt, int json)
+/* The tabulated shape for P, if DIR has the table of P's family and step
+ * height and it covers P's limits; 1 when found (res filled), 0 if not
+ * (src->why says why, when a table was there). */
+static int table_shape(const rsp_model_t *model, const rsp_ik_table_t *T, const char *tables,
+                       const rsp_zmp_gait_params_t *P, rsp_zmp_optimal_result_t *res, shape_source_t *src)
+{
+    char path[4200];
+    const int mm = (int)lround(P->legs.step_height * 1000.0);
+    if (snprintf(path, sizeof path, "%s/zmp_shapes_family%d_h%03d.rspt", tables, P->legs.family, mm) >=
+            (int)sizeof path ||
+        access(path, F_OK) != 0)
+        return 0;
+    rsp_err_t err;
+    rsp_err_clear(&err);
+    rsp_zmp_shape_table_t *st = NULL;
+    int found = 0;
+    if (!rsp_zmp_shape_table_open(model, T, path, &st, &err) &&
+        !rsp_zmp_shape_table_lookup(st, P, res, &src->grid_vmax, &src->grid_amax, &err) && res->found)
+        found = src->table = 1;
+    else
+        snprintf(src->why, sizeof src->why, "%.230s", res->found || err.message[0] ? err.message : res->reason);
+    rsp_zmp_shape_table_close(st);
+    return found;
+}
+
+static int run_optimal(rsp_zmp_gait_params_t *P, double L, const char *tables, const char *traj, double dt, int json,
+                       int force_search)
 {
     char tpath[4200];
     if (snprintf(tpath, sizeof tpath, "%s/ik_family%d.rspt", tables, P->legs.family) >= (int)sizeof tpath) {
@@ -328,10 +374,15 @@ static int run_optimal(rsp_zmp_gait_params_t *P, double L, const char *tables, c
     rsp_zmp_plan_t *search = NULL, *plan = NULL;
     /* A search plan holds o.cycles cycles of the longest nominal timing. */
     const double longest = 2.0 * o.hi[RSP_ZMP_SHAPE_TS] * (1.0 + o.hi[RSP_ZMP_SHAPE_K]);
-    int rc = rsp_zmp_plan_create(model, T, (int)((P->t_start + o.cycles * longest + P->t_stop) / P->preview.dt) + 8,
+    shape_source_t src;
+    memset(&src, 0, sizeof src);
+    int rc = 0;
+    if (force_search || !isnan(L) || !table_shape(model, T, tables, P, &res, &src)) {
+        rc = rsp_zmp_plan_create(model, T, (int)((P->t_start + o.cycles * longest + P->t_stop) / P->preview.dt) + 8,
                                  &search, &err);
-    if (!rc)
-        rc = rsp_zmp_optimal_search(search, P, &o, &res, &err);
+        if (!rc)
+            rc = rsp_zmp_optimal_search(search, P, &o, &res, &err);
+    }
     if (!rc && res.found) {
         rsp_zmp_optimal_apply(&res, &o, P);
         rsp_zmp_phases_t ph;
@@ -363,13 +414,18 @@ static int run_optimal(rsp_zmp_gait_params_t *P, double L, const char *tables, c
     char timing[240];
     rsp_zmp_timing_describe(&P->timing, timing, sizeof timing);
     if (!rc && json) {
-        if (json_optimal(P, &o, &res, &r, plan, timing, written, isnan(L) ? 0 : 1))
+        if (json_optimal(P, &o, &res, &r, plan, timing, written, isnan(L) ? 0 : 1, &src))
             status = 1;
     } else if (!rc) {
         printf("two-at-a-time ZMP gait, optimal timing: family %d, H %.3f m, v_max %.3f rad/s, a_max %.3g rad/s^2, "
                "%d cycles\n",
                P->legs.family, P->legs.step_height, P->legs.v_max, P->legs.a_max, P->cycles);
-        printf("  shape search: %d candidates (%d feasible) in %.2f s\n", res.evals, res.feasible_evals, res.seconds);
+        if (src.table)
+            printf("  shape from the table at %.3g rad/s, %.3g rad/s^2 (tabulated %.2f ft/min)\n", src.grid_vmax,
+                   src.grid_amax, res.speed_mps * 60.0 / 0.3048);
+        else
+            printf("  shape search: %d candidates (%d feasible) in %.2f s%s%s\n", res.evals, res.feasible_evals,
+                   res.seconds, src.why[0] ? "; table not used: " : "", src.why);
         if (res.found) {
             printf("  step length %.3f m; path from %s\n", r.step_length, timing);
             human_plan(&r, written, P->legs.v_max, P->com_iterations);
@@ -391,7 +447,7 @@ int main(int argc, char **argv)
     rsp_zmp_gait_params_t P;
     rsp_zmp_gait_params_default(&P);
     rsp_zmp_timing_rule_t rule = RSP_ZMP_TIMING_OPTIMAL;
-    int family = P.legs.family, cycles = 4, com_iter = 0, json = 0, have_vmax = 0, have_L = 0;
+    int family = P.legs.family, cycles = 4, com_iter = 0, json = 0, have_vmax = 0, have_L = 0, force_search = 0;
     double vmax = 0.0, L = 0.0, H = 0.06, dt = 0.01, amax = RSP_AMAX_DEFAULT;
     const char *tables = "tables/default", *traj = NULL;
     for (int i = 1; i < argc;) {
@@ -446,6 +502,9 @@ int main(int argc, char **argv)
         } else if (cli_is_flag(a, "--json")) {
             json = 1;
             i++;
+        } else if (cli_is_flag(a, "--search")) {
+            force_search = 1;
+            i++;
         } else {
             cli_error(PROG, "unknown argument '%s' (see --help)", a);
             return CLI_EXIT_USAGE;
@@ -468,7 +527,7 @@ int main(int argc, char **argv)
         P.step_length = L;
 
     if (rule == RSP_ZMP_TIMING_OPTIMAL)
-        return run_optimal(&P, have_L ? L : NAN, tables, traj, dt, json);
+        return run_optimal(&P, have_L ? L : NAN, tables, traj, dt, json, force_search);
     /* Samples the plan buffer must hold: the one plan, or every sweep plan
      * (its own cycle counts) and the chosen one. */
     rsp_err_t err;

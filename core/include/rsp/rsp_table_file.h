@@ -31,7 +31,8 @@ extern "C" {
 enum {
     RSP_TABLE_KIND_IK = 1,        /* IK lookup table (rsp_ik_table.h) */
     RSP_TABLE_KIND_VI_VALUE = 2,  /* crawl value-iteration values (rsp_vi_table.h) */
-    RSP_TABLE_KIND_VI_POLICY = 3  /* crawl value-iteration policy (rsp_vi_table.h) */
+    RSP_TABLE_KIND_VI_POLICY = 3, /* crawl value-iteration policy (rsp_vi_table.h) */
+    RSP_TABLE_KIND_ZMP_SHAPES = 4 /* fastest two-at-a-time shapes (rsp_zmp_shape_table.h) */
 };
 
 typedef struct rsp_table_dim {

@@ -68,6 +68,12 @@ int rsp_zmp_optimal_search(rsp_zmp_plan_t *plan, const rsp_zmp_gait_params_t *ba
                            const rsp_zmp_optimal_params_t *params, rsp_zmp_optimal_result_t *result,
                            rsp_err_t *err);
 
+/* The gait parameters of a shape (L, T_s, k, f) as the search builds them:
+ * the OPTIMAL rule with T_s and k T_s rounded to whole preview steps dt, the
+ * lift share f at P's step height, step length L, swing overlap. */
+void rsp_zmp_optimal_shape(const double shape[RSP_ZMP_SHAPES], double dt, double swing_overlap,
+                           rsp_zmp_gait_params_t *P);
+
 /* The gait parameters of a search result: base with the OPTIMAL rule at the
  * result's nominal phases, its step length and overlap (cycles kept). */
 void rsp_zmp_optimal_apply(const rsp_zmp_optimal_result_t *result, const rsp_zmp_optimal_params_t *params,
