@@ -150,19 +150,42 @@ static int plan_crawl(rspd_planner_t *p, const rspd_request_t *r, rspd_slot_t *s
 }
 
 /* The fastest two-at-a-time shape for r's limits, step height and step
- * length: cached, or searched on the scratch plan (warm started from the
- * nearest cached shape, when there is one) and cached. 0 with *res
+ * length: cached; else, for a free step length, from the shape table at
+ * the grid point at or below the limits (rsp_zmp_shape_table.h); else
+ * searched on the scratch plan (warm started from the nearest cached shape,
+ * when there is one). Table and search results are cached. 0 with *res
  * (res->found: a shape exists) and *searched set, or -1 with why. */
 static int trot_shape(rspd_planner_t *p, const rspd_request_t *r, rsp_zmp_optimal_result_t *res, int *searched,
                       char *why, size_t n)
 {
     const rspd_shape_key_t k = {r->vmax, r->amax, r->step_height, r->step_length};
     const rsp_zmp_optimal_result_t *hit = rspd_shape_cache_find(&p->shapes, &k);
-    *searched = !hit;
+    *searched = 0;
     if (hit) {
         *res = *hit;
         return 0;
     }
+    const rsp_zmp_shape_table_t *tab = rspd_tables_shapes(p->tables, RSP_IK_PAPER_3RD_FAMILY, r->step_height);
+    char f[400];
+    if (tab && isnan(r->step_length)) {
+        rsp_zmp_gait_params_t Q;
+        zmp_params(r, RSP_IK_PAPER_3RD_FAMILY, &Q);
+        double gv = NAN, ga = NAN;
+        rsp_err_t e;
+        rsp_err_clear(&e);
+        const int trc = rsp_zmp_shape_table_lookup(tab, &Q, res, &gv, &ga, &e);
+        snprintf(f, sizeof f,
+                 "\"vmax\": %.9g, \"amax\": %.9g, \"step_height\": %.9g, \"used\": %s, \"grid_vmax\": %.9g, "
+                 "\"grid_amax\": %.9g, \"tabulated_speed_mps\": %.9g",
+                 r->vmax, r->amax, r->step_height, !trc && res->found ? "true" : "false", trc ? 0.0 : gv,
+                 trc ? 0.0 : ga, !trc && res->found ? res->speed_mps : 0.0);
+        rspd_status_log(p->status, "shape_table", f);
+        if (!trc && res->found) {
+            rspd_shape_cache_put(&p->shapes, &k, res);
+            return 0;
+        }
+    }
+    *searched = 1;
     const rspd_shape_entry_t *warm = rspd_shape_cache_nearest(&p->shapes, &k);
     char warm_vmax[32] = "null";
     if (warm)
@@ -177,7 +200,6 @@ static int trot_shape(rspd_planner_t *p, const rspd_request_t *r, rsp_zmp_optima
         return -1;
     }
     rspd_shape_cache_put(&p->shapes, &k, res);
-    char f[400];
     snprintf(f, sizeof f,
              "\"vmax\": %.9g, \"amax\": %.9g, \"step_height\": %.9g, \"step_length_given\": %s, \"warm_from_vmax\": "
              "%s, \"evaluations\": %d, \"seconds\": %.4f, \"found\": %s, \"speed_mps\": %.9g, \"shape\": "
@@ -278,7 +300,8 @@ static int plan_trot(rspd_planner_t *p, const rspd_request_t *r, rspd_slot_t *s,
     if (trot_commit(p, r, &rep, P.cycles, s, info, why, n))
         return -1;
     snprintf(note, nn, "planned; two-at-a-time shape %s (%d candidates, %.2f s), plan built in %.2f s, %d stops",
-             searched ? "searched" : "cached", res.evals, searched ? res.seconds : 0.0, rep.plan_seconds, s->n_stop);
+             searched ? "searched" : res.evals ? "cached" : "from the shape table", res.evals,
+             searched ? res.seconds : 0.0, rep.plan_seconds, s->n_stop);
     return 0;
 }
 

@@ -45,6 +45,9 @@ int rspd_tables_load(const rsp_model_t *model, const char *dir, rspd_tables_t *t
                            dir);
     int rc = RSP_OK;
     char path[4096], path2[4096];
+    /* shape tables wait for the IK tables they were built on */
+    char shape_names[RSPD_MAX_SHAPES][64];
+    int shape_fam[RSPD_MAX_SHAPES], shape_mm[RSPD_MAX_SHAPES], n_shape = 0;
     struct dirent *e;
     /* sorted by the directory's order; names decide the role */
     while (!rc && (e = readdir(d)) != NULL) {
@@ -62,6 +65,16 @@ int rspd_tables_load(const rsp_model_t *model, const char *dir, rspd_tables_t *t
                                  f);
             if (!rc)
                 rc = record(t, model, dir, n, RSP_TABLE_KIND_IK, err);
+        } else if (sscanf(n, "zmp_shapes_family%d_h%d.rspt%n", &f, &mm, &len) == 2 && n[len] == 0) {
+            if (n_shape >= RSPD_MAX_SHAPES || strlen(n) >= sizeof shape_names[0]) {
+                rc = rsp_err_set(err, RSP_EINVAL, "%s: more than %d shape tables or a name too long", dir,
+                                 RSPD_MAX_SHAPES);
+                break;
+            }
+            snprintf(shape_names[n_shape], sizeof shape_names[0], "%s", n);
+            shape_fam[n_shape] = f;
+            shape_mm[n_shape] = mm;
+            n_shape++;
         } else if (sscanf(n, "vi_family%d_h%d.value.rspt%n", &f, &mm, &len) == 2 && n[len] == 0) {
             if (t->n_vi >= RSPD_MAX_VI) {
                 rc = rsp_err_set(err, RSP_EINVAL, "%s: more than %d VI tables", dir, RSPD_MAX_VI);
@@ -89,6 +102,24 @@ int rspd_tables_load(const rsp_model_t *model, const char *dir, rspd_tables_t *t
         }
     }
     closedir(d);
+    for (int k = 0; k < n_shape && !rc; k++) {
+        const int f = shape_fam[k];
+        snprintf(path, sizeof path, "%s/%s", dir, shape_names[k]);
+        if (f < 1 || f > 8 || !t->ik[f]) {
+            rc = rsp_err_set(err, RSP_EFORMAT, "%s: no IK table ik_family%d.rspt beside it", path, f);
+            break;
+        }
+        rc = rsp_zmp_shape_table_open(model, t->ik[f], path, &t->shapes[t->n_shapes], err);
+        if (rc)
+            break;
+        t->shapes_family[t->n_shapes] = f;
+        const double H = rsp_zmp_shape_table_step_height(t->shapes[t->n_shapes++]);
+        if (fabs(H * 1000.0 - shape_mm[k]) > 0.5) {
+            rc = rsp_err_set(err, RSP_EFORMAT, "%s holds H %.4f m, not what its name says", path, H);
+            break;
+        }
+        rc = record(t, model, dir, shape_names[k], RSP_TABLE_KIND_ZMP_SHAPES, err);
+    }
     if (!rc && !t->ik[6])
         rc = rsp_err_set(err, RSP_EIO, "%s/ik_family6.rspt is missing (the two-at-a-time gait's IK table; "
                                        "build the tables with `make tables`)", dir);
@@ -106,6 +137,8 @@ void rspd_tables_close(rspd_tables_t *t)
         rsp_ik_table_close(t->ik[f]);
     for (int k = 0; k < t->n_vi; k++)
         rsp_vi_table_close(t->vi[k]);
+    for (int k = 0; k < t->n_shapes; k++)
+        rsp_zmp_shape_table_close(t->shapes[k]);
     memset(t, 0, sizeof *t);
 }
 
@@ -114,5 +147,13 @@ const rsp_vi_table_t *rspd_tables_vi(const rspd_tables_t *t, int family, double 
     for (int k = 0; k < t->n_vi; k++)
         if (t->vi_family[k] == family && fabs(t->vi_step_height[k] - step_height) < 5e-4)
             return t->vi[k];
+    return NULL;
+}
+
+const rsp_zmp_shape_table_t *rspd_tables_shapes(const rspd_tables_t *t, int family, double step_height)
+{
+    for (int k = 0; k < t->n_shapes; k++)
+        if (t->shapes_family[k] == family && fabs(rsp_zmp_shape_table_step_height(t->shapes[k]) - step_height) < 5e-4)
+            return t->shapes[k];
     return NULL;
 }

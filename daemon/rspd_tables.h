@@ -5,15 +5,20 @@
  * the IK table of its family (6 by default), the crawl a VI pair of its
  * family and step height, so start-up refuses a directory without
  * ik_family6.rspt or without any VI pair, and any file that fails its
- * checks, naming the file and the reason: nothing is half-loaded. */
+ * checks, naming the file and the reason: nothing is half-loaded. The
+ * two-at-a-time shape tables zmp_shapes_family{F}_h{mm}.rspt are optional
+ * (without one, requests search their shape) and checked against the IK
+ * table of their family (rsp_zmp_shape_table_open). */
 #ifndef RSPD_TABLES_H
 #define RSPD_TABLES_H
 
 #include "rsp/rsp_ik_table.h"
 #include "rsp/rsp_vi_table.h"
+#include "rsp/rsp_zmp_shape_table.h"
 
 #define RSPD_MAX_VI 16
-#define RSPD_MAX_TABLE_FILES (8 + 2 * RSPD_MAX_VI)
+#define RSPD_MAX_SHAPES 8
+#define RSPD_MAX_TABLE_FILES (8 + 2 * RSPD_MAX_VI + RSPD_MAX_SHAPES)
 
 typedef struct rspd_tables {
     rsp_ik_table_t *ik[9];            /* by family 1..8, NULL if absent */
@@ -21,6 +26,9 @@ typedef struct rspd_tables {
     rsp_vi_table_t *vi[RSPD_MAX_VI];
     int vi_family[RSPD_MAX_VI];
     double vi_step_height[RSPD_MAX_VI];
+    int n_shapes;
+    rsp_zmp_shape_table_t *shapes[RSPD_MAX_SHAPES];
+    int shapes_family[RSPD_MAX_SHAPES];
     int n_files;                      /* for the heartbeat */
     char names[RSPD_MAX_TABLE_FILES][64];
     char hashes[RSPD_MAX_TABLE_FILES][65]; /* payload SHA-256, hex */
@@ -31,5 +39,7 @@ int rspd_tables_load(const rsp_model_t *model, const char *dir, rspd_tables_t *t
 void rspd_tables_close(rspd_tables_t *t);
 /* The VI pair for family and step height (within 0.5 mm), or NULL. */
 const rsp_vi_table_t *rspd_tables_vi(const rspd_tables_t *t, int family, double step_height);
+/* The shape table for family and step height (within 0.5 mm), or NULL. */
+const rsp_zmp_shape_table_t *rspd_tables_shapes(const rspd_tables_t *t, int family, double step_height);
 
 #endif

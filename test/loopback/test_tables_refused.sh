@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Loopback: rspd refuses to start on a missing table directory, a missing
-# IK table, a corrupt table (one flipped payload byte) and a truncated one,
-# naming the file and the reason, exit 1, without ever streaming.
+# IK table, a corrupt table (one flipped payload byte), a truncated one and
+# a corrupt shape table, naming the file and the reason, exit 1, without
+# ever streaming.
 set -euo pipefail
 source "$2/test/loopback/common.sh"
 lb_init "$@"
@@ -27,4 +28,10 @@ grep -qi "checksum" "$LOG/r.err" || lb_fail "a flipped byte is not reported as a
 mkdir "$TMP/t3" && cp "$TABLES"/* "$TMP/t3/"
 truncate -s 1000 "$TMP/t3/vi_family3_h060.policy.rspt"
 expect_refusal "$TMP/t3" "vi_family3_h060.policy.rspt"
+mkdir "$TMP/t4" && cp "$TABLES"/* "$TMP/t4/"
+python3 - "$TMP/t4/zmp_shapes_family6_h060.rspt" << 'PY'
+import sys
+p = sys.argv[1]; b = bytearray(open(p, "rb").read()); b[2048 + 9] ^= 0x5a; open(p, "wb").write(b)
+PY
+expect_refusal "$TMP/t4" "zmp_shapes_family6_h060.rspt"
 echo "PASS: corrupt and missing tables refused"

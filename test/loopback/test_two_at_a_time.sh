@@ -5,7 +5,9 @@
 # measured speed (median cycle) within 2 % of the predicted one, the status
 # carrying the acceleration limit and the limit use. Then an auto request at
 # the same limits picks the two-at-a-time gait from the cached search
-# without searching again, and the fake robot still sees no violation.
+# without searching again, and the fake robot still sees no violation. A
+# request at 1.62 rad/s and the default 20 rad/s^2 takes its shape from the
+# shape table (its 1.5 rad/s point) without a search, and walks as planned.
 set -euo pipefail
 source "$2/test/loopback/common.sh"
 lb_init "$@"
@@ -29,4 +31,16 @@ n=$(grep -c '"event": "shape_search"' "$LOG/requests.jsonl")
 [ "$n" = 1 ] || lb_fail "$n shape searches logged, expected 1 (the repeat is cached)"
 lb_stop_robot
 lb_check_robot 500
+lb_robot
+"$SEND" --gait two-at-a-time --cycles 5 --vmax 1.62 --wait-ready 30 --timeout 200 --json \
+  > "$LOG/table.out" 2> "$LOG/table.err" || lb_fail "rsp-send at 1.62 rad/s exited $?"
+grep -q '"reason": "planned; two-at-a-time shape from the shape table' "$LOG/table.out" \
+  || lb_fail "the shape did not come from the table: $(grep -m1 planned "$LOG/table.out")"
+grep -q '"event": "shape_table".*"used": true, "grid_vmax": 1.5, "grid_amax": 20' "$LOG/requests.jsonl" \
+  || lb_fail "no shape_table event at the 1.5 rad/s grid point"
+n=$(grep -c '"event": "shape_search"' "$LOG/requests.jsonl")
+[ "$n" = 1 ] || lb_fail "$n shape searches logged, expected still 1 (the table answers)"
+lb_check_status "$LOG/table.out" two-at-a-time 20 1.62 4
+lb_stop_robot
+lb_check_robot 3000 0.02
 echo "PASS: two-at-a-time loopback"
