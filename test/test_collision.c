@@ -362,6 +362,47 @@ int main(void)
     }
     CHECK(n_free > 1000 && n_coll > 1000); /* both outcomes exercised */
 
+    /* The clearance tracker over smooth motions from the nominal stance to
+     * random configurations (some colliding): at every sample its verdict
+     * is the exhaustive report's, its least clearance is the exhaustive
+     * least, and it leaves items uncomputed. */
+    {
+        static rsp_clearance_tracker_t tr;
+        long computed = 0, items = 0;
+        int n_bad = 0;
+        for (int motion = 0; motion < 40; motion++) {
+            double q0[28], q1[28];
+            memcpy(q0, cfg.q, sizeof q0);
+            for (int j = 0; j < 28; j++)
+                q1[j] = q0[j] + (2.0 * urand(&s) - 1.0) * 0.8;
+            const double need = 0.01 + 0.02 * (motion % 3);
+            rsp_clearance_tracker_reset(&tr);
+            double least = INFINITY;
+            for (int k = 0; k <= 400; k++) {
+                double q[28];
+                for (int j = 0; j < 28; j++)
+                    q[j] = q0[j] + (q1[j] - q0[j]) * k / 400.0;
+                rsp_collision_report_t ex, got;
+                CHECK_EQ_INT(rsp_config_collision_report(m, q, &ex), 0);
+                CHECK_EQ_INT(rsp_clearance_track(m, &tr, q, need, &got), 0);
+                const double e = rsp_collision_report_min(&ex), g = rsp_collision_report_min(&got);
+                least = fmin(least, e);
+                CHECK_MSG((e > need) == (g > need), "motion %d sample %d: %.6f against %.6f", motion, k, g, e);
+                if (!(e > need)) {
+                    CHECK_NEAR(g, e, 1e-15);
+                    n_bad++;
+                }
+                computed += isfinite(got.min_limb_limb) + isfinite(got.min_limb_body);
+                items += 2;
+            }
+            CHECK_NEAR(tr.least, least, 1e-15);
+        }
+        printf("clearance tracker: %.1f %% of the items computed, %d failing samples seen\n",
+               100.0 * computed / items, n_bad);
+        CHECK(n_bad > 0 && computed < 3 * items / 4);
+        CHECK_EQ_INT(rsp_clearance_track(m, &tr, NULL, 0.01, NULL), RSP_EINVAL);
+    }
+
     rsp_model_destroy(m);
     return rsp_test_finish("test_collision");
 }

@@ -65,6 +65,12 @@ int main(void)
         CHECK(r.reason[0] == '\0');
         CHECK(r.worst_ratio > 0.0 && r.worst_ratio < sp.max_joint_step_ratio);
         CHECK(r.worst_sigma >= 0.05);
+        /* sigma_min certified between computations: worst_sigma is the
+         * least of computing it at every sample */
+        double least = INFINITY;
+        for (int i = 0; i < N; i++)
+            least = fmin(least, rsp_limb_sigma_min(m, (rsp_limb_t)limb, q[i]));
+        CHECK_MSG(r.worst_sigma == least, "limb %d: %.17g against %.17g", limb, r.worst_sigma, least);
     }
     /* NULL params = defaults, NULL family = not checked. */
     interpolate(QA, QB, N, q);

@@ -32,6 +32,7 @@ struct rsp_crawl_plan {
     rsp_timed_path_t *tp;                         /* the cycle as one path, timed */
     int *tpi;                                     /* dense sample -> timed path sample */
     int fr_part_end[3];                           /* dense index ending the FR swing's parts */
+    rsp_clearance_tracker_t clr;                  /* verify's clearance scratch */
 };
 
 /* Grid points of the time scaling: every CRAWL_GRID_STEP-th dense sample
@@ -276,6 +277,7 @@ static int verify(const gait_t *g, rsp_crawl_plan_t *p, rsp_crawl_report_t *r)
     const rsp_model_t *m = g->m;
     r->min_com_margin = INFINITY;
     r->min_clearance = INFINITY;
+    rsp_clearance_tracker_reset(&p->clr);
     for (int k = 0; k < p->n; k++) {
         rsp_config_t cfg;
         memset(&cfg, 0, sizeof cfg);
@@ -291,19 +293,13 @@ static int verify(const gait_t *g, rsp_crawl_plan_t *p, rsp_crawl_report_t *r)
                 return RSP_OK;
             }
         rsp_collision_report_t cr;
-        if (rsp_config_collision_report(m, cfg.q, &cr))
+        if (rsp_clearance_track(m, &p->clr, cfg.q, g->P->swing.coll_margin, &cr))
             return fail(r, "collision check failed at t = %.3f s (non-finite joints)", p->t[k]);
-        const double clr = fmin(cr.min_limb_limb, fmin(cr.min_limb_body, cr.min_intra_limb));
-        r->min_clearance = fmin(r->min_clearance, clr);
-        if (!(clr > g->P->swing.coll_margin)) {
-            r->feasible = 0;
-            if (cr.min_limb_limb <= clr)
-                snprintf(r->reason, sizeof r->reason, "capsule clearance %.4f m between %s and %s at t = %.3f s",
-                         clr, rsp_limb_name((rsp_limb_t)cr.limb_a), rsp_limb_name((rsp_limb_t)cr.limb_b), p->t[k]);
-            else
-                snprintf(r->reason, sizeof r->reason, "capsule clearance %.4f m (%s) at t = %.3f s", clr,
-                         cr.min_limb_body <= clr ? "limb-body" : "within a limb", p->t[k]);
-            return RSP_OK;
+        r->min_clearance = p->clr.least;
+        if (!(rsp_collision_report_min(&cr) > g->P->swing.coll_margin)) {
+            char d[160];
+            rsp_collision_report_describe(&cr, d, sizeof d);
+            return fail(r, "%s at t = %.3f s", d, p->t[k]);
         }
         const int ph = p->phase[k];
         const int swing = (ph & 1) ? (int)SWING_LEG[ph / 2] : -1;

@@ -45,13 +45,18 @@ void rsp_limb_jacobian(const rsp_model_t *model, rsp_limb_t limb, const double q
 {
     rsp_limb_frames_t f;
     rsp_limb_fk(model, limb, q, &f);
-    const double *pt = (point == RSP_POINT_SOLE) ? f.sole : f.j7;
+    rsp_limb_jacobian_frames(&f, point, J);
+}
+
+void rsp_limb_jacobian_frames(const rsp_limb_frames_t *f, int point, double J[6 * RSP_LIMB_JOINTS])
+{
+    const double *pt = (point == RSP_POINT_SOLE) ? f->sole : f->j7;
     for (int k = 0; k < RSP_LIMB_JOINTS; k++) {
         double axis[3], r[3], v[3];
-        m3_col(axis, f.R[k], (k & 1) ? 1 : 0);
+        m3_col(axis, f->R[k], (k & 1) ? 1 : 0);
         if (k & 1)
             v3_scale(axis, axis, -1.0);
-        v3_sub(r, pt, f.p[k]);
+        v3_sub(r, pt, f->p[k]);
         v3_cross(v, axis, r);
         for (int i = 0; i < 3; i++) {
             J[i * RSP_LIMB_JOINTS + k] = v[i];

@@ -329,3 +329,71 @@ double rsp_limb_capsules_displacement(const rsp_limb_capsules_t *a, const rsp_li
         }
     return sqrt(d2);
 }
+
+void rsp_clearance_tracker_reset(rsp_clearance_tracker_t *c)
+{
+    if (!c)
+        return;
+    c->have = 0;
+    c->least = INFINITY;
+}
+
+double rsp_collision_report_min(const rsp_collision_report_t *r)
+{
+    return fmin(r->min_limb_limb, fmin(r->min_limb_body, r->min_intra_limb));
+}
+
+void rsp_collision_report_describe(const rsp_collision_report_t *r, char *buf, size_t n)
+{
+    const double c = rsp_collision_report_min(r);
+    if (r->min_limb_limb <= c)
+        snprintf(buf, n, "capsule clearance %.4f m between %s and %s", c, rsp_limb_name((rsp_limb_t)r->limb_a),
+                 rsp_limb_name((rsp_limb_t)r->limb_b));
+    else
+        snprintf(buf, n, "capsule clearance %.4f m (%s)", c, r->min_limb_body <= c ? "limb-body" : "within a limb");
+}
+
+int rsp_clearance_track(const rsp_model_t *m, rsp_clearance_tracker_t *c, const double *q, double need,
+                        rsp_collision_report_t *out)
+{
+    if (!m || !c || !out)
+        return RSP_EINVAL;
+    if (q && rsp_config_capsules(m, q, c->now))
+        return RSP_EINVAL;
+    out->min_limb_body = out->min_intra_limb = out->min_limb_limb = INFINITY;
+    out->limb_a = 0;
+    out->limb_b = 1;
+    for (int l = 0; l < RSP_NUM_LIMBS; l++) {
+        if (c->have) {
+            const double lb = c->limb_value[l] - 2.0 * rsp_limb_capsules_displacement(&c->limb[l], &c->now[l]);
+            if (lb > need && lb >= c->least)
+                continue;
+        }
+        const double db = rsp_limb_body_distance(m, &c->now[l]), ds = rsp_limb_self_distance(&c->now[l]);
+        out->min_limb_body = fmin(out->min_limb_body, db);
+        out->min_intra_limb = fmin(out->min_intra_limb, ds);
+        c->limb[l] = c->now[l];
+        c->limb_value[l] = fmin(db, ds);
+    }
+    for (int i = 0, k = 0; i < RSP_NUM_LIMBS; i++)
+        for (int j = i + 1; j < RSP_NUM_LIMBS; j++, k++) {
+            if (c->have) {
+                const double lb = c->pair_value[k] - rsp_limb_capsules_displacement(&c->pair[k][0], &c->now[i]) -
+                                  rsp_limb_capsules_displacement(&c->pair[k][1], &c->now[j]);
+                if (lb > need && lb >= c->least)
+                    continue;
+            }
+            const double d = rsp_limb_limb_distance(&c->now[i], &c->now[j]);
+            if (d < out->min_limb_limb) {
+                out->min_limb_limb = d;
+                out->limb_a = i;
+                out->limb_b = j;
+            }
+            c->pair[k][0] = c->now[i];
+            c->pair[k][1] = c->now[j];
+            c->pair_value[k] = d;
+        }
+    c->have = 1;
+    c->least = fmin(c->least, rsp_collision_report_min(out));
+    return RSP_OK;
+}

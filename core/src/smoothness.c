@@ -73,6 +73,8 @@ int rsp_check_joint_path(const rsp_model_t *model, rsp_limb_t limb,
     report->worst_sigma = INFINITY;
 
     rsp_limb_frames_t prev, cur;
+    double Jref[6 * RSP_LIMB_JOINTS] = {0}, sref = 0.0;
+    int have_ref = 0;
     for (int i = 0; i < n; i++) {
         rsp_limb_fk(model, limb, q[i], &cur);
         if (i > 0) {
@@ -99,12 +101,30 @@ int rsp_check_joint_path(const rsp_model_t *model, rsp_limb_t limb,
                 flag(report, i, "joint %d jumps %.3g rad for an EE step of %.3g m (samples %d-%d)",
                      jmax + 1, dq, s, i - 1, i);
         }
-        const double sigma = rsp_limb_sigma_min(model, limb, q[i]);
-        if (sigma < report->worst_sigma)
-            report->worst_sigma = sigma;
-        if (sigma < params->min_sigma)
-            flag(report, i, "sample %d singular: sigma_min %.3g < %.3g", i, sigma,
-                 params->min_sigma);
+        /* sigma_min is computed where it could be below min_sigma or below
+         * the least so far; elsewhere Weyl's inequality |sigma(A) -
+         * sigma(B)| <= ||A - B||_F against the last computed Jacobian
+         * certifies it, so the verdict and worst_sigma are those of
+         * computing it at every sample. */
+        double J[6 * RSP_LIMB_JOINTS], d2 = 0.0;
+        rsp_limb_jacobian_frames(&cur, RSP_POINT_J7, J);
+        for (int r = 0; r < 6; r++)
+            for (int c = 0; c < 6; c++) {
+                const double d = J[r * RSP_LIMB_JOINTS + c] - Jref[r * RSP_LIMB_JOINTS + c];
+                d2 += d * d;
+            }
+        const double lb = have_ref ? sref - sqrt(d2) : -INFINITY;
+        if (!(lb > params->min_sigma && lb >= report->worst_sigma)) {
+            const double sigma = rsp_limb_sigma_min(model, limb, q[i]);
+            if (sigma < report->worst_sigma)
+                report->worst_sigma = sigma;
+            if (sigma < params->min_sigma)
+                flag(report, i, "sample %d singular: sigma_min %.3g < %.3g", i, sigma,
+                     params->min_sigma);
+            memcpy(Jref, J, sizeof Jref);
+            sref = sigma;
+            have_ref = 1;
+        }
         if (family && i > 0 && family[i] != family[i - 1]) {
             report->family_changed = 1;
             flag(report, i, "IK family changes from %d to %d at sample %d", family[i - 1],

@@ -71,58 +71,6 @@ static int violation(rsp_timed_check_report_t *r, double t, const char *fmt, ...
     return 0;
 }
 
-/* The capsule clearance, computed per item (a limb against the chassis and
- * itself, a pair of limbs) only where it could be below the required
- * clearance or below the least so far; elsewhere the displacement of the
- * item's capsules since it was last computed certifies it
- * (rsp_limb_capsules_displacement). The verdict and the least clearance
- * are those of computing every item at every sample. */
-typedef struct clearance {
-    int have;                                   /* the references below are set */
-    rsp_limb_capsules_t now[RSP_NUM_LIMBS];     /* the sample's */
-    rsp_limb_capsules_t limb[RSP_NUM_LIMBS];    /* at the limb's last computation */
-    double limb_value[RSP_NUM_LIMBS];           /* min(chassis, self) there */
-    rsp_limb_capsules_t pair[6][2];             /* at the pair's last computation */
-    double pair_value[6];
-    double last;                                /* the least value computed at this sample */
-} clearance_t;
-
-/* The sample's capsules in c->now; returns 1 when its clearance is not
- * above `need` (the least value in c->last), else 0. */
-static int clearance(const rsp_model_t *m, clearance_t *c, double need, rsp_timed_check_report_t *r)
-{
-    double d[RSP_NUM_LIMBS];
-    for (int l = 0; l < RSP_NUM_LIMBS; l++)
-        d[l] = c->have ? rsp_limb_capsules_displacement(&c->limb[l], &c->now[l]) : INFINITY;
-    c->last = INFINITY;
-    for (int l = 0; l < RSP_NUM_LIMBS; l++) {
-        const double lb = c->limb_value[l] - 2.0 * d[l];
-        if (c->have && lb > need && lb >= r->min_clearance)
-            continue;
-        const double v = fmin(rsp_limb_body_distance(m, &c->now[l]), rsp_limb_self_distance(&c->now[l]));
-        c->limb[l] = c->now[l];
-        c->limb_value[l] = v;
-        c->last = fmin(c->last, v);
-    }
-    for (int i = 0, k = 0; i < RSP_NUM_LIMBS; i++)
-        for (int j = i + 1; j < RSP_NUM_LIMBS; j++, k++) {
-            if (c->have) {
-                const double lb = c->pair_value[k] - rsp_limb_capsules_displacement(&c->pair[k][0], &c->now[i]) -
-                                  rsp_limb_capsules_displacement(&c->pair[k][1], &c->now[j]);
-                if (lb > need && lb >= r->min_clearance)
-                    continue;
-            }
-            const double v = rsp_limb_limb_distance(&c->now[i], &c->now[j]);
-            c->pair[k][0] = c->now[i];
-            c->pair[k][1] = c->now[j];
-            c->pair_value[k] = v;
-            c->last = fmin(c->last, v);
-        }
-    c->have = 1;
-    r->min_clearance = fmin(r->min_clearance, c->last);
-    return c->last > need ? 0 : 1;
-}
-
 /* One sample: configuration and stance, and from one forward kinematics
  * per limb the bodies' world poses (balance), the capsules (clearance) and
  * the soles. */
@@ -139,7 +87,7 @@ typedef struct window {
     sample_t s[3];
     int head;
     ts_moments_t mo[RSP_NUM_BODIES];
-    clearance_t clr;
+    rsp_clearance_tracker_t clr;
 } window_t;
 
 static int take(const rsp_model_t *m, rsp_timed_sampler_fn f, void *ctx, double t, const rsp_ts_limits_t *L,
@@ -242,6 +190,7 @@ int rsp_timed_check(const rsp_model_t *m, rsp_timed_sampler_fn f, void *ctx, dou
     if (!w)
         return rsp_err_set(err, RSP_ENOMEM, "timed check: out of memory");
     ts_body_moments(m, w->mo);
+    rsp_clearance_tracker_reset(&w->clr);
     r->ok = 1;
     r->min_zmp_margin = INFINITY;
     r->min_normal = INFINITY;
@@ -289,8 +238,14 @@ int rsp_timed_check(const rsp_model_t *m, rsp_timed_sampler_fn f, void *ctx, dou
                 violation(r, t, "%s joint limit exceeded at t = %.4f s", rsp_limb_name((rsp_limb_t)l), t);
         if (!isnan(L->clearance)) {
             memcpy(w->clr.now, mid->caps, sizeof w->clr.now);
-            if (clearance(m, &w->clr, L->clearance, r))
-                violation(r, t, "capsule clearance %.4f m at t = %.4f s", w->clr.last, t);
+            rsp_collision_report_t cr;
+            rsp_clearance_track(m, &w->clr, NULL, L->clearance, &cr);
+            r->min_clearance = w->clr.least;
+            if (!(rsp_collision_report_min(&cr) > L->clearance)) {
+                char d[160];
+                rsp_collision_report_describe(&cr, d, sizeof d);
+                violation(r, t, "%s at t = %.4f s", d, t);
+            }
         }
         if (L->balance) {
             wrench_t W;

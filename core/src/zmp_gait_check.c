@@ -60,6 +60,7 @@ int zmp_plan_check(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zmp_ga
         return rsp_err_set(err, RSP_EINVAL, "zmp gait: a plan of %d samples is too short to check", n);
     r->feasible = 1;
     r->min_clearance = r->min_zmp_margin = r->min_zmp_margin_steady = INFINITY;
+    rsp_clearance_tracker_reset(&p->clr);
     for (int k = 0; k < n; k++) {
         rsp_config_t cfg;
         config_at(p, k, &cfg);
@@ -67,17 +68,13 @@ int zmp_plan_check(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zmp_ga
             if (!rsp_within_limits(m, &cfg.q[RSP_LIMB_JOINTS * l]))
                 defect(r, "%s joint limit exceeded at t = %.3f s", rsp_limb_name((rsp_limb_t)l), p->t[k]);
         rsp_collision_report_t cr;
-        if (rsp_config_collision_report(m, cfg.q, &cr))
+        if (rsp_clearance_track(m, &p->clr, cfg.q, P->legs.coll_margin, &cr))
             return rsp_err_set(err, RSP_EINVAL, "zmp gait: non-finite joints at t = %.3f s", p->t[k]);
-        const double clr = fmin(cr.min_limb_limb, fmin(cr.min_limb_body, cr.min_intra_limb));
-        r->min_clearance = fmin(r->min_clearance, clr);
-        if (!(clr > P->legs.coll_margin)) {
-            if (cr.min_limb_limb <= clr)
-                defect(r, "capsule clearance %.4f m between %s and %s at t = %.3f s", clr,
-                       rsp_limb_name((rsp_limb_t)cr.limb_a), rsp_limb_name((rsp_limb_t)cr.limb_b), p->t[k]);
-            else
-                defect(r, "capsule clearance %.4f m (%s) at t = %.3f s", clr,
-                       cr.min_limb_body <= clr ? "limb-body" : "within a limb", p->t[k]);
+        r->min_clearance = p->clr.least;
+        if (!(rsp_collision_report_min(&cr) > P->legs.coll_margin)) {
+            char d[160];
+            rsp_collision_report_describe(&cr, d, sizeof d);
+            defect(r, "%s at t = %.3f s", d, p->t[k]);
         }
     }
     for (int l = 0; l < RSP_NUM_LIMBS; l++) {

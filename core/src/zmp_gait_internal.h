@@ -5,6 +5,7 @@
 
 #include "rsp/rsp_timed_path.h"
 #include "rsp/rsp_true_zmp.h"
+#include "rsp/rsp_collision.h"
 #include "rsp/rsp_zmp_gait.h"
 #include "rsp/rsp_zmp_reference.h"
 
@@ -68,6 +69,7 @@ double zmp_map_invert(const zmp_map_t *map, double c);
 
 /* The plan (zmp_gait.c builds it, zmp_gait_check.c checks it). */
 struct rsp_zmp_plan {
+    rsp_clearance_tracker_t clr;  /* zmp_plan_check's clearance scratch */
     const rsp_model_t *model;
     const rsp_ik_table_t *table;
     int cap, n, feasible;

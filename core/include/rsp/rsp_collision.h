@@ -102,6 +102,38 @@ int rsp_capsules_collision_report(const rsp_model_t *m, const rsp_limb_capsules_
  * bounds that certify clearance without computing it. */
 double rsp_limb_capsules_displacement(const rsp_limb_capsules_t *a, const rsp_limb_capsules_t *b);
 
+/* The clearance of a sampled motion, sample by sample, computed per item (a
+ * limb against the chassis and itself, a pair of limbs) only where it could
+ * be at or below `need` or below the least clearance so far; elsewhere the
+ * displacement of the item's capsules since it was last computed certifies
+ * it (rsp_limb_capsules_displacement). The verdict at every sample and the
+ * least clearance (least) are those of computing everything everywhere.
+ * Scratch of a few kB, reset before each motion. */
+typedef struct rsp_clearance_tracker {
+    int have;                                /* the references below are set */
+    double least;                            /* the least clearance so far, m */
+    rsp_limb_capsules_t now[RSP_NUM_LIMBS];  /* the sample's capsules */
+    rsp_limb_capsules_t limb[RSP_NUM_LIMBS]; /* at each limb's last computation */
+    double limb_value[RSP_NUM_LIMBS];
+    rsp_limb_capsules_t pair[6][2];          /* at each pair's last computation */
+    double pair_value[6];
+} rsp_clearance_tracker_t;
+
+void rsp_clearance_tracker_reset(rsp_clearance_tracker_t *c);
+/* One sample: its capsules from q[28], or, with q NULL, those the caller
+ * put in c->now. *out holds the minima over the items computed at this
+ * sample (INFINITY where none was): every item left out is certified above
+ * need, so the sample's clearance is above need exactly when all of out's
+ * are, and then out describes the failing items. RSP_OK, or RSP_EINVAL for
+ * NULL arguments or non-finite q. */
+int rsp_clearance_track(const rsp_model_t *m, rsp_clearance_tracker_t *c, const double *q, double need,
+                        rsp_collision_report_t *out);
+/* The least of a report's three minima. */
+double rsp_collision_report_min(const rsp_collision_report_t *r);
+/* "capsule clearance X m between FR and RL" or "... (limb-body)" /
+ * "(within a limb)": the report's least item, for messages. */
+void rsp_collision_report_describe(const rsp_collision_report_t *r, char *buf, size_t n);
+
 #ifdef __cplusplus
 }
 #endif

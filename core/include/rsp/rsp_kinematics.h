@@ -44,6 +44,8 @@ void rsp_limb_fk(const rsp_model_t *model, rsp_limb_t limb, const double q[RSP_L
  * point (J7 or sole) in B, rows 3-5 the angular velocity of link 7 in B. */
 void rsp_limb_jacobian(const rsp_model_t *model, rsp_limb_t limb, const double q[RSP_LIMB_JOINTS],
                        int point, double J[6 * RSP_LIMB_JOINTS]);
+/* The same from the limb's FK frames. */
+void rsp_limb_jacobian_frames(const rsp_limb_frames_t *frames, int point, double J[6 * RSP_LIMB_JOINTS]);
 
 /* Link-6 rotation from foot angles and back (convention above). */
 void rsp_link6_rotation(double yaw, double pitch, double roll, double R6[9]);
