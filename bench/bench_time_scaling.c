@@ -65,7 +65,7 @@ static void crawl_cycle(const rsp_model_t *m)
     L.v_max = P.swing.v_max;
     L.a_max = P.swing.a_max;
     rsp_ts_result_t res;
-    const double t = median_solve(rsp_crawl_plan_path(plan), &L, RSP_TS_REST_TO_REST, 0.0, &res, 21);
+    const double t = median_solve(rsp_crawl_plan_path(plan), &L, RSP_TS_REST_TO_REST, 0.0, &res, 61);
     printf("%-52s %8.2f ms  (target <= 5 ms; %d grid points, cycle %.3f s)\n",
            "time scaling, one crawl cycle (VI path L 0.56 m)", 1e3 * t, res.points, res.duration);
     rsp_crawl_plan_destroy(plan);
@@ -143,7 +143,7 @@ static void trot(const rsp_model_t *m, const rsp_ik_table_t *T, const rsp_zmp_sh
     L.a_max = Q.legs.a_max;
     L.zmp_margin = Q.ts_zmp_margin;
     rsp_ts_result_t tr;
-    const double ts = median_solve(rsp_zmp_plan_path(search), &L, RSP_TS_PERIODIC, r.step_length, &tr, 21);
+    const double ts = median_solve(rsp_zmp_plan_path(search), &L, RSP_TS_PERIODIC, r.step_length, &tr, 61);
     printf("%-52s %8.2f ms  (target <= 5 ms; %d grid points, cycle %.3f s)\n",
            "time scaling, one two-at-a-time cycle (periodic)", 1e3 * ts, tr.points, tr.duration);
 out:
