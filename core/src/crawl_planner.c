@@ -109,7 +109,11 @@ static int polish_cycle(rsp_crawl_planner_t *P, const rsp_crawl_params_t *C, con
                         const rsp_polish_params_t *pp, rsp_polish_report_t *pr, rsp_crawl_report_t *cr, rsp_err_t *err)
 {
     const rsp_model_t *m = P->model;
-    int rc = rsp_crawl_plan_build(m, C, path, NULL, P->plan, cr, err);
+    /* The unpolished cycle gives the other legs' poses, which the timing
+     * does not change: no 1 ms check for it. */
+    rsp_crawl_params_t Cu = *C;
+    Cu.timed_check = 0;
+    int rc = rsp_crawl_plan_build(m, &Cu, path, NULL, P->plan, cr, err);
     if (rc)
         return rc;
     rsp_swing_obstacles_t obs;
@@ -194,7 +198,9 @@ int rsp_crawl_planner_run(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const
     rsp_swing_path_t vi_path;
     if ((rc = rsp_vi_table_swing(T, k, rq->v_max, &vi_path, &res->vi_value)))
         return rsp_err_set(err, rc, "crawl planner: table path of L = %.3f m unusable", rsp_vi_table_length(T, k));
-    if ((rc = rsp_crawl_plan_build(m, &C, &vi_path, NULL, P->plan, &rep, err)))
+    /* The VI cycle is the result of RSP_CRAWL_VI (1 ms-checked); the other
+     * methods start from it and check what they end with. */
+    if ((rc = rsp_crawl_plan_build(m, rq->method == RSP_CRAWL_VI ? &C : &Cs, &vi_path, NULL, P->plan, &rep, err)))
         return rc;
     res->speed_vi = rep.feasible ? rep.speed_mps : 0.0;
     const double L = rsp_vi_table_length(T, k);

@@ -74,7 +74,8 @@ typedef struct rsp_crawl_result {
     rsp_crawl_report_t report;    /* the returned cycle */
     rsp_swing_path_t path;        /* its swing path (for polish: the path that was polished) */
     double vi_value;              /* V(start) of the table at v_max, s */
-    double speed_vi;              /* m/s of the table's path as a cycle */
+    double speed_vi;              /* m/s of the table's path as a cycle (1 ms-checked for RSP_CRAWL_VI;
+                                     the other methods time it without the re-check) */
     rsp_gradient_report_t grad_vi, grad_heuristic; /* when run */
     int heuristic_linear_yaw;     /* the heuristic start needed the linear-yaw fallback */
     int polish_from;              /* RSP_CRAWL_GRADIENT_VI, _HEURISTIC or RSP_CRAWL_VI */
