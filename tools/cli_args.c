@@ -65,6 +65,18 @@ int cli_take_string(const char *prog, int argc, char **argv, int *i, const char 
     return 0;
 }
 
+int cli_take_path(const char *prog, int argc, char **argv, int *i, const char **out)
+{
+    const char *flag = argv[*i];
+    if (cli_take_string(prog, argc, argv, i, out) != 0)
+        return -1;
+    if (!(*out)[0]) {
+        cli_error(prog, "%s expects a path", flag);
+        return -1;
+    }
+    return 0;
+}
+
 int cli_take_double(const char *prog, int argc, char **argv, int *i, double *out)
 {
     const char *flag = argv[*i], *v;

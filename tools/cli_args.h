@@ -38,6 +38,8 @@ struct rsp_model *cli_default_model(const char *prog);
  * and return -1. The value is taken as it stands even if it starts with
  * '-', so "--x -0.5" works. */
 int cli_take_string(const char *prog, int argc, char **argv, int *i, const char **out);
+/* cli_take_string, then "PROG: --x expects a path" when it is empty. */
+int cli_take_path(const char *prog, int argc, char **argv, int *i, const char **out);
 int cli_take_double(const char *prog, int argc, char **argv, int *i, double *out);
 int cli_take_int(const char *prog, int argc, char **argv, int *i, int *out);
 /* cli_take_int, then "PROG: --x expects lo..hi, got v" when outside. */

@@ -42,12 +42,8 @@ int cmd_shapes(int argc, char **argv)
             usage(stdout);
             return 0;
         } else if (cli_is_flag(a, "--ik") || cli_is_flag(a, "--out")) {
-            if (cli_take_string(PROG, argc, argv, &i, &v))
+            if (cli_take_path(PROG, argc, argv, &i, &v))
                 return CLI_EXIT_USAGE;
-            if (!v[0]) {
-                cli_error(PROG, "%s expects a file name", a);
-                return CLI_EXIT_USAGE;
-            }
             if (!strcmp(a, "--ik"))
                 ik_path = v;
             else

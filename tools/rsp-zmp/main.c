@@ -486,12 +486,8 @@ int main(int argc, char **argv)
             if (cli_take_int_in(PROG, argc, argv, &i, &com_iter, 0, 10))
                 return CLI_EXIT_USAGE;
         } else if (cli_is_flag(a, "--tables") || cli_is_flag(a, "--trajectory-out")) {
-            if (cli_take_string(PROG, argc, argv, &i, &v))
+            if (cli_take_path(PROG, argc, argv, &i, &v))
                 return CLI_EXIT_USAGE;
-            if (!v[0]) {
-                cli_error(PROG, "%s expects a path", a);
-                return CLI_EXIT_USAGE;
-            }
             if (!strcmp(a, "--tables"))
                 tables = v;
             else
