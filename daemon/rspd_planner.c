@@ -39,6 +39,7 @@ struct rspd_planner {
     atomic_int ready;
     rsp_zmp_plan_t *scratch;          /* shape search candidates */
     rspd_shape_cache_t shapes;        /* searches done, by limits and step */
+    rspd_shape_cache_t crawl_lengths; /* the crawl's step-length scans, by limits, step height and family */
 };
 
 static double now_s(void)
@@ -115,11 +116,33 @@ static int plan_crawl(rspd_planner_t *p, const rspd_request_t *r, rspd_slot_t *s
     rq.a_max = r->amax;
     rq.step_length = r->step_length;
     rq.polish.max_cpu_time = p->budget;
+    /* A free step length: the scan's choice at these limits, if made before
+     * (the same plan results, the scan being deterministic). */
+    const rspd_shape_key_t key = {r->vmax, r->amax, r->step_height, NAN, family};
+    const rsp_zmp_optimal_result_t *known = isnan(r->step_length) ? rspd_shape_cache_find(&p->crawl_lengths, &key)
+                                                                   : NULL;
+    if (known)
+        rq.step_length = known->step_length;
     rsp_crawl_result_t res;
     rsp_err_t err;
     if (rsp_crawl_planner_run(s->crawl_planner, vi, &base, &rq, &res, &err)) {
         snprintf(why, n, "no crawl plan: %.200s", err.message);
         return -1;
+    }
+    if (isnan(r->step_length)) {
+        char f[200];
+        snprintf(f, sizeof f, "\"vmax\": %.9g, \"amax\": %.9g, \"step_height\": %.9g, \"family\": %d, "
+                              "\"step_length\": %.9g, \"cached\": %s",
+                 r->vmax, r->amax, r->step_height, family, res.report.step_length, known ? "true" : "false");
+        rspd_status_log(p->status, "crawl_length", f);
+        if (!known) {
+            rsp_zmp_optimal_result_t chosen;
+            memset(&chosen, 0, sizeof chosen);
+            chosen.found = 1;
+            chosen.step_length = res.report.step_length;
+            chosen.speed_mps = res.report.speed_mps;
+            rspd_shape_cache_put(&p->crawl_lengths, &key, &chosen);
+        }
     }
     const rsp_crawl_report_t *c = &res.report;
     s->gait = RSP_GAIT_REQUEST_T_GAIT_CRAWL;
@@ -158,7 +181,7 @@ static int plan_crawl(rspd_planner_t *p, const rspd_request_t *r, rspd_slot_t *s
 static int trot_shape(rspd_planner_t *p, const rspd_request_t *r, rsp_zmp_optimal_result_t *res, int *searched,
                       char *why, size_t n)
 {
-    const rspd_shape_key_t k = {r->vmax, r->amax, r->step_height, r->step_length};
+    const rspd_shape_key_t k = {r->vmax, r->amax, r->step_height, r->step_length, 0};
     const rsp_zmp_optimal_result_t *hit = rspd_shape_cache_find(&p->shapes, &k);
     *searched = 0;
     if (hit) {
@@ -269,7 +292,7 @@ static int plan_trot(rspd_planner_t *p, const rspd_request_t *r, rspd_slot_t *s,
     }
     rsp_zmp_gait_params_t P;
     zmp_params(r, r->family ? r->family : RSP_IK_PAPER_3RD_FAMILY, &P);
-    const rspd_shape_key_t k = {r->vmax, r->amax, r->step_height, r->step_length};
+    const rspd_shape_key_t k = {r->vmax, r->amax, r->step_height, r->step_length, 0};
     rsp_zmp_optimal_params_t o;
     rspd_shape_search_params(&k, NULL, &o);
     rsp_zmp_optimal_apply(&res, &o, &P);
@@ -427,6 +450,7 @@ int rspd_planner_create(const rsp_model_t *model, const rspd_tables_t *tables, r
     pthread_mutex_init(&p->mu, NULL);
     pthread_cond_init(&p->cv, NULL);
     rspd_shape_cache_init(&p->shapes);
+    rspd_shape_cache_init(&p->crawl_lengths);
     int rc = rsp_zmp_plan_create(model, tables->ik[RSP_IK_PAPER_3RD_FAMILY], SEARCH_CAPACITY, &p->scratch, err);
     for (int i = 0; !rc && i < RSPD_SLOTS; i++) {
         rc = rsp_crawl_planner_create(model, CRAWL_CAPACITY, &slots[i].crawl_planner, err);

@@ -6,6 +6,9 @@
  * candidates (RSPD_SHAPE_WARM_EVALS) than the cold search's scan of L: on
  * our model the warm result is at least as fast as the cold one at every
  * limit tried (0.5..2 rad/s from 1 rad/s; amax 5 from 20 rad/s^2).
+ * The crawl's step-length scan (one cycle built per table length) is
+ * memoized the same way in a second cache: its key has the crawl's family,
+ * its result only the step length chosen (result.step_length).
  * A fixed number of entries, allocated with the planner and replaced least
  * recently used first: nothing is allocated per request. Not thread-safe
  * (the planner thread alone uses it). */
@@ -21,6 +24,7 @@ typedef struct rspd_shape_key {
     double vmax, amax;   /* rad/s, rad/s^2 */
     double step_height;  /* m */
     double step_length;  /* m, NAN: the search chooses */
+    int family;          /* the crawl's IK family (0 for the two-at-a-time gait's shapes) */
 } rspd_shape_key_t;
 
 typedef struct rspd_shape_entry {

@@ -4,7 +4,8 @@
 # snapshots at every phase: rsp-send exits 0, the status carries the limit
 # in force, the limit use and the eight phase times, the fake robot sees no
 # violation and measures the predicted speed within 2 %, snapshots and the
-# request log are written.
+# request log are written. A repeat at the same limits takes the step length
+# the first request's scan chose (logged as cached) and plans the same speed.
 set -euo pipefail
 source "$2/test/loopback/common.sh"
 lb_init "$@"
@@ -21,6 +22,19 @@ n=$(ls "$LOG"/snap_*.png 2> /dev/null | wc -l)
 [ "$n" -ge 8 ] || lb_fail "only $n snapshots"
 head -c 8 "$(ls "$LOG"/snap_*.png | head -1)" | od -An -tx1 | grep -q "89 50 4e 47" || lb_fail "snapshot is not a PNG"
 grep -q '"state": "done"' "$LOG/requests.jsonl" || lb_fail "the request log lacks the done state"
+lb_robot
+"$SEND" --gait crawl --cycles 1 --vmax 1 --wait-ready 30 --timeout 200 --json \
+  > "$LOG/repeat.out" 2> "$LOG/repeat.err" || lb_fail "rsp-send repeat exited $?"
+grep -q '"event": "crawl_length".*"cached": false' "$LOG/requests.jsonl" || lb_fail "no scanned crawl_length event"
+grep -q '"event": "crawl_length".*"cached": true' "$LOG/requests.jsonl" || lb_fail "the repeat did not use the cache"
+python3 - "$LOG/send.out" "$LOG/repeat.out" <<'PY' || lb_fail "the repeat planned another crawl"
+import json, sys
+done = [[json.loads(l) for l in open(p) if '"state": "DONE"' in l][-1] for p in sys.argv[1:]]
+assert done[0]["step_length"] == done[1]["step_length"], (done[0]["step_length"], done[1]["step_length"])
+assert done[0]["speed_mps"] == done[1]["speed_mps"], (done[0]["speed_mps"], done[1]["speed_mps"])
+PY
+lb_stop_robot
+lb_check_robot 500
 kill -TERM "$RSPD_PID"; wait "$RSPD_PID" || lb_fail "rspd exited $? on SIGTERM"
 grep -q '"event": "exit"' "$LOG/requests.jsonl" || lb_fail "no exit record"
 echo "PASS: crawl loopback ($n snapshots)"
