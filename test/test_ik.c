@@ -76,7 +76,7 @@ int main(void)
     CHECK_EQ_INT(fam_mismatch, 0);
     CHECK(numeric_total > 3 * n_poses); /* the reference is not vacuous */
 
-    /* 2. Nominal stance N1 (model doc sec. 4): 6 solutions, one is N1. */
+    /* 2. Nominal stance N1 (docs/model.md sec. 4): 6 solutions, one is N1. */
     {
         rsp_foot_pose_t pose = {{0.60, -0.50, -0.60}, -M_PI / 2, 0.0, 0.0};
         rsp_ik_result_t r;

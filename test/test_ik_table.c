@@ -61,7 +61,7 @@ int main(void)
     rsp_err_t err;
     CHECK(rsp_model_create(&mp, &m, &err) == 0);
 
-    /* The family of the nominal stance N1 (model doc sec. 4). */
+    /* The family of the nominal stance N1 (docs/model.md sec. 4). */
     rsp_config_t cfg;
     rsp_model_nominal_config(m, &cfg);
     const int fam = rsp_ik_family(m, RSP_LIMB_FR, cfg.q);

@@ -134,7 +134,7 @@ int main(void)
     const double vup = rsp_ee_speed_limit(m, RSP_LIMB_FR, qn1, up);
     CHECK_MSG(vup > 0.1 && vup < 1.0, "speed limit up at N1 = %g m/s", vup);
 
-    /* Stretched limb q = 0 (model doc sec. 2): singular. */
+    /* Stretched limb q = 0 (docs/model.md sec. 2): singular. */
     for (int limb = 0; limb < 4; limb++) {
         const double q0[7] = {0};
         CHECK_NEAR(rsp_limb_sigma_min(m, (rsp_limb_t)limb, q0), 0.0, 1e-12);

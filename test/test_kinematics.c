@@ -1,4 +1,4 @@
-/* FK against the model doc's test vectors, Jacobian against finite
+/* FK against docs/model.md's test vectors, Jacobian against finite
  * differences, foot-angle round trip and the mirror rule. */
 #include "rsp/rsp_kinematics.h"
 #include "rsp_test.h"

@@ -1,6 +1,6 @@
 /* Model: point masses reproduce each body's mass, COM and full inertia;
  * whole-body COM from point masses; totals; nominal COM height against the
- * model doc; model hash (stability, sensitivity, pinned value); products of
+ * docs/model.md; model hash (stability, sensitivity, pinned value); products of
  * inertia sign switch; link 6 merge; parameter validation. */
 #include "rsp/rsp_kinematics.h"
 #include "rsp/rsp_model.h"
@@ -117,7 +117,7 @@ static void test_com(const rsp_model_t *m)
             CHECK_NEAR(pc[k] / M, com[k], 1e-12);
     }
 
-    /* Nominal stance COM height. The model doc sec. 4 gives 0.547 m for
+    /* Nominal stance COM height. docs/model.md sec. 4 gives 0.547 m for
      * Chrono with wheels (COM (0.015, 0.004, -0.203) in B, soles at
      * z = -0.75). Its 124.02 kg includes the 2.77 kg sled, which we leave out
      * (121.25 kg); but the sled's listed COM z (-0.21 in B) is within 7 mm of

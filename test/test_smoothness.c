@@ -135,7 +135,7 @@ int main(void)
     CHECK(!r.ok);
     CHECK_EQ_INT(r.first_bad_index, 40);
 
-    /* 3. Stretched limb (model doc sec. 2): sweeping q2 keeps the limb
+    /* 3. Stretched limb (docs/model.md sec. 2): sweeping q2 keeps the limb
      * straight, singular at every sample, while the motion itself is smooth. */
     for (int i = 0; i < N; i++) {
         memset(q[i], 0, sizeof q[i]);

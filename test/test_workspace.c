@@ -99,7 +99,7 @@ static void check_study(const rsp_model_t *m, const rsp_workspace_study_t *s)
           (s->paper_3rd_family == s->ranking[1] && s->paper_8th_family == s->ranking[0]));
     CHECK(s->fam[s->paper_8th_family - 1].swing_speed >= s->fam[s->paper_3rd_family - 1].swing_speed);
 
-    /* The N1 stance (model doc sec. 4) belongs to a family whose workspace
+    /* The N1 stance (docs/model.md sec. 4) belongs to a family whose workspace
      * contains the nominal point. */
     const double qn1[RSP_LIMB_JOINTS] = {0.0569, 1.8833, 0.0060, -1.9106, 0.2068, 0.0279, 0};
     const int fn1 = rsp_ik_family(m, RSP_LIMB_FR, qn1);

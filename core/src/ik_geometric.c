@@ -1,5 +1,5 @@
 /* Geometric IK of the 6-DOF sub-chain, all eight families (Ha & Byl sec.
- * I.B, Fig. 3; model doc sec. 6).
+ * I.B, Fig. 3; docs/model.md sec. 6).
  *
  * The link-6 pose fixes the wrist W = J7 - R6 b and the joint-6 axis y6; the
  * body fixes the shoulder S and the joint-1 axis x_A. The elbow E lies on the

@@ -1,7 +1,7 @@
 /* Arguments of the six joint atan2 for n solutions, VW at a time (included
  * by ik_branch_eval.c once per vector width; JOINTS_KERNEL: function
  * name); the joints of the geometric construction (Ha & Byl sec. I.B,
- * model doc sec. 6; see ik_joint_args_n in ik_branch_eval.h).
+ * docs/model.md sec. 6; see ik_joint_args_n in ik_branch_eval.h).
  *
  * The frames' projections come in closed form, from the 2-D quantities
  * the branch kernel uses (d_A = (d.y_A, d.z_A), e_6 = (e.x6, e.z6), h^2,

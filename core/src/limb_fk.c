@@ -1,4 +1,4 @@
-/* Forward kinematics and geometric Jacobian of one limb (model doc sec. 2):
+/* Forward kinematics and geometric Jacobian of one limb (docs/model.md sec. 2):
  * T(q) = Rx(q1) Ry(-q2) Tr(a) Rx(q3) Ry(-q4) Tr(a) Rx(q5) Ry(-q6) Tr(b) Rx(q7)
  * in the limb base frame A_i, whose origin is the shoulder S_i. */
 #include "rsp/rsp_kinematics.h"

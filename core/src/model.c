@@ -1,5 +1,5 @@
 /* Model construction and validation: limb base frames, the 33 rigid bodies
- * (link 6 with the force/torque adapter and sensor merged rigidly, model doc
+ * (link 6 with the force/torque adapter and sensor merged rigidly, docs/model.md
  * "Decisions"), their point masses and the model hash. */
 #include "model_internal.h"
 #include "rsp_math.h"

@@ -44,7 +44,7 @@ void rsp_model_params_default(rsp_model_params_t *p)
     p->mount_yaw[RSP_LIMB_FL] = M_PI - d15;
     p->mount_yaw[RSP_LIMB_RR] = -d15;
     p->mount_yaw[RSP_LIMB_RL] = -(M_PI - d15);
-    /* Heuristic software limits (model doc sec. 5): roll joints +-pi to avoid
+    /* Heuristic software limits (docs/model.md sec. 5): roll joints +-pi to avoid
      * wrapping, pitch joints +-2.6 rad; capsules do the rest. */
     for (int j = 0; j < RSP_LIMB_JOINTS; j++) {
         const int pitch = (j == 1 || j == 3 || j == 5);

@@ -1,5 +1,5 @@
 // Six equivalent point masses per rigid body (Ha & Byl sec. II.B, eq. (2):
-// 33 bodies x 6 = 198 point masses). Construction of the model doc sec. 3:
+// 33 bodies x 6 = 198 point masses). Construction of docs/model.md sec. 3:
 // diagonalise the centroidal inertia (principal moments I_k, axes e_k) and
 // put m/6 at c +- a_k e_k with a_k^2 = 3 (I_sum - 2 I_k) / (2 m). Each pair
 // adds (m/3) a_k^2 to the two moments about the other axes, which gives

@@ -1,4 +1,4 @@
-/* Capsule self-collision (model doc sec. 2 and 5; see rsp_collision.h for
+/* Capsule self-collision (docs/model.md sec. 2 and 5; see rsp_collision.h for
  * the capsule layout and why close pairs are skipped). Everything is exact
  * closed-form geometry on the stack: rsp_limb_collision_free runs millions
  * of times inside the table builders. */

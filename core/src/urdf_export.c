@@ -1,6 +1,6 @@
 /* URDF export of the model (rsp_model_write_urdf): chassis + 4 limbs x
  * (links 1..7 + wheel) = 33 links, 28 revolute joints and 4 fixed wheel
- * joints. Joint frames follow the chain of model doc sec. 2 exactly, so
+ * joints. Joint frames follow the chain of docs/model.md sec. 2 exactly, so
  * URDF tools (check_urdf, RViz, Pinocchio) see the same FK as rsp_limb_fk. */
 #include "model_internal.h"
 #include "rsp_math.h"

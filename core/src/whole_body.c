@@ -91,7 +91,7 @@ int rsp_model_point_mass_positions(const rsp_model_t *model, rsp_data_t *data,
 void rsp_model_nominal_config(const rsp_model_t *model, rsp_config_t *config)
 {
     (void)model;
-    /* N1 of the model doc sec. 4 (an exact IK solution for J7 = (0.60,
+    /* N1 of docs/model.md sec. 4 (an exact IK solution for J7 = (0.60,
      * -0.50, -0.60), psi = -90 deg, elbow up), mirrored to every limb. */
     static const double q_n1[RSP_LIMB_JOINTS] = {0.0569, 1.8833, 0.0060, -1.9106, 0.2068, 0.0279, 0.0};
     memset(config, 0, sizeof *config);

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# rsp-kin: fk reproduces the model doc's Chrono driving-pose vector (sec. 2),
+# rsp-kin: fk reproduces docs/model.md's Chrono driving-pose vector (sec. 2),
 # `ik` of `fk`'s output contains the original joints (same angle convention,
 # every limb through the mirror rule, angles compared modulo 2 pi), and every
 # bad-argument case exits 2 with a one-line message on stderr.
@@ -42,7 +42,7 @@ FR_QS=(
 n=0
 for qfr in "${FR_QS[@]}"; do
   for limb in FR FL RR RL; do
-    # Mirror rule (model doc sec. 1): FL and RR negate the joints, RL keeps them.
+    # Mirror rule (docs/model.md sec. 1): FL and RR negate the joints, RL keeps them.
     case $limb in FL|RR) s=-1 ;; *) s=1 ;; esac
     read -r -a Q < <(python3 -c 'import sys; s = float(sys.argv[1]); print(" ".join(repr(s * float(v)) for v in sys.argv[2:]))' "$s" $qfr)
     "$TOOL" fk --limb "$limb" "${Q[@]}" > "$TMP/fk.json" || fail "fk --limb $limb ${Q[*]} failed"

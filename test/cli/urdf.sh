@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # rsp-model: the URDF parses with check_urdf (liburdfdom-tools), has 33 links
-# and 32 joints (28 revolute + 4 fixed), its chain reproduces the model doc's
+# and 32 joints (28 revolute + 4 fixed), its chain reproduces docs/model.md's
 # FK test vectors (so joint origins, rpy and axes are right), `info --json`
 # is valid JSON with the expected total mass, and usage errors exit 2.
 # Usage: urdf.sh BUILD_DIR SOURCE_DIR
@@ -25,8 +25,8 @@ fixed=$(grep -c 'type="fixed"' "$TMP/tmp.urdf")
 [ "$fixed" -eq 4 ] || fail "expected 4 fixed joints, got $fixed"
 
 # Independent FK through the URDF's own joint tree (pure Python, no numpy):
-# the model doc sec. 2 vectors, mirrored to every limb by the sec. 1 rule.
-python3 - "$TMP/tmp.urdf" <<'PY' || fail "URDF FK does not match the model doc"
+# docs/model.md sec. 2 vectors, mirrored to every limb by the sec. 1 rule.
+python3 - "$TMP/tmp.urdf" <<'PY' || fail "URDF FK does not match docs/model.md"
 import math, sys
 import xml.etree.ElementTree as ET
 

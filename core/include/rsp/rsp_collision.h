@@ -1,9 +1,9 @@
-/* Capsule self-collision for RoboSimian (model doc sec. 2 chain, sec. 5:
+/* Capsule self-collision for RoboSimian (docs/model.md sec. 2 chain, sec. 5:
  * "a capsule self-collision check (tube radius 0.055 m)" on top of the
  * heuristic joint limits).
  *
  * Each limb is 7 capsules in chain order, built from the FK link frames
- * (rsp_limb_frames_t). The roll links 2, 4, 6 are L-shaped (model doc sec. 2):
+ * (rsp_limb_frames_t). The roll links 2, 4, 6 are L-shaped (docs/model.md sec. 2):
  * first |offset.y| along the proximal pitch axis, then offset.x along the
  * distal roll axis, so link k (frame R[k-1], origin p[k-1], k = 2, 4, 6) has a
  * corner C_k = p[k-1] + R[k-1] (0, off_y, 0), with off = link_a (links 2, 4)

@@ -1,5 +1,5 @@
 /* Inverse kinematics of a RoboSimian limb, all eight solution families.
- * Ha & Byl sec. I.B and Fig. 3; geometric construction of the model doc
+ * Ha & Byl sec. I.B and Fig. 3; geometric construction of docs/model.md
  * sec. 6 (elbow E on the circle where the spheres |E-S| = |E-W| = r meet, a
  * 1-D root search for the orthogonality of the blue and red links at E).
  *
@@ -11,7 +11,7 @@
  * heading on the ground (foot_yaw = yaw, i.e. q7 = 0, when not given).
  *
  * Family numbering: the three binary geometric choices of the construction
- * (model doc sec. 6), evaluated on the FR-equivalent joints:
+ * (docs/model.md sec. 6), evaluated on the FR-equivalent joints:
  *   shoulder bit s: which of the two shoulder solutions, i.e. the sign of
  *       y2 along perp(d_A) (d_A = E - S projected on the y_A-z_A plane);
  *       the pair merges where sin(q2) = 0;

@@ -4,7 +4,7 @@
  *
  * Foot pose convention (yaw zero documented here, the paper's is unknown):
  * the foot frame G of link 6 has x = -y6 (the heading of the green L's arm,
- * model doc sec. 4), z = -x6 (up along the foot axis, away from the sole) and
+ * docs/model.md sec. 4), z = -x6 (up along the foot axis, away from the sole) and
  * y = z cross x. (yaw, pitch, roll) are the Z-Y-X Euler angles of G in B:
  * G = Rz(yaw) Ry(pitch) Rx(roll). So yaw = 0 points the L's arm along +x_B;
  * at the nominal FR stance yaw = -pi/2 (arm pointing outward, -y_B); pitch
@@ -56,7 +56,7 @@ void rsp_link6_angles(const double R6[9], double *yaw, double *pitch, double *ro
 void rsp_limb_fk_pose(const rsp_model_t *model, rsp_limb_t limb, const double q[RSP_LIMB_JOINTS],
                       rsp_foot_pose_t *pose, double *foot_yaw);
 
-/* Mirror rule (model doc sec. 1): FL mirrors FR across the x-z plane with
+/* Mirror rule (docs/model.md sec. 1): FL mirrors FR across the x-z plane with
  * q -> -q; RR mirrors across the y-z plane with q -> -q; RL is FR turned by pi
  * about z with q unchanged. Maps FR joints to `limb`'s (an involution). */
 void rsp_mirror_joints(rsp_limb_t limb, const double q_in[RSP_LIMB_JOINTS],

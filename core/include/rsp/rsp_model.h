@@ -1,7 +1,7 @@
 /* The RoboSimian robot model: geometry, joint limits, masses (33 rigid
  * bodies), equivalent point masses (198), whole-body COM, model hash, URDF.
  *
- * Source: docs/model.md, "the model doc" below (Project Chrono RoboSimian data), and
+ * Source: docs/model.md (Project Chrono RoboSimian data), and
  * Ha & Byl sec. I.B / II.B (33 bodies x 6 point masses, eq. (2)).
  *
  * Model/Data split (as in Pinocchio): rsp_model_t is immutable after
@@ -10,7 +10,7 @@
  *
  * Frames: body frame B is x forward, y left, z up, origin at the centre of the
  * chassis collision boxes. Joint angles follow the URDF right-hand convention
- * with q = 0 the fully stretched limb (model doc sec. 2). All units SI. */
+ * with q = 0 the fully stretched limb (docs/model.md sec. 2). All units SI. */
 #ifndef RSP_MODEL_H
 #define RSP_MODEL_H
 
@@ -49,7 +49,7 @@ typedef struct rsp_mass_spec {
 } rsp_mass_spec_t;
 
 /* Every number the model is built from; rsp_model_params_default() gives the
- * binding defaults of the model doc. Edit a copy and pass it to create. */
+ * binding defaults of docs/model.md. Edit a copy and pass it to create. */
 typedef struct rsp_model_params {
     /* Chain: T(q) = Rx(q1) Ry(-q2) Tr(a) Rx(q3) Ry(-q4) Tr(a) Rx(q5) Ry(-q6) Tr(b) Rx(q7) */
     double link_a[3];          /* (0.2865, -0.117, 0) */
@@ -69,7 +69,7 @@ typedef struct rsp_model_params {
     /* The wheel's listed moments are about its own axes with z = spin axis,
      * which is y7; x stays x7. */
     /* 1: listed products are CAD integrals P_xy = int x y dm, so the inertia
-     * tensor entry is -P_xy (the model doc's reading, default). 0: listed
+     * tensor entry is -P_xy (docs/model.md's reading, default). 0: listed
      * products are tensor entries as they stand. */
     int products_are_integrals;
     double gravity;            /* 9.81 */
@@ -111,7 +111,7 @@ const char *rsp_model_body_name(const rsp_model_t *model, int body); /* "FR_link
 double rsp_model_total_mass(const rsp_model_t *model);
 
 /* The six equivalent point masses of a body, in its own frame: they
- * reproduce its mass, COM and full inertia tensor exactly (model doc sec. 3). */
+ * reproduce its mass, COM and full inertia tensor exactly (docs/model.md sec. 3). */
 int rsp_model_point_masses(const rsp_model_t *model, int body, double mass[6], double pos[6][3]);
 
 /* Whole-robot configuration: body pose in the world and the 28 joints
@@ -122,7 +122,7 @@ typedef struct rsp_config {
     double q[RSP_NUM_JOINTS];
 } rsp_config_t;
 
-/* Nominal stance N1 (model doc sec. 4): feet J7 at (+-0.60, +-0.50, -0.60),
+/* Nominal stance N1 (docs/model.md sec. 4): feet J7 at (+-0.60, +-0.50, -0.60),
  * elbow up, psi = -90 deg for FR, mirrored for the others; base at origin. */
 void rsp_model_nominal_config(const rsp_model_t *model, rsp_config_t *config);
 

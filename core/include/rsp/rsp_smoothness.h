@@ -4,7 +4,7 @@
  * family or intentionally pass through a singularity, and even when
  * remaining in a particular family, it is possible for discrete jumps in
  * joint angles, so testing of IK trajectories for smoothness is always a
- * necessity"; model doc sec. 6 (singular cases).
+ * necessity"; docs/model.md sec. 6 (singular cases).
  *
  * Three defects are flagged:
  *  - a jump: between samples i-1 and i the joints move too far, either for

@@ -4,7 +4,7 @@
  * provided us with the largest continuous workspace for a near-vertical end
  * effector to contact the ground while avoiding self-collisions"; sec.
  * II.C / III.B: the Jacobian analysis that fixed y = -0.5, z = -0.6. The
- * model doc decides that the paper's 3rd and 8th are our two families with
+ * docs/model.md decides that the paper's 3rd and 8th are our two families with
  * the largest such workspace; this study measures which they are.
  * Method, rules and measured results: docs/workspace.md.
  *
