@@ -44,6 +44,8 @@ add_library(SuiteSparse::CHOLMOD INTERFACE IMPORTED)
 target_include_directories(SuiteSparse::CHOLMOD INTERFACE ${CHOLMOD_INCLUDE_DIR})
 target_link_libraries(SuiteSparse::CHOLMOD INTERFACE ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
 
+include(GNUInstallDirs)
+set(RSP_INSTALL_TABLES_DIR ${CMAKE_INSTALL_DATADIR}/rsp/tables)
 enable_testing()
 
 add_subdirectory(lcmtypes)
@@ -52,3 +54,36 @@ add_subdirectory(daemon)
 add_subdirectory(tools)
 add_subdirectory(test)
 add_subdirectory(bench)
+
+# --- installation (`cmake --install`, and the .deb of `cpack -G DEB`) ---------
+# The tools and rspd in bin/, the C headers and rsp_core (static and shared),
+# the LCM types (C, Python, the .lcm files), an exported CMake package
+# (find_package(rsp)), rsp.pc, the docs, the table format, the daemon's
+# systemd unit and example config. Tables are generated (`make tables`) and
+# go to share/rsp/tables, where installed tools look for them.
+include(CMakePackageConfigHelpers)
+install(DIRECTORY core/include/rsp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS rsp_core rsp_core_shared rsp_lcmtypes EXPORT rspTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT rspTargets NAMESPACE rsp:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rsp)
+configure_package_config_file(core/package/rspConfig.cmake.in ${PROJECT_BINARY_DIR}/rspConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rsp
+                              PATH_VARS RSP_INSTALL_TABLES_DIR)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/rspConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/rspConfig.cmake ${PROJECT_BINARY_DIR}/rspConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rsp)
+configure_file(core/package/rsp.pc.in ${PROJECT_BINARY_DIR}/rsp.pc @ONLY)
+install(FILES ${PROJECT_BINARY_DIR}/rsp.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+install(FILES README.md tables/FORMAT.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY DESTINATION ${RSP_INSTALL_TABLES_DIR})
+
+set(CPACK_PACKAGE_NAME rsp)
+set(CPACK_PACKAGE_CONTACT "rsp maintainers <rsp@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "RoboSimian fast-walking planner: rspd, tools and the rsp_core library")
+set(CPACK_DEBIAN_PACKAGE_DEPENDS
+    "liblcm1, coinor-libipopt1v5, libcholmod3, libosmesa6, libglu1-mesa, libpng16-16, gnuplot-nox")
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_GENERATOR DEB)
+include(CPack)

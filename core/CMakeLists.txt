@@ -2,13 +2,33 @@
 # sources are C11, or C++17 where Eigen/Ipopt are used (no C++ type in the API).
 file(GLOB RSP_CORE_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/src/*.c ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-add_library(rsp_core STATIC ${RSP_CORE_SOURCES})
-target_include_directories(rsp_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+# One set of position-independent objects makes both the static library
+# (what rsp's own programs link) and the shared one (installed next to it).
+add_library(rsp_core_objects OBJECT ${RSP_CORE_SOURCES})
+set_target_properties(rsp_core_objects PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(rsp_core_objects PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(rsp_core PUBLIC Eigen3::Eigen PkgConfig::IPOPT SuiteSparse::CHOLMOD m)
+target_link_libraries(rsp_core_objects PUBLIC Eigen3::Eigen PkgConfig::IPOPT SuiteSparse::CHOLMOD)
 if(RSP_FUZZ)
-  target_compile_options(rsp_core PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
+  target_compile_options(rsp_core_objects PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
 endif()
+foreach(kind STATIC SHARED)
+  if(kind STREQUAL "STATIC")
+    set(t rsp_core)
+  else()
+    set(t rsp_core_shared)
+  endif()
+  add_library(${t} ${kind} $<TARGET_OBJECTS:rsp_core_objects>)
+  target_include_directories(${t} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  # Eigen is used inside the library only; the C API needs none of it.
+  target_link_libraries(${t} PRIVATE $<BUILD_INTERFACE:Eigen3::Eigen>
+                        PUBLIC $<BUILD_INTERFACE:PkgConfig::IPOPT> $<BUILD_INTERFACE:SuiteSparse::CHOLMOD>
+                        $<INSTALL_INTERFACE:rsp::deps> m)
+  set_target_properties(${t} PROPERTIES OUTPUT_NAME rsp_core VERSION ${PROJECT_VERSION}
+                        SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR} EXPORT_NAME ${t})
+endforeach()
+set_target_properties(rsp_core_shared PROPERTIES EXPORT_NAME rsp_core_shared)
 # The IK branch kernel: sqrt must vectorise (no errno) and results must not
 # depend on the instruction set its target clone runs on (no contraction).
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/ik_branch_eval.c PROPERTIES

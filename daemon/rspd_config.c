@@ -13,7 +13,8 @@ static void usage(void)
 {
     printf("usage: rspd [--config FILE] [--lcm-url URL] [--tables DIR] [--rate HZ] [--log-dir DIR]\n"
            "            [--watchdog-ms MS] [--polish-budget SEC] [--snapshot-size WxH] [--status-hz HZ] [--amax A]\n"
-           "  The onboard gait planner: loads and checks the tables in DIR (default tables/default), takes\n"
+           "  The onboard gait planner: loads and checks the tables in DIR (default $RSP_TABLES, else the\n"
+           "  build tree's tables/default or the installed share/rsp/tables), takes\n"
            "  gait requests on RSP_GAIT_REQUEST, streams joint setpoints on RSP_JOINT_SETPOINT at HZ (default\n"
            "  500), reports on RSP_PLAN_STATUS and RSP_HEARTBEAT, watches RSP_ROBOT_STATE (default timeout\n"
            "  500 ms), logs requests and outcomes as JSON lines and snapshots as PNG into the log dir\n"
@@ -142,7 +143,7 @@ static int read_file(rspd_config_t *c, const char *path)
 int rspd_config_parse(rspd_config_t *c, int argc, char **argv)
 {
     memset(c, 0, sizeof *c);
-    snprintf(c->tables, sizeof c->tables, "tables/default");
+    cli_tables_dir(NULL, c->tables, sizeof c->tables);
     snprintf(c->log_dir, sizeof c->log_dir, "rspd-log");
     c->rate = 500.0;
     c->watchdog_ms = 500;

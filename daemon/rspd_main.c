@@ -2,6 +2,7 @@
  * Threads: this one (LCM: requests, robot states, statuses, heartbeats),
  * the planner (rspd_planner.c), the setpoint loop (rspd_exec.c, the
  * real-time path) and the snapshot renderer (rspd_snapshots.c). */
+#include "cli_args.h"
 #include "rspd_config.h"
 #include "rspd_exec.h"
 #include "rspd_planner.h"
@@ -194,6 +195,8 @@ static int make_dir(const char *dir)
 
 int main(int argc, char **argv)
 {
+    if (cli_version("rspd", argc, argv))
+        return 0;
     static daemon_ctx_t d; /* large (plan slots' metadata); zeroed */
     const int prc = rspd_config_parse(&d.cfg, argc, argv);
     if (prc)

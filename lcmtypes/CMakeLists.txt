@@ -18,7 +18,21 @@ add_custom_command(OUTPUT ${GEN_SOURCES} ${GEN_HEADERS}
   DEPENDS ${RSP_LCM_FILES}
   COMMENT "lcm-gen: C for the rsp LCM package")
 add_library(rsp_lcmtypes STATIC ${GEN_SOURCES})
-target_include_directories(rsp_lcmtypes PUBLIC ${GEN})
-target_link_libraries(rsp_lcmtypes PUBLIC PkgConfig::LCM)
+set_target_properties(rsp_lcmtypes PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(rsp_lcmtypes PUBLIC $<BUILD_INTERFACE:${GEN}>
+                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/rsp_lcmtypes>)
+target_link_libraries(rsp_lcmtypes PUBLIC $<BUILD_INTERFACE:PkgConfig::LCM> $<INSTALL_INTERFACE:rsp::lcm>)
+# The same types for Python (lcm-gen -p): a package `rsp` for lcm-logplayer
+# scripts and analysis.
+set(GEN_PY ${CMAKE_CURRENT_BINARY_DIR}/python)
+add_custom_command(OUTPUT ${GEN_PY}/rsp/__init__.py
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${GEN_PY}
+  COMMAND ${LCM_GEN} -p --ppath ${GEN_PY} ${RSP_LCM_FILES}
+  DEPENDS ${RSP_LCM_FILES}
+  COMMENT "lcm-gen: Python for the rsp LCM package")
+add_custom_target(rsp_lcmtypes_python ALL DEPENDS ${GEN_PY}/rsp/__init__.py)
+install(FILES ${GEN_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/rsp_lcmtypes)
+install(FILES ${RSP_LCM_FILES} DESTINATION ${CMAKE_INSTALL_DATADIR}/rsp/lcmtypes)
+install(DIRECTORY ${GEN_PY}/rsp DESTINATION ${CMAKE_INSTALL_LIBDIR}/python3/dist-packages)
 # lcm-gen output is not ours to fix; keep -Werror from biting on it.
 target_compile_options(rsp_lcmtypes PRIVATE -Wno-unused-parameter)

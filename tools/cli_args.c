@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 int cli_parse_double(const char *s, double *out)
 {
@@ -100,6 +101,51 @@ int cli_take_int(const char *prog, int argc, char **argv, int *i, int *out)
         return -1;
     }
     return 0;
+}
+
+int cli_version(const char *prog, int argc, char **argv)
+{
+    if (argc < 2 || !cli_is_flag(argv[1], "--version"))
+        return 0;
+    rsp_model_t *m = cli_default_model(prog);
+    uint8_t h[32];
+    char hex[65] = "unknown";
+    if (m) {
+        rsp_model_hash(m, h);
+        for (int i = 0; i < 32; i++)
+            snprintf(hex + 2 * i, 3, "%02x", h[i]);
+    }
+    printf("%s %s (model %s)\n", prog, RSP_VERSION, hex);
+    rsp_model_destroy(m);
+    return 1;
+}
+
+const char *cli_tables_dir(const char *given, char *buf, unsigned long n)
+{
+    const char *env = getenv("RSP_TABLES");
+    if (given)
+        snprintf(buf, n, "%s", given);
+    else if (env && env[0])
+        snprintf(buf, n, "%s", env);
+    else {
+        char exe[4096];
+        const ssize_t k = readlink("/proc/self/exe", exe, sizeof exe - 1);
+        exe[k > 0 ? k : 0] = 0;
+        static const char build[] = RSP_BINARY_DIR "/";
+        char *slash = strrchr(exe, '/');
+        if (k <= 0 || !slash)
+            snprintf(buf, n, "tables/default"); /* no /proc: the working directory's */
+        else if (!strncmp(exe, build, sizeof build - 1))
+            snprintf(buf, n, "%s/tables/default", RSP_SOURCE_DIR);
+        else {
+            *slash = 0; /* <prefix>/bin */
+            char *up = strrchr(exe, '/');
+            if (up)
+                *up = 0; /* <prefix> */
+            snprintf(buf, n, "%s/" RSP_INSTALL_TABLES_DIR, exe);
+        }
+    }
+    return buf;
 }
 
 struct rsp_model *cli_default_model(const char *prog)

@@ -29,6 +29,17 @@ int cli_is_flag(const char *arg, const char *flag);
 struct rsp_model;
 struct rsp_model *cli_default_model(const char *prog);
 
+/* `PROG --version`: prints "PROG VERSION (model HASH)" (the default robot
+ * model's hash, which every table records) and returns 1 when argv[1] is
+ * --version, else 0. */
+int cli_version(const char *prog, int argc, char **argv);
+
+/* The table directory: `given` (a --tables flag) if not NULL, else
+ * $RSP_TABLES if set, else the source tree's tables/default for a program
+ * run from its build tree, else the installed one, share/rsp/tables beside
+ * the program's bin/. Into buf (n bytes); returns buf. */
+const char *cli_tables_dir(const char *given, char *buf, unsigned long n);
+
 /* Readers for the value after the flag at argv[*i]: on success set *out,
  * advance *i past the value and return 0; otherwise print
  *   "PROG: --x expects a value"                (argv ends)

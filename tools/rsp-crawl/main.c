@@ -29,7 +29,8 @@ static void usage(FILE *o)
             "  Plans the crawl of the front-right swing (others mirrored) for joint-speed\n"
             "  limit V (rad/s) from the value-iteration tables of IK family F (default 3,\n"
             "  the paper's 8th) and step height H (m, default 0.06): DIR/vi_familyF_hHHH\n"
-            "  (HHH in mm; DIR default tables/default, made by `make tables`) or PREFIX\n"
+            "  (HHH in mm; DIR default $RSP_TABLES, else the build tree's tables/default\n"
+            "  or the installed share/rsp/tables; `make tables`) or PREFIX\n"
             "  (.value.rspt/.policy.rspt). --step-length must be one of the table's lengths;\n"
             "  without it the table's fastest VI length is used. Method default: polish.\n"
             "  --iterations/--seed: the gradient search (default 300, 1). --polish-cpu:\n"
@@ -104,11 +105,13 @@ static void json_gradient(json_t *w, const char *key, const rsp_gradient_report_
 
 int main(int argc, char **argv)
 {
+    if (cli_version(PROG, argc, argv))
+        return 0;
     rsp_crawl_request_t rq;
     rsp_crawl_request_default(&rq);
     int family = 3, json = 0, cycles = 1, have_vmax = 0, family_given = 0, h_given = 0, zmp = 1;
     double H = 0.06, dt = 0.01;
-    const char *tables = "tables/default", *vi = NULL, *traj = NULL;
+    const char *tables = NULL, *vi = NULL, *traj = NULL;
     for (int i = 1; i < argc;) {
         const char *a = argv[i], *v = NULL;
         if (cli_is_flag(a, "--help") || cli_is_flag(a, "-h")) {
@@ -191,6 +194,8 @@ int main(int argc, char **argv)
         cli_error(PROG, "--vmax is required (see --help)");
         return CLI_EXIT_USAGE;
     }
+    char tdir[4096];
+    tables = cli_tables_dir(tables, tdir, sizeof tdir);
     char prefix[4096], vpath[4200], ppath[4200];
     if (vi) {
         if (strlen(vi) >= sizeof prefix) {

@@ -188,6 +188,8 @@ static void track(robot_t *r, double dt)
 
 int main(int argc, char **argv)
 {
+    if (cli_version(PROG, argc, argv))
+        return 0;
     const char *url = NULL, *summary_out = NULL;
     double rate = 200.0;
     fr_params_t fp = {.slip_tol = 0.001, .zmp_margin = 0.0, .report_max = 5, .report = stderr};

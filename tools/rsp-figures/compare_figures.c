@@ -48,7 +48,7 @@ static void usage(FILE *o)
             "  no speed scales linearly with V:\n"
             "   crawl          method M at V (default vi-polish; --quick: vi), family %d,\n"
             "                  H %.2f m, the VI table's fastest step length at V, from\n"
-            "                  DIR/vi_family3_h060.* of --tables (default tables/default);\n"
+            "                  DIR/vi_family3_h060.* of --tables (default $RSP_TABLES, else the build tree's or the installed tables);\n"
             "                  gradient methods: 300 iterations (--quick 10), seed 1;\n"
             "   optimal trot   the shape search of rsp-zmp --timing optimal at V (40\n"
             "                  candidates, --quick %d), from its own start and from the\n"
@@ -337,12 +337,14 @@ static void print_header(const opts_t *o, const rsp_zmp_gait_params_t *P, const 
 
 int figures_compare(int argc, char **argv)
 {
-    opts_t o = {NULL, "tables/default", 0, RSP_CRAWL_VI_POLISH, RSP_AMAX_DEFAULT};
+    opts_t o = {NULL, NULL, 0, RSP_CRAWL_VI_POLISH, RSP_AMAX_DEFAULT};
     int rc = parse(argc, argv, &o);
     if (rc)
         return rc < 0 ? 0 : rc;
     if ((rc = figures_out_ready(PROG, o.out)) != 0)
         return rc;
+    char tdir[4096];
+    o.tables = cli_tables_dir(o.tables, tdir, sizeof tdir);
     const double t0 = figures_now();
     double L[ZMP_GRID_MAX], step;
     const int np = zmp_grid(o.quick, L, &step);

@@ -25,7 +25,7 @@ static void usage(FILE *o)
             "  polish) for family 3, H 6 cm, at the two fastest VI step lengths and the\n"
             "  fastest polished one, next to the paper's numbers; the polished crawl at\n"
             "  every length (also drawn in Fig. 8). VI tables come from --tables (default\n"
-            "  tables/default,\n"
+            "  $RSP_TABLES, else the build tree's tables/default or the installed ones,\n"
             "  vi_familyF_hHHH.*); missing ones are built into DIR (and reused from there).\n"
             "  Writes DIR/fig8_speed_vs_length.{csv,png}, DIR/crawl_polish_vs_length.csv,\n"
             "  DIR/crawl_methods.{csv,md}. --iterations: gradient search (default 300).\n"
@@ -151,7 +151,7 @@ static int write_fig8(const char *out, const row_t *rows, int n, const row_t *pr
 
 int figures_crawl(int argc, char **argv)
 {
-    const char *out = NULL, *tables = "tables/default";
+    const char *out = NULL, *tables = NULL;
     double vmax = 1.0;
     int quick = 0, iterations = -1, seed = 1;
     int took;
@@ -192,6 +192,8 @@ int figures_crawl(int argc, char **argv)
     }
     if ((took = figures_out_ready(PROG, out)) != 0)
         return took;
+    char tdir[4096];
+    tables = cli_tables_dir(tables, tdir, sizeof tdir);
     if (iterations < 0)
         iterations = quick ? 10 : 300;
     rsp_model_t *m = cli_default_model(PROG);

@@ -12,6 +12,8 @@
 
 int main(int argc, char **argv)
 {
+    if (cli_version("rsp-figures", argc, argv))
+        return 0;
     if (argc >= 2 && !strcmp(argv[1], "crawl"))
         return figures_crawl(argc - 1, argv + 1);
     if (argc >= 2 && !strcmp(argv[1], "zmp"))

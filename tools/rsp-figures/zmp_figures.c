@@ -49,7 +49,7 @@ static void usage(FILE *o)
             "  0.3, corners rounded; a_max %g rad/s^2), and the speed there. A fixed path\n"
             "  makes feasibility monotone in V; one build per step keeps it fast. The\n"
             "  CSV's optimal_* columns depend on L only and repeat on each rule's row.\n"
-            "  The IK table is DIR/ik_family6.rspt of --tables (default tables/default).\n"
+            "  The IK table is DIR/ik_family6.rspt of --tables (default $RSP_TABLES, else the build tree's or the installed tables).\n"
             "  --calibrate: also fit the sqrt rule's c to a 1.1 rad/s minimum (c in [2, 6],\n"
             "  relative tolerance 1e-4, the same L grid; about 17 sweeps, 2-3 min on the\n"
             "  full grid), next to the built-in %.3f.\n"
@@ -259,7 +259,7 @@ static int rule_params(rsp_zmp_gait_params_t P[3], char desc[3][256], const doub
 
 int figures_zmp(int argc, char **argv)
 {
-    const char *out = NULL, *tables = "tables/default";
+    const char *out = NULL, *tables = NULL;
     int quick = 0, calibrate = 0;
     int took;
     for (int i = 1; i < argc;) {
@@ -283,6 +283,8 @@ int figures_zmp(int argc, char **argv)
     }
     if ((took = figures_out_ready(PROG, out)) != 0)
         return took;
+    char tdir[4096];
+    tables = cli_tables_dir(tables, tdir, sizeof tdir);
     double L[ZMP_GRID_MAX], step;
     const int n = zmp_grid(quick, L, &step);
     rsp_zmp_gait_params_t P[3];

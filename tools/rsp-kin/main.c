@@ -228,6 +228,8 @@ static int cmd_ik(int argc, char **argv)
 
 int main(int argc, char **argv)
 {
+    if (cli_version(PROG, argc, argv))
+        return 0;
     if (argc < 2) {
         cli_error(PROG, "missing command: fk or ik (see --help)");
         return CLI_EXIT_USAGE;

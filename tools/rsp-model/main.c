@@ -3,6 +3,7 @@
  *   rsp-model info [--json] hash, masses, nominal-stance COM, limits
  * Exit codes: 0 ok, 1 runtime failure, 2 usage error. Plain C on purpose
  * (no dependency on the shared CLI helpers). */
+#include "cli_args.h"
 #include "rsp/rsp_kinematics.h"
 #include "rsp/rsp_model.h"
 
@@ -104,6 +105,8 @@ static void print_json(const rsp_model_t *m, const info_t *in)
 
 int main(int argc, char **argv)
 {
+    if (cli_version("rsp-model", argc, argv))
+        return 0;
     if (argc < 2) {
         usage(stderr);
         return 2;

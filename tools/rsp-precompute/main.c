@@ -26,6 +26,8 @@ static void usage(FILE *o)
 
 int main(int argc, char **argv)
 {
+    if (cli_version("rsp-precompute", argc, argv))
+        return 0;
     if (argc < 2) {
         usage(stderr);
         return CLI_EXIT_USAGE;

@@ -113,6 +113,8 @@ static int read_ref(const char *path, double dt, double **ref, double *t0, long 
 
 int main(int argc, char **argv)
 {
+    if (cli_version(PROG, argc, argv))
+        return 0;
     rsp_preview_params_t p;
     rsp_preview_params_default(&p);
     int have[5] = {0, 0, 0, 0, 0};

@@ -663,6 +663,8 @@ static int run_request(lcm_t *lcm, opts_t *o, const char *model_hash)
 
 int main(int argc, char **argv)
 {
+    if (cli_version(PROG, argc, argv))
+        return 0;
     for (int i = 1; i < argc; i++)
         if (cli_is_flag(argv[i], "--help") || cli_is_flag(argv[i], "-h")) {
             usage(stdout);

@@ -70,6 +70,8 @@ static int ik_near(const rsp_model_t *m, rsp_limb_t limb, const double j7[3], co
 
 int main(int argc, char **argv)
 {
+    if (cli_version(PROG, argc, argv))
+        return 0;
     const char *out = NULL, *phase = "stance", *caption = NULL;
     int width = 800, height = 600;
     for (int i = 1; i < argc;) { /* the readers advance i past flag and value */

@@ -41,7 +41,8 @@ static void usage(FILE *o)
             "               [--trajectory-out FILE.csv] [--dt DT] [--search]\n"
             "  Plans the two-at-a-time (trot-walk) gait by ZMP preview control for joint-speed\n"
             "  limit V (rad/s, 0.01..100) with the IK table DIR/ik_familyF.rspt (F default 6,\n"
-            "  the paper's 3rd family; DIR default tables/default, made by `make tables`),\n"
+            "  the paper's 3rd family; DIR default $RSP_TABLES, else the build tree's\n"
+            "  tables/default or the installed share/rsp/tables; `make tables`),\n"
             "  step height H (m, 0.01..0.3, default 0.06), N cycles (1..100, default 4) and K\n"
             "  COB corrections by the plan's own COM (0..10, default 0).\n"
             "  --timing optimal (default): the path's shape (step length, nominal swing,\n"
@@ -444,12 +445,14 @@ static int run_optimal(rsp_zmp_gait_params_t *P, double L, const char *tables, c
 
 int main(int argc, char **argv)
 {
+    if (cli_version(PROG, argc, argv))
+        return 0;
     rsp_zmp_gait_params_t P;
     rsp_zmp_gait_params_default(&P);
     rsp_zmp_timing_rule_t rule = RSP_ZMP_TIMING_OPTIMAL;
     int family = P.legs.family, cycles = 4, com_iter = 0, json = 0, have_vmax = 0, have_L = 0, force_search = 0;
     double vmax = 0.0, L = 0.0, H = 0.06, dt = 0.01, amax = RSP_AMAX_DEFAULT;
-    const char *tables = "tables/default", *traj = NULL;
+    const char *tables = NULL, *traj = NULL;
     for (int i = 1; i < argc;) {
         const char *a = argv[i], *v = NULL;
         if (cli_is_flag(a, "--help") || cli_is_flag(a, "-h")) {
@@ -522,6 +525,8 @@ int main(int argc, char **argv)
     if (have_L)
         P.step_length = L;
 
+    char tdir[4096];
+    tables = cli_tables_dir(tables, tdir, sizeof tdir);
     if (rule == RSP_ZMP_TIMING_OPTIMAL)
         return run_optimal(&P, have_L ? L : NAN, tables, traj, dt, json, force_search);
     /* Samples the plan buffer must hold: the one plan, or every sweep plan
