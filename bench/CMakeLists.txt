@@ -11,4 +11,4 @@ endforeach()
 # the fake robot in a private network namespace; `make bench` calls the
 # script). Not named bench_* so the plain benchmark loop skips it.
 add_executable(daemon_bench_client daemon_bench_client.c)
-target_link_libraries(daemon_bench_client PRIVATE rsp_lcmtypes m)
+target_link_libraries(daemon_bench_client PRIVATE rsp_core rsp_lcmtypes m)

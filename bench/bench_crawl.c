@@ -5,6 +5,7 @@
  * every feasible step length at both step heights; without the tables a
  * small VI mesh is built here. Prints figures; asserts nothing. */
 #include "rsp/rsp_crawl_planner.h"
+#include "rsp/rsp_clock.h"
 
 #include "bench_util.h"
 
@@ -28,19 +29,19 @@ int main(void)
     rsp_vi_params_t vp;
     rsp_vi_params_default(&vp);
     vp.family = 3;
-    double t0 = bench_now();
+    double t0 = rsp_clock_s();
     rsp_vi_mesh_t *mesh = NULL;
     if (rsp_vi_mesh_build(m, &vp, &mesh, &err)) {
         fprintf(stderr, "bench_crawl: %s\n", err.message);
         return 1;
     }
-    const double t_mesh = bench_now() - t0;
+    const double t_mesh = rsp_clock_s() - t0;
     rsp_vi_solution_t *sol = NULL;
     rsp_vi_solution_create(mesh, &sol, &err);
     const int goal = rsp_vi_nearest_state(mesh, 0.68, -0.45, vp.z.min, 60.0 * M_PI / 180.0);
-    t0 = bench_now();
+    t0 = rsp_clock_s();
     const int rc = rsp_vi_solve(mesh, goal, 100000, sol, &err);
-    const double t_vi = bench_now() - t0;
+    const double t_vi = rsp_clock_s() - t0;
     printf("%-44s %8.3f s  (%d states, %d valid, %llu edges, 2 threads)\n", "VI mesh build", t_mesh,
            rsp_vi_state_count(mesh), rsp_vi_valid_count(mesh), (unsigned long long)rsp_vi_edge_count(mesh));
     printf("%-44s %8.3f s  (%d sweeps, %d states reach the goal)%s\n", "VI solve, one goal", t_vi, sol->iterations,
@@ -94,18 +95,18 @@ int main(void)
     /* One crawl-cycle evaluation and one gradient iteration. */
     if (ns > 0) {
         rsp_crawl_report_t r;
-        t0 = bench_now();
+        t0 = rsp_clock_s();
         for (int i = 0; i < 10; i++)
             rsp_crawl_plan_build(m, &cps[0], &paths[0], NULL, plan, &r, &err);
-        printf("%-44s %8.2f ms (%d dense samples)\n", "crawl cycle build + checks", (bench_now() - t0) / 10 * 1e3, r.samples);
+        printf("%-44s %8.2f ms (%d dense samples)\n", "crawl cycle build + checks", (rsp_clock_s() - t0) / 10 * 1e3, r.samples);
         rsp_gradient_params_t g;
         rsp_gradient_params_default(&g);
         g.iterations = 30;
         rsp_swing_path_t best;
         rsp_gradient_report_t gr;
-        t0 = bench_now();
+        t0 = rsp_clock_s();
         rsp_gradient_search(m, &cps[0], &paths[0], &g, plan, &best, &gr, &err);
-        printf("%-44s %8.2f ms per iteration\n", "gradient search", (bench_now() - t0) / 31 * 1e3);
+        printf("%-44s %8.2f ms per iteration\n", "gradient search", (rsp_clock_s() - t0) / 31 * 1e3);
     }
     /* Polish time per swing. */
     rsp_polish_work_t *w = NULL;

@@ -2,6 +2,7 @@
  * median and p90 over random reachable poses, for the raw solver and with
  * the within-limits / collision flags. Prints figures; asserts nothing. */
 #include "rsp/rsp_collision.h"
+#include "rsp/rsp_clock.h"
 #include "rsp/rsp_ik.h"
 
 #include "bench_util.h"
@@ -28,14 +29,14 @@ static void run(const rsp_model_t *m, const char *label, const rsp_foot_pose_t *
     long sols = 0;
     const int reps = 5;
     for (int i = 0; i < n; i++) {
-        const double t0 = bench_now();
+        const double t0 = rsp_clock_s();
         for (int k = 0; k < reps; k++) {
             if (with_flags)
                 rsp_ik_solve(m, RSP_LIMB_FR, &poses[i], NAN, &r);
             else
                 rsp_ik_solve_raw(m, RSP_LIMB_FR, &poses[i], NAN, &r);
         }
-        t[i] = (bench_now() - t0) / reps * 1e6;
+        t[i] = (rsp_clock_s() - t0) / reps * 1e6;
         sols += r.count;
     }
     qsort(t, (size_t)n, sizeof t[0], bench_cmp_double);
@@ -83,19 +84,19 @@ int main(void)
     double q[7] = {0.0569, 1.8833, 0.0060, -1.9106, 0.2068, 0.0279, 0.0};
     rsp_limb_frames_t f;
     const int reps = 200000;
-    double t0 = bench_now();
+    double t0 = rsp_clock_s();
     for (int i = 0; i < reps; i++) {
         q[0] = 0.0569 + 1e-9 * i;
         rsp_limb_fk(m, RSP_LIMB_FR, q, &f);
     }
-    printf("%-44s %7.3f us\n", "limb FK", (bench_now() - t0) / reps * 1e6);
-    t0 = bench_now();
+    printf("%-44s %7.3f us\n", "limb FK", (rsp_clock_s() - t0) / reps * 1e6);
+    t0 = rsp_clock_s();
     int ok = 0;
     for (int i = 0; i < reps; i++) {
         q[0] = 0.0569 + 1e-9 * i;
         ok += rsp_limb_collision_free(m, RSP_LIMB_FR, q, 0.0);
     }
-    printf("%-44s %7.3f us (%d free)\n", "limb collision check", (bench_now() - t0) / reps * 1e6, ok);
+    printf("%-44s %7.3f us (%d free)\n", "limb collision check", (rsp_clock_s() - t0) / reps * 1e6, ok);
     rsp_model_destroy(m);
     return 0;
 }

@@ -10,15 +10,9 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "rsp/rsp_clock.h"
 #include "rsp/rsp_ik_table.h"
 #include "rsp/rsp_table_file.h"
-
-static double now_s(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
 
 static uint64_t rng = 88172645463325252ull;
 static double urand(void)
@@ -67,12 +61,12 @@ int main(int argc, char **argv)
         bp.x = (rsp_ik_axis_t){0.40, 0.04, 11, 0};
         bp.y = (rsp_ik_axis_t){-0.70, 0.035, 11, 0};
         bp.z = (rsp_ik_axis_t){-0.75, 0.025, 11, 0};
-        const double t0 = now_s();
+        const double t0 = rsp_clock_s();
         if (rsp_ik_table_build(m, &bp, path, NULL, &err)) {
             fprintf(stderr, "build: %s\n", err.message);
             return 1;
         }
-        printf("built %s in %.2f s\n", path, now_s() - t0);
+        printf("built %s in %.2f s\n", path, rsp_clock_s() - t0);
         table = path;
     }
     rsp_ik_table_t *t = NULL;
@@ -105,9 +99,9 @@ int main(int argc, char **argv)
     double resid = 0.0, sink = 0.0;
     int fails = 0;
     for (int i = 0; i < np; i++) {
-        const double t0 = now_s();
+        const double t0 = rsp_clock_s();
         const int rc = rsp_ik_table_lookup(t, RSP_LIMB_FR, &poses[i], NAN, q, NULL);
-        dt[i] = now_s() - t0;
+        dt[i] = rsp_clock_s() - t0;
         sink += q[0];
         if (rc) {
             fails++;
@@ -131,10 +125,10 @@ int main(int argc, char **argv)
             steps += st.newton_steps;
             paths[st.family_check & 3]++;
         }
-        const double t0 = now_s();
+        const double t0 = rsp_clock_s();
         rsp_ik_table_lookup_ex(t, RSP_LIMB_FR, &poses[i], NAN, RSP_IK_LOOKUP_REFERENCE, q, NULL,
                                NULL);
-        tref += now_s() - t0;
+        tref += rsp_clock_s() - t0;
         sink += q[0];
     }
     printf("newton steps %.2f per lookup; family certified %d, computed %d, solved %d; "

@@ -3,6 +3,7 @@
  * controller (z_c 0.5475 m, dt 5 ms, 1.6 s preview, N = 320). Prints
  * figures; asserts nothing. */
 #include "rsp/rsp_preview.h"
+#include "rsp/rsp_clock.h"
 #include "rsp/rsp_zmp_opt.h"
 
 #include "bench_util.h"
@@ -18,7 +19,7 @@ int main(void)
     rsp_err_t err;
     rsp_preview_t *pc = NULL;
     const int reps = 200;
-    double t0 = bench_now();
+    double t0 = rsp_clock_s();
     for (int i = 0; i < reps; i++) {
         rsp_preview_destroy(pc);
         pc = NULL;
@@ -27,7 +28,7 @@ int main(void)
             return 1;
         }
     }
-    const double t_gain = (bench_now() - t0) / reps;
+    const double t_gain = (rsp_clock_s() - t0) / reps;
     rsp_preview_info_t I;
     rsp_preview_get_info(pc, &I);
     const int steps = 200000;
@@ -39,10 +40,10 @@ int main(void)
     rsp_preview_state_t s;
     rsp_preview_reset(pc, &s, 0.0, ref);
     double acc = 0.0;
-    t0 = bench_now();
+    t0 = rsp_clock_s();
     for (int k = 0; k < steps; k++)
         acc += rsp_preview_step(pc, &s, &ref[k], NULL);
-    const double t_step = (bench_now() - t0) / steps;
+    const double t_step = (rsp_clock_s() - t0) / steps;
     printf("bench_preview: gains (N %d, %d doubling steps, residual %.2g) %.3f ms; one control step %.3f us "
            "(checksum %.3g)\n",
            I.n_preview, I.riccati_iterations, I.riccati_residual, t_gain * 1e3, t_step * 1e6, acc);

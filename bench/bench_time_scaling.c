@@ -10,6 +10,7 @@
  * parts use the tests' reduced IK table and the crawl sweep is skipped.
  * Prints figures; asserts nothing. */
 #include "rsp/rsp_crawl_planner.h"
+#include "rsp/rsp_clock.h"
 #include "rsp/rsp_ik.h"
 #include "rsp/rsp_zmp_optimal.h"
 #include "rsp/rsp_zmp_shape_table.h"
@@ -33,12 +34,12 @@ static double median_solve(rsp_timed_path_t *tp, const rsp_ts_limits_t *L, rsp_t
     double t[64];
     rsp_err_t err;
     for (int i = 0; i < n; i++) {
-        const double t0 = bench_now();
+        const double t0 = rsp_clock_s();
         if (rsp_timed_path_solve(tp, L, bc, 1, adv, res, &err)) {
             fprintf(stderr, "bench_time_scaling: %s\n", err.message);
             return NAN;
         }
-        t[i] = bench_now() - t0;
+        t[i] = rsp_clock_s() - t0;
     }
     qsort(t, (size_t)n, sizeof t[0], bench_cmp_double);
     return t[n / 2];
@@ -89,16 +90,16 @@ static void trot(const rsp_model_t *m, const rsp_ik_table_t *T, const rsp_zmp_sh
     rsp_zmp_optimal_params_default(&o);
     rsp_zmp_optimal_result_t res;
     rsp_zmp_gait_report_t r;
-    double t0 = bench_now();
+    double t0 = rsp_clock_s();
     if (rsp_zmp_optimal_search(search, &P, &o, &res, &err) || !res.found) {
         fprintf(stderr, "bench_time_scaling: search: %s %s\n", err.message, res.reason);
         goto out;
     }
-    const double t_search = bench_now() - t0;
+    const double t_search = rsp_clock_s() - t0;
     if (shapes) {
         double t[5], gv = 0, ga = 0;
         for (int i = 0; i < 5; i++) {
-            t0 = bench_now();
+            t0 = rsp_clock_s();
             rsp_zmp_optimal_result_t tr;
             rsp_zmp_gait_params_t Q = P;
             if (rsp_zmp_shape_table_lookup(shapes, &Q, &tr, &gv, &ga, &err) || !tr.found) {
@@ -110,7 +111,7 @@ static void trot(const rsp_model_t *m, const rsp_ik_table_t *T, const rsp_zmp_sh
                 fprintf(stderr, "bench_time_scaling: plan: %s %s\n", err.message, r.reason);
                 goto out;
             }
-            t[i] = bench_now() - t0;
+            t[i] = rsp_clock_s() - t0;
         }
         qsort(t, 5, sizeof t[0], bench_cmp_double);
         printf("%-52s %8.1f ms  (target <= 100 ms: shape of %.3g rad/s, %.3g rad/s^2 from the shape table; "
@@ -120,14 +121,14 @@ static void trot(const rsp_model_t *m, const rsp_ik_table_t *T, const rsp_zmp_sh
     } else {
         printf("(no tables/default/zmp_shapes_family6_h060.rspt: `make tables` builds it; the plan below searches)\n");
     }
-    t0 = bench_now();
+    t0 = rsp_clock_s();
     rsp_zmp_gait_params_t Q = P;
     rsp_zmp_optimal_apply(&res, &o, &Q);
     if (rsp_zmp_plan_build(plan, &Q, &r, &err) || !r.feasible) {
         fprintf(stderr, "bench_time_scaling: plan: %s %s\n", err.message, r.reason);
         goto out;
     }
-    const double t_plan = bench_now() - t0;
+    const double t_plan = rsp_clock_s() - t0;
     printf("%-52s %8.1f ms  (search %.1f ms, %d candidates, %.2f ft/min; plan %.1f ms)\n",
            "  the same, shape searched (one shape-table point)", 1e3 * (t_search + t_plan), 1e3 * t_search, res.evals,
            r.speed_ftmin, 1e3 * t_plan);
@@ -177,9 +178,9 @@ static void sweep(const rsp_model_t *m, const rsp_ik_table_t *T, const rsp_vi_ta
         rq.method = RSP_CRAWL_VI_POLISH;
         rq.v_max = V[i];
         rsp_crawl_result_t cr;
-        double t0 = bench_now();
+        double t0 = rsp_clock_s();
         const double crawl = rsp_crawl_planner_run(cp, vi, &base, &rq, &cr, &err) ? 0.0 : cr.report.speed_mps;
-        const double tc = bench_now() - t0;
+        const double tc = rsp_clock_s() - t0;
         rsp_zmp_gait_params_t P;
         rsp_zmp_gait_params_default(&P);
         P.legs.v_max = V[i];
@@ -188,13 +189,13 @@ static void sweep(const rsp_model_t *m, const rsp_ik_table_t *T, const rsp_vi_ta
         rsp_zmp_optimal_result_t res;
         rsp_zmp_gait_report_t r;
         double trot = 0.0;
-        t0 = bench_now();
+        t0 = rsp_clock_s();
         if (!rsp_zmp_optimal_search(search, &P, &o, &res, &err) && res.found) {
             rsp_zmp_optimal_apply(&res, &o, &P);
             if (!rsp_zmp_plan_build(plan, &P, &r, &err) && r.feasible && r.within_limit)
                 trot = r.speed_mps;
         }
-        const double tt = bench_now() - t0;
+        const double tt = rsp_clock_s() - t0;
         printf("  %-8.2f %6.2f (%.4f)        %6.2f (%.4f)        %-10s %.1f, %.1f\n", V[i], crawl * FTMIN, crawl,
                trot * FTMIN, trot, trot > crawl ? "2-at-a-time" : "crawl", tc, tt);
     }

@@ -4,6 +4,7 @@
  * (L 0.11 m, 4 cycles), and one need sweep over 0.02..0.34 m (Fig. 7).
  * The gains and one preview step are timed by bench_preview. */
 #include "rsp/rsp_zmp_sweep.h"
+#include "rsp/rsp_clock.h"
 #include "support/gait_table.h"
 
 #include "bench_util.h"
@@ -35,12 +36,12 @@ int main(void)
     double t[RUNS];
     rsp_zmp_gait_report_t r;
     for (int i = 0; i < RUNS; i++) {
-        const double t0 = bench_now();
+        const double t0 = rsp_clock_s();
         if (rsp_zmp_plan_build(p, &P, &r, &err) || !r.feasible) {
             fprintf(stderr, "bench_zmp: %s%s\n", err.message, r.reason);
             return 1;
         }
-        t[i] = bench_now() - t0;
+        t[i] = rsp_clock_s() - t0;
     }
     qsort(t, RUNS, sizeof t[0], bench_cmp_double);
     printf("bench_zmp: whole plan (L %.2f m, %d cycles, %.1f s, %d samples at %.0f ms) %.1f ms median, %.1f ms max "
@@ -48,10 +49,10 @@ int main(void)
            P.step_length, P.cycles, r.duration, r.samples, 1e3 * P.preview.dt, 1e3 * t[RUNS / 2],
            1e3 * t[RUNS - 1], 1e6 * t[RUNS / 2] / r.samples, r.peak_joint_speed_steady, r.speed_ftmin, r.speed_mps);
     P.com_iterations = 2;
-    double tc = bench_now();
+    double tc = rsp_clock_s();
     if (rsp_zmp_plan_build(p, &P, &r, &err))
         return 1;
-    tc = bench_now() - tc;
+    tc = rsp_clock_s() - tc;
     printf("bench_zmp: whole plan with 2 COB corrections %.1f ms\n", 1e3 * tc);
     P.com_iterations = 0;
     double L[33];
@@ -59,12 +60,12 @@ int main(void)
     for (int i = 2; i <= 34; i++)
         L[n++] = 0.01 * i;
     rsp_zmp_sweep_point_t s[33];
-    const double ts0 = bench_now();
+    const double ts0 = rsp_clock_s();
     if (rsp_zmp_need_sweep(p, &P, L, n, s, &err)) {
         fprintf(stderr, "bench_zmp: %s\n", err.message);
         return 1;
     }
-    const double ts = bench_now() - ts0;
+    const double ts = rsp_clock_s() - ts0;
     const int k = rsp_zmp_min_need(s, n);
     printf("bench_zmp: need sweep of %d step lengths %.2f s; minimum need %.3f rad/s at L %.2f m\n", n, ts,
            k >= 0 ? s[k].need : NAN, k >= 0 ? s[k].step_length : NAN);

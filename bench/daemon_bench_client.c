@@ -14,6 +14,7 @@
  * its start-up sweep done, nothing planning), executing for jitter (the
  * stream of the gait the script started). Prints one line per figure; exit
  * 0, 1 on failure. */
+#include "rsp/rsp_clock.h"
 #include "rsp_gait_request_t.h"
 #include "rsp_heartbeat_t.h"
 #include "rsp_joint_setpoint_t.h"
@@ -26,13 +27,6 @@
 #include <string.h>
 #include <time.h>
 #include <unistd.h>
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
 
 static int rspd_up, want_state = RSP_HEARTBEAT_T_STATE_IDLE;
 static int64_t want_id, last_seq;
@@ -53,7 +47,7 @@ static void on_hb(const lcm_recv_buf_t *rb, const char *ch, const rsp_heartbeat_
 static void on_sp(const lcm_recv_buf_t *rb, const char *ch, const rsp_joint_setpoint_t *m, void *u)
 {
     (void)rb, (void)ch, (void)u;
-    const double t = now();
+    const double t = rsp_clock_s();
     if (want_id && m->request_id == want_id && t_first == 0.0)
         t_first = t;
     if (collecting && ns < MAXS) {
@@ -79,8 +73,8 @@ static int cmp(const void *a, const void *b)
 
 static void spin(lcm_t *l, double sec)
 {
-    const double end = now() + sec;
-    while (now() < end)
+    const double end = rsp_clock_s() + sec;
+    while (rsp_clock_s() < end)
         lcm_handle_timeout(l, 10);
 }
 
@@ -94,7 +88,7 @@ static int request(lcm_t *l, int gait, int polish, double vmax, double amax, int
     r.vmax = vmax > 0.0 ? vmax : gait == RSP_GAIT_REQUEST_T_GAIT_CRAWL ? 1.0 : 1.3;
     r.amax = amax;
     r.polish = (int8_t)polish;
-    r.utime = (int64_t)(now() * 1e6);
+    r.utime = (int64_t)(rsp_clock_s() * 1e6);
     return rsp_gait_request_t_publish(l, "RSP_GAIT_REQUEST", &r);
 }
 
@@ -105,17 +99,17 @@ static int timed_request(lcm_t *l, int gait, int polish, double vmax, double ama
     want_id = id;
     t_first = 0.0;
     final_state = 0;
-    t_sent = now();
+    t_sent = rsp_clock_s();
     if (request(l, gait, polish, vmax, amax, want_id))
         return -1;
-    while (t_first == 0.0 && !final_state && now() - t_sent < 60.0)
+    while (t_first == 0.0 && !final_state && rsp_clock_s() - t_sent < 60.0)
         lcm_handle_timeout(l, 5);
     if (t_first == 0.0) {
         fprintf(stderr, "daemon_bench_client: no setpoint for request %lld\n", (long long)want_id);
         return -1;
     }
     *lat = t_first - t_sent;
-    while (!final_state && now() - t_sent < 300.0)
+    while (!final_state && rsp_clock_s() - t_sent < 300.0)
         lcm_handle_timeout(l, 20);
     return 0;
 }
@@ -162,8 +156,8 @@ int main(int argc, char **argv)
     rsp_plan_status_t_subscribe(l, "RSP_PLAN_STATUS", on_status, NULL);
     if (!strcmp(argv[1], "jitter"))
         want_state = RSP_HEARTBEAT_T_STATE_EXECUTING;
-    const double t0 = now();
-    while (!rspd_up && now() - t0 < 60.0)
+    const double t0 = rsp_clock_s();
+    while (!rspd_up && rsp_clock_s() - t0 < 60.0)
         lcm_handle_timeout(l, 50);
     if (!rspd_up) {
         fprintf(stderr, "daemon_bench_client: no rspd heartbeat (%s) within 60 s\n",

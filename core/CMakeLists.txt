@@ -40,3 +40,20 @@ if(CMAKE_C_COMPILER_ID STREQUAL "GNU")
   set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/ik_root_search.c PROPERTIES
                               COMPILE_OPTIONS "-mmemcpy-strategy=vector_loop:1024:noalign,libcall:-1:noalign")
 endif()
+
+# rsp_support: what the tools and the daemon share besides planning: strict
+# command-line parsing, --version and the table directory (cli_args.h), the
+# JSON writer with escaping (json_out.h).
+add_library(rsp_support STATIC support/cli_args.c support/json_out.c)
+target_include_directories(rsp_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(rsp_support PUBLIC rsp_core)
+target_compile_definitions(rsp_support PRIVATE RSP_VERSION="${PROJECT_VERSION}" RSP_BINARY_DIR="${PROJECT_BINARY_DIR}"
+                           RSP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" RSP_INSTALL_TABLES_DIR="${RSP_INSTALL_TABLES_DIR}")
+
+# rsp_render: off-screen PNG snapshots of the robot (snapshot.h) for rspd's
+# logs and rsp-snapshot. OSMesa must come before anything GL on the link line,
+# or every gl* call goes to GLVND without a context and the images come out
+# black (docs/dependencies.md sec. 4); never add OpenGL::GL here.
+add_library(rsp_render STATIC render/snapshot.c)
+target_include_directories(rsp_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/render)
+target_link_libraries(rsp_render PUBLIC rsp_core PkgConfig::OSMESA PkgConfig::GLU PNG::PNG m)

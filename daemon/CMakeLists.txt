@@ -1,25 +1,9 @@
-# rsp_snapshot: off-screen PNG snapshots of the robot for the daemon's logs
-# (snapshot.h). OSMesa must come before anything GL on the link line, or every
-# gl* call goes to GLVND without a context and the images come out black
-# (docs/dependencies.md sec. 4); never add OpenGL::GL here.
-add_library(rsp_snapshot STATIC snapshot.c)
-target_include_directories(rsp_snapshot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rsp_snapshot PUBLIC rsp_core PkgConfig::OSMESA PkgConfig::GLU PNG::PNG m)
-# The by-eye tool tools/rsp-snapshot needs it too; tools/ creates its targets
-# after this directory, so link it once the top-level directory is done.
-function(rsp_link_snapshot_tool)
-  if(TARGET rsp-snapshot)
-    target_link_libraries(rsp-snapshot PRIVATE rsp_snapshot)
-  endif()
-endfunction()
-cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL rsp_link_snapshot_tool)
-
 # rspd: the onboard daemon (README "The daemon"). Threads: LCM (main), planner,
 # setpoint loop, snapshots.
 find_package(Threads REQUIRED)
 file(GLOB RSPD_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/rspd_*.c)
 add_executable(rspd ${RSPD_SOURCES})
-target_link_libraries(rspd PRIVATE rsp_snapshot rsp_cli rsp_core rsp_lcmtypes Threads::Threads m)
+target_link_libraries(rspd PRIVATE rsp_render rsp_support rsp_core rsp_lcmtypes Threads::Threads m)
 install(TARGETS rspd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # The unit and the example config name absolute paths, so they are written
 # at install time, for the prefix of that install (`cmake --install --prefix`).
@@ -43,6 +27,6 @@ install(CODE "
 # test_rspd: the daemon's parts that need no LCM, tables or threads (request
 # contract, options, shape cache), as a unit test like test/test_*.c.
 add_executable(test_rspd test_rspd.c rspd_config.c rspd_request.c rspd_shape_cache.c rspd_tables.c)
-target_link_libraries(test_rspd PRIVATE rsp_cli rsp_core rsp_lcmtypes m)
+target_link_libraries(test_rspd PRIVATE rsp_support rsp_core rsp_lcmtypes m)
 add_test(NAME test_rspd COMMAND test_rspd)
 set_tests_properties(test_rspd PROPERTIES LABELS unit TIMEOUT 60)

@@ -2,6 +2,7 @@
  * allocated in rspd_exec_create; the loop's work per tick is bounded (28
  * joints, a plan sample, one encode and one publish). */
 #include "rspd_exec.h"
+#include "rsp/rsp_clock.h"
 
 #include "rspd_stops.h"
 
@@ -66,13 +67,6 @@ struct rspd_exec {
     uint8_t buf[2048];
 };
 
-static int64_t mono_ns(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (int64_t)ts.tv_sec * 1000000000LL + ts.tv_nsec;
-}
-
 int rspd_exec_create(const rsp_model_t *model, const char *lcm_url, double rate, int watchdog_ms,
                      rspd_slot_t *slots, rspd_exec_t **out, rsp_err_t *err)
 {
@@ -118,13 +112,13 @@ void rspd_exec_robot_state(rspd_exec_t *e, const double q[RSP_NUM_JOINTS], const
     memcpy(e->robot_body, body, sizeof e->robot_body);
     atomic_fetch_add(&e->robot_seq, 1);
     atomic_store(&e->have_robot, 1);
-    atomic_store(&e->last_state_ns, mono_ns());
+    atomic_store(&e->last_state_ns, rsp_clock_ns());
 }
 
 int rspd_exec_robot_alive(const rspd_exec_t *e)
 {
     const int64_t last = atomic_load(&e->last_state_ns);
-    return last > 0 && mono_ns() - last <= e->watchdog_ns;
+    return last > 0 && rsp_clock_ns() - last <= e->watchdog_ns;
 }
 
 static void push_event(rspd_exec_t *e, int type, int64_t id, int cause, int64_t by, double progress)
@@ -533,14 +527,14 @@ static void *loop(void *arg)
      * otherwise the loop runs at normal priority and says so in the log. */
     struct sched_param sp = {.sched_priority = 40};
     atomic_store(&e->realtime, pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0);
-    int64_t deadline = mono_ns() + e->period_ns;
+    int64_t deadline = rsp_clock_ns() + e->period_ns;
     for (;;) {
         struct timespec ts = {(time_t)(deadline / 1000000000LL), (long)(deadline % 1000000000LL)};
         int rc;
         do
             rc = clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL);
         while (rc == EINTR);
-        const int64_t now = mono_ns();
+        const int64_t now = rsp_clock_ns();
         const int64_t late = now - deadline;
         const int64_t bin = late < 0 ? 0 : late / 1000;
         e->lat[bin < RSPD_LAT_BINS ? bin : RSPD_LAT_BINS]++;
@@ -548,11 +542,11 @@ static void *loop(void *arg)
         step(e, now);
         if (e->cur >= 0)
             atomic_store(&e->progress_ppm, (long long)llround(1e6 * progress(e)));
-        const int64_t t_step = mono_ns();
+        const int64_t t_step = rsp_clock_ns();
         e->step_max_us = fmax(e->step_max_us, (t_step - now) / 1e3);
         if (e->mode != M_WAIT)
             publish(e, deadline);
-        e->publish_max_us = fmax(e->publish_max_us, (mono_ns() - t_step) / 1e3);
+        e->publish_max_us = fmax(e->publish_max_us, (rsp_clock_ns() - t_step) / 1e3);
         const int m = e->mode;
         atomic_store(&e->hb_state, m == M_WAIT || m == M_HOLD ? RSP_HEARTBEAT_T_STATE_IDLE
                                    : m == M_STOPPING || m == M_STOP_WAIT ? RSP_HEARTBEAT_T_STATE_STOPPING
@@ -560,7 +554,7 @@ static void *loop(void *arg)
         if (atomic_load(&e->quit) && (m == M_WAIT || m == M_HOLD))
             break;
         deadline += e->period_ns;
-        const int64_t after = mono_ns();
+        const int64_t after = rsp_clock_ns();
         if (after > deadline) {
             /* the next deadline already passed: count the periods lost and
              * keep the schedule aligned instead of bursting */

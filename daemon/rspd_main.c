@@ -3,6 +3,7 @@
  * the planner (rspd_planner.c), the setpoint loop (rspd_exec.c, the
  * real-time path) and the snapshot renderer (rspd_snapshots.c). */
 #include "cli_args.h"
+#include "rsp/rsp_clock.h"
 #include "rspd_config.h"
 #include "rspd_exec.h"
 #include "rspd_planner.h"
@@ -43,13 +44,6 @@ typedef struct daemon_ctx {
     int64_t requests, rejected, robot_states, hb_seq;
     int locked;                /* mlockall succeeded */
 } daemon_ctx_t;
-
-static int64_t mono_us(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
-}
 
 static void on_request(const lcm_recv_buf_t *rb, const char *ch, const rsp_gait_request_t *m, void *user)
 {
@@ -107,7 +101,7 @@ static void heartbeat(daemon_ctx_t *d)
     rspd_exec_get_stats(d->exec, &st);
     rsp_heartbeat_t hb;
     memset(&hb, 0, sizeof hb);
-    hb.utime = mono_us();
+    hb.utime = rsp_clock_us();
     hb.seq = ++d->hb_seq;
     char proc[] = "rspd";
     hb.process = proc;
@@ -278,7 +272,7 @@ int main(int argc, char **argv)
     fprintf(stderr, "rspd: running (pid %d, %d table files from %s, %.0f Hz, amax %g rad/s^2)\n", (int)getpid(),
             d.tables.n_files, d.cfg.tables, d.cfg.rate, d.cfg.amax);
 
-    int64_t next_hb = mono_us(), next_status = mono_us(), executing = 0, quit_at = 0;
+    int64_t next_hb = rsp_clock_us(), next_status = rsp_clock_us(), executing = 0, quit_at = 0;
     const int64_t status_period = (int64_t)(1e6 / d.cfg.status_hz);
     for (;;) {
         const int r = lcm_handle_timeout(d.lcm, 20);
@@ -287,7 +281,7 @@ int main(int argc, char **argv)
             g_quit = 1;
         }
         drain_events(&d, &executing);
-        const int64_t now = mono_us();
+        const int64_t now = rsp_clock_us();
         if (now >= next_hb) {
             heartbeat(&d);
             next_hb += 1000000;

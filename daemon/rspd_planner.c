@@ -1,5 +1,6 @@
 /* The planning thread (rspd_planner.h). */
 #include "rspd_planner.h"
+#include "rsp/rsp_clock.h"
 
 #include "rspd_shape_cache.h"
 #include "rspd_stops.h"
@@ -41,13 +42,6 @@ struct rspd_planner {
     rspd_shape_cache_t shapes;        /* searches done, by limits and step */
     rspd_shape_cache_t crawl_lengths; /* the crawl's step-length scans, by limits, step height and family */
 };
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
 
 static void sleep_ms(int ms)
 {
@@ -365,7 +359,7 @@ static int plan_auto(rspd_planner_t *p, const rspd_request_t *r, rspd_slot_t *s,
 
 static void handle(rspd_planner_t *p, const rspd_request_t *r)
 {
-    const double t0 = now_s();
+    const double t0 = rsp_clock_s();
     const long long gen = atomic_load(&p->stop_gen);
     rspd_status_info_t info;
     memset(&info, 0, sizeof info);
@@ -391,7 +385,7 @@ static void handle(rspd_planner_t *p, const rspd_request_t *r)
         rc = plan_trot(p, r, s, &info, note, sizeof note, why, sizeof why);
     else
         rc = plan_auto(p, r, s, &info, note, sizeof note, why, sizeof why);
-    info.planning_time = now_s() - t0;
+    info.planning_time = rsp_clock_s() - t0;
     if (rc) {
         rspd_status_report(p->status, r->id, RSP_PLAN_STATUS_T_STATE_REJECTED, why, &info);
         return;

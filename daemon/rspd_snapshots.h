@@ -1,6 +1,6 @@
 /* rspd's snapshot thread: renders the jobs the setpoint loop queues (at plan
  * start and at phase changes, per the request's policy) into PNGs in the log
- * dir with OSMesa (daemon/snapshot.h), off the real-time path. Each image
+ * dir with OSMesa (core/render/snapshot.h), off the real-time path. Each image
  * shows the configuration, the support polygon, the COM and ZMP ground
  * projections and the plan's foot paths over the next cycle; files are
  * written atomically and named snap_<request>_<count>_<phase>.png. */

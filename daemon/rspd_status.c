@@ -1,5 +1,6 @@
 /* Plan status and request log (rspd_status.h). */
 #include "rspd_status.h"
+#include "rsp/rsp_clock.h"
 
 #include "rsp/rsp_error.h"
 
@@ -18,13 +19,6 @@ const char *rspd_state_name(int st)
     case RSP_PLAN_STATUS_T_STATE_ABORTED: return "aborted";
     default: return "?";
     }
-}
-
-static int64_t now_us(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
 }
 
 static int64_t wall_us(void)
@@ -95,7 +89,7 @@ static void publish_locked(rspd_status_store_t *s, int i)
     rsp_plan_status_t m;
     memset(&m, 0, sizeof m);
     const rspd_status_info_t *in = &s->recent[i].info;
-    m.utime = now_us();
+    m.utime = rsp_clock_us();
     m.request_id = s->recent[i].id;
     m.state = (int8_t)s->recent[i].state;
     m.reason = s->recent[i].reason;

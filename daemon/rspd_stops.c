@@ -1,5 +1,6 @@
 /* Checked stops of a two-at-a-time plan (rspd_stops.h). */
 #include "rspd_stops.h"
+#include "rsp/rsp_clock.h"
 
 #include "rsp/rsp_timed_path.h"
 
@@ -34,13 +35,6 @@ static int ramp_sampler(void *ctx, double tau, rsp_config_t *c, unsigned *stance
     return 0;
 }
 
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
 /* The longest ramp from RAMPS (tried from index *hint - 1 down) that ends
  * at plan time te and passes the check: its index, -1 if none, -2 on error. */
 static int pick_ramp(const rsp_model_t *model, ramp_motion_t *m, double te, const rsp_ts_limits_t *L, int *hint,
@@ -69,7 +63,7 @@ static int pick_ramp(const rsp_model_t *model, ramp_motion_t *m, double te, cons
 int rspd_stops_find(const rsp_model_t *model, rsp_zmp_plan_t *plan, double vmax, double *start, double *ramp,
                     int cap, rspd_stops_report_t *rep, rsp_err_t *err)
 {
-    const double t_begin = now_s();
+    const double t_begin = rsp_clock_s();
     memset(rep, 0, sizeof *rep);
     rep->ramp_min = INFINITY;
     const double *t;
@@ -108,6 +102,6 @@ int rspd_stops_find(const rsp_model_t *model, rsp_zmp_plan_t *plan, double vmax,
         rep->ramp_min = fmin(rep->ramp_min, m.R);
         rep->ramp_max = fmax(rep->ramp_max, m.R);
     }
-    rep->seconds = now_s() - t_begin;
+    rep->seconds = rsp_clock_s() - t_begin;
     return count;
 }

@@ -22,8 +22,8 @@ foreach(src ${RSP_UNIT_TESTS})
   set_tests_properties(${name} PROPERTIES LABELS unit TIMEOUT 900
                        ENVIRONMENT "RSP_SOURCE_DIR=${PROJECT_SOURCE_DIR};RSP_BINARY_DIR=${PROJECT_BINARY_DIR}")
 endforeach()
-if(TARGET rsp_snapshot)
-  target_link_libraries(test_snapshot PRIVATE rsp_snapshot)
+if(TARGET rsp_render)
+  target_link_libraries(test_snapshot PRIVATE rsp_render)
 endif()
 
 # CLI-level tests (shell scripts driving the tools), label "cli".

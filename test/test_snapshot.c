@@ -1,4 +1,4 @@
-/* Off-screen snapshots (daemon/snapshot.h): the nominal stance with COM, ZMP,
+/* Off-screen snapshots (core/render/snapshot.h): the nominal stance with COM, ZMP,
  * a foot path and all four feet down renders to a PNG of the right size that
  * is not blank, shows the robot's link colours, the support polygon and the
  * markers, and is the same pixel for pixel when rendered twice; a robot

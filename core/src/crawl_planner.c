@@ -1,5 +1,6 @@
 /* The crawl planning pipeline (rsp_crawl_planner.h). */
 #include "rsp/rsp_crawl_planner.h"
+#include "rsp/rsp_clock.h"
 #include "rsp/rsp_collision.h"
 
 #include <math.h>
@@ -75,13 +76,6 @@ void rsp_crawl_planner_destroy(rsp_crawl_planner_t *p)
 
 const rsp_crawl_plan_t *rsp_crawl_planner_plan(const rsp_crawl_planner_t *p) { return p ? p->plan : NULL; }
 
-static double now_s(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
 /* The FR swing's stance neighbours at its swing (phase 1 of the cycle in
  * the plan): FL, RR and RL capsules, for the polish. */
 static void fr_neighbours(const rsp_model_t *m, const rsp_crawl_plan_t *plan, rsp_swing_obstacles_t *obs)
@@ -139,7 +133,7 @@ static int polish_cycle(rsp_crawl_planner_t *P, const rsp_crawl_params_t *C, con
 int rsp_crawl_planner_run(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const rsp_crawl_params_t *base,
                           const rsp_crawl_request_t *rq, rsp_crawl_result_t *res, rsp_err_t *err)
 {
-    const double t0 = now_s();
+    const double t0 = rsp_clock_s();
     if (!P || !T || !base || !rq || !res)
         return rsp_err_set(err, RSP_EINVAL, "crawl planner: NULL argument");
     memset(res, 0, sizeof *res);
@@ -207,7 +201,7 @@ int rsp_crawl_planner_run(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const
     if (rq->method == RSP_CRAWL_VI) {
         res->path = vi_path;
         res->report = rep;
-        res->seconds = now_s() - t0;
+        res->seconds = rsp_clock_s() - t0;
         if (!rep.feasible)
             return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: the VI path of L = %.3f m is infeasible: %s", L,
                                rep.reason);
@@ -221,7 +215,7 @@ int rsp_crawl_planner_run(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const
         res->path = vi_path;
         if ((rc = polish_cycle(P, &C, &vi_path, &rq->polish, &res->polish, &res->report, err)))
             return rc;
-        res->seconds = now_s() - t0;
+        res->seconds = rsp_clock_s() - t0;
         if (!res->report.feasible)
             return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: vi-polish produced no feasible cycle: %s",
                                res->report.reason);
@@ -271,7 +265,7 @@ int rsp_crawl_planner_run(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const
         res->path = h ? g_h : g_vi;
         if ((rc = rsp_crawl_plan_build(m, &C, &res->path, NULL, P->plan, &res->report, err)))
             return rc;
-        res->seconds = now_s() - t0;
+        res->seconds = rsp_clock_s() - t0;
         if (!res->report.feasible)
             return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: %s found no feasible cycle at L = %.3f m%s",
                                NAMES[rq->method], L, h ? " (no feasible heuristic start)" : "");
@@ -312,7 +306,7 @@ int rsp_crawl_planner_run(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const
         if ((rc = polish_cycle(P, &C, cand[have], &rq->polish, &pr, &cr, err)))
             return rc;
     }
-    res->seconds = now_s() - t0;
+    res->seconds = rsp_clock_s() - t0;
     if (!res->report.feasible)
         return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: polish produced no feasible cycle: %s",
                            res->report.reason);

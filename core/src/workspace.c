@@ -1,6 +1,7 @@
 /* Workspace study of the eight IK families (rsp_workspace.h; method and
  * results in docs/workspace.md). Ha & Byl sec. I.B, II.C, III.B. */
 #include "rsp/rsp_workspace.h"
+#include "rsp/rsp_clock.h"
 
 #include <math.h>
 #include <pthread.h>
@@ -369,13 +370,6 @@ void rsp_workspace_free(rsp_workspace_study_t *s)
     free(s);
 }
 
-static double now_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
 /* Ranking order: volume, then cells4, then the lower family number. */
 static int rank_before(const rsp_workspace_family_t *a, const rsp_workspace_family_t *b)
 {
@@ -408,7 +402,7 @@ int rsp_workspace_run(const rsp_model_t *model, const rsp_workspace_params_t *pa
     int rc = validate(params, err);
     if (rc)
         return rc;
-    const double t0 = now_seconds();
+    const double t0 = rsp_clock_s();
     rsp_workspace_study_t *s = calloc(1, sizeof *s);
     if (!s)
         return rsp_err_set(err, RSP_ENOMEM, "workspace: out of memory");
@@ -681,7 +675,7 @@ int rsp_workspace_run(const rsp_model_t *model, const rsp_workspace_params_t *pa
             s->map_paper_rank += s->map[m] > s->map_paper_value;
     }
 
-    s->seconds = now_seconds() - t0;
+    s->seconds = rsp_clock_s() - t0;
     *out = s;
     s = NULL; /* handed over */
     rc = 0;

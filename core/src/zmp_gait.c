@@ -2,6 +2,7 @@
  * the COM through the nominal map, and the 28 joint trajectories
  * (rsp_zmp_gait.h; Ha & Byl sec. II.B, Fig. 4). */
 #include "zmp_gait_internal.h"
+#include "rsp/rsp_clock.h"
 
 #include "model_internal.h"
 #include "rsp/rsp_ik.h"
@@ -197,13 +198,6 @@ static double ref_at(const zmp_geom_t *g, double tg, int *phase)
     return rsp_zmp_reference_x(g->L, &g->ph, tg, phase, NULL);
 }
 
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
 /* Feet at sample k from the schedule, the joints for the body at
  * p->body[k] from the table, unwrapped against sample k - 1. */
 static int solve_joints(rsp_zmp_plan_t *p, const zmp_geom_t *g, const rsp_zmp_gait_params_t *P, int k, int *limb,
@@ -232,7 +226,7 @@ int rsp_zmp_plan_build(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zm
 {
     if (!p || !P || !r)
         return rsp_err_set(err, RSP_EINVAL, "zmp gait: NULL argument");
-    const double t0 = now();
+    const double t0 = rsp_clock_s();
     memset(r, 0, sizeof *r);
     p->feasible = 0;
     p->timed = 0;
@@ -265,7 +259,7 @@ int rsp_zmp_plan_build(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zm
         p->map_cached = 0;
         if (zmp_map_build(&g, p->data, &p->map, &e)) {
             snprintf(r->reason, sizeof r->reason, "%.230s", e.message);
-            r->plan_seconds = now() - t0;
+            r->plan_seconds = rsp_clock_s() - t0;
             return RSP_OK;
         }
         memcpy(p->map_key, key, sizeof key);
@@ -278,7 +272,7 @@ int rsp_zmp_plan_build(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zm
     if (!(p->map.min_slope > 0.0)) {
         snprintf(r->reason, sizeof r->reason,
                  "the COB-to-COM map of the nominal motion is not monotonic (min slope %.4f)", p->map.min_slope);
-        r->plan_seconds = now() - t0;
+        r->plan_seconds = rsp_clock_s() - t0;
         return RSP_OK;
     }
 
@@ -345,7 +339,7 @@ int rsp_zmp_plan_build(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zm
             if (zmp_legs_ik(&g, bx, -off[1], (const double(*)[3])foot, q, &limb, &e)) {
                 snprintf(r->reason, sizeof r->reason, "%s foot outside the IK table's reach at t = %.3f s: %.150s",
                          rsp_limb_name((rsp_limb_t)limb), k * dt, e.message);
-                r->plan_seconds = now() - t0;
+                r->plan_seconds = rsp_clock_s() - t0;
                 return RSP_OK;
             }
         }
@@ -389,7 +383,7 @@ int rsp_zmp_plan_build(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zm
                 snprintf(r->reason, sizeof r->reason, "%s foot outside the IK table's reach at t = %.3f s: %.150s",
                          rsp_limb_name((rsp_limb_t)limb), k * dt, e.message);
                 r->samples = k;
-                r->plan_seconds = now() - t0;
+                r->plan_seconds = rsp_clock_s() - t0;
                 return RSP_OK;
             }
             rsp_config_t cfg;
@@ -434,7 +428,7 @@ int rsp_zmp_plan_build(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zm
         return rc;
     /* A steady-only evaluation cannot be sampled. */
     p->feasible = r->feasible && !P->steady_only;
-    r->plan_seconds = now() - t0;
+    r->plan_seconds = rsp_clock_s() - t0;
     return RSP_OK;
 }
 

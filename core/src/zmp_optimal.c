@@ -3,6 +3,7 @@
  * by direct search", SIAM Review 2003, sec. 3) over step length and the
  * nominal phase times. */
 #include "rsp/rsp_zmp_optimal.h"
+#include "rsp/rsp_clock.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -25,13 +26,6 @@ void rsp_zmp_optimal_params_default(rsp_zmp_optimal_params_t *p)
     p->swing_overlap = 1.0;
     p->cycles = 3;
     p->max_evals = 40;
-}
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
 void rsp_zmp_optimal_shape(const double x[RSP_ZMP_SHAPES], double dt, double overlap, rsp_zmp_gait_params_t *P)
@@ -104,7 +98,7 @@ int rsp_zmp_optimal_search(rsp_zmp_plan_t *plan, const rsp_zmp_gait_params_t *ba
     if (!plan || !base || !o || !res)
         return rsp_err_set(err, RSP_EINVAL, "zmp optimal: NULL argument");
     memset(res, 0, sizeof *res);
-    const double t0 = now_s();
+    const double t0 = rsp_clock_s();
     for (int i = 0; i < RSP_ZMP_SHAPES; i++)
         if (!(o->lo[i] > 0.0 && o->hi[i] >= o->lo[i] && isfinite(o->hi[i])) || !(o->step[i] > 0.0) ||
             !isfinite(o->step[i]))
@@ -190,7 +184,7 @@ int rsp_zmp_optimal_search(rsp_zmp_plan_t *plan, const rsp_zmp_gait_params_t *ba
     if (!res->found)
         snprintf(res->reason, sizeof res->reason, "no feasible shape in %d candidates; last: %.150s", res->evals,
                  S.last_reason);
-    res->seconds = now_s() - t0;
+    res->seconds = rsp_clock_s() - t0;
     return RSP_OK;
 }
 

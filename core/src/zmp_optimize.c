@@ -1,5 +1,6 @@
 /* Finite-horizon ZMP optimisation with CHOLMOD (rsp_zmp_opt.h). */
 #include "rsp/rsp_zmp_opt.h"
+#include "rsp/rsp_clock.h"
 
 #include <cholmod.h>
 #include <math.h>
@@ -9,13 +10,6 @@
 
 #define KKT_DELTA 1e-9
 #define NV 7 /* per step: x (3), u (1), lambda (3) */
-
-static double now_s(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
 
 /* Index helpers for step k: x_k = 7k + 0..2, u_k = 7k + 3, lambda_k = 7k + 4..6
  * (lambda_0 for x_0 = x_init, lambda_{k+1} for x_{k+1} = A x_k + B u_k). */
@@ -41,7 +35,7 @@ static void put(cholmod_triplet *T, int r, int c, double v)
 int rsp_zmp_optimize(const rsp_preview_params_t *p, int n, const double *ref, double x0, double (*x_out)[3],
                      double *zmp_out, rsp_zmp_opt_info_t *info, rsp_err_t *err)
 {
-    const double t0 = now_s();
+    const double t0 = rsp_clock_s();
     if (!p || !ref || n < 2 || n > 2000000 || !isfinite(x0))
         return rsp_err_set(err, RSP_EINVAL, "zmp opt: NULL reference, %d samples (2..2e6) or bad x0", n);
     if (!(p->z_c > 0.01 && p->z_c <= 10.0) || !(p->g > 0.1 && p->g <= 100.0) || !(p->dt >= 1e-4 && p->dt <= 0.1) ||
@@ -185,6 +179,6 @@ out:
     cholmod_free_triplet(&T0, &c);
     cholmod_finish(&c);
     if (info)
-        info->seconds = now_s() - t0;
+        info->seconds = rsp_clock_s() - t0;
     return rc;
 }

@@ -20,6 +20,7 @@
 #include <lcm/lcm.h>
 
 #include "cli_args.h"
+#include "rsp/rsp_clock.h"
 #include "json_out.h"
 #include "monitor.h"
 #include "rsp/rsp_kinematics.h"
@@ -103,19 +104,11 @@ static void on_status(const lcm_recv_buf_t *rbuf, const char *channel, const rsp
 }
 
 static int64_t ts_us(const struct timespec *t) { return (int64_t)t->tv_sec * 1000000 + t->tv_nsec / 1000; }
-static int64_t ts_ns(const struct timespec *t) { return (int64_t)t->tv_sec * 1000000000 + t->tv_nsec; }
 static struct timespec ns_ts(int64_t ns)
 {
     struct timespec t = {.tv_sec = (time_t)(ns / 1000000000), .tv_nsec = (long)(ns % 1000000000)};
     return t;
 }
-static int64_t now_ns(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return ts_ns(&t);
-}
-
 /* Handles the LCM messages that arrive until the absolute deadline (ns),
  * then sleeps the sub-millisecond rest with clock_nanosleep TIMER_ABSTIME.
  * Returns -1 if LCM failed. */
@@ -124,7 +117,7 @@ static int wait_until(lcm_t *lcm, int fd, int64_t deadline)
     for (;;) {
         if (g_stop)
             return 0;
-        const int64_t left = deadline - now_ns();
+        const int64_t left = deadline - rsp_clock_ns();
         if (left <= 1000000)
             break;
         struct pollfd pfd = {.fd = fd, .events = POLLIN};
@@ -302,7 +295,7 @@ int main(int argc, char **argv)
     const int fd = lcm_get_fileno(lcm);
 
     const int64_t period = (int64_t)llround(1e9 / rate);
-    int64_t deadline = now_ns(), last_tick = deadline, next_beat = deadline;
+    int64_t deadline = rsp_clock_ns(), last_tick = deadline, next_beat = deadline;
     long long state_seq = 0, beat_seq = 0, missed = 0;
     char proc[] = "rsp-fake-robot";
     while (!status && !g_stop) {
@@ -311,7 +304,7 @@ int main(int argc, char **argv)
             status = 1;
             break;
         }
-        const int64_t t = now_ns();
+        const int64_t t = rsp_clock_ns();
         track(&r, 1e-9 * (double)(deadline - last_tick));
         last_tick = deadline;
 
@@ -362,7 +355,7 @@ int main(int argc, char **argv)
                 next_beat = t + 1000000000;
         }
         deadline += period;
-        const int64_t after = now_ns();
+        const int64_t after = rsp_clock_ns();
         if (after > deadline) {
             missed++;
             if (after > deadline + period)
@@ -377,15 +370,15 @@ int main(int argc, char **argv)
         /* Setpoints already sent count too: LCM's receive thread may still be
          * moving them from the socket, so handle until 50 ms pass quietly
          * (at most 0.5 s). */
-        const int64_t t_end = now_ns() + 500000000;
-        int64_t quiet_until = now_ns() + 50000000;
-        while (now_ns() < quiet_until && now_ns() < t_end) {
+        const int64_t t_end = rsp_clock_ns() + 500000000;
+        int64_t quiet_until = rsp_clock_ns() + 50000000;
+        while (rsp_clock_ns() < quiet_until && rsp_clock_ns() < t_end) {
             struct pollfd pfd = {.fd = fd, .events = POLLIN};
             const int rc = poll(&pfd, 1, 10);
             if (rc > 0) {
                 if (lcm_handle(lcm) != 0)
                     break;
-                quiet_until = now_ns() + 50000000;
+                quiet_until = rsp_clock_ns() + 50000000;
             } else if (rc < 0 && errno != EINTR)
                 break;
         }

@@ -25,6 +25,7 @@
 #include <string.h>
 
 #include "cli_args.h"
+#include "rsp/rsp_clock.h"
 #include "commands.h"
 #include "compare.h"
 #include "plot.h"
@@ -294,10 +295,10 @@ static int plan_rows(const rsp_model_t *m, const rsp_ik_table_t *T, const opts_t
     if (!status)
         status = zmp_sweep(PROG, sq->plan, sq->P, sq->L, sq->n, sq->pts);
     for (int i = 0; i < n && !status; i++) {
-        const double t0 = figures_now();
+        const double t0 = rsp_clock_s();
         if ((status = crawl_at(&c, &R[i])))
             break;
-        const double t1 = figures_now();
+        const double t1 = rsp_clock_s();
         if (optimal_trot_at(&ot, R[i].v, i ? &R[i - 1].opt : NULL, &R[i].opt, &err)) {
             cli_error(PROG, "optimal two-at-a-time gait at %.2f rad/s: %s", R[i].v, err.message);
             status = -1;
@@ -308,7 +309,7 @@ static int plan_rows(const rsp_model_t *m, const rsp_ik_table_t *T, const opts_t
         fprintf(stderr, "%s: V %.2f rad/s: crawl %.2f ft/min (%.1f s), optimal trot %.2f ft/min (%d candidates, "
                         "%.1f s)%s%s\n",
                 PROG, R[i].v, R[i].crawl_mps * RSP_FTMIN_PER_MPS, t1 - t0, R[i].opt.speed_mps * RSP_FTMIN_PER_MPS,
-                R[i].opt.evals, figures_now() - t1, R[i].opt.ok ? "" : ": ", R[i].opt.reason);
+                R[i].opt.evals, rsp_clock_s() - t1, R[i].opt.ok ? "" : ": ", R[i].opt.reason);
     }
     optimal_trot_destroy(&ot);
     rsp_crawl_planner_destroy(c.P);
@@ -345,7 +346,7 @@ int figures_compare(int argc, char **argv)
         return rc;
     char tdir[4096];
     o.tables = cli_tables_dir(o.tables, tdir, sizeof tdir);
-    const double t0 = figures_now();
+    const double t0 = rsp_clock_s();
     double L[ZMP_GRID_MAX], step;
     const int np = zmp_grid(o.quick, L, &step);
     rsp_zmp_gait_params_t P;
@@ -388,7 +389,7 @@ int figures_compare(int argc, char **argv)
     if (!status) {
         print_header(&o, &P, L, np, step);
         compare_print(R, n, pts, np, (const double(*)[2])wo, nwo, (const double(*)[2])ws, nws);
-        printf("wrote %s/fig12_speed_vs_limit.{csv,png} in %.1f s\n", o.out, figures_now() - t0);
+        printf("wrote %s/fig12_speed_vs_limit.{csv,png} in %.1f s\n", o.out, rsp_clock_s() - t0);
     }
     rsp_zmp_plan_destroy(plan);
     rsp_ik_table_close(T);

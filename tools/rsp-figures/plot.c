@@ -47,13 +47,6 @@ int figures_ensure_dir(const char *d)
     return -1;
 }
 
-double figures_now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
 int figures_take_dir(const char *prog, int argc, char **argv, int *i, const char **out, const char **tables)
 {
     const char *a = argv[*i];

@@ -19,7 +19,4 @@ int figures_take_dir(const char *prog, int argc, char **argv, int *i, const char
  * exit code after printing why (CLI_EXIT_USAGE, 1). */
 int figures_out_ready(const char *prog, const char *out);
 
-/* Monotonic wall-clock seconds. */
-double figures_now(void);
-
 #endif

@@ -1,5 +1,6 @@
 /* See zmp_common.h. */
 #include "zmp_common.h"
+#include "rsp/rsp_clock.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -65,12 +66,12 @@ int zmp_sweep(const char *prog, rsp_zmp_plan_t *plan, const rsp_zmp_gait_params_
 {
     char d[256];
     rsp_zmp_timing_describe(&P->timing, d, sizeof d);
-    const double t0 = figures_now();
+    const double t0 = rsp_clock_s();
     rsp_err_t err;
     if (rsp_zmp_need_sweep(plan, P, L, n, out, &err)) {
         cli_error(prog, "need sweep (%s): %s", d, err.message);
         return -1;
     }
-    fprintf(stderr, "%s: need sweep, %s, %d lengths: %.1f s\n", prog, d, n, figures_now() - t0);
+    fprintf(stderr, "%s: need sweep, %s, %d lengths: %.1f s\n", prog, d, n, rsp_clock_s() - t0);
     return 0;
 }

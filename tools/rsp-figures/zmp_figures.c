@@ -21,6 +21,7 @@
 #include <string.h>
 
 #include "cli_args.h"
+#include "rsp/rsp_clock.h"
 #include "commands.h"
 #include "optimal_trot.h"
 #include "plot.h"
@@ -160,7 +161,7 @@ static int optimal_curve(const rsp_model_t *m, const rsp_ik_table_t *T, const do
         cli_error(PROG, "%s", err.message);
         return -1;
     }
-    const double t0 = figures_now();
+    const double t0 = rsp_clock_s();
     int rc = 0;
     for (int i = 0; i < n && !rc; i++)
         if ((rc = optimal_trot_min_limit(&ot, L[i], OPT_V_LO, OPT_V_HI, OPT_V_TOL, &v[i], &mps[i], &err)))
@@ -168,7 +169,7 @@ static int optimal_curve(const rsp_model_t *m, const rsp_ik_table_t *T, const do
     optimal_trot_destroy(&ot);
     if (!rc)
         fprintf(stderr, "%s: optimal timing, smallest feasible limit, %d lengths: %.1f s\n", PROG, n,
-                figures_now() - t0);
+                rsp_clock_s() - t0);
     return rc ? -1 : 0;
 }
 
@@ -215,13 +216,13 @@ static int calibrate_sqrt(rsp_zmp_plan_t *plan, const rsp_zmp_gait_params_t *Pca
     static rsp_zmp_sweep_point_t cal[ZMP_GRID_MAX];
     double c = NAN;
     rsp_err_t err;
-    const double t0 = figures_now();
+    const double t0 = rsp_clock_s();
     if (rsp_zmp_calibrate_sqrt(plan, Pcal, L, n, ZMP_PAPER_MIN_NEED, 2.0, 6.0, 1e-4, &c, cal, &err)) {
         cli_error(PROG, "calibration: %s", err.message);
         return 1;
     }
     const int k = rsp_zmp_min_need(cal, n);
-    fprintf(stderr, "%s: calibration: %.1f s\n", PROG, figures_now() - t0);
+    fprintf(stderr, "%s: calibration: %.1f s\n", PROG, rsp_clock_s() - t0);
     printf("calibrated sqrt rule (target %.1f rad/s, c in [2, 6], rel_tol 1e-4, this L grid): c = %.4f "
            "s/sqrt(m) (+-%.4f), built-in RSP_ZMP_SQRT_C_DEFAULT = %.3f; minimum need %.4f rad/s at L %.2f m\n",
            ZMP_PAPER_MIN_NEED, c, 0.5e-4 * c, RSP_ZMP_SQRT_C_DEFAULT, k < 0 ? NAN : cal[k].need,

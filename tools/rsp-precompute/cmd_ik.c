@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include "cli_args.h"
+#include "rsp/rsp_clock.h"
 #include "commands.h"
 #include "common.h"
 #include "rsp/rsp_ik_table.h"
@@ -136,6 +137,6 @@ int cmd_ik(int argc, char **argv)
                "yaw law c0 %.4f c1 %.4f c2 %.4f c3 %.4f rms %.4f, %.2f s\n",
                out, family, (unsigned long long)st.points, (unsigned long long)st.reachable,
                (unsigned long long)st.valid, (double)st.valid / (double)st.points, st.law.c[0],
-               st.law.c[1], st.law.c[2], st.law.c[3], st.law.rms, pc_now_s() - pr.t0);
+               st.law.c[1], st.law.c[2], st.law.c[3], st.law.rms, rsp_clock_s() - pr.t0);
     return 0;
 }

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "cli_args.h"
+#include "rsp/rsp_clock.h"
 #include "commands.h"
 #include "common.h"
 #include "rsp/rsp_zmp_shape_table.h"
@@ -104,7 +105,7 @@ int cmd_shapes(int argc, char **argv)
         rc = rsp_zmp_shape_table_open(model, ik, out, &t, &err);
     if (!rc && !quiet) {
         printf("wrote %s: family %d, H %.3f m, %d x %d limits, %.1f s\n", out, P.legs.family, P.legs.step_height,
-               g.vmax_count, g.amax_count, pc_now_s() - pr.t0);
+               g.vmax_count, g.amax_count, rsp_clock_s() - pr.t0);
         printf("%8s %10s %8s %8s %8s %8s %10s %8s\n", "v_max", "a_max", "L_m", "T_s_s", "k", "f", "speed_mps",
                "ft_min");
         for (int a = 0; a < g.amax_count; a++)

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "cli_args.h"
+#include "rsp/rsp_clock.h"
 #include "commands.h"
 #include "common.h"
 #include "rsp/rsp_vi_table.h"
@@ -174,7 +175,7 @@ int cmd_vi(int argc, char **argv)
         printf("wrote %s.value.rspt and %s.policy.rspt: family %d, H %.3f m, v_max %.3f rad/s, %d states "
                "(%d valid), %llu edges, %.1f s\n",
                out, out, family, H, vmax, rsp_vi_state_count(mesh), rsp_vi_valid_count(mesh),
-               (unsigned long long)rsp_vi_edge_count(mesh), pc_now_s() - pr.t0);
+               (unsigned long long)rsp_vi_edge_count(mesh), rsp_clock_s() - pr.t0);
         printf("%8s %8s %8s %8s %8s %8s %8s %8s %9s %9s %6s\n", "L_m", "x_s_m", "y_m", "vi_s", "swing_s", "lift_s",
                "lower_s", "shift_s", "speed_mps", "ft_min", "sweeps");
         for (int k = 0; k < sp.length_count; k++) {

@@ -1,5 +1,6 @@
 /* Helpers shared by the rsp-precompute subcommands (common.h). */
 #include "common.h"
+#include "rsp/rsp_clock.h"
 #include "cli_args.h"
 
 #include <math.h>
@@ -7,13 +8,6 @@
 #include <string.h>
 #include <time.h>
 #include <unistd.h>
-
-double pc_now_s(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
 
 static int parse_num(const char *s, double *v)
 {
@@ -82,7 +76,7 @@ void pc_progress_init(pc_progress_t *p, const char *prog, int quiet)
     memset(p, 0, sizeof *p);
     p->prog = prog;
     p->tty = isatty(STDERR_FILENO) && !quiet;
-    p->t0 = p->t_stage = pc_now_s();
+    p->t0 = p->t_stage = rsp_clock_s();
 }
 
 void pc_progress(void *ctx, const char *stage, uint64_t done, uint64_t total)
@@ -90,7 +84,7 @@ void pc_progress(void *ctx, const char *stage, uint64_t done, uint64_t total)
     pc_progress_t *p = ctx;
     if (!p || !p->tty)
         return;
-    const double t = pc_now_s();
+    const double t = rsp_clock_s();
     if (strncmp(p->stage, stage, sizeof p->stage - 1)) {
         if (p->printed)
             fputc('\n', stderr);

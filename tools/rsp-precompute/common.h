@@ -1,12 +1,9 @@
 /* Helpers shared by the rsp-precompute subcommands (the default model comes
- * from cli_default_model in tools/cli_args.h). */
+ * from cli_default_model in core/support/cli_args.h). */
 #ifndef RSP_PRECOMPUTE_COMMON_H
 #define RSP_PRECOMPUTE_COMMON_H
 
 #include <stdint.h>
-
-/* Monotonic clock, seconds. */
-double pc_now_s(void);
 
 /* A grid axis typed as MIN:MAX:STEP ('pi' and '-pi' accepted): MAX - MIN
  * must be a whole number of steps (to 1e-6 of a step), 1..100000 of them;

@@ -34,6 +34,7 @@
 #include <lcm/lcm.h>
 
 #include "cli_args.h"
+#include "rsp/rsp_clock.h"
 #include "json_out.h"
 #include "rsp/rsp_model.h"
 #include "rsp/rsp_time_scaling.h"
@@ -106,13 +107,6 @@ static void on_signal(int sig)
 {
     (void)sig;
     g_stop = 1;
-}
-
-static int64_t mono_us(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (int64_t)t.tv_sec * 1000000 + t.tv_nsec / 1000;
 }
 
 /* A number > 0 and <= hi after the flag. */
@@ -473,7 +467,7 @@ typedef struct beat {
 
 static int maybe_beat(lcm_t *lcm, beat_t *b)
 {
-    const int64_t now = mono_us();
+    const int64_t now = rsp_clock_us();
     if (now < b->next_us)
         return 0;
     rsp_heartbeat_t hb;
@@ -508,10 +502,10 @@ static int run_watch(lcm_t *lcm, opts_t *o)
         return 1;
     }
     rsp_heartbeat_t_subscription_set_queue_capacity(sub, 100);
-    const int64_t end = o->timeout > 0 ? mono_us() + (int64_t)llround(o->timeout * 1e6) : INT64_MAX;
+    const int64_t end = o->timeout > 0 ? rsp_clock_us() + (int64_t)llround(o->timeout * 1e6) : INT64_MAX;
     int status = 0;
     while (!g_stop && !s.io_error) {
-        const int64_t now = mono_us();
+        const int64_t now = rsp_clock_us();
         if (now >= end)
             break;
         const int64_t wait = end - now < 200000 ? end - now : 200000;
@@ -531,7 +525,7 @@ static int run_watch(lcm_t *lcm, opts_t *o)
 
 static int64_t make_request_id(void)
 {
-    int64_t id = ((int64_t)getpid() << 24) ^ mono_us();
+    int64_t id = ((int64_t)getpid() << 24) ^ rsp_clock_us();
     id &= INT64_MAX;
     return id > 0 ? id : 1;
 }
@@ -546,9 +540,9 @@ static int wait_for_rspd(lcm_t *lcm, const opts_t *o, session_t *s, beat_t *beat
         return 1;
     }
     rsp_heartbeat_t_subscription_set_queue_capacity(hsub, 100);
-    const int64_t end = mono_us() + (int64_t)llround(o->wait_ready * 1e6);
+    const int64_t end = rsp_clock_us() + (int64_t)llround(o->wait_ready * 1e6);
     while (!s->rspd_seen) {
-        const int64_t now = mono_us();
+        const int64_t now = rsp_clock_us();
         if (now >= end)
             break;
         if (maybe_beat(lcm, beat) != 0 || handle_for(lcm, (end - now) < 100000 ? end - now : 100000) < 0) {
@@ -610,11 +604,11 @@ static int run_request(lcm_t *lcm, opts_t *o, const char *model_hash)
         rq.snapshots = (int8_t)o->snapshots;
     }
     const double timeout = o->timeout > 0 ? o->timeout : 120.0;
-    const int64_t t0 = mono_us(), end = t0 + (int64_t)llround(timeout * 1e6);
+    const int64_t t0 = rsp_clock_us(), end = t0 + (int64_t)llround(timeout * 1e6);
     int64_t next_send = t0;
     int sends = 0;
     while (!s.final_state && !s.io_error) {
-        const int64_t now = mono_us();
+        const int64_t now = rsp_clock_us();
         if (now >= end)
             break;
         if (!s.heard && now >= next_send) {
@@ -635,7 +629,7 @@ static int run_request(lcm_t *lcm, opts_t *o, const char *model_hash)
         int64_t wake = end < beat.next_us ? end : beat.next_us;
         if (!s.heard && next_send < wake)
             wake = next_send;
-        if (handle_for(lcm, wake - mono_us()) < 0) {
+        if (handle_for(lcm, wake - rsp_clock_us()) < 0) {
             cli_error(PROG, "LCM receive failed");
             status = 1;
             break;

@@ -1,4 +1,4 @@
-/* rsp-snapshot: render one off-screen snapshot (daemon/snapshot.h) of a
+/* rsp-snapshot: render one off-screen snapshot (core/render/snapshot.h) of a
  * fixed scene, for checking the renderer by eye.
  *   rsp-snapshot --out FILE.png [--phase stance|crawl] [--width W] [--height H]
  *                [--caption TEXT]

@@ -17,6 +17,7 @@
 
 #include "cli_args.h"
 #include "json_out.h"
+#include "rsp/rsp_clock.h"
 #include "rsp/rsp_ik_table.h"
 #include "rsp/rsp_model.h"
 #include "rsp/rsp_zmp_gait.h"
@@ -588,12 +589,10 @@ int main(int argc, char **argv)
         double Ls[SWEEP_N];
         for (int i = 0; i < SWEEP_N; i++)
             Ls[i] = sweep_length(i);
-        struct timespec t0, t1;
-        clock_gettime(CLOCK_MONOTONIC, &t0);
+        const double t0 = rsp_clock_s();
         rc = rsp_zmp_need_sweep(plan, &P, Ls, SWEEP_N, pts, &err);
-        clock_gettime(CLOCK_MONOTONIC, &t1);
         sw.ran = 1;
-        sw.seconds = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
+        sw.seconds = rsp_clock_s() - t0;
         if (!rc) {
             for (int i = 0; i < SWEEP_N; i++)
                 sw.feasible_points += pts[i].feasible;
