@@ -7,7 +7,7 @@
 
 typedef struct rspd_config {
     char lcm_url[512];     /* "" = LCM_DEFAULT_URL if set, else LCM's default */
-    char tables[4096];     /* table directory (default "tables/default") */
+    char tables[4096];     /* table directory (default: cli_tables_dir) */
     char log_dir[4096];    /* JSON-lines log and snapshots (default "rspd-log") */
     double rate;           /* setpoint rate, Hz (default 500; 10..2000) */
     int watchdog_ms;       /* robot_state_t timeout (default 500; 20..60000) */

@@ -3,6 +3,7 @@
  * the planner (rspd_planner.c), the setpoint loop (rspd_exec.c, the
  * real-time path) and the snapshot renderer (rspd_snapshots.c). */
 #include "cli_args.h"
+#include "json_out.h"
 #include "rsp/rsp_clock.h"
 #include "rspd_config.h"
 #include "rspd_exec.h"
@@ -254,19 +255,22 @@ int main(int argc, char **argv)
     }
     rsp_gait_request_t_subscription_set_queue_capacity(sr, 100);
     rsp_robot_state_t_subscription_set_queue_capacity(ss, 1000);
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
-    char fields[12000];
-    int off = snprintf(fields, sizeof fields, "\"pid\": %d, \"lcm_url\": \"%s\", \"tables\": \"%s\", \"rate\": %g, "
+    if (cli_on_stop_signals(on_signal)) {
+        cli_error("rspd", "cannot install the SIGINT/SIGTERM handlers");
+        return 1;
+    }
+    /* the URL, directory and file names are the operator's: escaped */
+    char fields[16000], url[1100], dir[8300], name[140];
+    json_quote(d.cfg.lcm_url, url, sizeof url);
+    json_quote(d.cfg.tables, dir, sizeof dir);
+    int off = snprintf(fields, sizeof fields, "\"pid\": %d, \"lcm_url\": %s, \"tables\": %s, \"rate\": %g, "
                                               "\"amax\": %g, \"model_hash\": \"%s\", \"files\": [",
-                       (int)getpid(), d.cfg.lcm_url, d.cfg.tables, d.cfg.rate, d.cfg.amax, d.model_hash);
-    for (int i = 0; i < d.tables.n_files && off < (int)sizeof fields - 200; i++)
-        off += snprintf(fields + off, sizeof fields - (size_t)off, "%s{\"name\": \"%s\", \"sha256\": \"%s\"}",
-                        i ? ", " : "", d.tables.names[i], d.tables.hashes[i]);
+                       (int)getpid(), url, dir, d.cfg.rate, d.cfg.amax, d.model_hash);
+    for (int i = 0; i < d.tables.n_files && off < (int)sizeof fields - 300; i++) {
+        json_quote(d.tables.names[i], name, sizeof name);
+        off += snprintf(fields + off, sizeof fields - (size_t)off, "%s{\"name\": %s, \"sha256\": \"%s\"}",
+                        i ? ", " : "", name, d.tables.hashes[i]);
+    }
     snprintf(fields + off, sizeof fields - (size_t)off, "]");
     rspd_status_log(&d.status, "start", fields);
     fprintf(stderr, "rspd: running (pid %d, %d table files from %s, %.0f Hz, amax %g rad/s^2)\n", (int)getpid(),

@@ -1,5 +1,7 @@
 /* Plan status and request log (rspd_status.h). */
 #include "rspd_status.h"
+
+#include "json_out.h"
 #include "rsp/rsp_clock.h"
 
 #include "rsp/rsp_error.h"
@@ -50,22 +52,6 @@ void rspd_status_close(rspd_status_store_t *s)
     }
     s->log = NULL;
     pthread_mutex_destroy(&s->mu);
-}
-
-/* JSON string body (quotes and control characters escaped). */
-static void json_str(FILE *f, const char *t)
-{
-    fputc('"', f);
-    for (; *t; t++) {
-        const unsigned char c = (unsigned char)*t;
-        if (c == '"' || c == '\\')
-            fprintf(f, "\\%c", c);
-        else if (c < 0x20)
-            fprintf(f, "\\u%04x", c);
-        else
-            fputc(c, f);
-    }
-    fputc('"', f);
 }
 
 static void json_num(FILE *f, double v)
@@ -120,9 +106,9 @@ static void log_locked(rspd_status_store_t *s, int i)
     const rspd_status_info_t *in = &s->recent[i].info;
     fprintf(s->log, "{\"wall_us\": %lld, \"request_id\": %lld, \"state\": ", (long long)wall_us(),
             (long long)s->recent[i].id);
-    json_str(s->log, rspd_state_name(s->recent[i].state));
+    json_write_string(s->log, rspd_state_name(s->recent[i].state));
     fputs(", \"reason\": ", s->log);
-    json_str(s->log, s->recent[i].reason);
+    json_write_string(s->log, s->recent[i].reason);
     fprintf(s->log, ", \"gait\": %d, \"speed_mps\": ", in->gait);
     json_num(s->log, in->speed_mps);
     fputs(", \"speed_ftmin\": ", s->log);
@@ -205,7 +191,7 @@ void rspd_status_log(rspd_status_store_t *s, const char *event, const char *json
     pthread_mutex_lock(&s->mu);
     if (s->log) {
         fprintf(s->log, "{\"wall_us\": %lld, \"event\": ", (long long)wall_us());
-        json_str(s->log, event);
+        json_write_string(s->log, event);
         if (json_fields && json_fields[0])
             fprintf(s->log, ", %s", json_fields);
         fputs("}\n", s->log);

@@ -5,6 +5,7 @@
 #include "rspd_config.h"
 #include "rspd_request.h"
 #include "rspd_shape_cache.h"
+#include "json_out.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -189,9 +190,21 @@ static void test_search_params(rspd_shape_cache_t *c)
     CHECK(o.start[RSP_ZMP_SHAPE_L] == 0.22 && o.max_evals == RSPD_SHAPE_WARM_EVALS);
 }
 
+/* The log's strings from outside (LCM URL, table paths) are escaped whole,
+ * never cut. */
+static void test_json_quote(void)
+{
+    char b[64];
+    CHECK(json_quote("udpm://239.255.76.67:7667?ttl=0", b, sizeof b) == 0 &&
+          !strcmp(b, "\"udpm://239.255.76.67:7667?ttl=0\""));
+    CHECK(json_quote("a\"b\\c\nd\x01", b, sizeof b) == 0 && !strcmp(b, "\"a\\\"b\\\\c\\nd\\u0001\""));
+    CHECK(json_quote("0123456789", b, 8) == -1 && !strcmp(b, "\"\""));
+}
+
 int main(void)
 {
     static rspd_shape_cache_t cache;
+    test_json_quote();
     test_config();
     test_request();
     test_cache_lookup(&cache);

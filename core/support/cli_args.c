@@ -7,6 +7,7 @@
 #include <errno.h>
 #include <limits.h>
 #include <math.h>
+#include <signal.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -118,6 +119,15 @@ int cli_version(const char *prog, int argc, char **argv)
     printf("%s %s (model %s)\n", prog, RSP_VERSION, hex);
     rsp_model_destroy(m);
     return 1;
+}
+
+int cli_on_stop_signals(void (*handler)(int))
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = handler;
+    sigemptyset(&sa.sa_mask);
+    return sigaction(SIGINT, &sa, NULL) || sigaction(SIGTERM, &sa, NULL) ? -1 : 0;
 }
 
 const char *cli_tables_dir(const char *given, char *buf, unsigned long n)

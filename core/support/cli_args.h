@@ -34,6 +34,10 @@ struct rsp_model *cli_default_model(const char *prog);
  * --version, else 0. */
 int cli_version(const char *prog, int argc, char **argv);
 
+/* SIGINT and SIGTERM call handler (sigaction, no SA_RESTART: a blocking
+ * call returns EINTR so a loop can see the flag the handler sets). 0 or -1. */
+int cli_on_stop_signals(void (*handler)(int));
+
 /* The table directory: `given` (a --tables flag) if not NULL, else
  * $RSP_TABLES if set, else the source tree's tables/default for a program
  * run from its build tree, else the installed one, share/rsp/tables beside

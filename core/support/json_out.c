@@ -50,7 +50,7 @@ void json_end_object(json_t *w) { end(w, '}'); }
 void json_begin_array(json_t *w) { begin(w, '['); }
 void json_end_array(json_t *w) { end(w, ']'); }
 
-static void write_string(FILE *f, const char *s)
+void json_write_string(FILE *f, const char *s)
 {
     fputc('"', f);
     for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
@@ -75,7 +75,7 @@ static void write_string(FILE *f, const char *s)
 void json_key(json_t *w, const char *key)
 {
     before_value(w);
-    write_string(w->f, key ? key : "");
+    json_write_string(w->f, key ? key : "");
     fputs(": ", w->f);
     w->after_key = 1;
 }
@@ -115,7 +115,7 @@ void json_string(json_t *w, const char *s)
     if (!s)
         fputs("null", w->f);
     else
-        write_string(w->f, s);
+        json_write_string(w->f, s);
 }
 
 void json_number_array(json_t *w, const double *v, int n)
@@ -163,4 +163,23 @@ void json_field_limit(json_t *w, const char *key, double v)
         json_field_string(w, key, "inf");
     else
         json_field_number(w, key, v);
+}
+
+int json_quote(const char *s, char *buf, size_t n)
+{
+    if (!buf || n < 3)
+        return -1;
+    FILE *f = fmemopen(buf, n, "w");
+    if (!f) {
+        snprintf(buf, n, "\"\"");
+        return -1;
+    }
+    json_write_string(f, s ? s : "");
+    const int bad = ferror(f) || ftell(f) >= (long)n;
+    fclose(f);
+    if (bad) {
+        snprintf(buf, n, "\"\""); /* never a cut-off string */
+        return -1;
+    }
+    return 0;
 }

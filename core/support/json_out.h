@@ -25,6 +25,11 @@ typedef struct json {
 } json_t;
 
 void json_init(json_t *w, FILE *f);
+/* s as a JSON string, quoted and escaped (control characters, quotes,
+ * backslashes), to f; or into buf (n bytes, NUL-terminated): 0, or -1 and
+ * "" when it does not fit. For JSON built outside a json_t. */
+void json_write_string(FILE *f, const char *s);
+int json_quote(const char *s, char *buf, size_t n);
 void json_begin_object(json_t *w);
 void json_end_object(json_t *w);
 void json_begin_array(json_t *w);

@@ -264,12 +264,10 @@ int main(int argc, char **argv)
         body0_z -= f.sole[2] / RSP_NUM_LIMBS;
     }
 
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
+    if (cli_on_stop_signals(on_signal)) {
+        cli_error(PROG, "cannot install the SIGINT/SIGTERM handlers");
+        return 1;
+    }
 
     lcm_t *lcm = lcm_create(url);
     if (!lcm) {

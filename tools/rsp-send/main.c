@@ -676,12 +676,10 @@ int main(int argc, char **argv)
         rsp_model_destroy(model);
     }
     if (o.mode == MODE_WATCH) {
-        struct sigaction sa;
-        memset(&sa, 0, sizeof sa);
-        sa.sa_handler = on_signal;
-        sigemptyset(&sa.sa_mask);
-        sigaction(SIGINT, &sa, NULL);
-        sigaction(SIGTERM, &sa, NULL);
+        if (cli_on_stop_signals(on_signal)) {
+            cli_error(PROG, "cannot install the SIGINT/SIGTERM handlers");
+            return 1;
+        }
     }
     lcm_t *lcm = lcm_create(o.url);
     if (!lcm) {
