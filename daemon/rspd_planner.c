@@ -92,7 +92,7 @@ static int cycles_for(const rspd_request_t *r, double L)
 static int plan_crawl(rspd_planner_t *p, const rspd_request_t *r, rspd_slot_t *s, rspd_status_info_t *info,
                       char *why, size_t n)
 {
-    const int family = r->family ? r->family : 3;
+    const int family = r->family ? r->family : RSPD_CRAWL_FAMILY;
     const rsp_vi_table_t *vi = rspd_tables_vi(p->tables, family, r->step_height);
     if (!vi) {
         snprintf(why, n, "no crawl VI table for family %d at step height %.3f m", family, r->step_height);
@@ -182,11 +182,11 @@ static int trot_shape(rspd_planner_t *p, const rspd_request_t *r, rsp_zmp_optima
         *res = *hit;
         return 0;
     }
-    const rsp_zmp_shape_table_t *tab = rspd_tables_shapes(p->tables, RSP_IK_PAPER_3RD_FAMILY, r->step_height);
+    const rsp_zmp_shape_table_t *tab = rspd_tables_shapes(p->tables, RSPD_TWO_AT_A_TIME_FAMILY, r->step_height);
     char f[400];
     if (tab && isnan(r->step_length)) {
         rsp_zmp_gait_params_t Q;
-        zmp_params(r, RSP_IK_PAPER_3RD_FAMILY, &Q);
+        zmp_params(r, RSPD_TWO_AT_A_TIME_FAMILY, &Q);
         double gv = NAN, ga = NAN;
         rsp_err_t e;
         rsp_err_clear(&e);
@@ -210,7 +210,7 @@ static int trot_shape(rspd_planner_t *p, const rspd_request_t *r, rsp_zmp_optima
     rsp_zmp_optimal_params_t o;
     rspd_shape_search_params(&k, warm, &o);
     rsp_zmp_gait_params_t P;
-    zmp_params(r, RSP_IK_PAPER_3RD_FAMILY, &P);
+    zmp_params(r, RSPD_TWO_AT_A_TIME_FAMILY, &P);
     rsp_err_t err;
     if (rsp_zmp_optimal_search(p->scratch, &P, &o, res, &err)) {
         snprintf(why, n, "two-at-a-time shape search failed: %.200s", err.message);
@@ -285,7 +285,7 @@ static int plan_trot(rspd_planner_t *p, const rspd_request_t *r, rspd_slot_t *s,
         return -1;
     }
     rsp_zmp_gait_params_t P;
-    zmp_params(r, r->family ? r->family : RSP_IK_PAPER_3RD_FAMILY, &P);
+    zmp_params(r, r->family ? r->family : RSPD_TWO_AT_A_TIME_FAMILY, &P);
     const rspd_shape_key_t k = {r->vmax, r->amax, r->step_height, r->step_length, 0};
     rsp_zmp_optimal_params_t o;
     rspd_shape_search_params(&k, NULL, &o);
@@ -445,11 +445,11 @@ int rspd_planner_create(const rsp_model_t *model, const rspd_tables_t *tables, r
     pthread_cond_init(&p->cv, NULL);
     rspd_shape_cache_init(&p->shapes);
     rspd_shape_cache_init(&p->crawl_lengths);
-    int rc = rsp_zmp_plan_create(model, tables->ik[RSP_IK_PAPER_3RD_FAMILY], SEARCH_CAPACITY, &p->scratch, err);
+    int rc = rsp_zmp_plan_create(model, tables->ik[RSPD_TWO_AT_A_TIME_FAMILY], SEARCH_CAPACITY, &p->scratch, err);
     for (int i = 0; !rc && i < RSPD_SLOTS; i++) {
         rc = rsp_crawl_planner_create(model, CRAWL_CAPACITY, &slots[i].crawl_planner, err);
         if (!rc)
-            rc = rsp_zmp_plan_create(model, tables->ik[RSP_IK_PAPER_3RD_FAMILY], ZMP_CAPACITY, &slots[i].zmp_plan,
+            rc = rsp_zmp_plan_create(model, tables->ik[RSPD_TWO_AT_A_TIME_FAMILY], ZMP_CAPACITY, &slots[i].zmp_plan,
                                      err);
     }
     if (!rc && pthread_create(&p->th, NULL, thread_main, p))

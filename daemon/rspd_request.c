@@ -60,20 +60,27 @@ int rspd_request_validate(const rsp_gait_request_t *m, const rspd_tables_t *t, d
     o->vmax = m->vmax;
     if (check_amax(m->amax, amax_limit, &o->amax, reason, n))
         return -1;
-    if (!isfinite(m->distance) || m->distance < 0.0 || m->distance > 100.0)
-        return no(reason, n, "distance must be in [0, 100] m (0: use cycles), got %g", m->distance);
-    if (m->cycles < 0 || m->cycles > 1000)
-        return no(reason, n, "cycles must be in 0..1000 (0: use distance), got %d", m->cycles);
+    if (!isfinite(m->distance) || m->distance < 0.0 || m->distance > RSP_GAIT_REQUEST_T_DISTANCE_MAX)
+        return no(reason, n, "distance must be in [0, %g] m (0: use cycles), got %g", RSP_GAIT_REQUEST_T_DISTANCE_MAX,
+                  m->distance);
+    if (m->cycles < 0 || m->cycles > RSP_GAIT_REQUEST_T_CYCLES_MAX)
+        return no(reason, n, "cycles must be in 0..%d (0: use distance), got %d", RSP_GAIT_REQUEST_T_CYCLES_MAX,
+                  m->cycles);
     if ((m->cycles == 0) == (m->distance == 0.0))
         return no(reason, n, "give exactly one of cycles (%d) and distance (%g m)", m->cycles, m->distance);
     o->cycles = m->cycles;
     o->distance = m->distance;
-    if (!isfinite(m->step_height) || (m->step_height != 0.0 && (m->step_height < 0.01 || m->step_height > 0.3)))
-        return no(reason, n, "step_height must be 0 (default %g m) or in [0.01, 0.3] m, got %g",
-                  RSPD_STEP_HEIGHT_DEFAULT, m->step_height);
+    if (!isfinite(m->step_height) ||
+        (m->step_height != 0.0 &&
+         (m->step_height < RSP_GAIT_REQUEST_T_STEP_HEIGHT_MIN || m->step_height > RSP_GAIT_REQUEST_T_STEP_HEIGHT_MAX)))
+        return no(reason, n, "step_height must be 0 (default %g m) or in [%g, %g] m, got %g",
+                  RSPD_STEP_HEIGHT_DEFAULT, RSP_GAIT_REQUEST_T_STEP_HEIGHT_MIN, RSP_GAIT_REQUEST_T_STEP_HEIGHT_MAX,
+                  m->step_height);
     o->step_height = m->step_height == 0.0 ? RSPD_STEP_HEIGHT_DEFAULT : m->step_height;
-    if (!isfinite(m->step_length) || (m->step_length != 0.0 && (m->step_length <= 0.0 || m->step_length > 1.0)))
-        return no(reason, n, "step_length must be 0 (the planner chooses) or in (0, 1] m, got %g", m->step_length);
+    if (!isfinite(m->step_length) ||
+        (m->step_length != 0.0 && (m->step_length <= 0.0 || m->step_length > RSP_GAIT_REQUEST_T_STEP_LENGTH_MAX)))
+        return no(reason, n, "step_length must be 0 (the planner chooses) or in (0, %g] m, got %g",
+                  RSP_GAIT_REQUEST_T_STEP_LENGTH_MAX, m->step_length);
     o->step_length = m->step_length == 0.0 ? NAN : m->step_length;
     if (m->ik_family < 0 || m->ik_family > 8)
         return no(reason, n, "ik_family must be 0 (default) or 1..8, got %d", m->ik_family);
@@ -85,17 +92,19 @@ int rspd_request_validate(const rsp_gait_request_t *m, const rspd_tables_t *t, d
     /* the tables this gait needs */
     const int crawl = m->gait != RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME, trot = m->gait != RSP_GAIT_REQUEST_T_GAIT_CRAWL;
     if (crawl && m->gait == RSP_GAIT_REQUEST_T_GAIT_CRAWL) {
-        const int f = o->family ? o->family : 3;
+        const int f = o->family ? o->family : RSPD_CRAWL_FAMILY;
         if (!rspd_tables_vi(t, f, o->step_height))
             return no(reason, n, "no crawl VI table for family %d at step height %.3f m is loaded", f,
                       o->step_height);
     }
-    if (trot && m->gait == RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME && o->family && o->family != 6)
+    if (trot && m->gait == RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME && o->family && o->family != RSPD_TWO_AT_A_TIME_FAMILY)
         /* the gait's footholds are reachable with the stance yaw law of
          * family 6 only (rsp_zmp_gait.h: family 3's law reaches 18 cm of x) */
-        return no(reason, n, "the two-at-a-time gait runs on IK family 6 (0 for the default), got %d", o->family);
-    if (trot && !t->ik[6])
-        return no(reason, n, "no IK table for family 6 is loaded (the two-at-a-time gait needs it)");
+        return no(reason, n, "the two-at-a-time gait runs on IK family %d (0 for the default), got %d",
+                  RSPD_TWO_AT_A_TIME_FAMILY, o->family);
+    if (trot && !t->ik[RSPD_TWO_AT_A_TIME_FAMILY])
+        return no(reason, n, "no IK table for family %d is loaded (the two-at-a-time gait needs it)",
+                  RSPD_TWO_AT_A_TIME_FAMILY);
     if (m->gait == RSP_GAIT_REQUEST_T_GAIT_AUTO && o->family)
         return no(reason, n, "auto chooses each gait's own family; ik_family must be 0, got %d", o->family);
     return 0;

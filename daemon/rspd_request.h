@@ -4,6 +4,7 @@
 #ifndef RSPD_REQUEST_H
 #define RSPD_REQUEST_H
 
+#include "rsp/rsp_ik.h"
 #include "rsp/rsp_time_scaling.h"
 #include "rsp_gait_request_t.h"
 #include "rspd_tables.h"
@@ -25,17 +26,20 @@ typedef struct rspd_request {
     int snapshots;       /* RSP_GAIT_REQUEST_T_SNAPSHOT_* */
 } rspd_request_t;
 
-/* The request contract: the ranges rspd accepts (rsp-send's --help quotes
- * them). The acceleration limit is the robot's: the daemon's --amax, within
+/* The request contract: its ranges are constants of gait_request_t
+ * (lcmtypes/gait_request_t.lcm), which rsp-send quotes too. The acceleration limit is the robot's: the daemon's --amax, within
  * [RSPD_AMAX_MIN, RSPD_AMAX_MAX], is both the default of a request that
  * sends 0 and the bound of every request, since a plan timed for a larger
  * acceleration than the robot's would demand more torque than it has. */
-#define RSPD_VMAX_MIN 0.05
-#define RSPD_VMAX_MAX 20.0
+#define RSPD_VMAX_MIN RSP_GAIT_REQUEST_T_VMAX_MIN
+#define RSPD_VMAX_MAX RSP_GAIT_REQUEST_T_VMAX_MAX
 #define RSPD_AMAX_DEFAULT RSP_AMAX_DEFAULT
 #define RSPD_AMAX_MIN RSP_AMAX_MIN
 #define RSPD_AMAX_MAX RSP_AMAX_MAX
-#define RSPD_STEP_HEIGHT_DEFAULT 0.06
+#define RSPD_STEP_HEIGHT_DEFAULT RSP_GAIT_REQUEST_T_STEP_HEIGHT_DEFAULT
+/* The gaits' default IK families (rsp_ik.h names them by the paper). */
+#define RSPD_CRAWL_FAMILY RSP_IK_PAPER_8TH_FAMILY
+#define RSPD_TWO_AT_A_TIME_FAMILY RSP_IK_PAPER_3RD_FAMILY
 
 /* 0 and *out filled, or -1 with the reason. amax_limit: the daemon's
  * configured acceleration limit, rad/s^2. */

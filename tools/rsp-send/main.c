@@ -59,12 +59,12 @@ static void usage(FILE *o)
             "                [--lcm-url URL] [--json]\n"
             "       rsp-send stop [--timeout SEC] [--wait-ready SEC] [--lcm-url URL] [--json]\n"
             "       rsp-send --watch [--timeout SEC] [--lcm-url URL] [--json]\n"
-            "  Sends a gait request to rspd (RSP_GAIT_REQUEST): walk N (1..1000) gait cycles or\n"
-            "  M (0, 100] metres forward under the joint-speed limit V in [0.05, 20] rad/s\n"
+            "  Sends a gait request to rspd (RSP_GAIT_REQUEST): walk N (1..%d) gait cycles or\n"
+            "  M (0, %g] metres forward under the joint-speed limit V in [%g, %g] rad/s\n"
             "  and the joint-acceleration limit A: 0 (default) for the daemon's own limit\n"
             "  (rspd --amax), else in [%g, %g] rad/s^2 and at most the daemon's limit.\n"
-            "  H is the step height in [0.01, 0.3] m (default the daemon's 0.06), L the step\n"
-            "  length in (0, 1] m (default: the planner picks the fastest), F the IK family\n"
+            "  H is the step height in [%g, %g] m (default the daemon's %g), L the step\n"
+            "  length in (0, %g] m (default: the planner picks the fastest), F the IK family\n"
             "  1..8 (default the gait's), --no-polish skips the crawl's Ipopt polish,\n"
             "  --snapshots asks for PNG snapshots (default none).\n"
             "  The request is resent every 0.5 s until the daemon answers on RSP_PLAN_STATUS;\n"
@@ -79,7 +79,10 @@ static void usage(FILE *o)
             "  --lcm-url defaults to LCM's default (LCM_DEFAULT_URL).\n"
             "  Exit status: 0 ok, 1 runtime failure or rejected/aborted, 2 bad arguments,\n"
             "  3 timeout.\n",
-            RSP_AMAX_MIN, RSP_AMAX_MAX);
+            RSP_GAIT_REQUEST_T_CYCLES_MAX, RSP_GAIT_REQUEST_T_DISTANCE_MAX, RSP_GAIT_REQUEST_T_VMAX_MIN,
+            RSP_GAIT_REQUEST_T_VMAX_MAX, RSP_AMAX_MIN, RSP_AMAX_MAX, RSP_GAIT_REQUEST_T_STEP_HEIGHT_MIN,
+            RSP_GAIT_REQUEST_T_STEP_HEIGHT_MAX, RSP_GAIT_REQUEST_T_STEP_HEIGHT_DEFAULT,
+            RSP_GAIT_REQUEST_T_STEP_LENGTH_MAX);
 }
 
 enum mode { MODE_SEND, MODE_STOP, MODE_WATCH };
@@ -145,13 +148,13 @@ static int parse_request_flag(int argc, char **argv, int *i, opts_t *o, int *hav
         }
         *have_gait = 1;
     } else if (cli_is_flag(a, "--cycles")) {
-        if (cli_take_int_in(PROG, argc, argv, i, &o->cycles, 1, 1000))
+        if (cli_take_int_in(PROG, argc, argv, i, &o->cycles, 1, RSP_GAIT_REQUEST_T_CYCLES_MAX))
             return -1;
     } else if (cli_is_flag(a, "--distance")) {
-        if (take_positive(argc, argv, i, &o->distance, 100.0, "m"))
+        if (take_positive(argc, argv, i, &o->distance, RSP_GAIT_REQUEST_T_DISTANCE_MAX, "m"))
             return -1;
     } else if (cli_is_flag(a, "--vmax")) {
-        if (cli_take_double_in(PROG, argc, argv, i, &o->vmax, 0.05, 20.0))
+        if (cli_take_double_in(PROG, argc, argv, i, &o->vmax, RSP_GAIT_REQUEST_T_VMAX_MIN, RSP_GAIT_REQUEST_T_VMAX_MAX))
             return -1;
     } else if (cli_is_flag(a, "--amax")) {
         if (cli_take_double(PROG, argc, argv, i, &o->amax))
@@ -162,10 +165,11 @@ static int parse_request_flag(int argc, char **argv, int *i, opts_t *o, int *hav
             return -1;
         }
     } else if (cli_is_flag(a, "--step-height")) {
-        if (cli_take_double_in(PROG, argc, argv, i, &o->step_height, 0.01, 0.3))
+        if (cli_take_double_in(PROG, argc, argv, i, &o->step_height, RSP_GAIT_REQUEST_T_STEP_HEIGHT_MIN,
+                               RSP_GAIT_REQUEST_T_STEP_HEIGHT_MAX))
             return -1;
     } else if (cli_is_flag(a, "--step-length")) {
-        if (take_positive(argc, argv, i, &o->step_length, 1.0, "m"))
+        if (take_positive(argc, argv, i, &o->step_length, RSP_GAIT_REQUEST_T_STEP_LENGTH_MAX, "m"))
             return -1;
     } else if (cli_is_flag(a, "--family")) {
         if (cli_take_int_in(PROG, argc, argv, i, &o->family, 1, 8))
