@@ -66,7 +66,8 @@ foreach(script ${RSP_LOOPBACK_TESTS})
                        RUN_SERIAL TRUE)
 endforeach()
 # White-box: the time scaling's point-mass sums against central differences.
-target_include_directories(test_point_sums PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
+target_include_directories(test_point_sums PRIVATE ${PROJECT_SOURCE_DIR}/core/src/time_scaling
+                           ${PROJECT_SOURCE_DIR}/core/src/model)
 # Installation: `cmake --install` into a temporary prefix and a project outside
 # rsp built against it (find_package and pkg-config), label "install".
 add_test(NAME install_consumer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install.sh ${PROJECT_BINARY_DIR}

@@ -1,11 +1,11 @@
-/* The IK's vector atan2 (core/src/ik_atan2_kernel.inc), on every path the
+/* The IK's vector atan2 (core/src/ik/ik_atan2_kernel.inc), on every path the
  * CPU has, against the C library's: within 6e-16 rad (the kernel is within
  * ~3.4e-16 of the exact value, the library within half an ulp), to
  * relative precision for small angles, and the library's own results for
  * zeros of either sign, infinities and NaN. The points cover every octant
  * and every reduction sector, their boundaries, scales from 1e-300 to
  * 1e300, and every call size up to three vector steps and a partial one. */
-#include "../core/src/ik_branch_eval.h"
+#include "../core/src/ik/ik_branch_eval.h"
 #include "rsp_test.h"
 #include "support/random_joints.h"
 

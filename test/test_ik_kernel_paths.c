@@ -1,11 +1,11 @@
 /* The IK kernels' instruction-set paths (AVX2 four lanes, VEX two lanes,
- * SSE2 two lanes; core/src/ik_branch_eval.c) give the same bits: the branch
+ * SSE2 two lanes; core/src/ik/ik_branch_eval.c) give the same bits: the branch
  * kernel (values, slopes, discriminants, scan bits, with and without located
  * edges), the joint arguments and atan2, on random poses and points, for
  * every call size up to three vector steps (partial steps included). That
  * is what makes the IK tables the same bytes on any x86-64 machine. Paths
  * the CPU (or a build with RSP_IK_NO_AVX2) lacks are skipped, and said so. */
-#include "../core/src/ik_branch_eval.h"
+#include "../core/src/ik/ik_branch_eval.h"
 #include "rsp_test.h"
 #include "support/default_model.h"
 #include "support/random_joints.h"

@@ -64,7 +64,7 @@
  * form is the faster;
  * atan2 is bound by its latency chain (two passes, one division).
  * Attempts tried and dropped, and where the time goes on the development
- * machine: docs/ik_performance_log.md. */
+ * machine: docs/ik.md. */
 #include "rsp/rsp_ik.h"
 #include "rsp/rsp_collision.h"
 
