@@ -3,6 +3,9 @@
  * context, GLU quadrics for cylinders/spheres/discs, libpng for the file. */
 #include "snapshot.h"
 
+#include "rsp/rsp_atomic_file.h"
+#include "rsp/rsp_support_polygon.h"
+
 #include "rsp/rsp_collision.h"
 #include "rsp/rsp_kinematics.h"
 
@@ -189,44 +192,6 @@ static void box(const double c[3], const double h[3], rgb_t side, rgb_t front)
         }
     }
     glEnd();
-}
-
-/* ---- support hull --------------------------------------------------------- */
-
-static int cmp_pt(const void *a, const void *b)
-{
-    const double *p = a, *q = b;
-    if (p[0] != q[0])
-        return p[0] < q[0] ? -1 : 1;
-    if (p[1] != q[1])
-        return p[1] < q[1] ? -1 : 1;
-    return 0;
-}
-static double turn(const double o[2], const double a[2], const double b[2])
-{
-    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
-}
-/* Convex hull (monotone chain), counter-clockwise, into h (room for n + 1);
- * returns its vertex count. Sorts pts. */
-static int convex_hull(double (*pts)[2], int n, double (*h)[2])
-{
-    qsort(pts, (size_t)n, sizeof pts[0], cmp_pt);
-    if (n < 3) {
-        memcpy(h, pts, (size_t)n * sizeof pts[0]);
-        return n;
-    }
-    int k = 0;
-    for (int i = 0; i < n; i++) {
-        while (k >= 2 && turn(h[k - 2], h[k - 1], pts[i]) <= 0)
-            k--;
-        memcpy(h[k++], pts[i], sizeof pts[0]);
-    }
-    for (int i = n - 2, t = k + 1; i >= 0; i--) {
-        while (k >= t && turn(h[k - 2], h[k - 1], pts[i]) <= 0)
-            k--;
-        memcpy(h[k++], pts[i], sizeof pts[0]);
-    }
-    return k - 1;
 }
 
 /* ---- the scene ------------------------------------------------------------ */
@@ -461,7 +426,7 @@ static void draw_support(const rsp_snapshot_t *s, const rsp_snapshot_scene_t *sc
     }
     if (nc == 0)
         return;
-    const int nh = convex_hull(pts, n, hull);
+    const int nh = rsp_convex_hull(pts, n, hull);
     glEnable(GL_BLEND);
     glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
     glDepthMask(GL_FALSE);
@@ -474,7 +439,7 @@ static void draw_support(const rsp_snapshot_t *s, const rsp_snapshot_scene_t *sc
     glDisable(GL_BLEND);
     color(C_SUPPORT_EDGE);
     glLineWidth((GLfloat)(2 * s->ss));
-    const int nch = convex_hull(ctr, nc, chull);
+    const int nch = rsp_convex_hull(ctr, nc, chull);
     glBegin(nch >= 3 ? GL_LINE_LOOP : GL_LINES);
     for (int i = 0; i < nch; i++)
         glVertex3d(chull[i][0], chull[i][1], 0.002);
@@ -721,75 +686,25 @@ static int png_encode(png_job_t *job)
     return 0;
 }
 
-static int sync_parent_dir(const char *path)
-{
-    char dir[4096];
-    const char *slash = strrchr(path, '/');
-    if (!slash)
-        snprintf(dir, sizeof dir, ".");
-    else {
-        const size_t n = slash == path ? 1 : (size_t)(slash - path);
-        memcpy(dir, path, n);
-        dir[n] = '\0';
-    }
-    const int fd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-    if (fd < 0)
-        return -1;
-    const int rc = fsync(fd);
-    const int saved = errno;
-    if (close(fd) != 0 && rc == 0)
-        return -1;
-    if (rc != 0 && saved != EINVAL) { /* some filesystems cannot sync a directory */
-        errno = saved;
-        return -1;
-    }
-    return 0;
-}
-
+/* The PNG written crash-safely (rsp_atomic_file.h): a snapshot in the log is
+ * whole or absent. */
 static int write_png_atomic(const char *path, const unsigned char *rgb, int w, int h, rsp_err_t *err)
 {
-    char tmp[4096];
-    const int len = snprintf(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid());
-    if (len < 0 || (size_t)len >= sizeof tmp)
-        return rsp_err_set(err, RSP_EINVAL, "snapshot path is too long (%zu bytes)", strlen(path));
-    const int fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (fd < 0)
-        return rsp_err_set(err, RSP_EIO, "%s: cannot create %s: %s", path, tmp, strerror(errno));
-    png_job_t job = {fdopen(fd, "wb"), rgb, w, h, ""};
+    rsp_atomic_file_t f;
+    int rc = rsp_atomic_open(&f, path, err);
+    if (rc)
+        return rc;
+    png_job_t job = {fdopen(f.fd, "wb"), rgb, w, h, ""};
     if (!job.fp) {
         const int saved = errno;
-        close(fd);
-        unlink(tmp);
+        rsp_atomic_abort(&f, NULL);
         return rsp_err_set(err, RSP_EIO, "%s: fdopen failed: %s", path, strerror(saved));
     }
-    const char *step = NULL;
-    int saved = 0;
-    if (png_encode(&job) != 0)
-        step = "PNG encoding";
-    else if (fflush(job.fp) != 0)
-        step = "write";
-    else if (fsync(fileno(job.fp)) != 0)
-        step = "fsync";
-    if (step)
-        saved = errno;
-    if (fclose(job.fp) != 0 && !step) {
-        step = "close";
-        saved = errno;
+    if (png_encode(&job) != 0) {
+        rsp_atomic_abort(&f, job.fp);
+        return rsp_err_set(err, RSP_EIO, "%s: PNG encoding failed: %s", path, job.msg[0] ? job.msg : "libpng error");
     }
-    if (!step && rename(tmp, path) != 0) {
-        step = "rename";
-        saved = errno;
-    }
-    if (step) {
-        unlink(tmp);
-        if (job.msg[0])
-            return rsp_err_set(err, RSP_EIO, "%s: %s failed: %s", path, step, job.msg);
-        return rsp_err_set(err, RSP_EIO, "%s: %s failed: %s", path, step, strerror(saved));
-    }
-    if (sync_parent_dir(path) != 0)
-        return rsp_err_set(err, RSP_EIO, "%s: written, but syncing its directory failed: %s", path,
-                           strerror(errno));
-    return RSP_OK;
+    return rsp_atomic_commit(&f, job.fp, err);
 }
 
 /* ---- validation ------------------------------------------------------------ */

@@ -1,6 +1,8 @@
 /* The fake robot's judge of the setpoint stream (monitor.h). */
 #include "monitor.h"
 
+#include "rsp/rsp_support_polygon.h"
+
 #include "rsp/rsp_ik.h"
 #include "rsp/rsp_kinematics.h"
 
@@ -90,62 +92,14 @@ static int finite_setpoint(const rsp_joint_setpoint_t *sp)
     return isfinite(sp->vmax) && isfinite(sp->plan_time);
 }
 
-static double cross2(const double o[2], const double a[2], const double b[2])
-{
-    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
-}
-
-static double seg_dist(const double z[2], const double a[2], const double b[2])
-{
-    const double ux = b[0] - a[0], uy = b[1] - a[1], L2 = ux * ux + uy * uy;
-    double t = L2 > 0 ? ((z[0] - a[0]) * ux + (z[1] - a[1]) * uy) / L2 : 0.0;
-    t = t < 0 ? 0 : (t > 1 ? 1 : t);
-    return hypot(z[0] - (a[0] + t * ux), z[1] - (a[1] + t * uy));
-}
-
-static int cmp_pt(const void *pa, const void *pb)
-{
-    const double *a = pa, *b = pb;
-    if (a[0] != b[0])
-        return a[0] < b[0] ? -1 : 1;
-    return (a[1] > b[1]) - (a[1] < b[1]);
-}
-
 double fr_hull_signed_distance(const double (*pts)[2], int n, const double z[2])
 {
-    if (n <= 0)
-        return -INFINITY;
-    double s[8][2], h[16][2];
+    double s[8][2];
     if (n > 8)
         n = 8;
-    memcpy(s, pts, sizeof(double[2]) * (size_t)n);
-    qsort(s, (size_t)n, sizeof s[0], cmp_pt);
-    /* Andrew's monotone chain, counter-clockwise, collinear points dropped. */
-    int k = 0;
-    for (int i = 0; i < n; i++) {
-        while (k >= 2 && cross2(h[k - 2], h[k - 1], s[i]) <= 0)
-            k--;
-        memcpy(h[k++], s[i], sizeof h[0]);
-    }
-    for (int i = n - 2, lo = k + 1; i >= 0; i--) {
-        while (k >= lo && cross2(h[k - 2], h[k - 1], s[i]) <= 0)
-            k--;
-        memcpy(h[k++], s[i], sizeof h[0]);
-    }
-    k--; /* the last point repeats the first */
-    if (k <= 1 || (k == 2 && h[0][0] == h[1][0] && h[0][1] == h[1][1]))
-        return -hypot(z[0] - s[0][0], z[1] - s[0][1]);
-    if (k == 2)
-        return -seg_dist(z, h[0], h[1]);
-    int inside = 1;
-    double d = INFINITY;
-    for (int i = 0; i < k; i++) {
-        const double *a = h[i], *b = h[(i + 1) % k];
-        if (cross2(a, b, z) < 0)
-            inside = 0;
-        d = fmin(d, seg_dist(z, a, b));
-    }
-    return inside ? d : -d;
+    if (n > 0)
+        memcpy(s, pts, sizeof(double[2]) * (size_t)n);
+    return rsp_hull_signed_distance(s, n, z);
 }
 
 static int cmp_i64(const void *a, const void *b)

@@ -8,7 +8,7 @@
 
 #include "model_internal.h"
 #include "rsp_math.h"
-#include "support_polygon.h"
+#include "rsp/rsp_support_polygon.h"
 
 #include <stdarg.h>
 #include <stdio.h>

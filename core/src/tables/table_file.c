@@ -2,6 +2,7 @@
  * The byte layout implemented here is specified in tables/FORMAT.md
  * ("Container layout"); keep the two in step. */
 #include "rsp/rsp_table_file.h"
+#include "rsp/rsp_atomic_file.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -418,60 +419,6 @@ int rsp_table_header_add_param(rsp_table_header_t *hdr, const char *name, double
 
 /* ---- writing ------------------------------------------------------------ */
 
-static int write_all(int fd, const void *buf, size_t len)
-{
-    const uint8_t *p = buf;
-    while (len > 0) {
-        size_t chunk = len > (1u << 30) ? (1u << 30) : len; /* stay below SSIZE_MAX */
-        ssize_t n = write(fd, p, chunk);
-        if (n < 0) {
-            if (errno == EINTR)
-                continue;
-            return -1;
-        }
-        if (n == 0) { /* should not happen for regular files; avoid spinning */
-            errno = EIO;
-            return -1;
-        }
-        p += n;
-        len -= (size_t)n;
-    }
-    return 0;
-}
-
-/* Make the rename durable: fsync the directory holding path. */
-static int sync_parent_dir(const char *path)
-{
-    const char *slash = strrchr(path, '/');
-    char *dir;
-    if (!slash) {
-        dir = strdup(".");
-    } else {
-        size_t n = slash == path ? 1 : (size_t)(slash - path);
-        dir = malloc(n + 1);
-        if (dir) {
-            memcpy(dir, path, n);
-            dir[n] = '\0';
-        }
-    }
-    if (!dir)
-        return -1;
-    int fd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-    free(dir);
-    if (fd < 0)
-        return -1;
-    /* Some filesystems cannot fsync a directory (EINVAL); nothing more to do. */
-    int rc = fsync(fd);
-    int saved = errno;
-    if (close(fd) != 0 && rc == 0)
-        return -1;
-    if (rc != 0 && saved != EINVAL) {
-        errno = saved;
-        return -1;
-    }
-    return 0;
-}
-
 int rsp_table_write(const char *path, const rsp_table_header_t *hdr,
                     const void *payload, size_t payload_size, rsp_err_t *err)
 {
@@ -520,48 +467,14 @@ int rsp_table_write(const char *path, const rsp_table_header_t *hdr,
     header_digest(buf, h.header_sha256);
     memcpy(buf + OFF_HEADER_SHA, h.header_sha256, 32);
 
-    /* Temp file next to the target so rename() is atomic (same filesystem). */
-    static const char suffix[] = ".tmp.XXXXXX";
-    size_t plen = strlen(path);
-    char *tmp = malloc(plen + sizeof suffix);
-    if (!tmp)
-        return rsp_err_set(err, RSP_ENOMEM, "%s: out of memory", path);
-    memcpy(tmp, path, plen);
-    memcpy(tmp + plen, suffix, sizeof suffix);
-    int fd = mkstemp(tmp);
-    if (fd < 0) {
-        rc = rsp_err_set(err, RSP_EIO, "%s: cannot create temporary file: %s", path,
-                         strerror(errno));
-        free(tmp);
+    rsp_atomic_file_t f;
+    if ((rc = rsp_atomic_open(&f, path, err)))
+        return rc;
+    if ((rc = rsp_atomic_write(&f, buf, sizeof buf, err)) || (rc = rsp_atomic_write(&f, payload, payload_size, err))) {
+        rsp_atomic_abort(&f, NULL);
         return rc;
     }
-    const char *step = NULL;
-    /* mkstemp creates 0600; tables are shared read-only data. */
-    if (fchmod(fd, 0644) != 0)
-        step = "chmod";
-    else if (write_all(fd, buf, sizeof buf) != 0 || write_all(fd, payload, payload_size) != 0)
-        step = "write";
-    else if (fsync(fd) != 0)
-        step = "fsync";
-    int saved = errno;
-    if (close(fd) != 0 && !step) {
-        step = "close";
-        saved = errno;
-    }
-    if (!step && rename(tmp, path) != 0) {
-        step = "rename";
-        saved = errno;
-    }
-    if (step) {
-        unlink(tmp); /* best effort; the original error is what matters */
-        free(tmp);
-        return rsp_err_set(err, RSP_EIO, "%s: %s failed: %s", path, step, strerror(saved));
-    }
-    free(tmp);
-    if (sync_parent_dir(path) != 0)
-        return rsp_err_set(err, RSP_EIO, "%s: written, but syncing its directory failed: %s",
-                           path, strerror(errno));
-    return RSP_OK;
+    return rsp_atomic_commit(&f, NULL, err);
 }
 
 /* ---- loading ------------------------------------------------------------ */

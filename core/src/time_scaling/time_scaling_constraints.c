@@ -45,40 +45,6 @@ int ts_stance_soles(const rsp_model_t *m, const rsp_config_t *c, unsigned stance
     return k;
 }
 
-static double cross2(const double o[2], const double a[2], const double b[2])
-{
-    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
-}
-
-int ts_hull(double (*pts)[2], int n, double (*h)[2])
-{
-    for (int i = 1; i < n; i++)
-        for (int j = i; j > 0 && (pts[j][0] < pts[j - 1][0] ||
-                                  (pts[j][0] == pts[j - 1][0] && pts[j][1] < pts[j - 1][1])); j--) {
-            double t0 = pts[j][0], t1 = pts[j][1];
-            pts[j][0] = pts[j - 1][0];
-            pts[j][1] = pts[j - 1][1];
-            pts[j - 1][0] = t0;
-            pts[j - 1][1] = t1;
-        }
-    int k = 0;
-    for (int i = 0; i < n; i++) {
-        while (k >= 2 && cross2(h[k - 2], h[k - 1], pts[i]) <= 0.0)
-            k--;
-        h[k][0] = pts[i][0];
-        h[k][1] = pts[i][1];
-        k++;
-    }
-    for (int i = n - 2, lo = k + 1; i >= 0; i--) {
-        while (k >= lo && cross2(h[k - 2], h[k - 1], pts[i]) <= 0.0)
-            k--;
-        h[k][0] = pts[i][0];
-        h[k][1] = pts[i][1];
-        k++;
-    }
-    return k > 1 ? k - 1 : k;
-}
-
 /* Outward edges (n, e: n . p <= e) of the support: the hull of polygons P
  * inscribed in the stance sole discs (radius rho, TS_DISC_POINTS
  * vertices), i.e. hull(soles) + P (Minkowski). A convex polygon is the

@@ -100,10 +100,6 @@ void ts_classify(rsp_time_scaling_t *ts, int n, int count[6]);
 /* Sole centres (x, y in the world) of the limbs in `stance` for a
  * configuration; returns their number. */
 int ts_stance_soles(const rsp_model_t *model, const rsp_config_t *c, unsigned stance, double soles[4][2]);
-/* Convex hull (Andrew's monotone chain) of n points, counter-clockwise,
- * into h (n + 1 entries); returns its size. pts is sorted in place
- * (insertion sort: n <= 64). */
-int ts_hull(double (*pts)[2], int n, double (*h)[2]);
 /* The configuration of a grid point's pose and joints. */
 void ts_config(const double body[4], const double q[RSP_NUM_JOINTS], rsp_config_t *c);
 

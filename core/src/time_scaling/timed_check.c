@@ -8,6 +8,7 @@
 #include "model_internal.h"
 #include "rsp/rsp_collision.h"
 #include "rsp/rsp_ik.h"
+#include "rsp/rsp_support_polygon.h"
 #include "rsp_math.h"
 
 #include <math.h>
@@ -16,38 +17,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-
-static double seg_dist(const double a[2], const double b[2], const double c[2])
-{
-    const double ex = b[0] - a[0], ey = b[1] - a[1], l2 = ex * ex + ey * ey;
-    double f = l2 > 0.0 ? ((c[0] - a[0]) * ex + (c[1] - a[1]) * ey) / l2 : 0.0;
-    f = f < 0.0 ? 0.0 : (f > 1.0 ? 1.0 : f);
-    return hypot(c[0] - a[0] - f * ex, c[1] - a[1] - f * ey);
-}
-
-/* Signed distance of c to the hull of discs of radius r around the points
- * (positive inside): r plus the signed distance to the points' hull. */
-static double disc_hull_margin(double (*pts)[2], int n, double r, const double c[2])
-{
-    double h[5][2];
-    const int nh = ts_hull(pts, n, h);
-    if (nh <= 2) {
-        const double d = nh == 1 ? hypot(c[0] - h[0][0], c[1] - h[0][1]) : seg_dist(h[0], h[1], c);
-        return r - d;
-    }
-    double inside = INFINITY, outside = INFINITY;
-    int out = 0;
-    for (int i = 0; i < nh; i++) {
-        const double *a = h[i], *b = h[(i + 1) % nh];
-        const double ex = b[0] - a[0], ey = b[1] - a[1], len = hypot(ex, ey);
-        const double sd = (ex * (c[1] - a[1]) - ey * (c[0] - a[0])) / len; /* ccw: inside to the left */
-        if (sd < 0.0)
-            out = 1;
-        inside = fmin(inside, sd);
-        outside = fmin(outside, seg_dist(a, b, c));
-    }
-    return r + (out ? -outside : inside);
-}
 
 static void mark(rsp_timed_check_report_t *r, double t)
 {
@@ -274,7 +243,7 @@ int rsp_timed_check(const rsp_model_t *m, rsp_timed_sampler_fn f, void *ctx, dou
                 if (ns == 0) {
                     violation(r, t, "no foot on the ground at t = %.4f s", t);
                 } else {
-                    const double mg = disc_hull_margin(soles, ns, m->p.foot_radius, zmp);
+                    const double mg = m->p.foot_radius + rsp_hull_signed_distance(soles, ns, zmp);
                     if (mg < r->min_zmp_margin) {
                         r->min_zmp_margin = mg;
                         r->min_zmp_time = t;
