@@ -1,9 +1,15 @@
 # rspd: the onboard daemon (README "The daemon"). Threads: LCM (main), planner,
 # setpoint loop, snapshots.
 find_package(Threads REQUIRED)
-file(GLOB RSPD_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/rspd_*.c)
-add_executable(rspd ${RSPD_SOURCES})
-target_link_libraries(rspd PRIVATE rsp_render rsp_support rsp_core rsp_lcmtypes Threads::Threads m)
+# Its modules (everything but main) as a library, which the daemon and its
+# unit test link alike.
+file(GLOB RSPD_MODULES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/rspd_*.c)
+list(REMOVE_ITEM RSPD_MODULES ${CMAKE_CURRENT_SOURCE_DIR}/rspd_main.c)
+add_library(rspd_modules STATIC ${RSPD_MODULES})
+target_include_directories(rspd_modules PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rspd_modules PUBLIC rsp_render rsp_support rsp_core rsp_lcmtypes Threads::Threads m)
+add_executable(rspd rspd_main.c)
+target_link_libraries(rspd PRIVATE rspd_modules)
 install(TARGETS rspd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # The unit and the example config name absolute paths, so they are written
 # at install time, for the prefix of that install (`cmake --install --prefix`).
@@ -24,9 +30,10 @@ install(CODE "
        FILES ${CMAKE_CURRENT_BINARY_DIR}/installed/rspd.conf.example)
 ")
 
-# test_rspd: the daemon's parts that need no LCM, tables or threads (request
-# contract, options, shape cache), as a unit test like test/test_*.c.
-add_executable(test_rspd test_rspd.c rspd_config.c rspd_request.c rspd_shape_cache.c rspd_tables.c)
-target_link_libraries(test_rspd PRIVATE rsp_support rsp_core rsp_lcmtypes m)
+# test_rspd: the daemon's modules that need no running threads (request
+# contract, options, shape cache, status and its JSON log), as a unit test
+# like test/test_*.c.
+add_executable(test_rspd test_rspd.c)
+target_link_libraries(test_rspd PRIVATE rspd_modules)
 add_test(NAME test_rspd COMMAND test_rspd)
 set_tests_properties(test_rspd PROPERTIES LABELS unit TIMEOUT 60)

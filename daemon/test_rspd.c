@@ -5,6 +5,7 @@
 #include "rspd_config.h"
 #include "rspd_request.h"
 #include "rspd_shape_cache.h"
+#include "rspd_status.h"
 #include "json_out.h"
 
 #include <math.h>
@@ -201,10 +202,50 @@ static void test_json_quote(void)
     CHECK(json_quote("0123456789", b, 8) == -1 && !strcmp(b, "\"\""));
 }
 
+/* Statuses and events into the JSON-lines log (an in-process memq:// LCM):
+ * one valid JSON object per line however the reason is written, and a
+ * resend recognised. python3 parses the file, as an operator's tool would. */
+static void test_status_log(void)
+{
+    char dir[] = "/tmp/test_rspd_XXXXXX", path[128], cmd[400], why[200] = "";
+    CHECK(mkdtemp(dir) != NULL);
+    snprintf(path, sizeof path, "%s/requests.jsonl", dir);
+    lcm_t *lcm = lcm_create("memq://");
+    CHECK(lcm != NULL);
+    static rspd_status_store_t st;
+    CHECK(lcm && rspd_status_init(&st, lcm, path, why, sizeof why) == 0);
+    rspd_status_info_t info;
+    memset(&info, 0, sizeof info);
+    info.speed_mps = NAN; /* not a JSON number: written as null */
+    rspd_status_report(&st, 7, RSP_PLAN_STATUS_T_STATE_REJECTED, "a \"quoted\" \\ reason\nover two lines", &info);
+    CHECK(rspd_status_resend(&st, 7) == 1 && rspd_status_resend(&st, 8) == 0);
+    CHECK(rspd_status_state(&st, 7) == RSP_PLAN_STATUS_T_STATE_REJECTED);
+    rspd_status_log(&st, "note", "\"x\": 1");
+    rspd_status_close(&st);
+    lcm_destroy(lcm);
+    /* every line parses (python3), and the reason is escaped, not cut */
+    snprintf(cmd, sizeof cmd, "python3 -c 'import json,sys; [json.loads(l) for l in open(sys.argv[1])]' %s", path);
+    CHECK(system(cmd) == 0);
+    FILE *f = fopen(path, "r");
+    char line[2048];
+    int lines = 0, escaped = 0, note = 0;
+    while (f && fgets(line, sizeof line, f)) {
+        lines++;
+        escaped |= strstr(line, "\"a \\\"quoted\\\" \\\\ reason\\nover two lines\"") != NULL;
+        note |= strstr(line, "\"event\": \"note\"") != NULL && strstr(line, "\"x\": 1") != NULL;
+    }
+    if (f)
+        fclose(f);
+    CHECK(escaped && note && lines >= 2);
+    unlink(path);
+    rmdir(dir);
+}
+
 int main(void)
 {
     static rspd_shape_cache_t cache;
     test_json_quote();
+    test_status_log();
     test_config();
     test_request();
     test_cache_lookup(&cache);
