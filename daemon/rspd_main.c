@@ -188,6 +188,156 @@ static int make_dir(const char *dir)
     return -1;
 }
 
+/* Model, log dir, tables, LCM, status log, setpoint loop, planner and
+ * snapshots, in that order; memory locked once everything exists. 0, or 1
+ * after printing why. */
+static int start_up(daemon_ctx_t *d)
+{
+    /* Mesa's llvmpipe renders with one thread per core by default; one is
+     * enough for snapshots and leaves the other core to the setpoint loop */
+    setenv("LP_NUM_THREADS", "1", 0);
+    if (!d->cfg.lcm_url[0] && getenv("LCM_DEFAULT_URL"))
+        snprintf(d->cfg.lcm_url, sizeof d->cfg.lcm_url, "%s", getenv("LCM_DEFAULT_URL"));
+    rsp_model_params_t mp;
+    rsp_model_params_default(&mp);
+    rsp_err_t err;
+    if (rsp_model_create(&mp, &d->model, &err)) {
+        fprintf(stderr, "rspd: cannot build the robot model: %s\n", err.message);
+        return 1;
+    }
+    rsp_model_hash_hex(d->model, d->model_hash);
+    if (make_dir(d->cfg.log_dir)) {
+        fprintf(stderr, "rspd: the log dir %s cannot be created or written\n", d->cfg.log_dir);
+        return 1;
+    }
+    if (rspd_tables_load(d->model, d->cfg.tables, &d->tables, &err)) {
+        fprintf(stderr, "rspd: refusing to start: %s\n", err.message);
+        rsp_model_destroy(d->model);
+        return 1;
+    }
+    d->lcm = lcm_create(d->cfg.lcm_url[0] ? d->cfg.lcm_url : NULL);
+    if (!d->lcm) {
+        fprintf(stderr, "rspd: LCM could not start on %s\n", d->cfg.lcm_url[0] ? d->cfg.lcm_url : "the default URL");
+        rspd_tables_close(&d->tables);
+        rsp_model_destroy(d->model);
+        return 1;
+    }
+    char log_path[4200], why[300];
+    snprintf(log_path, sizeof log_path, "%s/requests.jsonl", d->cfg.log_dir);
+    if (rspd_status_init(&d->status, d->lcm, log_path, why, sizeof why)) {
+        fprintf(stderr, "rspd: %s\n", why);
+        return 1;
+    }
+    int rc = rspd_exec_create(d->model, d->cfg.lcm_url, d->cfg.rate, d->cfg.watchdog_ms, d->slots, &d->exec, &err);
+    if (!rc)
+        rc = rspd_planner_create(d->model, &d->tables, d->slots, d->exec, &d->status, d->cfg.polish_budget,
+                                 &d->planner, &err);
+    if (!rc)
+        rc = rspd_snapshots_start(d->model, d->exec, d->slots, &d->status, d->cfg.log_dir, d->cfg.snapshot_width,
+                                  d->cfg.snapshot_height, &d->snaps, &err);
+    /* everything the setpoint loop touches exists now: keep it resident (no
+     * page faults in the loop; needs CAP_IPC_LOCK or a memlock limit) */
+    d->locked = !rc && mlockall(MCL_CURRENT) == 0;
+    if (!rc)
+        rc = rspd_exec_start(d->exec, &err);
+    if (rc) {
+        fprintf(stderr, "rspd: %s\n", err.message);
+        return 1;
+    }
+    return 0;
+}
+
+/* The start record: the configuration and every table file's hash. The URL,
+ * directory and file names are the operator's: escaped. */
+static void log_start(daemon_ctx_t *d)
+{
+    static char fields[16000];
+    char url[1100], dir[8300], name[140];
+    json_quote(d->cfg.lcm_url, url, sizeof url);
+    json_quote(d->cfg.tables, dir, sizeof dir);
+    int off = snprintf(fields, sizeof fields, "\"pid\": %d, \"lcm_url\": %s, \"tables\": %s, \"rate\": %g, "
+                                              "\"amax\": %g, \"model_hash\": \"%s\", \"files\": [",
+                       (int)getpid(), url, dir, d->cfg.rate, d->cfg.amax, d->model_hash);
+    for (int i = 0; i < d->tables.n_files && off < (int)sizeof fields - 300; i++) {
+        json_quote(d->tables.names[i], name, sizeof name);
+        off += snprintf(fields + off, sizeof fields - (size_t)off, "%s{\"name\": %s, \"sha256\": \"%s\"}",
+                        i ? ", " : "", name, d->tables.hashes[i]);
+    }
+    snprintf(fields + off, sizeof fields - (size_t)off, "]");
+    rspd_status_log(&d->status, "start", fields);
+    fprintf(stderr, "rspd: running (pid %d, %d table files from %s, %.0f Hz, amax %g rad/s^2)\n", (int)getpid(),
+            d->tables.n_files, d->cfg.tables, d->cfg.rate, d->cfg.amax);
+}
+
+/* The LCM thread's loop: messages, the setpoint loop's events, the 1 Hz
+ * heartbeat and the executing plan's progress; on SIGINT/SIGTERM the stop,
+ * until the setpoint loop has finished (15 s at most). */
+static void run(daemon_ctx_t *d)
+{
+    int64_t next_hb = rsp_clock_us(), next_status = rsp_clock_us(), executing = 0, quit_at = 0;
+    const int64_t status_period = (int64_t)(1e6 / d->cfg.status_hz);
+    for (;;) {
+        const int r = lcm_handle_timeout(d->lcm, 20);
+        if (r < 0 && !g_quit && errno != EINTR) {
+            fprintf(stderr, "rspd: LCM receive failed; shutting down\n");
+            g_quit = 1;
+        }
+        drain_events(d, &executing);
+        const int64_t now = rsp_clock_us();
+        if (now >= next_hb) {
+            heartbeat(d);
+            next_hb += 1000000;
+        }
+        if (executing && now >= next_status) {
+            rspd_exec_stats_t st;
+            rspd_exec_get_stats(d->exec, &st);
+            if (st.request_id == executing &&
+                rspd_status_state(&d->status, executing) == RSP_PLAN_STATUS_T_STATE_EXECUTING) {
+                /* progress in the stored info */
+                rspd_status_info_t info;
+                (void)rspd_status_info(&d->status, executing, &info);
+                info.progress = st.progress;
+                rspd_status_report(&d->status, executing, RSP_PLAN_STATUS_T_STATE_EXECUTING, "", &info);
+            }
+            next_status = now + status_period;
+        }
+        if (g_quit && !quit_at) {
+            quit_at = now;
+            rspd_planner_cancel(d->planner, 0);
+            rspd_exec_quit(d->exec);
+        }
+        if (quit_at && (rspd_exec_finished(d->exec) || now - quit_at > 15000000))
+            break;
+    }
+    rspd_exec_join(d->exec);
+    drain_events(d, &executing);
+    heartbeat(d);
+}
+
+/* The exit record (the setpoint loop's statistics) and the teardown. */
+static void shut_down(daemon_ctx_t *d)
+{
+    const long long snaps_written = (long long)rspd_snapshots_written(d->snaps);
+    rspd_snapshots_stop(d->snaps);
+    rspd_planner_destroy(d->planner);
+    rspd_exec_stats_t st;
+    rspd_exec_get_stats(d->exec, &st);
+    char fields[2000];
+    snprintf(fields, sizeof fields,
+             "\"setpoints\": %lld, \"missed_deadlines\": %lld, \"latency_p50_us\": %.1f, \"latency_p99_us\": %.1f, "
+             "\"latency_max_us\": %.1f, \"step_max_us\": %.1f, \"publish_max_us\": %.1f, \"snapshots\": %lld, "
+             "\"snapshot_drops\": %lld, \"requests\": %lld, \"rejected\": %lld, \"robot_states\": %lld, "
+             "\"sched_fifo\": %s, \"mlockall\": %s",
+             (long long)st.setpoints, (long long)st.missed_deadlines, st.lat_p50_us, st.lat_p99_us, st.lat_max_us,
+             st.step_max_us, st.publish_max_us, snaps_written, (long long)st.snapshot_drops, (long long)d->requests,
+             (long long)d->rejected, (long long)d->robot_states, st.realtime ? "true" : "false",
+             d->locked ? "true" : "false");
+    rspd_status_log(&d->status, "exit", fields);
+    fprintf(stderr, "rspd: exit {%s}\n", fields);
+    rspd_exec_destroy(d->exec);
+    rspd_status_close(&d->status);
+}
+
 int main(int argc, char **argv)
 {
     if (cli_version("rspd", argc, argv))
@@ -196,57 +346,8 @@ int main(int argc, char **argv)
     const int prc = rspd_config_parse(&d.cfg, argc, argv);
     if (prc)
         return prc > 0 ? 0 : 2;
-    /* Mesa's llvmpipe renders with one thread per core by default; one is
-     * enough for snapshots and leaves the other core to the setpoint loop */
-    setenv("LP_NUM_THREADS", "1", 0);
-    if (!d.cfg.lcm_url[0] && getenv("LCM_DEFAULT_URL"))
-        snprintf(d.cfg.lcm_url, sizeof d.cfg.lcm_url, "%s", getenv("LCM_DEFAULT_URL"));
-    rsp_model_params_t mp;
-    rsp_model_params_default(&mp);
-    rsp_err_t err;
-    if (rsp_model_create(&mp, &d.model, &err)) {
-        fprintf(stderr, "rspd: cannot build the robot model: %s\n", err.message);
+    if (start_up(&d))
         return 1;
-    }
-    rsp_model_hash_hex(d.model, d.model_hash);
-    if (make_dir(d.cfg.log_dir)) {
-        fprintf(stderr, "rspd: the log dir %s cannot be created or written\n", d.cfg.log_dir);
-        return 1;
-    }
-    if (rspd_tables_load(d.model, d.cfg.tables, &d.tables, &err)) {
-        fprintf(stderr, "rspd: refusing to start: %s\n", err.message);
-        rsp_model_destroy(d.model);
-        return 1;
-    }
-    d.lcm = lcm_create(d.cfg.lcm_url[0] ? d.cfg.lcm_url : NULL);
-    if (!d.lcm) {
-        fprintf(stderr, "rspd: LCM could not start on %s\n", d.cfg.lcm_url[0] ? d.cfg.lcm_url : "the default URL");
-        rspd_tables_close(&d.tables);
-        rsp_model_destroy(d.model);
-        return 1;
-    }
-    char log_path[4200], why[300];
-    snprintf(log_path, sizeof log_path, "%s/requests.jsonl", d.cfg.log_dir);
-    if (rspd_status_init(&d.status, d.lcm, log_path, why, sizeof why)) {
-        fprintf(stderr, "rspd: %s\n", why);
-        return 1;
-    }
-    int rc = rspd_exec_create(d.model, d.cfg.lcm_url, d.cfg.rate, d.cfg.watchdog_ms, d.slots, &d.exec, &err);
-    if (!rc)
-        rc = rspd_planner_create(d.model, &d.tables, d.slots, d.exec, &d.status, d.cfg.polish_budget, &d.planner,
-                                 &err);
-    if (!rc)
-        rc = rspd_snapshots_start(d.model, d.exec, d.slots, &d.status, d.cfg.log_dir, d.cfg.snapshot_width,
-                                  d.cfg.snapshot_height, &d.snaps, &err);
-    /* everything the setpoint loop touches exists now: keep it resident (no
-     * page faults in the loop; needs CAP_IPC_LOCK or a memlock limit) */
-    d.locked = !rc && mlockall(MCL_CURRENT) == 0;
-    if (!rc)
-        rc = rspd_exec_start(d.exec, &err);
-    if (rc) {
-        fprintf(stderr, "rspd: %s\n", err.message);
-        return 1;
-    }
     rsp_gait_request_t_subscription_t *sr = rsp_gait_request_t_subscribe(d.lcm, "RSP_GAIT_REQUEST", on_request, &d);
     rsp_robot_state_t_subscription_t *ss = rsp_robot_state_t_subscribe(d.lcm, "RSP_ROBOT_STATE", on_robot_state, &d);
     if (!sr || !ss) {
@@ -259,79 +360,11 @@ int main(int argc, char **argv)
         cli_error("rspd", "cannot install the SIGINT/SIGTERM handlers");
         return 1;
     }
-    /* the URL, directory and file names are the operator's: escaped */
-    char fields[16000], url[1100], dir[8300], name[140];
-    json_quote(d.cfg.lcm_url, url, sizeof url);
-    json_quote(d.cfg.tables, dir, sizeof dir);
-    int off = snprintf(fields, sizeof fields, "\"pid\": %d, \"lcm_url\": %s, \"tables\": %s, \"rate\": %g, "
-                                              "\"amax\": %g, \"model_hash\": \"%s\", \"files\": [",
-                       (int)getpid(), url, dir, d.cfg.rate, d.cfg.amax, d.model_hash);
-    for (int i = 0; i < d.tables.n_files && off < (int)sizeof fields - 300; i++) {
-        json_quote(d.tables.names[i], name, sizeof name);
-        off += snprintf(fields + off, sizeof fields - (size_t)off, "%s{\"name\": %s, \"sha256\": \"%s\"}",
-                        i ? ", " : "", name, d.tables.hashes[i]);
-    }
-    snprintf(fields + off, sizeof fields - (size_t)off, "]");
-    rspd_status_log(&d.status, "start", fields);
-    fprintf(stderr, "rspd: running (pid %d, %d table files from %s, %.0f Hz, amax %g rad/s^2)\n", (int)getpid(),
-            d.tables.n_files, d.cfg.tables, d.cfg.rate, d.cfg.amax);
-
-    int64_t next_hb = rsp_clock_us(), next_status = rsp_clock_us(), executing = 0, quit_at = 0;
-    const int64_t status_period = (int64_t)(1e6 / d.cfg.status_hz);
-    for (;;) {
-        const int r = lcm_handle_timeout(d.lcm, 20);
-        if (r < 0 && !g_quit && errno != EINTR) {
-            fprintf(stderr, "rspd: LCM receive failed; shutting down\n");
-            g_quit = 1;
-        }
-        drain_events(&d, &executing);
-        const int64_t now = rsp_clock_us();
-        if (now >= next_hb) {
-            heartbeat(&d);
-            next_hb += 1000000;
-        }
-        if (executing && now >= next_status) {
-            rspd_exec_stats_t st;
-            rspd_exec_get_stats(d.exec, &st);
-            if (st.request_id == executing && rspd_status_state(&d.status, executing) == RSP_PLAN_STATUS_T_STATE_EXECUTING) {
-                /* progress in the stored info */
-                rspd_status_info_t info;
-                (void)rspd_status_info(&d.status, executing, &info);
-                info.progress = st.progress;
-                rspd_status_report(&d.status, executing, RSP_PLAN_STATUS_T_STATE_EXECUTING, "", &info);
-            }
-            next_status = now + status_period;
-        }
-        if (g_quit && !quit_at) {
-            quit_at = now;
-            rspd_planner_cancel(d.planner, 0);
-            rspd_exec_quit(d.exec);
-        }
-        if (quit_at && (rspd_exec_finished(d.exec) || now - quit_at > 15000000))
-            break;
-    }
-    rspd_exec_join(d.exec);
-    drain_events(&d, &executing);
-    heartbeat(&d);
-    const long long snaps_written = (long long)rspd_snapshots_written(d.snaps);
-    rspd_snapshots_stop(d.snaps);
-    rspd_planner_destroy(d.planner);
-    rspd_exec_stats_t st;
-    rspd_exec_get_stats(d.exec, &st);
-    snprintf(fields, sizeof fields,
-             "\"setpoints\": %lld, \"missed_deadlines\": %lld, \"latency_p50_us\": %.1f, \"latency_p99_us\": %.1f, "
-             "\"latency_max_us\": %.1f, \"step_max_us\": %.1f, \"publish_max_us\": %.1f, \"snapshots\": %lld, \"snapshot_drops\": %lld, \"requests\": %lld, "
-             "\"rejected\": %lld, \"robot_states\": %lld, \"sched_fifo\": %s, \"mlockall\": %s",
-             (long long)st.setpoints, (long long)st.missed_deadlines, st.lat_p50_us, st.lat_p99_us, st.lat_max_us, st.step_max_us, st.publish_max_us,
-             snaps_written, (long long)st.snapshot_drops, (long long)d.requests,
-             (long long)d.rejected, (long long)d.robot_states, st.realtime ? "true" : "false",
-             d.locked ? "true" : "false");
-    rspd_status_log(&d.status, "exit", fields);
-    fprintf(stderr, "rspd: exit {%s}\n", fields);
+    log_start(&d);
+    run(&d);
+    shut_down(&d);
     rsp_gait_request_t_unsubscribe(d.lcm, sr);
     rsp_robot_state_t_unsubscribe(d.lcm, ss);
-    rspd_exec_destroy(d.exec);
-    rspd_status_close(&d.status);
     lcm_destroy(d.lcm);
     rspd_tables_close(&d.tables);
     rsp_model_destroy(d.model);

@@ -444,92 +444,166 @@ static int run_optimal(rsp_zmp_gait_params_t *P, double L, const char *tables, c
     return status;
 }
 
-int main(int argc, char **argv)
+/* rsp-zmp's flags. */
+typedef struct zmp_cli {
+    rsp_zmp_timing_rule_t rule;
+    int family, cycles, com_iter, json, have_vmax, have_L, force_search;
+    double vmax, L, H, dt, amax;
+    const char *tables, *traj;
+} zmp_cli_t;
+
+/* The flags into *o (defaults first): -1 to go on, else the exit status. */
+static int parse_args(int argc, char **argv, int default_family, zmp_cli_t *o)
 {
-    if (cli_version(PROG, argc, argv))
-        return 0;
-    rsp_zmp_gait_params_t P;
-    rsp_zmp_gait_params_default(&P);
-    rsp_zmp_timing_rule_t rule = RSP_ZMP_TIMING_OPTIMAL;
-    int family = P.legs.family, cycles = 4, com_iter = 0, json = 0, have_vmax = 0, have_L = 0, force_search = 0;
-    double vmax = 0.0, L = 0.0, H = 0.06, dt = 0.01, amax = RSP_AMAX_DEFAULT;
-    const char *tables = NULL, *traj = NULL;
+    *o = (zmp_cli_t){RSP_ZMP_TIMING_OPTIMAL, default_family, 4, 0, 0, 0, 0, 0, 0.0, 0.0, 0.06, 0.01, RSP_AMAX_DEFAULT,
+                     NULL, NULL};
     for (int i = 1; i < argc;) {
         const char *a = argv[i], *v = NULL;
         if (cli_is_flag(a, "--help") || cli_is_flag(a, "-h")) {
             usage(stdout);
             return 0;
         } else if (cli_is_flag(a, "--vmax")) {
-            if (cli_take_double_in(PROG, argc, argv, &i, &vmax, 0.01, 100.0))
+            if (cli_take_double_in(PROG, argc, argv, &i, &o->vmax, 0.01, 100.0))
                 return CLI_EXIT_USAGE;
-            have_vmax = 1;
+            o->have_vmax = 1;
         } else if (cli_is_flag(a, "--amax")) {
-            if (cli_take_limit_or_inf(PROG, argc, argv, &i, &amax, RSP_AMAX_MIN, RSP_AMAX_MAX))
+            if (cli_take_limit_or_inf(PROG, argc, argv, &i, &o->amax, RSP_AMAX_MIN, RSP_AMAX_MAX))
                 return CLI_EXIT_USAGE;
         } else if (cli_is_flag(a, "--step-length")) {
-            if (cli_take_double_in(PROG, argc, argv, &i, &L, 0.01, 1.0))
+            if (cli_take_double_in(PROG, argc, argv, &i, &o->L, 0.01, 1.0))
                 return CLI_EXIT_USAGE;
-            have_L = 1;
+            o->have_L = 1;
         } else if (cli_is_flag(a, "--timing")) {
             if (cli_take_string(PROG, argc, argv, &i, &v))
                 return CLI_EXIT_USAGE;
-            if (rsp_zmp_timing_from_name(v, &rule)) {
+            if (rsp_zmp_timing_from_name(v, &o->rule)) {
                 cli_error(PROG, "--timing expects optimal, fixed, foot-speed or sqrt, got '%s'", v);
                 return CLI_EXIT_USAGE;
             }
         } else if (cli_is_flag(a, "--step-height")) {
-            if (cli_take_double_in(PROG, argc, argv, &i, &H, 0.01, 0.3))
+            if (cli_take_double_in(PROG, argc, argv, &i, &o->H, 0.01, 0.3))
                 return CLI_EXIT_USAGE;
         } else if (cli_is_flag(a, "--family")) {
-            if (cli_take_int_in(PROG, argc, argv, &i, &family, 1, 8))
+            if (cli_take_int_in(PROG, argc, argv, &i, &o->family, 1, 8))
                 return CLI_EXIT_USAGE;
         } else if (cli_is_flag(a, "--cycles")) {
-            if (cli_take_int_in(PROG, argc, argv, &i, &cycles, 1, 100))
+            if (cli_take_int_in(PROG, argc, argv, &i, &o->cycles, 1, 100))
                 return CLI_EXIT_USAGE;
         } else if (cli_is_flag(a, "--com-iterations")) {
-            if (cli_take_int_in(PROG, argc, argv, &i, &com_iter, 0, 10))
+            if (cli_take_int_in(PROG, argc, argv, &i, &o->com_iter, 0, 10))
                 return CLI_EXIT_USAGE;
         } else if (cli_is_flag(a, "--tables") || cli_is_flag(a, "--trajectory-out")) {
             if (cli_take_path(PROG, argc, argv, &i, &v))
                 return CLI_EXIT_USAGE;
             if (!strcmp(a, "--tables"))
-                tables = v;
+                o->tables = v;
             else
-                traj = v;
+                o->traj = v;
         } else if (cli_is_flag(a, "--dt")) {
-            if (cli_take_double_in(PROG, argc, argv, &i, &dt, 1e-4, 0.01))
+            if (cli_take_double_in(PROG, argc, argv, &i, &o->dt, 1e-4, 0.01))
                 return CLI_EXIT_USAGE;
         } else if (cli_is_flag(a, "--json")) {
-            json = 1;
+            o->json = 1;
             i++;
         } else if (cli_is_flag(a, "--search")) {
-            force_search = 1;
+            o->force_search = 1;
             i++;
         } else {
             cli_error(PROG, "unknown argument '%s' (see --help)", a);
             return CLI_EXIT_USAGE;
         }
     }
-    if (!have_vmax) {
+    if (!o->have_vmax) {
         cli_error(PROG, "--vmax is required (see --help)");
         return CLI_EXIT_USAGE;
     }
 
-    P.legs.v_max = vmax;
-    P.legs.a_max = amax;
-    P.legs.family = family;
-    P.legs.step_height = H;
-    rsp_zmp_timing_default(&P.timing, rule);
-    P.timing.step_height = H;
-    P.cycles = cycles;
-    P.com_iterations = com_iter;
-    if (have_L)
-        P.step_length = L;
+    return -1;
+}
 
-    char tdir[4096];
-    tables = cli_tables_dir(tables, tdir, sizeof tdir);
-    if (rule == RSP_ZMP_TIMING_OPTIMAL)
-        return run_optimal(&P, have_L ? L : NAN, tables, traj, dt, json, force_search);
+/* The rule's report: one JSON object, or the human summary. Returns the
+ * exit status given, or 1 when the JSON could not be written whole. */
+static int report_rule(const rsp_zmp_gait_params_t *Pp, const zmp_cli_t *o, const sweep_info_t *swp,
+                       const rsp_zmp_gait_report_t *rp, const rsp_zmp_plan_t *plan, int have_plan,
+                       const char *reason, const char *written, int status)
+{
+    const rsp_zmp_timing_rule_t rule = o->rule;
+    const int family = o->family, cycles = o->cycles, com_iter = o->com_iter, have_L = o->have_L;
+    const double vmax = o->vmax, H = o->H;
+    const int json = o->json;
+    const rsp_zmp_gait_params_t P = *Pp;
+    const sweep_info_t sw = *swp;
+    const rsp_zmp_gait_report_t r = *rp;
+    char timing[200];
+    rsp_zmp_timing_describe(&P.timing, timing, sizeof timing);
+    if (json) {
+        json_t w;
+        json_init(&w, stdout);
+        json_begin_object(&w);
+        json_field_number(&w, "vmax", vmax);
+        json_field_limit(&w, "amax", P.legs.a_max); /* the rules do not use it */
+        json_field_int(&w, "family", family);
+        json_field_number(&w, "step_height", H);
+        json_field_string(&w, "timing_rule", rsp_zmp_timing_name(rule));
+        json_field_string(&w, "timing", timing);
+        json_field_int(&w, "cycles", cycles);
+        json_field_int(&w, "com_iterations", com_iter);
+        json_field_bool(&w, "chosen_from_sweep", !have_L);
+        if (!have_L) {
+            if (have_plan) {
+                json_field_number(&w, "sweep_need", sw.best_need);
+                json_key(&w, "passed_over");
+                json_number_array(&w, sw.passed, sw.passed_over);
+            }
+            json_sweep(&w, &sw);
+        }
+        if (have_plan) {
+            json_plan(&w, &r, rsp_zmp_plan_map(plan, NULL, NULL) > 0, written);
+        } else {
+            json_no_plan(&w, reason);
+        }
+        json_end_object(&w);
+        json_newline(&w);
+        if (json_status(&w))
+            status = 1;
+    } else {
+        printf("two-at-a-time ZMP gait: family %d, H %.3f m, v_max %.3f rad/s, %d cycles, %d COM corrections\n",
+               family, H, vmax, cycles, com_iter);
+        printf("  timing %s\n", timing);
+        if (!have_L) {
+            printf("  sweep of L = %.2f..%.2f m: %d of %d feasible", sweep_length(0), sweep_length(SWEEP_N - 1),
+                   sw.feasible_points, SWEEP_N);
+            if (sw.min_i >= 0)
+                printf(", smallest need %.3f rad/s at L = %.2f m", sw.min_need, sw.min_need_L);
+            printf(" (%.1f s)\n", sw.seconds);
+        }
+        if (have_plan) {
+            if (have_L)
+                printf("  step length %.3f m (given)\n", r.step_length);
+            else
+                printf("  step length %.3f m: the fastest with need <= %.3f rad/s (sweep need %.3f rad/s)\n",
+                       r.step_length, vmax, sw.best_need);
+            for (int i = 0; i < sw.passed_over; i++)
+                printf("  (L = %.2f m passed over: its need is within the limit, but its %d-cycle plan with the "
+                       "standing start and stop peaks above it)\n", sw.passed[i], cycles);
+            human_plan(&r, written, vmax, com_iter);
+        } else {
+            printf("  %s\n", reason);
+        }
+    }
+    return status;
+}
+
+/* A timing rule (fixed, foot-speed, sqrt): the plan at the given step length,
+ * or the need swept over the lengths and the fastest within the limit
+ * planned; then the report. Returns the exit status. */
+static int run_rule(rsp_zmp_gait_params_t *Pp, const zmp_cli_t *o, const char *tables)
+{
+    const int family = o->family, cycles = o->cycles, have_L = o->have_L;
+    const double vmax = o->vmax, L = o->L;
+    const char *traj = o->traj;
+    const double dt = o->dt;
+    rsp_zmp_gait_params_t P = *Pp;
     /* Samples the plan buffer must hold: the one plan, or every sweep plan
      * (its own cycle counts) and the chosen one. */
     rsp_err_t err;
@@ -679,65 +753,42 @@ int main(int argc, char **argv)
         }
     }
 
-    char timing[200];
-    rsp_zmp_timing_describe(&P.timing, timing, sizeof timing);
-    if (json) {
-        json_t w;
-        json_init(&w, stdout);
-        json_begin_object(&w);
-        json_field_number(&w, "vmax", vmax);
-        json_field_limit(&w, "amax", P.legs.a_max); /* the rules do not use it */
-        json_field_int(&w, "family", family);
-        json_field_number(&w, "step_height", H);
-        json_field_string(&w, "timing_rule", rsp_zmp_timing_name(rule));
-        json_field_string(&w, "timing", timing);
-        json_field_int(&w, "cycles", cycles);
-        json_field_int(&w, "com_iterations", com_iter);
-        json_field_bool(&w, "chosen_from_sweep", !have_L);
-        if (!have_L) {
-            if (have_plan) {
-                json_field_number(&w, "sweep_need", sw.best_need);
-                json_key(&w, "passed_over");
-                json_number_array(&w, sw.passed, sw.passed_over);
-            }
-            json_sweep(&w, &sw);
-        }
-        if (have_plan) {
-            json_plan(&w, &r, rsp_zmp_plan_map(plan, NULL, NULL) > 0, written);
-        } else {
-            json_no_plan(&w, reason);
-        }
-        json_end_object(&w);
-        json_newline(&w);
-        if (json_status(&w))
-            status = 1;
-    } else {
-        printf("two-at-a-time ZMP gait: family %d, H %.3f m, v_max %.3f rad/s, %d cycles, %d COM corrections\n",
-               family, H, vmax, cycles, com_iter);
-        printf("  timing %s\n", timing);
-        if (!have_L) {
-            printf("  sweep of L = %.2f..%.2f m: %d of %d feasible", sweep_length(0), sweep_length(SWEEP_N - 1),
-                   sw.feasible_points, SWEEP_N);
-            if (sw.min_i >= 0)
-                printf(", smallest need %.3f rad/s at L = %.2f m", sw.min_need, sw.min_need_L);
-            printf(" (%.1f s)\n", sw.seconds);
-        }
-        if (have_plan) {
-            if (have_L)
-                printf("  step length %.3f m (given)\n", r.step_length);
-            else
-                printf("  step length %.3f m: the fastest with need <= %.3f rad/s (sweep need %.3f rad/s)\n",
-                       r.step_length, vmax, sw.best_need);
-            for (int i = 0; i < sw.passed_over; i++)
-                printf("  (L = %.2f m passed over: its need is within the limit, but its %d-cycle plan with the "
-                       "standing start and stop peaks above it)\n", sw.passed[i], cycles);
-            human_plan(&r, written, vmax, com_iter);
-        } else {
-            printf("  %s\n", reason);
-        }
-    }
+    status = report_rule(&P, o, &sw, &r, plan, have_plan, reason, written, status);
     rsp_zmp_plan_destroy(plan);
     rsp_ik_table_close(T);
     rsp_model_destroy(model);
     return status;
+}
+
+int main(int argc, char **argv)
+{
+    if (cli_version(PROG, argc, argv))
+        return 0;
+    rsp_zmp_gait_params_t P;
+    rsp_zmp_gait_params_default(&P);
+    zmp_cli_t o;
+    const int prc = parse_args(argc, argv, P.legs.family, &o);
+    if (prc >= 0)
+        return prc;
+    const rsp_zmp_timing_rule_t rule = o.rule;
+    const int family = o.family, cycles = o.cycles, com_iter = o.com_iter, json = o.json, have_L = o.have_L;
+    const double vmax = o.vmax, L = o.L, H = o.H, dt = o.dt, amax = o.amax;
+    const char *tables = o.tables, *traj = o.traj;
+    const int force_search = o.force_search;
+    P.legs.v_max = vmax;
+    P.legs.a_max = amax;
+    P.legs.family = family;
+    P.legs.step_height = H;
+    rsp_zmp_timing_default(&P.timing, rule);
+    P.timing.step_height = H;
+    P.cycles = cycles;
+    P.com_iterations = com_iter;
+    if (have_L)
+        P.step_length = L;
+
+    char tdir[4096];
+    tables = cli_tables_dir(tables, tdir, sizeof tdir);
+    if (rule == RSP_ZMP_TIMING_OPTIMAL)
+        return run_optimal(&P, have_L ? L : NAN, tables, traj, dt, json, force_search);
+    return run_rule(&P, &o, tables);
 }
