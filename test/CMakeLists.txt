@@ -1,7 +1,14 @@
-# Unit tests: every test/test_*.c (or .cpp) is one executable and one ctest
-# test labelled "unit" (the set CI reruns under ASan+UBSan).
-file(GLOB RSP_UNIT_TESTS CONFIGURE_DEPENDS
-     ${CMAKE_CURRENT_SOURCE_DIR}/test_*.c ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+# Unit tests: every test_*.c (or .cpp) in a folder named after the unit it
+# tests (core/src's model, ik, tables, crawl, two_at_a_time, time_scaling;
+# the renderer; the LCM types) is one executable and one ctest test
+# labelled "unit" (the set CI reruns under ASan+UBSan).
+set(RSP_TEST_UNITS model ik tables crawl two_at_a_time time_scaling render lcmtypes)
+set(RSP_UNIT_TESTS)
+foreach(u ${RSP_TEST_UNITS})
+  file(GLOB unit_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${u}/test_*.c
+       ${CMAKE_CURRENT_SOURCE_DIR}/${u}/test_*.cpp)
+  list(APPEND RSP_UNIT_TESTS ${unit_tests})
+endforeach()
 # Test-only helpers (e.g. the independent numeric IK reference) shared by tests.
 file(GLOB RSP_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.c
      ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)

@@ -22,7 +22,7 @@
 static const char *PROG = "rsp-snapshot";
 
 /* Under LeakSanitizer: Mesa keeps a few hundred bytes per OSMesa context after
- * OSMesaDestroyContext (bounded, not per frame; see test/test_snapshot.c). */
+ * OSMesaDestroyContext (bounded, not per frame; see test/render/test_snapshot.c). */
 const char *__lsan_default_suppressions(void);
 const char *__lsan_default_suppressions(void) { return "leak:libOSMesa.so\n"; }
 const char *__lsan_default_options(void);

@@ -5,7 +5,7 @@
  * zeros of either sign, infinities and NaN. The points cover every octant
  * and every reduction sector, their boundaries, scales from 1e-300 to
  * 1e300, and every call size up to three vector steps and a partial one. */
-#include "../core/src/ik/ik_branch_eval.h"
+#include "../../core/src/ik/ik_branch_eval.h"
 #include "rsp_test.h"
 #include "support/random_joints.h"
 

@@ -5,7 +5,7 @@
  * every call size up to three vector steps (partial steps included). That
  * is what makes the IK tables the same bytes on any x86-64 machine. Paths
  * the CPU (or a build with RSP_IK_NO_AVX2) lacks are skipped, and said so. */
-#include "../core/src/ik/ik_branch_eval.h"
+#include "../../core/src/ik/ik_branch_eval.h"
 #include "rsp_test.h"
 #include "support/default_model.h"
 #include "support/random_joints.h"
