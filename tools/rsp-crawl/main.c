@@ -103,6 +103,80 @@ static void json_gradient(json_t *w, const char *key, const rsp_gradient_report_
     json_end_object(w);
 }
 
+/* The result as one JSON object on stdout; 0, or 1 if it could not be
+ * written whole. */
+static int json_result(const rsp_crawl_result_t *res, const rsp_crawl_params_t *bp, const rsp_crawl_request_t *rqp,
+                       int zmp, const char *traj)
+{
+    const rsp_crawl_params_t base = *bp;
+    const rsp_crawl_request_t rq = *rqp;
+    const rsp_crawl_report_t *r = &res->report;
+    json_t w;
+    json_init(&w, stdout);
+    json_begin_object(&w);
+    json_field_string(&w, "method", rsp_crawl_method_name(res->method));
+    json_field_int(&w, "family", base.swing.family);
+    json_field_number(&w, "step_height", base.swing.step_height);
+    json_field_number(&w, "vmax", rq.v_max);
+    json_field_limit(&w, "amax", rq.a_max);
+    json_field_bool(&w, "zmp_constraint", zmp);
+    json_report(&w, r);
+    json_field_number(&w, "vi_value", res->vi_value);
+    json_field_number(&w, "speed_vi_ftmin", res->speed_vi * RSP_FTMIN_PER_MPS);
+    if (res->method == RSP_CRAWL_GRADIENT_VI || res->method == RSP_CRAWL_POLISH)
+        json_gradient(&w, "gradient_vi", &res->grad_vi);
+    if (res->method == RSP_CRAWL_GRADIENT_HEURISTIC || res->method == RSP_CRAWL_POLISH) {
+        json_gradient(&w, "gradient_heuristic", &res->grad_heuristic);
+        json_field_string(&w, "heuristic_yaw", res->heuristic_linear_yaw ? "linear" : "constant");
+    }
+    if (res->method == RSP_CRAWL_POLISH || res->method == RSP_CRAWL_VI_POLISH) {
+        const rsp_polish_report_t *p = &res->polish;
+        json_key(&w, "polish");
+        json_begin_object(&w);
+        json_field_string(&w, "from", rsp_crawl_method_name((rsp_crawl_method_t)res->polish_from));
+        json_field_int(&w, "spans", rq.polish.spans);
+        json_field_bool(&w, "polished", p->polished);
+        json_field_string(&w, "message", p->message);
+        json_field_int(&w, "ipopt_status", p->ipopt_status);
+        json_field_int(&w, "iterations", p->iterations);
+        json_field_string(&w, "hessian", "limited-memory");
+        json_field_number(&w, "solve_seconds", p->solve_seconds);
+        json_field_number(&w, "t_swing_before", p->t_before);
+        json_field_number(&w, "t_swing_after", p->t_after);
+        json_field_int(&w, "variables", p->variables);
+        json_field_int(&w, "constraints", p->constraints);
+        json_end_object(&w);
+    }
+    json_field_number(&w, "planning_seconds", res->seconds);
+    if (traj)
+        json_field_string(&w, "trajectory", traj);
+    json_end_object(&w);
+    json_newline(&w);
+    return json_status(&w) ? 1 : 0;
+}
+
+/* The result for a reader. */
+static void print_result(const rsp_crawl_result_t *res, const rsp_crawl_params_t *bp, const rsp_crawl_request_t *rqp,
+                         int zmp)
+{
+    const rsp_crawl_params_t base = *bp;
+    const rsp_crawl_request_t rq = *rqp;
+    const rsp_crawl_report_t *r = &res->report;
+    printf("%s: family %d, H %.3f m, v_max %.3f rad/s, a_max %.3g rad/s^2%s, L %.3f m\n",
+           rsp_crawl_method_name(res->method), base.swing.family, base.swing.step_height, rq.v_max, rq.a_max,
+           zmp ? ", true ZMP in the support" : "", r->step_length);
+    printf("  swing %.3f s (lift %.3f, free %.3f, lower %.3f), shifts %.3f s, cycle %.3f s\n", r->t_swing,
+           r->t_lift, r->t_free, r->t_lower, r->t_shift_total, r->cycle_time);
+    printf("  speed %.2f ft/min (%.4f m/s); VI path %.2f ft/min; planned in %.2f s\n", r->speed_ftmin,
+           r->speed_mps, res->speed_vi * RSP_FTMIN_PER_MPS, res->seconds);
+    printf("  1 ms check: peak %.3f rad/s, %.3f rad/s^2, true ZMP %.4f m inside; limit use %.1f %%\n",
+           r->peak_speed, r->peak_accel, r->min_zmp_margin, 100.0 * r->limit_use);
+    if (res->method == RSP_CRAWL_POLISH || res->method == RSP_CRAWL_VI_POLISH)
+        printf("  polish (from %s): %s, Ipopt status %d, %d iterations, %.3f s\n",
+               rsp_crawl_method_name((rsp_crawl_method_t)res->polish_from), res->polish.message,
+               res->polish.ipopt_status, res->polish.iterations, res->polish.solve_seconds);
+}
+
 int main(int argc, char **argv)
 {
     if (cli_version(PROG, argc, argv))
@@ -248,65 +322,11 @@ int main(int argc, char **argv)
         status = 1;
     }
     if (!rc) {
-        const rsp_crawl_report_t *r = &res.report;
         if (json) {
-            json_t w;
-            json_init(&w, stdout);
-            json_begin_object(&w);
-            json_field_string(&w, "method", rsp_crawl_method_name(res.method));
-            json_field_int(&w, "family", base.swing.family);
-            json_field_number(&w, "step_height", base.swing.step_height);
-            json_field_number(&w, "vmax", rq.v_max);
-            json_field_limit(&w, "amax", rq.a_max);
-            json_field_bool(&w, "zmp_constraint", zmp);
-            json_report(&w, r);
-            json_field_number(&w, "vi_value", res.vi_value);
-            json_field_number(&w, "speed_vi_ftmin", res.speed_vi * RSP_FTMIN_PER_MPS);
-            if (res.method == RSP_CRAWL_GRADIENT_VI || res.method == RSP_CRAWL_POLISH)
-                json_gradient(&w, "gradient_vi", &res.grad_vi);
-            if (res.method == RSP_CRAWL_GRADIENT_HEURISTIC || res.method == RSP_CRAWL_POLISH) {
-                json_gradient(&w, "gradient_heuristic", &res.grad_heuristic);
-                json_field_string(&w, "heuristic_yaw", res.heuristic_linear_yaw ? "linear" : "constant");
-            }
-            if (res.method == RSP_CRAWL_POLISH || res.method == RSP_CRAWL_VI_POLISH) {
-                const rsp_polish_report_t *p = &res.polish;
-                json_key(&w, "polish");
-                json_begin_object(&w);
-                json_field_string(&w, "from", rsp_crawl_method_name((rsp_crawl_method_t)res.polish_from));
-                json_field_int(&w, "spans", rq.polish.spans);
-                json_field_bool(&w, "polished", p->polished);
-                json_field_string(&w, "message", p->message);
-                json_field_int(&w, "ipopt_status", p->ipopt_status);
-                json_field_int(&w, "iterations", p->iterations);
-                json_field_string(&w, "hessian", "limited-memory");
-                json_field_number(&w, "solve_seconds", p->solve_seconds);
-                json_field_number(&w, "t_swing_before", p->t_before);
-                json_field_number(&w, "t_swing_after", p->t_after);
-                json_field_int(&w, "variables", p->variables);
-                json_field_int(&w, "constraints", p->constraints);
-                json_end_object(&w);
-            }
-            json_field_number(&w, "planning_seconds", res.seconds);
-            if (traj)
-                json_field_string(&w, "trajectory", traj);
-            json_end_object(&w);
-            json_newline(&w);
-            if (json_status(&w))
+            if (json_result(&res, &base, &rq, zmp, traj))
                 status = 1;
         } else {
-            printf("%s: family %d, H %.3f m, v_max %.3f rad/s, a_max %.3g rad/s^2%s, L %.3f m\n",
-                   rsp_crawl_method_name(res.method), base.swing.family, base.swing.step_height, rq.v_max, rq.a_max,
-                   zmp ? ", true ZMP in the support" : "", r->step_length);
-            printf("  swing %.3f s (lift %.3f, free %.3f, lower %.3f), shifts %.3f s, cycle %.3f s\n", r->t_swing,
-                   r->t_lift, r->t_free, r->t_lower, r->t_shift_total, r->cycle_time);
-            printf("  speed %.2f ft/min (%.4f m/s); VI path %.2f ft/min; planned in %.2f s\n", r->speed_ftmin,
-                   r->speed_mps, res.speed_vi * RSP_FTMIN_PER_MPS, res.seconds);
-            printf("  1 ms check: peak %.3f rad/s, %.3f rad/s^2, true ZMP %.4f m inside; limit use %.1f %%\n",
-                   r->peak_speed, r->peak_accel, r->min_zmp_margin, 100.0 * r->limit_use);
-            if (res.method == RSP_CRAWL_POLISH || res.method == RSP_CRAWL_VI_POLISH)
-                printf("  polish (from %s): %s, Ipopt status %d, %d iterations, %.3f s\n",
-                       rsp_crawl_method_name((rsp_crawl_method_t)res.polish_from), res.polish.message,
-                       res.polish.ipopt_status, res.polish.iterations, res.polish.solve_seconds);
+            print_result(&res, &base, &rq, zmp);
         }
     }
     rsp_crawl_planner_destroy(P);
