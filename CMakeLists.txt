@@ -73,6 +73,10 @@ configure_package_config_file(core/package/rspConfig.cmake.in ${PROJECT_BINARY_D
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/rspConfigVersion.cmake COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/rspConfig.cmake ${PROJECT_BINARY_DIR}/rspConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rsp)
+# rsp.pc finds the prefix from its own directory, however deep the libdir
+# (lib, or lib/x86_64-linux-gnu for a /usr install), so it relocates.
+file(RELATIVE_PATH RSP_PC_TO_PREFIX ${CMAKE_INSTALL_FULL_LIBDIR}/pkgconfig ${CMAKE_INSTALL_PREFIX})
+string(REGEX REPLACE "/$" "" RSP_PC_TO_PREFIX "${RSP_PC_TO_PREFIX}")
 configure_file(core/package/rsp.pc.in ${PROJECT_BINARY_DIR}/rsp.pc @ONLY)
 install(FILES ${PROJECT_BINARY_DIR}/rsp.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 install(FILES README.md tables/FORMAT.md DESTINATION ${CMAKE_INSTALL_DOCDIR})

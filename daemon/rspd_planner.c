@@ -173,8 +173,9 @@ static int plan_crawl(rspd_planner_t *p, const rspd_request_t *r, rspd_slot_t *s
  * when there is one). Table and search results are cached. 0 with *res
  * (res->found: a shape exists) and *searched set, or -1 with why. */
 static int trot_shape(rspd_planner_t *p, const rspd_request_t *r, rsp_zmp_optimal_result_t *res, int *searched,
-                      char *why, size_t n)
+                      int *tabled, char *why, size_t n)
 {
+    *tabled = 0;
     const rspd_shape_key_t k = {r->vmax, r->amax, r->step_height, r->step_length, 0};
     const rsp_zmp_optimal_result_t *hit = rspd_shape_cache_find(&p->shapes, &k);
     *searched = 0;
@@ -199,6 +200,7 @@ static int trot_shape(rspd_planner_t *p, const rspd_request_t *r, rsp_zmp_optima
         rspd_status_log(p->status, "shape_table", f);
         if (!trc && res->found) {
             rspd_shape_cache_put(&p->shapes, &k, res);
+            *tabled = 1;
             return 0;
         }
     }
@@ -277,7 +279,8 @@ static int plan_trot(rspd_planner_t *p, const rspd_request_t *r, rspd_slot_t *s,
 {
     rsp_zmp_optimal_result_t res;
     int searched = 0;
-    if (trot_shape(p, r, &res, &searched, why, n))
+    int tabled = 0;
+    if (trot_shape(p, r, &res, &searched, &tabled, why, n))
         return -1;
     if (!res.found) {
         snprintf(why, n, "no feasible two-at-a-time gait at %.3f rad/s, %g rad/s^2, H %.3f m: %.160s", r->vmax, r->amax,
@@ -317,7 +320,7 @@ static int plan_trot(rspd_planner_t *p, const rspd_request_t *r, rspd_slot_t *s,
     if (trot_commit(p, r, &rep, P.cycles, s, info, why, n))
         return -1;
     snprintf(note, nn, "planned; two-at-a-time shape %s (%d candidates, %.2f s), plan built in %.2f s, %d stops",
-             searched ? "searched" : res.evals ? "cached" : "from the shape table", res.evals,
+             searched ? "searched" : tabled ? "from the shape table" : "cached", res.evals,
              searched ? res.seconds : 0.0, rep.plan_seconds, s->n_stop);
     return 0;
 }
@@ -334,7 +337,9 @@ static int plan_auto(rspd_planner_t *p, const rspd_request_t *r, rspd_slot_t *s,
     rsp_zmp_optimal_result_t res;
     int searched;
     char twhy[256] = "";
-    const double trot_mps = !trot_shape(p, r, &res, &searched, twhy, sizeof twhy) && res.found ? res.speed_mps : 0.0;
+    int tabled;
+    const double trot_mps =
+        !trot_shape(p, r, &res, &searched, &tabled, twhy, sizeof twhy) && res.found ? res.speed_mps : 0.0;
     char tnote[200] = "";
     if (trot_mps > crawl_mps) {
         rspd_request_t t = *r;

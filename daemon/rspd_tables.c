@@ -109,6 +109,12 @@ int rspd_tables_load(const rsp_model_t *model, const char *dir, rspd_tables_t *t
             rc = rsp_err_set(err, RSP_EFORMAT, "%s: no IK table ik_family%d.rspt beside it", path, f);
             break;
         }
+        for (int j = 0; j < k && !rc; j++)
+            if (shape_fam[j] == f && shape_mm[j] == shape_mm[k])
+                rc = rsp_err_set(err, RSP_EFORMAT, "%s and %s are both the shape table of family %d at %d mm", path,
+                                 shape_names[j], f, shape_mm[k]);
+        if (rc)
+            break;
         rc = rsp_zmp_shape_table_open(model, t->ik[f], path, &t->shapes[t->n_shapes], err);
         if (rc)
             break;

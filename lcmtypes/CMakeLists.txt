@@ -33,6 +33,7 @@ add_custom_command(OUTPUT ${GEN_PY}/rsp/__init__.py
 add_custom_target(rsp_lcmtypes_python ALL DEPENDS ${GEN_PY}/rsp/__init__.py)
 install(FILES ${GEN_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/rsp_lcmtypes)
 install(FILES ${RSP_LCM_FILES} DESTINATION ${CMAKE_INSTALL_DATADIR}/rsp/lcmtypes)
-install(DIRECTORY ${GEN_PY}/rsp DESTINATION ${CMAKE_INSTALL_LIBDIR}/python3/dist-packages)
+# Debian's python3 searches lib/python3/dist-packages, whatever the libdir.
+install(DIRECTORY ${GEN_PY}/rsp DESTINATION lib/python3/dist-packages)
 # lcm-gen output is not ours to fix; keep -Werror from biting on it.
 target_compile_options(rsp_lcmtypes PRIVATE -Wno-unused-parameter)

@@ -30,8 +30,7 @@ a=$("$TMP/consumer/consumer_static") || fail "consumer_static failed"
 b=$(LD_LIBRARY_PATH="$P/lib" "$TMP/consumer/consumer_shared") || fail "consumer_shared failed"
 [ "$a" = "$b" ] || fail "static and shared differ: '$a' / '$b'"
 echo "$a" | grep -q "mass 121.25 kg, FR J7 0.600 -0.500 -0.600, lcm ok" || fail "unexpected: $a"
-ldd "$TMP/consumer/consumer_shared" | grep -q "$P/lib/librsp_core.so\|librsp_core.so.0.1 => not found" \
-  || LD_LIBRARY_PATH="$P/lib" ldd "$TMP/consumer/consumer_shared" | grep -q "$P/lib/librsp_core.so" \
+LD_LIBRARY_PATH="$P/lib" ldd "$TMP/consumer/consumer_shared" | grep -q "$P/lib/librsp_core.so" \
   || fail "consumer_shared does not use the installed librsp_core.so"
 
 # pkg-config

@@ -133,6 +133,11 @@ int main(void)
         CHECK(ts_point_sums(ts, &p, &S, soles) == 0);
         reference(m, data, &p, 1e-4, &R);
         CHECK(sums_error(&S, &R) < 1e-6);
+        /* and the reused shares give the very bits of computing them anew */
+        ts_sums_t fresh;
+        memset(ts->still, 0, sizeof ts->still);
+        CHECK(ts_point_sums(ts, &p, &fresh, soles) == 0);
+        CHECK(memcmp(&fresh, &S, sizeof S) == 0);
     }
     printf("point sums: worst relative difference from central differences %.2e\n", worst);
 

@@ -108,13 +108,13 @@ int cmd_shapes(int argc, char **argv)
                g.vmax_count, g.amax_count, rsp_clock_s() - pr.t0);
         printf("%8s %10s %8s %8s %8s %8s %10s %8s\n", "v_max", "a_max", "L_m", "T_s_s", "k", "f", "speed_mps",
                "ft_min");
-        for (int a = 0; a < g.amax_count; a++)
-            for (int v = 0; v < g.vmax_count; v++) {
+        for (int a = 0; a < g.amax_count && !rc; a++)
+            for (int v = 0; v < g.vmax_count && !rc; v++) {
                 rsp_zmp_gait_params_t Q = P;
                 Q.legs.v_max = g.vmax_min + v * g.vmax_step;
                 Q.legs.a_max = g.amax_min + a * g.amax_step;
                 rsp_zmp_optimal_result_t res;
-                if (rsp_zmp_shape_table_lookup(t, &Q, &res, NULL, NULL, &err))
+                if ((rc = rsp_zmp_shape_table_lookup(t, &Q, &res, NULL, NULL, &err)))
                     break;
                 if (!res.found)
                     printf("%8.3f %10.3f  no feasible shape\n", Q.legs.v_max, Q.legs.a_max);

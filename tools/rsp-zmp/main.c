@@ -327,6 +327,7 @@ static int json_optimal(const rsp_zmp_gait_params_t *P, const rsp_zmp_optimal_pa
 static int table_shape(const rsp_model_t *model, const rsp_ik_table_t *T, const char *tables,
                        const rsp_zmp_gait_params_t *P, rsp_zmp_optimal_result_t *res, shape_source_t *src)
 {
+    memset(res, 0, sizeof *res);
     char path[4200];
     const int mm = (int)lround(P->legs.step_height * 1000.0);
     if (snprintf(path, sizeof path, "%s/zmp_shapes_family%d_h%03d.rspt", tables, P->legs.family, mm) >=
@@ -346,6 +347,8 @@ static int table_shape(const rsp_model_t *model, const rsp_ik_table_t *T, const 
     return found;
 }
 
+/* The OPTIMAL rule: the shape from the table or the search (L fixed when
+ * given), then the plan. */
 static int run_optimal(rsp_zmp_gait_params_t *P, double L, const char *tables, const char *traj, double dt, int json,
                        int force_search)
 {

@@ -240,7 +240,9 @@ int ts_point_sums(rsp_time_scaling_t *ts, const rsp_ts_point_t *p, ts_sums_t *S,
             soles[l][1] = c->sole[1];
             continue;
         }
-        const acc_t before = A;
+        /* the limb's share alone, then added: the same sum as a reused one */
+        acc_t Al;
+        memset(&Al, 0, sizeof Al);
         rsp_limb_frames_t fk;
         rsp_limb_fk(m, (rsp_limb_t)l, q, &fk);
         double sw[3];
@@ -266,15 +268,23 @@ int ts_point_sums(rsp_time_scaling_t *ts, const rsp_ts_point_t *p, ts_sums_t *S,
                 cur.w[i] += z[i] * dq[k];
                 cur.al[i] += z[i] * ddq[k] + wz[i] * dq[k];
             }
-            body_add(&A, &mo[RSP_BODY_INDEX(l, k)], &cur, still); /* link 7 holds the wheel */
+            body_add(&Al, &mo[RSP_BODY_INDEX(l, k)], &cur, still); /* link 7 holds the wheel */
             prev = cur;
+        }
+        A.M += Al.M;
+        for (int k = 0; k < 3; k++) {
+            A.p[k] += Al.p[k];
+            A.v[k] += Al.v[k];
+            A.a[k] += Al.a[k];
+            A.hv[k] += Al.hv[k];
+            A.ha[k] += Al.ha[k];
         }
         c->valid = still;
         if (still) {
             memcpy(c->q, q, sizeof c->q);
             memcpy(c->body, p->body, sizeof c->body);
-            c->M = A.M - before.M;
-            v3_sub(c->p, A.p, before.p);
+            c->M = Al.M;
+            v3_copy(c->p, Al.p);
             c->sole[0] = soles[l][0];
             c->sole[1] = soles[l][1];
         }

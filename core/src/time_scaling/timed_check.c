@@ -208,7 +208,7 @@ int rsp_timed_check(const rsp_model_t *m, rsp_timed_sampler_fn f, void *ctx, dou
         if (!isnan(L->clearance)) {
             memcpy(w->clr.now, mid->caps, sizeof w->clr.now);
             rsp_collision_report_t cr;
-            rsp_clearance_track(m, &w->clr, NULL, L->clearance, &cr);
+            (void)rsp_clearance_track(m, &w->clr, NULL, L->clearance, &cr); /* cannot fail: capsules given */
             r->min_clearance = w->clr.least;
             if (!(rsp_collision_report_min(&cr) > L->clearance)) {
                 char d[160];

@@ -553,9 +553,13 @@ int rsp_timed_path_solve_checked(rsp_timed_path_t *p, const rsp_ts_limits_t *lim
             if ((rc = rsp_timed_check(p->model, rsp_timed_path_sampler, p, 0.0, p->T, 1e-3, limits, ck, err)))
                 return rc;
         }
-        /* The saturation rule times the samples themselves: no midpoints. */
+        /* The saturation rule times the samples themselves: no midpoints.
+         * A timing given up on while only the kinematics were checked gets
+         * the whole check, so that its report covers balance and
+         * clearance too. */
         if (ck->ok || round + 1 >= RSP_TIMED_PATH_ROUNDS || p->ts->free_u)
-            return RSP_OK;
+            return kinematic ? rsp_timed_check(p->model, rsp_timed_path_sampler, p, 0.0, p->T, 1e-3, limits, ck, err)
+                             : RSP_OK;
         /* Refine the grid where a limit was exceeded; where the excess is
          * the spline's between grid points rather than the grid's, a
          * margin grown by the excess removes it. */
@@ -577,7 +581,8 @@ int rsp_timed_path_solve_checked(rsp_timed_path_t *p, const rsp_ts_limits_t *lim
             }
         }
         if (!added && !tightened)
-            return RSP_OK;
+            return kinematic ? rsp_timed_check(p->model, rsp_timed_path_sampler, p, 0.0, p->T, 1e-3, limits, ck, err)
+                             : RSP_OK;
         rc = solve_grid(p, &L, bc, advance_x, res, err);
     }
     return rc;
