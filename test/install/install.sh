@@ -29,9 +29,10 @@ cmake --build "$TMP/consumer" > "$TMP/build.log" 2>&1 || fail "build against the
 a=$("$TMP/consumer/consumer_static") || fail "consumer_static failed"
 b=$(LD_LIBRARY_PATH="$P/lib" "$TMP/consumer/consumer_shared") || fail "consumer_shared failed"
 [ "$a" = "$b" ] || fail "static and shared differ: '$a' / '$b'"
-echo "$a" | grep -q "mass 121.25 kg, FR J7 0.600 -0.500 -0.600, lcm ok" || fail "unexpected: $a"
-LD_LIBRARY_PATH="$P/lib" ldd "$TMP/consumer/consumer_shared" | grep -q "$P/lib/librsp_core.so" \
-  || fail "consumer_shared does not use the installed librsp_core.so"
+grep -q "mass 121.25 kg, FR J7 0.600 -0.500 -0.600, lcm ok" <<< "$a" || fail "unexpected: $a"
+# (ldd's output taken whole: `ldd | grep -q` under pipefail fails when grep exits first)
+deps=$(LD_LIBRARY_PATH="$P/lib" ldd "$TMP/consumer/consumer_shared")
+grep -q "$P/lib/librsp_core.so" <<< "$deps" || fail "consumer_shared does not use the installed librsp_core.so"
 
 # pkg-config
 PKG_CONFIG_PATH="$P/lib/pkgconfig" pkg-config --exists rsp || fail "pkg-config does not find rsp"
@@ -50,8 +51,8 @@ assert rsp.gait_request_t.decode(m.encode()).request_id == 7" || fail "the Pytho
 # an installed tool from another directory: --version, and tables through RSP_TABLES
 cd "$TMP"
 v=$("$P/bin/rsp-zmp" --version) || fail "rsp-zmp --version failed"
-echo "$v" | grep -q "^rsp-zmp $(sed -n 's/^project(rsp VERSION \([0-9.]*\).*/\1/p' "$SRC/CMakeLists.txt") (model [0-9a-f]\{64\})$" \
-  || fail "rsp-zmp --version: '$v'"
+grep -q "^rsp-zmp $(sed -n 's/^project(rsp VERSION \([0-9.]*\).*/\1/p' "$SRC/CMakeLists.txt") (model [0-9a-f]\{64\})$" \
+  <<< "$v" || fail "rsp-zmp --version: '$v'"
 mkdir -p "$TMP/tables"
 "$P/bin/rsp-precompute" ik --family 6 --out "$TMP/tables/ik_family6.rspt" --x 0.28:0.84:0.04 --y -0.62:-0.34:0.035 \
     --z -0.725:-0.5:0.025 --quiet || fail "installed rsp-precompute failed"
