@@ -149,6 +149,137 @@ static int write_fig8(const char *out, const row_t *rows, int n, const row_t *pr
     return plot_run_gnuplot(prog, gp);
 }
 
+/* The polished crawl at every length of the family-3, 6 cm table (the
+ * gradient searches and the Ipopt polish of rsp_crawl_planner.h) into prow;
+ * returns the count, and the fastest length in *best_L (NAN if none). */
+static int polish_rows(rsp_crawl_planner_t *P, const rsp_vi_table_t *T3, double vmax, int iterations, int seed,
+                       row_t *prow, double *best_L)
+{
+    rsp_err_t err;
+    int np = 0;
+    double best_polish = 0.0;
+    *best_L = NAN;
+    rsp_crawl_params_t cp;
+    rsp_crawl_params_default(&cp);
+    cp.swing.family = rsp_vi_table_family(T3);
+    cp.swing.step_height = rsp_vi_table_step_height(T3);
+    cp.swing.ground_z = rsp_vi_table_ground_z(T3);
+    for (int k = 0; k < rsp_vi_table_length_count(T3); k++) {
+        if (!rsp_vi_table_has_path(T3, k)) { /* a gap in the curve, not a join */
+            row_t *r = &prow[np++];
+            memset(r, 0, sizeof *r);
+            r->family = cp.swing.family;
+            r->H = cp.swing.step_height;
+            r->L = rsp_vi_table_length(T3, k);
+            continue;
+        }
+        rsp_crawl_request_t rq;
+        rsp_crawl_request_default(&rq);
+        rq.method = RSP_CRAWL_POLISH;
+        rq.v_max = vmax;
+        rq.step_length = rsp_vi_table_length(T3, k);
+        rq.gradient.iterations = iterations;
+        rq.gradient.seed = (uint64_t)seed;
+        rsp_crawl_result_t res;
+        row_t *r = &prow[np++];
+        memset(r, 0, sizeof *r);
+        r->family = cp.swing.family;
+        r->H = cp.swing.step_height;
+        r->L = rq.step_length;
+        if (rsp_crawl_planner_run(P, T3, &cp, &rq, &res, &err) == 0) {
+            r->feasible = 1;
+            r->r = res.report;
+            if (res.report.speed_mps > best_polish) {
+                best_polish = res.report.speed_mps;
+                *best_L = r->L;
+            }
+        }
+        fprintf(stderr, "%s: polish at L %.2f m: %.2f ft/min\n", PROG, r->L, r->feasible ? r->r.speed_ftmin : 0.0);
+    }
+    return np;
+}
+
+/* The table of methods (crawl_methods.csv and .md in out) at the given
+ * lengths: every method of rsp_crawl_planner.h, next to the paper's figure.
+ * Returns 0, or 1 if a file could not be written. */
+static int write_methods(rsp_crawl_planner_t *P, const rsp_vi_table_t *T3, const char *out, const double lengths[3],
+                         double vmax, int iterations, int seed)
+{
+    rsp_err_t err;
+    int status = 0;
+    static const double paper[4] = {9.04, 12.64, 15.04, NAN};
+    char path[4200];
+    snprintf(path, sizeof path, "%s/crawl_methods.csv", out);
+    FILE *csv = fopen(path, "w");
+    snprintf(path, sizeof path, "%s/crawl_methods.md", out);
+    FILE *md = fopen(path, "w");
+    if (!csv || !md) {
+        cli_error(PROG, "cannot write the methods table in %s", out);
+        status = 1;
+    } else {
+        fprintf(csv,
+                "method,step_length_m,speed_ftmin,speed_mps,paper_ftmin,t_swing_s,t_shift_s,planning_s,note\n");
+        fprintf(md,
+                "| method | step length (m) | speed (ft/min) | speed (m/s) | paper (ft/min, its robot) | swing (s) "
+                "| shift (s) | note |\n|---|---|---|---|---|---|---|---|\n");
+        rsp_crawl_params_t cp;
+        rsp_crawl_params_default(&cp);
+        cp.swing.family = rsp_vi_table_family(T3);
+        cp.swing.step_height = rsp_vi_table_step_height(T3);
+        cp.swing.ground_z = rsp_vi_table_ground_z(T3);
+        for (int li = 0; li < 3; li++) {
+            const double L = lengths[li];
+            if (isnan(L))
+                continue;
+            for (int mth = 0; mth < 4; mth++) {
+                rsp_crawl_request_t rq;
+                rsp_crawl_request_default(&rq);
+                rq.method = (rsp_crawl_method_t)mth;
+                rq.v_max = vmax;
+                rq.step_length = L;
+                rq.gradient.iterations = iterations;
+                rq.gradient.seed = (uint64_t)seed;
+                rsp_crawl_result_t res;
+                const char *name = rsp_crawl_method_name(rq.method);
+                if (rsp_crawl_planner_run(P, T3, &cp, &rq, &res, &err)) {
+                    fprintf(csv, "%s,%.3f,,,%.2f,,,,\"%s\"\n", name, L, paper[mth], err.message);
+                    fprintf(md, "| %s | %.2f | none | none | %.2f | | | %s |\n", name, L, paper[mth], err.message);
+                    fprintf(stderr, "%s: %s: %s\n", PROG, name, err.message);
+                    continue;
+                }
+                char note[256] = "";
+                if (mth == RSP_CRAWL_GRADIENT_HEURISTIC && res.heuristic_linear_yaw)
+                    snprintf(note, sizeof note, "heuristic start needed a linear yaw (no constant yaw feasible)");
+                if (mth == RSP_CRAWL_POLISH)
+                    snprintf(note, sizeof note, "from %s; %.180s",
+                             rsp_crawl_method_name((rsp_crawl_method_t)res.polish_from), res.polish.message);
+                fprintf(csv, "%s,%.3f,%.4f,%.6f,%.2f,%.4f,%.4f,%.2f,\"%s\"\n", name, L, res.report.speed_ftmin,
+                        res.report.speed_mps, paper[mth], res.report.t_swing, res.report.t_shift_total, res.seconds,
+                        note);
+                fprintf(md, "| %s | %.2f | %.2f | %.4f | %s | %.3f | %.3f | %s |\n", name, L,
+                        res.report.speed_ftmin, res.report.speed_mps,
+                        mth < 3 ? (mth == 0   ? "9.04 (L 0.72)"
+                                   : mth == 1 ? "12.64"
+                                              : "15.04")
+                                : "—",
+                        res.report.t_swing, res.report.t_shift_total, note);
+                printf("%-19s L %.2f m  %6.2f ft/min (%.4f m/s)  paper %s  [%.1f s]\n", name, L,
+                       res.report.speed_ftmin, res.report.speed_mps,
+                       mth < 3 ? (mth == 0   ? "9.04"
+                                  : mth == 1 ? "12.64"
+                                             : "15.04")
+                               : "-",
+                       res.seconds);
+            }
+        }
+        fprintf(csv, "rrt (paper only),,,,6.00,,,,\"earlier RRT planner, about 6 ft/min\"\n");
+        fprintf(md, "| RRT (paper's earlier planner) | | | | about 6 | | | not implemented here |\n");
+    }
+    if ((csv && fclose(csv) != 0) || (md && fclose(md) != 0))
+        status = 1;
+    return status;
+}
+
 int figures_crawl(int argc, char **argv)
 {
     const char *out = NULL, *tables = NULL;
@@ -247,50 +378,10 @@ int figures_crawl(int argc, char **argv)
             else
                 rsp_vi_table_close(T);
         }
-    /* The polished crawl at every feasible length (family 3, H 6 cm): the
-     * gradient searches and the Ipopt polish of rsp_crawl_planner.h. */
+    /* The polished crawl at every feasible length (family 3, H 6 cm). */
     static row_t prow[RSP_CRAWL_VI_MAX_LENGTHS];
-    int np = 0;
-    double best_polish_L = NAN, best_polish = 0.0;
-    if (!status && T3) {
-        rsp_crawl_params_t cp;
-        rsp_crawl_params_default(&cp);
-        cp.swing.family = rsp_vi_table_family(T3);
-        cp.swing.step_height = rsp_vi_table_step_height(T3);
-        cp.swing.ground_z = rsp_vi_table_ground_z(T3);
-        for (int k = 0; k < rsp_vi_table_length_count(T3); k++) {
-            if (!rsp_vi_table_has_path(T3, k)) { /* a gap in the curve, not a join */
-                row_t *r = &prow[np++];
-                memset(r, 0, sizeof *r);
-                r->family = cp.swing.family;
-                r->H = cp.swing.step_height;
-                r->L = rsp_vi_table_length(T3, k);
-                continue;
-            }
-            rsp_crawl_request_t rq;
-            rsp_crawl_request_default(&rq);
-            rq.method = RSP_CRAWL_POLISH;
-            rq.v_max = vmax;
-            rq.step_length = rsp_vi_table_length(T3, k);
-            rq.gradient.iterations = iterations;
-            rq.gradient.seed = (uint64_t)seed;
-            rsp_crawl_result_t res;
-            row_t *r = &prow[np++];
-            memset(r, 0, sizeof *r);
-            r->family = cp.swing.family;
-            r->H = cp.swing.step_height;
-            r->L = rq.step_length;
-            if (rsp_crawl_planner_run(P, T3, &cp, &rq, &res, &err) == 0) {
-                r->feasible = 1;
-                r->r = res.report;
-                if (res.report.speed_mps > best_polish) {
-                    best_polish = res.report.speed_mps;
-                    best_polish_L = r->L;
-                }
-            }
-            fprintf(stderr, "%s: polish at L %.2f m: %.2f ft/min\n", PROG, r->L, r->feasible ? r->r.speed_ftmin : 0.0);
-        }
-    }
+    double best_polish_L = NAN;
+    const int np = !status && T3 ? polish_rows(P, T3, vmax, iterations, seed, prow, &best_polish_L) : 0;
     if (!status && write_fig8(out, rows, nr, prow, np, PROG))
         status = 1;
     /* The table of methods: family 3, H 6 cm, at the two fastest VI lengths
@@ -314,67 +405,8 @@ int figures_crawl(int argc, char **argv)
     }
     if (!(fabs(best_polish_L - lengths[0]) < 1e-9 || fabs(best_polish_L - lengths[1]) < 1e-9))
         lengths[2] = best_polish_L;
-    if (!status && T3) {
-        static const double paper[4] = {9.04, 12.64, 15.04, NAN};
-        char path[4200];
-        snprintf(path, sizeof path, "%s/crawl_methods.csv", out);
-        FILE *csv = fopen(path, "w");
-        snprintf(path, sizeof path, "%s/crawl_methods.md", out);
-        FILE *md = fopen(path, "w");
-        if (!csv || !md) {
-            cli_error(PROG, "cannot write the methods table in %s", out);
-            status = 1;
-        } else {
-            fprintf(csv, "method,step_length_m,speed_ftmin,speed_mps,paper_ftmin,t_swing_s,t_shift_s,planning_s,note\n");
-            fprintf(md, "| method | step length (m) | speed (ft/min) | speed (m/s) | paper (ft/min, its robot) | swing (s) "
-                        "| shift (s) | note |\n|---|---|---|---|---|---|---|---|\n");
-            rsp_crawl_params_t cp;
-            rsp_crawl_params_default(&cp);
-            cp.swing.family = rsp_vi_table_family(T3);
-            cp.swing.step_height = rsp_vi_table_step_height(T3);
-            cp.swing.ground_z = rsp_vi_table_ground_z(T3);
-            for (int li = 0; li < 3; li++) {
-            const double L = lengths[li];
-            if (isnan(L))
-                continue;
-            for (int mth = 0; mth < 4; mth++) {
-                rsp_crawl_request_t rq;
-                rsp_crawl_request_default(&rq);
-                rq.method = (rsp_crawl_method_t)mth;
-                rq.v_max = vmax;
-                rq.step_length = L;
-                rq.gradient.iterations = iterations;
-                rq.gradient.seed = (uint64_t)seed;
-                rsp_crawl_result_t res;
-                const char *name = rsp_crawl_method_name(rq.method);
-                if (rsp_crawl_planner_run(P, T3, &cp, &rq, &res, &err)) {
-                    fprintf(csv, "%s,%.3f,,,%.2f,,,,\"%s\"\n", name, L, paper[mth], err.message);
-                    fprintf(md, "| %s | %.2f | none | none | %.2f | | | %s |\n", name, L, paper[mth], err.message);
-                    fprintf(stderr, "%s: %s: %s\n", PROG, name, err.message);
-                    continue;
-                }
-                char note[256] = "";
-                if (mth == RSP_CRAWL_GRADIENT_HEURISTIC && res.heuristic_linear_yaw)
-                    snprintf(note, sizeof note, "heuristic start needed a linear yaw (no constant yaw feasible)");
-                if (mth == RSP_CRAWL_POLISH)
-                    snprintf(note, sizeof note, "from %s; %.180s", rsp_crawl_method_name((rsp_crawl_method_t)res.polish_from),
-                             res.polish.message);
-                fprintf(csv, "%s,%.3f,%.4f,%.6f,%.2f,%.4f,%.4f,%.2f,\"%s\"\n", name, L, res.report.speed_ftmin,
-                        res.report.speed_mps, paper[mth], res.report.t_swing, res.report.t_shift_total, res.seconds, note);
-                fprintf(md, "| %s | %.2f | %.2f | %.4f | %s | %.3f | %.3f | %s |\n", name, L, res.report.speed_ftmin,
-                        res.report.speed_mps, mth < 3 ? (mth == 0 ? "9.04 (L 0.72)" : mth == 1 ? "12.64" : "15.04") : "—",
-                        res.report.t_swing, res.report.t_shift_total, note);
-                printf("%-19s L %.2f m  %6.2f ft/min (%.4f m/s)  paper %s  [%.1f s]\n", name, L, res.report.speed_ftmin,
-                       res.report.speed_mps, mth < 3 ? (mth == 0 ? "9.04" : mth == 1 ? "12.64" : "15.04") : "-",
-                       res.seconds);
-            }
-            }
-            fprintf(csv, "rrt (paper only),,,,6.00,,,,\"earlier RRT planner, about 6 ft/min\"\n");
-            fprintf(md, "| RRT (paper's earlier planner) | | | | about 6 | | | not implemented here |\n");
-        }
-        if ((csv && fclose(csv) != 0) || (md && fclose(md) != 0))
-            status = 1;
-    }
+    if (!status && T3)
+        status = write_methods(P, T3, out, lengths, vmax, iterations, seed);
     rsp_vi_table_close(T3);
     rsp_crawl_planner_destroy(P);
     rsp_model_destroy(m);
