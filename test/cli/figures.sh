@@ -5,6 +5,7 @@
 # Usage: figures.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
 BUILD=$1
+source "$2/test/support/check_png.sh"
 TOOL="$BUILD/tools/rsp-figures"
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
@@ -14,7 +15,7 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 for f in fig8_speed_vs_length.csv fig8_speed_vs_length.png crawl_methods.csv crawl_methods.md crawl_polish_vs_length.csv; do
   [ -s "$TMP/fig/$f" ] || fail "$f missing"
 done
-head -c 8 "$TMP/fig/fig8_speed_vs_length.png" | od -An -tx1 | grep -q "89 50 4e 47 0d 0a 1a 0a" || fail "not a PNG"
+check_png "$TMP/fig/fig8_speed_vs_length.png" 1000 || fail "no proper PNG"
 python3 - "$TMP/fig" <<'PY' || fail "figure data wrong"
 import csv, sys
 d = sys.argv[1]

@@ -11,6 +11,7 @@
 # Usage: figures_compare.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
 BUILD=$1
+source "$2/test/support/check_png.sh"
 TOOL="$BUILD/tools/rsp-figures"
 PRE="$BUILD/tools/rsp-precompute"
 TMP=$(mktemp -d)
@@ -31,8 +32,7 @@ done
 for f in fig12_speed_vs_limit.csv fig12_speed_vs_limit.png; do
   [ -s "$TMP/c20/$f" ] || fail "$f missing"
 done
-head -c 8 "$TMP/c20/fig12_speed_vs_limit.png" | od -An -tx1 | grep -q "89 50 4e 47 0d 0a 1a 0a" || fail "not a PNG"
-[ "$(stat -c %s "$TMP/c20/fig12_speed_vs_limit.png")" -gt 20000 ] || fail "the PNG is suspiciously small"
+check_png "$TMP/c20/fig12_speed_vs_limit.png" 20000 || fail "no proper PNG"
 grep -q "^crawl: vi, family 3" "$TMP/c20.txt" || fail "--quick did not plan the crawl by vi"
 grep -q "^paper's crawl: 15.04 ft/min per rad/s" "$TMP/c20.txt" || fail "no paper's crawl line"
 grep -q "no acceleration limit" "$TMP/cinf.txt" || fail "--amax inf not reported"

@@ -10,6 +10,7 @@
 # Usage: figures_zmp.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
 BUILD=$1
+source "$2/test/support/check_png.sh"
 TOOL="$BUILD/tools/rsp-figures"
 PRE="$BUILD/tools/rsp-precompute"
 TMP=$(mktemp -d)
@@ -25,8 +26,7 @@ mkdir "$TMP/tab"
 for f in z/fig7_need_vs_step.csv z/fig7_need_vs_step.png z/fig7_need_vs_step.gp; do
   [ -s "$TMP/$f" ] || fail "$f missing"
 done
-head -c 8 "$TMP/z/fig7_need_vs_step.png" | od -An -tx1 | grep -q "89 50 4e 47 0d 0a 1a 0a" || fail "not a PNG"
-[ "$(stat -c %s "$TMP/z/fig7_need_vs_step.png")" -gt 20000 ] || fail "the PNG is suspiciously small"
+check_png "$TMP/z/fig7_need_vs_step.png" 20000 || fail "no proper PNG"
 grep -q "using .*:14 with linespoints.*optimal timing" "$TMP/z/fig7_need_vs_step.gp" || fail "no optimal curve in the plot"
 grep -q "^sqrt .*T_s = 3.698 sqrt(L)" "$TMP/z.txt" || fail "zmp did not describe the sqrt rule"
 grep -q "^optimal .*re-timed at the limit" "$TMP/z.txt" || fail "zmp did not describe the optimal rule"

@@ -8,6 +8,7 @@
 # the first request's scan chose (logged as cached) and plans the same speed.
 set -euo pipefail
 source "$2/test/loopback/common.sh"
+source "$2/test/support/check_png.sh"
 lb_init "$@"
 lb_daemon
 lb_robot
@@ -20,7 +21,7 @@ lb_stop_robot
 lb_check_robot 5000 0.02
 n=$(ls "$LOG"/snap_*.png 2> /dev/null | wc -l)
 [ "$n" -ge 8 ] || lb_fail "only $n snapshots"
-head -c 8 "$(ls "$LOG"/snap_*.png | head -1)" | od -An -tx1 | grep -q "89 50 4e 47" || lb_fail "snapshot is not a PNG"
+check_png "$(ls "$LOG"/snap_*.png | head -1)" 1000 || lb_fail "the snapshot is not a proper PNG"
 grep -q '"state": "done"' "$LOG/requests.jsonl" || lb_fail "the request log lacks the done state"
 lb_robot
 "$SEND" --gait crawl --cycles 1 --vmax 1 --wait-ready 30 --timeout 200 --json \

@@ -63,8 +63,7 @@
  * statements matters (GCC keeps the source order on x86) and its 128-bit
  * form is the faster;
  * atan2 is bound by its latency chain (two passes, one division).
- * Attempts tried and dropped, and where the time goes on the development
- * machine: docs/ik.md. */
+ * Measured stage costs: docs/ik.md. */
 #include "rsp/rsp_ik.h"
 #include "rsp/rsp_collision.h"
 
