@@ -1,11 +1,13 @@
 /* rsp-model: inspect the robot model.
  *   rsp-model urdf          URDF on stdout
+ *   rsp-model mjcf          MuJoCo model (MJCF) on stdout
  *   rsp-model info [--json] hash, masses, nominal-stance COM, limits
  * Exit codes: 0 ok, 1 runtime failure, 2 usage error. Plain C on purpose
  * (no dependency on the shared CLI helpers). */
 #include "cli_args.h"
 #include "rsp/rsp_kinematics.h"
 #include "rsp/rsp_model.h"
+#include "rsp/rsp_physics.h"
 
 #include <stdio.h>
 #include <string.h>
@@ -13,9 +15,14 @@
 static void usage(FILE *o)
 {
     fprintf(o, "usage: rsp-model urdf\n"
+               "       rsp-model mjcf\n"
                "       rsp-model info [--json]\n"
                "       rsp-model --help\n"
-               "  urdf   write the model as URDF to stdout\n"
+               "  urdf   write the model as URDF to stdout (massless base_link root, sole frames,\n"
+               "         collision and visual geometry)\n"
+               "  mjcf   write the MuJoCo model to stdout: free-floating chassis, floor, sole and\n"
+               "         chassis contacts, one torque motor per joint, the simulation parameters\n"
+               "         of docs/physics.md and a keyframe 'nominal' standing in N1\n"
                "  info   model hash, bodies and masses, COM at the nominal stance N1\n"
                "         (height above the ground = the soles' plane), joint limits, v_max\n");
 }
@@ -117,7 +124,7 @@ int main(int argc, char **argv)
         return 0;
     }
     int json = 0;
-    if (strcmp(cmd, "urdf") != 0 && strcmp(cmd, "info") != 0) {
+    if (strcmp(cmd, "urdf") != 0 && strcmp(cmd, "mjcf") != 0 && strcmp(cmd, "info") != 0) {
         fprintf(stderr, "rsp-model: unknown subcommand '%s'\n", cmd);
         usage(stderr);
         return 2;
@@ -146,6 +153,13 @@ int main(int argc, char **argv)
     int rc = 0;
     if (strcmp(cmd, "urdf") == 0) {
         if (rsp_model_write_urdf(m, stdout, &err)) {
+            fprintf(stderr, "rsp-model: %s\n", err.message);
+            rc = 1;
+        }
+    } else if (strcmp(cmd, "mjcf") == 0) {
+        rsp_physics_params_t phys;
+        rsp_physics_params_default(&phys);
+        if (rsp_model_write_mjcf(m, &phys, stdout, &err)) {
             fprintf(stderr, "rsp-model: %s\n", err.message);
             rc = 1;
         }
