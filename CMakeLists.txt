@@ -35,6 +35,15 @@ pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(GLU REQUIRED IMPORTED_TARGET glu)
 find_package(PNG REQUIRED)
+# MuJoCo 2.2 (Debian libmujoco-dev): the physics of rsp-sim-robot. Found by
+# hand: the package's mujocoConfig.cmake lists /usr/include/libqhull_r, which
+# only libqhull-dev provides, and CMake refuses the imported target without it
+# (docs/dependencies.md); the C API needs neither qhull nor its headers.
+find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
+find_library(MUJOCO_LIBRARY mujoco REQUIRED)
+add_library(rsp_mujoco INTERFACE)
+target_include_directories(rsp_mujoco INTERFACE ${MUJOCO_INCLUDE_DIR})
+target_link_libraries(rsp_mujoco INTERFACE ${MUJOCO_LIBRARY})
 find_program(LCM_GEN lcm-gen REQUIRED)
 # SuiteSparse 5.12 ships neither a CMake config nor a .pc file.
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)

@@ -72,6 +72,21 @@ foreach(script ${RSP_LOOPBACK_TESTS})
   set_tests_properties(loopback_${name} PROPERTIES FIXTURES_REQUIRED loopback_tables LABELS loopback TIMEOUT 400
                        RUN_SERIAL TRUE)
 endforeach()
+# Physics tests (label "physics"): the same loop with rsp-sim-robot (MuJoCo)
+# in place of the fake robot, each in its own private network namespace, and
+# trajectory replays without LCM (test/physics/test_*.sh).
+file(GLOB RSP_PHYSICS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/physics/test_*.sh)
+foreach(script ${RSP_PHYSICS_TESTS})
+  get_filename_component(name ${script} NAME_WE)
+  string(REGEX REPLACE "^test_" "" name ${name})
+  add_test(NAME physics_${name}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/loopback/in_netns.sh ${PROJECT_SOURCE_DIR} ${script}
+                   ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  # alone, for the same reason as the loopback tests: the simulation follows
+  # the wall clock
+  set_tests_properties(physics_${name} PROPERTIES FIXTURES_REQUIRED loopback_tables LABELS physics TIMEOUT 400
+                       RUN_SERIAL TRUE)
+endforeach()
 # White-box: the time scaling's point-mass sums against central differences.
 target_include_directories(test_point_sums PRIVATE ${PROJECT_SOURCE_DIR}/core/src/time_scaling
                            ${PROJECT_SOURCE_DIR}/core/src/model)

@@ -1,9 +1,9 @@
 # Command-line tools: each tools/rsp-NAME/ directory's *.c files form one binary rsp-NAME.
 file(GLOB RSP_TOOL_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/rsp-*)
 # rsp_cli: what only the gait tools share (trajectory CSV, VI table paths).
-add_library(rsp_cli STATIC trajectory_csv.c vi_paths.c)
+add_library(rsp_cli STATIC trajectory_csv.c vi_paths.c robot_loop.c)
 target_include_directories(rsp_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rsp_cli PUBLIC rsp_support rsp_core)
+target_link_libraries(rsp_cli PUBLIC rsp_support rsp_core PkgConfig::LCM)
 foreach(dir ${RSP_TOOL_DIRS})
   if(IS_DIRECTORY ${dir})
     get_filename_component(name ${dir} NAME)
@@ -13,6 +13,13 @@ foreach(dir ${RSP_TOOL_DIRS})
     target_link_libraries(${name} PRIVATE rsp_lcmtypes)
     if(name STREQUAL "rsp-snapshot")
       target_link_libraries(${name} PRIVATE rsp_render)
+    endif()
+    if(name STREQUAL "rsp-sim-robot")
+      # The physics robot judges the setpoint stream with the fake robot's
+      # monitor and adds MuJoCo's verdict.
+      target_sources(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/rsp-fake-robot/monitor.c)
+      target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/rsp-fake-robot)
+      target_link_libraries(${name} PRIVATE rsp_mujoco)
     endif()
     install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   endif()

@@ -56,6 +56,39 @@ lb_robot() {
   PIDS+=("$ROBOT_PID")
 }
 
+# lb_sim_robot [ARGS...]: the MuJoCo robot (rsp-sim-robot) in the background in
+# place of the fake robot; ROBOT_PID, summary in $LOG/robot.json
+lb_sim_robot() {
+  "$BUILD/tools/rsp-sim-robot" --max-gap-ms 50 --summary-out "$LOG/robot.json" "$@" \
+    > "$LOG/robot.out" 2> "$LOG/robot.err" &
+  ROBOT_PID=$!
+  PIDS+=("$ROBOT_PID")
+}
+
+# lb_check_physics ADVANCE_TOL SLIP_MAX: the simulated robot did not fall, its
+# advance is within ADVANCE_TOL (relative) of the plan's, stance slip below
+# SLIP_MAX m, the centre of pressure never left the support
+lb_check_physics() {
+  python3 - "$LOG/robot.json" "$1" "$2" << 'PY' || lb_fail "physics: $(cat "$LOG/robot.json")"
+import json, sys
+j = json.load(open(sys.argv[1]))
+p, tol, slip = j["physics"], float(sys.argv[2]), float(sys.argv[3])
+assert not p["fell"], ("fell", p["fell_time_s"], p["fell_reason"])
+assert p["advance_planned_m"] > 0.1, ("advance_planned_m", p["advance_planned_m"])
+assert abs(p["advance_error"]) <= tol, ("advance", p["advance_simulated_m"], p["advance_planned_m"])
+assert p["stance_slip_max_m"] < slip, ("slip", p["stance_slip_max_m"], p["stance_slip_limb"])
+c = p["cop"]
+assert c["samples"] > 1000 and c["outside_steps"] == 0, ("cop", c)
+assert j["setpoints_refused"] == 0, ("refused", j["setpoints_refused"])
+print("physics: advance %.4f m against %.4f m planned (%+.2f %%), slip %.2f mm, tilt %.2f/%.2f deg, "
+      "peak torque %.0f N m, CoP-ZMP error %.3f +- %.3f m, CoP margin %.1f mm, early touchdown %.1f mm, "
+      "real-time factor %.2f"
+      % (p["advance_simulated_m"], p["advance_planned_m"], 100 * p["advance_error"], 1e3 * p["stance_slip_max_m"],
+         p["max_roll_deg"], p["max_pitch_deg"], p["peak_torque_nm"], c["error_mean_m"], c["error_std_m"],
+         1e3 * c["min_support_margin_m"], 1e3 * p["early_touchdown_max_m"], j["real_time_factor"]))
+PY
+}
+
 # lb_stop_robot: SIGTERM by PID, wait for its summary
 lb_stop_robot() {
   kill -TERM "$ROBOT_PID"

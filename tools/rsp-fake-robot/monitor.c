@@ -380,10 +380,9 @@ static void number_or_null(json_t *w, const char *key, int have, double v)
         json_null(w);
 }
 
-void fr_monitor_write_summary(const fr_monitor_t *m, json_t *w)
+void fr_monitor_write_fields(const fr_monitor_t *m, json_t *w)
 {
     const double measured = fr_monitor_measured_speed(m);
-    json_begin_object(w);
     json_field_number(w, "distance", m->distance);
     json_field_number(w, "duration", m->duration);
     number_or_null(w, "measured_speed_mps", m->n_cycles > 0, measured);
@@ -398,6 +397,12 @@ void fr_monitor_write_summary(const fr_monitor_t *m, json_t *w)
     for (int k = 0; k < FR_V_COUNT; k++)
         json_field_int(w, KIND_NAME[k], m->violations[k]);
     json_end_object(w);
+}
+
+void fr_monitor_write_summary(const fr_monitor_t *m, json_t *w)
+{
+    json_begin_object(w);
+    fr_monitor_write_fields(m, w);
     json_end_object(w);
     json_newline(w);
 }

@@ -102,8 +102,10 @@ void fr_monitor_add(fr_monitor_t *m, const rsp_joint_setpoint_t *sp);
 void fr_monitor_finish(fr_monitor_t *m);
 /* Median of the complete cycles' speeds; NAN when none. */
 double fr_monitor_measured_speed(const fr_monitor_t *m);
-/* The summary object (see rsp-fake-robot --help). */
+/* The summary object (see rsp-fake-robot --help), and its fields alone for
+ * a summary that adds its own (rsp-sim-robot). */
 void fr_monitor_write_summary(const fr_monitor_t *m, json_t *w);
+void fr_monitor_write_fields(const fr_monitor_t *m, json_t *w);
 
 /* Signed distance of z to the convex hull of the n points (n >= 2; a segment
  * or a point when they are collinear or coincide): > 0 inside, < 0 outside. */
