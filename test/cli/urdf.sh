@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
-# rsp-model: the URDF parses with check_urdf (liburdfdom-tools), has 33 links
-# and 32 joints (28 revolute + 4 fixed), its chain reproduces docs/model.md's
-# FK test vectors (so joint origins, rpy and axes are right), `info --json`
-# is valid JSON with the expected total mass, and usage errors exit 2.
+# rsp-model: the URDF parses with check_urdf (liburdfdom-tools) with a
+# massless base_link root, has 38 links and 37 joints (28 revolute + 9 fixed),
+# masses summing to the model's, collision and visual geometry on the chassis,
+# the links and the soles, its chain reproduces docs/model.md's FK test
+# vectors (so joint origins, rpy and axes are right) and puts each sole frame
+# at the sole centre J7 + d_f x7 with z out of the sole; `info --json` is
+# valid JSON with the expected total mass, and usage errors exit 2.
 # Usage: urdf.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
 BUILD=$1
@@ -14,15 +17,16 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 "$TOOL" urdf > "$TMP/tmp.urdf" || fail "rsp-model urdf failed"
 check_urdf "$TMP/tmp.urdf" > "$TMP/check.txt" || { cat "$TMP/check.txt"; fail "check_urdf rejected the URDF"; }
 grep -q "robot name is: robosimian_rsp" "$TMP/check.txt" || fail "robot name"
+grep -q "root Link: base_link" "$TMP/check.txt" || fail "the root is not base_link"
 
 links=$(grep -c '<link ' "$TMP/tmp.urdf")
 joints=$(grep -c '<joint ' "$TMP/tmp.urdf")
 revolute=$(grep -c 'type="revolute"' "$TMP/tmp.urdf")
 fixed=$(grep -c 'type="fixed"' "$TMP/tmp.urdf")
-[ "$links" -eq 33 ] || fail "expected 33 links, got $links"
-[ "$joints" -eq 32 ] || fail "expected 32 joints, got $joints"
+[ "$links" -eq 38 ] || fail "expected 38 links, got $links"
+[ "$joints" -eq 37 ] || fail "expected 37 joints, got $joints"
 [ "$revolute" -eq 28 ] || fail "expected 28 revolute joints, got $revolute"
-[ "$fixed" -eq 4 ] || fail "expected 4 fixed joints, got $fixed"
+[ "$fixed" -eq 9 ] || fail "expected 9 fixed joints, got $fixed"
 
 # Independent FK through the URDF's own joint tree (pure Python, no numpy):
 # docs/model.md sec. 2 vectors, mirrored to every limb by the sec. 1 rule.
@@ -48,16 +52,34 @@ def axis_angle(ax, q):
 
 root = ET.parse(sys.argv[1]).getroot()
 joints = {j.get("name"): j for j in root.findall("joint")}
-def fk(limb, q):
+links = {l.get("name"): l for l in root.findall("link")}
+assert links["base_link"].find("inertial") is None, "base_link carries mass"
+total = sum(float(l.find("inertial/mass").get("value")) for l in links.values() if l.find("inertial") is not None)
+assert abs(total - 121.25) < 0.01, ("URDF mass", total)
+for name in ["chassis"] + ["%s_link%d" % (l, k) for l in ("FR", "FL", "RR", "RL") for k in (2, 4, 6, 7)] \
+        + ["%s_sole" % l for l in ("FR", "FL", "RR", "RL")]:
+    assert links[name].find("collision") is not None and links[name].find("visual") is not None, name
+
+def step(R, p, j, q):
+    o = j.find("origin")
+    xyz = [float(v) for v in o.get("xyz").split()]
+    r, pi_, y = [float(v) for v in o.get("rpy").split()]
+    t = vec(R, xyz); p = [p[i] + t[i] for i in range(3)]
+    R = mul(R, mul(rz(y), mul(ry(pi_), rx(r))))
+    if j.find("axis") is not None:
+        R = mul(R, axis_angle([float(v) for v in j.find("axis").get("xyz").split()], q))
+    return R, p
+
+def fk(limb, q, sole=False):
     R = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]; p = [0.0, 0.0, 0.0]
     for k in range(7):
-        j = joints["%s_j%d" % (limb, k + 1)]
-        o = j.find("origin")
-        xyz = [float(v) for v in o.get("xyz").split()]
-        r, pi_, y = [float(v) for v in o.get("rpy").split()]
-        ax = [float(v) for v in j.find("axis").get("xyz").split()]
-        t = vec(R, xyz); p = [p[i] + t[i] for i in range(3)]
-        R = mul(mul(R, mul(rz(y), mul(ry(pi_), rx(r)))), axis_angle(ax, q[k]))
+        R, p = step(R, p, joints["%s_j%d" % (limb, k + 1)], q[k])
+    if sole:
+        x7 = [R[i][0] for i in range(3)]
+        Rs, ps = step(R, p, joints["%s_sole_fixed" % limb], 0)
+        want = [p[i] + 0.15 * x7[i] for i in range(3)]
+        assert max(abs(ps[i] - want[i]) for i in range(3)) < 1e-12, (limb, "sole", ps, want)
+        assert max(abs(Rs[i][2] + x7[i]) for i in range(3)) < 1e-12, (limb, "sole z", Rs)
     return p
 
 d = math.pi / 180
@@ -66,7 +88,7 @@ cases = [([0] * 7, (0.38410, -0.54844, -0.97403)),
 bad = 0
 for q, ref in cases:
     for limb, sx, sy, sq in (("FR", 1, 1, 1), ("FL", 1, -1, -1), ("RR", -1, 1, -1), ("RL", -1, -1, 1)):
-        p = fk(limb, [sq * v for v in q])
+        p = fk(limb, [sq * v for v in q], sole=True)
         want = (sx * ref[0], sy * ref[1], ref[2])
         err = max(abs(p[i] - want[i]) for i in range(3))
         if err > 1e-5:

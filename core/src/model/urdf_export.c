@@ -1,8 +1,11 @@
-/* URDF export of the model (rsp_model_write_urdf): chassis + 4 limbs x
- * (links 1..7 + wheel) = 33 links, 28 revolute joints and 4 fixed wheel
- * joints. Joint frames follow the chain of docs/model.md sec. 2 exactly, so
+/* URDF export of the model (rsp_model_write_urdf): a massless base_link,
+ * the chassis on it, 4 limbs x (links 1..7, wheel, sole frame) = 38 links,
+ * 28 revolute joints and 9 fixed ones, collision and visual geometry (the
+ * chassis boxes, the link capsules as cylinders and spheres, the sole discs)
+ * in the snapshot colours. Joint frames follow the chain of docs/model.md sec. 2 exactly, so
  * URDF tools (check_urdf, RViz, Pinocchio) see the same FK as rsp_limb_fk. */
-#include "model_internal.h"
+#include "robot_description.h"
+#include "rsp/rsp_physics.h"
 #include "rsp_math.h"
 
 #include <stdio.h>
@@ -42,77 +45,165 @@ static void write_inertial(FILE *o, const rsp_body_inertia_t *b)
             b->com[0], b->com[1], b->com[2], b->mass, I[0], I[1], I[2], I[4], I[5], I[8]);
 }
 
-static void write_link(FILE *o, const char *name, const rsp_body_inertia_t *b)
+static void write_material(FILE *o, const char *name, const double rgb[3])
 {
+    fprintf(o, "  <material name=\"%s\"><color rgba=\"%.3g %.3g %.3g 1\"/></material>\n", name, rgb[0], rgb[1], rgb[2]);
+}
+
+/* One shape as both visual and collision geometry. */
+static void write_shape(FILE *o, const char *geometry, const double xyz[3], const double rpy[3], const char *material)
+{
+    static const char *const tag[2] = {"visual", "collision"};
+    for (int i = 0; i < 2; i++) {
+        fprintf(o, "    <%s>\n      <origin xyz=\"%.17g %.17g %.17g\" rpy=\"%.17g %.17g %.17g\"/>\n"
+                   "      <geometry>%s</geometry>\n",
+                tag[i], xyz[0], xyz[1], xyz[2], rpy[0], rpy[1], rpy[2], geometry);
+        if (i == 0 && material)
+            fprintf(o, "      <material name=\"%s\"/>\n", material);
+        fprintf(o, "    </%s>\n", tag[i]);
+    }
+}
+
+/* A capsule (URDF has none): a cylinder along the segment and a sphere at
+ * each end. The cylinder's z axis turns onto the segment's direction. */
+static void write_capsule(FILE *o, const double a[3], const double b[3], double r, const char *material)
+{
+    double d[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    const double len = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    static const double none[3] = {0, 0, 0};
+    char g[96];
+    snprintf(g, sizeof g, "<sphere radius=\"%.17g\"/>", r);
+    write_shape(o, g, a, none, material);
+    write_shape(o, g, b, none, material);
+    if (len <= 0)
+        return;
+    for (int i = 0; i < 3; i++)
+        d[i] /= len;
+    /* Rotation with z = d: pitch about y, then yaw about z (fixed axes). */
+    const double rpy[3] = {0.0, acos(d[2] > 1 ? 1 : (d[2] < -1 ? -1 : d[2])), atan2(d[1], d[0])};
+    const double mid[3] = {0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])};
+    snprintf(g, sizeof g, "<cylinder radius=\"%.17g\" length=\"%.17g\"/>", r, len);
+    write_shape(o, g, mid, rpy, material);
+}
+
+static void write_link(FILE *o, const rsp_model_t *m, int l, int k)
+{
+    char name[32];
+    snprintf(name, sizeof name, "%s_link%d", rsp_limb_name((rsp_limb_t)l), k + 1);
     fprintf(o, "  <link name=\"%s\">\n", name);
-    write_inertial(o, b);
+    write_inertial(o, &m->body[RSP_BODY_INDEX(l, k)]);
+    double a[2][3], b[2][3], r;
+    const int n = rd_link_segments(m, k, a, b, &r);
+    char material[16];
+    snprintf(material, sizeof material, "link%d", k + 1);
+    for (int i = 0; i < n; i++)
+        write_capsule(o, a[i], b[i], r, material);
     fprintf(o, "  </link>\n");
+}
+
+static void write_chassis(FILE *o, const rsp_model_t *m)
+{
+    fprintf(o, "  <link name=\"base_link\"/>\n"
+               "  <joint name=\"base_to_chassis\" type=\"fixed\">\n"
+               "    <parent link=\"base_link\"/>\n    <child link=\"chassis\"/>\n"
+               "    <origin xyz=\"0 0 0\" rpy=\"0 0 0\"/>\n  </joint>\n"
+               "  <link name=\"chassis\">\n");
+    write_inertial(o, &m->body[RSP_BODY_CHASSIS]);
+    static const double zero[3] = {0, 0, 0};
+    const double *boxes[2] = {m->p.box_main, m->p.box_cross};
+    for (int i = 0; i < 2; i++) {
+        char g[128];
+        snprintf(g, sizeof g, "<box size=\"%.17g %.17g %.17g\"/>", boxes[i][0], boxes[i][1], boxes[i][2]);
+        write_shape(o, g, zero, zero, "chassis");
+    }
+    fprintf(o, "  </link>\n");
+}
+
+/* The sole frame: at the sole centre F, z out of the sole (-x7), x along z7. */
+static void write_sole(FILE *o, const rsp_model_t *m, const char *ln, double thickness)
+{
+    fprintf(o, "  <link name=\"%s_sole\">\n", ln);
+    char g[128];
+    snprintf(g, sizeof g, "<cylinder radius=\"%.17g\" length=\"%.17g\"/>", m->p.foot_radius, thickness);
+    const double xyz[3] = {0, 0, 0.5 * thickness}, none[3] = {0, 0, 0};
+    write_shape(o, g, xyz, none, "sole");
+    fprintf(o, "  </link>\n"
+               "  <joint name=\"%s_sole_fixed\" type=\"fixed\">\n"
+               "    <parent link=\"%s_link7\"/>\n    <child link=\"%s_sole\"/>\n"
+               "    <origin xyz=\"%.17g 0 0\" rpy=\"0 %.17g 0\"/>\n  </joint>\n",
+            ln, ln, ln, m->p.foot_length, -M_PI / 2);
+}
+
+/* effort: the simulation's torque limit (docs/physics.md); the paper gives none. */
+static void write_joint(FILE *o, const rsp_model_t *m, int l, int k, double effort)
+{
+    const char *ln = rsp_limb_name((rsp_limb_t)l);
+    double xyz[3], R[9], rpy[3];
+    rd_joint_origin(m, l, k, xyz, R);
+    rotation_to_rpy(R, rpy);
+    char parent[32];
+    if (k == 0)
+        snprintf(parent, sizeof parent, "chassis");
+    else
+        snprintf(parent, sizeof parent, "%s_link%d", ln, k);
+    fprintf(o,
+            "  <joint name=\"%s_j%d\" type=\"revolute\">\n"
+            "    <parent link=\"%s\"/>\n"
+            "    <child link=\"%s_link%d\"/>\n"
+            "    <origin xyz=\"%.17g %.17g %.17g\" rpy=\"%.17g %.17g %.17g\"/>\n"
+            "    <axis xyz=\"%s\"/>\n"
+            "    <limit lower=\"%.17g\" upper=\"%.17g\" velocity=\"%.17g\" effort=\"%.17g\"/>\n"
+            "  </joint>\n",
+            ln, k + 1, parent, ln, k + 1, xyz[0], xyz[1], xyz[2], rpy[0], rpy[1], rpy[2],
+            rd_joint_is_pitch(k) ? "0 -1 0" : "1 0 0", m->p.q_min[k], m->p.q_max[k], m->p.v_max, effort);
+}
+
+static void write_materials(FILE *o)
+{
+    static const double chassis[3] = {0.44, 0.48, 0.54}, sole[3] = {0.07, 0.07, 0.07};
+    write_material(o, "chassis", chassis);
+    write_material(o, "sole", sole);
+    for (int k = 0; k < RSP_LIMB_JOINTS; k++) {
+        char name[16];
+        double rgb[3];
+        snprintf(name, sizeof name, "link%d", k + 1);
+        rd_link_rgb(k, rgb);
+        write_material(o, name, rgb);
+    }
 }
 
 int rsp_model_write_urdf(const rsp_model_t *model, FILE *out, rsp_err_t *err)
 {
     if (!model || !out)
         return rsp_err_set(err, RSP_EINVAL, "urdf: NULL argument");
-    const rsp_model_params_t *p = &model->p;
-    fprintf(out, "<?xml version=\"1.0\"?>\n"
-                 "<!-- RoboSimian model written by rsp (model hash ");
     char hex[65];
     rsp_model_hash_hex(model, hex);
-    fprintf(out, "%s); frames and numbers: docs/model.md of rsp -->\n", hex);
-    fprintf(out, "<robot name=\"robosimian_rsp\">\n");
-    write_link(out, "chassis", &model->body[RSP_BODY_CHASSIS]);
-    static const double zero[3] = {0.0, 0.0, 0.0};
+    rsp_physics_params_t phys;
+    rsp_physics_params_default(&phys);
+    fprintf(out, "<?xml version=\"1.0\"?>\n"
+                 "<!-- RoboSimian model written by rsp (model hash %s); frames and numbers: docs/model.md of rsp.\n"
+                 "     base_link is a massless root (KDL, RViz); the chassis hangs on it by a fixed joint. -->\n"
+                 "<robot name=\"robosimian_rsp\">\n", hex);
+    write_materials(out);
+    write_chassis(out, model);
     for (int l = 0; l < RSP_NUM_LIMBS; l++) {
         const char *ln = rsp_limb_name((rsp_limb_t)l);
         for (int k = 0; k < RSP_LIMB_JOINTS; k++) {
-            char name[32];
-            snprintf(name, sizeof name, "%s_link%d", ln, k + 1);
-            write_link(out, name, &model->body[RSP_BODY_INDEX(l, k)]);
-        }
-        char wname[32];
-        snprintf(wname, sizeof wname, "%s_wheel", ln);
-        write_link(out, wname, &model->body[RSP_BODY_INDEX(l, 7)]);
-
-        for (int k = 0; k < RSP_LIMB_JOINTS; k++) {
-            /* Joint k+1: roll joints (1, 3, 5, 7) about +x, pitch (2, 4, 6)
-             * about -y; origins: S with R_A for joint 1, a for 3 and 5, b for
-             * 7, none for the pitch joints (they share the roll joint's point). */
-            const int pitch = (k & 1);
-            const double *xyz = zero;
-            double rpy[3] = {0.0, 0.0, 0.0};
-            if (k == 0) {
-                xyz = model->base_origin[l];
-                rotation_to_rpy(model->base_R[l], rpy);
-            } else if (k == 2 || k == 4) {
-                xyz = p->link_a;
-            } else if (k == 6) {
-                xyz = p->link_b;
-            }
-            char parent[32], child[32];
-            if (k == 0)
-                snprintf(parent, sizeof parent, "chassis");
-            else
-                snprintf(parent, sizeof parent, "%s_link%d", ln, k);
-            snprintf(child, sizeof child, "%s_link%d", ln, k + 1);
-            fprintf(out,
-                    "  <joint name=\"%s_j%d\" type=\"revolute\">\n"
-                    "    <parent link=\"%s\"/>\n"
-                    "    <child link=\"%s\"/>\n"
-                    "    <origin xyz=\"%.17g %.17g %.17g\" rpy=\"%.17g %.17g %.17g\"/>\n"
-                    "    <axis xyz=\"%s\"/>\n"
-                    "    <limit lower=\"%.17g\" upper=\"%.17g\" velocity=\"%.17g\" effort=\"1000\"/>\n"
-                    "  </joint>\n",
-                    ln, k + 1, parent, child, xyz[0], xyz[1], xyz[2], rpy[0], rpy[1], rpy[2],
-                    pitch ? "0 -1 0" : "1 0 0", p->q_min[k], p->q_max[k], p->v_max);
+            write_link(out, model, l, k);
+            write_joint(out, model, l, k, phys.torque_limit);
         }
         /* The wheel's mass data are already in the link 7 frame. */
+        fprintf(out, "  <link name=\"%s_wheel\">\n", ln);
+        write_inertial(out, &model->body[RSP_BODY_INDEX(l, 7)]);
         fprintf(out,
+                "  </link>\n"
                 "  <joint name=\"%s_wheel_fixed\" type=\"fixed\">\n"
                 "    <parent link=\"%s_link7\"/>\n"
-                "    <child link=\"%s\"/>\n"
+                "    <child link=\"%s_wheel\"/>\n"
                 "    <origin xyz=\"0 0 0\" rpy=\"0 0 0\"/>\n"
                 "  </joint>\n",
-                ln, ln, wname);
+                ln, ln, ln);
+        write_sole(out, model, ln, phys.sole_thickness);
     }
     fprintf(out, "</robot>\n");
     if (fflush(out) != 0 || ferror(out))
