@@ -221,46 +221,66 @@ static int solve_joints(rsp_zmp_plan_t *p, const zmp_geom_t *g, const rsp_zmp_ga
     return RSP_OK;
 }
 
-int rsp_zmp_plan_build(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zmp_gait_report_t *r,
-                       rsp_err_t *err)
+/* The state one build carries from stage to stage. */
+typedef struct plan_build {
+    rsp_zmp_plan_t *p;
+    const rsp_zmp_gait_params_t *P;
+    rsp_zmp_gait_report_t *r;
+    rsp_zmp_phases_t ph;
+    zmp_geom_t g;
+    rsp_err_t e;   /* why the plan is infeasible, for the report's reason */
+    double t0, dt; /* the build's start (wall clock), the sample spacing */
+    int n;         /* samples */
+    int stopped;   /* a verdict ended the build early (the report says why) */
+} plan_build_t;
+
+/* Ends the build at a verdict: the build ran, the report holds why. */
+static int plan_stop(plan_build_t *b)
 {
-    if (!p || !P || !r)
-        return rsp_err_set(err, RSP_EINVAL, "zmp gait: NULL argument");
-    const double t0 = rsp_clock_s();
-    memset(r, 0, sizeof *r);
-    p->feasible = 0;
-    p->timed = 0;
-    p->n = 0;
-    p->have_map = 0;
+    b->r->plan_seconds = rsp_clock_s() - b->t0;
+    b->stopped = 1;
+    return RSP_OK;
+}
+
+/* The parameters, the phase times and the geometry; the report's step
+ * length, phases and speed. */
+static int plan_setup(plan_build_t *b, rsp_err_t *err)
+{
+    rsp_zmp_plan_t *p = b->p;
+    const rsp_zmp_gait_params_t *P = b->P;
+    rsp_zmp_gait_report_t *r = b->r;
     int rc = validate(p, P, err);
     if (rc)
         return rc;
-    rsp_zmp_phases_t ph;
-    if ((rc = rsp_zmp_timing_eval(&P->timing, P->step_length, &ph, err)))
+    if ((rc = rsp_zmp_timing_eval(&P->timing, P->step_length, &b->ph, err)))
         return rc;
-    if (!(2.0 * ph.t_lift < ph.t_swing))
+    if (!(2.0 * b->ph.t_lift < b->ph.t_swing))
         return rsp_err_set(err, RSP_EINVAL, "zmp gait: lift and lower (%.3f s each) fill the %.3f s swing",
-                           ph.t_lift, ph.t_swing);
-    zmp_geom_t g;
-    zmp_geom_init(&g, p->model, p->table, P, &ph);
-    p->body_z = g.body_z;
-    r->step_length = g.L;
-    r->phases = ph;
-    r->speed_mps = ph.speed;
-    r->speed_ftmin = ph.speed * 60.0 / 0.3048;
+                           b->ph.t_lift, b->ph.t_swing);
+    zmp_geom_init(&b->g, p->model, p->table, P, &b->ph);
+    p->body_z = b->g.body_z;
+    r->step_length = b->g.L;
+    r->phases = b->ph;
+    r->speed_mps = b->ph.speed;
+    r->speed_ftmin = b->ph.speed * 60.0 / 0.3048;
     r->min_zmp_margin = r->min_zmp_margin_steady = r->min_clearance = INFINITY;
+    return RSP_OK;
+}
 
-    rsp_err_t e;
-    rsp_err_clear(&e);
+/* The nominal COB-to-COM map, which must be monotonic to be inverted. */
+static int plan_map(plan_build_t *b)
+{
+    rsp_zmp_plan_t *p = b->p;
+    const zmp_geom_t *g = &b->g;
+    rsp_zmp_gait_report_t *r = b->r;
     /* The map depends on the geometry alone: a search that varies only the
      * timing reuses it. */
-    const double key[5] = {g.L, g.X, g.ys, g.zg, g.H};
+    const double key[5] = {g->L, g->X, g->ys, g->zg, g->H};
     if (!(p->map_cached && !memcmp(key, p->map_key, sizeof key))) {
         p->map_cached = 0;
-        if (zmp_map_build(&g, p->data, &p->map, &e)) {
-            snprintf(r->reason, sizeof r->reason, "%.230s", e.message);
-            r->plan_seconds = rsp_clock_s() - t0;
-            return RSP_OK;
+        if (zmp_map_build(g, p->data, &p->map, &b->e)) {
+            snprintf(r->reason, sizeof r->reason, "%.230s", b->e.message);
+            return plan_stop(b);
         }
         memcpy(p->map_key, key, sizeof key);
         p->map_cached = 1;
@@ -272,27 +292,35 @@ int rsp_zmp_plan_build(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zm
     if (!(p->map.min_slope > 0.0)) {
         snprintf(r->reason, sizeof r->reason,
                  "the COB-to-COM map of the nominal motion is not monotonic (min slope %.4f)", p->map.min_slope);
-        r->plan_seconds = rsp_clock_s() - t0;
-        return RSP_OK;
+        return plan_stop(b);
     }
+    return RSP_OK;
+}
 
+/* The ZMP reference over the plan and the preview horizon past its end,
+ * and the preview controller's COM and cart-table ZMP along it. */
+static int plan_preview(plan_build_t *b, rsp_err_t *err)
+{
+    rsp_zmp_plan_t *p = b->p;
+    const rsp_zmp_gait_params_t *P = b->P;
     rsp_preview_params_t pp = P->preview;
     if (isnan(pp.z_c))
         pp.z_c = p->map.z_mean;
-    r->z_c = pp.z_c;
+    b->r->z_c = pp.z_c;
     rsp_preview_t *pc = NULL;
+    int rc;
     if ((rc = rsp_preview_create(&pp, &pc, err)))
         return rc;
     rsp_preview_info_t info;
     rsp_preview_get_info(pc, &info);
     const double dt = pp.dt;
-    const double total = P->t_start + P->cycles * ph.cycle + P->t_stop;
+    const double total = P->t_start + P->cycles * b->ph.cycle + P->t_stop;
     const double nd = floor(total / dt + 1e-9) + 1.0;
     if (nd > p->cap) {
         rsp_preview_destroy(pc);
         return rsp_err_set(err, RSP_ERANGE, "zmp gait: the plan needs %.0f samples, capacity %d", nd, p->cap);
     }
-    int n = (int)nd;
+    const int n = (int)nd;
     const int N = info.n_preview;
     double *ref = malloc(sizeof *ref * (size_t)(n + N + 1));
     if (!ref) {
@@ -303,7 +331,7 @@ int rsp_zmp_plan_build(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zm
     p->t_start = P->t_start;
     for (int k = 0; k < n + N + 1; k++) {
         int ph_k;
-        ref[k] = ref_at(&g, k * dt - P->t_start, &ph_k);
+        ref[k] = ref_at(&b->g, k * dt - P->t_start, &ph_k);
         if (k < n) {
             p->phase[k] = ph_k;
             p->zmp_ref[k] = ref[k];
@@ -318,117 +346,207 @@ int rsp_zmp_plan_build(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zm
     }
     free(ref);
     rsp_preview_destroy(pc);
+    b->dt = dt;
+    b->n = n;
+    return RSP_OK;
+}
 
-    /* The steady cycle (the middle one). */
-    const int cs = P->cycles / 2;
-    r->steady_first = (int)ceil((P->t_start + cs * ph.cycle) / dt - 1e-9);
-    r->steady_last = (int)floor((P->t_start + (cs + 1) * ph.cycle) / dt + 1e-9);
-    if (r->steady_last > n - 1)
-        r->steady_last = n - 1;
-    p->k_offset = 0;
-    if (P->steady_only) {
-        /* The feet's reach over the whole plan (every fourth sample: the
-         * start and stop reach farther than the steady cycle). */
-        for (int k = 0; k < n; k += 4) {
-            double off[3], foot[4][3], q[RSP_NUM_JOINTS];
-            const double bx = zmp_map_invert(&p->map, p->com_x[k]);
-            zmp_map_offset(&p->map, bx, off);
-            for (int l = 0; l < RSP_NUM_LIMBS; l++)
-                zmp_foot_world(&g, l, k * dt - P->t_start, foot[l]);
-            int limb = 0;
-            if (zmp_legs_ik(&g, bx, -off[1], (const double(*)[3])foot, q, &limb, &e)) {
-                snprintf(r->reason, sizeof r->reason, "%s foot outside the IK table's reach at t = %.3f s: %.150s",
-                         rsp_limb_name((rsp_limb_t)limb), k * dt, e.message);
-                r->plan_seconds = rsp_clock_s() - t0;
-                return RSP_OK;
-            }
+/* steady_only: the feet's reach over the whole plan (every fourth sample:
+ * the start and stop reach farther than the steady cycle). Returns 1 (the
+ * reason in the report) when a foot leaves the table, else 0. */
+static int steady_reach_fails(plan_build_t *b)
+{
+    rsp_zmp_plan_t *p = b->p;
+    const double dt = b->dt;
+    for (int k = 0; k < b->n; k += 4) {
+        double off[3], foot[4][3], q[RSP_NUM_JOINTS];
+        const double bx = zmp_map_invert(&p->map, p->com_x[k]);
+        zmp_map_offset(&p->map, bx, off);
+        for (int l = 0; l < RSP_NUM_LIMBS; l++)
+            zmp_foot_world(&b->g, l, k * dt - b->P->t_start, foot[l]);
+        int limb = 0;
+        if (zmp_legs_ik(&b->g, bx, -off[1], (const double(*)[3])foot, q, &limb, &b->e)) {
+            snprintf(b->r->reason, sizeof b->r->reason,
+                     "%s foot outside the IK table's reach at t = %.3f s: %.150s", rsp_limb_name((rsp_limb_t)limb),
+                     k * dt, b->e.message);
+            return 1;
         }
-        /* Only the steady cycle (and a sample on each side) gets its legs and
-         * checks: the samples move to the front of the arrays. */
-        const int k0 = r->steady_first > 0 ? r->steady_first - 1 : 0;
-        const int k1 = r->steady_last + 1 < n ? r->steady_last + 1 : n - 1;
-        const int m = k1 - k0 + 1;
-        memmove(p->com_x, p->com_x + k0, sizeof *p->com_x * (size_t)m);
-        memmove(p->com_v, p->com_v + k0, sizeof *p->com_v * (size_t)m);
-        memmove(p->zmp_pm, p->zmp_pm + k0, sizeof *p->zmp_pm * (size_t)m);
-        memmove(p->zmp_ref, p->zmp_ref + k0, sizeof *p->zmp_ref * (size_t)m);
-        memmove(p->phase, p->phase + k0, sizeof *p->phase * (size_t)m);
-        p->k_offset = k0;
-        r->steady_first -= k0;
-        r->steady_last -= k0;
-        n = m;
     }
-    /* The COB from the COM through the nominal map (COM y = 0: the
-     * reference's y is 0), then com_iterations corrections by the plan's own
-     * whole-body COM; the feet from the schedule, the joints from the table. */
-    for (int k = 0; k < n; k++) {
+    return 0;
+}
+
+/* steady_only: only the steady cycle (and a sample on each side) gets its
+ * legs and checks: the samples move to the front of the arrays. */
+static void steady_to_front(plan_build_t *b)
+{
+    rsp_zmp_plan_t *p = b->p;
+    rsp_zmp_gait_report_t *r = b->r;
+    const int n = b->n;
+    const int k0 = r->steady_first > 0 ? r->steady_first - 1 : 0;
+    const int k1 = r->steady_last + 1 < n ? r->steady_last + 1 : n - 1;
+    const int m = k1 - k0 + 1;
+    memmove(p->com_x, p->com_x + k0, sizeof *p->com_x * (size_t)m);
+    memmove(p->com_v, p->com_v + k0, sizeof *p->com_v * (size_t)m);
+    memmove(p->zmp_pm, p->zmp_pm + k0, sizeof *p->zmp_pm * (size_t)m);
+    memmove(p->zmp_ref, p->zmp_ref + k0, sizeof *p->zmp_ref * (size_t)m);
+    memmove(p->phase, p->phase + k0, sizeof *p->phase * (size_t)m);
+    p->k_offset = k0;
+    r->steady_first -= k0;
+    r->steady_last -= k0;
+    b->n = m;
+}
+
+/* The steady cycle (the middle one); with steady_only the reach over the
+ * whole plan, then the steady cycle alone. */
+static int plan_steady(plan_build_t *b)
+{
+    const rsp_zmp_gait_params_t *P = b->P;
+    rsp_zmp_gait_report_t *r = b->r;
+    const int cs = P->cycles / 2;
+    r->steady_first = (int)ceil((P->t_start + cs * b->ph.cycle) / b->dt - 1e-9);
+    r->steady_last = (int)floor((P->t_start + (cs + 1) * b->ph.cycle) / b->dt + 1e-9);
+    if (r->steady_last > b->n - 1)
+        r->steady_last = b->n - 1;
+    b->p->k_offset = 0;
+    if (P->steady_only) {
+        if (steady_reach_fails(b))
+            return plan_stop(b);
+        steady_to_front(b);
+    }
+    return RSP_OK;
+}
+
+/* The COB from the COM through the nominal map (COM y = 0: the
+ * reference's y is 0). */
+static void plan_cob_from_com(plan_build_t *b)
+{
+    rsp_zmp_plan_t *p = b->p;
+    for (int k = 0; k < b->n; k++) {
         double off[3];
         const double bx = zmp_map_invert(&p->map, p->com_x[k]);
         zmp_map_offset(&p->map, bx, off);
-        p->t[k] = (k + p->k_offset) * dt;
+        p->t[k] = (k + p->k_offset) * b->dt;
         p->body[k][0] = bx;
         p->body[k][1] = -off[1];
         p->zmp_true[k][0] = p->zmp_true[k][1] = NAN;
     }
-    double sens = 0.7, sxy = 0.0, sxx = 0.0;
+}
+
+/* One COM correction's running figures: the sensitivity dCOM/dCOB in use,
+ * the sums of its least-squares secant, the worst COM error. */
+typedef struct com_fit {
+    double sens, sxy, sxx, worst;
+} com_fit_t;
+
+/* Sample k's whole-body COM against the preview's: the error, the secant's
+ * sums and, while corrections remain, the Newton step on the COB. */
+static int com_correct_sample(plan_build_t *b, int k, int it, com_fit_t *f, rsp_err_t *err)
+{
+    rsp_zmp_plan_t *p = b->p;
+    rsp_config_t cfg;
+    memset(&cfg, 0, sizeof cfg);
+    cfg.base_pos[0] = p->body[k][0];
+    cfg.base_pos[1] = p->body[k][1];
+    cfg.base_pos[2] = b->g.body_z;
+    cfg.base_R[0] = cfg.base_R[4] = cfg.base_R[8] = 1.0;
+    memcpy(cfg.q, p->q[k], sizeof cfg.q);
+    double com[3];
+    if (rsp_model_com(p->model, p->data, &cfg, com))
+        return rsp_err_set(err, RSP_EINVAL, "zmp gait: COM failed at t = %.3f s", k * b->dt);
+    const double ex = p->com_x[k] - com[0], ey = -com[1];
+    f->worst = fmax(f->worst, fabs(ex));
+    if (it > 0) {
+        const double db = p->body[k][0] - p->aux[k][0], dc = com[0] - p->aux[k][1];
+        f->sxy += db * dc;
+        f->sxx += db * db;
+    }
+    if (it < b->P->com_iterations) {
+        /* A Newton step with one sensitivity dCOM/dCOB (feet
+         * fixed) for the whole plan, so the correction stays as
+         * smooth as the error (per-sample secants add noise that the
+         * true ZMP's second differences amplify): first the share of
+         * the mass that moves with the body, 0.7, then the least-
+         * squares secant of the last two iterations. */
+        p->aux[k][0] = p->body[k][0];
+        p->aux[k][1] = com[0];
+        p->body[k][0] += ex / f->sens;
+        p->body[k][1] += ey / f->sens;
+    }
+    return RSP_OK;
+}
+
+/* The feet from the schedule and the joints from the table, then
+ * com_iterations corrections of the COB by the plan's own whole-body COM. */
+static int plan_legs(plan_build_t *b, rsp_err_t *err)
+{
+    rsp_zmp_plan_t *p = b->p;
+    const rsp_zmp_gait_params_t *P = b->P;
+    rsp_zmp_gait_report_t *r = b->r;
+    com_fit_t f = {0.7, 0.0, 0.0, 0.0};
     for (int it = 0; it <= P->com_iterations; it++) {
-        double worst = 0.0;
-        if (it > 1 && sxx > 0.0 && sxy / sxx > 0.2 && sxy / sxx < 1.5)
-            sens = sxy / sxx;
-        sxy = sxx = 0.0;
-        for (int k = 0; k < n; k++) {
+        f.worst = 0.0;
+        if (it > 1 && f.sxx > 0.0 && f.sxy / f.sxx > 0.2 && f.sxy / f.sxx < 1.5)
+            f.sens = f.sxy / f.sxx;
+        f.sxy = f.sxx = 0.0;
+        for (int k = 0; k < b->n; k++) {
             int limb = 0;
-            if (solve_joints(p, &g, P, k, &limb, &e)) {
+            if (solve_joints(p, &b->g, P, k, &limb, &b->e)) {
                 p->n = k;
                 snprintf(r->reason, sizeof r->reason, "%s foot outside the IK table's reach at t = %.3f s: %.150s",
-                         rsp_limb_name((rsp_limb_t)limb), k * dt, e.message);
+                         rsp_limb_name((rsp_limb_t)limb), k * b->dt, b->e.message);
                 r->samples = k;
-                r->plan_seconds = rsp_clock_s() - t0;
-                return RSP_OK;
+                return plan_stop(b);
             }
-            rsp_config_t cfg;
-            memset(&cfg, 0, sizeof cfg);
-            cfg.base_pos[0] = p->body[k][0];
-            cfg.base_pos[1] = p->body[k][1];
-            cfg.base_pos[2] = g.body_z;
-            cfg.base_R[0] = cfg.base_R[4] = cfg.base_R[8] = 1.0;
-            memcpy(cfg.q, p->q[k], sizeof cfg.q);
-            double com[3];
-            if (rsp_model_com(p->model, p->data, &cfg, com))
-                return rsp_err_set(err, RSP_EINVAL, "zmp gait: COM failed at t = %.3f s", k * dt);
-            const double ex = p->com_x[k] - com[0], ey = -com[1];
-            worst = fmax(worst, fabs(ex));
-            if (it > 0) {
-                const double db = p->body[k][0] - p->aux[k][0], dc = com[0] - p->aux[k][1];
-                sxy += db * dc;
-                sxx += db * db;
-            }
-            if (it < P->com_iterations) {
-                /* A Newton step with one sensitivity dCOM/dCOB (feet
-                 * fixed) for the whole plan, so the correction stays as
-                 * smooth as the error (per-sample secants add noise that the
-                 * true ZMP's second differences amplify): first the share of
-                 * the mass that moves with the body, 0.7, then the least-
-                 * squares secant of the last two iterations. */
-                p->aux[k][0] = p->body[k][0];
-                p->aux[k][1] = com[0];
-                p->body[k][0] += ex / sens;
-                p->body[k][1] += ey / sens;
-            }
+            const int rc = com_correct_sample(b, k, it, &f, err);
+            if (rc)
+                return rc;
         }
         if (it == 0)
-            r->com_map_error_nominal = worst;
+            r->com_map_error_nominal = f.worst;
     }
+    return RSP_OK;
+}
+
+int rsp_zmp_plan_build(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zmp_gait_report_t *r,
+                       rsp_err_t *err)
+{
+    if (!p || !P || !r)
+        return rsp_err_set(err, RSP_EINVAL, "zmp gait: NULL argument");
+    plan_build_t b;
+    memset(&b, 0, sizeof b);
+    b.p = p;
+    b.P = P;
+    b.r = r;
+    b.t0 = rsp_clock_s();
+    memset(r, 0, sizeof *r);
+    p->feasible = 0;
+    p->timed = 0;
+    p->n = 0;
+    p->have_map = 0;
+    int rc = plan_setup(&b, err);
+    if (rc)
+        return rc;
+    rsp_err_clear(&b.e);
+    if ((rc = plan_map(&b)) || b.stopped)
+        return rc;
+    if ((rc = plan_preview(&b, err)))
+        return rc;
+    if ((rc = plan_steady(&b)) || b.stopped)
+        return rc;
+    plan_cob_from_com(&b);
+    if ((rc = plan_legs(&b, err)) || b.stopped)
+        return rc;
+    const int n = b.n;
     p->n = n;
     r->samples = n;
-    r->duration = (n - 1) * dt;
+    r->duration = (n - 1) * b.dt;
     if ((rc = zmp_plan_check(p, P, r, err)))
         return rc;
     if (P->timing.rule == RSP_ZMP_TIMING_OPTIMAL && r->feasible && (rc = zmp_plan_retime(p, P, r, err)))
         return rc;
     /* A steady-only evaluation cannot be sampled. */
     p->feasible = r->feasible && !P->steady_only;
-    r->plan_seconds = rsp_clock_s() - t0;
+    r->plan_seconds = rsp_clock_s() - b.t0;
     return RSP_OK;
 }
 
