@@ -52,16 +52,13 @@ static void joints_at(const rsp_zmp_plan_t *p, double t, double q[RSP_NUM_JOINTS
         q[j] = p->q[k][j] + f * (p->q[k + 1][j] - p->q[k][j]);
 }
 
-int zmp_plan_check(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zmp_gait_report_t *r, rsp_err_t *err)
+/* Joint limits and capsule clearance at every sample. */
+static int check_limits_clearance(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zmp_gait_report_t *r,
+                                  rsp_err_t *err)
 {
     const rsp_model_t *m = p->model;
-    const int n = p->n, k0 = r->steady_first, k1 = r->steady_last;
-    if (n < 3)
-        return rsp_err_set(err, RSP_EINVAL, "zmp gait: a plan of %d samples is too short to check", n);
-    r->feasible = 1;
-    r->min_clearance = r->min_zmp_margin = r->min_zmp_margin_steady = INFINITY;
     rsp_clearance_tracker_reset(&p->clr);
-    for (int k = 0; k < n; k++) {
+    for (int k = 0; k < p->n; k++) {
         rsp_config_t cfg;
         config_at(p, k, &cfg);
         for (int l = 0; l < RSP_NUM_LIMBS; l++)
@@ -77,11 +74,19 @@ int zmp_plan_check(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zmp_ga
             defect(r, "%s at t = %.3f s", d, p->t[k]);
         }
     }
+    return RSP_OK;
+}
+
+/* Each leg's joint path through the smoothness check. */
+static int check_smoothness(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zmp_gait_report_t *r,
+                            rsp_err_t *err)
+{
+    const int n = p->n;
     for (int l = 0; l < RSP_NUM_LIMBS; l++) {
         for (int k = 0; k < n; k++)
             memcpy(p->leg[k], &p->q[k][RSP_LIMB_JOINTS * l], sizeof p->leg[k]);
         rsp_smoothness_report_t sm;
-        if (rsp_check_joint_path(m, (rsp_limb_t)l, (const double(*)[RSP_LIMB_JOINTS])p->leg, n, NULL,
+        if (rsp_check_joint_path(p->model, (rsp_limb_t)l, (const double(*)[RSP_LIMB_JOINTS])p->leg, n, NULL,
                                  &P->legs.smooth, &sm))
             return rsp_err_set(err, RSP_EINVAL, "zmp gait: the smoothness check rejected its parameters or "
                                "the %s path", rsp_limb_name((rsp_limb_t)l));
@@ -89,11 +94,35 @@ int zmp_plan_check(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zmp_ga
             defect(r, "%s joint path not smooth at t = %.3f s: %s", rsp_limb_name((rsp_limb_t)l),
                    p->t[sm.first_bad_index], sm.reason);
     }
+    return RSP_OK;
+}
 
-    /* True ZMP (central differences of the configurations) against the
-     * cart-table ZMP and the support. With the OPTIMAL rule the nominal
-     * timing is only a parameter of the path: the re-timed plan's ZMP is
-     * checked instead (zmp_gait_timed.c). */
+/* The margin of ZMP z inside the support of the stance soles of sample k
+ * (configuration c), foot radius included; *ns: the stance feet. */
+static double support_margin_at(const rsp_zmp_plan_t *p, int k, const rsp_config_t *c, const double z[2], int *ns)
+{
+    const rsp_model_t *m = p->model;
+    double soles[4][2];
+    *ns = 0;
+    for (int l = 0; l < RSP_NUM_LIMBS; l++) {
+        if (!(p->stance[k] & (1u << l)))
+            continue;
+        rsp_limb_frames_t f;
+        rsp_limb_fk(m, (rsp_limb_t)l, &c->q[RSP_LIMB_JOINTS * l], &f);
+        soles[*ns][0] = f.sole[0] + c->base_pos[0];
+        soles[*ns][1] = f.sole[1] + c->base_pos[1];
+        (*ns)++;
+    }
+    return rsp_support_margin((const double(*)[2])soles, *ns, z) + m->p.foot_radius;
+}
+
+/* True ZMP (central differences of the configurations) against the
+ * cart-table ZMP and the support. With the OPTIMAL rule the nominal
+ * timing is only a parameter of the path: the re-timed plan's ZMP is
+ * checked instead (zmp_gait_timed.c). */
+static void check_true_zmp(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zmp_gait_report_t *r)
+{
+    const int n = p->n, k0 = r->steady_first, k1 = r->steady_last;
     const int nominal_zmp = P->timing.rule != RSP_ZMP_TIMING_OPTIMAL;
     double sum[2] = {0, 0}, sum2[2] = {0, 0};
     int cnt = 0;
@@ -108,7 +137,7 @@ int zmp_plan_check(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zmp_ga
         c3[1] = c3[2];
         config_at(p, k + 1, &c3[2]);
         double z[2], com[3];
-        if (rsp_true_zmp(m, p->zw, c3, p->dt, z, com)) {
+        if (rsp_true_zmp(p->model, p->zw, c3, p->dt, z, com)) {
             /* inputs are finite here, so the total vertical force is not
              * positive: the motion would lift the robot off the ground */
             defect(r, "no upward ground force at t = %.3f s (the legs accelerate down faster than g)", p->t[k]);
@@ -129,18 +158,8 @@ int zmp_plan_check(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zmp_ga
             sum2[1] += ey * ey;
             cnt++;
         }
-        double soles[4][2];
-        int ns = 0;
-        for (int l = 0; l < RSP_NUM_LIMBS; l++) {
-            if (!(p->stance[k] & (1u << l)))
-                continue;
-            rsp_limb_frames_t f;
-            rsp_limb_fk(m, (rsp_limb_t)l, &c3[1].q[RSP_LIMB_JOINTS * l], &f);
-            soles[ns][0] = f.sole[0] + c3[1].base_pos[0];
-            soles[ns][1] = f.sole[1] + c3[1].base_pos[1];
-            ns++;
-        }
-        const double mg = rsp_support_margin((const double(*)[2])soles, ns, z) + m->p.foot_radius;
+        int ns;
+        const double mg = support_margin_at(p, k, &c3[1], z, &ns);
         r->min_zmp_margin = fmin(r->min_zmp_margin, mg);
         if (k >= k0 && k <= k1)
             r->min_zmp_margin_steady = fmin(r->min_zmp_margin_steady, mg);
@@ -152,8 +171,13 @@ int zmp_plan_check(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zmp_ga
         r->zmp_bias[i] = sum[i] / cnt;
         r->zmp_std[i] = sqrt(fmax(0.0, sum2[i] / cnt - r->zmp_bias[i] * r->zmp_bias[i]));
     }
+}
 
-    /* Joint speeds (finite differences of the dt samples) and the body's. */
+/* Joint speeds (finite differences of the dt samples) and the body's.
+ * Returns the steady cycle's samples with a joint at >= 0.9 v_max. */
+static int check_joint_speeds(const rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zmp_gait_report_t *r)
+{
+    const int n = p->n, k0 = r->steady_first, k1 = r->steady_last;
     r->peak_joint_speed = r->peak_joint_speed_steady = r->body_speed_max = 0.0;
     r->peak_joint = -1;
     int busy = 0;
@@ -174,32 +198,61 @@ int zmp_plan_check(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zmp_ga
         }
         r->body_speed_max = fmax(r->body_speed_max, fabs(p->body[k + 1][0] - p->body[k][0]) / p->dt);
     }
+    return busy;
+}
+
+/* The largest joint difference between the steady cycle's ends. */
+static void check_periodicity(const rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zmp_gait_report_t *r)
+{
     double qa[RSP_NUM_JOINTS], qb[RSP_NUM_JOINTS];
     const double ta = P->t_start + (P->cycles / 2) * r->phases.cycle - p->k_offset * p->dt;
     joints_at(p, ta, qa);
-    joints_at(p, fmin(ta + r->phases.cycle, (n - 1) * p->dt), qb);
+    joints_at(p, fmin(ta + r->phases.cycle, (p->n - 1) * p->dt), qb);
     r->periodicity = 0.0;
     for (int j = 0; j < RSP_NUM_JOINTS; j++)
         r->periodicity = fmax(r->periodicity, fabs(qb[j] - qa[j]));
+}
+
+/* The reason of a feasible plan above the limit: the whole plan's fastest
+ * joint. */
+static void speed_reason(const rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zmp_gait_report_t *r)
+{
+    int jj = 0;
+    double best = -1.0;
+    for (int k = 0; k + 1 < p->n; k++)
+        for (int j = 0; j < RSP_NUM_JOINTS; j++) {
+            const double v = fabs(p->q[k + 1][j] - p->q[k][j]) / p->dt;
+            if (v > best) {
+                best = v;
+                jj = j;
+            }
+        }
+    snprintf(r->reason, sizeof r->reason, "the gait needs %.3f rad/s (%s q%d), above the limit %.3f rad/s",
+             r->peak_joint_speed, rsp_limb_name((rsp_limb_t)(jj / RSP_LIMB_JOINTS)), jj % RSP_LIMB_JOINTS + 1,
+             P->legs.v_max);
+}
+
+int zmp_plan_check(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zmp_gait_report_t *r, rsp_err_t *err)
+{
+    const int n = p->n, k0 = r->steady_first, k1 = r->steady_last;
+    if (n < 3)
+        return rsp_err_set(err, RSP_EINVAL, "zmp gait: a plan of %d samples is too short to check", n);
+    r->feasible = 1;
+    r->min_clearance = r->min_zmp_margin = r->min_zmp_margin_steady = INFINITY;
+    int rc = check_limits_clearance(p, P, r, err);
+    if (rc)
+        return rc;
+    if ((rc = check_smoothness(p, P, r, err)))
+        return rc;
+    check_true_zmp(p, P, r);
+    const int busy = check_joint_speeds(p, P, r);
+    check_periodicity(p, P, r);
 
     r->limit_use = k1 > k0 ? (double)busy / (k1 - k0) : 0.0;
     r->within_limit = r->feasible && r->peak_joint_speed <= P->legs.v_max * (1.0 + 1e-9);
     if (P->timing.rule == RSP_ZMP_TIMING_OPTIMAL)
         return RSP_OK; /* speed: the re-timed plan's */
-    if (r->feasible && !r->within_limit) {
-        int jj = 0;
-        double best = -1.0;
-        for (int k = 0; k + 1 < n; k++)
-            for (int j = 0; j < RSP_NUM_JOINTS; j++) {
-                const double v = fabs(p->q[k + 1][j] - p->q[k][j]) / p->dt;
-                if (v > best) {
-                    best = v;
-                    jj = j;
-                }
-            }
-        snprintf(r->reason, sizeof r->reason, "the gait needs %.3f rad/s (%s q%d), above the limit %.3f rad/s",
-                 r->peak_joint_speed, rsp_limb_name((rsp_limb_t)(jj / RSP_LIMB_JOINTS)), jj % RSP_LIMB_JOINTS + 1,
-                 P->legs.v_max);
-    }
+    if (r->feasible && !r->within_limit)
+        speed_reason(p, P, r);
     return RSP_OK;
 }
