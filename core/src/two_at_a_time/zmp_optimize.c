@@ -32,10 +32,25 @@ static void put(cholmod_triplet *T, int r, int c, double v)
     ((double *)T->x)[k] = v;
 }
 
-int rsp_zmp_optimize(const rsp_preview_params_t *p, int n, const double *ref, double x0, double (*x_out)[3],
-                     double *zmp_out, rsp_zmp_opt_info_t *info, rsp_err_t *err)
+/* The cart-table model (x_{k+1} = A x_k + B u_k, p_k = C x_k) and the
+ * weights of one solve. */
+typedef struct opt_model {
+    double A[3][3], B[3], C[3];
+    double qe, R;
+} opt_model_t;
+
+/* The solve's CHOLMOD state and objects (NULL until made). */
+typedef struct opt_work {
+    cholmod_common c;
+    cholmod_triplet *T, *T0; /* the regularised and the exact KKT */
+    cholmod_dense *b, *z;
+    cholmod_sparse *K, *K0;
+    cholmod_factor *L;
+} opt_work_t;
+
+/* The arguments, the model parameters and the reference. */
+static int opt_check(const rsp_preview_params_t *p, int n, const double *ref, double x0, rsp_err_t *err)
 {
-    const double t0 = rsp_clock_s();
     if (!p || !ref || n < 2 || n > 2000000 || !isfinite(x0))
         return rsp_err_set(err, RSP_EINVAL, "zmp opt: NULL reference, %d samples (2..2e6) or bad x0", n);
     if (!(p->z_c > 0.01 && p->z_c <= 10.0) || !(p->g > 0.1 && p->g <= 100.0) || !(p->dt >= 1e-4 && p->dt <= 0.1) ||
@@ -45,33 +60,19 @@ int rsp_zmp_optimize(const rsp_preview_params_t *p, int n, const double *ref, do
     for (int k = 0; k < n; k++)
         if (!isfinite(ref[k]))
             return rsp_err_set(err, RSP_EINVAL, "zmp opt: reference sample %d is not finite", k);
-    const double dt = p->dt;
-    const double A[3][3] = {{1, dt, dt * dt / 2}, {0, 1, dt}, {0, 0, 1}};
-    const double B[3] = {dt * dt * dt / 6, dt * dt / 2, dt};
-    const double C[3] = {1, 0, -p->z_c / p->g};
-    const double qe = p->q_e, R = p->r;
-    const int N = NV * n;
-    cholmod_common c;
-    cholmod_start(&c);
-    c.supernodal = CHOLMOD_SIMPLICIAL;
-    c.final_ll = 0; /* LDL' of the quasi-definite KKT */
-    c.print = 0;
-    int rc = RSP_OK;
-    const size_t maxnz = (size_t)n * 40;
-    cholmod_triplet *T = cholmod_allocate_triplet((size_t)N, (size_t)N, maxnz, -1, CHOLMOD_REAL, &c);
-    cholmod_triplet *T0 = cholmod_allocate_triplet((size_t)N, (size_t)N, maxnz, -1, CHOLMOD_REAL, &c);
-    cholmod_dense *b = cholmod_zeros((size_t)N, 1, CHOLMOD_REAL, &c);
-    cholmod_sparse *K = NULL, *K0 = NULL;
-    cholmod_factor *L = NULL;
-    cholmod_dense *z = NULL;
-    if (!T || !T0 || !b) {
-        rc = rsp_err_set(err, RSP_ENOMEM, "zmp opt: out of memory for %d unknowns", N);
-        goto out;
-    }
-    /* Assemble H (objective, as 1/2 z'Hz - f'z), E (constraints) and -delta I. */
-    double *bx = (double *)b->x;
+    return RSP_OK;
+}
+
+/* Assemble H (objective, as 1/2 z'Hz - f'z), E (constraints) and -delta I
+ * into T (delta = KKT_DELTA, with the right-hand side b) and T0 (delta = 0). */
+static void kkt_assemble(opt_work_t *w, const opt_model_t *md, int n, const double *ref, double x0)
+{
+    const double(*A)[3] = md->A;
+    const double *B = md->B, *C = md->C;
+    const double qe = md->qe, R = md->R;
+    double *bx = (double *)w->b->x;
     for (int pass = 0; pass < 2; pass++) {
-        cholmod_triplet *M = pass ? T0 : T;
+        cholmod_triplet *M = pass ? w->T0 : w->T;
         const double delta = pass ? 0.0 : KKT_DELTA;
         for (int k = 0; k < n; k++) {
             for (int i = 0; i < 3; i++)
@@ -99,85 +100,128 @@ int rsp_zmp_optimize(const rsp_preview_params_t *p, int n, const double *ref, do
             }
         }
     }
-    K = cholmod_triplet_to_sparse(T, 0, &c);
-    K0 = cholmod_triplet_to_sparse(T0, 0, &c);
-    if (!K || !K0) {
-        rc = rsp_err_set(err, RSP_ENOMEM, "zmp opt: out of memory building the KKT matrix");
-        goto out;
-    }
-    L = cholmod_analyze(K, &c);
-    if (!L || !cholmod_factorize(K, L, &c) || c.status != CHOLMOD_OK) {
-        rc = rsp_err_set(err, RSP_ENOCONVERGE, "zmp opt: CHOLMOD could not factorise the KKT matrix (status %d)",
-                         c.status);
-        goto out;
-    }
-    z = cholmod_solve(CHOLMOD_A, L, b, &c);
-    if (!z) {
-        rc = rsp_err_set(err, RSP_ENOMEM, "zmp opt: CHOLMOD solve failed");
-        goto out;
-    }
-    /* Iterative refinement against the exact KKT (delta = 0). */
-    int refine = 0;
-    double res = INFINITY;
-    for (; refine < 10; refine++) {
-        cholmod_dense *r = cholmod_copy_dense(b, &c);
-        if (!r) {
-            rc = rsp_err_set(err, RSP_ENOMEM, "zmp opt: out of memory");
-            goto out;
-        }
+}
+
+/* LDL' of the regularised KKT and the first solve. */
+static int kkt_factor_solve(opt_work_t *w, rsp_err_t *err)
+{
+    cholmod_common *c = &w->c;
+    w->K = cholmod_triplet_to_sparse(w->T, 0, c);
+    w->K0 = cholmod_triplet_to_sparse(w->T0, 0, c);
+    if (!w->K || !w->K0)
+        return rsp_err_set(err, RSP_ENOMEM, "zmp opt: out of memory building the KKT matrix");
+    w->L = cholmod_analyze(w->K, c);
+    if (!w->L || !cholmod_factorize(w->K, w->L, c) || c->status != CHOLMOD_OK)
+        return rsp_err_set(err, RSP_ENOCONVERGE, "zmp opt: CHOLMOD could not factorise the KKT matrix (status %d)",
+                           c->status);
+    w->z = cholmod_solve(CHOLMOD_A, w->L, w->b, c);
+    if (!w->z)
+        return rsp_err_set(err, RSP_ENOMEM, "zmp opt: CHOLMOD solve failed");
+    return RSP_OK;
+}
+
+/* Iterative refinement against the exact KKT (delta = 0): *refine steps,
+ * *res the max abs residual of the last. */
+static int kkt_refine(opt_work_t *w, int N, int *refine, double *res, rsp_err_t *err)
+{
+    cholmod_common *c = &w->c;
+    for (; *refine < 10; (*refine)++) {
+        cholmod_dense *r = cholmod_copy_dense(w->b, c);
+        if (!r)
+            return rsp_err_set(err, RSP_ENOMEM, "zmp opt: out of memory");
         double one[2] = {1, 0}, mone[2] = {-1, 0};
-        cholmod_sdmult(K0, 0, mone, one, z, r, &c); /* r = b - K0 z */
-        res = 0.0;
+        cholmod_sdmult(w->K0, 0, mone, one, w->z, r, c); /* r = b - K0 z */
+        *res = 0.0;
         for (int i = 0; i < N; i++)
-            res = fmax(res, fabs(((double *)r->x)[i]));
-        if (res < 1e-13 || refine == 9) {
-            cholmod_free_dense(&r, &c);
+            *res = fmax(*res, fabs(((double *)r->x)[i]));
+        if (*res < 1e-13 || *refine == 9) {
+            cholmod_free_dense(&r, c);
             break;
         }
-        cholmod_dense *dz = cholmod_solve(CHOLMOD_A, L, r, &c);
-        cholmod_free_dense(&r, &c);
-        if (!dz) {
-            rc = rsp_err_set(err, RSP_ENOMEM, "zmp opt: CHOLMOD solve failed");
-            goto out;
-        }
+        cholmod_dense *dz = cholmod_solve(CHOLMOD_A, w->L, r, c);
+        cholmod_free_dense(&r, c);
+        if (!dz)
+            return rsp_err_set(err, RSP_ENOMEM, "zmp opt: CHOLMOD solve failed");
         for (int i = 0; i < N; i++)
-            ((double *)z->x)[i] += ((double *)dz->x)[i];
-        cholmod_free_dense(&dz, &c);
+            ((double *)w->z->x)[i] += ((double *)dz->x)[i];
+        cholmod_free_dense(&dz, c);
     }
-    {
-        const double *zx = (const double *)z->x;
-        double cost = 0.0, uprev = 0.0;
-        for (int k = 0; k < n; k++) {
-            const double pz = C[0] * zx[ix(k, 0)] + C[1] * zx[ix(k, 1)] + C[2] * zx[ix(k, 2)];
-            const double u = zx[iu(k)];
-            cost += qe * (pz - ref[k]) * (pz - ref[k]) + R * (u - uprev) * (u - uprev);
-            uprev = u;
-            if (x_out)
-                for (int i = 0; i < 3; i++)
-                    x_out[k][i] = zx[ix(k, i)];
-            if (zmp_out)
-                zmp_out[k] = pz;
-        }
-        if (info) {
-            info->unknowns = N;
-            info->nnz_kkt = (long)cholmod_nnz(K, &c);
-            info->nnz_factor = (long)(c.lnz);
-            info->refinements = refine;
-            info->kkt_residual = res;
-            info->cost = cost;
-        }
+    return RSP_OK;
+}
+
+/* The answer's states, ZMP and cost, and the solve's figures. */
+static void opt_outputs(opt_work_t *w, const opt_model_t *md, int n, const double *ref, double (*x_out)[3],
+                        double *zmp_out, rsp_zmp_opt_info_t *info, int refine, double res)
+{
+    const double *C = md->C;
+    const double qe = md->qe, R = md->R;
+    const double *zx = (const double *)w->z->x;
+    double cost = 0.0, uprev = 0.0;
+    for (int k = 0; k < n; k++) {
+        const double pz = C[0] * zx[ix(k, 0)] + C[1] * zx[ix(k, 1)] + C[2] * zx[ix(k, 2)];
+        const double u = zx[iu(k)];
+        cost += qe * (pz - ref[k]) * (pz - ref[k]) + R * (u - uprev) * (u - uprev);
+        uprev = u;
+        if (x_out)
+            for (int i = 0; i < 3; i++)
+                x_out[k][i] = zx[ix(k, i)];
+        if (zmp_out)
+            zmp_out[k] = pz;
     }
+    if (info) {
+        info->unknowns = NV * n;
+        info->nnz_kkt = (long)cholmod_nnz(w->K, &w->c);
+        info->nnz_factor = (long)(w->c.lnz);
+        info->refinements = refine;
+        info->kkt_residual = res;
+        info->cost = cost;
+    }
+}
+
+int rsp_zmp_optimize(const rsp_preview_params_t *p, int n, const double *ref, double x0, double (*x_out)[3],
+                     double *zmp_out, rsp_zmp_opt_info_t *info, rsp_err_t *err)
+{
+    const double t0 = rsp_clock_s();
+    int rc = opt_check(p, n, ref, x0, err);
+    if (rc)
+        return rc;
+    const double dt = p->dt;
+    const opt_model_t md = {{{1, dt, dt * dt / 2}, {0, 1, dt}, {0, 0, 1}},
+                            {dt * dt * dt / 6, dt * dt / 2, dt},
+                            {1, 0, -p->z_c / p->g},
+                            p->q_e,
+                            p->r};
+    const int N = NV * n;
+    opt_work_t w = {0};
+    cholmod_start(&w.c);
+    w.c.supernodal = CHOLMOD_SIMPLICIAL;
+    w.c.final_ll = 0; /* LDL' of the quasi-definite KKT */
+    w.c.print = 0;
+    int refine = 0;
+    double res = INFINITY;
+    const size_t maxnz = (size_t)n * 40;
+    w.T = cholmod_allocate_triplet((size_t)N, (size_t)N, maxnz, -1, CHOLMOD_REAL, &w.c);
+    w.T0 = cholmod_allocate_triplet((size_t)N, (size_t)N, maxnz, -1, CHOLMOD_REAL, &w.c);
+    w.b = cholmod_zeros((size_t)N, 1, CHOLMOD_REAL, &w.c);
+    if (!w.T || !w.T0 || !w.b) {
+        rc = rsp_err_set(err, RSP_ENOMEM, "zmp opt: out of memory for %d unknowns", N);
+        goto out;
+    }
+    kkt_assemble(&w, &md, n, ref, x0);
+    if ((rc = kkt_factor_solve(&w, err)) || (rc = kkt_refine(&w, N, &refine, &res, err)))
+        goto out;
+    opt_outputs(&w, &md, n, ref, x_out, zmp_out, info, refine, res);
     if (!(res < 1e-8))
         rc = rsp_err_set(err, RSP_ENOCONVERGE, "zmp opt: KKT residual %g after refinement", res);
 out:
-    cholmod_free_dense(&z, &c);
-    cholmod_free_dense(&b, &c);
-    cholmod_free_factor(&L, &c);
-    cholmod_free_sparse(&K, &c);
-    cholmod_free_sparse(&K0, &c);
-    cholmod_free_triplet(&T, &c);
-    cholmod_free_triplet(&T0, &c);
-    cholmod_finish(&c);
+    cholmod_free_dense(&w.z, &w.c);
+    cholmod_free_dense(&w.b, &w.c);
+    cholmod_free_factor(&w.L, &w.c);
+    cholmod_free_sparse(&w.K, &w.c);
+    cholmod_free_sparse(&w.K0, &w.c);
+    cholmod_free_triplet(&w.T, &w.c);
+    cholmod_free_triplet(&w.T0, &w.c);
+    cholmod_finish(&w.c);
     if (info)
         info->seconds = rsp_clock_s() - t0;
     return rc;
