@@ -13,6 +13,15 @@
 namespace {
 using Mat4 = Eigen::Matrix<double, 4, 4>;
 using Vec4 = Eigen::Matrix<double, 4, 1>;
+
+/* The preview servo's augmented system: the integrated ZMP error and the
+ * cart-table state (x, xd, xdd), with the error weight Qe and jerk weight R. */
+struct Augmented {
+    Mat4 At;
+    Vec4 Bt;
+    Mat4 Qt;
+    double R;
+};
 } // namespace
 
 struct rsp_preview {
@@ -72,6 +81,95 @@ static double residual(const Mat4 &At, const Vec4 &Bt, const Mat4 &Qt, double R,
     return (double)(res.cwiseAbs().maxCoeff() / std::fmax((long double)P.cwiseAbs().maxCoeff(), 1e-300L));
 }
 
+/* The cart-table model at dt: x_{k+1} = A x_k + B u_k, p_k = C x_k, and the
+ * preview length N. */
+static void cart_table_model(rsp_preview *pc, const rsp_preview_params_t *params)
+{
+    const double dt = params->dt, zc = params->z_c, g = params->g;
+    pc->N = (int)std::lround(params->horizon / dt);
+    const double A[9] = {1, dt, dt * dt / 2, 0, 1, dt, 0, 0, 1};
+    const double B[3] = {dt * dt * dt / 6, dt * dt / 2, dt};
+    const double C[3] = {1, 0, -zc / g};
+    for (int i = 0; i < 9; i++)
+        pc->A[i] = A[i];
+    for (int i = 0; i < 3; i++) {
+        pc->B[i] = B[i];
+        pc->C[i] = C[i];
+    }
+}
+
+/* The augmented system of the cart-table model in pc. */
+static Augmented augmented_system(const rsp_preview *pc, const rsp_preview_params_t *params)
+{
+    const double *A = pc->A, *B = pc->B, *C = pc->C;
+    Eigen::Matrix3d Am;
+    Am << A[0], A[1], A[2], A[3], A[4], A[5], A[6], A[7], A[8];
+    const Eigen::Vector3d Bm(B[0], B[1], B[2]);
+    const Eigen::RowVector3d Cm(C[0], C[1], C[2]);
+    Augmented s;
+    s.At = Mat4::Zero();
+    s.At(0, 0) = 1.0;
+    s.At.block<1, 3>(0, 1) = Cm * Am;
+    s.At.block<3, 3>(1, 1) = Am;
+    s.Bt(0) = Cm.dot(Bm);
+    s.Bt.tail<3>() = Bm;
+    s.Qt = Mat4::Zero();
+    s.Qt(0, 0) = params->q_e;
+    s.R = params->r;
+    return s;
+}
+
+/* The DARE's solution P by structure-preserving doubling: A_k, G_k, H_k ->
+ * H_k converges to P. In long double: the DARE of this system is
+ * ill-conditioned (P ~ 1e5 from a tiny R), and double precision stalls near
+ * 1e-9 relative. *it: the doubling steps. Returns whether it converged. */
+static bool riccati_doubling(const Augmented &s, Mat4 &P, int *it)
+{
+    using MatL = Eigen::Matrix<long double, 4, 4>;
+    const MatL AtL = s.At.cast<long double>(), QtL = s.Qt.cast<long double>();
+    const Eigen::Matrix<long double, 4, 1> BtL = s.Bt.cast<long double>();
+    MatL Ak = AtL, Gk = BtL * BtL.transpose() / (long double)s.R, Hk = QtL;
+    bool conv = false;
+    for (*it = 0; *it < 60; (*it)++) {
+        const MatL W = (MatL::Identity() + Gk * Hk).inverse();
+        const MatL An = Ak * W * Ak;
+        const MatL Gn = Gk + Ak * W * Gk * Ak.transpose();
+        const MatL Hn = Hk + Ak.transpose() * Hk * W * Ak;
+        const long double ch = (Hn - Hk).cwiseAbs().maxCoeff() / std::fmax(Hn.cwiseAbs().maxCoeff(), 1e-300L);
+        Ak = An;
+        Gk = 0.5L * (Gn + Gn.transpose());
+        Hk = 0.5L * (Hn + Hn.transpose());
+        if (!Hk.allFinite())
+            break;
+        if (ch < 1e-17L) {
+            conv = true;
+            (*it)++;
+            break;
+        }
+    }
+    P = Hk.cast<double>();
+    return conv;
+}
+
+/* The preview gains Gp(1..N) along the closed loop Ac (S = R + Bt' P Bt). */
+static int preview_gains(rsp_preview *pc, const Augmented &s, const Mat4 &P, const Mat4 &Ac, double S,
+                         rsp_err_t *err)
+{
+    const Vec4 It(1, 0, 0, 0);
+    try {
+        pc->gp.resize((size_t)pc->N);
+    } catch (...) {
+        return rsp_err_set(err, RSP_ENOMEM, "preview: out of memory for %d gains", pc->N);
+    }
+    Vec4 X = -Ac.transpose() * P * It;
+    pc->gp[0] = -pc->gi;
+    for (int j = 2; j <= pc->N; j++) {
+        pc->gp[(size_t)j - 1] = s.Bt.dot(X) / S;
+        X = Ac.transpose() * X;
+    }
+    return RSP_OK;
+}
+
 int rsp_preview_create(const rsp_preview_params_t *params, rsp_preview_t **out, rsp_err_t *err)
 {
     const auto t0 = std::chrono::steady_clock::now();
@@ -85,84 +183,28 @@ int rsp_preview_create(const rsp_preview_params_t *params, rsp_preview_t **out, 
     if (!pc)
         return rsp_err_set(err, RSP_ENOMEM, "preview: out of memory");
     pc->p = *params;
-    const double dt = params->dt, zc = params->z_c, g = params->g;
-    pc->N = (int)std::lround(params->horizon / dt);
-    const double A[9] = {1, dt, dt * dt / 2, 0, 1, dt, 0, 0, 1};
-    const double B[3] = {dt * dt * dt / 6, dt * dt / 2, dt};
-    const double C[3] = {1, 0, -zc / g};
-    for (int i = 0; i < 9; i++)
-        pc->A[i] = A[i];
-    for (int i = 0; i < 3; i++) {
-        pc->B[i] = B[i];
-        pc->C[i] = C[i];
-    }
-    Eigen::Matrix3d Am;
-    Am << A[0], A[1], A[2], A[3], A[4], A[5], A[6], A[7], A[8];
-    const Eigen::Vector3d Bm(B[0], B[1], B[2]);
-    const Eigen::RowVector3d Cm(C[0], C[1], C[2]);
-    Mat4 At = Mat4::Zero();
-    At(0, 0) = 1.0;
-    At.block<1, 3>(0, 1) = Cm * Am;
-    At.block<3, 3>(1, 1) = Am;
-    Vec4 Bt;
-    Bt(0) = Cm.dot(Bm);
-    Bt.tail<3>() = Bm;
-    Mat4 Qt = Mat4::Zero();
-    Qt(0, 0) = params->q_e;
-    const double R = params->r;
-    /* Structure-preserving doubling: A_k, G_k, H_k -> H_k converges to P.
-     * In long double: the DARE of this system is ill-conditioned (P ~ 1e5
-     * from a tiny R), and double precision stalls near 1e-9 relative. */
-    using MatL = Eigen::Matrix<long double, 4, 4>;
-    const MatL AtL = At.cast<long double>(), QtL = Qt.cast<long double>();
-    const Eigen::Matrix<long double, 4, 1> BtL = Bt.cast<long double>();
-    MatL Ak = AtL, Gk = BtL * BtL.transpose() / (long double)R, Hk = QtL;
+    cart_table_model(pc, params);
+    const Augmented s = augmented_system(pc, params);
+    Mat4 P;
     int it = 0;
-    bool conv = false;
-    for (; it < 60; it++) {
-        const MatL W = (MatL::Identity() + Gk * Hk).inverse();
-        const MatL An = Ak * W * Ak;
-        const MatL Gn = Gk + Ak * W * Gk * Ak.transpose();
-        const MatL Hn = Hk + Ak.transpose() * Hk * W * Ak;
-        const long double ch = (Hn - Hk).cwiseAbs().maxCoeff() / std::fmax(Hn.cwiseAbs().maxCoeff(), 1e-300L);
-        Ak = An;
-        Gk = 0.5L * (Gn + Gn.transpose());
-        Hk = 0.5L * (Hn + Hn.transpose());
-        if (!Hk.allFinite())
-            break;
-        if (ch < 1e-17L) {
-            conv = true;
-            it++;
-            break;
-        }
-    }
-    const Mat4 P = Hk.cast<double>();
+    const bool conv = riccati_doubling(s, P, &it);
     pc->info.riccati_iterations = it;
-    pc->info.riccati_residual = residual(At, Bt, Qt, R, P);
+    pc->info.riccati_residual = residual(s.At, s.Bt, s.Qt, s.R, P);
     if (!conv || !(pc->info.riccati_residual < 1e-9)) {
         const double r = pc->info.riccati_residual;
         delete pc;
         return rsp_err_set(err, RSP_ENOCONVERGE, "preview: the Riccati iteration did not converge (residual %g)", r);
     }
-    const double S = R + Bt.dot(P * Bt);
-    const Vec4 K = (Bt.transpose() * P * At).transpose() / S; /* [Gi Gx] */
+    /* The state feedback [Gi Gx] and its closed loop. */
+    const double S = s.R + s.Bt.dot(P * s.Bt);
+    const Vec4 K = (s.Bt.transpose() * P * s.At).transpose() / S; /* [Gi Gx] */
     pc->gi = K(0);
     for (int i = 0; i < 3; i++)
         pc->gx[i] = K(1 + i);
-    const Mat4 Ac = At - Bt * K.transpose();
-    const Vec4 It(1, 0, 0, 0);
-    try {
-        pc->gp.resize((size_t)pc->N);
-    } catch (...) {
-        const int n = pc->N;
+    const Mat4 Ac = s.At - s.Bt * K.transpose();
+    if ((rc = preview_gains(pc, s, P, Ac, S, err))) {
         delete pc;
-        return rsp_err_set(err, RSP_ENOMEM, "preview: out of memory for %d gains", n);
-    }
-    Vec4 X = -Ac.transpose() * P * It;
-    pc->gp[0] = -pc->gi;
-    for (int j = 2; j <= pc->N; j++) {
-        pc->gp[(size_t)j - 1] = Bt.dot(X) / S;
-        X = Ac.transpose() * X;
+        return rc;
     }
     Eigen::EigenSolver<Mat4> es(Ac, false);
     double mx = 0.0;
