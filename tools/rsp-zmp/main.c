@@ -127,13 +127,51 @@ static void json_sweep(json_t *w, const sweep_info_t *s)
     json_end_object(w);
 }
 
+/* The "zmp" object: the true ZMP against the cart-table ZMP and the
+ * support (null when l: the plan is infeasible). */
+static void json_zmp(json_t *w, const rsp_zmp_gait_report_t *r, int l)
+{
+#define CHK(v) (l ? NAN : (v))
+    json_key(w, "zmp");
+    json_begin_object(w);
+    num(w, "bias_x", CHK(r->zmp_bias[0]), l);
+    num(w, "bias_y", CHK(r->zmp_bias[1]), l);
+    num(w, "std_x", CHK(r->zmp_std[0]), l);
+    num(w, "std_y", CHK(r->zmp_std[1]), l);
+    num(w, "max_error", CHK(r->zmp_err_max), l);
+    num(w, "min_margin", CHK(r->min_zmp_margin), l);
+    num(w, "min_margin_steady", CHK(r->min_zmp_margin_steady), l);
+    num(w, "preview_error", CHK(r->preview_error), l);
+    json_end_object(w);
+#undef CHK
+}
+
+/* The "map" object: the nominal COB-to-COM map's figures (null without a
+ * map). */
+static void json_map(json_t *w, const rsp_zmp_gait_report_t *r, int have_map, int l)
+{
+#define MAP(v) (have_map ? (v) : NAN)
+    json_key(w, "map");
+    json_begin_object(w);
+    num(w, "min_slope", MAP(r->map_min_slope), l);
+    if (have_map)
+        json_field_bool(w, "monotonic", r->map_min_slope > 0.0);
+    else {
+        json_key(w, "monotonic");
+        json_null(w);
+    }
+    num(w, "off_min", MAP(r->map_off_min), l);
+    num(w, "off_max", MAP(r->map_off_max), l);
+    json_end_object(w);
+#undef MAP
+}
+
 /* For an infeasible plan the statistics of the checks are null (the build
  * stopped before them); the map's are given when it was built. */
 static void json_plan(json_t *w, const rsp_zmp_gait_report_t *r, int have_map, const char *traj)
 {
     const int l = !r->feasible;
 #define CHK(v) (l ? NAN : (v))
-#define MAP(v) (have_map ? (v) : NAN)
     char jn[32];
     json_field_bool(w, "feasible", r->feasible);
     json_field_bool(w, "within_limit", r->within_limit);
@@ -164,31 +202,10 @@ static void json_plan(json_t *w, const rsp_zmp_gait_report_t *r, int have_map, c
     }
     num(w, "peak_time", l ? NAN : r->peak_time, l);
     num(w, "z_c", r->z_c > 0.0 ? r->z_c : NAN, l);
-    json_key(w, "zmp");
-    json_begin_object(w);
-    num(w, "bias_x", CHK(r->zmp_bias[0]), l);
-    num(w, "bias_y", CHK(r->zmp_bias[1]), l);
-    num(w, "std_x", CHK(r->zmp_std[0]), l);
-    num(w, "std_y", CHK(r->zmp_std[1]), l);
-    num(w, "max_error", CHK(r->zmp_err_max), l);
-    num(w, "min_margin", CHK(r->min_zmp_margin), l);
-    num(w, "min_margin_steady", CHK(r->min_zmp_margin_steady), l);
-    num(w, "preview_error", CHK(r->preview_error), l);
-    json_end_object(w);
+    json_zmp(w, r, l);
     num(w, "com_map_error_nominal", CHK(r->com_map_error_nominal), l);
     num(w, "com_map_error", CHK(r->com_map_error), l);
-    json_key(w, "map");
-    json_begin_object(w);
-    num(w, "min_slope", MAP(r->map_min_slope), l);
-    if (have_map)
-        json_field_bool(w, "monotonic", r->map_min_slope > 0.0);
-    else {
-        json_key(w, "monotonic");
-        json_null(w);
-    }
-    num(w, "off_min", MAP(r->map_off_min), l);
-    num(w, "off_max", MAP(r->map_off_max), l);
-    json_end_object(w);
+    json_map(w, r, have_map, l);
     num(w, "min_clearance", CHK(r->min_clearance), l);
     num(w, "periodicity", CHK(r->periodicity), l);
     num(w, "body_speed_max", CHK(r->body_speed_max), l);
@@ -198,7 +215,6 @@ static void json_plan(json_t *w, const rsp_zmp_gait_report_t *r, int have_map, c
     json_field_number(w, "plan_seconds", r->plan_seconds);
     json_field_string(w, "trajectory", traj); /* NULL: null */
 #undef CHK
-#undef MAP
 }
 
 /* The verdict fields of a report without a plan. */
@@ -250,7 +266,6 @@ static void human_plan(const rsp_zmp_gait_report_t *r, const char *traj, double 
         printf("  trajectory: %s\n", traj);
 }
 
-/* The JSON report of an optimal plan. Returns 0, or -1 on a write error. */
 /* Where the shape came from: the table's grid point, or the search. */
 typedef struct shape_source {
     int table;
@@ -258,6 +273,7 @@ typedef struct shape_source {
     char why[240]; /* why the search ran, when a table was there */
 } shape_source_t;
 
+/* The JSON report of an optimal plan. Returns 0, or -1 on a write error. */
 static int json_optimal(const rsp_zmp_gait_params_t *P, const rsp_zmp_optimal_params_t *po,
                         const rsp_zmp_optimal_result_t *res, const rsp_zmp_gait_report_t *rp,
                         const rsp_zmp_plan_t *plan, const char *timing, const char *written, int L_given,
@@ -320,7 +336,6 @@ static int json_optimal(const rsp_zmp_gait_params_t *P, const rsp_zmp_optimal_pa
     return json_status(&w) ? -1 : 0;
 }
 
-/* The OPTIMAL rule: the shape search (L fixed when given), then the plan. */
 /* The tabulated shape for P, if DIR has the table of P's family and step
  * height and it covers P's limits; 1 when found (res filled), 0 if not
  * (src->why says why, when a table was there). */
@@ -347,67 +362,127 @@ static int table_shape(const rsp_model_t *model, const rsp_ik_table_t *T, const 
     return found;
 }
 
+/* The default model and the IK table DIR/ik_familyF.rspt; check_family:
+ * the table must be of family F. Returns -1 to go on (both open), else the
+ * exit status (nothing left open). */
+static int open_model_table(const char *tables, int family, int check_family, rsp_model_t **model,
+                            rsp_ik_table_t **T, rsp_err_t *err)
+{
+    char tpath[4200];
+    if (snprintf(tpath, sizeof tpath, "%s/ik_family%d.rspt", tables, family) >= (int)sizeof tpath) {
+        cli_error(PROG, "--tables: path too long");
+        return CLI_EXIT_USAGE;
+    }
+    *model = cli_default_model(PROG);
+    if (!*model)
+        return 1;
+    if (rsp_ik_table_open(*model, tpath, T, err)) {
+        cli_error(PROG, "%s\n  (build the tables with `make tables`, or `rsp-precompute ik --family %d --out %s`)",
+                  err->message, family, tpath);
+        rsp_model_destroy(*model);
+        return 1;
+    }
+    if (check_family && rsp_ik_table_family(*T) != family) {
+        cli_error(PROG, "%s is for family %d, not the requested family %d", tpath, rsp_ik_table_family(*T), family);
+        rsp_ik_table_close(*T);
+        rsp_model_destroy(*model);
+        return CLI_EXIT_USAGE;
+    }
+    return -1;
+}
+
+/* One OPTIMAL run: the search's parameters, the shape found and where it
+ * came from, the plan's report, and the search and final plans. */
+typedef struct optimal_run {
+    rsp_zmp_optimal_params_t o;
+    rsp_zmp_optimal_result_t res;
+    shape_source_t src;
+    rsp_zmp_gait_report_t r;
+    rsp_zmp_plan_t *search, *plan;
+} optimal_run_t;
+
+/* The shape from the table or the search (L fixed when not NAN), applied
+ * to P, then the plan built. Returns 0 (u->res.found: whether a shape was
+ * found) or the error. */
+static int optimal_plan(optimal_run_t *u, const rsp_model_t *model, const rsp_ik_table_t *T, const char *tables,
+                        rsp_zmp_gait_params_t *P, double L, int force_search, rsp_err_t *err)
+{
+    rsp_zmp_optimal_params_t *o = &u->o;
+    rsp_zmp_optimal_params_default(o);
+    if (!isnan(L))
+        o->lo[RSP_ZMP_SHAPE_L] = o->hi[RSP_ZMP_SHAPE_L] = o->start[RSP_ZMP_SHAPE_L] = L;
+    /* A search plan holds o.cycles cycles of the longest nominal timing. */
+    const double longest = 2.0 * o->hi[RSP_ZMP_SHAPE_TS] * (1.0 + o->hi[RSP_ZMP_SHAPE_K]);
+    int rc = 0;
+    if (force_search || !isnan(L) || !table_shape(model, T, tables, P, &u->res, &u->src)) {
+        rc = rsp_zmp_plan_create(
+            model, T, (int)((P->t_start + o->cycles * longest + P->t_stop) / P->preview.dt) + 8, &u->search, err);
+        if (!rc)
+            rc = rsp_zmp_optimal_search(u->search, P, o, &u->res, err);
+    }
+    if (!rc && u->res.found) {
+        rsp_zmp_optimal_apply(&u->res, o, P);
+        rsp_zmp_phases_t ph;
+        rc = rsp_zmp_timing_eval(&P->timing, P->step_length, &ph, err);
+        if (!rc)
+            rc = rsp_zmp_plan_create(model, T,
+                                     (int)((P->t_start + P->cycles * ph.cycle + P->t_stop) / P->preview.dt) + 8,
+                                     &u->plan, err);
+        if (!rc)
+            rc = rsp_zmp_plan_build(u->plan, P, &u->r, err);
+    }
+    return rc;
+}
+
+/* The human summary of an OPTIMAL run. */
+static void optimal_human(const rsp_zmp_gait_params_t *P, const optimal_run_t *u, const char *timing,
+                          const char *written)
+{
+    const rsp_zmp_optimal_result_t *res = &u->res;
+    const rsp_zmp_gait_report_t *r = &u->r;
+    printf("two-at-a-time ZMP gait, optimal timing: family %d, H %.3f m, v_max %.3f rad/s, a_max %.3g rad/s^2, "
+           "%d cycles\n",
+           P->legs.family, P->legs.step_height, P->legs.v_max, P->legs.a_max, P->cycles);
+    if (u->src.table)
+        printf("  shape from the table at %.3g rad/s, %.3g rad/s^2 (tabulated %.2f ft/min)\n", u->src.grid_vmax,
+               u->src.grid_amax, res->speed_mps * 60.0 / 0.3048);
+    else
+        printf("  shape search: %d candidates (%d feasible) in %.2f s%s%s\n", res->evals, res->feasible_evals,
+               res->seconds, u->src.why[0] ? "; table not used: " : "", u->src.why);
+    if (res->found) {
+        printf("  step length %.3f m; path from %s\n", r->step_length, timing);
+        human_plan(r, written, P->legs.v_max, P->com_iterations);
+        printf("  limit use %.1f %% of the steady cycle; peak acceleration %.2f rad/s^2; true ZMP %.4f m inside\n",
+               100.0 * r->limit_use, r->peak_joint_accel, r->min_zmp_margin_timed);
+    } else {
+        printf("  %s\n", res->reason);
+    }
+}
+
 /* The OPTIMAL rule: the shape from the table or the search (L fixed when
  * given), then the plan. */
 static int run_optimal(rsp_zmp_gait_params_t *P, double L, const char *tables, const char *traj, double dt, int json,
                        int force_search)
 {
-    char tpath[4200];
-    if (snprintf(tpath, sizeof tpath, "%s/ik_family%d.rspt", tables, P->legs.family) >= (int)sizeof tpath) {
-        cli_error(PROG, "--tables: path too long");
-        return CLI_EXIT_USAGE;
-    }
-    rsp_model_t *model = cli_default_model(PROG);
-    if (!model)
-        return 1;
     rsp_err_t err;
     rsp_err_clear(&err);
+    rsp_model_t *model = NULL;
     rsp_ik_table_t *T = NULL;
-    if (rsp_ik_table_open(model, tpath, &T, &err)) {
-        cli_error(PROG, "%s\n  (build the tables with `make tables`, or `rsp-precompute ik --family %d --out %s`)",
-                  err.message, P->legs.family, tpath);
-        rsp_model_destroy(model);
-        return 1;
-    }
-    rsp_zmp_optimal_params_t o;
-    rsp_zmp_optimal_params_default(&o);
-    if (!isnan(L))
-        o.lo[RSP_ZMP_SHAPE_L] = o.hi[RSP_ZMP_SHAPE_L] = o.start[RSP_ZMP_SHAPE_L] = L;
-    rsp_zmp_optimal_result_t res;
-    rsp_zmp_gait_report_t r;
-    memset(&r, 0, sizeof r);
-    rsp_zmp_plan_t *search = NULL, *plan = NULL;
-    /* A search plan holds o.cycles cycles of the longest nominal timing. */
-    const double longest = 2.0 * o.hi[RSP_ZMP_SHAPE_TS] * (1.0 + o.hi[RSP_ZMP_SHAPE_K]);
-    shape_source_t src;
-    memset(&src, 0, sizeof src);
-    int rc = 0;
-    if (force_search || !isnan(L) || !table_shape(model, T, tables, P, &res, &src)) {
-        rc = rsp_zmp_plan_create(model, T, (int)((P->t_start + o.cycles * longest + P->t_stop) / P->preview.dt) + 8,
-                                 &search, &err);
-        if (!rc)
-            rc = rsp_zmp_optimal_search(search, P, &o, &res, &err);
-    }
-    if (!rc && res.found) {
-        rsp_zmp_optimal_apply(&res, &o, P);
-        rsp_zmp_phases_t ph;
-        rc = rsp_zmp_timing_eval(&P->timing, P->step_length, &ph, &err);
-        if (!rc)
-            rc = rsp_zmp_plan_create(model, T,
-                                     (int)((P->t_start + P->cycles * ph.cycle + P->t_stop) / P->preview.dt) + 8,
-                                     &plan, &err);
-        if (!rc)
-            rc = rsp_zmp_plan_build(plan, P, &r, &err);
-    }
-    int status = 0;
+    int status = open_model_table(tables, P->legs.family, 0, &model, &T, &err);
+    if (status >= 0)
+        return status;
+    optimal_run_t u;
+    memset(&u, 0, sizeof u);
+    const int rc = optimal_plan(&u, model, T, tables, P, L, force_search, &err);
+    status = 0;
     if (rc) {
         cli_error(PROG, "%s", err.message);
         status = rc == RSP_EINVAL ? CLI_EXIT_USAGE : 1;
     }
-    const int ok = !rc && res.found && r.within_limit;
+    const int ok = !rc && u.res.found && u.r.within_limit;
     const char *written = NULL;
     if (!rc && traj) {
-        if (ok && !trajectory_write_csv(traj, rsp_zmp_plan_duration(plan), dt, sample_zmp, plan))
+        if (ok && !trajectory_write_csv(traj, rsp_zmp_plan_duration(u.plan), dt, sample_zmp, u.plan))
             written = traj;
         else {
             cli_error(PROG, ok ? "cannot write %s" : "--trajectory-out %s not written: no feasible plan", traj);
@@ -419,29 +494,13 @@ static int run_optimal(rsp_zmp_gait_params_t *P, double L, const char *tables, c
     char timing[240];
     rsp_zmp_timing_describe(&P->timing, timing, sizeof timing);
     if (!rc && json) {
-        if (json_optimal(P, &o, &res, &r, plan, timing, written, isnan(L) ? 0 : 1, &src))
+        if (json_optimal(P, &u.o, &u.res, &u.r, u.plan, timing, written, isnan(L) ? 0 : 1, &u.src))
             status = 1;
     } else if (!rc) {
-        printf("two-at-a-time ZMP gait, optimal timing: family %d, H %.3f m, v_max %.3f rad/s, a_max %.3g rad/s^2, "
-               "%d cycles\n",
-               P->legs.family, P->legs.step_height, P->legs.v_max, P->legs.a_max, P->cycles);
-        if (src.table)
-            printf("  shape from the table at %.3g rad/s, %.3g rad/s^2 (tabulated %.2f ft/min)\n", src.grid_vmax,
-                   src.grid_amax, res.speed_mps * 60.0 / 0.3048);
-        else
-            printf("  shape search: %d candidates (%d feasible) in %.2f s%s%s\n", res.evals, res.feasible_evals,
-                   res.seconds, src.why[0] ? "; table not used: " : "", src.why);
-        if (res.found) {
-            printf("  step length %.3f m; path from %s\n", r.step_length, timing);
-            human_plan(&r, written, P->legs.v_max, P->com_iterations);
-            printf("  limit use %.1f %% of the steady cycle; peak acceleration %.2f rad/s^2; true ZMP %.4f m inside\n",
-                   100.0 * r.limit_use, r.peak_joint_accel, r.min_zmp_margin_timed);
-        } else {
-            printf("  %s\n", res.reason);
-        }
+        optimal_human(P, &u, timing, written);
     }
-    rsp_zmp_plan_destroy(plan);
-    rsp_zmp_plan_destroy(search);
+    rsp_zmp_plan_destroy(u.plan);
+    rsp_zmp_plan_destroy(u.search);
     rsp_ik_table_close(T);
     rsp_model_destroy(model);
     return status;
@@ -524,106 +583,104 @@ static int parse_args(int argc, char **argv, int default_family, zmp_cli_t *o)
     return -1;
 }
 
+/* The rule's report as one JSON object. Returns 0, or -1 on a write error. */
+static int rule_json(const rsp_zmp_gait_params_t *P, const zmp_cli_t *o, const sweep_info_t *sw,
+                     const rsp_zmp_gait_report_t *r, const rsp_zmp_plan_t *plan, int have_plan, const char *reason,
+                     const char *written, const char *timing)
+{
+    json_t w;
+    json_init(&w, stdout);
+    json_begin_object(&w);
+    json_field_number(&w, "vmax", o->vmax);
+    json_field_limit(&w, "amax", P->legs.a_max); /* the rules do not use it */
+    json_field_int(&w, "family", o->family);
+    json_field_number(&w, "step_height", o->H);
+    json_field_string(&w, "timing_rule", rsp_zmp_timing_name(o->rule));
+    json_field_string(&w, "timing", timing);
+    json_field_int(&w, "cycles", o->cycles);
+    json_field_int(&w, "com_iterations", o->com_iter);
+    json_field_bool(&w, "chosen_from_sweep", !o->have_L);
+    if (!o->have_L) {
+        if (have_plan) {
+            json_field_number(&w, "sweep_need", sw->best_need);
+            json_key(&w, "passed_over");
+            json_number_array(&w, sw->passed, sw->passed_over);
+        }
+        json_sweep(&w, sw);
+    }
+    if (have_plan) {
+        json_plan(&w, r, rsp_zmp_plan_map(plan, NULL, NULL) > 0, written);
+    } else {
+        json_no_plan(&w, reason);
+    }
+    json_end_object(&w);
+    json_newline(&w);
+    return json_status(&w) ? -1 : 0;
+}
+
+/* The rule's human summary. */
+static void rule_human(const zmp_cli_t *o, const sweep_info_t *sw, const rsp_zmp_gait_report_t *r, int have_plan,
+                       const char *reason, const char *written, const char *timing)
+{
+    printf("two-at-a-time ZMP gait: family %d, H %.3f m, v_max %.3f rad/s, %d cycles, %d COM corrections\n",
+           o->family, o->H, o->vmax, o->cycles, o->com_iter);
+    printf("  timing %s\n", timing);
+    if (!o->have_L) {
+        printf("  sweep of L = %.2f..%.2f m: %d of %d feasible", sweep_length(0), sweep_length(SWEEP_N - 1),
+               sw->feasible_points, SWEEP_N);
+        if (sw->min_i >= 0)
+            printf(", smallest need %.3f rad/s at L = %.2f m", sw->min_need, sw->min_need_L);
+        printf(" (%.1f s)\n", sw->seconds);
+    }
+    if (have_plan) {
+        if (o->have_L)
+            printf("  step length %.3f m (given)\n", r->step_length);
+        else
+            printf("  step length %.3f m: the fastest with need <= %.3f rad/s (sweep need %.3f rad/s)\n",
+                   r->step_length, o->vmax, sw->best_need);
+        for (int i = 0; i < sw->passed_over; i++)
+            printf("  (L = %.2f m passed over: its need is within the limit, but its %d-cycle plan with the "
+                   "standing start and stop peaks above it)\n",
+                   sw->passed[i], o->cycles);
+        human_plan(r, written, o->vmax, o->com_iter);
+    } else {
+        printf("  %s\n", reason);
+    }
+}
+
 /* The rule's report: one JSON object, or the human summary. Returns the
  * exit status given, or 1 when the JSON could not be written whole. */
-static int report_rule(const rsp_zmp_gait_params_t *Pp, const zmp_cli_t *o, const sweep_info_t *swp,
-                       const rsp_zmp_gait_report_t *rp, const rsp_zmp_plan_t *plan, int have_plan,
+static int report_rule(const rsp_zmp_gait_params_t *P, const zmp_cli_t *o, const sweep_info_t *sw,
+                       const rsp_zmp_gait_report_t *r, const rsp_zmp_plan_t *plan, int have_plan,
                        const char *reason, const char *written, int status)
 {
-    const rsp_zmp_timing_rule_t rule = o->rule;
-    const int family = o->family, cycles = o->cycles, com_iter = o->com_iter, have_L = o->have_L;
-    const double vmax = o->vmax, H = o->H;
-    const int json = o->json;
-    const rsp_zmp_gait_params_t P = *Pp;
-    const sweep_info_t sw = *swp;
-    const rsp_zmp_gait_report_t r = *rp;
     char timing[200];
-    rsp_zmp_timing_describe(&P.timing, timing, sizeof timing);
-    if (json) {
-        json_t w;
-        json_init(&w, stdout);
-        json_begin_object(&w);
-        json_field_number(&w, "vmax", vmax);
-        json_field_limit(&w, "amax", P.legs.a_max); /* the rules do not use it */
-        json_field_int(&w, "family", family);
-        json_field_number(&w, "step_height", H);
-        json_field_string(&w, "timing_rule", rsp_zmp_timing_name(rule));
-        json_field_string(&w, "timing", timing);
-        json_field_int(&w, "cycles", cycles);
-        json_field_int(&w, "com_iterations", com_iter);
-        json_field_bool(&w, "chosen_from_sweep", !have_L);
-        if (!have_L) {
-            if (have_plan) {
-                json_field_number(&w, "sweep_need", sw.best_need);
-                json_key(&w, "passed_over");
-                json_number_array(&w, sw.passed, sw.passed_over);
-            }
-            json_sweep(&w, &sw);
-        }
-        if (have_plan) {
-            json_plan(&w, &r, rsp_zmp_plan_map(plan, NULL, NULL) > 0, written);
-        } else {
-            json_no_plan(&w, reason);
-        }
-        json_end_object(&w);
-        json_newline(&w);
-        if (json_status(&w))
-            status = 1;
-    } else {
-        printf("two-at-a-time ZMP gait: family %d, H %.3f m, v_max %.3f rad/s, %d cycles, %d COM corrections\n",
-               family, H, vmax, cycles, com_iter);
-        printf("  timing %s\n", timing);
-        if (!have_L) {
-            printf("  sweep of L = %.2f..%.2f m: %d of %d feasible", sweep_length(0), sweep_length(SWEEP_N - 1),
-                   sw.feasible_points, SWEEP_N);
-            if (sw.min_i >= 0)
-                printf(", smallest need %.3f rad/s at L = %.2f m", sw.min_need, sw.min_need_L);
-            printf(" (%.1f s)\n", sw.seconds);
-        }
-        if (have_plan) {
-            if (have_L)
-                printf("  step length %.3f m (given)\n", r.step_length);
-            else
-                printf("  step length %.3f m: the fastest with need <= %.3f rad/s (sweep need %.3f rad/s)\n",
-                       r.step_length, vmax, sw.best_need);
-            for (int i = 0; i < sw.passed_over; i++)
-                printf("  (L = %.2f m passed over: its need is within the limit, but its %d-cycle plan with the "
-                       "standing start and stop peaks above it)\n", sw.passed[i], cycles);
-            human_plan(&r, written, vmax, com_iter);
-        } else {
-            printf("  %s\n", reason);
-        }
-    }
+    rsp_zmp_timing_describe(&P->timing, timing, sizeof timing);
+    if (o->json)
+        return rule_json(P, o, sw, r, plan, have_plan, reason, written, timing) ? 1 : status;
+    rule_human(o, sw, r, have_plan, reason, written, timing);
     return status;
 }
 
-/* A timing rule (fixed, foot-speed, sqrt): the plan at the given step length,
- * or the need swept over the lengths and the fastest within the limit
- * planned; then the report. Returns the exit status. */
-static int run_rule(rsp_zmp_gait_params_t *Pp, const zmp_cli_t *o, const char *tables)
+/* Samples the plan buffer must hold: the one plan, or every sweep plan
+ * (its own cycle counts) and the chosen one. Returns -1 to go on (the count
+ * in *need), else the exit status. */
+static int rule_capacity(const rsp_zmp_gait_params_t *P, const zmp_cli_t *o, double *need, rsp_err_t *err)
 {
-    const int family = o->family, cycles = o->cycles, have_L = o->have_L;
-    const double vmax = o->vmax, L = o->L;
-    const char *traj = o->traj;
-    const double dt = o->dt;
-    rsp_zmp_gait_params_t P = *Pp;
-    /* Samples the plan buffer must hold: the one plan, or every sweep plan
-     * (its own cycle counts) and the chosen one. */
-    rsp_err_t err;
-    rsp_err_clear(&err);
+    const int cycles = o->cycles, have_L = o->have_L;
     double need_samples = 0.0, s;
     const int nL = have_L ? 1 : SWEEP_N;
     for (int i = 0; i < nL; i++) {
-        const double Li = have_L ? L : sweep_length(i);
+        const double Li = have_L ? o->L : sweep_length(i);
         int c = cycles;
-        if (plan_samples(&P, Li, c, &s, &err)) {
-            cli_error(PROG, "%s", err.message);
+        if (plan_samples(P, Li, c, &s, err)) {
+            cli_error(PROG, "%s", err->message);
             return CLI_EXIT_USAGE;
         }
         need_samples = fmax(need_samples, s);
         if (!have_L) {
-            if (rsp_zmp_steady_cycles(&P, Li, &c, &err) || plan_samples(&P, Li, c, &s, &err)) {
-                cli_error(PROG, "%s", err.message);
+            if (rsp_zmp_steady_cycles(P, Li, &c, err) || plan_samples(P, Li, c, &s, err)) {
+                cli_error(PROG, "%s", err->message);
                 return CLI_EXIT_USAGE;
             }
             need_samples = fmax(need_samples, s);
@@ -633,28 +690,123 @@ static int run_rule(rsp_zmp_gait_params_t *Pp, const zmp_cli_t *o, const char *t
         cli_error(PROG, "the plan would need %.0f samples (at most %d); use fewer --cycles", need_samples, 1 << 22);
         return CLI_EXIT_USAGE;
     }
+    *need = need_samples;
+    return -1;
+}
 
-    char tpath[4200];
-    if (snprintf(tpath, sizeof tpath, "%s/ik_family%d.rspt", tables, family) >= (int)sizeof tpath) {
-        cli_error(PROG, "--tables: path too long");
-        return CLI_EXIT_USAGE;
+/* The need sweep over the step lengths: its figures in *sw and the fastest
+ * step length whose need is within vmax into P. Returns the sweep's error. */
+static int rule_sweep(rsp_zmp_plan_t *plan, rsp_zmp_gait_params_t *P, double vmax, rsp_zmp_sweep_point_t *pts,
+                      sweep_info_t *sw, rsp_err_t *err)
+{
+    double Ls[SWEEP_N];
+    for (int i = 0; i < SWEEP_N; i++)
+        Ls[i] = sweep_length(i);
+    const double t0 = rsp_clock_s();
+    const int rc = rsp_zmp_need_sweep(plan, P, Ls, SWEEP_N, pts, err);
+    sw->ran = 1;
+    sw->seconds = rsp_clock_s() - t0;
+    if (!rc) {
+        for (int i = 0; i < SWEEP_N; i++)
+            sw->feasible_points += pts[i].feasible;
+        sw->best = rsp_zmp_best_at_limit(pts, SWEEP_N, vmax);
+        sw->min_i = rsp_zmp_min_need(pts, SWEEP_N);
+        if (sw->min_i >= 0) {
+            sw->min_need = pts[sw->min_i].need;
+            sw->min_need_L = pts[sw->min_i].step_length;
+        }
+        if (sw->best >= 0) {
+            sw->best_need = pts[sw->best].need;
+            P->step_length = pts[sw->best].step_length;
+        }
     }
-    rsp_model_t *model = cli_default_model(PROG);
-    if (!model)
-        return 1;
+    return rc;
+}
+
+/* The sweep's need is the steady cycle's peak; the N-cycle plan's
+ * standing start and stop can add up to ~0.01 rad/s to its whole-plan
+ * peak. If that puts the chosen L over V, take the next-fastest L whose
+ * need is at most V (in the sweep's order), and if none is within V,
+ * report the first choice. */
+static int rule_pass_over(rsp_zmp_plan_t *plan, rsp_zmp_gait_params_t *P, double vmax,
+                          const rsp_zmp_sweep_point_t *pts, sweep_info_t *sw, rsp_zmp_gait_report_t *r,
+                          rsp_err_t *err)
+{
+    int rc = 0;
+    rsp_zmp_sweep_point_t cand[SWEEP_N];
+    memcpy(cand, pts, sizeof cand);
+    for (int i = sw->best; !rc && i >= 0 && !r->within_limit; i = rsp_zmp_best_at_limit(cand, SWEEP_N, vmax)) {
+        if (i != sw->best) {
+            P->step_length = pts[i].step_length;
+            rc = rsp_zmp_plan_build(plan, P, r, err);
+            if (!rc && r->within_limit) {
+                sw->best = i;
+                sw->best_need = pts[i].need;
+                break;
+            }
+        }
+        if (sw->passed_over < SWEEP_N)
+            sw->passed[sw->passed_over++] = pts[i].step_length;
+        cand[i].feasible = 0;
+    }
+    if (!rc && !r->within_limit) { /* none: back to the first choice */
+        sw->passed_over = 0;
+        P->step_length = pts[sw->best].step_length;
+        rc = rsp_zmp_plan_build(plan, P, r, err);
+    }
+    return rc;
+}
+
+/* Why the sweep left no plan: the least need above vmax, or no step length
+ * feasible at all. */
+static void rule_no_plan_reason(const sweep_info_t *sw, const rsp_zmp_sweep_point_t *pts, double vmax, char *reason,
+                                size_t n)
+{
+    if (sw->min_i >= 0)
+        snprintf(reason, n,
+                 "no step length is feasible at %.2f rad/s: the gait needs at least %.3f rad/s (at L = %.2f m)",
+                 vmax, sw->min_need, sw->min_need_L);
+    else
+        snprintf(reason, n, "no step length in %.2f..%.2f m is feasible at all (L = %.2f m: %.200s)",
+                 sweep_length(0), sweep_length(SWEEP_N - 1), sweep_length(0), pts[0].reason);
+}
+
+/* --trajectory-out: the plan's CSV when it is within the limit (ok).
+ * Returns the path written or NULL; *status 1 when the write fails. */
+static const char *write_trajectory(const char *traj, double dt, rsp_zmp_plan_t *plan, int ok, int *status)
+{
+    if (!traj)
+        return NULL;
+    if (!ok) {
+        cli_error(PROG, "--trajectory-out %s not written: no feasible plan within the limit", traj);
+        return NULL;
+    }
+    if (trajectory_write_csv(traj, rsp_zmp_plan_duration(plan), dt, sample_zmp, plan)) {
+        cli_error(PROG, "cannot write %s", traj);
+        *status = 1;
+        return NULL;
+    }
+    return traj;
+}
+
+/* A timing rule (fixed, foot-speed, sqrt): the plan at the given step length,
+ * or the need swept over the lengths and the fastest within the limit
+ * planned; then the report. Returns the exit status. */
+static int run_rule(rsp_zmp_gait_params_t *Pp, const zmp_cli_t *o, const char *tables)
+{
+    const int have_L = o->have_L;
+    const double vmax = o->vmax;
+    rsp_zmp_gait_params_t P = *Pp;
+    rsp_err_t err;
+    rsp_err_clear(&err);
+    double need_samples = 0.0;
+    int status = rule_capacity(&P, o, &need_samples, &err);
+    if (status >= 0)
+        return status;
+    rsp_model_t *model = NULL;
     rsp_ik_table_t *T = NULL;
-    if (rsp_ik_table_open(model, tpath, &T, &err)) {
-        cli_error(PROG, "%s\n  (build the tables with `make tables`, or `rsp-precompute ik --family %d --out %s`)",
-                  err.message, family, tpath);
-        rsp_model_destroy(model);
-        return 1;
-    }
-    if (rsp_ik_table_family(T) != family) {
-        cli_error(PROG, "%s is for family %d, not the requested family %d", tpath, rsp_ik_table_family(T), family);
-        rsp_ik_table_close(T);
-        rsp_model_destroy(model);
-        return CLI_EXIT_USAGE;
-    }
+    if ((status = open_model_table(tables, o->family, 1, &model, &T, &err)) >= 0)
+        return status;
     rsp_zmp_plan_t *plan = NULL;
     int rc = rsp_zmp_plan_create(model, T, (int)need_samples, &plan, &err);
 
@@ -662,101 +814,31 @@ static int run_rule(rsp_zmp_gait_params_t *Pp, const zmp_cli_t *o, const char *t
     memset(&sw, 0, sizeof sw);
     sw.best = sw.min_i = -1;
     static rsp_zmp_sweep_point_t pts[SWEEP_N];
-    if (!rc && !have_L) {
-        double Ls[SWEEP_N];
-        for (int i = 0; i < SWEEP_N; i++)
-            Ls[i] = sweep_length(i);
-        const double t0 = rsp_clock_s();
-        rc = rsp_zmp_need_sweep(plan, &P, Ls, SWEEP_N, pts, &err);
-        sw.ran = 1;
-        sw.seconds = rsp_clock_s() - t0;
-        if (!rc) {
-            for (int i = 0; i < SWEEP_N; i++)
-                sw.feasible_points += pts[i].feasible;
-            sw.best = rsp_zmp_best_at_limit(pts, SWEEP_N, vmax);
-            sw.min_i = rsp_zmp_min_need(pts, SWEEP_N);
-            if (sw.min_i >= 0) {
-                sw.min_need = pts[sw.min_i].need;
-                sw.min_need_L = pts[sw.min_i].step_length;
-            }
-            if (sw.best >= 0) {
-                sw.best_need = pts[sw.best].need;
-                P.step_length = pts[sw.best].step_length;
-            }
-        }
-    }
+    if (!rc && !have_L)
+        rc = rule_sweep(plan, &P, vmax, pts, &sw, &err);
     rsp_zmp_gait_report_t r;
     memset(&r, 0, sizeof r);
     const int have_plan = !rc && (have_L || sw.best >= 0);
     if (have_plan)
         rc = rsp_zmp_plan_build(plan, &P, &r, &err);
-    /* The sweep's need is the steady cycle's peak; the N-cycle plan's
-     * standing start and stop can add up to ~0.01 rad/s to its whole-plan
-     * peak. If that puts the chosen L over V, take the next-fastest L whose
-     * need is at most V (in the sweep's order), and if none is within V,
-     * report the first choice. */
-    if (!rc && have_plan && !have_L && !r.within_limit && r.feasible) {
-        rsp_zmp_sweep_point_t cand[SWEEP_N];
-        memcpy(cand, pts, sizeof cand);
-        for (int i = sw.best; !rc && i >= 0 && !r.within_limit; i = rsp_zmp_best_at_limit(cand, SWEEP_N, vmax)) {
-            if (i != sw.best) {
-                P.step_length = pts[i].step_length;
-                rc = rsp_zmp_plan_build(plan, &P, &r, &err);
-                if (!rc && r.within_limit) {
-                    sw.best = i;
-                    sw.best_need = pts[i].need;
-                    break;
-                }
-            }
-            if (sw.passed_over < SWEEP_N)
-                sw.passed[sw.passed_over++] = pts[i].step_length;
-            cand[i].feasible = 0;
-        }
-        if (!rc && !r.within_limit) { /* none: back to the first choice */
-            sw.passed_over = 0;
-            P.step_length = pts[sw.best].step_length;
-            rc = rsp_zmp_plan_build(plan, &P, &r, &err);
-        }
-    }
+    if (!rc && have_plan && !have_L && !r.within_limit && r.feasible)
+        rc = rule_pass_over(plan, &P, vmax, pts, &sw, &r, &err);
 
-    int status = 0;
+    status = 0;
     if (rc) {
         cli_error(PROG, "%s", err.message);
         status = rc == RSP_EINVAL ? CLI_EXIT_USAGE : 1;
-        rsp_zmp_plan_destroy(plan);
-        rsp_ik_table_close(T);
-        rsp_model_destroy(model);
-        return status;
-    }
-    char reason[400] = "";
-    if (!have_plan) {
-        if (sw.min_i >= 0)
-            snprintf(reason, sizeof reason,
-                     "no step length is feasible at %.2f rad/s: the gait needs at least %.3f rad/s (at L = %.2f m)",
-                     vmax, sw.min_need, sw.min_need_L);
-        else
-            snprintf(reason, sizeof reason,
-                     "no step length in %.2f..%.2f m is feasible at all (L = %.2f m: %.200s)", sweep_length(0),
-                     sweep_length(SWEEP_N - 1), sweep_length(0), pts[0].reason);
-        status = 1;
-    } else if (!r.within_limit) {
-        status = 1;
-    }
-    const char *written = NULL;
-    if (traj) {
-        if (have_plan && r.within_limit) {
-            if (trajectory_write_csv(traj, rsp_zmp_plan_duration(plan), dt, sample_zmp, plan)) {
-                cli_error(PROG, "cannot write %s", traj);
-                status = 1;
-            } else {
-                written = traj;
-            }
-        } else {
-            cli_error(PROG, "--trajectory-out %s not written: no feasible plan within the limit", traj);
+    } else {
+        char reason[400] = "";
+        if (!have_plan) {
+            rule_no_plan_reason(&sw, pts, vmax, reason, sizeof reason);
+            status = 1;
+        } else if (!r.within_limit) {
+            status = 1;
         }
+        const char *written = write_trajectory(o->traj, o->dt, plan, have_plan && r.within_limit, &status);
+        status = report_rule(&P, o, &sw, &r, plan, have_plan, reason, written, status);
     }
-
-    status = report_rule(&P, o, &sw, &r, plan, have_plan, reason, written, status);
     rsp_zmp_plan_destroy(plan);
     rsp_ik_table_close(T);
     rsp_model_destroy(model);
