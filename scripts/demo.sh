@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # `make demo`: report the robot model and the tables, plan the crawl with
-# every method, then run the daemon: rspd + rsp-fake-robot + rsp-send inside a
-# private network namespace (scripts/demo-daemon.sh), one crawl request and
-# one two-at-a-time request, printing predicted and measured speeds and the
-# snapshot paths. Everything lands in demo-out/.
+# every method, then run the daemon: rspd + rsp-send with the fake robot and
+# with the simulated one (rsp-sim-robot, MuJoCo) inside a private network
+# namespace (scripts/demo-daemon.sh), one crawl request and one two-at-a-time
+# request on each, printing predicted and measured speeds, the physics
+# verdict and the snapshot paths. Everything lands in demo-out/.
 set -euo pipefail
 build=${1:-build}
 tables=${2:-tables/default}
@@ -39,5 +40,5 @@ done
 echo "  trajectories and JSON reports in demo-out/"
 
 echo
-echo "== the daemon: rspd + rsp-fake-robot + rsp-send in a private network namespace"
+echo "== the daemon: rspd + rsp-send with rsp-fake-robot and rsp-sim-robot (MuJoCo), in a private network namespace"
 scripts/demo-daemon.sh "$build" "$tables" demo-out
