@@ -390,19 +390,24 @@ static int faster_swing(const rsp_workspace_family_t *a, const rsp_workspace_fam
     return rank_before(a, b);
 }
 
-int rsp_workspace_run(const rsp_model_t *model, const rsp_workspace_params_t *params,
-                      rsp_workspace_progress_fn progress, void *user, rsp_workspace_study_t **out,
-                      rsp_err_t *err)
+/* State one study run shares between its stages: the study being filled,
+ * the grid's valid solutions in cell order and the per-root scratch. */
+typedef struct ws_run {
+    const rsp_model_t *model;
+    rsp_workspace_study_t *s; /* NULL once handed over */
+    int yaw_wrap, threads, nx_slices;
+    long per_xyz, n3; /* (yaw, pitch) cells per xyz cell; xyz cells */
+    slice_t *slices;
+    size_t n; /* nodes */
+    node_t *nodes;
+    uint32_t *start, *parent;
+    /* Per-root scratch, uint32 (cells < MAX_CELLS4) to keep 5-D studies small. */
+    uint32_t *last3, *last4, *cnt3, *cnt4;
+} ws_run_t;
+
+/* A new study with its grid sized from params, or RSP_EINVAL/RSP_ENOMEM. */
+static int study_new(const rsp_workspace_params_t *params, ws_run_t *w, rsp_err_t *err)
 {
-    if (!out)
-        return rsp_err_set(err, RSP_EINVAL, "workspace: NULL output");
-    *out = NULL;
-    if (!model || !params)
-        return rsp_err_set(err, RSP_EINVAL, "workspace: NULL model or params");
-    int rc = validate(params, err);
-    if (rc)
-        return rc;
-    const double t0 = rsp_clock_s();
     rsp_workspace_study_t *s = calloc(1, sizeof *s);
     if (!s)
         return rsp_err_set(err, RSP_ENOMEM, "workspace: out of memory");
@@ -413,65 +418,80 @@ int rsp_workspace_run(const rsp_model_t *model, const rsp_workspace_params_t *pa
     s->nz = grid_count(p->z_min, p->z_max, p->step);
     s->nyaw = (int)ceil(TWO_PI / p->yaw_step - GRID_EPS);
     /* Yaw wraps only when the grid closes the circle exactly. */
-    const int yaw_wrap = s->nyaw > 2 && fabs(s->nyaw * p->yaw_step - TWO_PI) < 1e-9;
-    const int np = p->n_pitch;
-    const long per_xyz = (long)s->nyaw * np;
-    const long n3 = (long)s->nx * s->ny * s->nz;
-    if (n3 * per_xyz > MAX_CELLS4) {
+    w->yaw_wrap = s->nyaw > 2 && fabs(s->nyaw * p->yaw_step - TWO_PI) < 1e-9;
+    w->per_xyz = (long)s->nyaw * p->n_pitch;
+    w->n3 = (long)s->nx * s->ny * s->nz;
+    if (w->n3 * w->per_xyz > MAX_CELLS4) {
         rsp_workspace_free(s);
         return rsp_err_set(err, RSP_EINVAL, "workspace: grid of %ld cells is too large (max %ld)",
-                           n3 * per_xyz, MAX_CELLS4);
+                           w->n3 * w->per_xyz, MAX_CELLS4);
     }
     s->nominal_index[0] = nearest_index(p->nominal[0], p->x_min, p->step, s->nx);
     s->nominal_index[1] = nearest_index(p->nominal[1], p->y_min, p->step, s->ny);
     s->nominal_index[2] = nearest_index(p->nominal[2], p->z_min, p->step, s->nz);
-    const int threads = thread_count(p->threads);
+    w->s = s;
+    w->nx_slices = s->nx; /* s is handed over before cleanup */
+    return 0;
+}
 
-    /* 1. IK over the grid, one task per x slice. */
-    slice_t *slices = calloc((size_t)s->nx, sizeof *slices);
-    const int nx_slices = s->nx; /* s is handed over before cleanup */
-    node_t *nodes = NULL;
-    uint32_t *start = NULL, *parent = NULL;
-    /* Per-root scratch, uint32 (cells < MAX_CELLS4) to keep 5-D studies small. */
-    uint32_t *last3 = NULL, *last4 = NULL, *cnt3 = NULL, *cnt4 = NULL;
-    rc = RSP_ENOMEM;
-    if (!slices)
-        goto fail;
-    grid_ctx_t gc = {model, s, slices};
-    if (pool_run(s->nx, threads, grid_slice, &gc, "grid", progress, user) != 0)
-        goto fail;
-    size_t n = 0;
+/* Stage 1a: IK over the grid, one task per x slice. -1: out of memory. */
+static int grid_solve(ws_run_t *w, rsp_workspace_progress_fn progress, void *user)
+{
+    rsp_workspace_study_t *s = w->s;
+    w->slices = calloc((size_t)s->nx, sizeof *w->slices);
+    if (!w->slices)
+        return -1;
+    grid_ctx_t gc = {w->model, s, w->slices};
+    if (pool_run(s->nx, w->threads, grid_slice, &gc, "grid", progress, user) != 0)
+        return -1;
+    w->n = 0;
     for (int ix = 0; ix < s->nx; ix++) {
-        n += slices[ix].n;
-        s->ik_calls += slices[ix].ik_calls;
+        w->n += w->slices[ix].n;
+        s->ik_calls += w->slices[ix].ik_calls;
     }
-    if (n >= UINT32_MAX)
-        goto fail;
-    nodes = malloc((n ? n : 1) * sizeof *nodes);
-    start = calloc((size_t)(n3 * per_xyz + 1), sizeof *start);
-    parent = malloc((n ? n : 1) * sizeof *parent);
-    if (!nodes || !start || !parent)
-        goto fail;
-    n = 0;
-    for (int ix = 0; ix < s->nx; ix++) {
-        if (slices[ix].n)
-            memcpy(nodes + n, slices[ix].v, slices[ix].n * sizeof *nodes);
-        n += slices[ix].n;
-        free(slices[ix].v);
-        slices[ix].v = NULL;
+    return w->n >= UINT32_MAX ? -1 : 0;
+}
+
+/* Stage 1b: the slices merged into one node array in cell order, with the
+ * cell index start and the union-find forest of single nodes. */
+static int grid_merge(ws_run_t *w)
+{
+    const size_t n = w->n;
+    w->nodes = malloc((n ? n : 1) * sizeof *w->nodes);
+    w->start = calloc((size_t)(w->n3 * w->per_xyz + 1), sizeof *w->start);
+    w->parent = malloc((n ? n : 1) * sizeof *w->parent);
+    if (!w->nodes || !w->start || !w->parent)
+        return -1;
+    size_t m = 0;
+    for (int ix = 0; ix < w->s->nx; ix++) {
+        if (w->slices[ix].n)
+            memcpy(w->nodes + m, w->slices[ix].v, w->slices[ix].n * sizeof *w->nodes);
+        m += w->slices[ix].n;
+        free(w->slices[ix].v);
+        w->slices[ix].v = NULL;
     }
     /* Nodes are in cell order: start[c] .. start[c+1] are cell c's. */
     for (size_t i = 0; i < n; i++)
-        start[nodes[i].cell + 1]++;
-    for (long c = 0; c < n3 * per_xyz; c++)
-        start[c + 1] += start[c];
+        w->start[w->nodes[i].cell + 1]++;
+    for (long c = 0; c < w->n3 * w->per_xyz; c++)
+        w->start[c + 1] += w->start[c];
     for (size_t i = 0; i < n; i++)
-        parent[i] = (uint32_t)i;
+        w->parent[i] = (uint32_t)i;
+    return 0;
+}
 
-    /* 2. Connectivity: join each node with its +1 neighbours (the -1 side is
-     * covered from the other node). */
+/* Stage 2: connectivity; joins each node with its +1 neighbours (the -1
+ * side is covered from the other node), then flattens the forest. */
+static void grid_connect(ws_run_t *w)
+{
+    const rsp_workspace_study_t *s = w->s;
+    const node_t *nodes = w->nodes;
+    const uint32_t *start = w->start;
+    uint32_t *parent = w->parent;
+    const int np = s->params.n_pitch;
+    const long per_xyz = w->per_xyz;
     const long stride[5] = {(long)s->ny * s->nz * per_xyz, (long)s->nz * per_xyz, per_xyz, np, 1};
-    for (size_t i = 0; i < n; i++) {
+    for (size_t i = 0; i < w->n; i++) {
         const long c = nodes[i].cell;
         const int ix = (int)(c / stride[0]), iy = (int)(c / stride[1] % s->ny),
                   iz = (int)(c / stride[2] % s->nz), k = (int)(c / np % s->nyaw), ip = (int)(c % np);
@@ -485,28 +505,34 @@ int rsp_workspace_run(const rsp_model_t *model, const rsp_workspace_params_t *pa
             nb[nn++] = c + stride[2];
         if (k + 1 < s->nyaw)
             nb[nn++] = c + stride[3];
-        else if (yaw_wrap)
+        else if (w->yaw_wrap)
             nb[nn++] = c - (long)k * stride[3];
         if (ip + 1 < np)
             nb[nn++] = c + 1;
         for (int m = 0; m < nn; m++)
             for (uint32_t j = start[nb[m]]; j < start[nb[m] + 1]; j++)
                 if (nodes[j].family == nodes[i].family &&
-                    close_joints(&nodes[i], &nodes[j], p->max_joint_jump))
+                    close_joints(&nodes[i], &nodes[j], s->params.max_joint_jump))
                     uf_union(parent, (uint32_t)i, j);
     }
-    for (size_t i = 0; i < n; i++)
+    for (size_t i = 0; i < w->n; i++)
         parent[i] = uf_find(parent, (uint32_t)i);
+}
 
-    /* 3. Component sizes (distinct xyz and xyz+orientation cells), indexed
-     * by root; nodes come in cell order, so a cell is new for a root when it
-     * differs from the last one seen for that root. */
-    last3 = malloc((n ? n : 1) * sizeof *last3);
-    last4 = malloc((n ? n : 1) * sizeof *last4);
-    cnt3 = calloc(n ? n : 1, sizeof *cnt3);
-    cnt4 = calloc(n ? n : 1, sizeof *cnt4);
-    if (!last3 || !last4 || !cnt3 || !cnt4)
-        goto fail;
+/* Stage 3: component sizes (distinct xyz and xyz+orientation cells),
+ * indexed by root; nodes come in cell order, so a cell is new for a root
+ * when it differs from the last one seen for that root. */
+static int component_sizes(ws_run_t *w)
+{
+    rsp_workspace_study_t *s = w->s;
+    const size_t n = w->n;
+    w->last3 = malloc((n ? n : 1) * sizeof *w->last3);
+    w->last4 = malloc((n ? n : 1) * sizeof *w->last4);
+    w->cnt3 = calloc(n ? n : 1, sizeof *w->cnt3);
+    w->cnt4 = calloc(n ? n : 1, sizeof *w->cnt4);
+    if (!w->last3 || !w->last4 || !w->cnt3 || !w->cnt4)
+        return -1;
+    uint32_t *last3 = w->last3, *last4 = w->last4, *cnt3 = w->cnt3, *cnt4 = w->cnt4;
     for (size_t i = 0; i < n; i++)
         last3[i] = last4[i] = UINT32_MAX;
     long fam_last3[RSP_IK_NUM_FAMILIES];
@@ -517,12 +543,12 @@ int rsp_workspace_run(const rsp_model_t *model, const rsp_workspace_params_t *pa
         F->seed_yaw = F->seed_pitch = NAN;
     }
     for (size_t i = 0; i < n; i++) {
-        const uint32_t r = parent[i];
-        const uint32_t c4 = nodes[i].cell, c3 = (uint32_t)(c4 / per_xyz);
-        rsp_workspace_family_t *F = &s->fam[nodes[i].family - 1];
+        const uint32_t r = w->parent[i];
+        const uint32_t c4 = w->nodes[i].cell, c3 = (uint32_t)(c4 / w->per_xyz);
+        rsp_workspace_family_t *F = &s->fam[w->nodes[i].family - 1];
         F->valid_nodes++;
-        if (fam_last3[nodes[i].family - 1] != c3) {
-            fam_last3[nodes[i].family - 1] = c3;
+        if (fam_last3[w->nodes[i].family - 1] != c3) {
+            fam_last3[w->nodes[i].family - 1] = c3;
             F->valid_cells3++;
         }
         if (r == i)
@@ -536,94 +562,131 @@ int rsp_workspace_run(const rsp_model_t *model, const rsp_workspace_params_t *pa
             cnt3[r]++;
         }
     }
+    return 0;
+}
 
-    /* 4. Per family: seed, component, measures. */
-    const long nom3 = ((long)s->nominal_index[0] * s->ny + s->nominal_index[1]) * s->nz + s->nominal_index[2];
-    for (int f = 0; f < RSP_IK_NUM_FAMILIES; f++) {
-        rsp_workspace_family_t *F = &s->fam[f];
-        long root = -1;
-        double best = -1.0;
-        for (uint32_t j = start[nom3 * per_xyz]; j < start[(nom3 + 1) * per_xyz]; j++) {
-            if (nodes[j].family != f + 1)
-                continue;
-            const double v = node_speed(model, &nodes[j]);
-            if (v > best) {
-                best = v;
-                root = j;
-            }
-        }
-        if (root >= 0) {
-            F->seed_rule = RSP_WS_SEED_NOMINAL;
-        } else {
-            for (size_t i = 0; i < n; i++) /* roots ascend with i: ties keep the first */
-                if (nodes[i].family == f + 1 && parent[i] == i &&
-                    (root < 0 || cnt3[i] > cnt3[root] || (cnt3[i] == cnt3[root] && cnt4[i] > cnt4[root])))
-                    root = (long)i;
-            F->seed_rule = root >= 0 ? RSP_WS_SEED_LARGEST : RSP_WS_SEED_NONE;
-        }
-        for (size_t i = 0; i < n; i++)
-            if (nodes[i].family == f + 1 && parent[i] == i && cnt3[i] > F->largest_cells3)
-                F->largest_cells3 = cnt3[i];
-        s->component[f] = calloc((size_t)n3, sizeof *s->component[f]);
-        if (!s->component[f])
-            goto fail;
-        if (root < 0)
+/* Stage 4a: the seed node of family f (-1: none): the fastest one at the
+ * nominal cell, else the root of the largest component. */
+static long family_seed(const ws_run_t *w, int f, long nom3)
+{
+    rsp_workspace_family_t *F = &w->s->fam[f];
+    const node_t *nodes = w->nodes;
+    long root = -1;
+    double best = -1.0;
+    for (uint32_t j = w->start[nom3 * w->per_xyz]; j < w->start[(nom3 + 1) * w->per_xyz]; j++) {
+        if (nodes[j].family != f + 1)
             continue;
-        const long cell = nodes[root].cell;
-        F->seed_yaw = rsp_workspace_yaw(s, (int)(cell / np % s->nyaw));
-        F->seed_pitch = p->pitch[cell % np];
-        root = parent[root];
-        F->cells3 = cnt3[root];
-        F->cells4 = cnt4[root];
-        F->volume = F->cells3 * p->step * p->step * p->step;
-        long prev4 = -1;
-        for (size_t i = 0; i < n; i++) {
-            if (parent[i] != root || (long)nodes[i].cell == prev4)
-                continue;
-            prev4 = nodes[i].cell;
-            const long c3 = prev4 / per_xyz;
-            const int ix = (int)(c3 / ((long)s->ny * s->nz)), iy = (int)(c3 / s->nz % s->ny),
-                      iz = (int)(c3 % s->nz);
-            s->component[f][ix + (long)s->nx * (iy + (long)s->ny * iz)]++;
+        const double v = node_speed(w->model, &nodes[j]);
+        if (v > best) {
+            best = v;
+            root = j;
         }
-        long foot = 0;
-        for (int iy = 0; iy < s->ny; iy++)
-            for (int ix = 0; ix < s->nx; ix++)
-                foot += s->component[f][ix + (long)s->nx * (iy + (long)s->ny * s->nominal_index[2])] > 0;
-        F->footprint = foot * p->step * p->step;
-        /* Speeds at the nominal cell and along the swing line, component only. */
-        int line = 0, covered = 0;
-        double sum = 0.0;
-        for (int ix = 0; ix < s->nx; ix++) {
-            const double x = rsp_workspace_x(s, ix);
-            const int on_line = x >= p->swing_x_min - GRID_EPS && x <= p->swing_x_max + GRID_EPS;
-            if (!on_line && ix != s->nominal_index[0])
-                continue;
-            const long c3 = ((long)ix * s->ny + s->nominal_index[1]) * s->nz + s->nominal_index[2];
-            double b = 0.0;
-            for (uint32_t j = start[c3 * per_xyz]; j < start[(c3 + 1) * per_xyz]; j++)
-                if (parent[j] == root) {
-                    const double v = node_speed(model, &nodes[j]);
-                    if (v > b)
-                        b = v;
-                }
-            if (c3 == nom3) {
-                F->contains_nominal = s->component[f][s->nominal_index[0] +
-                                                      (long)s->nx * (s->nominal_index[1] +
-                                                                     (long)s->ny * s->nominal_index[2])] > 0;
-                F->nominal_speed = b;
-            }
-            if (on_line) {
-                line++;
-                covered += b > 0.0;
-                sum += b;
-            }
-        }
-        F->swing_speed = line ? sum / line : 0.0;
-        F->swing_coverage = line ? (double)covered / line : 0.0;
     }
+    if (root >= 0) {
+        F->seed_rule = RSP_WS_SEED_NOMINAL;
+    } else {
+        for (size_t i = 0; i < w->n; i++) /* roots ascend with i: ties keep the first */
+            if (nodes[i].family == f + 1 && w->parent[i] == i &&
+                (root < 0 || w->cnt3[i] > w->cnt3[root] ||
+                 (w->cnt3[i] == w->cnt3[root] && w->cnt4[i] > w->cnt4[root])))
+                root = (long)i;
+        F->seed_rule = root >= 0 ? RSP_WS_SEED_LARGEST : RSP_WS_SEED_NONE;
+    }
+    return root;
+}
 
-    /* 5. Ranking (insertion sort: 8 entries) and the paper's 3rd/8th. */
+/* Stage 4b: size, volume, per-xyz cell map and footprint of family f's
+ * component with root `root`. */
+static void family_component(const ws_run_t *w, int f, long root)
+{
+    rsp_workspace_study_t *s = w->s;
+    const rsp_workspace_params_t *p = &s->params;
+    rsp_workspace_family_t *F = &s->fam[f];
+    F->cells3 = w->cnt3[root];
+    F->cells4 = w->cnt4[root];
+    F->volume = F->cells3 * p->step * p->step * p->step;
+    long prev4 = -1;
+    for (size_t i = 0; i < w->n; i++) {
+        if (w->parent[i] != root || (long)w->nodes[i].cell == prev4)
+            continue;
+        prev4 = w->nodes[i].cell;
+        const long c3 = prev4 / w->per_xyz;
+        const int ix = (int)(c3 / ((long)s->ny * s->nz)), iy = (int)(c3 / s->nz % s->ny),
+                  iz = (int)(c3 % s->nz);
+        s->component[f][ix + (long)s->nx * (iy + (long)s->ny * iz)]++;
+    }
+    long foot = 0;
+    for (int iy = 0; iy < s->ny; iy++)
+        for (int ix = 0; ix < s->nx; ix++)
+            foot += s->component[f][ix + (long)s->nx * (iy + (long)s->ny * s->nominal_index[2])] > 0;
+    F->footprint = foot * p->step * p->step;
+}
+
+/* Stage 4c: speeds at the nominal cell and along the swing line, of family
+ * f's component with root `root` only. */
+static void family_speeds(const ws_run_t *w, int f, long root, long nom3)
+{
+    const rsp_workspace_study_t *s = w->s;
+    const rsp_workspace_params_t *p = &s->params;
+    rsp_workspace_family_t *F = &w->s->fam[f];
+    int line = 0, covered = 0;
+    double sum = 0.0;
+    for (int ix = 0; ix < s->nx; ix++) {
+        const double x = rsp_workspace_x(s, ix);
+        const int on_line = x >= p->swing_x_min - GRID_EPS && x <= p->swing_x_max + GRID_EPS;
+        if (!on_line && ix != s->nominal_index[0])
+            continue;
+        const long c3 = ((long)ix * s->ny + s->nominal_index[1]) * s->nz + s->nominal_index[2];
+        double b = 0.0;
+        for (uint32_t j = w->start[c3 * w->per_xyz]; j < w->start[(c3 + 1) * w->per_xyz]; j++)
+            if (w->parent[j] == root) {
+                const double v = node_speed(w->model, &w->nodes[j]);
+                if (v > b)
+                    b = v;
+            }
+        if (c3 == nom3) {
+            F->contains_nominal = s->component[f][s->nominal_index[0] +
+                                                  (long)s->nx * (s->nominal_index[1] +
+                                                                 (long)s->ny * s->nominal_index[2])] > 0;
+            F->nominal_speed = b;
+        }
+        if (on_line) {
+            line++;
+            covered += b > 0.0;
+            sum += b;
+        }
+    }
+    F->swing_speed = line ? sum / line : 0.0;
+    F->swing_coverage = line ? (double)covered / line : 0.0;
+}
+
+/* Stage 4: family f's seed, component and measures. -1: out of memory. */
+static int family_measures(ws_run_t *w, int f, long nom3)
+{
+    rsp_workspace_study_t *s = w->s;
+    rsp_workspace_family_t *F = &s->fam[f];
+    long root = family_seed(w, f, nom3);
+    for (size_t i = 0; i < w->n; i++)
+        if (w->nodes[i].family == f + 1 && w->parent[i] == i && w->cnt3[i] > F->largest_cells3)
+            F->largest_cells3 = w->cnt3[i];
+    s->component[f] = calloc((size_t)w->n3, sizeof *s->component[f]);
+    if (!s->component[f])
+        return -1;
+    if (root < 0)
+        return 0;
+    const long cell = w->nodes[root].cell;
+    const int np = s->params.n_pitch;
+    F->seed_yaw = rsp_workspace_yaw(s, (int)(cell / np % s->nyaw));
+    F->seed_pitch = s->params.pitch[cell % np];
+    root = w->parent[root];
+    family_component(w, f, root);
+    family_speeds(w, f, root, nom3);
+    return 0;
+}
+
+/* Stage 5: ranking (insertion sort: 8 entries) and the paper's 3rd/8th. */
+static void rank_families(rsp_workspace_study_t *s)
+{
     for (int f = 0; f < RSP_IK_NUM_FAMILIES; f++) {
         int k = f;
         while (k > 0 && rank_before(&s->fam[f], &s->fam[s->ranking[k - 1] - 1])) {
@@ -632,72 +695,113 @@ int rsp_workspace_run(const rsp_model_t *model, const rsp_workspace_params_t *pa
         }
         s->ranking[k] = f + 1;
     }
-    {
-        const rsp_workspace_family_t *a = &s->fam[s->ranking[0] - 1], *b = &s->fam[s->ranking[1] - 1];
-        if (faster_swing(a, b)) {
-            s->paper_8th_family = a->family;
-            s->paper_3rd_family = b->family;
-        } else {
-            s->paper_8th_family = b->family;
-            s->paper_3rd_family = a->family;
-        }
+    const rsp_workspace_family_t *a = &s->fam[s->ranking[0] - 1], *b = &s->fam[s->ranking[1] - 1];
+    if (faster_swing(a, b)) {
+        s->paper_8th_family = a->family;
+        s->paper_3rd_family = b->family;
+    } else {
+        s->paper_8th_family = b->family;
+        s->paper_3rd_family = a->family;
     }
+}
 
-    /* 6. y-z joint-speed map. */
-    if (p->map_enabled) {
-        s->map_ny = grid_count(p->map_y_min, p->map_y_max, p->map_step);
-        s->map_nz = grid_count(p->map_z_min, p->map_z_max, p->map_step);
-        s->map_nx = grid_count(p->map_x_min, p->map_x_max, p->map_x_step);
-        const size_t mn = (size_t)s->map_ny * s->map_nz;
-        s->map = calloc(mn, sizeof *s->map);
-        s->map_family = calloc(mn, sizeof *s->map_family);
-        s->map_coverage = calloc(mn, sizeof *s->map_coverage);
-        if (!s->map || !s->map_family || !s->map_coverage)
-            goto fail;
-        map_ctx_t mc = {model, s};
-        if (pool_run((int)mn, threads, map_task, &mc, "map", progress, user) != 0)
-            goto fail;
-        s->map_best_value = -1.0;
-        for (int iy = 0; iy < s->map_ny; iy++)
-            for (int iz = 0; iz < s->map_nz; iz++)
-                if (s->map[iy + s->map_ny * iz] > s->map_best_value) {
-                    s->map_best_value = s->map[iy + s->map_ny * iz];
-                    s->map_best_iy = iy;
-                    s->map_best_iz = iz;
-                }
-        s->map_best_y = rsp_workspace_map_y(s, s->map_best_iy);
-        s->map_best_z = rsp_workspace_map_z(s, s->map_best_iz);
-        const int py = nearest_index(-0.5, p->map_y_min, p->map_step, s->map_ny);
-        const int pz = nearest_index(-0.6, p->map_z_min, p->map_step, s->map_nz);
-        s->map_paper_value = s->map[py + s->map_ny * pz];
-        s->map_paper_rank = 1;
-        for (size_t m = 0; m < mn; m++)
-            s->map_paper_rank += s->map[m] > s->map_paper_value;
-    }
+/* Stage 6: the y-z joint-speed map, its best sample and the rank of the
+ * paper's. -1: out of memory. */
+static int speed_map(ws_run_t *w, rsp_workspace_progress_fn progress, void *user)
+{
+    rsp_workspace_study_t *s = w->s;
+    const rsp_workspace_params_t *p = &s->params;
+    s->map_ny = grid_count(p->map_y_min, p->map_y_max, p->map_step);
+    s->map_nz = grid_count(p->map_z_min, p->map_z_max, p->map_step);
+    s->map_nx = grid_count(p->map_x_min, p->map_x_max, p->map_x_step);
+    const size_t mn = (size_t)s->map_ny * s->map_nz;
+    s->map = calloc(mn, sizeof *s->map);
+    s->map_family = calloc(mn, sizeof *s->map_family);
+    s->map_coverage = calloc(mn, sizeof *s->map_coverage);
+    if (!s->map || !s->map_family || !s->map_coverage)
+        return -1;
+    map_ctx_t mc = {w->model, s};
+    if (pool_run((int)mn, w->threads, map_task, &mc, "map", progress, user) != 0)
+        return -1;
+    s->map_best_value = -1.0;
+    for (int iy = 0; iy < s->map_ny; iy++)
+        for (int iz = 0; iz < s->map_nz; iz++)
+            if (s->map[iy + s->map_ny * iz] > s->map_best_value) {
+                s->map_best_value = s->map[iy + s->map_ny * iz];
+                s->map_best_iy = iy;
+                s->map_best_iz = iz;
+            }
+    s->map_best_y = rsp_workspace_map_y(s, s->map_best_iy);
+    s->map_best_z = rsp_workspace_map_z(s, s->map_best_iz);
+    const int py = nearest_index(-0.5, p->map_y_min, p->map_step, s->map_ny);
+    const int pz = nearest_index(-0.6, p->map_z_min, p->map_step, s->map_nz);
+    s->map_paper_value = s->map[py + s->map_ny * pz];
+    s->map_paper_rank = 1;
+    for (size_t m = 0; m < mn; m++)
+        s->map_paper_rank += s->map[m] > s->map_paper_value;
+    return 0;
+}
 
+/* Frees the run's scratch and, unless handed over, the study. Slice
+ * buffers are freed (and NULLed) once merged, so this is safe on both
+ * paths. */
+static void ws_run_release(ws_run_t *w)
+{
+    if (w->slices)
+        for (int ix = 0; ix < w->nx_slices; ix++)
+            free(w->slices[ix].v);
+    free(w->slices);
+    free(w->nodes);
+    free(w->start);
+    free(w->parent);
+    free(w->last3);
+    free(w->last4);
+    free(w->cnt3);
+    free(w->cnt4);
+    if (w->s)
+        rsp_workspace_free(w->s);
+}
+
+int rsp_workspace_run(const rsp_model_t *model, const rsp_workspace_params_t *params,
+                      rsp_workspace_progress_fn progress, void *user, rsp_workspace_study_t **out,
+                      rsp_err_t *err)
+{
+    if (!out)
+        return rsp_err_set(err, RSP_EINVAL, "workspace: NULL output");
+    *out = NULL;
+    if (!model || !params)
+        return rsp_err_set(err, RSP_EINVAL, "workspace: NULL model or params");
+    int rc = validate(params, err);
+    if (rc)
+        return rc;
+    const double t0 = rsp_clock_s();
+    ws_run_t w = {.model = model};
+    rc = study_new(params, &w, err);
+    if (rc)
+        return rc;
+    rsp_workspace_study_t *s = w.s;
+    w.threads = thread_count(s->params.threads);
+    if (grid_solve(&w, progress, user) != 0 || grid_merge(&w) != 0)
+        goto fail;
+    grid_connect(&w);
+    if (component_sizes(&w) != 0)
+        goto fail;
+    const long nom3 = ((long)s->nominal_index[0] * s->ny + s->nominal_index[1]) * s->nz + s->nominal_index[2];
+    for (int f = 0; f < RSP_IK_NUM_FAMILIES; f++)
+        if (family_measures(&w, f, nom3) != 0)
+            goto fail;
+    rank_families(s);
+    if (s->params.map_enabled && speed_map(&w, progress, user) != 0)
+        goto fail;
     s->seconds = rsp_clock_s() - t0;
     *out = s;
-    s = NULL; /* handed over */
+    w.s = NULL; /* handed over */
     rc = 0;
     goto cleanup;
 
 fail:
     rc = rsp_err_set(err, RSP_ENOMEM, "workspace: out of memory");
 cleanup:
-    /* Slice buffers are freed (and NULLed) once merged, so this is safe on
-     * both paths. */
-    if (slices)
-        for (int ix = 0; ix < nx_slices; ix++)
-            free(slices[ix].v);
-    free(slices);
-    free(nodes);
-    free(start);
-    free(parent);
-    free(last3);
-    free(last4);
-    free(cnt3);
-    free(cnt4);
-    if (s)
-        rsp_workspace_free(s);
+    ws_run_release(&w);
     return rc;
 }
