@@ -92,6 +92,19 @@ typedef struct jobs {
     job_t j[MAX_JOBS];
 } jobs_t;
 
+/* x replaces the end of J's bracket with f of its sign (fx): indexed
+ * stores, not a branch, as the side is a coin toss. */
+static inline void job_replace_end(job_t *J, double x, double fx)
+{
+    const int same = (fx > 0.0) == (J->fa > 0.0);
+    double ab[2] = {J->a, J->b};
+    const double fv[2] = {J->fa, fx};
+    ab[!same] = x;
+    J->a = ab[0];
+    J->b = ab[1];
+    J->fa = fv[same];
+}
+
 /* One refinement step of job J after its evaluation at J->x: f and df/dphi
  * of its branch there (J->disc1, J->disc2 hold the discriminants there);
  * dmax bounds |d disc1/dphi| and |d disc2/dphi| (disc_slope_bounds). */
@@ -110,17 +123,7 @@ static void job_step(job_t *J, double fx, double dfx, const double dmax[2])
         J->state = JOB_DONE;
         return;
     }
-    {
-        /* x replaces the end with f of its sign: indexed stores, not a
-         * branch, as the side is a coin toss */
-        const int same = (fx > 0.0) == (J->fa > 0.0);
-        double ab[2] = {J->a, J->b};
-        const double fv[2] = {J->fa, fx};
-        ab[!same] = x;
-        J->a = ab[0];
-        J->b = ab[1];
-        J->fa = fv[same];
-    }
+    job_replace_end(J, x, fx);
     /* Newton in t = sqrt|u|, u = phi - e, from that in phi (step d): with
      * phi = e + sgn(u) t^2 it moves phi by d + d^2 / (4 u). Its error is
      * |(f''/f' + 1/(2u)) / 2| d^2: the sqrt part of the curvature, which
@@ -618,13 +621,30 @@ static int tangent_reach(const samples_t *S, int i, int ip, double h)
     return r;
 }
 
-/* Evaluates the refined grid for a regular grid of grid_n points into S;
- * *min_rel gets the smallest positive local minimum of a relative
- * discriminant on the regular grid (how close the pose passes to a branch
- * edge without crossing it). */
-static void build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *min_rel)
+/* What the stages of build_grid share: the regular grid (grid_n samples
+ * h apart), the inverse discriminant scales and the per-sample flags of
+ * grid_masks. */
+typedef struct grid_build {
+    const ik_setup_t *k;
+    samples_t *S;
+    int grid_n;
+    double h, i_ell2, i_ax2;
+    /* The discriminants' signs (p1, p2), both relative discriminants
+     * positive (q) or one below NEAR_REL (nr), a branch (valid). With
+     * q = disc / scale per sample, min(q_i, q_i+1) compares exactly like
+     * the scaled minimum of the two discriminants. gz: the samples the
+     * grazing test of grid_min_rel looks at. work: the regular intervals
+     * where scan_pair's nibble test (a zero at the start, a sign change or
+     * an interior minimum of |f|, the latter two only with a valid end)
+     * leaves a branch to search; plain intervals without one are not
+     * visited at all (visiting them cost loop exits that branch prediction
+     * missed). */
+    mask_t p1, p2, q, nr, valid, gz, work;
+} grid_build_t;
+
+/* cos/sin and phi of the regular grid, with no edges among its samples. */
+static void grid_regular(samples_t *S, int grid_n, double h)
 {
-    const double h = 2.0 * M_PI / grid_n;
     /* cos/sin of the grid by exact rotation steps (no global state, so the
      * solver is reentrant); rounding drift is far below what the bracketing
      * needs. The regular grid takes them from a constant table holding the
@@ -647,34 +667,27 @@ static void build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *mi
     for (int i = 0; i < grid_n; i++)
         S->phi[i] = h * i;
     memset(S->edge, 0, (size_t)grid_n);
-    ik_eval_out_t out = samples_out(S, 0);
-    out.edge = NULL; /* no edges among the regular samples */
-    ik_eval_points(k, grid_n, S->c, S->s, &out);
-    const double *g1 = S->d1, *g2 = S->d2, i_ell2 = 1.0 / k->ell2, i_ax2 = 1.0 / k->ax2;
-    const double lim1 = 1.01 * NEAR_EDGE_REL * k->ell2, lim2 = 1.01 * NEAR_EDGE_REL * k->ax2;
-    /* Per-sample flags in one branch-free pass: the discriminants' signs
-     * (p1, p2), both relative discriminants positive (q) or one below
-     * NEAR_REL (nr), a branch (valid). With q = disc / scale per sample,
-     * min(q_i, q_i+1) compares exactly like the scaled minimum of the two
-     * discriminants. */
-    mask_t p1, p2, q, nr, valid, gz, work;
-    /* Two samples per SSE2 compare, their flags by movemask (the scalar
-     * loop took ~12 cycles a sample in shifts and ors). The compares are
-     * ordered like the scalar ones (false on NaN), and q1, q2 are the
-     * same products, so the masks are the same bits. grid_n (48 or 192)
-     * is even, so the pairs never straddle a word or run past grid_n.
-     * gz: the samples the grazing test below looks at. work: the regular
-     * intervals where scan_pair's nibble test (a zero at the start, a sign
-     * change or an interior minimum of |f|, the latter two only with a
-     * valid end) leaves a branch to search; plain intervals without one
-     * are not visited at all (visiting them cost loop exits that branch
-     * prediction missed). bits[grid_n], not yet evaluated, holds bits[0]
-     * meanwhile, the end of the last interval. */
+}
+
+/* The per-sample flags of grid_build_t in one branch-free pass over the
+ * evaluated regular samples. Two samples per SSE2 compare, their flags by
+ * movemask (the scalar loop took ~12 cycles a sample in shifts and ors).
+ * The compares are ordered like the scalar ones (false on NaN), and q1, q2
+ * are the same products, so the masks are the same bits. grid_n (48 or
+ * 192) is even, so the pairs never straddle a word or run past grid_n.
+ * bits[grid_n], not yet evaluated, holds bits[0] meanwhile, the end of the
+ * last interval. */
+static void grid_masks(grid_build_t *G)
+{
+    samples_t *S = G->S;
+    const int grid_n = G->grid_n;
+    const double *g1 = S->d1, *g2 = S->d2;
+    const double lim1 = 1.01 * NEAR_EDGE_REL * G->k->ell2, lim2 = 1.01 * NEAR_EDGE_REL * G->k->ax2;
     S->bits[grid_n] = S->bits[0];
     const __m128i one = _mm_set1_epi64x(1), nib = _mm_set1_epi64x(0xF), izero = _mm_setzero_si128();
     const __m128d zero = _mm_setzero_pd(), near = _mm_set1_pd(NEAR_REL);
     const __m128d l1 = _mm_set1_pd(lim1), l2 = _mm_set1_pd(lim2);
-    const __m128d ie = _mm_set1_pd(i_ell2), ia2 = _mm_set1_pd(i_ax2);
+    const __m128d ie = _mm_set1_pd(G->i_ell2), ia2 = _mm_set1_pd(G->i_ax2);
     for (int j = 0; j < MASK_WORDS; j++) {
         uint64_t mp1 = 0, mp2 = 0, mq = 0, mnr = 0, mv = 0, mgz = 0, mw = 0;
         const int i0 = 64 * j, nb = grid_n - i0 < 64 ? grid_n - i0 : 64;
@@ -707,116 +720,147 @@ static void build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *mi
             const __m128i z = _mm_shuffle_epi32(_mm_cmpeq_epi32(t, izero), _MM_SHUFFLE(2, 2, 0, 0));
             mw |= (uint64_t)(~_mm_movemask_pd(_mm_castsi128_pd(z)) & 3) << b;
         }
-        p1.w[j] = mp1;
-        p2.w[j] = mp2;
-        q.w[j] = mq;
-        nr.w[j] = mnr;
-        valid.w[j] = mv;
-        gz.w[j] = mgz & mnr;
-        work.w[j] = mw;
+        G->p1.w[j] = mp1;
+        G->p2.w[j] = mp2;
+        G->q.w[j] = mq;
+        G->nr.w[j] = mnr;
+        G->valid.w[j] = mv;
+        G->gz.w[j] = mgz & mnr;
+        G->work.w[j] = mw;
     }
-    /* Intervals that get points inserted: a discriminant changes sign, or
-     * both are positive at both ends and one is small (the tests below). */
-    const mask_t p1n = mask_next(&p1, grid_n), p2n = mask_next(&p2, grid_n);
-    const mask_t qn = mask_next(&q, grid_n), nrn = mask_next(&nr, grid_n);
-    /* Two passes: the intervals near an edge without a crossing first, so
-     * their points (no edge among them) form one block [grid_n, n_plain)
-     * for the cheaper kernel instance without edge lanes; then those with
-     * a crossing. */
-    int n = grid_n, n_plain = grid_n;
+}
+
+/* The points to insert into regular interval i (ends i, ip; o at phi_i, b
+ * the end's phi), which lies near a branch edge or crosses one: writes
+ * them in phi order with their edge marks and returns their count (0:
+ * nothing to insert); *kind gets the kind of the intervals after them. */
+static int interval_points(const grid_build_t *G, int i, int ip, const base_t *o, double b, double ins[],
+                           unsigned char ins_edge[], unsigned char *kind)
+{
+    const double *g1 = G->S->d1, *g2 = G->S->d2;
+    const double a = o->phi;
+    const int x1 = (g1[i] >= 0.0) != (g1[ip] >= 0.0), x2 = (g2[i] >= 0.0) != (g2[ip] >= 0.0);
+    const double r1 = min_d(g1[i], g1[ip]) * G->i_ell2, r2 = min_d(g2[i], g2[ip]) * G->i_ax2;
+    if (!x1 && !x2) {
+        /* Close to a branch edge without crossing it the curvature
+         * is large as well: sample such intervals two or four times
+         * finer (busy only where every branch exists: both
+         * discriminants positive at both ends; elsewhere there is
+         * nothing to find), when the end samples give a reason (the
+         * test in grid_insert). (Products of the branch pairs, smooth
+         * there, missed root clusters of tiny |f| unless tested so
+         * loosely that the tests cost more than these samples.) */
+        const int f1 = edge_far(g1, G->grid_n, i, r1), f2 = edge_far(g2, G->grid_n, i, r2);
+        const int sub = f1 > f2 ? f1 : f2;
+        if (sub == 1)
+            return 0;
+        /* x / sub by a multiply: sub is 2 or 4, both exact */
+        const double isub = sub == 2 ? 0.5 : 0.25;
+        int ni = 0;
+        for (int x = 1; x < sub; x++) {
+            ins[ni] = a + x * isub * (b - a);
+            ins_edge[ni++] = 0;
+        }
+        return ni;
+    }
+    if (x1 != x2 && (x1 ? r2 : r1) >= NEAR_REL) {
+        /* One edge, the other discriminant well positive: in t =
+         * sqrt|phi - phi_edge| each branch pair is one smooth curve,
+         * so the edge (with its t-slope) is the only extra sample. */
+        const int which = x1 ? 1 : 2;
+        ins[0] = find_edge(G->k, which, o, x1 ? g1[i] : g2[i], b, x1 ? g1[ip] : g2[ip]);
+        ins_edge[0] = (unsigned char)which;
+        *kind = KIND_T_EDGE;
+        return 1;
+    }
+    if (x1 != x2 && max_d(x1 ? g2[i] : g1[i], x1 ? g2[ip] : g1[ip]) < 0.0)
+        return 0; /* the other discriminant is negative at both ends: no branch */
+    return edge_points(G->k, o, b, g1[i], g1[ip], g2[i], g2[ip], ins, ins_edge);
+}
+
+/* Appends the ni points ins of regular interval i (from o to b) to S at n
+ * (those inside the interval, without repeats) and records them as the
+ * interval's inserted points of the given kind; returns the new count. */
+static int insert_points(samples_t *S, int i, const base_t *o, double b, const double ins[],
+                         const unsigned char ins_edge[], int ni, unsigned char kind, int n)
+{
+    const double a = o->phi;
+    const int lo = n;
+    for (int x = 0; x < ni; x++) {
+        if (!(ins[x] > a && ins[x] < b) || (x > 0 && ins[x] == ins[x - 1]))
+            continue;
+        if (n >= MAX_PTS)
+            break; /* cannot happen by the bound of MAX_PTS; never overflow */
+        S->phi[n] = ins[x];
+        ik_rotate(o->c, o->s, ins[x] - a, &S->c[n], &S->s[n]);
+        S->edge[n] = ins_edge[x];
+        S->kind[n] = kind;
+        n++;
+    }
+    if (n > lo) {
+        S->kind[i] = kind;
+        S->ins_lo[i] = (short)lo;
+        S->ins_n[i] = (unsigned char)(n - lo);
+        S->has_ins.w[i >> 6] |= (uint64_t)1 << (i & 63);
+    }
+    return n;
+}
+
+/* Inserts points into the intervals that need them: a discriminant changes
+ * sign, or both are positive at both ends and one is small. Two passes:
+ * the intervals near an edge without a crossing first, so their points (no
+ * edge among them) form one block [grid_n, *n_plain) for the cheaper
+ * kernel instance without edge lanes; then those with a crossing. Returns
+ * the number of samples. */
+static int grid_insert(grid_build_t *G, int *n_plain)
+{
+    samples_t *S = G->S;
+    const int grid_n = G->grid_n;
+    const mask_t p1n = mask_next(&G->p1, grid_n), p2n = mask_next(&G->p2, grid_n);
+    const mask_t qn = mask_next(&G->q, grid_n), nrn = mask_next(&G->nr, grid_n);
+    int n = grid_n;
+    *n_plain = grid_n;
     for (int j = 0; j < MASK_WORDS; j++)
         S->has_ins.w[j] = 0;
     for (int pass = 0; pass < 2; pass++) {
-    if (pass == 1)
-        n_plain = n;
-    for (int j = 0; j < MASK_WORDS; j++) {
-        const uint64_t cross = (p1.w[j] ^ p1n.w[j]) | (p2.w[j] ^ p2n.w[j]);
-        uint64_t busy = pass ? cross : q.w[j] & qn.w[j] & (nr.w[j] | nrn.w[j]) & ~cross;
-        while (busy) {
-            const int i = 64 * j + __builtin_ctzll(busy);
-            busy &= busy - 1;
-            const int ip = i + 1 == grid_n ? 0 : i + 1;
-            if (!pass && !((work.w[j] >> (i & 63)) & 1u) && !tangent_reach(S, i, ip, h))
-                continue; /* near an edge, but the samples show no sign of a root */
-            const double a = S->phi[i], b = h * (i + 1);
-            const int x1 = (g1[i] >= 0.0) != (g1[ip] >= 0.0), x2 = (g2[i] >= 0.0) != (g2[ip] >= 0.0);
-            const double r1 = min_d(g1[i], g1[ip]) * i_ell2, r2 = min_d(g2[i], g2[ip]) * i_ax2;
-            const base_t o = {a, S->c[i], S->s[i]};
-            double ins[2 + 2 * 2 * 3];
-            unsigned char ins_edge[2 + 2 * 2 * 3];
-            int ni = 0;
-            unsigned char kind = KIND_PLAIN; /* of the intervals after the inserted points */
-            if (!x1 && !x2) {
-                /* Close to a branch edge without crossing it the curvature
-                 * is large as well: sample such intervals two or four times
-                 * finer (busy only where every branch exists: both
-                 * discriminants positive at both ends; elsewhere there is
-                 * nothing to find), when the end samples give a reason (the
-                 * test above). (Products of the branch pairs, smooth there,
-                 * missed root clusters of tiny |f| unless tested so loosely
-                 * that the tests cost more than these samples.) */
-                const int f1 = edge_far(g1, grid_n, i, r1), f2 = edge_far(g2, grid_n, i, r2);
-                const int sub = f1 > f2 ? f1 : f2;
-                if (sub == 1)
-                    continue;
-                /* x / sub by a multiply: sub is 2 or 4, both exact */
-                const double isub = sub == 2 ? 0.5 : 0.25;
-                for (int x = 1; x < sub; x++) {
-                    ins[ni] = a + x * isub * (b - a);
-                    ins_edge[ni++] = 0;
-                }
-            } else if (x1 != x2 && (x1 ? r2 : r1) >= NEAR_REL) {
-                /* One edge, the other discriminant well positive: in t =
-                 * sqrt|phi - phi_edge| each branch pair is one smooth curve,
-                 * so the edge (with its t-slope) is the only extra sample. */
-                const int which = x1 ? 1 : 2;
-                ins[0] = find_edge(k, which, &o, x1 ? g1[i] : g2[i], b, x1 ? g1[ip] : g2[ip]);
-                ins_edge[0] = (unsigned char)which;
-                ni = 1;
-                kind = KIND_T_EDGE;
-            } else if (x1 != x2 && max_d(x1 ? g2[i] : g1[i], x1 ? g2[ip] : g1[ip]) < 0.0) {
-                continue; /* the other discriminant is negative at both ends: no branch */
-            } else
-                ni = edge_points(k, &o, b, g1[i], g1[ip], g2[i], g2[ip], ins, ins_edge);
-            const int lo = n;
-            for (int x = 0; x < ni; x++) {
-                if (!(ins[x] > a && ins[x] < b) || (x > 0 && ins[x] == ins[x - 1]))
-                    continue;
-                if (n >= MAX_PTS)
-                    break; /* cannot happen by the bound above; never overflow */
-                S->phi[n] = ins[x];
-                ik_rotate(o.c, o.s, ins[x] - a, &S->c[n], &S->s[n]);
-                S->edge[n] = ins_edge[x];
-                S->kind[n] = kind;
-                n++;
-            }
-            if (n > lo) {
-                S->kind[i] = kind;
-                S->ins_lo[i] = (short)lo;
-                S->ins_n[i] = (unsigned char)(n - lo);
-                S->has_ins.w[j] |= (uint64_t)1 << (i & 63);
+        if (pass == 1)
+            *n_plain = n;
+        for (int j = 0; j < MASK_WORDS; j++) {
+            const uint64_t cross = (G->p1.w[j] ^ p1n.w[j]) | (G->p2.w[j] ^ p2n.w[j]);
+            uint64_t busy = pass ? cross : G->q.w[j] & qn.w[j] & (G->nr.w[j] | nrn.w[j]) & ~cross;
+            while (busy) {
+                const int i = 64 * j + __builtin_ctzll(busy);
+                busy &= busy - 1;
+                const int ip = i + 1 == grid_n ? 0 : i + 1;
+                if (!pass && !((G->work.w[j] >> (i & 63)) & 1u) && !tangent_reach(S, i, ip, G->h))
+                    continue; /* near an edge, but the samples show no sign of a root */
+                const double b = G->h * (i + 1);
+                const base_t o = {S->phi[i], S->c[i], S->s[i]};
+                double ins[2 + 2 * 2 * 3];
+                unsigned char ins_edge[2 + 2 * 2 * 3];
+                unsigned char kind = KIND_PLAIN; /* of the intervals after the inserted points */
+                const int ni = interval_points(G, i, ip, &o, b, ins, ins_edge, &kind);
+                n = insert_points(S, i, &o, b, ins, ins_edge, ni, kind, n);
             }
         }
     }
-    } /* passes */
-    for (int j = 0; j < MASK_WORDS; j++)
-        S->scan.w[j] = (valid.w[j] & work.w[j]) | S->has_ins.w[j];
-    out = samples_out(S, grid_n);
-    out.edge = NULL;
-    ik_eval_points(k, n_plain - grid_n, S->c + grid_n, S->s + grid_n, &out);
-    out = samples_out(S, n_plain);
-    ik_eval_points(k, n - n_plain, S->c + n_plain, S->s + n_plain, &out);
-    /* Validity comes with the scan bits; an edge point counts as valid with
-     * its discriminant at 0 (it may round below). */
-    /* Grazing: a positive local minimum of a discriminant on the regular
-     * grid. Only a minimum below NEAR_EDGE_REL matters to the caller, so
-     * the rare samples below that bound (gz, from the mask pass: walking
-     * every nr sample with the test as a branch cost more than the rest of
-     * it) are the only ones tested; they are among those flagged nr
-     * (NEAR_EDGE_REL * 1.01 < NEAR_REL). */
+    return n;
+}
+
+/* Grazing: the smallest positive local minimum of a relative discriminant
+ * on the regular grid. Only a minimum below NEAR_EDGE_REL matters to the
+ * caller, so the rare samples below that bound (gz, from the mask pass:
+ * walking every nr sample with the test as a branch cost more than the
+ * rest of it) are the only ones tested; they are among those flagged nr
+ * (NEAR_EDGE_REL * 1.01 < NEAR_REL). */
+static double grid_min_rel(const grid_build_t *G)
+{
+    const ik_setup_t *k = G->k;
+    const int grid_n = G->grid_n;
+    const double *g1 = G->S->d1, *g2 = G->S->d2;
     double mr = INFINITY;
     for (int j = 0; j < MASK_WORDS; j++)
-        for (uint64_t m = gz.w[j]; m; m &= m - 1) {
+        for (uint64_t m = G->gz.w[j]; m; m &= m - 1) {
             const int i = 64 * j + __builtin_ctzll(m);
             const int im = i == 0 ? grid_n - 1 : i - 1, ip = i + 1 == grid_n ? 0 : i + 1;
             if (g1[i] > 0.0 && g1[i] <= g1[im] && g1[i] <= g1[ip] && g1[im] > 0.0 && g1[ip] > 0.0)
@@ -824,7 +868,40 @@ static void build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *mi
             if (g2[i] > 0.0 && g2[i] <= g2[im] && g2[i] <= g2[ip] && g2[im] > 0.0 && g2[ip] > 0.0)
                 mr = min_d(mr, g2[i] / k->ax2);
         }
-    *min_rel = mr;
+    return mr;
+}
+
+/* Evaluates the refined grid for a regular grid of grid_n points into S;
+ * *min_rel gets the smallest positive local minimum of a relative
+ * discriminant on the regular grid (how close the pose passes to a branch
+ * edge without crossing it). */
+static void build_grid(const ik_setup_t *k, int grid_n, samples_t *S, double *min_rel)
+{
+    grid_build_t G;
+    G.k = k;
+    G.S = S;
+    G.grid_n = grid_n;
+    G.h = 2.0 * M_PI / grid_n;
+    G.i_ell2 = 1.0 / k->ell2;
+    G.i_ax2 = 1.0 / k->ax2;
+    grid_regular(S, grid_n, G.h);
+    ik_eval_out_t out = samples_out(S, 0);
+    out.edge = NULL; /* no edges among the regular samples */
+    ik_eval_points(k, grid_n, S->c, S->s, &out);
+    grid_masks(&G);
+    int n_plain;
+    const int n = grid_insert(&G, &n_plain);
+    /* The intervals to scan: a valid start and work, or inserted points. */
+    for (int j = 0; j < MASK_WORDS; j++)
+        S->scan.w[j] = (G.valid.w[j] & G.work.w[j]) | S->has_ins.w[j];
+    out = samples_out(S, grid_n);
+    out.edge = NULL;
+    ik_eval_points(k, n_plain - grid_n, S->c + grid_n, S->s + grid_n, &out);
+    out = samples_out(S, n_plain);
+    ik_eval_points(k, n - n_plain, S->c + n_plain, S->s + n_plain, &out);
+    /* Validity comes with the scan bits; an edge point counts as valid with
+     * its discriminant at 0 (it may round below). */
+    *min_rel = grid_min_rel(&G);
     S->n = n;
 }
 
