@@ -384,6 +384,124 @@ static int is_count(double v, uint64_t max)
     return v >= 0.0 && v <= (double)max && v == floor(v);
 }
 
+/* The header's record size and dimensions (names, sizes, periodicity) into
+ * T's axes and strides. */
+static int open_dims(rsp_ik_table_t *T, const rsp_table_header_t *h, const char *path, rsp_err_t *err)
+{
+    if (h->record_size != RSP_IK_TABLE_RECORD_SIZE)
+        return rsp_err_set(err, RSP_EFORMAT, "%s: IK table: record size %u, expected %u", path,
+                           h->record_size, RSP_IK_TABLE_RECORD_SIZE);
+    if (h->ndim != 4 && h->ndim != 5)
+        return rsp_err_set(err, RSP_EFORMAT, "%s: IK table: %u dimensions, expected 4 or 5", path,
+                           h->ndim);
+    T->nd = (int)h->ndim;
+    for (int d = 0; d < T->nd; d++) {
+        const rsp_table_dim_t *D = &h->dims[d];
+        if (strcmp(D->name, ikt_dim_name(d)) != 0)
+            return rsp_err_set(err, RSP_EFORMAT, "%s: IK table: dimension %d is '%s', expected '%s'",
+                               path, d, D->name, ikt_dim_name(d));
+        if (D->count < 2)
+            return rsp_err_set(err, RSP_EFORMAT, "%s: IK table: dimension '%s' has %u points, need >= 2",
+                               path, D->name, D->count);
+        if (D->periodic && d != 3)
+            return rsp_err_set(err, RSP_EFORMAT, "%s: IK table: dimension '%s' cannot be periodic",
+                               path, D->name);
+        if (D->periodic && !ikt_spans_2pi(D->count, D->step))
+            return rsp_err_set(err, RSP_EFORMAT,
+                               "%s: IK table: periodic yaw spans %.12g rad, expected 2 pi", path,
+                               D->count * D->step);
+        T->ax[d].min = D->min;
+        T->ax[d].step = D->step;
+        T->ax[d].count = D->count;
+        T->ax[d].periodic = (int)D->periodic;
+    }
+    ikt_strides(T->nd, T->ax, T->stride);
+    return 0;
+}
+
+/* The counts must match the flags actually stored (cheap next to the
+ * checksum): nv valid and nr reachable points, valid fraction vf. */
+static int open_check_flags(rsp_ik_table_t *T, const rsp_table_header_t *h, const char *path, double nv,
+                            double nr, double vf, rsp_err_t *err)
+{
+    uint64_t cv = 0, cr = 0;
+    for (uint64_t i = 0; i < h->record_count; i++) {
+        uint32_t fl32;
+        memcpy(&fl32, T->payload + i * RSP_IK_TABLE_RECORD_SIZE + 32, 4);
+        cr += (fl32 & RSP_IKT_REACHABLE) != 0;
+        cv += (fl32 & RSP_IKT_VALID) == RSP_IKT_VALID;
+    }
+    if (cv != (uint64_t)nv || cr != (uint64_t)nr ||
+        fabs(vf - (double)cv / (double)h->record_count) > 1e-12)
+        return rsp_err_set(err, RSP_EFORMAT, "%s: IK table: flags give %llu valid / %llu reachable "
+                           "points, header says %g / %g (valid_frac %g)", path,
+                           (unsigned long long)cv, (unsigned long long)cr, nv, nr, vf);
+    T->n_valid = cv;
+    return 0;
+}
+
+/* The header parameters of the build (record version, family, model
+ * constants, counts) into T, the counts checked against the flags. */
+static int open_params(rsp_ik_table_t *T, const rsp_table_header_t *h, const char *path, rsp_err_t *err)
+{
+    rsp_table_t *t = T->t;
+    int rc;
+    double fam, rv, fl, vm, nv, nr, vf;
+    if ((rc = need_param(t, path, "rec_version", &rv, err)) ||
+        (rc = need_param(t, path, "family", &fam, err)) ||
+        (rc = need_param(t, path, "foot_length", &fl, err)) ||
+        (rc = need_param(t, path, "v_max", &vm, err)) ||
+        (rc = need_param(t, path, "pitch_fixed", &T->pitch_fixed, err)) ||
+        (rc = need_param(t, path, "n_valid", &nv, err)) ||
+        (rc = need_param(t, path, "n_reachable", &nr, err)) ||
+        (rc = need_param(t, path, "valid_frac", &vf, err)))
+        return rc;
+    if (rv != RSP_IK_TABLE_RECORD_VERSION)
+        return rsp_err_set(err, RSP_EFORMAT, "%s: IK table: record version %g, expected %d", path, rv,
+                           RSP_IK_TABLE_RECORD_VERSION);
+    if (!(fam >= 1 && fam <= 8 && fam == floor(fam)))
+        return rsp_err_set(err, RSP_EFORMAT, "%s: IK table: family %g is not 1..8", path, fam);
+    T->family = (int)fam;
+    const rsp_model_params_t *mp = rsp_model_get_params(T->model);
+    if (fl != mp->foot_length || vm != mp->v_max)
+        return rsp_err_set(err, RSP_EMODEL,
+                           "%s: IK table: foot_length/v_max %g/%g differ from the model's %g/%g", path,
+                           fl, vm, mp->foot_length, mp->v_max);
+    if (!is_count(nv, h->record_count) || !is_count(nr, h->record_count) || nv > nr)
+        return rsp_err_set(err, RSP_EFORMAT, "%s: IK table: n_valid %g / n_reachable %g inconsistent "
+                           "with %llu grid points", path, nv, nr, (unsigned long long)h->record_count);
+    return open_check_flags(T, h, path, nv, nr, vf, err);
+}
+
+/* The stance-leg yaw law stored with the table, into T->law. */
+static int open_yaw_law(rsp_ik_table_t *T, const rsp_table_header_t *h, const char *path, rsp_err_t *err)
+{
+    static const char *const lawp[] = {"yaw_valid", "yaw_c0", "yaw_c1", "yaw_c2", "yaw_c3",
+                                       "yaw_ref_x", "yaw_ref_y", "yaw_ref_z", "yaw_rms",
+                                       "yaw_max_res", "yaw_npts", "yaw_x0", "yaw_x1", "yaw_y0",
+                                       "yaw_y1", "yaw_z0", "yaw_z1"};
+    double lv[17];
+    int rc;
+    for (int i = 0; i < 17; i++)
+        if ((rc = need_param(T->t, path, lawp[i], &lv[i], err)))
+            return rc;
+    if ((lv[0] != 0 && lv[0] != 1) || !is_count(lv[10], h->record_count) ||
+        (lv[0] == 1 && lv[10] < 1))
+        return rsp_err_set(err, RSP_EFORMAT, "%s: IK table: inconsistent yaw law (yaw_valid %g, "
+                           "yaw_npts %g)", path, lv[0], lv[10]);
+    T->law.valid = (int)lv[0];
+    for (int i = 0; i < 4; i++)
+        T->law.c[i] = lv[1 + i];
+    for (int i = 0; i < 3; i++)
+        T->law.ref[i] = lv[5 + i];
+    T->law.rms = lv[8];
+    T->law.max_resid = lv[9];
+    T->law.npts = (int)lv[10];
+    for (int i = 0; i < 6; i++)
+        T->law.region[i] = lv[11 + i];
+    return 0;
+}
+
 int rsp_ik_table_open(const rsp_model_t *model, const char *path, rsp_ik_table_t **out,
                       rsp_err_t *err)
 {
@@ -405,121 +523,9 @@ int rsp_ik_table_open(const rsp_model_t *model, const char *path, rsp_ik_table_t
     T->t = t;
     T->model = model;
     T->payload = rsp_table_payload(t);
-        if (h->record_size != RSP_IK_TABLE_RECORD_SIZE) {
-        rc = rsp_err_set(err, RSP_EFORMAT, "%s: IK table: record size %u, expected %u", path,
-                         h->record_size, RSP_IK_TABLE_RECORD_SIZE);
+    if ((rc = open_dims(T, h, path, err)) || (rc = open_params(T, h, path, err)) ||
+        (rc = open_yaw_law(T, h, path, err)))
         goto fail;
-    }
-    if (h->ndim != 4 && h->ndim != 5) {
-        rc = rsp_err_set(err, RSP_EFORMAT, "%s: IK table: %u dimensions, expected 4 or 5", path,
-                         h->ndim);
-        goto fail;
-    }
-    T->nd = (int)h->ndim;
-    for (int d = 0; d < T->nd; d++) {
-        const rsp_table_dim_t *D = &h->dims[d];
-        if (strcmp(D->name, ikt_dim_name(d)) != 0) {
-            rc = rsp_err_set(err, RSP_EFORMAT, "%s: IK table: dimension %d is '%s', expected '%s'",
-                             path, d, D->name, ikt_dim_name(d));
-            goto fail;
-        }
-        if (D->count < 2) {
-            rc = rsp_err_set(err, RSP_EFORMAT, "%s: IK table: dimension '%s' has %u points, need >= 2",
-                             path, D->name, D->count);
-            goto fail;
-        }
-        if (D->periodic && d != 3) {
-            rc = rsp_err_set(err, RSP_EFORMAT, "%s: IK table: dimension '%s' cannot be periodic",
-                             path, D->name);
-            goto fail;
-        }
-        if (D->periodic && !ikt_spans_2pi(D->count, D->step)) {
-            rc = rsp_err_set(err, RSP_EFORMAT,
-                             "%s: IK table: periodic yaw spans %.12g rad, expected 2 pi", path,
-                             D->count * D->step);
-            goto fail;
-        }
-        T->ax[d].min = D->min;
-        T->ax[d].step = D->step;
-        T->ax[d].count = D->count;
-        T->ax[d].periodic = (int)D->periodic;
-    }
-    ikt_strides(T->nd, T->ax, T->stride);
-
-    double v, fam, rv, fl, vm, nv, nr, vf;
-    if ((rc = need_param(t, path, "rec_version", &rv, err)) ||
-        (rc = need_param(t, path, "family", &fam, err)) ||
-        (rc = need_param(t, path, "foot_length", &fl, err)) ||
-        (rc = need_param(t, path, "v_max", &vm, err)) ||
-        (rc = need_param(t, path, "pitch_fixed", &T->pitch_fixed, err)) ||
-        (rc = need_param(t, path, "n_valid", &nv, err)) ||
-        (rc = need_param(t, path, "n_reachable", &nr, err)) ||
-        (rc = need_param(t, path, "valid_frac", &vf, err)))
-        goto fail;
-    if (rv != RSP_IK_TABLE_RECORD_VERSION) {
-        rc = rsp_err_set(err, RSP_EFORMAT, "%s: IK table: record version %g, expected %d", path, rv,
-                         RSP_IK_TABLE_RECORD_VERSION);
-        goto fail;
-    }
-    if (!(fam >= 1 && fam <= 8 && fam == floor(fam))) {
-        rc = rsp_err_set(err, RSP_EFORMAT, "%s: IK table: family %g is not 1..8", path, fam);
-        goto fail;
-    }
-    T->family = (int)fam;
-    const rsp_model_params_t *mp = rsp_model_get_params(model);
-    if (fl != mp->foot_length || vm != mp->v_max) {
-        rc = rsp_err_set(err, RSP_EMODEL,
-                         "%s: IK table: foot_length/v_max %g/%g differ from the model's %g/%g", path,
-                         fl, vm, mp->foot_length, mp->v_max);
-        goto fail;
-    }
-    if (!is_count(nv, h->record_count) || !is_count(nr, h->record_count) || nv > nr) {
-        rc = rsp_err_set(err, RSP_EFORMAT, "%s: IK table: n_valid %g / n_reachable %g inconsistent "
-                         "with %llu grid points", path, nv, nr, (unsigned long long)h->record_count);
-        goto fail;
-    }
-    /* The counts must match the flags actually stored (cheap next to the checksum). */
-    uint64_t cv = 0, cr = 0;
-    for (uint64_t i = 0; i < h->record_count; i++) {
-        uint32_t fl32;
-        memcpy(&fl32, T->payload + i * RSP_IK_TABLE_RECORD_SIZE + 32, 4);
-        cr += (fl32 & RSP_IKT_REACHABLE) != 0;
-        cv += (fl32 & RSP_IKT_VALID) == RSP_IKT_VALID;
-    }
-    if (cv != (uint64_t)nv || cr != (uint64_t)nr ||
-        fabs(vf - (double)cv / (double)h->record_count) > 1e-12) {
-        rc = rsp_err_set(err, RSP_EFORMAT, "%s: IK table: flags give %llu valid / %llu reachable "
-                         "points, header says %g / %g (valid_frac %g)", path,
-                         (unsigned long long)cv, (unsigned long long)cr, nv, nr, vf);
-        goto fail;
-    }
-    T->n_valid = cv;
-
-    static const char *const lawp[] = {"yaw_valid", "yaw_c0", "yaw_c1", "yaw_c2", "yaw_c3",
-                                       "yaw_ref_x", "yaw_ref_y", "yaw_ref_z", "yaw_rms",
-                                       "yaw_max_res", "yaw_npts", "yaw_x0", "yaw_x1", "yaw_y0",
-                                       "yaw_y1", "yaw_z0", "yaw_z1"};
-    double lv[17];
-    for (int i = 0; i < 17; i++)
-        if ((rc = need_param(t, path, lawp[i], &lv[i], err)))
-            goto fail;
-    if ((lv[0] != 0 && lv[0] != 1) || !is_count(lv[10], h->record_count) ||
-        (lv[0] == 1 && lv[10] < 1)) {
-        rc = rsp_err_set(err, RSP_EFORMAT, "%s: IK table: inconsistent yaw law (yaw_valid %g, "
-                         "yaw_npts %g)", path, lv[0], lv[10]);
-        goto fail;
-    }
-    T->law.valid = (int)lv[0];
-    for (int i = 0; i < 4; i++)
-        T->law.c[i] = lv[1 + i];
-    for (int i = 0; i < 3; i++)
-        T->law.ref[i] = lv[5 + i];
-    T->law.rms = lv[8];
-    T->law.max_resid = lv[9];
-    T->law.npts = (int)lv[10];
-    for (int i = 0; i < 6; i++)
-        T->law.region[i] = lv[11 + i];
-    (void)v;
     fast_path_setup(T);
     *out = T;
     return 0;
@@ -683,37 +689,30 @@ int rsp_ik_table_lookup(const rsp_ik_table_t *T, rsp_limb_t limb, const rsp_foot
     return rsp_ik_table_lookup_ex(T, limb, pose, foot_yaw, 0, q_out, NULL, err);
 }
 
-int rsp_ik_table_lookup_ex(const rsp_ik_table_t *T, rsp_limb_t limb, const rsp_foot_pose_t *pose,
-                           double foot_yaw, unsigned flags, double q_out[RSP_LIMB_JOINTS],
-                           rsp_ik_lookup_stats_t *stats, rsp_err_t *err)
+/* The pose in FR terms (*fr), checked against the table's fixed roll and,
+ * for a 4-D table, its fixed pitch. */
+static inline int lookup_fr_pose(const rsp_ik_table_t *T, rsp_limb_t limb, const rsp_foot_pose_t *pose,
+                                 rsp_foot_pose_t *fr, rsp_err_t *err)
 {
-    if (stats)
-        memset(stats, 0, sizeof *stats);
-    if (!T || !pose || !q_out || (unsigned)limb >= RSP_NUM_LIMBS)
-        return rsp_err_set(err, RSP_EINVAL, "rsp_ik_table_lookup: bad argument");
-    if (!isfinite(pose->j7[0]) || !isfinite(pose->j7[1]) || !isfinite(pose->j7[2]) ||
-        !isfinite(pose->yaw) || !isfinite(pose->pitch) || !isfinite(pose->roll) || isinf(foot_yaw))
-        return rsp_err_set(err, RSP_EINVAL, "rsp_ik_table_lookup: non-finite pose");
-    rsp_foot_pose_t fr;
-    rsp_mirror_pose(limb, pose, &fr);
-    if (fabs(fr.roll) > RSP_IK_TABLE_ANGLE_TOL)
+    rsp_mirror_pose(limb, pose, fr);
+    if (fabs(fr->roll) > RSP_IK_TABLE_ANGLE_TOL)
         return rsp_err_set(err, RSP_ERANGE, "IK table lookup: roll %.4g outside the table (0)",
-                           fr.roll);
-    if (T->nd == 4 && fabs(fr.pitch - T->pitch_fixed) > RSP_IK_TABLE_ANGLE_TOL)
+                           fr->roll);
+    if (T->nd == 4 && fabs(fr->pitch - T->pitch_fixed) > RSP_IK_TABLE_ANGLE_TOL)
         return rsp_err_set(err, RSP_ERANGE, "IK table lookup: pitch %.4g outside the table (%g)",
-                           fr.pitch, T->pitch_fixed);
-    const double c[IKT_MAX_DIMS] = {fr.j7[0], fr.j7[1], fr.j7[2], fr.yaw, fr.pitch};
-    uint64_t i0[IKT_MAX_DIMS], i1[IKT_MAX_DIMS];
-    double w[IKT_MAX_DIMS];
-    const int rc = locate_cell(T, c, i0, i1, w, err);
-    if (rc)
-        return rc;
-    /* The 2^nd corner records: addresses first, and their cache lines
-     * requested before the target rotation is computed (the table is much
-     * larger than the caches; the misses then overlap). */
+                           fr->pitch, T->pitch_fixed);
+    return 0;
+}
+
+/* The 2^nd corner records of the cell (i0, i1, w) and their weights:
+ * addresses first, and their cache lines requested before the target
+ * rotation is computed (the table is much larger than the caches; the
+ * misses then overlap). Returns the corner count. */
+static inline int lookup_corners(const rsp_ik_table_t *T, const uint64_t i0[IKT_MAX_DIMS],
+                                 const uint64_t i1[IKT_MAX_DIMS], const double w[IKT_MAX_DIMS],
+                                 const unsigned char *rec[1 << IKT_MAX_DIMS], double wk[1 << IKT_MAX_DIMS])
+{
     const int nc = 1 << T->nd;
-    const unsigned char *rec[1 << IKT_MAX_DIMS];
-    double wk[1 << IKT_MAX_DIMS];
     for (int k = 0; k < nc; k++) {
         uint64_t flat = 0;
         double wt = 1.0;
@@ -727,13 +726,17 @@ int rsp_ik_table_lookup_ex(const rsp_ik_table_t *T, rsp_limb_t limb, const rsp_f
         __builtin_prefetch(rec[k]);
         __builtin_prefetch(rec[k] + RSP_IK_TABLE_RECORD_SIZE - 1);
     }
-    const int reference = (flags & RSP_IK_LOOKUP_REFERENCE) != 0;
-    double Rt[9];
-    rsp_link6_rotation(fr.yaw, fr.pitch, fr.roll, Rt);
-    /* Multilinear interpolation over the corners (all must be VALID); roll
-     * joints (q1, q3, q5) unwrapped relative to corner 0 so a +-pi crossing
-     * interpolates. */
-    double q[RSP_LIMB_JOINTS] = {0}, q0[6] = {0};
+    return nc;
+}
+
+/* The seed: multilinear interpolation over the nc corners (all must be
+ * VALID) added into q; roll joints (q1, q3, q5) unwrapped relative to
+ * corner 0 so a +-pi crossing interpolates. */
+static inline int lookup_interpolate(const rsp_ik_table_t *T, const rsp_foot_pose_t *fr,
+                                     const unsigned char *const rec[], const double wk[], int nc,
+                                     double q[RSP_LIMB_JOINTS], rsp_err_t *err)
+{
+    double q0[6] = {0};
     for (int k = 0; k < nc; k++) {
         rsp_ik_record_t r;
         memcpy(&r, rec[k], sizeof r);
@@ -741,7 +744,7 @@ int rsp_ik_table_lookup_ex(const rsp_ik_table_t *T, rsp_limb_t limb, const rsp_f
             return rsp_err_set(err, RSP_EUNREACHABLE,
                                "IK table lookup: pose (%.4f, %.4f, %.4f, yaw %.4f) is in a cell "
                                "with a corner not valid for family %d (flags 0x%x)",
-                               fr.j7[0], fr.j7[1], fr.j7[2], fr.yaw, T->family, r.flags);
+                               fr->j7[0], fr->j7[1], fr->j7[2], fr->yaw, T->family, r.flags);
         for (int j = 0; j < 6; j++) {
             double v = r.q[j];
             if (k == 0)
@@ -751,47 +754,98 @@ int rsp_ik_table_lookup_ex(const rsp_ik_table_t *T, rsp_limb_t limb, const rsp_f
             q[j] += wk[k] * v;
         }
     }
-    double seed[6];
-    memcpy(seed, q, sizeof seed);
-    newton_out_t no;
-    no.steps = 0;
-    int ok = reference ? newton_reference(T->model, fr.j7, Rt, q, &no.steps) == 0
-                       : newton_fast(T, fr.j7, Rt, q, &no) == 0;
-    int check = RSP_IK_FAMILY_COMPUTED;
+    return 0;
+}
+
+/* Newton from the seed in q towards (fr, Rt) and the family check of its
+ * answer (*check: how the family was decided). Returns whether q is a
+ * solution of the table's family. */
+static inline int lookup_refine(const rsp_ik_table_t *T, const rsp_foot_pose_t *fr, const double Rt[9],
+                                int reference, double q[RSP_LIMB_JOINTS], newton_out_t *no, int *check)
+{
+    no->steps = 0;
+    int ok = reference ? newton_reference(T->model, fr->j7, Rt, q, &no->steps) == 0
+                       : newton_fast(T, fr->j7, Rt, q, no) == 0;
+    *check = RSP_IK_FAMILY_COMPUTED;
     if (ok) {
         q[0] = ikt_wrap_angle(q[0]);
         q[2] = ikt_wrap_angle(q[2]);
         q[4] = ikt_wrap_angle(q[4]);
-        int fam = reference ? 0 : certified_family(T, no.s2, no.s5, no.lu, no.dinv, no.det,
-                                                          2.0 * T->lip * no.dq_inf);
+        int fam = reference ? 0 : certified_family(T, no->s2, no->s5, no->lu, no->dinv, no->det,
+                                                   2.0 * T->lip * no->dq_inf);
         if (fam)
-            check = RSP_IK_FAMILY_CERTIFIED;
+            *check = RSP_IK_FAMILY_CERTIFIED;
         else
             fam = rsp_ik_family(T->model, RSP_LIMB_FR, q);
         ok = fam == T->family;
     }
+    return ok;
+}
+
+/* Newton left the family (or stalled): the analytic solution of the
+ * family nearest the interpolated seed, into q[0..5]. */
+static inline int lookup_nearest_solution(const rsp_ik_table_t *T, const rsp_foot_pose_t *fr,
+                                          const double seed[6], double q[RSP_LIMB_JOINTS], rsp_err_t *err)
+{
+    rsp_ik_result_t res;
+    rsp_ik_solve_raw(T->model, RSP_LIMB_FR, fr, NAN, &res);
+    int best = -1;
+    double bd = INFINITY;
+    for (int s = 0; s < res.count; s++) {
+        if (res.sol[s].family != T->family)
+            continue;
+        const double dmax = ikt_joint_dist(res.sol[s].q, seed);
+        if (dmax < bd)
+            bd = dmax, best = s;
+    }
+    if (best < 0)
+        return rsp_err_set(err, RSP_EUNREACHABLE,
+                           "IK table lookup: family %d has no solution at (%.4f, %.4f, %.4f, "
+                           "yaw %.4f)", T->family, fr->j7[0], fr->j7[1], fr->j7[2], fr->yaw);
+    memcpy(q, res.sol[best].q, 6 * sizeof q[0]);
+    return 0;
+}
+
+int rsp_ik_table_lookup_ex(const rsp_ik_table_t *T, rsp_limb_t limb, const rsp_foot_pose_t *pose,
+                           double foot_yaw, unsigned flags, double q_out[RSP_LIMB_JOINTS],
+                           rsp_ik_lookup_stats_t *stats, rsp_err_t *err)
+{
+    if (stats)
+        memset(stats, 0, sizeof *stats);
+    if (!T || !pose || !q_out || (unsigned)limb >= RSP_NUM_LIMBS)
+        return rsp_err_set(err, RSP_EINVAL, "rsp_ik_table_lookup: bad argument");
+    if (!isfinite(pose->j7[0]) || !isfinite(pose->j7[1]) || !isfinite(pose->j7[2]) ||
+        !isfinite(pose->yaw) || !isfinite(pose->pitch) || !isfinite(pose->roll) || isinf(foot_yaw))
+        return rsp_err_set(err, RSP_EINVAL, "rsp_ik_table_lookup: non-finite pose");
+    rsp_foot_pose_t fr;
+    int rc = lookup_fr_pose(T, limb, pose, &fr, err);
+    if (rc)
+        return rc;
+    const double c[IKT_MAX_DIMS] = {fr.j7[0], fr.j7[1], fr.j7[2], fr.yaw, fr.pitch};
+    uint64_t i0[IKT_MAX_DIMS], i1[IKT_MAX_DIMS];
+    double w[IKT_MAX_DIMS];
+    if ((rc = locate_cell(T, c, i0, i1, w, err)))
+        return rc;
+    const unsigned char *rec[1 << IKT_MAX_DIMS];
+    double wk[1 << IKT_MAX_DIMS];
+    const int nc = lookup_corners(T, i0, i1, w, rec, wk);
+    const int reference = (flags & RSP_IK_LOOKUP_REFERENCE) != 0;
+    double Rt[9];
+    rsp_link6_rotation(fr.yaw, fr.pitch, fr.roll, Rt);
+    double q[RSP_LIMB_JOINTS] = {0};
+    if ((rc = lookup_interpolate(T, &fr, rec, wk, nc, q, err)))
+        return rc;
+    double seed[6];
+    memcpy(seed, q, sizeof seed);
+    newton_out_t no;
+    int check;
+    const int ok = lookup_refine(T, &fr, Rt, reference, q, &no, &check);
     if (stats)
         stats->newton_steps = no.steps;
     if (!ok) {
-        /* Newton left the family (or stalled): take the analytic solution of
-         * the family nearest the interpolated seed. */
         check = RSP_IK_FAMILY_SOLVED;
-        rsp_ik_result_t res;
-        rsp_ik_solve_raw(T->model, RSP_LIMB_FR, &fr, NAN, &res);
-        int best = -1;
-        double bd = INFINITY;
-        for (int s = 0; s < res.count; s++) {
-            if (res.sol[s].family != T->family)
-                continue;
-            const double dmax = ikt_joint_dist(res.sol[s].q, seed);
-            if (dmax < bd)
-                bd = dmax, best = s;
-        }
-        if (best < 0)
-            return rsp_err_set(err, RSP_EUNREACHABLE,
-                               "IK table lookup: family %d has no solution at (%.4f, %.4f, %.4f, "
-                               "yaw %.4f)", T->family, fr.j7[0], fr.j7[1], fr.j7[2], fr.yaw);
-        memcpy(q, res.sol[best].q, 6 * sizeof q[0]);
+        if ((rc = lookup_nearest_solution(T, &fr, seed, q, err)))
+            return rc;
     }
     if (stats)
         stats->family_check = check;
