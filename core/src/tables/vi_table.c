@@ -130,6 +130,107 @@ static int get(const rsp_table_t *t, const char *path, const char *name, double 
 
 static int is_int(double v, double lo, double hi) { return v == floor(v) && v >= lo && v <= hi; }
 
+/* The two headers must describe the same grid (L, x, y, z, periodic yaw
+ * over [-pi, pi)) with the same parameters and the expected records. */
+static int vit_check_headers(const rsp_table_header_t *hv, const rsp_table_header_t *hp, const char *vpath,
+                             const char *ppath, rsp_err_t *err)
+{
+    static const char *names[5] = {"L", "x", "y", "z", "yaw"};
+    if (hv->ndim != 5 || hp->ndim != 5 || hv->record_size != 8 || hp->record_size != RSP_VI_POLICY_RECORD_SIZE)
+        return rsp_err_set(err, RSP_EFORMAT, "%s / %s: VI tables need 5 dimensions and 8-byte records", vpath,
+                           ppath);
+    for (int d = 0; d < 5; d++)
+        if (strcmp(hv->dims[d].name, names[d]) || memcmp(&hv->dims[d], &hp->dims[d], sizeof hv->dims[d]))
+            return rsp_err_set(err, RSP_EFORMAT, "%s / %s: dimension %d must be '%s' and equal in both files",
+                               vpath, ppath, d, names[d]);
+    if (hv->nparams != hp->nparams || memcmp(hv->params, hp->params, sizeof hv->params) ||
+        memcmp(hv->param_names, hp->param_names, sizeof hv->param_names))
+        return rsp_err_set(err, RSP_EFORMAT, "%s / %s: the two files were not written together (parameters differ)",
+                           vpath, ppath);
+    const rsp_table_dim_t *D = hv->dims;
+    if (D[0].count > RSP_CRAWL_VI_MAX_LENGTHS || !D[4].periodic || fabs(D[4].min + M_PI) > 1e-12 ||
+        fabs(D[4].step * D[4].count - 2.0 * M_PI) > 1e-9)
+        return rsp_err_set(err, RSP_EFORMAT, "%s: VI table: at most %d lengths and a periodic yaw over [-pi, pi)",
+                           vpath, RSP_CRAWL_VI_MAX_LENGTHS);
+    return RSP_OK;
+}
+
+/* The mesh parameters and axes (dimensions D) into T, checked. */
+static int vit_read_axes(rsp_vi_table_t *T, const rsp_table_dim_t *D, const char *vpath, rsp_err_t *err)
+{
+    double fam, H, gz, vmax;
+    int rc;
+    if ((rc = get(T->value, vpath, "family", &fam, err)) || (rc = get(T->value, vpath, "step_height", &H, err)) ||
+        (rc = get(T->value, vpath, "ground_z", &gz, err)) || (rc = get(T->value, vpath, "v_max", &vmax, err)))
+        return rc;
+    if (!is_int(fam, 1, 8) || !(H > 0.0 && H <= 0.5) || !(vmax > 0.0) || fabs(D[3].min - (gz + H)) > 1e-9)
+        return rsp_err_set(err, RSP_EFORMAT,
+                           "%s: VI table: family %g, step height %g, v_max %g or z axis (%g vs ground_z + H = %g) invalid",
+                           vpath, fam, H, vmax, D[3].min, gz + H);
+    T->axes.family = (int)fam;
+    T->axes.step_height = H;
+    T->axes.ground_z = gz;
+    T->axes.v_max = vmax;
+    T->axes.x = (rsp_vi_axis_t){D[1].min, D[1].step, (int)D[1].count};
+    T->axes.y = (rsp_vi_axis_t){D[2].min, D[2].step, (int)D[2].count};
+    T->axes.z = (rsp_vi_axis_t){D[3].min, D[3].step, (int)D[3].count};
+    T->axes.yaw_count = (int)D[4].count;
+    T->n_len = (int)D[0].count;
+    T->len_min = D[0].min;
+    T->len_step = D[0].step;
+    T->slice = (int)(D[1].count * D[2].count * D[3].count * D[4].count);
+    return RSP_OK;
+}
+
+/* Length slice k's records: known flags, next states in range, values not
+ * NaN, at most one start and one goal (both VALID, both or neither), into
+ * T->start[k] and T->goal[k]. */
+static int vit_check_records(rsp_vi_table_t *T, int k, const char *ppath, rsp_err_t *err)
+{
+    const double *v = T->val + (size_t)k * T->slice;
+    const vit_policy_t *q = T->pol + (size_t)k * T->slice;
+    T->start[k] = T->goal[k] = -1;
+    for (int s = 0; s < T->slice; s++) {
+        if (q[s].flags & ~7u || q[s].next < -1 || q[s].next >= T->slice || isnan(v[s]) ||
+            (q[s].flags & (RSP_VIT_START | RSP_VIT_GOAL) && !(q[s].flags & RSP_VIT_VALID)))
+            return rsp_err_set(err, RSP_EFORMAT, "%s: VI table: bad record %d of length slice %d", ppath, s, k);
+        if (q[s].flags & RSP_VIT_START) {
+            if (T->start[k] >= 0)
+                return rsp_err_set(err, RSP_EFORMAT, "%s: VI table: two starts in length slice %d", ppath, k);
+            T->start[k] = s;
+        }
+        if (q[s].flags & RSP_VIT_GOAL) {
+            if (T->goal[k] >= 0)
+                return rsp_err_set(err, RSP_EFORMAT, "%s: VI table: two goals in length slice %d", ppath, k);
+            T->goal[k] = s;
+        }
+    }
+    if ((T->start[k] >= 0) != (T->goal[k] >= 0))
+        return rsp_err_set(err, RSP_EFORMAT, "%s: VI table: length slice %d has a start without a goal or back",
+                           ppath, k);
+    return RSP_OK;
+}
+
+/* The policy of length slice k (with a start) must descend in value from
+ * the start to the goal, whose value is 0. */
+static int vit_check_descent(const rsp_vi_table_t *T, int k, const char *vpath, const char *ppath, rsp_err_t *err)
+{
+    const double *v = T->val + (size_t)k * T->slice;
+    const vit_policy_t *q = T->pol + (size_t)k * T->slice;
+    int s = T->start[k], steps = 0;
+    while (s != T->goal[k]) {
+        const int nx = q[s].next;
+        if (nx < 0 || !(v[nx] < v[s]) || !(q[nx].flags & RSP_VIT_VALID) || ++steps > T->slice)
+            return rsp_err_set(err, RSP_EFORMAT,
+                               "%s: VI table: the policy of length slice %d does not descend from the start to the goal",
+                               ppath, k);
+        s = nx;
+    }
+    if (!(v[T->goal[k]] == 0.0))
+        return rsp_err_set(err, RSP_EFORMAT, "%s: VI table: goal value of length slice %d is not 0", vpath, k);
+    return RSP_OK;
+}
+
 int rsp_vi_table_open(const rsp_model_t *model, const char *vpath, const char *ppath, rsp_vi_table_t **out,
                       rsp_err_t *err)
 {
@@ -147,102 +248,15 @@ int rsp_vi_table_open(const rsp_model_t *model, const char *vpath, const char *p
     if (rc)
         goto fail;
     const rsp_table_header_t *hv = rsp_table_header(T->value), *hp = rsp_table_header(T->policy);
-    static const char *names[5] = {"L", "x", "y", "z", "yaw"};
-    if (hv->ndim != 5 || hp->ndim != 5 || hv->record_size != 8 || hp->record_size != RSP_VI_POLICY_RECORD_SIZE) {
-        rc = rsp_err_set(err, RSP_EFORMAT, "%s / %s: VI tables need 5 dimensions and 8-byte records", vpath, ppath);
+    if ((rc = vit_check_headers(hv, hp, vpath, ppath, err)) || (rc = vit_read_axes(T, hv->dims, vpath, err)))
         goto fail;
-    }
-    for (int d = 0; d < 5; d++)
-        if (strcmp(hv->dims[d].name, names[d]) || memcmp(&hv->dims[d], &hp->dims[d], sizeof hv->dims[d])) {
-            rc = rsp_err_set(err, RSP_EFORMAT, "%s / %s: dimension %d must be '%s' and equal in both files", vpath,
-                             ppath, d, names[d]);
-            goto fail;
-        }
-    if (hv->nparams != hp->nparams || memcmp(hv->params, hp->params, sizeof hv->params) ||
-        memcmp(hv->param_names, hp->param_names, sizeof hv->param_names)) {
-        rc = rsp_err_set(err, RSP_EFORMAT, "%s / %s: the two files were not written together (parameters differ)",
-                         vpath, ppath);
-        goto fail;
-    }
-    const rsp_table_dim_t *D = hv->dims;
-    if (D[0].count > RSP_CRAWL_VI_MAX_LENGTHS || !D[4].periodic || fabs(D[4].min + M_PI) > 1e-12 ||
-        fabs(D[4].step * D[4].count - 2.0 * M_PI) > 1e-9) {
-        rc = rsp_err_set(err, RSP_EFORMAT, "%s: VI table: at most %d lengths and a periodic yaw over [-pi, pi)",
-                         vpath, RSP_CRAWL_VI_MAX_LENGTHS);
-        goto fail;
-    }
-    double fam, H, gz, vmax;
-    if ((rc = get(T->value, vpath, "family", &fam, err)) || (rc = get(T->value, vpath, "step_height", &H, err)) ||
-        (rc = get(T->value, vpath, "ground_z", &gz, err)) || (rc = get(T->value, vpath, "v_max", &vmax, err)))
-        goto fail;
-    if (!is_int(fam, 1, 8) || !(H > 0.0 && H <= 0.5) || !(vmax > 0.0) || fabs(D[3].min - (gz + H)) > 1e-9) {
-        rc = rsp_err_set(err, RSP_EFORMAT,
-                         "%s: VI table: family %g, step height %g, v_max %g or z axis (%g vs ground_z + H = %g) invalid",
-                         vpath, fam, H, vmax, D[3].min, gz + H);
-        goto fail;
-    }
-    T->axes.family = (int)fam;
-    T->axes.step_height = H;
-    T->axes.ground_z = gz;
-    T->axes.v_max = vmax;
-    T->axes.x = (rsp_vi_axis_t){D[1].min, D[1].step, (int)D[1].count};
-    T->axes.y = (rsp_vi_axis_t){D[2].min, D[2].step, (int)D[2].count};
-    T->axes.z = (rsp_vi_axis_t){D[3].min, D[3].step, (int)D[3].count};
-    T->axes.yaw_count = (int)D[4].count;
-    T->n_len = (int)D[0].count;
-    T->len_min = D[0].min;
-    T->len_step = D[0].step;
-    T->slice = (int)(D[1].count * D[2].count * D[3].count * D[4].count);
     T->val = rsp_table_payload(T->value);
     T->pol = rsp_table_payload(T->policy);
     for (int k = 0; k < T->n_len; k++) {
-        const double *v = T->val + (size_t)k * T->slice;
-        const vit_policy_t *q = T->pol + (size_t)k * T->slice;
-        T->start[k] = T->goal[k] = -1;
-        for (int s = 0; s < T->slice; s++) {
-            if (q[s].flags & ~7u || q[s].next < -1 || q[s].next >= T->slice || isnan(v[s]) ||
-                (q[s].flags & (RSP_VIT_START | RSP_VIT_GOAL) && !(q[s].flags & RSP_VIT_VALID))) {
-                rc = rsp_err_set(err, RSP_EFORMAT, "%s: VI table: bad record %d of length slice %d", ppath, s, k);
-                goto fail;
-            }
-            if (q[s].flags & RSP_VIT_START) {
-                if (T->start[k] >= 0) {
-                    rc = rsp_err_set(err, RSP_EFORMAT, "%s: VI table: two starts in length slice %d", ppath, k);
-                    goto fail;
-                }
-                T->start[k] = s;
-            }
-            if (q[s].flags & RSP_VIT_GOAL) {
-                if (T->goal[k] >= 0) {
-                    rc = rsp_err_set(err, RSP_EFORMAT, "%s: VI table: two goals in length slice %d", ppath, k);
-                    goto fail;
-                }
-                T->goal[k] = s;
-            }
-        }
-        if ((T->start[k] >= 0) != (T->goal[k] >= 0)) {
-            rc = rsp_err_set(err, RSP_EFORMAT, "%s: VI table: length slice %d has a start without a goal or back",
-                             ppath, k);
+        if ((rc = vit_check_records(T, k, ppath, err)))
             goto fail;
-        }
-        if (T->start[k] < 0)
-            continue;
-        /* The policy from the start must descend in value to the goal. */
-        int s = T->start[k], steps = 0;
-        while (s != T->goal[k]) {
-            const int nx = q[s].next;
-            if (nx < 0 || !(v[nx] < v[s]) || !(q[nx].flags & RSP_VIT_VALID) || ++steps > T->slice) {
-                rc = rsp_err_set(err, RSP_EFORMAT,
-                                 "%s: VI table: the policy of length slice %d does not descend from the start to the goal",
-                                 ppath, k);
-                goto fail;
-            }
-            s = nx;
-        }
-        if (!(v[T->goal[k]] == 0.0)) {
-            rc = rsp_err_set(err, RSP_EFORMAT, "%s: VI table: goal value of length slice %d is not 0", vpath, k);
+        if (T->start[k] >= 0 && (rc = vit_check_descent(T, k, vpath, ppath, err)))
             goto fail;
-        }
     }
     *out = T;
     return RSP_OK;
