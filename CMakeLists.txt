@@ -96,7 +96,7 @@ set(CPACK_PACKAGE_NAME rsp)
 set(CPACK_PACKAGE_CONTACT "rsp maintainers <rsp@localhost>")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "RoboSimian fast-walking planner: rspd, tools and the rsp_core library")
 set(CPACK_DEBIAN_PACKAGE_DEPENDS
-    "liblcm1, coinor-libipopt1v5, libcholmod3, libosmesa6, libglu1-mesa, libpng16-16, gnuplot-nox")
+    "liblcm1, coinor-libipopt1v5, libcholmod3, libosmesa6, libglu1-mesa, libpng16-16, gnuplot-nox, libmujoco2.2.2")
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_GENERATOR DEB)
 include(CPack)

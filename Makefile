@@ -48,6 +48,8 @@ bench: build
 	@for b in $(BUILD)/bench/bench_*; do echo "== $$b"; $$b || exit 1; done
 	@echo "== Fig. 12 sweep (rsp-figures compare: both gaits planned at each limit; CSV + PNG in $(BUILD)/bench-figures)"
 	@$(BUILD)/tools/rsp-figures compare --tables $(TABLES_DIR) --out $(BUILD)/bench-figures
+	@echo "== physics (scripts/bench-physics.sh: rsp-sim-robot --replay, MuJoCo at 1 kHz)"
+	@scripts/bench-physics.sh $(BUILD) $(TABLES_DIR)
 	@echo "== rspd (scripts/bench-daemon.sh: private network namespace, $(BENCH_DAEMON_SECONDS) s stream)"
 	@scripts/bench-daemon.sh $(BUILD) $(TABLES_DIR) $(BENCH_DAEMON_SECONDS)
 
