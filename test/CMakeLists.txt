@@ -2,7 +2,7 @@
 # tests (core/src's model, ik, tables, crawl, two_at_a_time, time_scaling;
 # the renderer; the LCM types) is one executable and one ctest test
 # labelled "unit" (the set CI reruns under ASan+UBSan).
-set(RSP_TEST_UNITS model ik tables crawl two_at_a_time time_scaling render lcmtypes)
+set(RSP_TEST_UNITS model ik tables crawl two_at_a_time time_scaling render lcmtypes physics)
 set(RSP_UNIT_TESTS)
 foreach(u ${RSP_TEST_UNITS})
   file(GLOB unit_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${u}/test_*.c
@@ -87,6 +87,12 @@ foreach(script ${RSP_PHYSICS_TESTS})
   set_tests_properties(physics_${name} PROPERTIES FIXTURES_REQUIRED loopback_tables LABELS physics TIMEOUT 400
                        RUN_SERIAL TRUE)
 endforeach()
+# The simulated robot's pieces (tools/rsp-sim-robot) under test with MuJoCo.
+target_sources(test_sim_model PRIVATE ${PROJECT_SOURCE_DIR}/tools/rsp-sim-robot/sim.c
+               ${PROJECT_SOURCE_DIR}/tools/rsp-sim-robot/physics_monitor.c)
+target_include_directories(test_sim_model PRIVATE ${PROJECT_SOURCE_DIR}/tools/rsp-sim-robot
+                           ${PROJECT_SOURCE_DIR}/core/support)
+target_link_libraries(test_sim_model PRIVATE rsp_mujoco rsp_support)
 # White-box: the time scaling's point-mass sums against central differences.
 target_include_directories(test_point_sums PRIVATE ${PROJECT_SOURCE_DIR}/core/src/time_scaling
                            ${PROJECT_SOURCE_DIR}/core/src/model)

@@ -202,6 +202,14 @@ static int state_finite(const mjModel *m, const mjData *d)
     return 1;
 }
 
+/* MuJoCo answers a bad number by zeroing the control or resetting the whole
+ * state and carrying on; each such warning ends the simulation here. */
+static int bad_warnings(const mjData *d)
+{
+    return d->warning[mjWARN_BADQACC].number + d->warning[mjWARN_BADQPOS].number +
+           d->warning[mjWARN_BADQVEL].number + d->warning[mjWARN_BADCTRL].number;
+}
+
 int sim_step(sim_t *s, rsp_err_t *err)
 {
     if (s->dead)
@@ -218,11 +226,9 @@ int sim_step(sim_t *s, rsp_err_t *err)
         s->tau[j] = tau;
         s->d->ctrl[s->act[j]] = tau;
     }
-    const int bad_before = s->d->warning[mjWARN_BADQACC].number + s->d->warning[mjWARN_BADQPOS].number +
-                           s->d->warning[mjWARN_BADQVEL].number;
+    const int bad_before = bad_warnings(s->d);
     mj_step(s->m, s->d);
-    const int bad_after = s->d->warning[mjWARN_BADQACC].number + s->d->warning[mjWARN_BADQPOS].number +
-                          s->d->warning[mjWARN_BADQVEL].number;
+    const int bad_after = bad_warnings(s->d);
     if (bad_after != bad_before || !state_finite(s->m, s->d)) {
         s->dead = 1;
         return rsp_err_set(err, RSP_EIO, "the simulation diverged at t = %.3f s (%s)", s->d->time,

@@ -55,6 +55,10 @@ int rsp_physics_params_check(const rsp_physics_params_t *p, rsp_err_t *err)
             return rsp_err_set(err, RSP_EINVAL, "physics: %s must be finite and %s, got %g", FIELDS[i].name,
                                FIELDS[i].may_be_zero ? ">= 0" : "> 0", v);
     }
+    /* MuJoCo zeroes any control above 1e10 as a bad number. */
+    if (p->torque_limit > 1e9)
+        return rsp_err_set(err, RSP_EINVAL, "physics: torque_limit %g N m is above 1e9 (MuJoCo drops larger controls)",
+                           p->torque_limit);
     /* MuJoCo's soft contacts are stable only with a time constant of at
      * least two steps. */
     if (p->solref_timeconst < 2 * p->timestep)
