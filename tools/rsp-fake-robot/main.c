@@ -179,13 +179,20 @@ static void track(robot_t *r, double dt)
     }
 }
 
-int main(int argc, char **argv)
+/* The command line's settings. */
+typedef struct fake_robot_opts {
+    const char *url, *summary_out;
+    double rate;
+    fr_params_t fp;
+} fake_robot_opts_t;
+
+/* Reads the command line into *o: -1 to go on, else the exit status (0 after --help). */
+static int fake_robot_parse_args(int argc, char **argv, fake_robot_opts_t *o)
 {
-    if (cli_version(PROG, argc, argv))
-        return 0;
-    const char *url = NULL, *summary_out = NULL;
-    double rate = 200.0;
-    fr_params_t fp = {.slip_tol = 0.001, .zmp_margin = 0.0, .report_max = 5, .report = stderr};
+    o->url = NULL;
+    o->summary_out = NULL;
+    o->rate = 200.0;
+    o->fp = (fr_params_t){.slip_tol = 0.001, .zmp_margin = 0.0, .report_max = 5, .report = stderr};
     for (int i = 1; i < argc;) {
         const char *a = argv[i];
         if (cli_is_flag(a, "--help") || cli_is_flag(a, "-h")) {
@@ -200,151 +207,200 @@ int main(int argc, char **argv)
                 return CLI_EXIT_USAGE;
             }
             if (cli_is_flag(a, "--lcm-url"))
-                url = v;
+                o->url = v;
             else
-                summary_out = v;
+                o->summary_out = v;
         } else if (cli_is_flag(a, "--rate")) {
-            if (cli_take_double_in(PROG, argc, argv, &i, &rate, 1.0, 5000.0))
+            if (cli_take_double_in(PROG, argc, argv, &i, &o->rate, 1.0, 5000.0))
                 return CLI_EXIT_USAGE;
         } else if (cli_is_flag(a, "--slip-tol")) {
-            if (cli_take_double_in(PROG, argc, argv, &i, &fp.slip_tol, 0.0, 1.0))
+            if (cli_take_double_in(PROG, argc, argv, &i, &o->fp.slip_tol, 0.0, 1.0))
                 return CLI_EXIT_USAGE;
-            if (!(fp.slip_tol > 0)) {
-                cli_error(PROG, "--slip-tol must be > 0 m, got %g", fp.slip_tol);
+            if (!(o->fp.slip_tol > 0)) {
+                cli_error(PROG, "--slip-tol must be > 0 m, got %g", o->fp.slip_tol);
                 return CLI_EXIT_USAGE;
             }
         } else if (cli_is_flag(a, "--zmp-margin")) {
-            if (cli_take_double_in(PROG, argc, argv, &i, &fp.zmp_margin, -1.0, 1.0))
+            if (cli_take_double_in(PROG, argc, argv, &i, &o->fp.zmp_margin, -1.0, 1.0))
                 return CLI_EXIT_USAGE;
         } else if (cli_is_flag(a, "--max-gap-ms")) {
             double ms = 0.0;
             if (cli_take_double_in(PROG, argc, argv, &i, &ms, 0.0, 10000.0))
                 return CLI_EXIT_USAGE;
-            fp.max_gap_s = 1e-3 * ms;
+            o->fp.max_gap_s = 1e-3 * ms;
         } else {
             cli_error(PROG, "unknown argument '%s' (see --help)", a);
             return CLI_EXIT_USAGE;
         }
     }
+    return -1;
+}
 
-    FILE *summary = NULL;
-    if (summary_out && !(summary = fopen(summary_out, "w"))) {
-        cli_error(PROG, "cannot write %s: %s", summary_out, strerror(errno));
+/* Opens the summary file and builds the model (and its hash) and the
+ * monitor; on failure cleans up what it made and returns 1. */
+static int fake_robot_setup(const fake_robot_opts_t *o, robot_t *r, FILE **summary, rsp_model_t **model,
+                            char hash[65])
+{
+    *summary = NULL;
+    if (o->summary_out && !(*summary = fopen(o->summary_out, "w"))) {
+        cli_error(PROG, "cannot write %s: %s", o->summary_out, strerror(errno));
         return 1;
     }
-    rsp_model_t *model = cli_default_model(PROG);
-    if (!model) {
-        if (summary)
-            fclose(summary);
+    *model = cli_default_model(PROG);
+    if (!*model) {
+        if (*summary)
+            fclose(*summary);
         return 1;
     }
-    char hash[65];
-    rsp_model_hash_hex(model, hash);
+    rsp_model_hash_hex(*model, hash);
 
-    static robot_t r; /* the monitor's history is large-ish: keep it off the stack */
-    memset(&r, 0, sizeof r);
-    r.model = model;
+    memset(r, 0, sizeof *r);
+    r->model = *model;
     rsp_err_t err;
-    if (fr_monitor_init(&r.mon, model, &fp, &err)) {
+    if (fr_monitor_init(&r->mon, *model, &o->fp, &err)) {
         cli_error(PROG, "%s", err.message);
-        rsp_model_destroy(model);
-        if (summary)
-            fclose(summary);
+        rsp_model_destroy(*model);
+        if (*summary)
+            fclose(*summary);
         return 1;
     }
-    /* Before the first setpoint the robot stands in the nominal stance N1
-     * with its soles on the ground (z = 0). */
+    return 0;
+}
+
+/* Before the first setpoint the robot stands in the nominal stance N1 with
+ * its soles on the ground (z = 0): sets the tracked joints and returns the
+ * body's height. */
+static double fake_robot_stand_nominal(robot_t *r, const rsp_model_t *model)
+{
     rsp_config_t nominal;
     rsp_model_nominal_config(model, &nominal);
-    memcpy(r.q, nominal.q, sizeof r.q);
+    memcpy(r->q, nominal.q, sizeof r->q);
     double body0_z = 0.0;
     for (int l = 0; l < RSP_NUM_LIMBS; l++) {
         rsp_limb_frames_t f;
         rsp_limb_fk(model, (rsp_limb_t)l, &nominal.q[RSP_LIMB_JOINTS * l], &f);
         body0_z -= f.sole[2] / RSP_NUM_LIMBS;
     }
+    return body0_z;
+}
 
-    if (cli_on_stop_signals(on_signal)) {
-        cli_error(PROG, "cannot install the SIGINT/SIGTERM handlers");
-        return 1;
-    }
-
+/* Creates the LCM instance, saying why on failure (NULL). */
+static lcm_t *fake_robot_open_lcm(const char *url)
+{
     lcm_t *lcm = lcm_create(url);
     if (!lcm) {
         const char *shown = url ? url : getenv("LCM_DEFAULT_URL");
-        cli_error(PROG, "cannot create an LCM instance for %s (lcm_create failed: check the URL; udpm:// "
-                  "also needs an interface that is up with a multicast route)", shown && shown[0] ? shown : "LCM's default URL");
-        fr_monitor_free(&r.mon);
-        rsp_model_destroy(model);
-        if (summary)
-            fclose(summary);
+        cli_error(PROG,
+                  "cannot create an LCM instance for %s (lcm_create failed: check the URL; udpm:// "
+                  "also needs an interface that is up with a multicast route)",
+                  shown && shown[0] ? shown : "LCM's default URL");
+    }
+    return lcm;
+}
+
+/* Subscribes to the setpoints and the plan status; returns the exit status
+ * (1 when either subscription fails). */
+static int fake_robot_subscribe(lcm_t *lcm, robot_t *r, rsp_joint_setpoint_t_subscription_t **ssub,
+                                rsp_plan_status_t_subscription_t **psub)
+{
+    *ssub = rsp_joint_setpoint_t_subscribe(lcm, CH_SETPOINT, on_setpoint, r);
+    *psub = rsp_plan_status_t_subscribe(lcm, CH_STATUS, on_status, r);
+    if (!*ssub || !*psub) {
+        cli_error(PROG, "cannot subscribe to %s / %s", CH_SETPOINT, CH_STATUS);
         return 1;
     }
-    rsp_joint_setpoint_t_subscription_t *ssub = rsp_joint_setpoint_t_subscribe(lcm, CH_SETPOINT, on_setpoint, &r);
-    rsp_plan_status_t_subscription_t *psub = rsp_plan_status_t_subscribe(lcm, CH_STATUS, on_status, &r);
-    int status = 0;
-    if (!ssub || !psub) {
-        cli_error(PROG, "cannot subscribe to %s / %s", CH_SETPOINT, CH_STATUS);
-        status = 1;
-    } else {
-        rsp_joint_setpoint_t_subscription_set_queue_capacity(ssub, 1000);
-        rsp_plan_status_t_subscription_set_queue_capacity(psub, 100);
-    }
-    const int fd = lcm_get_fileno(lcm);
+    rsp_joint_setpoint_t_subscription_set_queue_capacity(*ssub, 1000);
+    rsp_plan_status_t_subscription_set_queue_capacity(*psub, 100);
+    return 0;
+}
 
+/* The loop's LCM link and counters. */
+typedef struct fake_robot_loop {
+    lcm_t *lcm;
+    robot_t *r;
+    double body0_z;
+    char *hash;
+    long long state_seq, beat_seq, missed;
+} fake_robot_loop_t;
+
+/* Publishes the tracked joints and the body's pose as one robot_state_t. */
+static int fake_robot_publish_state(fake_robot_loop_t *L, const struct timespec *ts)
+{
+    const robot_t *r = L->r;
+    rsp_robot_state_t st;
+    memset(&st, 0, sizeof st);
+    st.utime = ts_us(ts);
+    st.seq = ++L->state_seq;
+    st.setpoint_seq = r->have_target ? r->target.seq : 0;
+    memcpy(st.q, r->q, sizeof st.q);
+    memcpy(st.qd, r->qd, sizeof st.qd);
+    if (r->mon.n_hist) {
+        for (int i = 0; i < 3; i++)
+            st.body[i] = r->mon.body[i];
+        st.body[3] = r->target.body[3];
+    } else {
+        st.body[2] = L->body0_z;
+    }
+    st.stance_mask = r->have_target ? r->target.stance_mask : 0xf;
+    if (rsp_robot_state_t_publish(L->lcm, CH_STATE, &st) != 0) {
+        cli_error(PROG, "cannot publish on %s", CH_STATE);
+        return -1;
+    }
+    return 0;
+}
+
+/* Publishes the 1 Hz heartbeat with the fake robot's counters. */
+static int fake_robot_publish_heartbeat(fake_robot_loop_t *L, const struct timespec *ts)
+{
+    const robot_t *r = L->r;
+    char proc[] = "rsp-fake-robot";
+    rsp_heartbeat_t hb;
+    memset(&hb, 0, sizeof hb);
+    hb.utime = ts_us(ts);
+    hb.seq = ++L->beat_seq;
+    hb.process = proc;
+    hb.pid = (int32_t)getpid();
+    hb.model_hash = L->hash;
+    hb.state = RSP_HEARTBEAT_T_STATE_NONE;
+    hb.request_id = r->have_target ? r->target.request_id : 0;
+    hb.num_tables = 0;
+    /* The fake robot's counters: setpoints received, robot states
+     * published, loop deadlines missed. */
+    hb.setpoints = r->setpoints_in;
+    hb.robot_states = L->state_seq;
+    hb.missed_deadlines = L->missed;
+    if (rsp_heartbeat_t_publish(L->lcm, CH_HEARTBEAT, &hb) != 0) {
+        cli_error(PROG, "cannot publish on %s", CH_HEARTBEAT);
+        return -1;
+    }
+    return 0;
+}
+
+/* The fixed-rate loop until SIGINT/SIGTERM: handle messages, track, publish
+ * the state (and the heartbeat), wait for the next deadline. Returns the
+ * exit status. */
+static int fake_robot_run(fake_robot_loop_t *L, int fd, double rate)
+{
     const int64_t period = (int64_t)llround(1e9 / rate);
     int64_t deadline = rsp_clock_ns(), last_tick = deadline, next_beat = deadline;
-    long long state_seq = 0, beat_seq = 0, missed = 0;
-    char proc[] = "rsp-fake-robot";
+    int status = 0;
     while (!status && !g_stop) {
-        if (drain(lcm, fd)) {
+        if (drain(L->lcm, fd)) {
             cli_error(PROG, "LCM receive failed");
             status = 1;
             break;
         }
         const int64_t t = rsp_clock_ns();
-        track(&r, 1e-9 * (double)(deadline - last_tick));
+        track(L->r, 1e-9 * (double)(deadline - last_tick));
         last_tick = deadline;
 
-        rsp_robot_state_t st;
-        memset(&st, 0, sizeof st);
         struct timespec ts = ns_ts(t);
-        st.utime = ts_us(&ts);
-        st.seq = ++state_seq;
-        st.setpoint_seq = r.have_target ? r.target.seq : 0;
-        memcpy(st.q, r.q, sizeof st.q);
-        memcpy(st.qd, r.qd, sizeof st.qd);
-        if (r.mon.n_hist) {
-            for (int i = 0; i < 3; i++)
-                st.body[i] = r.mon.body[i];
-            st.body[3] = r.target.body[3];
-        } else {
-            st.body[2] = body0_z;
-        }
-        st.stance_mask = r.have_target ? r.target.stance_mask : 0xf;
-        if (rsp_robot_state_t_publish(lcm, CH_STATE, &st) != 0) {
-            cli_error(PROG, "cannot publish on %s", CH_STATE);
+        if (fake_robot_publish_state(L, &ts)) {
             status = 1;
             break;
         }
         if (t >= next_beat) {
-            rsp_heartbeat_t hb;
-            memset(&hb, 0, sizeof hb);
-            hb.utime = ts_us(&ts);
-            hb.seq = ++beat_seq;
-            hb.process = proc;
-            hb.pid = (int32_t)getpid();
-            hb.model_hash = hash;
-            hb.state = RSP_HEARTBEAT_T_STATE_NONE;
-            hb.request_id = r.have_target ? r.target.request_id : 0;
-            hb.num_tables = 0;
-            /* The fake robot's counters: setpoints received, robot states
-             * published, loop deadlines missed. */
-            hb.setpoints = r.setpoints_in;
-            hb.robot_states = state_seq;
-            hb.missed_deadlines = missed;
-            if (rsp_heartbeat_t_publish(lcm, CH_HEARTBEAT, &hb) != 0) {
-                cli_error(PROG, "cannot publish on %s", CH_HEARTBEAT);
+            if (fake_robot_publish_heartbeat(L, &ts)) {
                 status = 1;
                 break;
             }
@@ -355,32 +411,101 @@ int main(int argc, char **argv)
         deadline += period;
         const int64_t after = rsp_clock_ns();
         if (after > deadline) {
-            missed++;
+            L->missed++;
             if (after > deadline + period)
                 deadline = after; /* fell behind: resynchronise rather than burst */
         }
-        if (wait_until(lcm, fd, deadline)) {
+        if (wait_until(L->lcm, fd, deadline)) {
             cli_error(PROG, "LCM receive failed");
             status = 1;
         }
     }
-    if (!status) {
-        /* Setpoints already sent count too: LCM's receive thread may still be
-         * moving them from the socket, so handle until 50 ms pass quietly
-         * (at most 0.5 s). */
-        const int64_t t_end = rsp_clock_ns() + 500000000;
-        int64_t quiet_until = rsp_clock_ns() + 50000000;
-        while (rsp_clock_ns() < quiet_until && rsp_clock_ns() < t_end) {
-            struct pollfd pfd = {.fd = fd, .events = POLLIN};
-            const int rc = poll(&pfd, 1, 10);
-            if (rc > 0) {
-                if (lcm_handle(lcm) != 0)
-                    break;
-                quiet_until = rsp_clock_ns() + 50000000;
-            } else if (rc < 0 && errno != EINTR)
+    return status;
+}
+
+/* Setpoints already sent count too: LCM's receive thread may still be moving
+ * them from the socket, so handle until 50 ms pass quietly (at most 0.5 s). */
+static void fake_robot_drain_tail(lcm_t *lcm, int fd)
+{
+    const int64_t t_end = rsp_clock_ns() + 500000000;
+    int64_t quiet_until = rsp_clock_ns() + 50000000;
+    while (rsp_clock_ns() < quiet_until && rsp_clock_ns() < t_end) {
+        struct pollfd pfd = {.fd = fd, .events = POLLIN};
+        const int rc = poll(&pfd, 1, 10);
+        if (rc > 0) {
+            if (lcm_handle(lcm) != 0)
                 break;
-        }
+            quiet_until = rsp_clock_ns() + 50000000;
+        } else if (rc < 0 && errno != EINTR)
+            break;
     }
+}
+
+/* Writes the JSON summary to stdout and to *summary (closed here and set to
+ * NULL). Returns the exit status. */
+static int fake_robot_write_summaries(const fr_monitor_t *mon, FILE **summary, const char *summary_out)
+{
+    int status = 0;
+    json_t w;
+    json_init(&w, stdout);
+    fr_monitor_write_summary(mon, &w);
+    fflush(stdout);
+    if (json_status(&w)) {
+        cli_error(PROG, "cannot write the summary to stdout");
+        status = 1;
+    }
+    if (*summary) {
+        json_init(&w, *summary);
+        fr_monitor_write_summary(mon, &w);
+        if (json_status(&w) | (fclose(*summary) != 0)) {
+            cli_error(PROG, "cannot write %s", summary_out);
+            status = 1;
+        }
+        *summary = NULL;
+    }
+    return status;
+}
+
+int main(int argc, char **argv)
+{
+    if (cli_version(PROG, argc, argv))
+        return 0;
+    fake_robot_opts_t o;
+    const int parsed = fake_robot_parse_args(argc, argv, &o);
+    if (parsed >= 0)
+        return parsed;
+
+    FILE *summary;
+    rsp_model_t *model;
+    char hash[65];
+    static robot_t r; /* the monitor's history is large-ish: keep it off the stack */
+    if (fake_robot_setup(&o, &r, &summary, &model, hash))
+        return 1;
+    const double body0_z = fake_robot_stand_nominal(&r, model);
+
+    if (cli_on_stop_signals(on_signal)) {
+        cli_error(PROG, "cannot install the SIGINT/SIGTERM handlers");
+        return 1;
+    }
+
+    lcm_t *lcm = fake_robot_open_lcm(o.url);
+    if (!lcm) {
+        fr_monitor_free(&r.mon);
+        rsp_model_destroy(model);
+        if (summary)
+            fclose(summary);
+        return 1;
+    }
+    rsp_joint_setpoint_t_subscription_t *ssub;
+    rsp_plan_status_t_subscription_t *psub;
+    int status = fake_robot_subscribe(lcm, &r, &ssub, &psub);
+    const int fd = lcm_get_fileno(lcm);
+
+    fake_robot_loop_t loop = {.lcm = lcm, .r = &r, .body0_z = body0_z, .hash = hash};
+    if (!status)
+        status = fake_robot_run(&loop, fd, o.rate);
+    if (!status)
+        fake_robot_drain_tail(lcm, fd);
     fr_monitor_finish(&r.mon);
     if (ssub)
         rsp_joint_setpoint_t_unsubscribe(lcm, ssub);
@@ -388,25 +513,8 @@ int main(int argc, char **argv)
         rsp_plan_status_t_unsubscribe(lcm, psub);
     lcm_destroy(lcm);
 
-    if (!status) {
-        json_t w;
-        json_init(&w, stdout);
-        fr_monitor_write_summary(&r.mon, &w);
-        fflush(stdout);
-        if (json_status(&w)) {
-            cli_error(PROG, "cannot write the summary to stdout");
-            status = 1;
-        }
-        if (summary) {
-            json_init(&w, summary);
-            fr_monitor_write_summary(&r.mon, &w);
-            if (json_status(&w) | (fclose(summary) != 0)) {
-                cli_error(PROG, "cannot write %s", summary_out);
-                status = 1;
-            }
-            summary = NULL;
-        }
-    }
+    if (!status)
+        status = fake_robot_write_summaries(&r.mon, &summary, o.summary_out);
     if (summary)
         fclose(summary);
     fr_monitor_free(&r.mon);
