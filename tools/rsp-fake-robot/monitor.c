@@ -198,14 +198,10 @@ static void close_cycle(fr_monitor_t *m, int64_t t_end, int complete)
     m->cycle_speeds[m->n_cycles++] = (m->body[0] - m->cycle_x0) / T;
 }
 
-void fr_monitor_add(fr_monitor_t *m, const rsp_joint_setpoint_t *cur)
+/* Joint limits: the first limb outside them, described by its first joint
+ * out of range. */
+static void check_joint_limits(fr_monitor_t *m, const rsp_joint_setpoint_t *cur)
 {
-    m->setpoints++;
-    if (!finite_setpoint(cur)) {
-        violation(m, FR_V_JOINT_LIMIT, cur, "non-finite joint, body or vmax value (setpoint ignored)");
-        return;
-    }
-    /* Joint limits. */
     for (int l = 0; l < RSP_NUM_LIMBS; l++) {
         const double *q = &cur->q[RSP_LIMB_JOINTS * l];
         if (!rsp_within_limits(m->model, q)) {
@@ -218,97 +214,104 @@ void fr_monitor_add(fr_monitor_t *m, const rsp_joint_setpoint_t *cur)
             break;
         }
     }
-    double rel[RSP_NUM_LIMBS][3];
-    soles_rel(m->model, cur, rel);
+}
 
-    const rsp_joint_setpoint_t *prev = m->n_hist ? &m->hist[2] : NULL;
-    double d[3] = {0, 0, 0};
-    if (!prev) {
-        for (int i = 0; i < 3; i++)
-            m->body[i] = cur->body[i];
-    } else {
-        const int64_t dt_us = cur->utime - prev->utime;
-        const double dt = 1e-6 * (double)dt_us;
-        const int cons = consecutive(prev, cur);
-        /* Gaps. */
-        if (!cons)
-            violation(m, FR_V_GAPS, cur, "seq jumps from %lld to %lld", (long long)prev->seq, (long long)cur->seq);
-        else if (dt_us <= 0)
-            violation(m, FR_V_GAPS, cur, "utime does not increase (%lld us after the previous setpoint)",
-                      (long long)dt_us);
-        else {
-            const int64_t period = recent_period(m);
-            if (m->p.max_gap_s > 0.0) {
-                if (prev->request_id != 0 && cur->request_id != 0 && dt > m->p.max_gap_s)
-                    violation(m, FR_V_GAPS, cur, "%.4f s since the previous setpoint, over --max-gap-ms %.1f", dt,
-                              1e3 * m->p.max_gap_s);
-            } else if (prev->request_id != 0 && cur->request_id != 0 && period > 0 && dt_us > 3 * period)
-                violation(m, FR_V_GAPS, cur, "%.4f s since the previous setpoint, over 3 periods of %.4f s", dt,
-                          1e-6 * (double)period);
-            m->steps_us[m->n_steps++ % FR_PERIOD_WINDOW] = dt_us;
-        }
-        /* Joint speeds. */
-        if (dt_us > 0) {
-            double worst = 0.0;
-            int wj = 0;
-            for (int j = 0; j < RSP_NUM_JOINTS; j++) {
-                const double v = fabs(cur->q[j] - prev->q[j]) / dt;
-                if (v > worst) {
-                    worst = v;
-                    wj = j;
-                }
-            }
-            if (worst > cur->vmax * (1 + 1e-3) + 1e-9)
-                violation(m, FR_V_VELOCITY, cur, "%s q%d moves at %.4f rad/s, above vmax %.4f rad/s",
-                          rsp_limb_name((rsp_limb_t)(wj / RSP_LIMB_JOINTS)), wj % RSP_LIMB_JOINTS + 1, worst,
-                          cur->vmax);
-        }
-        /* Slip and progress from the feet on the ground in both. */
-        const int common = cons ? (prev->stance_mask & cur->stance_mask) & 0xf : 0;
-        int nc = 0;
-        double worst = 0.0;
-        int wl = 0;
-        for (int l = 0; l < RSP_NUM_LIMBS; l++) {
-            if (!(common & (1 << l)))
-                continue;
-            double slip2 = 0.0;
-            for (int i = 0; i < 3; i++) {
-                const double dr = rel[l][i] - m->rel[2][l][i];
-                d[i] -= dr;
-                const double dw = (cur->body[i] + rel[l][i]) - (prev->body[i] + m->rel[2][l][i]);
-                slip2 += dw * dw;
-            }
-            if (sqrt(slip2) > worst) {
-                worst = sqrt(slip2);
-                wl = l;
-            }
-            nc++;
-        }
-        if (worst > m->p.slip_tol)
-            violation(m, FR_V_SLIP, cur, "the %s sole moves %.5f m on the ground (tolerance %.5f m)",
-                      rsp_limb_name((rsp_limb_t)wl), worst, m->p.slip_tol);
-        for (int i = 0; i < 3; i++)
-            d[i] = nc ? d[i] / nc : cur->body[i] - prev->body[i];
-        for (int i = 0; i < 3; i++)
-            m->body[i] += d[i];
-        if (prev->request_id != 0 && cur->request_id != 0 && dt_us > 0) {
-            m->duration += dt;
-            m->distance += d[0];
-        }
+/* Gaps: a seq jump, a utime that does not increase, or a time step over the
+ * limit while a plan runs; a step between consecutive seqs joins the period
+ * window. */
+static void check_gaps(fr_monitor_t *m, const rsp_joint_setpoint_t *prev, const rsp_joint_setpoint_t *cur,
+                       int64_t dt_us, double dt, int cons)
+{
+    if (!cons)
+        violation(m, FR_V_GAPS, cur, "seq jumps from %lld to %lld", (long long)prev->seq, (long long)cur->seq);
+    else if (dt_us <= 0)
+        violation(m, FR_V_GAPS, cur, "utime does not increase (%lld us after the previous setpoint)",
+                  (long long)dt_us);
+    else {
+        const int64_t period = recent_period(m);
+        if (m->p.max_gap_s > 0.0) {
+            if (prev->request_id != 0 && cur->request_id != 0 && dt > m->p.max_gap_s)
+                violation(m, FR_V_GAPS, cur, "%.4f s since the previous setpoint, over --max-gap-ms %.1f", dt,
+                          1e3 * m->p.max_gap_s);
+        } else if (prev->request_id != 0 && cur->request_id != 0 && period > 0 && dt_us > 3 * period)
+            violation(m, FR_V_GAPS, cur, "%.4f s since the previous setpoint, over 3 periods of %.4f s", dt,
+                      1e-6 * (double)period);
+        m->steps_us[m->n_steps++ % FR_PERIOD_WINDOW] = dt_us;
     }
+}
 
-    /* A gait cycle starts here (read prev before the shift below). */
-    const int starts = cur->request_id != 0 && cur->phase == 0 &&
-                       (!prev || prev->phase != 0 || prev->request_id != cur->request_id);
+/* Joint speeds: the fastest joint against the setpoint's vmax. */
+static void check_joint_speeds(fr_monitor_t *m, const rsp_joint_setpoint_t *prev, const rsp_joint_setpoint_t *cur,
+                               int64_t dt_us, double dt)
+{
+    if (dt_us > 0) {
+        double worst = 0.0;
+        int wj = 0;
+        for (int j = 0; j < RSP_NUM_JOINTS; j++) {
+            const double v = fabs(cur->q[j] - prev->q[j]) / dt;
+            if (v > worst) {
+                worst = v;
+                wj = j;
+            }
+        }
+        if (worst > cur->vmax * (1 + 1e-3) + 1e-9)
+            violation(m, FR_V_VELOCITY, cur, "%s q%d moves at %.4f rad/s, above vmax %.4f rad/s",
+                      rsp_limb_name((rsp_limb_t)(wj / RSP_LIMB_JOINTS)), wj % RSP_LIMB_JOINTS + 1, worst,
+                      cur->vmax);
+    }
+}
 
-    /* Shift the history; the support check of the previous setpoint can run
-     * now that its successor is known. */
+/* Slip and progress from the feet on the ground in both setpoints: the body
+ * moves by minus their mean change relative to it (the planned displacement
+ * without such a foot), and a plan's steps add to distance and duration. */
+static void slip_and_progress(fr_monitor_t *m, const rsp_joint_setpoint_t *prev, const rsp_joint_setpoint_t *cur,
+                              const double rel[RSP_NUM_LIMBS][3], int64_t dt_us, double dt, int cons)
+{
+    double d[3] = {0, 0, 0};
+    const int common = cons ? (prev->stance_mask & cur->stance_mask) & 0xf : 0;
+    int nc = 0;
+    double worst = 0.0;
+    int wl = 0;
+    for (int l = 0; l < RSP_NUM_LIMBS; l++) {
+        if (!(common & (1 << l)))
+            continue;
+        double slip2 = 0.0;
+        for (int i = 0; i < 3; i++) {
+            const double dr = rel[l][i] - m->rel[2][l][i];
+            d[i] -= dr;
+            const double dw = (cur->body[i] + rel[l][i]) - (prev->body[i] + m->rel[2][l][i]);
+            slip2 += dw * dw;
+        }
+        if (sqrt(slip2) > worst) {
+            worst = sqrt(slip2);
+            wl = l;
+        }
+        nc++;
+    }
+    if (worst > m->p.slip_tol)
+        violation(m, FR_V_SLIP, cur, "the %s sole moves %.5f m on the ground (tolerance %.5f m)",
+                  rsp_limb_name((rsp_limb_t)wl), worst, m->p.slip_tol);
+    for (int i = 0; i < 3; i++)
+        d[i] = nc ? d[i] / nc : cur->body[i] - prev->body[i];
+    for (int i = 0; i < 3; i++)
+        m->body[i] += d[i];
+    if (prev->request_id != 0 && cur->request_id != 0 && dt_us > 0) {
+        m->duration += dt;
+        m->distance += d[0];
+    }
+}
+
+/* Shifts the history; the support check of the previous setpoint runs now
+ * that its successor is known (true ZMP over an evenly spaced consecutive
+ * triple, else the COM). */
+static void shift_history(fr_monitor_t *m, const rsp_joint_setpoint_t *cur, const double rel[RSP_NUM_LIMBS][3])
+{
     if (m->n_hist) {
         memmove(&m->hist[0], &m->hist[1], 2 * sizeof m->hist[0]);
         memmove(&m->rel[0], &m->rel[1], 2 * sizeof m->rel[0]);
     }
     m->hist[2] = *cur;
-    memcpy(m->rel[2], rel, sizeof rel);
+    memcpy(m->rel[2], rel, sizeof m->rel[2]);
     const int had = m->n_hist;
     if (m->n_hist < 3)
         m->n_hist++;
@@ -321,8 +324,12 @@ void fr_monitor_add(fr_monitor_t *m, const rsp_joint_setpoint_t *cur)
         check_support(m, 1, zmp);
     }
     m->support_pending = 1;
+}
 
-    /* Gait cycles. */
+/* Gait cycles: closes the open cycle at the next start of its request or
+ * when the plan leaves the gait's phases, and opens one where one starts. */
+static void track_cycles(fr_monitor_t *m, const rsp_joint_setpoint_t *cur, int starts)
+{
     if (m->cycle_open) {
         if (starts && cur->request_id == m->cycle_request)
             close_cycle(m, cur->utime, 1);
@@ -340,6 +347,38 @@ void fr_monitor_add(fr_monitor_t *m, const rsp_joint_setpoint_t *cur)
         m->cycle_t0 = cur->utime;
         m->cycle_x0 = m->body[0];
     }
+}
+
+void fr_monitor_add(fr_monitor_t *m, const rsp_joint_setpoint_t *cur)
+{
+    m->setpoints++;
+    if (!finite_setpoint(cur)) {
+        violation(m, FR_V_JOINT_LIMIT, cur, "non-finite joint, body or vmax value (setpoint ignored)");
+        return;
+    }
+    check_joint_limits(m, cur);
+    double rel[RSP_NUM_LIMBS][3];
+    soles_rel(m->model, cur, rel);
+
+    const rsp_joint_setpoint_t *prev = m->n_hist ? &m->hist[2] : NULL;
+    if (!prev) {
+        for (int i = 0; i < 3; i++)
+            m->body[i] = cur->body[i];
+    } else {
+        const int64_t dt_us = cur->utime - prev->utime;
+        const double dt = 1e-6 * (double)dt_us;
+        const int cons = consecutive(prev, cur);
+        check_gaps(m, prev, cur, dt_us, dt, cons);
+        check_joint_speeds(m, prev, cur, dt_us, dt);
+        slip_and_progress(m, prev, cur, (const double(*)[3])rel, dt_us, dt, cons);
+    }
+
+    /* A gait cycle starts here (read prev before the shift below). */
+    const int starts = cur->request_id != 0 && cur->phase == 0 &&
+                       (!prev || prev->phase != 0 || prev->request_id != cur->request_id);
+
+    shift_history(m, cur, (const double(*)[3])rel);
+    track_cycles(m, cur, starts);
 }
 
 void fr_monitor_finish(fr_monitor_t *m)
