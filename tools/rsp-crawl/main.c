@@ -177,159 +177,250 @@ static void print_result(const rsp_crawl_result_t *res, const rsp_crawl_params_t
                res->polish.ipopt_status, res->polish.iterations, res->polish.solve_seconds);
 }
 
-int main(int argc, char **argv)
-{
-    if (cli_version(PROG, argc, argv))
-        return 0;
+/* The command line's settings. */
+typedef struct crawl_opts {
     rsp_crawl_request_t rq;
-    rsp_crawl_request_default(&rq);
-    int family = 3, json = 0, cycles = 1, have_vmax = 0, family_given = 0, h_given = 0, zmp = 1;
-    double H = 0.06, dt = 0.01;
-    const char *tables = NULL, *vi = NULL, *traj = NULL;
+    int family, json, cycles, have_vmax, family_given, h_given, zmp;
+    double H, dt;
+    const char *tables, *vi, *traj;
+} crawl_opts_t;
+
+/* The planner's flags (limits, method, search and polish settings) at argv[*i]:
+ * 0 taken, -1 bad (message printed), 1 not one of them. */
+static int crawl_take_plan_flag(crawl_opts_t *o, int argc, char **argv, int *i)
+{
+    const char *a = argv[*i], *v = NULL;
+    if (cli_is_flag(a, "--vmax")) {
+        if (cli_take_double_in(PROG, argc, argv, i, &o->rq.v_max, 0.01, 100.0))
+            return -1;
+        o->have_vmax = 1;
+    } else if (cli_is_flag(a, "--amax")) {
+        if (cli_take_limit_or_inf(PROG, argc, argv, i, &o->rq.a_max, RSP_AMAX_MIN, RSP_AMAX_MAX))
+            return -1;
+    } else if (cli_is_flag(a, "--no-zmp")) {
+        o->zmp = 0;
+        (*i)++;
+    } else if (cli_is_flag(a, "--method")) {
+        if (cli_take_string(PROG, argc, argv, i, &v))
+            return -1;
+        if (rsp_crawl_method_from_name(v, &o->rq.method)) {
+            cli_error(PROG, "--method expects vi, gradient-vi, gradient-heuristic, polish or vi-polish, got '%s'",
+                      v);
+            return -1;
+        }
+    } else if (cli_is_flag(a, "--iterations")) {
+        if (cli_take_int_in(PROG, argc, argv, i, &o->rq.gradient.iterations, 0, 100000))
+            return -1;
+    } else if (cli_is_flag(a, "--seed")) {
+        int s;
+        if (cli_take_int(PROG, argc, argv, i, &s))
+            return -1;
+        if (s < 0) {
+            cli_error(PROG, "--seed expects a non-negative integer, got %d", s);
+            return -1;
+        }
+        o->rq.gradient.seed = (uint64_t)s;
+    } else if (cli_is_flag(a, "--polish-spans")) {
+        if (cli_take_int_in(PROG, argc, argv, i, &o->rq.polish.spans, 2, 64))
+            return -1;
+    } else if (cli_is_flag(a, "--polish-cpu")) {
+        if (cli_take_double_in(PROG, argc, argv, i, &o->rq.polish.max_cpu_time, 0.001, 3600.0))
+            return -1;
+    } else {
+        return 1;
+    }
+    return 0;
+}
+
+/* The gait's and the files' flags (family, heights, lengths, tables,
+ * trajectory, output form) at argv[*i]: 0 taken, -1 bad, 1 not one of them. */
+static int crawl_take_gait_flag(crawl_opts_t *o, int argc, char **argv, int *i)
+{
+    const char *a = argv[*i], *v = NULL;
+    if (cli_is_flag(a, "--family")) {
+        if (cli_take_int_in(PROG, argc, argv, i, &o->family, 1, 8))
+            return -1;
+        o->family_given = 1;
+    } else if (cli_is_flag(a, "--step-height")) {
+        if (cli_take_double_in(PROG, argc, argv, i, &o->H, 0.01, 0.3))
+            return -1;
+        o->h_given = 1;
+    } else if (cli_is_flag(a, "--step-length")) {
+        if (cli_take_double_in(PROG, argc, argv, i, &o->rq.step_length, 0.01, 2.0))
+            return -1;
+    } else if (cli_is_flag(a, "--tables") || cli_is_flag(a, "--vi") || cli_is_flag(a, "--trajectory-out")) {
+        if (cli_take_string(PROG, argc, argv, i, &v))
+            return -1;
+        if (!v[0]) {
+            cli_error(PROG, "%s expects a path", a);
+            return -1;
+        }
+        if (!strcmp(a, "--tables"))
+            o->tables = v;
+        else if (!strcmp(a, "--vi"))
+            o->vi = v;
+        else
+            o->traj = v;
+    } else if (cli_is_flag(a, "--dt")) {
+        if (cli_take_double_in(PROG, argc, argv, i, &o->dt, 1e-4, 0.01))
+            return -1;
+    } else if (cli_is_flag(a, "--cycles")) {
+        if (cli_take_int_in(PROG, argc, argv, i, &o->cycles, 1, 1000))
+            return -1;
+    } else if (cli_is_flag(a, "--json")) {
+        o->json = 1;
+        (*i)++;
+    } else {
+        return 1;
+    }
+    return 0;
+}
+
+/* Reads the command line into *o: -1 to go on, else the exit status (0 after --help). */
+static int crawl_parse_args(int argc, char **argv, crawl_opts_t *o)
+{
+    rsp_crawl_request_default(&o->rq);
+    o->family = 3;
+    o->json = 0;
+    o->cycles = 1;
+    o->have_vmax = 0;
+    o->family_given = 0;
+    o->h_given = 0;
+    o->zmp = 1;
+    o->H = 0.06;
+    o->dt = 0.01;
+    o->tables = o->vi = o->traj = NULL;
     for (int i = 1; i < argc;) {
-        const char *a = argv[i], *v = NULL;
+        const char *a = argv[i];
         if (cli_is_flag(a, "--help") || cli_is_flag(a, "-h")) {
             usage(stdout);
             return 0;
-        } else if (cli_is_flag(a, "--vmax")) {
-            if (cli_take_double_in(PROG, argc, argv, &i, &rq.v_max, 0.01, 100.0))
-                return CLI_EXIT_USAGE;
-            have_vmax = 1;
-        } else if (cli_is_flag(a, "--amax")) {
-            if (cli_take_limit_or_inf(PROG, argc, argv, &i, &rq.a_max, RSP_AMAX_MIN, RSP_AMAX_MAX))
-                return CLI_EXIT_USAGE;
-        } else if (cli_is_flag(a, "--no-zmp")) {
-            zmp = 0;
-            i++;
-        } else if (cli_is_flag(a, "--method")) {
-            if (cli_take_string(PROG, argc, argv, &i, &v))
-                return CLI_EXIT_USAGE;
-            if (rsp_crawl_method_from_name(v, &rq.method)) {
-                cli_error(PROG, "--method expects vi, gradient-vi, gradient-heuristic, polish or vi-polish, got '%s'", v);
-                return CLI_EXIT_USAGE;
-            }
-        } else if (cli_is_flag(a, "--family")) {
-            if (cli_take_int_in(PROG, argc, argv, &i, &family, 1, 8))
-                return CLI_EXIT_USAGE;
-            family_given = 1;
-        } else if (cli_is_flag(a, "--step-height")) {
-            if (cli_take_double_in(PROG, argc, argv, &i, &H, 0.01, 0.3))
-                return CLI_EXIT_USAGE;
-            h_given = 1;
-        } else if (cli_is_flag(a, "--step-length")) {
-            if (cli_take_double_in(PROG, argc, argv, &i, &rq.step_length, 0.01, 2.0))
-                return CLI_EXIT_USAGE;
-        } else if (cli_is_flag(a, "--iterations")) {
-            if (cli_take_int_in(PROG, argc, argv, &i, &rq.gradient.iterations, 0, 100000))
-                return CLI_EXIT_USAGE;
-        } else if (cli_is_flag(a, "--seed")) {
-            int s;
-            if (cli_take_int(PROG, argc, argv, &i, &s))
-                return CLI_EXIT_USAGE;
-            if (s < 0) {
-                cli_error(PROG, "--seed expects a non-negative integer, got %d", s);
-                return CLI_EXIT_USAGE;
-            }
-            rq.gradient.seed = (uint64_t)s;
-        } else if (cli_is_flag(a, "--polish-spans")) {
-            if (cli_take_int_in(PROG, argc, argv, &i, &rq.polish.spans, 2, 64))
-                return CLI_EXIT_USAGE;
-        } else if (cli_is_flag(a, "--polish-cpu")) {
-            if (cli_take_double_in(PROG, argc, argv, &i, &rq.polish.max_cpu_time, 0.001, 3600.0))
-                return CLI_EXIT_USAGE;
-        } else if (cli_is_flag(a, "--tables") || cli_is_flag(a, "--vi") || cli_is_flag(a, "--trajectory-out")) {
-            if (cli_take_string(PROG, argc, argv, &i, &v))
-                return CLI_EXIT_USAGE;
-            if (!v[0]) {
-                cli_error(PROG, "%s expects a path", a);
-                return CLI_EXIT_USAGE;
-            }
-            if (!strcmp(a, "--tables"))
-                tables = v;
-            else if (!strcmp(a, "--vi"))
-                vi = v;
-            else
-                traj = v;
-        } else if (cli_is_flag(a, "--dt")) {
-            if (cli_take_double_in(PROG, argc, argv, &i, &dt, 1e-4, 0.01))
-                return CLI_EXIT_USAGE;
-        } else if (cli_is_flag(a, "--cycles")) {
-            if (cli_take_int_in(PROG, argc, argv, &i, &cycles, 1, 1000))
-                return CLI_EXIT_USAGE;
-        } else if (cli_is_flag(a, "--json")) {
-            json = 1;
-            i++;
-        } else {
+        }
+        int took = crawl_take_plan_flag(o, argc, argv, &i);
+        if (took > 0)
+            took = crawl_take_gait_flag(o, argc, argv, &i);
+        if (took < 0)
+            return CLI_EXIT_USAGE;
+        if (took > 0) {
             cli_error(PROG, "unknown argument '%s' (see --help)", a);
             return CLI_EXIT_USAGE;
         }
     }
-    if (!have_vmax) {
+    if (!o->have_vmax) {
         cli_error(PROG, "--vmax is required (see --help)");
         return CLI_EXIT_USAGE;
     }
+    return -1;
+}
+
+/* Sizes of the table prefix and of the value/policy paths built on it. */
+enum { CRAWL_PREFIX_MAX = 4096, CRAWL_PATH_MAX = 4200 };
+
+/* The VI table pair's prefix (--vi, else the tables directory's name for the
+ * family and height) and its value and policy paths: 0, or the exit status. */
+static int crawl_table_paths(const crawl_opts_t *o, char prefix[CRAWL_PREFIX_MAX], char vpath[CRAWL_PATH_MAX],
+                             char ppath[CRAWL_PATH_MAX])
+{
     char tdir[4096];
-    tables = cli_tables_dir(tables, tdir, sizeof tdir);
-    char prefix[4096], vpath[4200], ppath[4200];
-    if (vi) {
-        if (strlen(vi) >= sizeof prefix) {
+    const char *tables = cli_tables_dir(o->tables, tdir, sizeof tdir);
+    if (o->vi) {
+        if (strlen(o->vi) >= CRAWL_PREFIX_MAX) {
             cli_error(PROG, "--vi: path too long");
             return CLI_EXIT_USAGE;
         }
-        strcpy(prefix, vi);
-    } else if (cli_vi_prefix(prefix, sizeof prefix, tables, family, H)) {
-        cli_error(PROG, "--step-height %g is not a whole number of millimetres (table names use mm)", H);
+        strcpy(prefix, o->vi);
+    } else if (cli_vi_prefix(prefix, CRAWL_PREFIX_MAX, tables, o->family, o->H)) {
+        cli_error(PROG, "--step-height %g is not a whole number of millimetres (table names use mm)", o->H);
         return CLI_EXIT_USAGE;
     }
-    snprintf(vpath, sizeof vpath, "%s.value.rspt", prefix);
-    snprintf(ppath, sizeof ppath, "%s.policy.rspt", prefix);
-    rsp_model_t *model = cli_default_model(PROG);
-    if (!model)
-        return 1;
+    snprintf(vpath, CRAWL_PATH_MAX, "%s.value.rspt", prefix);
+    snprintf(ppath, CRAWL_PATH_MAX, "%s.policy.rspt", prefix);
+    return 0;
+}
+
+/* Opens the VI tables and sets the gait parameters from them, refusing a
+ * table of another family or height than asked: 0, or the exit status. */
+static int crawl_open_table(const rsp_model_t *model, const crawl_opts_t *o, const char *prefix, const char *vpath,
+                            const char *ppath, rsp_vi_table_t **T, rsp_crawl_params_t *base)
+{
     rsp_err_t err;
-    rsp_vi_table_t *T = NULL;
-    if (rsp_vi_table_open(model, vpath, ppath, &T, &err)) {
-        cli_error(PROG, "%s\n  (build the tables with `make tables`, or `rsp-precompute vi --family %d "
+    if (rsp_vi_table_open(model, vpath, ppath, T, &err)) {
+        cli_error(PROG,
+                  "%s\n  (build the tables with `make tables`, or `rsp-precompute vi --family %d "
                   "--step-height %g --vmax 1 --out %s`)",
-                  err.message, family, H, prefix);
-        rsp_model_destroy(model);
+                  err.message, o->family, o->H, prefix);
         return 1;
     }
-    rsp_crawl_params_t base;
-    rsp_crawl_params_default(&base);
-    base.swing.family = rsp_vi_table_family(T);
-    base.swing.step_height = rsp_vi_table_step_height(T);
-    base.swing.ground_z = rsp_vi_table_ground_z(T);
-    base.balance = zmp;
-    if ((family_given && base.swing.family != family) || (h_given && fabs(base.swing.step_height - H) > 1e-9)) {
+    rsp_crawl_params_default(base);
+    base->swing.family = rsp_vi_table_family(*T);
+    base->swing.step_height = rsp_vi_table_step_height(*T);
+    base->swing.ground_z = rsp_vi_table_ground_z(*T);
+    base->balance = o->zmp;
+    if ((o->family_given && base->swing.family != o->family) ||
+        (o->h_given && fabs(base->swing.step_height - o->H) > 1e-9)) {
         cli_error(PROG, "%s is for family %d, H %.3f m, not the requested family %d, H %.3f m", vpath,
-                  base.swing.family, base.swing.step_height, family, H);
-        rsp_vi_table_close(T);
-        rsp_model_destroy(model);
+                  base->swing.family, base->swing.step_height, o->family, o->H);
+        rsp_vi_table_close(*T);
+        *T = NULL;
         return CLI_EXIT_USAGE;
     }
+    return 0;
+}
+
+/* Plans the crawl, writes the trajectory when asked and reports the result
+ * (text or JSON); returns the exit status. */
+static int crawl_plan_and_report(const rsp_model_t *model, const rsp_vi_table_t *T, const rsp_crawl_params_t *base,
+                                 const crawl_opts_t *o)
+{
+    rsp_err_t err;
     rsp_crawl_planner_t *P = NULL;
     rsp_crawl_result_t res;
     int rc = rsp_crawl_planner_create(model, 1 << 16, &P, &err);
     if (!rc)
-        rc = rsp_crawl_planner_run(P, T, &base, &rq, &res, &err);
+        rc = rsp_crawl_planner_run(P, T, base, &o->rq, &res, &err);
     int status = 0;
     if (rc) {
         cli_error(PROG, "%s", err.message);
         status = rc == RSP_EINVAL ? CLI_EXIT_USAGE : 1;
-    } else if (traj && crawl_write_csv(rsp_crawl_planner_plan(P), traj, dt, cycles)) {
-        cli_error(PROG, "cannot write %s", traj);
+    } else if (o->traj && crawl_write_csv(rsp_crawl_planner_plan(P), o->traj, o->dt, o->cycles)) {
+        cli_error(PROG, "cannot write %s", o->traj);
         status = 1;
     }
     if (!rc) {
-        if (json) {
-            if (json_result(&res, &base, &rq, zmp, traj))
+        if (o->json) {
+            if (json_result(&res, base, &o->rq, o->zmp, o->traj))
                 status = 1;
         } else {
-            print_result(&res, &base, &rq, zmp);
+            print_result(&res, base, &o->rq, o->zmp);
         }
     }
     rsp_crawl_planner_destroy(P);
+    return status;
+}
+
+int main(int argc, char **argv)
+{
+    if (cli_version(PROG, argc, argv))
+        return 0;
+    crawl_opts_t o;
+    const int parsed = crawl_parse_args(argc, argv, &o);
+    if (parsed >= 0)
+        return parsed;
+    char prefix[CRAWL_PREFIX_MAX], vpath[CRAWL_PATH_MAX], ppath[CRAWL_PATH_MAX];
+    const int bad_path = crawl_table_paths(&o, prefix, vpath, ppath);
+    if (bad_path)
+        return bad_path;
+    rsp_model_t *model = cli_default_model(PROG);
+    if (!model)
+        return 1;
+    rsp_vi_table_t *T = NULL;
+    rsp_crawl_params_t base;
+    const int bad_table = crawl_open_table(model, &o, prefix, vpath, ppath, &T, &base);
+    if (bad_table) {
+        rsp_model_destroy(model);
+        return bad_table;
+    }
+    const int status = crawl_plan_and_report(model, T, &base, &o);
     rsp_vi_table_close(T);
     rsp_model_destroy(model);
     return status;
