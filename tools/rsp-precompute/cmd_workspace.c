@@ -210,11 +210,11 @@ static void print_text(const rsp_workspace_study_t *s, int threads)
            s->map_paper_rank, s->map_ny * s->map_nz);
 }
 
-static void print_json(json_t *w, const rsp_workspace_study_t *s, int threads)
+/* The "grid" object: the J7 grid's bounds and steps, the foot pitches, the
+ * continuity bound, the cell counts and the nominal stance cell. */
+static void json_grid(json_t *w, const rsp_workspace_study_t *s)
 {
     const rsp_workspace_params_t *p = &s->params;
-    json_begin_object(w);
-    json_field_string(w, "limb", "FR");
     json_key(w, "grid");
     json_begin_object(w);
     const double lo[3] = {p->x_min, p->y_min, p->z_min};
@@ -243,9 +243,11 @@ static void print_json(json_t *w, const rsp_workspace_study_t *s, int threads)
     json_key(w, "nominal_cell");
     json_number_array(w, nom, 3);
     json_end_object(w);
-    json_field_int(w, "ik_calls", s->ik_calls);
-    json_field_number(w, "seconds", s->seconds);
-    json_field_int(w, "threads", threads);
+}
+
+/* The "families" array: one object per IK family. */
+static void json_families(json_t *w, const rsp_workspace_study_t *s)
+{
     json_key(w, "families");
     json_begin_array(w);
     for (int f = 0; f < RSP_IK_NUM_FAMILIES; f++) {
@@ -273,6 +275,11 @@ static void print_json(json_t *w, const rsp_workspace_study_t *s, int threads)
         json_end_object(w);
     }
     json_end_array(w);
+}
+
+/* The rankings (by volume, its margin, by cells4) and the paper's two families. */
+static void json_rankings(json_t *w, const rsp_workspace_study_t *s)
+{
     json_key(w, "ranking");
     json_begin_array(w);
     for (int i = 0; i < RSP_IK_NUM_FAMILIES; i++)
@@ -288,119 +295,154 @@ static void print_json(json_t *w, const rsp_workspace_study_t *s, int threads)
     json_end_array(w);
     json_field_int(w, "paper_3rd_family", s->paper_3rd_family);
     json_field_int(w, "paper_8th_family", s->paper_8th_family);
-    if (p->map_enabled) {
-        json_key(w, "yz_map");
-        json_begin_object(w);
-        json_key(w, "x_range");
-        const double xr[3] = {p->map_x_min, p->map_x_max, p->map_x_step};
-        json_number_array(w, xr, 3);
-        json_key(w, "y");
-        json_begin_array(w);
-        for (int iy = 0; iy < s->map_ny; iy++)
-            json_number(w, rsp_workspace_map_y(s, iy));
-        json_end_array(w);
-        json_key(w, "z");
+}
+
+/* The "yz_map" object: its axes, the speed and best-family rows (y) by
+ * columns (z), as the text table, the best point and the paper's point. */
+static void json_yz_map(json_t *w, const rsp_workspace_study_t *s)
+{
+    const rsp_workspace_params_t *p = &s->params;
+    json_key(w, "yz_map");
+    json_begin_object(w);
+    json_key(w, "x_range");
+    const double xr[3] = {p->map_x_min, p->map_x_max, p->map_x_step};
+    json_number_array(w, xr, 3);
+    json_key(w, "y");
+    json_begin_array(w);
+    for (int iy = 0; iy < s->map_ny; iy++)
+        json_number(w, rsp_workspace_map_y(s, iy));
+    json_end_array(w);
+    json_key(w, "z");
+    json_begin_array(w);
+    for (int iz = 0; iz < s->map_nz; iz++)
+        json_number(w, rsp_workspace_map_z(s, iz));
+    json_end_array(w);
+    json_key(w, "speed");
+    json_begin_array(w); /* rows y, columns z, as the text table */
+    for (int iy = 0; iy < s->map_ny; iy++) {
         json_begin_array(w);
         for (int iz = 0; iz < s->map_nz; iz++)
-            json_number(w, rsp_workspace_map_z(s, iz));
+            json_number(w, s->map[iy + s->map_ny * iz]);
         json_end_array(w);
-        json_key(w, "speed");
-        json_begin_array(w); /* rows y, columns z, as the text table */
-        for (int iy = 0; iy < s->map_ny; iy++) {
-            json_begin_array(w);
-            for (int iz = 0; iz < s->map_nz; iz++)
-                json_number(w, s->map[iy + s->map_ny * iz]);
-            json_end_array(w);
-        }
-        json_end_array(w);
-        json_key(w, "family");
-        json_begin_array(w);
-        for (int iy = 0; iy < s->map_ny; iy++) {
-            json_begin_array(w);
-            for (int iz = 0; iz < s->map_nz; iz++)
-                json_int(w, s->map_family[iy + s->map_ny * iz]);
-            json_end_array(w);
-        }
-        json_end_array(w);
-        const int b = s->map_best_iy + s->map_ny * s->map_best_iz;
-        json_key(w, "best");
-        json_begin_object(w);
-        json_field_number(w, "y", s->map_best_y);
-        json_field_number(w, "z", s->map_best_z);
-        json_field_number(w, "speed", s->map_best_value);
-        json_field_int(w, "family", s->map_family[b]);
-        json_end_object(w);
-        json_key(w, "paper_point");
-        json_begin_object(w);
-        json_field_number(w, "y", -0.5);
-        json_field_number(w, "z", -0.6);
-        json_field_number(w, "speed", s->map_paper_value);
-        json_field_int(w, "rank", s->map_paper_rank);
-        json_end_object(w);
-        json_end_object(w);
     }
+    json_end_array(w);
+    json_key(w, "family");
+    json_begin_array(w);
+    for (int iy = 0; iy < s->map_ny; iy++) {
+        json_begin_array(w);
+        for (int iz = 0; iz < s->map_nz; iz++)
+            json_int(w, s->map_family[iy + s->map_ny * iz]);
+        json_end_array(w);
+    }
+    json_end_array(w);
+    const int b = s->map_best_iy + s->map_ny * s->map_best_iz;
+    json_key(w, "best");
+    json_begin_object(w);
+    json_field_number(w, "y", s->map_best_y);
+    json_field_number(w, "z", s->map_best_z);
+    json_field_number(w, "speed", s->map_best_value);
+    json_field_int(w, "family", s->map_family[b]);
+    json_end_object(w);
+    json_key(w, "paper_point");
+    json_begin_object(w);
+    json_field_number(w, "y", -0.5);
+    json_field_number(w, "z", -0.6);
+    json_field_number(w, "speed", s->map_paper_value);
+    json_field_int(w, "rank", s->map_paper_rank);
+    json_end_object(w);
+    json_end_object(w);
+}
+
+static void print_json(json_t *w, const rsp_workspace_study_t *s, int threads)
+{
+    json_begin_object(w);
+    json_field_string(w, "limb", "FR");
+    json_grid(w, s);
+    json_field_int(w, "ik_calls", s->ik_calls);
+    json_field_number(w, "seconds", s->seconds);
+    json_field_int(w, "threads", threads);
+    json_families(w, s);
+    json_rankings(w, s);
+    if (s->params.map_enabled)
+        json_yz_map(w, s);
     json_end_object(w);
     json_newline(w);
 }
 
-int cmd_workspace(int argc, char **argv)
+/* The numeric flags (--step, --yaw-step, --max-dq, --threads) at argv[*i],
+ * each in its range: 0 taken, -1 bad (message printed), 1 not one of them. */
+static int workspace_take_number(rsp_workspace_params_t *p, int argc, char **argv, int *i)
+{
+    const char *a = argv[*i];
+    double d;
+    int k;
+    if (cli_is_flag(a, "--step")) {
+        if (cli_take_double(PROG, argc, argv, i, &d) != 0)
+            return -1;
+        if (!(d >= 0.005 && d <= 0.2)) {
+            cli_error(PROG, "--step must be within 0.005..0.2 m, got %g", d);
+            return -1;
+        }
+        p->step = d;
+    } else if (cli_is_flag(a, "--yaw-step")) {
+        if (cli_take_double(PROG, argc, argv, i, &d) != 0)
+            return -1;
+        if (!(d >= 1.0 && d <= 360.0)) {
+            cli_error(PROG, "--yaw-step must be within 1..360 deg, got %g", d);
+            return -1;
+        }
+        p->yaw_step = d * DEG;
+    } else if (cli_is_flag(a, "--max-dq")) {
+        if (cli_take_double(PROG, argc, argv, i, &d) != 0)
+            return -1;
+        if (!(d > 0.0 && d <= M_PI)) {
+            cli_error(PROG, "--max-dq must be within (0, pi] rad, got %g", d);
+            return -1;
+        }
+        p->max_joint_jump = d;
+    } else if (cli_is_flag(a, "--threads")) {
+        if (cli_take_int(PROG, argc, argv, i, &k) != 0)
+            return -1;
+        if (k < 1 || k > 16) {
+            cli_error(PROG, "--threads must be within 1..16, got %d", k);
+            return -1;
+        }
+        p->threads = k;
+    } else {
+        return 1;
+    }
+    return 0;
+}
+
+/* Reads the command line into *p, *json and *out: -1 to go on, else the exit
+ * status (0 after --help). */
+static int workspace_parse_args(int argc, char **argv, rsp_workspace_params_t *p, int *json, const char **out)
 {
     /* Accept argv starting either after the subcommand or at it. */
     int i = (argc > 0 && strcmp(argv[0], "workspace") == 0) ? 1 : 0;
-    rsp_workspace_params_t p;
-    rsp_workspace_params_default(&p);
-    int json = 0;
-    const char *out = NULL;
+    rsp_workspace_params_default(p);
+    *json = 0;
+    *out = NULL;
     for (; i < argc;) {
         const char *a = argv[i];
-        double d;
-        int k;
+        int took;
         if (cli_is_flag(a, "--help") || cli_is_flag(a, "-h")) {
             usage(stdout);
             return 0;
         } else if (cli_is_flag(a, "--json")) {
-            json = 1;
+            *json = 1;
             i++;
-        } else if (cli_is_flag(a, "--step")) {
-            if (cli_take_double(PROG, argc, argv, &i, &d) != 0)
+        } else if ((took = workspace_take_number(p, argc, argv, &i)) <= 0) {
+            if (took < 0)
                 return CLI_EXIT_USAGE;
-            if (!(d >= 0.005 && d <= 0.2)) {
-                cli_error(PROG, "--step must be within 0.005..0.2 m, got %g", d);
-                return CLI_EXIT_USAGE;
-            }
-            p.step = d;
-        } else if (cli_is_flag(a, "--yaw-step")) {
-            if (cli_take_double(PROG, argc, argv, &i, &d) != 0)
-                return CLI_EXIT_USAGE;
-            if (!(d >= 1.0 && d <= 360.0)) {
-                cli_error(PROG, "--yaw-step must be within 1..360 deg, got %g", d);
-                return CLI_EXIT_USAGE;
-            }
-            p.yaw_step = d * DEG;
         } else if (cli_is_flag(a, "--pitch")) {
             const char *v;
-            if (cli_take_string(PROG, argc, argv, &i, &v) != 0 || parse_pitch_list(v, &p) != 0)
+            if (cli_take_string(PROG, argc, argv, &i, &v) != 0 || parse_pitch_list(v, p) != 0)
                 return CLI_EXIT_USAGE;
-        } else if (cli_is_flag(a, "--max-dq")) {
-            if (cli_take_double(PROG, argc, argv, &i, &d) != 0)
-                return CLI_EXIT_USAGE;
-            if (!(d > 0.0 && d <= M_PI)) {
-                cli_error(PROG, "--max-dq must be within (0, pi] rad, got %g", d);
-                return CLI_EXIT_USAGE;
-            }
-            p.max_joint_jump = d;
-        } else if (cli_is_flag(a, "--threads")) {
-            if (cli_take_int(PROG, argc, argv, &i, &k) != 0)
-                return CLI_EXIT_USAGE;
-            if (k < 1 || k > 16) {
-                cli_error(PROG, "--threads must be within 1..16, got %d", k);
-                return CLI_EXIT_USAGE;
-            }
-            p.threads = k;
         } else if (cli_is_flag(a, "--out")) {
-            if (cli_take_string(PROG, argc, argv, &i, &out) != 0)
+            if (cli_take_string(PROG, argc, argv, &i, out) != 0)
                 return CLI_EXIT_USAGE;
-            if (out[0] == '\0') {
+            if ((*out)[0] == '\0') {
                 cli_error(PROG, "--out expects a file name");
                 return CLI_EXIT_USAGE;
             }
@@ -409,6 +451,39 @@ int cmd_workspace(int argc, char **argv)
             return CLI_EXIT_USAGE;
         }
     }
+    return -1;
+}
+
+/* The study on stdout, as JSON or text: 0, or 1 if it could not be written. */
+static int workspace_print(const rsp_workspace_study_t *s, int json, int threads)
+{
+    int status = 0;
+    if (json) {
+        json_t w;
+        json_init(&w, stdout);
+        print_json(&w, s, threads);
+        if (fflush(stdout) != 0 || json_status(&w) != 0) {
+            cli_error(PROG, "%s", w.nonfinite ? "result is not finite" : "cannot write output");
+            status = 1;
+        }
+    } else {
+        print_text(s, threads);
+        if (fflush(stdout) != 0 || ferror(stdout)) {
+            cli_error(PROG, "cannot write output");
+            status = 1;
+        }
+    }
+    return status;
+}
+
+int cmd_workspace(int argc, char **argv)
+{
+    rsp_workspace_params_t p;
+    int json;
+    const char *out;
+    const int parsed = workspace_parse_args(argc, argv, &p, &json, &out);
+    if (parsed >= 0)
+        return parsed;
     /* Open the CSV first: a bad path should not cost a whole study. */
     FILE *csv = NULL;
     if (out && !(csv = fopen(out, "w"))) {
@@ -434,22 +509,7 @@ int cmd_workspace(int argc, char **argv)
     }
     long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
     const int threads = p.threads ? p.threads : (ncpu < 1 ? 1 : ncpu > 16 ? 16 : (int)ncpu);
-    int status = 0;
-    if (json) {
-        json_t w;
-        json_init(&w, stdout);
-        print_json(&w, s, threads);
-        if (fflush(stdout) != 0 || json_status(&w) != 0) {
-            cli_error(PROG, "%s", w.nonfinite ? "result is not finite" : "cannot write output");
-            status = 1;
-        }
-    } else {
-        print_text(s, threads);
-        if (fflush(stdout) != 0 || ferror(stdout)) {
-            cli_error(PROG, "cannot write output");
-            status = 1;
-        }
-    }
+    int status = workspace_print(s, json, threads);
     if (csv && write_csv(csv, out, s) != 0)
         status = 1;
     rsp_workspace_free(s);
