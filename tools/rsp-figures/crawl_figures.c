@@ -199,15 +199,59 @@ static int polish_rows(rsp_crawl_planner_t *P, const rsp_vi_table_t *T3, double 
     return np;
 }
 
+/* One row of the table of methods: method mth at length L, as a CSV and a
+ * markdown row and a line on stdout (or the reason it failed, on stderr too). */
+static void methods_row(rsp_crawl_planner_t *P, const rsp_vi_table_t *T3, const rsp_crawl_params_t *cp, FILE *csv,
+                        FILE *md, double L, int mth, double vmax, int iterations, int seed)
+{
+    rsp_err_t err;
+    static const double paper[4] = {9.04, 12.64, 15.04, NAN};
+    rsp_crawl_request_t rq;
+    rsp_crawl_request_default(&rq);
+    rq.method = (rsp_crawl_method_t)mth;
+    rq.v_max = vmax;
+    rq.step_length = L;
+    rq.gradient.iterations = iterations;
+    rq.gradient.seed = (uint64_t)seed;
+    rsp_crawl_result_t res;
+    const char *name = rsp_crawl_method_name(rq.method);
+    if (rsp_crawl_planner_run(P, T3, cp, &rq, &res, &err)) {
+        fprintf(csv, "%s,%.3f,,,%.2f,,,,\"%s\"\n", name, L, paper[mth], err.message);
+        fprintf(md, "| %s | %.2f | none | none | %.2f | | | %s |\n", name, L, paper[mth], err.message);
+        fprintf(stderr, "%s: %s: %s\n", PROG, name, err.message);
+        return;
+    }
+    char note[256] = "";
+    if (mth == RSP_CRAWL_GRADIENT_HEURISTIC && res.heuristic_linear_yaw)
+        snprintf(note, sizeof note, "heuristic start needed a linear yaw (no constant yaw feasible)");
+    if (mth == RSP_CRAWL_POLISH)
+        snprintf(note, sizeof note, "from %s; %.180s", rsp_crawl_method_name((rsp_crawl_method_t)res.polish_from),
+                 res.polish.message);
+    fprintf(csv, "%s,%.3f,%.4f,%.6f,%.2f,%.4f,%.4f,%.2f,\"%s\"\n", name, L, res.report.speed_ftmin,
+            res.report.speed_mps, paper[mth], res.report.t_swing, res.report.t_shift_total, res.seconds, note);
+    fprintf(md, "| %s | %.2f | %.2f | %.4f | %s | %.3f | %.3f | %s |\n", name, L, res.report.speed_ftmin,
+            res.report.speed_mps,
+            mth < 3 ? (mth == 0   ? "9.04 (L 0.72)"
+                       : mth == 1 ? "12.64"
+                                  : "15.04")
+                    : "—",
+            res.report.t_swing, res.report.t_shift_total, note);
+    printf("%-19s L %.2f m  %6.2f ft/min (%.4f m/s)  paper %s  [%.1f s]\n", name, L, res.report.speed_ftmin,
+           res.report.speed_mps,
+           mth < 3 ? (mth == 0   ? "9.04"
+                      : mth == 1 ? "12.64"
+                                 : "15.04")
+                   : "-",
+           res.seconds);
+}
+
 /* The table of methods (crawl_methods.csv and .md in out) at the given
  * lengths: every method of rsp_crawl_planner.h, next to the paper's figure.
  * Returns 0, or 1 if a file could not be written. */
 static int write_methods(rsp_crawl_planner_t *P, const rsp_vi_table_t *T3, const char *out, const double lengths[3],
                          double vmax, int iterations, int seed)
 {
-    rsp_err_t err;
     int status = 0;
-    static const double paper[4] = {9.04, 12.64, 15.04, NAN};
     char path[4200];
     snprintf(path, sizeof path, "%s/crawl_methods.csv", out);
     FILE *csv = fopen(path, "w");
@@ -231,46 +275,8 @@ static int write_methods(rsp_crawl_planner_t *P, const rsp_vi_table_t *T3, const
             const double L = lengths[li];
             if (isnan(L))
                 continue;
-            for (int mth = 0; mth < 4; mth++) {
-                rsp_crawl_request_t rq;
-                rsp_crawl_request_default(&rq);
-                rq.method = (rsp_crawl_method_t)mth;
-                rq.v_max = vmax;
-                rq.step_length = L;
-                rq.gradient.iterations = iterations;
-                rq.gradient.seed = (uint64_t)seed;
-                rsp_crawl_result_t res;
-                const char *name = rsp_crawl_method_name(rq.method);
-                if (rsp_crawl_planner_run(P, T3, &cp, &rq, &res, &err)) {
-                    fprintf(csv, "%s,%.3f,,,%.2f,,,,\"%s\"\n", name, L, paper[mth], err.message);
-                    fprintf(md, "| %s | %.2f | none | none | %.2f | | | %s |\n", name, L, paper[mth], err.message);
-                    fprintf(stderr, "%s: %s: %s\n", PROG, name, err.message);
-                    continue;
-                }
-                char note[256] = "";
-                if (mth == RSP_CRAWL_GRADIENT_HEURISTIC && res.heuristic_linear_yaw)
-                    snprintf(note, sizeof note, "heuristic start needed a linear yaw (no constant yaw feasible)");
-                if (mth == RSP_CRAWL_POLISH)
-                    snprintf(note, sizeof note, "from %s; %.180s",
-                             rsp_crawl_method_name((rsp_crawl_method_t)res.polish_from), res.polish.message);
-                fprintf(csv, "%s,%.3f,%.4f,%.6f,%.2f,%.4f,%.4f,%.2f,\"%s\"\n", name, L, res.report.speed_ftmin,
-                        res.report.speed_mps, paper[mth], res.report.t_swing, res.report.t_shift_total, res.seconds,
-                        note);
-                fprintf(md, "| %s | %.2f | %.2f | %.4f | %s | %.3f | %.3f | %s |\n", name, L,
-                        res.report.speed_ftmin, res.report.speed_mps,
-                        mth < 3 ? (mth == 0   ? "9.04 (L 0.72)"
-                                   : mth == 1 ? "12.64"
-                                              : "15.04")
-                                : "—",
-                        res.report.t_swing, res.report.t_shift_total, note);
-                printf("%-19s L %.2f m  %6.2f ft/min (%.4f m/s)  paper %s  [%.1f s]\n", name, L,
-                       res.report.speed_ftmin, res.report.speed_mps,
-                       mth < 3 ? (mth == 0   ? "9.04"
-                                  : mth == 1 ? "12.64"
-                                             : "15.04")
-                               : "-",
-                       res.seconds);
-            }
+            for (int mth = 0; mth < 4; mth++)
+                methods_row(P, T3, &cp, csv, md, L, mth, vmax, iterations, seed);
         }
         fprintf(csv, "rrt (paper only),,,,6.00,,,,\"earlier RRT planner, about 6 ft/min\"\n");
         fprintf(md, "| RRT (paper's earlier planner) | | | | about 6 | | | not implemented here |\n");
@@ -280,25 +286,35 @@ static int write_methods(rsp_crawl_planner_t *P, const rsp_vi_table_t *T3, const
     return status;
 }
 
-int figures_crawl(int argc, char **argv)
+/* The command line's settings. */
+typedef struct crawl_fig_opts {
+    const char *out, *tables;
+    double vmax;
+    int quick, iterations, seed;
+} crawl_fig_opts_t;
+
+/* Reads the command line into *o: -1 to go on, else the exit status (0 after --help). */
+static int crawl_fig_parse_args(int argc, char **argv, crawl_fig_opts_t *o)
 {
-    const char *out = NULL, *tables = NULL;
-    double vmax = 1.0;
-    int quick = 0, iterations = -1, seed = 1;
+    o->out = o->tables = NULL;
+    o->vmax = 1.0;
+    o->quick = 0;
+    o->iterations = -1;
+    o->seed = 1;
     int took;
     for (int i = 1; i < argc;) {
         const char *a = argv[i];
         if (cli_is_flag(a, "--help") || cli_is_flag(a, "-h")) {
             usage(stdout);
             return 0;
-        } else if ((took = figures_take_dir(PROG, argc, argv, &i, &out, &tables)) != 0) {
+        } else if ((took = figures_take_dir(PROG, argc, argv, &i, &o->out, &o->tables)) != 0) {
             if (took < 0)
                 return CLI_EXIT_USAGE;
         } else if (cli_is_flag(a, "--vmax")) {
-            if (cli_take_double(PROG, argc, argv, &i, &vmax))
+            if (cli_take_double(PROG, argc, argv, &i, &o->vmax))
                 return CLI_EXIT_USAGE;
-            if (!(vmax > 0.0 && vmax <= 100.0)) {
-                cli_error(PROG, "--vmax expects (0, 100] rad/s, got %g", vmax);
+            if (!(o->vmax > 0.0 && o->vmax <= 100.0)) {
+                cli_error(PROG, "--vmax expects (0, 100] rad/s, got %g", o->vmax);
                 return CLI_EXIT_USAGE;
             }
         } else if (cli_is_flag(a, "--iterations") || cli_is_flag(a, "--seed")) {
@@ -310,85 +326,84 @@ int figures_crawl(int argc, char **argv)
                 return CLI_EXIT_USAGE;
             }
             if (!strcmp(a, "--seed"))
-                seed = v;
+                o->seed = v;
             else
-                iterations = v;
+                o->iterations = v;
         } else if (cli_is_flag(a, "--quick")) {
-            quick = 1;
+            o->quick = 1;
             i++;
         } else {
             cli_error(PROG, "unknown argument '%s' (see --help)", a);
             return CLI_EXIT_USAGE;
         }
     }
-    if ((took = figures_out_ready(PROG, out)) != 0)
-        return took;
-    char tdir[4096];
-    tables = cli_tables_dir(tables, tdir, sizeof tdir);
-    if (iterations < 0)
-        iterations = quick ? 10 : 300;
-    rsp_model_t *m = cli_default_model(PROG);
-    if (!m)
-        return 1;
+    return -1;
+}
+
+/* Fig. 8's rows of one table (family, H): the VI crawl at each of its
+ * lengths, appended to rows[*nr]. */
+static void fig8_table_rows(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, int family, double H, double vmax,
+                            row_t *rows, int *nr)
+{
+    rsp_err_t err;
+    rsp_crawl_params_t cp;
+    rsp_crawl_params_default(&cp);
+    cp.swing.family = family;
+    cp.swing.step_height = H;
+    cp.swing.ground_z = rsp_vi_table_ground_z(T);
+    for (int k = 0; k < rsp_vi_table_length_count(T); k++) {
+        row_t *r = &rows[(*nr)++];
+        memset(r, 0, sizeof *r);
+        r->family = family;
+        r->H = H;
+        r->L = rsp_vi_table_length(T, k);
+        rsp_crawl_request_t rq;
+        rsp_crawl_request_default(&rq);
+        rq.method = RSP_CRAWL_VI;
+        rq.v_max = vmax;
+        rq.step_length = r->L;
+        rsp_crawl_result_t res;
+        if (rsp_vi_table_has_path(T, k) && rsp_crawl_planner_run(P, T, &cp, &rq, &res, &err) == 0) {
+            r->feasible = 1;
+            r->r = res.report;
+        }
+    }
+}
+
+/* Fig. 8's VI rows for the two families x two step heights into rows (*nr
+ * of them); keeps the family-3, 6 cm table open in *T3. Returns 0, or 1 if
+ * a table could not be had. */
+static int fig8_vi_rows(const rsp_model_t *m, rsp_crawl_planner_t *P, const char *tables, const crawl_fig_opts_t *o,
+                        row_t *rows, int *nr, rsp_vi_table_t **T3)
+{
     rsp_err_t err;
     int status = 0;
-    static row_t rows[4 * RSP_CRAWL_VI_MAX_LENGTHS];
-    int nr = 0;
-    rsp_crawl_planner_t *P = NULL;
-    rsp_vi_table_t *T3 = NULL;
-    if (rsp_crawl_planner_create(m, 1 << 16, &P, &err)) {
-        cli_error(PROG, "%s", err.message);
-        rsp_model_destroy(m);
-        return 1;
-    }
     static const int fams[2] = {RSP_IK_PAPER_8TH_FAMILY, RSP_IK_PAPER_3RD_FAMILY};
     static const double Hs[2] = {0.06, 0.10};
     for (int fi = 0; fi < 2 && !status; fi++)
         for (int hi = 0; hi < 2 && !status; hi++) {
             rsp_vi_table_t *T = NULL;
-            if (get_table(m, tables, out, fams[fi], Hs[hi], vmax, quick, &T, &err)) {
+            if (get_table(m, tables, o->out, fams[fi], Hs[hi], o->vmax, o->quick, &T, &err)) {
                 cli_error(PROG, "%s", err.message);
                 status = 1;
                 break;
             }
-            rsp_crawl_params_t cp;
-            rsp_crawl_params_default(&cp);
-            cp.swing.family = fams[fi];
-            cp.swing.step_height = Hs[hi];
-            cp.swing.ground_z = rsp_vi_table_ground_z(T);
-            for (int k = 0; k < rsp_vi_table_length_count(T); k++) {
-                row_t *r = &rows[nr++];
-                memset(r, 0, sizeof *r);
-                r->family = fams[fi];
-                r->H = Hs[hi];
-                r->L = rsp_vi_table_length(T, k);
-                rsp_crawl_request_t rq;
-                rsp_crawl_request_default(&rq);
-                rq.method = RSP_CRAWL_VI;
-                rq.v_max = vmax;
-                rq.step_length = r->L;
-                rsp_crawl_result_t res;
-                if (rsp_vi_table_has_path(T, k) && rsp_crawl_planner_run(P, T, &cp, &rq, &res, &err) == 0) {
-                    r->feasible = 1;
-                    r->r = res.report;
-                }
-            }
+            fig8_table_rows(P, T, fams[fi], Hs[hi], o->vmax, rows, nr);
             if (fi == 0 && hi == 0)
-                T3 = T;
+                *T3 = T;
             else
                 rsp_vi_table_close(T);
         }
-    /* The polished crawl at every feasible length (family 3, H 6 cm). */
-    static row_t prow[RSP_CRAWL_VI_MAX_LENGTHS];
-    double best_polish_L = NAN;
-    const int np = !status && T3 ? polish_rows(P, T3, vmax, iterations, seed, prow, &best_polish_L) : 0;
-    if (!status && write_fig8(out, rows, nr, prow, np, PROG))
-        status = 1;
-    /* The table of methods: family 3, H 6 cm, at the two fastest VI lengths
-     * (the paper compared its methods at the fastest VI length) and at the
-     * length where the polished crawl is fastest (on our model the ranking
-     * of lengths changes once the path is optimised). */
-    double lengths[3] = {NAN, NAN, NAN};
+    return status;
+}
+
+/* The table of methods' lengths: family 3, H 6 cm, the two fastest VI
+ * lengths (the paper compared its methods at the fastest VI length) and the
+ * length where the polished crawl is fastest (on our model the ranking of
+ * lengths changes once the path is optimised), NAN where none. */
+static void methods_lengths(const row_t *rows, int nr, double best_polish_L, double lengths[3])
+{
+    lengths[0] = lengths[1] = lengths[2] = NAN;
     for (int pick = 0; pick < 2; pick++) {
         double best = 0.0;
         for (int i = 0; i < nr; i++) {
@@ -405,12 +420,48 @@ int figures_crawl(int argc, char **argv)
     }
     if (!(fabs(best_polish_L - lengths[0]) < 1e-9 || fabs(best_polish_L - lengths[1]) < 1e-9))
         lengths[2] = best_polish_L;
+}
+
+int figures_crawl(int argc, char **argv)
+{
+    crawl_fig_opts_t o;
+    int took = crawl_fig_parse_args(argc, argv, &o);
+    if (took >= 0)
+        return took;
+    if ((took = figures_out_ready(PROG, o.out)) != 0)
+        return took;
+    char tdir[4096];
+    const char *tables = cli_tables_dir(o.tables, tdir, sizeof tdir);
+    if (o.iterations < 0)
+        o.iterations = o.quick ? 10 : 300;
+    rsp_model_t *m = cli_default_model(PROG);
+    if (!m)
+        return 1;
+    rsp_err_t err;
+    static row_t rows[4 * RSP_CRAWL_VI_MAX_LENGTHS];
+    int nr = 0;
+    rsp_crawl_planner_t *P = NULL;
+    rsp_vi_table_t *T3 = NULL;
+    if (rsp_crawl_planner_create(m, 1 << 16, &P, &err)) {
+        cli_error(PROG, "%s", err.message);
+        rsp_model_destroy(m);
+        return 1;
+    }
+    int status = fig8_vi_rows(m, P, tables, &o, rows, &nr, &T3);
+    /* The polished crawl at every feasible length (family 3, H 6 cm). */
+    static row_t prow[RSP_CRAWL_VI_MAX_LENGTHS];
+    double best_polish_L = NAN;
+    const int np = !status && T3 ? polish_rows(P, T3, o.vmax, o.iterations, o.seed, prow, &best_polish_L) : 0;
+    if (!status && write_fig8(o.out, rows, nr, prow, np, PROG))
+        status = 1;
+    double lengths[3];
+    methods_lengths(rows, nr, best_polish_L, lengths);
     if (!status && T3)
-        status = write_methods(P, T3, out, lengths, vmax, iterations, seed);
+        status = write_methods(P, T3, o.out, lengths, o.vmax, o.iterations, o.seed);
     rsp_vi_table_close(T3);
     rsp_crawl_planner_destroy(P);
     rsp_model_destroy(m);
     if (!status)
-        printf("wrote %s/fig8_speed_vs_length.{csv,png} and %s/crawl_methods.{csv,md}\n", out, out);
+        printf("wrote %s/fig8_speed_vs_length.{csv,png} and %s/crawl_methods.{csv,md}\n", o.out, o.out);
     return status;
 }
