@@ -9,7 +9,6 @@
  * arguments. */
 #include <errno.h>
 #include <math.h>
-#include <poll.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -23,6 +22,7 @@
 #include "rsp/rsp_clock.h"
 #include "json_out.h"
 #include "monitor.h"
+#include "robot_loop.h"
 #include "rsp/rsp_kinematics.h"
 #include "rsp/rsp_model.h"
 #include "rsp_heartbeat_t.h"
@@ -109,48 +109,6 @@ static struct timespec ns_ts(int64_t ns)
     struct timespec t = {.tv_sec = (time_t)(ns / 1000000000), .tv_nsec = (long)(ns % 1000000000)};
     return t;
 }
-/* Handles the LCM messages that arrive until the absolute deadline (ns),
- * then sleeps the sub-millisecond rest with clock_nanosleep TIMER_ABSTIME.
- * Returns -1 if LCM failed. */
-static int wait_until(lcm_t *lcm, int fd, int64_t deadline)
-{
-    for (;;) {
-        if (g_stop)
-            return 0;
-        const int64_t left = deadline - rsp_clock_ns();
-        if (left <= 1000000)
-            break;
-        struct pollfd pfd = {.fd = fd, .events = POLLIN};
-        const int rc = poll(&pfd, 1, (int)((left - 1000000) / 1000000));
-        if (rc < 0 && errno != EINTR)
-            return -1;
-        if (rc > 0 && lcm_handle(lcm) != 0)
-            return -1;
-    }
-    const struct timespec t = ns_ts(deadline);
-    while (!g_stop && clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, NULL) == EINTR) {
-    }
-    return 0;
-}
-
-/* Handles every message already waiting, without blocking. */
-static int drain(lcm_t *lcm, int fd)
-{
-    for (int k = 0; k < 100000; k++) {
-        struct pollfd pfd = {.fd = fd, .events = POLLIN};
-        const int rc = poll(&pfd, 1, 0);
-        if (rc < 0 && errno == EINTR)
-            continue;
-        if (rc < 0)
-            return -1;
-        if (rc == 0)
-            return 0;
-        if (lcm_handle(lcm) != 0)
-            return -1;
-    }
-    return 0;
-}
-
 /* Moves every joint toward the latest setpoint, at most at its vmax (the
  * model's v_max when the setpoint carries none). */
 static void track(robot_t *r, double dt)
@@ -385,7 +343,7 @@ static int fake_robot_run(fake_robot_loop_t *L, int fd, double rate)
     int64_t deadline = rsp_clock_ns(), last_tick = deadline, next_beat = deadline;
     int status = 0;
     while (!status && !g_stop) {
-        if (drain(L->lcm, fd)) {
+        if (robot_loop_drain(L->lcm, fd)) {
             cli_error(PROG, "LCM receive failed");
             status = 1;
             break;
@@ -415,30 +373,12 @@ static int fake_robot_run(fake_robot_loop_t *L, int fd, double rate)
             if (after > deadline + period)
                 deadline = after; /* fell behind: resynchronise rather than burst */
         }
-        if (wait_until(L->lcm, fd, deadline)) {
+        if (robot_loop_wait_until(L->lcm, fd, deadline, &g_stop)) {
             cli_error(PROG, "LCM receive failed");
             status = 1;
         }
     }
     return status;
-}
-
-/* Setpoints already sent count too: LCM's receive thread may still be moving
- * them from the socket, so handle until 50 ms pass quietly (at most 0.5 s). */
-static void fake_robot_drain_tail(lcm_t *lcm, int fd)
-{
-    const int64_t t_end = rsp_clock_ns() + 500000000;
-    int64_t quiet_until = rsp_clock_ns() + 50000000;
-    while (rsp_clock_ns() < quiet_until && rsp_clock_ns() < t_end) {
-        struct pollfd pfd = {.fd = fd, .events = POLLIN};
-        const int rc = poll(&pfd, 1, 10);
-        if (rc > 0) {
-            if (lcm_handle(lcm) != 0)
-                break;
-            quiet_until = rsp_clock_ns() + 50000000;
-        } else if (rc < 0 && errno != EINTR)
-            break;
-    }
 }
 
 /* Writes the JSON summary to stdout and to *summary (closed here and set to
@@ -505,7 +445,7 @@ int main(int argc, char **argv)
     if (!status)
         status = fake_robot_run(&loop, fd, o.rate);
     if (!status)
-        fake_robot_drain_tail(lcm, fd);
+        robot_loop_flush(lcm, fd);
     fr_monitor_finish(&r.mon);
     if (ssub)
         rsp_joint_setpoint_t_unsubscribe(lcm, ssub);
