@@ -404,6 +404,16 @@ class PolishNLP : public Ipopt::TNLP {
     }
 };
 
+// The unpolished swing: the fallback, the start, and the free part the polish replaces.
+struct PolishStart {
+    std::chrono::steady_clock::time_point t_start;
+    rsp_swing_report_t sr;
+    const double (*sq)[NJ];
+    const double *st;
+    const int *spart;
+    int ns, a, b; // sample count; first and last free-part sample indices (the tops of lift and lower)
+};
+
 } // namespace
 
 struct rsp_polish_work {
@@ -412,6 +422,241 @@ struct rsp_polish_work {
     std::vector<int> part;
     rsp_swing_work_t *sw = nullptr;
 };
+
+// Evaluates the unpolished swing and finds the tops of its lift and lower.
+static int polish_start(const rsp_model_t *model, const rsp_swing_params_t *sp, const rsp_swing_path_t *path,
+                        const double *q_hint, const rsp_swing_obstacles_t *obs, rsp_polish_work_t *w,
+                        PolishStart *s, rsp_err_t *err)
+{
+    const int rc = rsp_swing_evaluate(model, sp, path, q_hint, obs, w->sw, &s->sr, err);
+    if (rc)
+        return rc;
+    if (!s->sr.feasible)
+        return rsp_err_set(err, RSP_EINVAL, "polish: the start path is infeasible (%s)", s->sr.reason);
+    s->ns = rsp_swing_samples(w->sw, &s->sq, &s->st, &s->spart, nullptr);
+    const int ns = s->ns;
+    int a = 0, b = ns - 1;
+    while (a < ns && s->spart[a] == 0)
+        a++;
+    a--; // the top of the lift is the last lift sample
+    while (b > 0 && s->spart[b] == 2)
+        b--;
+    s->a = a;
+    s->b = b;
+    return RSP_OK;
+}
+
+// Keeps the unpolished swing as the result, with the reason why.
+static int polish_fallback(const PolishStart &s, rsp_polish_work_t *w, rsp_polish_report_t *rep, const char *why)
+{
+    for (int i = 0; i < s.ns; i++) {
+        std::memcpy(&w->q[(size_t)i * NJ], s.sq[i], sizeof(double) * NJ);
+        w->part[i] = s.spart[i];
+        w->t[i] = s.st[i];
+    }
+    w->n = s.ns;
+    rep->polished = 0;
+    rep->t_after = s.sr.t_total;
+    rep->verified = s.sr;
+    std::snprintf(rep->message, sizeof rep->message, "%s", why);
+    rep->total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - s.t_start).count();
+    return RSP_OK;
+}
+
+// Places the linear speed collocation and the interior nonlinear-constraint points.
+static void polish_collocation(PolishNLP &nlp, int M, int C)
+{
+    /* Speed: dq/du is a quadratic B-spline with control points
+     * Q_j = 3 (P_{j+1} - P_j) / (t_{j+4} - t_{j+1}), and on span k it stays in
+     * the convex hull of Q_k, Q_{k+1}, Q_{k+2}; bounding those by v_max h_k
+     * bounds |dq/dt| everywhere, not only at sample points (linear). */
+    for (int k = 0; k < M; k++)
+        for (int j = k; j <= k + 2; j++) {
+            Colloc cc;
+            cc.u = k;
+            cc.span = k;
+            cc.s = j;
+            cc.na = 2;
+            const double c = 3.0 / (nlp.B.knot(j + 4) - nlp.B.knot(j + 1));
+            cc.dN[0] = -c;
+            cc.dN[1] = c;
+            cc.dN[2] = cc.dN[3] = 0.0;
+            cc.N[0] = cc.N[1] = cc.N[2] = cc.N[3] = 0.0;
+            nlp.vel.push_back(cc);
+        }
+    for (int j = 1; j < M * C; j++) {
+        Colloc cc;
+        cc.u = (double)j / C;
+        cc.span = std::min((int)std::floor(cc.u), M - 1);
+        nlp.B.eval(cc.u, &cc.s, cc.N, cc.dN);
+        nlp.nl.push_back(cc);
+    }
+}
+
+// Least-squares start: u proportional to the unpolished free-part time.
+static void polish_fit_start(PolishNLP &nlp, const rsp_model_t *model, const PolishStart &s, int M)
+{
+    const int a = s.a, b = s.b;
+    const double(*sq)[NJ] = s.sq;
+    const double T0 = s.st[b] - s.st[a];
+    const int nf = nlp.n_free();
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(nf, nf), R = Eigen::MatrixXd::Zero(nf, NJ);
+    for (int i = a; i <= b; i++) {
+        const double u = M * (s.st[i] - s.st[a]) / T0;
+        int span;
+        double N[4], dN[4];
+        nlp.B.eval(u, &span, N, dN);
+        double rhs[NJ];
+        for (int k = 0; k < NJ; k++)
+            rhs[k] = sq[i][k];
+        for (int x = 0; x < 4; x++) {
+            const int jx = span + x;
+            if (jx == 0 || jx == M + 2) { // fixed: move to the right-hand side
+                for (int k = 0; k < NJ; k++)
+                    rhs[k] -= N[x] * (jx == 0 ? nlp.qa[k] : nlp.qb[k]);
+            }
+        }
+        for (int x = 0; x < 4; x++) {
+            const int jx = span + x;
+            if (jx == 0 || jx == M + 2)
+                continue;
+            for (int y = 0; y < 4; y++) {
+                const int jy = span + y;
+                if (jy == 0 || jy == M + 2)
+                    continue;
+                A(jx - 1, jy - 1) += N[x] * N[y];
+            }
+            for (int k = 0; k < NJ; k++)
+                R(jx - 1, k) += N[x] * rhs[k];
+        }
+    }
+    A.diagonal().array() += 1e-9; // spans without samples stay well-posed
+    const Eigen::MatrixXd Pfit = A.ldlt().solve(R);
+    nlp.x0.assign(nlp.nvar(), 0.0);
+    for (int j = 0; j < nf; j++)
+        for (int k = 0; k < NJ; k++)
+            nlp.x0[NJ * j + k] =
+                std::fmin(std::fmax(Pfit(j, k), model->p.q_min[k] + 2e-6), model->p.q_max[k] - 2e-6);
+    for (int k = 0; k < M; k++)
+        nlp.x0[nlp.hidx(k)] = T0 / M;
+}
+
+// Family signs and the det bound from the start.
+static void polish_family_signs(PolishNLP &nlp, const rsp_model_t *model, const PolishStart &s)
+{
+    double q[NJ];
+    double dmin = INFINITY;
+    nlp.qat(nlp.x0.data(), nlp.nl[nlp.nl.size() / 2], q, nullptr);
+    nlp.sgn2 = std::sin(q[1]) >= 0 ? 1.0 : -1.0;
+    nlp.sgn5 = std::sin(q[4]) >= 0 ? 1.0 : -1.0;
+    nlp.sgnd = det_j6(model, q, nullptr) >= 0 ? 1.0 : -1.0;
+    for (int i = s.a; i <= s.b; i++)
+        dmin = std::fmin(dmin, std::fabs(det_j6(model, s.sq[i], nullptr)));
+    nlp.det_min = std::fmax(1e-6, std::fmin(1e-4, 0.5 * dmin));
+}
+
+// Runs Ipopt on the NLP and records its statistics; false when Ipopt does not initialise.
+static bool polish_solve(const Ipopt::SmartPtr<PolishNLP> &nlp, const rsp_polish_params_t *pp,
+                         rsp_polish_report_t *rep, Ipopt::ApplicationReturnStatus *status_out)
+{
+    using clk = std::chrono::steady_clock;
+    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+    app->Options()->SetIntegerValue("print_level", 0);
+    app->Options()->SetStringValue("sb", "yes");
+    app->Options()->SetIntegerValue("max_iter", pp->max_iter);
+    app->Options()->SetNumericValue("max_cpu_time", pp->max_cpu_time);
+    app->Options()->SetNumericValue("tol", pp->tol);
+    app->Options()->SetNumericValue("acceptable_tol", 1e-4);
+    app->Options()->SetStringValue("mu_strategy", "adaptive");
+    app->Options()->SetStringValue("hessian_approximation", "limited-memory");
+    app->Options()->SetStringValue("linear_solver", "mumps");
+    const auto t_solve = clk::now();
+    Ipopt::ApplicationReturnStatus status = app->Initialize();
+    if (status != Ipopt::Solve_Succeeded)
+        return false;
+    status = app->OptimizeTNLP(nlp);
+    rep->solve_seconds = std::chrono::duration<double>(clk::now() - t_solve).count();
+    rep->ipopt_status = (int)status;
+    if (Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = app->Statistics(); Ipopt::IsValid(stats))
+        rep->iterations = stats->IterationCount();
+    rep->nlp_objective = nlp->obj;
+    *status_out = status;
+    return true;
+}
+
+// Dense samples of the polished free part, refined until its saturation time
+// converges; lift and lower kept.
+static int polish_dense_samples(const PolishNLP &nlp, const PolishStart &s, const rsp_swing_params_t *sp, int M,
+                                rsp_polish_work_t *w, rsp_err_t *err)
+{
+    const int a = s.a, b = s.b, ns = s.ns;
+    const int nlift = a + 1, nlower = ns - 1 - b;
+    double t_prev = -1.0;
+    int per = 8, n_total = 0;
+    for (int level = 0; level < 10; level++, per *= 2) {
+        const int nfree = M * per;
+        n_total = nlift + nfree + nlower;
+        if (n_total > w->cap)
+            return rsp_err_set(err, RSP_ERANGE, "polish: more than %d samples needed", w->cap);
+        int k = 0;
+        for (int i = 0; i <= a; i++, k++) {
+            std::memcpy(&w->q[(size_t)k * NJ], s.sq[i], sizeof(double) * NJ);
+            w->part[k] = 0;
+        }
+        for (int i = 1; i <= nfree; i++, k++) {
+            Colloc cc;
+            cc.u = (double)i * M / nfree;
+            nlp.B.eval(cc.u, &cc.s, cc.N, cc.dN);
+            nlp.qat(nlp.xbest.data(), cc, &w->q[(size_t)k * NJ], nullptr);
+            w->part[k] = 1;
+        }
+        for (int i = b + 1; i < ns; i++, k++) {
+            std::memcpy(&w->q[(size_t)k * NJ], s.sq[i], sizeof(double) * NJ);
+            w->part[k] = 2;
+        }
+        double t = 0.0;
+        for (int i = 1; i < k; i++) {
+            double dq = 0.0;
+            for (int j = 0; j < NJ; j++)
+                dq = std::fmax(dq, std::fabs(w->q[(size_t)i * NJ + j] - w->q[(size_t)(i - 1) * NJ + j]));
+            t += dq / sp->v_max;
+        }
+        if (t_prev >= 0.0 && std::fabs(t - t_prev) <= sp->time_rel_tol * t)
+            break;
+        t_prev = t;
+    }
+    w->n = n_total;
+    return RSP_OK;
+}
+
+// Independent re-verification, time by the saturation rule; the polish is kept only if it passes and is faster.
+static int polish_verify(const rsp_model_t *model, const rsp_swing_params_t *sp, const rsp_swing_obstacles_t *obs,
+                         const PolishStart &s, rsp_polish_work_t *w, rsp_polish_report_t *rep, rsp_err_t *err)
+{
+    rsp_swing_report_t vr;
+    const int rc =
+        rsp_swing_verify_samples(model, sp, obs, w->n, reinterpret_cast<const double(*)[NJ]>(w->q.data()),
+                                 w->part.data(), w->t.data(), &vr, err);
+    if (rc)
+        return rc;
+    if (!vr.feasible) {
+        char why[200];
+        std::snprintf(why, sizeof why, "polished swing failed the dense re-check (%.120s); unpolished kept", vr.reason);
+        return polish_fallback(s, w, rep, why);
+    }
+    if (!(vr.t_total < s.sr.t_total)) {
+        char why[200];
+        std::snprintf(why, sizeof why, "polished swing not faster (%.4f s vs %.4f s); unpolished kept", vr.t_total,
+                      s.sr.t_total);
+        return polish_fallback(s, w, rep, why);
+    }
+    rep->polished = 1;
+    rep->t_after = vr.t_total;
+    rep->verified = vr;
+    std::snprintf(rep->message, sizeof rep->message, "polished");
+    rep->total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - s.t_start).count();
+    return RSP_OK;
+}
 
 extern "C" {
 
@@ -490,8 +735,8 @@ int rsp_swing_polish(const rsp_model_t *model, const rsp_swing_params_t *sp, con
                      const double *q_hint, const rsp_swing_obstacles_t *obs, const rsp_polish_params_t *pp,
                      rsp_polish_work_t *w, rsp_polish_report_t *rep, rsp_err_t *err)
 {
-    using clk = std::chrono::steady_clock;
-    const auto t_start = clk::now();
+    PolishStart s;
+    s.t_start = std::chrono::steady_clock::now();
     if (!model || !sp || !path || !pp || !w || !rep)
         return rsp_err_set(err, RSP_EINVAL, "polish: NULL argument");
     *rep = rsp_polish_report_t{};
@@ -500,37 +745,10 @@ int rsp_swing_polish(const rsp_model_t *model, const rsp_swing_params_t *sp, con
     if (rc)
         return rc;
     // 1. The unpolished swing: the fallback and the start.
-    rsp_swing_report_t sr;
-    rc = rsp_swing_evaluate(model, sp, path, q_hint, obs, w->sw, &sr, err);
+    rc = polish_start(model, sp, path, q_hint, obs, w, &s, err);
     if (rc)
         return rc;
-    if (!sr.feasible)
-        return rsp_err_set(err, RSP_EINVAL, "polish: the start path is infeasible (%s)", sr.reason);
-    const double(*sq)[NJ];
-    const double *st;
-    const int *spart;
-    const int ns = rsp_swing_samples(w->sw, &sq, &st, &spart, nullptr);
-    int a = 0, b = ns - 1; // first and last free-part sample indices (the tops of lift and lower)
-    while (a < ns && spart[a] == 0)
-        a++;
-    a--; // the top of the lift is the last lift sample
-    while (b > 0 && spart[b] == 2)
-        b--;
-    auto fallback = [&](const char *why) {
-        for (int i = 0; i < ns; i++) {
-            std::memcpy(&w->q[(size_t)i * NJ], sq[i], sizeof(double) * NJ);
-            w->part[i] = spart[i];
-            w->t[i] = st[i];
-        }
-        w->n = ns;
-        rep->polished = 0;
-        rep->t_after = sr.t_total;
-        rep->verified = sr;
-        std::snprintf(rep->message, sizeof rep->message, "%s", why);
-        rep->total_seconds = std::chrono::duration<double>(clk::now() - t_start).count();
-        return RSP_OK;
-    };
-    rep->t_before = sr.t_total;
+    rep->t_before = s.sr.t_total;
     // 2. The NLP.
     Ipopt::SmartPtr<PolishNLP> nlp = new PolishNLP();
     nlp->m = model;
@@ -539,175 +757,28 @@ int rsp_swing_polish(const rsp_model_t *model, const rsp_swing_params_t *sp, con
     nlp->B.M = pp->spans;
     nlp->C = pp->colloc;
     const int M = pp->spans, C = pp->colloc;
-    std::memcpy(nlp->qa, sq[a], sizeof nlp->qa);
-    std::memcpy(nlp->qb, sq[b], sizeof nlp->qb);
-    /* Speed: dq/du is a quadratic B-spline with control points
-     * Q_j = 3 (P_{j+1} - P_j) / (t_{j+4} - t_{j+1}), and on span k it stays in
-     * the convex hull of Q_k, Q_{k+1}, Q_{k+2}; bounding those by v_max h_k
-     * bounds |dq/dt| everywhere, not only at sample points (linear). */
-    for (int k = 0; k < M; k++)
-        for (int j = k; j <= k + 2; j++) {
-            Colloc cc;
-            cc.u = k;
-            cc.span = k;
-            cc.s = j;
-            cc.na = 2;
-            const double c = 3.0 / (nlp->B.knot(j + 4) - nlp->B.knot(j + 1));
-            cc.dN[0] = -c;
-            cc.dN[1] = c;
-            cc.dN[2] = cc.dN[3] = 0.0;
-            cc.N[0] = cc.N[1] = cc.N[2] = cc.N[3] = 0.0;
-            nlp->vel.push_back(cc);
-        }
-    for (int j = 1; j < M * C; j++) {
-        Colloc cc;
-        cc.u = (double)j / C;
-        cc.span = std::min((int)std::floor(cc.u), M - 1);
-        nlp->B.eval(cc.u, &cc.s, cc.N, cc.dN);
-        nlp->nl.push_back(cc);
-    }
-    // Least-squares start: u proportional to the unpolished free-part time.
-    const double T0 = st[b] - st[a];
-    const int nf = nlp->n_free();
-    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(nf, nf), R = Eigen::MatrixXd::Zero(nf, NJ);
-    for (int i = a; i <= b; i++) {
-        const double u = M * (st[i] - st[a]) / T0;
-        int s;
-        double N[4], dN[4];
-        nlp->B.eval(u, &s, N, dN);
-        double rhs[NJ];
-        for (int k = 0; k < NJ; k++)
-            rhs[k] = sq[i][k];
-        for (int x = 0; x < 4; x++) {
-            const int jx = s + x;
-            if (jx == 0 || jx == M + 2) { // fixed: move to the right-hand side
-                for (int k = 0; k < NJ; k++)
-                    rhs[k] -= N[x] * (jx == 0 ? nlp->qa[k] : nlp->qb[k]);
-            }
-        }
-        for (int x = 0; x < 4; x++) {
-            const int jx = s + x;
-            if (jx == 0 || jx == M + 2)
-                continue;
-            for (int y = 0; y < 4; y++) {
-                const int jy = s + y;
-                if (jy == 0 || jy == M + 2)
-                    continue;
-                A(jx - 1, jy - 1) += N[x] * N[y];
-            }
-            for (int k = 0; k < NJ; k++)
-                R(jx - 1, k) += N[x] * rhs[k];
-        }
-    }
-    A.diagonal().array() += 1e-9; // spans without samples stay well-posed
-    const Eigen::MatrixXd Pfit = A.ldlt().solve(R);
-    nlp->x0.assign(nlp->nvar(), 0.0);
-    for (int j = 0; j < nf; j++)
-        for (int k = 0; k < NJ; k++)
-            nlp->x0[NJ * j + k] = std::fmin(std::fmax(Pfit(j, k), model->p.q_min[k] + 2e-6), model->p.q_max[k] - 2e-6);
-    for (int k = 0; k < M; k++)
-        nlp->x0[nlp->hidx(k)] = T0 / M;
-    // Family signs and the det bound from the start.
-    {
-        double q[NJ];
-        double dmin = INFINITY;
-        nlp->qat(nlp->x0.data(), nlp->nl[nlp->nl.size() / 2], q, nullptr);
-        nlp->sgn2 = std::sin(q[1]) >= 0 ? 1.0 : -1.0;
-        nlp->sgn5 = std::sin(q[4]) >= 0 ? 1.0 : -1.0;
-        nlp->sgnd = det_j6(model, q, nullptr) >= 0 ? 1.0 : -1.0;
-        for (int i = a; i <= b; i++)
-            dmin = std::fmin(dmin, std::fabs(det_j6(model, sq[i], nullptr)));
-        nlp->det_min = std::fmax(1e-6, std::fmin(1e-4, 0.5 * dmin));
-    }
+    std::memcpy(nlp->qa, s.sq[s.a], sizeof nlp->qa);
+    std::memcpy(nlp->qb, s.sq[s.b], sizeof nlp->qb);
+    polish_collocation(*nlp, M, C);
+    polish_fit_start(*nlp, model, s, M);
+    polish_family_signs(*nlp, model, s);
     rep->variables = nlp->nvar();
     rep->constraints = nlp->n_vel_con() + nlp->n_nl_con();
-    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
-    app->Options()->SetIntegerValue("print_level", 0);
-    app->Options()->SetStringValue("sb", "yes");
-    app->Options()->SetIntegerValue("max_iter", pp->max_iter);
-    app->Options()->SetNumericValue("max_cpu_time", pp->max_cpu_time);
-    app->Options()->SetNumericValue("tol", pp->tol);
-    app->Options()->SetNumericValue("acceptable_tol", 1e-4);
-    app->Options()->SetStringValue("mu_strategy", "adaptive");
-    app->Options()->SetStringValue("hessian_approximation", "limited-memory");
-    app->Options()->SetStringValue("linear_solver", "mumps");
-    const auto t_solve = clk::now();
-    Ipopt::ApplicationReturnStatus status = app->Initialize();
-    if (status != Ipopt::Solve_Succeeded)
-        return fallback("Ipopt did not initialise");
-    status = app->OptimizeTNLP(nlp);
-    rep->solve_seconds = std::chrono::duration<double>(clk::now() - t_solve).count();
-    rep->ipopt_status = (int)status;
-    if (Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = app->Statistics(); Ipopt::IsValid(stats))
-        rep->iterations = stats->IterationCount();
-    rep->nlp_objective = nlp->obj;
+    Ipopt::ApplicationReturnStatus status;
+    if (!polish_solve(nlp, pp, rep, &status))
+        return polish_fallback(s, w, rep, "Ipopt did not initialise");
     if (status != Ipopt::Solve_Succeeded && status != Ipopt::Solved_To_Acceptable_Level) {
         char why[200];
         std::snprintf(why, sizeof why, "Ipopt returned status %d after %d iterations; unpolished swing kept",
                       (int)status, rep->iterations);
-        return fallback(why);
+        return polish_fallback(s, w, rep, why);
     }
-    // 3. Dense samples of the polished free part, refined until its
-    // saturation time converges; lift and lower kept.
-    const int nlift = a + 1, nlower = ns - 1 - b;
-    double t_prev = -1.0;
-    int per = 8, n_total = 0;
-    for (int level = 0; level < 10; level++, per *= 2) {
-        const int nfree = M * per;
-        n_total = nlift + nfree + nlower;
-        if (n_total > w->cap)
-            return rsp_err_set(err, RSP_ERANGE, "polish: more than %d samples needed", w->cap);
-        int k = 0;
-        for (int i = 0; i <= a; i++, k++) {
-            std::memcpy(&w->q[(size_t)k * NJ], sq[i], sizeof(double) * NJ);
-            w->part[k] = 0;
-        }
-        for (int i = 1; i <= nfree; i++, k++) {
-            Colloc cc;
-            cc.u = (double)i * M / nfree;
-            nlp->B.eval(cc.u, &cc.s, cc.N, cc.dN);
-            nlp->qat(nlp->xbest.data(), cc, &w->q[(size_t)k * NJ], nullptr);
-            w->part[k] = 1;
-        }
-        for (int i = b + 1; i < ns; i++, k++) {
-            std::memcpy(&w->q[(size_t)k * NJ], sq[i], sizeof(double) * NJ);
-            w->part[k] = 2;
-        }
-        double t = 0.0;
-        for (int i = 1; i < k; i++) {
-            double dq = 0.0;
-            for (int j = 0; j < NJ; j++)
-                dq = std::fmax(dq, std::fabs(w->q[(size_t)i * NJ + j] - w->q[(size_t)(i - 1) * NJ + j]));
-            t += dq / sp->v_max;
-        }
-        if (t_prev >= 0.0 && std::fabs(t - t_prev) <= sp->time_rel_tol * t)
-            break;
-        t_prev = t;
-    }
-    w->n = n_total;
-    // 4. Independent re-verification, time by the saturation rule.
-    rsp_swing_report_t vr;
-    rc = rsp_swing_verify_samples(model, sp, obs, w->n, reinterpret_cast<const double(*)[NJ]>(w->q.data()),
-                                  w->part.data(), w->t.data(), &vr, err);
+    // 3. Dense samples of the polished free part; lift and lower kept.
+    rc = polish_dense_samples(*nlp, s, sp, M, w, err);
     if (rc)
         return rc;
-    if (!vr.feasible) {
-        char why[200];
-        std::snprintf(why, sizeof why, "polished swing failed the dense re-check (%.120s); unpolished kept", vr.reason);
-        return fallback(why);
-    }
-    if (!(vr.t_total < sr.t_total)) {
-        char why[200];
-        std::snprintf(why, sizeof why, "polished swing not faster (%.4f s vs %.4f s); unpolished kept", vr.t_total,
-                      sr.t_total);
-        return fallback(why);
-    }
-    rep->polished = 1;
-    rep->t_after = vr.t_total;
-    rep->verified = vr;
-    std::snprintf(rep->message, sizeof rep->message, "polished");
-    rep->total_seconds = std::chrono::duration<double>(clk::now() - t_start).count();
-    return RSP_OK;
+    // 4. Independent re-verification, time by the saturation rule.
+    return polish_verify(model, sp, obs, s, w, rep, err);
 }
 
 } // extern "C"
