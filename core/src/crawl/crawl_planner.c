@@ -130,14 +130,11 @@ static int polish_cycle(rsp_crawl_planner_t *P, const rsp_crawl_params_t *C, con
     return RSP_OK;
 }
 
-int rsp_crawl_planner_run(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const rsp_crawl_params_t *base,
-                          const rsp_crawl_request_t *rq, rsp_crawl_result_t *res, rsp_err_t *err)
+/* Rejects a request the planner cannot serve: unknown method, speed or
+ * acceleration limits out of range, or a table for another swing. */
+static int planner_check_request(const rsp_vi_table_t *T, const rsp_crawl_params_t *base,
+                                 const rsp_crawl_request_t *rq, rsp_err_t *err)
 {
-    const double t0 = rsp_clock_s();
-    if (!P || !T || !base || !rq || !res)
-        return rsp_err_set(err, RSP_EINVAL, "crawl planner: NULL argument");
-    memset(res, 0, sizeof *res);
-    res->method = rq->method;
     if ((unsigned)rq->method > 4u)
         return rsp_err_set(err, RSP_EINVAL, "crawl planner: unknown method %d", (int)rq->method);
     if (!(rq->v_max > 0.0 && rq->v_max <= 100.0))
@@ -152,16 +149,16 @@ int rsp_crawl_planner_run(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const
                            base->swing.family, base->swing.step_height, base->swing.ground_z);
     if (!(rq->a_max > 0.0) || isnan(rq->a_max))
         return rsp_err_set(err, RSP_EINVAL, "crawl planner: a_max %g must be > 0 rad/s^2 (inf: none)", rq->a_max);
-    rsp_crawl_params_t C = *base;
-    C.swing.v_max = rq->v_max;
-    C.swing.a_max = rq->a_max;
-    /* The searches time their candidates without the 1 ms re-check. */
-    rsp_crawl_params_t Cs = C;
-    Cs.timed_check = 0;
-    const rsp_model_t *m = P->model;
+    return RSP_OK;
+}
+
+/* The step length: requested, or the table's fastest VI crawl (timed by
+ * the search parameters Cs). */
+static int planner_step_length(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const rsp_crawl_params_t *Cs,
+                               const rsp_crawl_request_t *rq, int *k_out, rsp_err_t *err)
+{
     rsp_crawl_report_t rep;
     int rc;
-    /* The step length: requested, or the table's fastest VI crawl. */
     int k = -1;
     if (isnan(rq->step_length)) {
         double best = 0.0;
@@ -169,7 +166,7 @@ int rsp_crawl_planner_run(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const
             rsp_swing_path_t sw;
             if (!rsp_vi_table_has_path(T, i) || rsp_vi_table_swing(T, i, rq->v_max, &sw, NULL))
                 continue;
-            if ((rc = rsp_crawl_plan_build(m, &Cs, &sw, NULL, P->plan, &rep, err)))
+            if ((rc = rsp_crawl_plan_build(P->model, Cs, &sw, NULL, P->plan, &rep, err)))
                 return rc;
             if (rep.feasible && rep.speed_mps > best) {
                 best = rep.speed_mps;
@@ -188,107 +185,118 @@ int rsp_crawl_planner_run(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const
             return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: the table has no feasible pair for L = %.3f m",
                                rsp_vi_table_length(T, k));
     }
-    res->length_index = k;
-    rsp_swing_path_t vi_path;
-    if ((rc = rsp_vi_table_swing(T, k, rq->v_max, &vi_path, &res->vi_value)))
-        return rsp_err_set(err, rc, "crawl planner: table path of L = %.3f m unusable", rsp_vi_table_length(T, k));
-    /* The VI cycle is the result of RSP_CRAWL_VI (1 ms-checked); the other
-     * methods start from it and check what they end with. */
-    if ((rc = rsp_crawl_plan_build(m, rq->method == RSP_CRAWL_VI ? &C : &Cs, &vi_path, NULL, P->plan, &rep, err)))
+    *k_out = k;
+    return RSP_OK;
+}
+
+/* RSP_CRAWL_VI: the 1 ms-checked VI cycle is the result. */
+static int planner_finish_vi(const rsp_swing_path_t *vi_path, const rsp_crawl_report_t *rep, double L, double t0,
+                             rsp_crawl_result_t *res, rsp_err_t *err)
+{
+    res->path = *vi_path;
+    res->report = *rep;
+    res->seconds = rsp_clock_s() - t0;
+    if (!rep->feasible)
+        return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: the VI path of L = %.3f m is infeasible: %s", L,
+                           rep->reason);
+    return RSP_OK;
+}
+
+/* RSP_CRAWL_VI_POLISH: the VI path polished, when its cycle is feasible. */
+static int planner_vi_polish(rsp_crawl_planner_t *P, const rsp_crawl_params_t *C, const rsp_crawl_request_t *rq,
+                             const rsp_swing_path_t *vi_path, const rsp_crawl_report_t *rep, double L, double t0,
+                             rsp_crawl_result_t *res, rsp_err_t *err)
+{
+    int rc;
+    if (!rep->feasible)
+        return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: the VI path of L = %.3f m is infeasible: %s", L,
+                           rep->reason);
+    res->polish_from = RSP_CRAWL_VI;
+    res->path = *vi_path;
+    if ((rc = polish_cycle(P, C, vi_path, &rq->polish, &res->polish, &res->report, err)))
         return rc;
-    res->speed_vi = rep.feasible ? rep.speed_mps : 0.0;
-    const double L = rsp_vi_table_length(T, k);
-    if (rq->method == RSP_CRAWL_VI) {
-        res->path = vi_path;
-        res->report = rep;
-        res->seconds = rsp_clock_s() - t0;
-        if (!rep.feasible)
-            return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: the VI path of L = %.3f m is infeasible: %s", L,
-                               rep.reason);
-        return RSP_OK;
-    }
-    if (rq->method == RSP_CRAWL_VI_POLISH) {
-        if (!rep.feasible)
-            return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: the VI path of L = %.3f m is infeasible: %s", L,
-                               rep.reason);
-        res->polish_from = RSP_CRAWL_VI;
-        res->path = vi_path;
-        if ((rc = polish_cycle(P, &C, &vi_path, &rq->polish, &res->polish, &res->report, err)))
+    res->seconds = rsp_clock_s() - t0;
+    if (!res->report.feasible)
+        return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: vi-polish produced no feasible cycle: %s",
+                           res->report.reason);
+    return RSP_OK;
+}
+
+/* The heuristic gradient search's start: the scan's best over start x,
+ * constant yaw and bulge, or the best linear-yaw scan when none is feasible. */
+static int planner_heuristic_start(rsp_crawl_planner_t *P, const rsp_crawl_params_t *Cs, double L,
+                                   const rsp_swing_path_t *vi_path, rsp_crawl_result_t *res,
+                                   rsp_swing_path_t *start, rsp_err_t *err)
+{
+    const rsp_model_t *m = P->model;
+    int rc;
+    double best = -1.0;
+    *start = *vi_path;
+    static const double bulges[3] = {0.0, 0.05, 0.10};
+    for (int b = 0; b < 3; b++) {
+        rsp_swing_path_t h;
+        double v;
+        if ((rc = rsp_heuristic_swing_scan(m, Cs, L, -0.10, 0.40, 0.02, vi_path->w[0][1], bulges[b], 7, 24, P->plan,
+                                           &h, &v, err)))
             return rc;
-        res->seconds = rsp_clock_s() - t0;
-        if (!res->report.feasible)
-            return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: vi-polish produced no feasible cycle: %s",
-                               res->report.reason);
-        return RSP_OK;
-    }
-    rsp_swing_path_t g_vi = vi_path, g_h = vi_path;
-    double v_gvi = 0.0, v_gh = 0.0;
-    if (rq->method == RSP_CRAWL_GRADIENT_VI || rq->method == RSP_CRAWL_POLISH) {
-        if ((rc = rsp_gradient_search(m, &Cs, &vi_path, &rq->gradient, P->plan, &g_vi, &res->grad_vi, err)))
-            return rc;
-        v_gvi = res->grad_vi.speed_best;
-    }
-    if (rq->method == RSP_CRAWL_GRADIENT_HEURISTIC || rq->method == RSP_CRAWL_POLISH) {
-        /* Start: the scan's best over start x, constant yaw and bulge. */
-        double best = -1.0;
-        rsp_swing_path_t start = vi_path;
-        static const double bulges[3] = {0.0, 0.05, 0.10};
-        for (int b = 0; b < 3; b++) {
-            rsp_swing_path_t h;
-            double v;
-            if ((rc = rsp_heuristic_swing_scan(m, &Cs, L, -0.10, 0.40, 0.02, vi_path.w[0][1], bulges[b], 7, 24, P->plan,
-                                               &h, &v, err)))
-                return rc;
-            if (v > best) {
-                best = v;
-                start = h;
-            }
+        if (v > best) {
+            best = v;
+            *start = h;
         }
-        for (int b = 0; b < 3 && best <= 0.0; b++) {
-            rsp_swing_path_t h;
-            double v;
-            if ((rc = rsp_heuristic_swing_linear_scan(m, &Cs, L, vi_path.w[0][0], vi_path.w[0][1], bulges[b], 7, 24,
-                                                      P->plan, &h, &v, err)))
-                return rc;
-            if (v > 0.0 && v > best) {
-                best = v;
-                start = h;
-                res->heuristic_linear_yaw = 1;
-            }
+    }
+    for (int b = 0; b < 3 && best <= 0.0; b++) {
+        rsp_swing_path_t h;
+        double v;
+        if ((rc = rsp_heuristic_swing_linear_scan(m, Cs, L, vi_path->w[0][0], vi_path->w[0][1], bulges[b], 7, 24,
+                                                  P->plan, &h, &v, err)))
+            return rc;
+        if (v > 0.0 && v > best) {
+            best = v;
+            *start = h;
+            res->heuristic_linear_yaw = 1;
         }
-        if ((rc = rsp_gradient_search(m, &Cs, &start, &rq->gradient, P->plan, &g_h, &res->grad_heuristic, err)))
-            return rc;
-        v_gh = res->grad_heuristic.speed_best;
     }
-    if (rq->method == RSP_CRAWL_GRADIENT_VI || rq->method == RSP_CRAWL_GRADIENT_HEURISTIC) {
-        const int h = rq->method == RSP_CRAWL_GRADIENT_HEURISTIC;
-        res->path = h ? g_h : g_vi;
-        if ((rc = rsp_crawl_plan_build(m, &C, &res->path, NULL, P->plan, &res->report, err)))
-            return rc;
-        res->seconds = rsp_clock_s() - t0;
-        if (!res->report.feasible)
-            return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: %s found no feasible cycle at L = %.3f m%s",
-                               NAMES[rq->method], L, h ? " (no feasible heuristic start)" : "");
-        return RSP_OK;
-    }
-    /* Polish the paths found (both gradient results and the VI path: the
-     * faster one unpolished need not be the faster one polished; a polish
-     * costs under 0.1 s) and keep the fastest feasible cycle; the winner is
-     * rebuilt at the end so the plan holds it. */
-    if (v_gvi <= 0.0 && v_gh <= 0.0)
-        return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: nothing feasible to polish at L = %.3f m", L);
+    return RSP_OK;
+}
+
+/* RSP_CRAWL_GRADIENT_VI and RSP_CRAWL_GRADIENT_HEURISTIC: the gradient
+ * result rebuilt with the 1 ms check. */
+static int planner_finish_gradient(rsp_crawl_planner_t *P, const rsp_crawl_params_t *C,
+                                   const rsp_crawl_request_t *rq, const rsp_swing_path_t *g_vi,
+                                   const rsp_swing_path_t *g_h, double L, double t0, rsp_crawl_result_t *res,
+                                   rsp_err_t *err)
+{
+    int rc;
+    const int h = rq->method == RSP_CRAWL_GRADIENT_HEURISTIC;
+    res->path = h ? *g_h : *g_vi;
+    if ((rc = rsp_crawl_plan_build(P->model, C, &res->path, NULL, P->plan, &res->report, err)))
+        return rc;
+    res->seconds = rsp_clock_s() - t0;
+    if (!res->report.feasible)
+        return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: %s found no feasible cycle at L = %.3f m%s",
+                           NAMES[rq->method], L, h ? " (no feasible heuristic start)" : "");
+    return RSP_OK;
+}
+
+/* RSP_CRAWL_POLISH: polish the paths found (both gradient results and the
+ * VI path: the faster one unpolished need not be the faster one polished;
+ * a polish costs under 0.1 s) and keep the fastest feasible cycle; the
+ * winner is rebuilt at the end so the plan holds it. */
+static int planner_polish_best(rsp_crawl_planner_t *P, const rsp_crawl_params_t *C, const rsp_crawl_request_t *rq,
+                               const rsp_swing_path_t *const cand[3], const double cand_v[3], double t0,
+                               rsp_crawl_result_t *res, rsp_err_t *err)
+{
+    int rc;
     double v_best = 0.0;
     int have = 0, last = -1;
-    const rsp_swing_path_t *cand[3] = {&g_vi, &g_h, &vi_path};
     const int cand_from[3] = {RSP_CRAWL_GRADIENT_VI, RSP_CRAWL_GRADIENT_HEURISTIC, RSP_CRAWL_VI};
-    const double cand_v[3] = {v_gvi, v_gh, res->speed_vi};
     for (int which = 0; which < 3; which++) {
         if (cand_v[which] <= 0.0)
             continue;
         last = which;
         rsp_polish_report_t pr;
         rsp_crawl_report_t cr;
-        if ((rc = polish_cycle(P, &C, cand[which], &rq->polish, &pr, &cr, err)))
+        if ((rc = polish_cycle(P, C, cand[which], &rq->polish, &pr, &cr, err)))
             return rc;
         if (cr.feasible && cr.speed_mps > v_best) {
             v_best = cr.speed_mps;
@@ -303,7 +311,7 @@ int rsp_crawl_planner_run(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const
     if (v_best > 0.0 && have != last) {
         rsp_polish_report_t pr;
         rsp_crawl_report_t cr;
-        if ((rc = polish_cycle(P, &C, cand[have], &rq->polish, &pr, &cr, err)))
+        if ((rc = polish_cycle(P, C, cand[have], &rq->polish, &pr, &cr, err)))
             return rc;
     }
     res->seconds = rsp_clock_s() - t0;
@@ -311,4 +319,64 @@ int rsp_crawl_planner_run(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const
         return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: polish produced no feasible cycle: %s",
                            res->report.reason);
     return RSP_OK;
+}
+
+int rsp_crawl_planner_run(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const rsp_crawl_params_t *base,
+                          const rsp_crawl_request_t *rq, rsp_crawl_result_t *res, rsp_err_t *err)
+{
+    const double t0 = rsp_clock_s();
+    if (!P || !T || !base || !rq || !res)
+        return rsp_err_set(err, RSP_EINVAL, "crawl planner: NULL argument");
+    memset(res, 0, sizeof *res);
+    res->method = rq->method;
+    int rc = planner_check_request(T, base, rq, err);
+    if (rc)
+        return rc;
+    rsp_crawl_params_t C = *base;
+    C.swing.v_max = rq->v_max;
+    C.swing.a_max = rq->a_max;
+    /* The searches time their candidates without the 1 ms re-check. */
+    rsp_crawl_params_t Cs = C;
+    Cs.timed_check = 0;
+    const rsp_model_t *m = P->model;
+    rsp_crawl_report_t rep;
+    int k = -1;
+    if ((rc = planner_step_length(P, T, &Cs, rq, &k, err)))
+        return rc;
+    res->length_index = k;
+    rsp_swing_path_t vi_path;
+    if ((rc = rsp_vi_table_swing(T, k, rq->v_max, &vi_path, &res->vi_value)))
+        return rsp_err_set(err, rc, "crawl planner: table path of L = %.3f m unusable", rsp_vi_table_length(T, k));
+    /* The VI cycle is the result of RSP_CRAWL_VI (1 ms-checked); the other
+     * methods start from it and check what they end with. */
+    if ((rc = rsp_crawl_plan_build(m, rq->method == RSP_CRAWL_VI ? &C : &Cs, &vi_path, NULL, P->plan, &rep, err)))
+        return rc;
+    res->speed_vi = rep.feasible ? rep.speed_mps : 0.0;
+    const double L = rsp_vi_table_length(T, k);
+    if (rq->method == RSP_CRAWL_VI)
+        return planner_finish_vi(&vi_path, &rep, L, t0, res, err);
+    if (rq->method == RSP_CRAWL_VI_POLISH)
+        return planner_vi_polish(P, &C, rq, &vi_path, &rep, L, t0, res, err);
+    rsp_swing_path_t g_vi = vi_path, g_h = vi_path;
+    double v_gvi = 0.0, v_gh = 0.0;
+    if (rq->method == RSP_CRAWL_GRADIENT_VI || rq->method == RSP_CRAWL_POLISH) {
+        if ((rc = rsp_gradient_search(m, &Cs, &vi_path, &rq->gradient, P->plan, &g_vi, &res->grad_vi, err)))
+            return rc;
+        v_gvi = res->grad_vi.speed_best;
+    }
+    if (rq->method == RSP_CRAWL_GRADIENT_HEURISTIC || rq->method == RSP_CRAWL_POLISH) {
+        rsp_swing_path_t start;
+        if ((rc = planner_heuristic_start(P, &Cs, L, &vi_path, res, &start, err)))
+            return rc;
+        if ((rc = rsp_gradient_search(m, &Cs, &start, &rq->gradient, P->plan, &g_h, &res->grad_heuristic, err)))
+            return rc;
+        v_gh = res->grad_heuristic.speed_best;
+    }
+    if (rq->method == RSP_CRAWL_GRADIENT_VI || rq->method == RSP_CRAWL_GRADIENT_HEURISTIC)
+        return planner_finish_gradient(P, &C, rq, &g_vi, &g_h, L, t0, res, err);
+    if (v_gvi <= 0.0 && v_gh <= 0.0)
+        return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: nothing feasible to polish at L = %.3f m", L);
+    const rsp_swing_path_t *const cand[3] = {&g_vi, &g_h, &vi_path};
+    const double cand_v[3] = {v_gvi, v_gh, res->speed_vi};
+    return planner_polish_best(P, &C, rq, cand, cand_v, t0, res, err);
 }
