@@ -189,6 +189,44 @@ static int sample_path(const sampler_t *S, int scale, rsp_swing_work_t *w, int *
 
 static const char *part_name(int part) { return part == 0 ? "lift" : part == 1 ? "free" : "lower"; }
 
+/* Adds the time of a step ending in a sample of `part` to that part's total. */
+static inline void add_part_time(rsp_swing_report_t *rep, int part, double dt)
+{
+    if (part == 0)
+        rep->t_lift += dt;
+    else if (part == 1)
+        rep->t_free += dt;
+    else
+        rep->t_lower += dt;
+}
+
+/* Height of the sole's lowest point above the standoff height `top`. */
+static inline double sole_standoff(const rsp_limb_frames_t *f, double rf, double top)
+{
+    const double x7z = f->R[6][6]; /* z component of the foot axis x7 */
+    const double low = f->sole[2] - rf * sqrt(fmax(0.0, 1.0 - x7z * x7z));
+    return low - top;
+}
+
+/* Clearance of the swing limb at frames f to itself, the chassis and the
+ * stance legs of obs; *what names the nearest. */
+static inline double sample_clearance(const rsp_model_t *model, const rsp_swing_obstacles_t *obs,
+                                      const rsp_limb_frames_t *f, const char **what)
+{
+    rsp_limb_capsules_t c;
+    rsp_limb_capsules(model, f, &c);
+    double d = fmin(rsp_limb_self_distance(&c), rsp_limb_body_distance(model, &c));
+    *what = "itself or the chassis";
+    for (int o = 0; obs && o < obs->n; o++) {
+        const double dl = rsp_limb_limb_distance(&c, &obs->limb[o]);
+        if (dl < d) {
+            d = dl;
+            *what = "a stance leg";
+        }
+    }
+    return d;
+}
+
 /* Times per part and the checks at every sample of w. Returns 0 or an
  * error from the smoothness check's parameter validation. */
 static int check_samples(const rsp_model_t *model, const rsp_swing_params_t *p,
@@ -204,21 +242,12 @@ static int check_samples(const rsp_model_t *model, const rsp_swing_params_t *p,
     int first_fail = -1;
     char why[160] = "";
     for (int i = 0; i < n; i++) {
-        if (i > 0) {
-            const double dt = t[i] - t[i - 1];
-            if (part[i] == 0)
-                rep->t_lift += dt;
-            else if (part[i] == 1)
-                rep->t_free += dt;
-            else
-                rep->t_lower += dt;
-        }
+        if (i > 0)
+            add_part_time(rep, part[i], t[i] - t[i - 1]);
         rsp_limb_frames_t f;
         rsp_limb_fk(model, RSP_LIMB_FR, q[i], &f);
         if (part[i] == 1) {
-            const double x7z = f.R[6][6]; /* z component of the foot axis x7 */
-            const double low = f.sole[2] - rf * sqrt(fmax(0.0, 1.0 - x7z * x7z));
-            const double so = low - (zg + p->step_height);
+            const double so = sole_standoff(&f, rf, zg + p->step_height);
             rep->min_standoff = fmin(rep->min_standoff, so);
             if (so < -p->standoff_tol && first_fail < 0) {
                 first_fail = i;
@@ -230,17 +259,8 @@ static int check_samples(const rsp_model_t *model, const rsp_swing_params_t *p,
             first_fail = i;
             snprintf(why, sizeof why, "joint limit exceeded at sample %d (%s part)", i, part_name(part[i]));
         }
-        rsp_limb_capsules_t c;
-        rsp_limb_capsules(model, &f, &c);
-        double d = fmin(rsp_limb_self_distance(&c), rsp_limb_body_distance(model, &c));
-        const char *what = "itself or the chassis";
-        for (int o = 0; obs && o < obs->n; o++) {
-            const double dl = rsp_limb_limb_distance(&c, &obs->limb[o]);
-            if (dl < d) {
-                d = dl;
-                what = "a stance leg";
-            }
-        }
+        const char *what;
+        const double d = sample_clearance(model, obs, &f, &what);
         rep->min_clearance = fmin(rep->min_clearance, d);
         if (!(d > p->coll_margin) && first_fail < 0) {
             first_fail = i;
@@ -268,26 +288,17 @@ static int check_samples(const rsp_model_t *model, const rsp_swing_params_t *p,
     return RSP_OK;
 }
 
-int rsp_swing_evaluate(const rsp_model_t *model, const rsp_swing_params_t *p,
-                       const rsp_swing_path_t *path, const double *q_hint,
-                       const rsp_swing_obstacles_t *obs, rsp_swing_work_t *w,
-                       rsp_swing_report_t *rep, rsp_err_t *err)
+/* Rejects parameters, obstacles, waypoints and a hint the evaluation
+ * cannot use, and fits the spline through the waypoints into S. */
+static int swing_check_inputs(const rsp_swing_params_t *p, const rsp_swing_path_t *path, const double *q_hint,
+                              const rsp_swing_obstacles_t *obs, sampler_t *S, rsp_err_t *err)
 {
-    if (!model || !p || !path || !w || !rep)
-        return rsp_err_set(err, RSP_EINVAL, "swing: NULL argument");
-    memset(rep, 0, sizeof *rep);
-    w->n = 0;
     int rc = check_params(p, err);
     if (rc)
         return rc;
     if (obs && (obs->n < 0 || obs->n > 3))
         return rsp_err_set(err, RSP_EINVAL, "swing: %d obstacle limbs (0..3)", obs->n);
-    sampler_t S;
-    memset(&S, 0, sizeof S);
-    S.m = model;
-    S.p = p;
-    S.path = path;
-    if (rsp_swing_spline_init(&S.sp, path))
+    if (rsp_swing_spline_init(&S->sp, path))
         return rsp_err_set(err, RSP_EINVAL, "swing: %d waypoints (2..%d) or a non-finite one",
                            path->n, RSP_SWING_MAX_WAYPOINTS);
     if (!isfinite(path->foot_yaw))
@@ -305,81 +316,113 @@ int rsp_swing_evaluate(const rsp_model_t *model, const rsp_swing_params_t *p,
         for (int j = 0; j < RSP_LIMB_JOINTS; j++)
             if (!isfinite(q_hint[j]))
                 return rsp_err_set(err, RSP_EINVAL, "swing: q_hint[%d] is not finite", j);
-    /* Liftoff joints: the family's solution on the ground. */
-    {
-        const rsp_foot_pose_t g = {{path->w[0][0], path->w[0][1], p->ground_z}, path->w[0][3], 0.0, 0.0};
-        rsp_ik_result_t r;
-        rc = rsp_ik_solve_raw(model, RSP_LIMB_FR, &g, path->foot_yaw, &r);
-        if (rc)
-            return rsp_err_set(err, rc, "swing: liftoff pose rejected by the IK");
-        int best = -1;
-        double bd = INFINITY;
-        for (int i = 0; i < r.count; i++) {
-            if (r.sol[i].family != p->family)
-                continue;
-            double d = 0.0;
-            if (q_hint)
-                for (int j = 0; j < 6; j++)
-                    d = fmax(d, fabs(wrap_pi(r.sol[i].q[j] - q_hint[j])));
-            if (d < bd) {
-                bd = d;
-                best = i;
-            }
+    return RSP_OK;
+}
+
+/* Liftoff joints: the family's solution on the ground (nearest q_hint).
+ * *found = 0 with rep->reason set when the family has none. */
+static int swing_liftoff(const rsp_model_t *model, const rsp_swing_params_t *p, const rsp_swing_path_t *path,
+                         const double *q_hint, sampler_t *S, int *found, rsp_swing_report_t *rep, rsp_err_t *err)
+{
+    *found = 0;
+    const rsp_foot_pose_t g = {{path->w[0][0], path->w[0][1], p->ground_z}, path->w[0][3], 0.0, 0.0};
+    rsp_ik_result_t r;
+    const int rc = rsp_ik_solve_raw(model, RSP_LIMB_FR, &g, path->foot_yaw, &r);
+    if (rc)
+        return rsp_err_set(err, rc, "swing: liftoff pose rejected by the IK");
+    int best = -1;
+    double bd = INFINITY;
+    for (int i = 0; i < r.count; i++) {
+        if (r.sol[i].family != p->family)
+            continue;
+        double d = 0.0;
+        if (q_hint)
+            for (int j = 0; j < 6; j++)
+                d = fmax(d, fabs(wrap_pi(r.sol[i].q[j] - q_hint[j])));
+        if (d < bd) {
+            bd = d;
+            best = i;
         }
-        if (best < 0) {
-            rep->feasible = 0;
-            snprintf(rep->reason, sizeof rep->reason,
-                     "no IK solution of family %d at liftoff (%.3f, %.3f, %.3f, yaw %.3f)", p->family,
-                     g.j7[0], g.j7[1], g.j7[2], g.yaw);
-            return RSP_OK;
-        }
-        memcpy(S.q0, r.sol[best].q, sizeof S.q0);
     }
+    if (best < 0) {
+        rep->feasible = 0;
+        snprintf(rep->reason, sizeof rep->reason,
+                 "no IK solution of family %d at liftoff (%.3f, %.3f, %.3f, yaw %.3f)", p->family, g.j7[0], g.j7[1],
+                 g.j7[2], g.yaw);
+        return RSP_OK;
+    }
+    memcpy(S->q0, r.sol[best].q, sizeof S->q0);
+    *found = 1;
+    return RSP_OK;
+}
+
+/* Base sample counts: the lift and lower by height, each free segment by
+ * its pose length, at about sample_step apart. */
+static void swing_base_counts(sampler_t *S)
+{
+    const rsp_swing_params_t *p = S->p;
     const double step = p->sample_step;
-    S.lift_count = (int)ceil(p->step_height / step);
-    if (S.lift_count < 2)
-        S.lift_count = 2;
-    for (int s = 0; s < path->n - 1; s++) {
+    S->lift_count = (int)ceil(p->step_height / step);
+    if (S->lift_count < 2)
+        S->lift_count = 2;
+    for (int s = 0; s < S->path->n - 1; s++) {
         /* Segment length from 8 sub-chords (the spline may bulge). */
         double len = 0.0, a[RSP_SWING_DIM], b[RSP_SWING_DIM];
-        rsp_swing_spline_eval(&S.sp, s, a, NULL);
+        rsp_swing_spline_eval(&S->sp, s, a, NULL);
         for (int i = 1; i <= 8; i++) {
-            rsp_swing_spline_eval(&S.sp, s + i / 8.0, b, NULL);
+            rsp_swing_spline_eval(&S->sp, s + i / 8.0, b, NULL);
             len += pose_step(a, b);
             memcpy(a, b, sizeof a);
         }
         int c = (int)ceil(len / step);
-        S.seg_count[s] = c < 2 ? 2 : c;
+        S->seg_count[s] = c < 2 ? 2 : c;
     }
-    /* Check the base sampling first (a cheap rejection), then refine until
-     * the time converges (the polygonal sum converges from below, so the
-     * difference of two levels bounds the error closely) and check the
-     * final sampling again. */
+}
+
+/* Reports a sampling that ran out of capacity (an error at the base level,
+ * else a non-converging time) or lost the IK at sample `bad`. */
+static int swing_sample_failure(const rsp_swing_params_t *p, rsp_swing_work_t *w, int rc, int level, int bad,
+                                rsp_swing_report_t *rep, rsp_err_t *err)
+{
+    if (rc == RSP_ERANGE) {
+        w->n = 0;
+        if (level == 0)
+            return rsp_err_set(err, RSP_ERANGE,
+                               "swing: the path needs more than %d samples; "
+                               "increase the work capacity",
+                               w->cap);
+        rep->feasible = 0;
+        snprintf(rep->reason, sizeof rep->reason,
+                 "swing time did not converge to %.2g within %d samples (near-singular path)", p->time_rel_tol,
+                 w->cap);
+        return RSP_OK;
+    }
+    rep->feasible = 0;
+    const double *ps = w->pose[bad];
+    snprintf(rep->reason, sizeof rep->reason,
+             "no continuous IK of family %d at sample %d (%s part: %.3f, %.3f, %.3f, yaw %.3f, "
+             "pitch %.3f)",
+             p->family, bad, part_name(w->part[bad]), ps[0], ps[1], ps[2], ps[3], ps[4]);
+    w->n = 0;
+    return RSP_OK;
+}
+
+/* Check the base sampling first (a cheap rejection), then refine until
+ * the time converges (the polygonal sum converges from below, so the
+ * difference of two levels bounds the error closely) and check the
+ * final sampling again. */
+static int swing_refine(const sampler_t *S, const rsp_swing_obstacles_t *obs, rsp_swing_work_t *w,
+                        rsp_swing_report_t *rep, rsp_err_t *err)
+{
+    const rsp_model_t *model = S->m;
+    const rsp_swing_params_t *p = S->p;
+    int rc;
     double t_prev = -1.0;
     int scale = 1, bad = -1;
     for (int level = 0;; level++) {
-        rc = sample_path(&S, scale, w, &bad);
-        if (rc == RSP_ERANGE) {
-            w->n = 0;
-            if (level == 0)
-                return rsp_err_set(err, RSP_ERANGE, "swing: the path needs more than %d samples; "
-                                   "increase the work capacity", w->cap);
-            rep->feasible = 0;
-            snprintf(rep->reason, sizeof rep->reason,
-                     "swing time did not converge to %.2g within %d samples (near-singular path)",
-                     p->time_rel_tol, w->cap);
-            return RSP_OK;
-        }
-        if (rc == RSP_EUNREACHABLE) {
-            rep->feasible = 0;
-            const double *ps = w->pose[bad];
-            snprintf(rep->reason, sizeof rep->reason,
-                     "no continuous IK of family %d at sample %d (%s part: %.3f, %.3f, %.3f, yaw %.3f, "
-                     "pitch %.3f)",
-                     p->family, bad, part_name(w->part[bad]), ps[0], ps[1], ps[2], ps[3], ps[4]);
-            w->n = 0;
-            return RSP_OK;
-        }
+        rc = sample_path(S, scale, w, &bad);
+        if (rc == RSP_ERANGE || rc == RSP_EUNREACHABLE)
+            return swing_sample_failure(p, w, rc, level, bad, rep, err);
         const double t = w->t[w->n - 1];
         rep->refinements = level;
         if (level == 0) {
@@ -401,6 +444,69 @@ int rsp_swing_evaluate(const rsp_model_t *model, const rsp_swing_params_t *p,
     if (rc)
         return rc;
     return RSP_OK;
+}
+
+int rsp_swing_evaluate(const rsp_model_t *model, const rsp_swing_params_t *p,
+                       const rsp_swing_path_t *path, const double *q_hint,
+                       const rsp_swing_obstacles_t *obs, rsp_swing_work_t *w,
+                       rsp_swing_report_t *rep, rsp_err_t *err)
+{
+    if (!model || !p || !path || !w || !rep)
+        return rsp_err_set(err, RSP_EINVAL, "swing: NULL argument");
+    memset(rep, 0, sizeof *rep);
+    w->n = 0;
+    sampler_t S;
+    memset(&S, 0, sizeof S);
+    S.m = model;
+    S.p = p;
+    S.path = path;
+    int rc = swing_check_inputs(p, path, q_hint, obs, &S, err);
+    if (rc)
+        return rc;
+    int found;
+    rc = swing_liftoff(model, p, path, q_hint, &S, &found, rep, err);
+    if (rc || !found)
+        return rc;
+    swing_base_counts(&S);
+    return swing_refine(&S, obs, w, rep, err);
+}
+
+/* Independent of how the samples were made: the family at every sample,
+ * the lift and lower vertical with the orientation fixed, both ends on
+ * the ground, the top of the lift and of the lower at the standoff.
+ * Returns the first failing sample (its reason in why) or -1. */
+static int verify_vertical(const rsp_model_t *model, const rsp_swing_params_t *p, int n,
+                           const double (*q)[RSP_LIMB_JOINTS], const int *part, char *why, size_t why_size)
+{
+    rsp_foot_pose_t first, last, ref;
+    rsp_limb_fk_pose(model, RSP_LIMB_FR, q[0], &first, NULL);
+    rsp_limb_fk_pose(model, RSP_LIMB_FR, q[n - 1], &last, NULL);
+    int bad = -1;
+    if (fabs(first.j7[2] - p->ground_z) > 1e-6 || fabs(last.j7[2] - p->ground_z) > 1e-6 || fabs(first.pitch) > 1e-6 ||
+        fabs(last.pitch) > 1e-6 || fabs(first.roll) > 1e-6 || fabs(last.roll) > 1e-6) {
+        bad = 0;
+        snprintf(why, why_size, "the swing does not start and end with the foot flat on the ground");
+    }
+    for (int i = 0; i < n && bad < 0; i++) {
+        if (rsp_ik_family(model, RSP_LIMB_FR, q[i]) != p->family) {
+            bad = i;
+            snprintf(why, why_size, "sample %d (%s part) is not in family %d", i, part_name(part[i]), p->family);
+            break;
+        }
+        if (part[i] == 1)
+            continue;
+        rsp_foot_pose_t fp;
+        rsp_limb_fk_pose(model, RSP_LIMB_FR, q[i], &fp, NULL);
+        ref = part[i] == 0 ? first : last;
+        if (fabs(fp.j7[0] - ref.j7[0]) > 1e-6 || fabs(fp.j7[1] - ref.j7[1]) > 1e-6 ||
+            fabs(wrap_pi(fp.yaw - ref.yaw)) > 1e-6 || fabs(fp.pitch) > 1e-6 || fabs(fp.roll) > 1e-6 ||
+            fp.j7[2] < p->ground_z - 1e-6 || fp.j7[2] > p->ground_z + p->step_height + 1e-6) {
+            bad = i;
+            snprintf(why, why_size, "sample %d of the %s is not on the vertical segment above the foothold", i,
+                     part_name(part[i]));
+        }
+    }
+    return bad;
 }
 
 int rsp_swing_verify_samples(const rsp_model_t *model, const rsp_swing_params_t *p,
@@ -429,38 +535,8 @@ int rsp_swing_verify_samples(const rsp_model_t *model, const rsp_swing_params_t 
             dq = fmax(dq, fabs(q[i][j] - q[i - 1][j]));
         t[i] = t[i - 1] + dq / p->v_max;
     }
-    /* Independent of how the samples were made: the family at every sample,
-     * the lift and lower vertical with the orientation fixed, both ends on
-     * the ground, the top of the lift and of the lower at the standoff. */
-    rsp_foot_pose_t first, last, ref;
-    rsp_limb_fk_pose(model, RSP_LIMB_FR, q[0], &first, NULL);
-    rsp_limb_fk_pose(model, RSP_LIMB_FR, q[n - 1], &last, NULL);
     char why[160] = "";
-    int bad = -1;
-    if (fabs(first.j7[2] - p->ground_z) > 1e-6 || fabs(last.j7[2] - p->ground_z) > 1e-6 || fabs(first.pitch) > 1e-6 ||
-        fabs(last.pitch) > 1e-6 || fabs(first.roll) > 1e-6 || fabs(last.roll) > 1e-6) {
-        bad = 0;
-        snprintf(why, sizeof why, "the swing does not start and end with the foot flat on the ground");
-    }
-    for (int i = 0; i < n && bad < 0; i++) {
-        if (rsp_ik_family(model, RSP_LIMB_FR, q[i]) != p->family) {
-            bad = i;
-            snprintf(why, sizeof why, "sample %d (%s part) is not in family %d", i, part_name(part[i]), p->family);
-            break;
-        }
-        if (part[i] == 1)
-            continue;
-        rsp_foot_pose_t fp;
-        rsp_limb_fk_pose(model, RSP_LIMB_FR, q[i], &fp, NULL);
-        ref = part[i] == 0 ? first : last;
-        if (fabs(fp.j7[0] - ref.j7[0]) > 1e-6 || fabs(fp.j7[1] - ref.j7[1]) > 1e-6 ||
-            fabs(wrap_pi(fp.yaw - ref.yaw)) > 1e-6 || fabs(fp.pitch) > 1e-6 || fabs(fp.roll) > 1e-6 ||
-            fp.j7[2] < p->ground_z - 1e-6 || fp.j7[2] > p->ground_z + p->step_height + 1e-6) {
-            bad = i;
-            snprintf(why, sizeof why, "sample %d of the %s is not on the vertical segment above the foothold", i,
-                     part_name(part[i]));
-        }
-    }
+    const int bad = verify_vertical(model, p, n, q, part, why, sizeof why);
     rc = check_samples(model, p, obs, n, q, t, part, rep, err);
     if (rc)
         return rc;
