@@ -271,6 +271,30 @@ static int fail(rsp_crawl_report_t *r, const char *fmt, ...)
     return RSP_OK;
 }
 
+/* Each leg's joint path over the whole cycle passes the smoothness check;
+ * 0 with the verdict in r when one does not. */
+static int verify_smooth_legs(const gait_t *g, rsp_crawl_plan_t *p, rsp_crawl_report_t *r)
+{
+    const rsp_model_t *m = g->m;
+    for (int l = 0; l < RSP_NUM_LIMBS; l++) {
+        for (int k = 0; k < p->n; k++)
+            memcpy(p->leg[k], &p->q[k][RSP_LIMB_JOINTS * l], sizeof p->leg[k]);
+        rsp_smoothness_report_t sm;
+        if (rsp_check_joint_path(m, (rsp_limb_t)l, (const double(*)[RSP_LIMB_JOINTS])p->leg, p->n, NULL,
+                                 &g->P->swing.smooth, &sm)) {
+            fail(r, "the smoothness check rejected its parameters or the %s path", rsp_limb_name((rsp_limb_t)l));
+            return 0;
+        }
+        if (!sm.ok) {
+            r->feasible = 0;
+            snprintf(r->reason, sizeof r->reason, "%s joint path not smooth at t = %.3f s: %s",
+                     rsp_limb_name((rsp_limb_t)l), p->t[sm.first_bad_index], sm.reason);
+            return 0;
+        }
+    }
+    return 1;
+}
+
 /* The checks over the assembled cycle (rsp_crawl.h). */
 static int verify(const gait_t *g, rsp_crawl_plan_t *p, rsp_crawl_report_t *r)
 {
@@ -325,21 +349,8 @@ static int verify(const gait_t *g, rsp_crawl_plan_t *p, rsp_crawl_report_t *r)
         if (mg < g->P->com_margin)
             return fail(r, "COM %.4f m from the support polygon edge at t = %.3f s", mg, p->t[k]);
     }
-    for (int l = 0; l < RSP_NUM_LIMBS; l++) {
-        for (int k = 0; k < p->n; k++)
-            memcpy(p->leg[k], &p->q[k][RSP_LIMB_JOINTS * l], sizeof p->leg[k]);
-        rsp_smoothness_report_t sm;
-        if (rsp_check_joint_path(m, (rsp_limb_t)l, (const double(*)[RSP_LIMB_JOINTS])p->leg, p->n, NULL,
-                                 &g->P->swing.smooth, &sm))
-            return fail(r, "the smoothness check rejected its parameters or the %s path",
-                        rsp_limb_name((rsp_limb_t)l));
-        if (!sm.ok) {
-            r->feasible = 0;
-            snprintf(r->reason, sizeof r->reason, "%s joint path not smooth at t = %.3f s: %s",
-                     rsp_limb_name((rsp_limb_t)l), p->t[sm.first_bad_index], sm.reason);
-            return RSP_OK;
-        }
-    }
+    if (!verify_smooth_legs(g, p, r))
+        return RSP_OK;
     r->feasible = 1;
     return RSP_OK;
 }
@@ -379,92 +390,124 @@ static int prepare(const rsp_model_t *model, const rsp_crawl_params_t *P, const 
 
 static int time_cycle(const gait_t *g, rsp_crawl_plan_t *p, rsp_crawl_report_t *r, rsp_err_t *err);
 
-/* The cycle around a checked FR swing (samples swq, times swt, q_start =
- * swq[0]): stance legs, shifts, swings of all four legs, then verify. */
-static int assemble(const gait_t *gp, rsp_crawl_plan_t *p, const double (*swq)[RSP_LIMB_JOINTS],
-                    const double *swt, const int *part, int nsw, rsp_crawl_report_t *r, rsp_err_t *err)
-{
-    const gait_t g = *gp;
-    const rsp_model_t *model = g.m;
-    const rsp_crawl_params_t *P = g.P;
-    int rc;
+/* The cycle being assembled around a checked FR swing: the swing samples,
+ * the legs' stance x and joints (FR-equivalent), the time and body x so far. */
+typedef struct cycle {
+    const gait_t *g;
+    rsp_crawl_plan_t *p;
+    const double (*swq)[RSP_LIMB_JOINTS];
+    const double *swt;
+    const int *part;
+    int nsw;
     double X[4], qf[RSP_NUM_LIMBS][RSP_LIMB_JOINTS];
-    X[RSP_LIMB_FR] = g.xs + 0.25 * g.L;
-    X[RSP_LIMB_RL] = g.xe - 0.5 * g.L;
-    X[RSP_LIMB_FL] = g.xs + 0.75 * g.L;
-    X[RSP_LIMB_RR] = g.xs;
+    double t, bx;
+} cycle_t;
+
+/* The legs' stance x and joints at the start of the cycle, by continuation
+ * from the swing's first sample; 0 with r->reason when the stance IK fails. */
+static int cycle_stance_start(cycle_t *c, rsp_crawl_report_t *r)
+{
+    const gait_t *g = c->g;
+    c->X[RSP_LIMB_FR] = g->xs + 0.25 * g->L;
+    c->X[RSP_LIMB_RL] = g->xe - 0.5 * g->L;
+    c->X[RSP_LIMB_FL] = g->xs + 0.75 * g->L;
+    c->X[RSP_LIMB_RR] = g->xs;
     for (int l = 0; l < RSP_NUM_LIMBS; l++) {
-        memcpy(qf[l], swq[0], sizeof qf[l]);
-        if (stance_track(&g, g.xs, X[l], qf[l])) {
+        memcpy(c->qf[l], c->swq[0], sizeof c->qf[l]);
+        if (stance_track(g, g->xs, c->X[l], c->qf[l])) {
             snprintf(r->reason, sizeof r->reason, "no stance IK of family %d along x %.3f..%.3f",
-                     P->swing.family, g.xs, X[l]);
-            return RSP_OK;
+                     g->P->swing.family, g->xs, c->X[l]);
+            return 0;
         }
     }
-    p->body_z = model->p.foot_length - P->swing.ground_z;
-    p->L = g.L;
-    rsp_timed_path_clear(p->tp);
-    for (int k = 0; k < 3; k++)
-        p->fr_part_end[k] = -1;
-    double t = 0.0, bx = 0.0;
-    if ((rc = append(p, t, bx, qf, 0, 0)))
-        goto range;
-    for (int k = 0; k < 4; k++) {
-        int ns = 0;
-        double ts = 0.0;
-        rc = shift_samples(&g, p, X, qf, &ns, &ts);
-        if (rc == RSP_ERANGE)
-            goto range;
-        if (rc) {
-            snprintf(r->reason, sizeof r->reason, "shift %d: no continuous stance IK of family %d (or no time convergence)", k,
-                     P->swing.family);
-            return RSP_OK;
-        }
-        r->t_shift[k] = ts;
-        r->t_shift_total += ts;
-        double tt = t;
-        for (int i = 1; i <= ns; i++) {
-            tt += max_step(p->sq[i], p->sq[i - 1]) / P->swing.v_max;
-            if ((rc = append(p, tt, bx + 0.25 * g.L * i / ns, (const double(*)[RSP_LIMB_JOINTS])p->sq[i],
-                             2 * k, i == 1)))
-                goto range;
-        }
-        t = tt;
-        bx += 0.25 * g.L;
-        /* Swing k: front legs run the FR path forward, rear legs backward. */
-        const int leg = (int)SWING_LEG[k], rev = is_rear(leg);
-        const double *first = rev ? swq[nsw - 1] : swq[0];
-        double jump = 0.0;
-        for (int j = 0; j < RSP_LIMB_JOINTS; j++)
-            jump = fmax(jump, fabs(first[j] - qf[leg][j]));
-        if (jump > 1e-6) {
-            r->feasible = 0;
-            snprintf(r->reason, sizeof r->reason,
-                     "%s swing does not start where its stance ended (joint gap %.2e rad)",
-                     rsp_limb_name((rsp_limb_t)leg), jump);
-            return RSP_OK;
-        }
-        const double Tsw = swt[nsw - 1];
-        for (int i = 1; i < nsw; i++) {
-            const int si = rev ? nsw - 1 - i : i;
-            memcpy(qf[leg], swq[si], sizeof qf[leg]);
-            const double ti = rev ? Tsw - swt[si] : swt[si];
-            const int prev = rev ? si + 1 : si - 1;
-            if ((rc = append(p, t + ti, bx, (const double(*)[RSP_LIMB_JOINTS])qf, 2 * k + 1,
-                             i == 1 || part[si] != part[prev])))
-                goto range;
-            if (k == 0 && (i == nsw - 1 || part[si + 1] != part[si]))
-                p->fr_part_end[part[si]] = p->n - 1;
-        }
-        t += Tsw;
-        X[leg] = rev ? g.xs : g.xe;
+    return 1;
+}
+
+/* Shift k: the body moves L/4 on all four legs, its samples appended.
+ * Nonzero when the plan is full; *ok = 0 with r->reason when the stance
+ * IK or the time fails. */
+static int cycle_shift(cycle_t *c, int k, rsp_crawl_report_t *r, int *ok)
+{
+    const gait_t *g = c->g;
+    rsp_crawl_plan_t *p = c->p;
+    int rc;
+    int ns = 0;
+    double ts = 0.0;
+    *ok = 0;
+    rc = shift_samples(g, p, c->X, c->qf, &ns, &ts);
+    if (rc == RSP_ERANGE)
+        return rc;
+    if (rc) {
+        snprintf(r->reason, sizeof r->reason,
+                 "shift %d: no continuous stance IK of family %d (or no time convergence)", k, g->P->swing.family);
+        return RSP_OK;
     }
+    r->t_shift[k] = ts;
+    r->t_shift_total += ts;
+    double tt = c->t;
+    for (int i = 1; i <= ns; i++) {
+        tt += max_step(p->sq[i], p->sq[i - 1]) / g->P->swing.v_max;
+        if ((rc = append(p, tt, c->bx + 0.25 * g->L * i / ns, (const double(*)[RSP_LIMB_JOINTS])p->sq[i], 2 * k,
+                         i == 1)))
+            return rc;
+    }
+    c->t = tt;
+    c->bx += 0.25 * g->L;
+    *ok = 1;
+    return RSP_OK;
+}
+
+/* Swing k: front legs run the FR path forward, rear legs backward, its
+ * samples appended. Nonzero when the plan is full; *ok = 0 with r->reason
+ * when the swing does not start where the leg's stance ended. */
+static int cycle_swing(cycle_t *c, int k, rsp_crawl_report_t *r, int *ok)
+{
+    rsp_crawl_plan_t *p = c->p;
+    const double(*swq)[RSP_LIMB_JOINTS] = c->swq;
+    const double *swt = c->swt;
+    const int *part = c->part, nsw = c->nsw;
+    int rc;
+    *ok = 0;
+    const int leg = (int)SWING_LEG[k], rev = is_rear(leg);
+    const double *first = rev ? swq[nsw - 1] : swq[0];
+    double jump = 0.0;
+    for (int j = 0; j < RSP_LIMB_JOINTS; j++)
+        jump = fmax(jump, fabs(first[j] - c->qf[leg][j]));
+    if (jump > 1e-6) {
+        r->feasible = 0;
+        snprintf(r->reason, sizeof r->reason, "%s swing does not start where its stance ended (joint gap %.2e rad)",
+                 rsp_limb_name((rsp_limb_t)leg), jump);
+        return RSP_OK;
+    }
+    const double Tsw = swt[nsw - 1];
+    for (int i = 1; i < nsw; i++) {
+        const int si = rev ? nsw - 1 - i : i;
+        memcpy(c->qf[leg], swq[si], sizeof c->qf[leg]);
+        const double ti = rev ? Tsw - swt[si] : swt[si];
+        const int prev = rev ? si + 1 : si - 1;
+        if ((rc = append(p, c->t + ti, c->bx, (const double(*)[RSP_LIMB_JOINTS])c->qf, 2 * k + 1,
+                         i == 1 || part[si] != part[prev])))
+            return rc;
+        if (k == 0 && (i == nsw - 1 || part[si + 1] != part[si]))
+            p->fr_part_end[part[si]] = p->n - 1;
+    }
+    c->t += Tsw;
+    c->X[leg] = rev ? c->g->xs : c->g->xe;
+    *ok = 1;
+    return RSP_OK;
+}
+
+/* The assembled cycle of duration t: its totals, the whole-cycle checks,
+ * periodicity and the timing. */
+static int cycle_finish(const gait_t *g, rsp_crawl_plan_t *p, double t, rsp_crawl_report_t *r, rsp_err_t *err)
+{
+    int rc;
     r->cycle_time = t;
     r->samples = p->n;
-    r->speed_mps = g.L / t;
+    r->speed_mps = g->L / t;
     r->speed_ftmin = r->speed_mps * RSP_FTMIN_PER_MPS;
     p->T = t;
-    rc = verify(&g, p, r);
+    rc = verify(g, p, r);
     if (rc)
         return rc;
     /* Periodicity: the cycle ends where it began (shifted by L). */
@@ -477,10 +520,42 @@ static int assemble(const gait_t *gp, rsp_crawl_plan_t *p, const double (*swq)[R
             snprintf(r->reason, sizeof r->reason, "cycle is not periodic (joint gap %.2e rad)", gap);
         }
     }
-    if (r->feasible && (rc = time_cycle(&g, p, r, err)))
+    if (r->feasible && (rc = time_cycle(g, p, r, err)))
         return rc;
     p->feasible = r->feasible;
     return RSP_OK;
+}
+
+/* The cycle around a checked FR swing (samples swq, times swt, q_start =
+ * swq[0]): stance legs, shifts, swings of all four legs, then verify. */
+static int assemble(const gait_t *gp, rsp_crawl_plan_t *p, const double (*swq)[RSP_LIMB_JOINTS],
+                    const double *swt, const int *part, int nsw, rsp_crawl_report_t *r, rsp_err_t *err)
+{
+    const gait_t g = *gp;
+    cycle_t c = {.g = &g, .p = p, .swq = swq, .swt = swt, .part = part, .nsw = nsw};
+    int rc, ok;
+    if (!cycle_stance_start(&c, r))
+        return RSP_OK;
+    p->body_z = g.m->p.foot_length - g.P->swing.ground_z;
+    p->L = g.L;
+    rsp_timed_path_clear(p->tp);
+    for (int k = 0; k < 3; k++)
+        p->fr_part_end[k] = -1;
+    c.t = 0.0;
+    c.bx = 0.0;
+    if ((rc = append(p, c.t, c.bx, c.qf, 0, 0)))
+        goto range;
+    for (int k = 0; k < 4; k++) {
+        if ((rc = cycle_shift(&c, k, r, &ok)))
+            goto range;
+        if (!ok)
+            return RSP_OK;
+        if ((rc = cycle_swing(&c, k, r, &ok)))
+            goto range;
+        if (!ok)
+            return RSP_OK;
+    }
+    return cycle_finish(&g, p, c.t, r, err);
 range:
     p->n = 0;
     return rsp_err_set(err, RSP_ERANGE, "crawl: more than %d dense samples per cycle", p->cap);
@@ -585,26 +660,54 @@ int rsp_crawl_plan_sample(const rsp_crawl_plan_t *p, double t, double q[RSP_NUM_
     return sample_at(p, t, q, body, phase, stance_mask);
 }
 
+/* The time-scaling limits of the crawl into L (also reported in r);
+ * returns the grid step over the dense samples. */
+static int cycle_limits(const rsp_crawl_params_t *P, rsp_crawl_report_t *r, rsp_ts_limits_t *L)
+{
+    rsp_ts_limits_default(L);
+    L->v_max = P->swing.v_max;
+    L->a_max = P->swing.a_max;
+    L->balance = P->balance;
+    L->zmp_margin = P->zmp_margin;
+    L->mu = P->mu;
+    r->v_max = L->v_max;
+    r->a_max = L->a_max;
+    /* The saturation rule (no u constraints) times every sample, as the
+     * paper's rule does. */
+    const int saturation = !isfinite(L->a_max) && !L->balance;
+    const int step = saturation ? 1 : CRAWL_GRID_STEP;
+    if (saturation)
+        L->v_margin = 0.0; /* exact: the joints are linear between samples */
+    return step;
+}
+
+/* Phase times: from the last sample of the previous phase to the last
+ * of this one. */
+static void cycle_phase_times(const rsp_crawl_plan_t *p, rsp_crawl_report_t *r)
+{
+    double start = 0.0;
+    r->t_shift_total = 0.0;
+    for (int k = 0; k < p->n; k++)
+        if (k == p->n - 1 || p->phase[k + 1] != p->phase[k]) {
+            const int ph = p->phase[k];
+            const double d = p->t[k] - start;
+            if (ph & 1)
+                r->t_swing_leg[ph / 2] = d;
+            else {
+                r->t_shift[ph / 2] = d;
+                r->t_shift_total += d;
+            }
+            start = p->t[k];
+        }
+}
+
 /* The timing of a checked cycle (rsp_crawl.h): the time scaling over the
  * dense samples, the phase times, then the 1 ms check. */
 static int time_cycle(const gait_t *g, rsp_crawl_plan_t *p, rsp_crawl_report_t *r, rsp_err_t *err)
 {
     const rsp_crawl_params_t *P = g->P;
     rsp_ts_limits_t L;
-    rsp_ts_limits_default(&L);
-    L.v_max = P->swing.v_max;
-    L.a_max = P->swing.a_max;
-    L.balance = P->balance;
-    L.zmp_margin = P->zmp_margin;
-    L.mu = P->mu;
-    r->v_max = L.v_max;
-    r->a_max = L.a_max;
-    /* The saturation rule (no u constraints) times every sample, as the
-     * paper's rule does. */
-    const int saturation = !isfinite(L.a_max) && !L.balance;
-    const int step = saturation ? 1 : CRAWL_GRID_STEP;
-    if (saturation)
-        L.v_margin = 0.0; /* exact: the joints are linear between samples */
+    const int step = cycle_limits(P, r, &L);
     rsp_err_t e;
     rsp_err_clear(&e);
     rsp_timed_check_report_t ck;
@@ -623,22 +726,7 @@ static int time_cycle(const gait_t *g, rsp_crawl_plan_t *p, rsp_crawl_report_t *
     for (int k = 0; k < p->n; k++)
         p->t[k] = tt[p->tpi[k]];
     p->T = rsp_timed_path_duration(p->tp);
-    /* Phase times: from the last sample of the previous phase to the last
-     * of this one. */
-    double start = 0.0;
-    r->t_shift_total = 0.0;
-    for (int k = 0; k < p->n; k++)
-        if (k == p->n - 1 || p->phase[k + 1] != p->phase[k]) {
-            const int ph = p->phase[k];
-            const double d = p->t[k] - start;
-            if (ph & 1)
-                r->t_swing_leg[ph / 2] = d;
-            else {
-                r->t_shift[ph / 2] = d;
-                r->t_shift_total += d;
-            }
-            start = p->t[k];
-        }
+    cycle_phase_times(p, r);
     r->t_swing = r->t_swing_leg[0];
     const int e0 = p->fr_part_end[0], e1 = p->fr_part_end[1], e2 = p->fr_part_end[2];
     if (e0 < 0 || e1 < e0 || e2 < e1) /* verify_samples requires all three parts */
