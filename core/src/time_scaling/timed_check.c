@@ -144,6 +144,102 @@ static void wrench(const window_t *w, wrench_t *o)
     }
 }
 
+/* Joint speeds and accelerations of the middle sample o by central
+ * differences (a before, b after): peaks and violations; returns the
+ * fastest joint's speed. */
+static double check_joint_rates(rsp_timed_check_report_t *r, const rsp_config_t *a, const rsp_config_t *o,
+                                const rsp_config_t *b, double t, double ih, double ih2, double V, double A)
+{
+    double vmax = 0.0;
+    for (int j = 0; j < RSP_NUM_JOINTS; j++) {
+        const double v = fabs(b->q[j] - a->q[j]) * 0.5 * ih, acc = fabs(b->q[j] - 2.0 * o->q[j] + a->q[j]) * ih2;
+        vmax = fmax(vmax, v);
+        if (v > r->peak_speed) {
+            r->peak_speed = v;
+            r->peak_speed_joint = j;
+            r->peak_speed_time = t;
+        }
+        if (acc > r->peak_accel) {
+            r->peak_accel = acc;
+            r->peak_accel_joint = j;
+            r->peak_accel_time = t;
+        }
+        if (v > V * (1.0 + 1e-9))
+            violation(r, t, "joint %d (%s) at %.6f rad/s > %.4f at t = %.4f s", j,
+                      rsp_limb_name((rsp_limb_t)(j / RSP_LIMB_JOINTS)), v, V, t);
+        if (acc > A * (1.0 + 1e-9))
+            violation(r, t, "joint %d (%s) accelerates at %.4f rad/s^2 > %.3f at t = %.4f s", j,
+                      rsp_limb_name((rsp_limb_t)(j / RSP_LIMB_JOINTS)), acc, A, t);
+    }
+    return vmax;
+}
+
+/* Clearance of the middle sample's capsules, tracked across the window. */
+static void check_clearance(const rsp_model_t *m, window_t *w, const sample_t *mid, const rsp_ts_limits_t *L,
+                            rsp_timed_check_report_t *r, double t)
+{
+    memcpy(w->clr.now, mid->caps, sizeof w->clr.now);
+    rsp_collision_report_t cr;
+    (void)rsp_clearance_track(m, &w->clr, NULL, L->clearance, &cr); /* cannot fail: capsules given */
+    r->min_clearance = w->clr.least;
+    if (!(rsp_collision_report_min(&cr) > L->clearance)) {
+        char d[160];
+        rsp_collision_report_describe(&cr, d, sizeof d);
+        violation(r, t, "%s at t = %.4f s", d, t);
+    }
+}
+
+/* The true ZMP against the support polygon of the middle sample's stance
+ * feet (widened by the foot radius). */
+static void check_zmp(const rsp_model_t *m, const sample_t *mid, const rsp_ts_limits_t *L,
+                      rsp_timed_check_report_t *r, double t, const double zmp[2])
+{
+    double soles[4][2];
+    int ns = 0;
+    for (int l = 0; l < RSP_NUM_LIMBS; l++)
+        if (mid->st & (1u << l)) {
+            soles[ns][0] = mid->sole[l][0];
+            soles[ns][1] = mid->sole[l][1];
+            ns++;
+        }
+    if (ns == 0) {
+        violation(r, t, "no foot on the ground at t = %.4f s", t);
+    } else {
+        const double mg = m->p.foot_radius + rsp_hull_signed_distance(soles, ns, zmp);
+        if (mg < r->min_zmp_margin) {
+            r->min_zmp_margin = mg;
+            r->min_zmp_time = t;
+        }
+        if (mg < L->zmp_check_margin)
+            violation(r, t, "true ZMP (%.4f, %.4f) %.4f m from the support's edge (%s) at t = %.4f s", zmp[0],
+                      zmp[1], fabs(mg), mg < 0.0 ? "outside" : "inside, within the margin", t);
+    }
+}
+
+/* Balance of the middle sample (eq. (2)): the contact force from the
+ * point masses' accelerations, its normal part, friction and the true ZMP. */
+static void check_balance(const rsp_model_t *m, const window_t *w, const sample_t *mid, const rsp_ts_limits_t *L,
+                          rsp_timed_check_report_t *r, double t, double g, double ih2)
+{
+    wrench_t W;
+    wrench(w, &W);
+    const double M = W.M, fz = M * g + W.D[2] * ih2, fx = W.D[0] * ih2, fy = W.D[1] * ih2;
+    const double nx = g * W.mx + (W.xDz - W.zDx) * ih2, ny = g * W.my + (W.yDz - W.zDy) * ih2;
+    r->min_normal = fmin(r->min_normal, fz / (M * g));
+    if (!(fz > 0.0)) {
+        violation(r, t, "no normal force (%.1f N) at t = %.4f s: the robot would leave the ground", fz, t);
+        return;
+    }
+    const double zmp[2] = {nx / fz, ny / fz}, fr = hypot(fx, fy) / fz;
+    if (fr > r->max_friction) {
+        r->max_friction = fr;
+        r->max_friction_time = t;
+    }
+    if (fr > L->mu)
+        violation(r, t, "friction |F_xy| / F_z = %.3f > mu %.3f at t = %.4f s", fr, L->mu, t);
+    check_zmp(m, mid, L, r, t, zmp);
+}
+
 int rsp_timed_check(const rsp_model_t *m, rsp_timed_sampler_fn f, void *ctx, double t0, double t1, double h,
                     const rsp_ts_limits_t *L, rsp_timed_check_report_t *r, rsp_err_t *err)
 {
@@ -179,82 +275,16 @@ int rsp_timed_check(const rsp_model_t *m, rsp_timed_sampler_fn f, void *ctx, dou
         if ((rc = take(m, f, ctx, t + he, L, &w->s[(w->head + 2) % 3], err)))
             break;
         const rsp_config_t *a = &w->s[w->head].c, *o = &mid->c, *b = &w->s[(w->head + 2) % 3].c;
-        double vmax = 0.0;
-        for (int j = 0; j < RSP_NUM_JOINTS; j++) {
-            const double v = fabs(b->q[j] - a->q[j]) * 0.5 * ih, acc = fabs(b->q[j] - 2.0 * o->q[j] + a->q[j]) * ih2;
-            vmax = fmax(vmax, v);
-            if (v > r->peak_speed) {
-                r->peak_speed = v;
-                r->peak_speed_joint = j;
-                r->peak_speed_time = t;
-            }
-            if (acc > r->peak_accel) {
-                r->peak_accel = acc;
-                r->peak_accel_joint = j;
-                r->peak_accel_time = t;
-            }
-            if (v > V * (1.0 + 1e-9))
-                violation(r, t, "joint %d (%s) at %.6f rad/s > %.4f at t = %.4f s", j,
-                          rsp_limb_name((rsp_limb_t)(j / RSP_LIMB_JOINTS)), v, V, t);
-            if (acc > A * (1.0 + 1e-9))
-                violation(r, t, "joint %d (%s) accelerates at %.4f rad/s^2 > %.3f at t = %.4f s", j,
-                          rsp_limb_name((rsp_limb_t)(j / RSP_LIMB_JOINTS)), acc, A, t);
-        }
+        const double vmax = check_joint_rates(r, a, o, b, t, ih, ih2, V, A);
         if (vmax >= 0.9 * V)
             busy++;
         for (int l = 0; l < RSP_NUM_LIMBS; l++)
             if (!rsp_within_limits(m, &o->q[RSP_LIMB_JOINTS * l]))
                 violation(r, t, "%s joint limit exceeded at t = %.4f s", rsp_limb_name((rsp_limb_t)l), t);
-        if (!isnan(L->clearance)) {
-            memcpy(w->clr.now, mid->caps, sizeof w->clr.now);
-            rsp_collision_report_t cr;
-            (void)rsp_clearance_track(m, &w->clr, NULL, L->clearance, &cr); /* cannot fail: capsules given */
-            r->min_clearance = w->clr.least;
-            if (!(rsp_collision_report_min(&cr) > L->clearance)) {
-                char d[160];
-                rsp_collision_report_describe(&cr, d, sizeof d);
-                violation(r, t, "%s at t = %.4f s", d, t);
-            }
-        }
-        if (L->balance) {
-            wrench_t W;
-            wrench(w, &W);
-            const double M = W.M, fz = M * g + W.D[2] * ih2, fx = W.D[0] * ih2, fy = W.D[1] * ih2;
-            const double nx = g * W.mx + (W.xDz - W.zDx) * ih2, ny = g * W.my + (W.yDz - W.zDy) * ih2;
-            r->min_normal = fmin(r->min_normal, fz / (M * g));
-            if (!(fz > 0.0)) {
-                violation(r, t, "no normal force (%.1f N) at t = %.4f s: the robot would leave the ground", fz, t);
-            } else {
-                const double zmp[2] = {nx / fz, ny / fz}, fr = hypot(fx, fy) / fz;
-                if (fr > r->max_friction) {
-                    r->max_friction = fr;
-                    r->max_friction_time = t;
-                }
-                if (fr > L->mu)
-                    violation(r, t, "friction |F_xy| / F_z = %.3f > mu %.3f at t = %.4f s", fr, L->mu, t);
-                double soles[4][2];
-                int ns = 0;
-                for (int l = 0; l < RSP_NUM_LIMBS; l++)
-                    if (mid->st & (1u << l)) {
-                        soles[ns][0] = mid->sole[l][0];
-                        soles[ns][1] = mid->sole[l][1];
-                        ns++;
-                    }
-                if (ns == 0) {
-                    violation(r, t, "no foot on the ground at t = %.4f s", t);
-                } else {
-                    const double mg = m->p.foot_radius + rsp_hull_signed_distance(soles, ns, zmp);
-                    if (mg < r->min_zmp_margin) {
-                        r->min_zmp_margin = mg;
-                        r->min_zmp_time = t;
-                    }
-                    if (mg < L->zmp_check_margin)
-                        violation(r, t, "true ZMP (%.4f, %.4f) %.4f m from the support's edge (%s) at t = %.4f s",
-                                  zmp[0], zmp[1], fabs(mg), mg < 0.0 ? "outside" : "inside, within the margin",
-                                  t);
-                }
-            }
-        }
+        if (!isnan(L->clearance))
+            check_clearance(m, w, mid, L, r, t);
+        if (L->balance)
+            check_balance(m, w, mid, L, r, t, g, ih2);
         r->samples++;
         w->head = (w->head + 1) % 3; /* the oldest slot takes the next sample */
     }
