@@ -196,6 +196,92 @@ static void carry(const motion_t *f, const double d[3], motion_t *c)
     }
 }
 
+/* One limb's share of the sums alone and its sole centre (x, y in the
+ * world): the forward recursion of its links' motions from the body's. */
+static inline void limb_share(const rsp_model_t *m, const ts_moments_t *mo, int l, const double *q,
+                              const double *dq, const double *ddq, const double Rz[9], const motion_t *root,
+                              int still, acc_t *Al, double sole[2])
+{
+    memset(Al, 0, sizeof *Al);
+    rsp_limb_frames_t fk;
+    rsp_limb_fk(m, (rsp_limb_t)l, q, &fk);
+    double sw[3];
+    m3_vmul(sw, Rz, fk.sole);
+    sole[0] = sw[0] + root->t[0];
+    sole[1] = sw[1] + root->t[1];
+    motion_t prev = *root, cur;
+    for (int k = 0; k < RSP_LIMB_JOINTS; k++) {
+        m3_mul(cur.R, Rz, fk.R[k]);
+        m3_vmul(cur.t, Rz, fk.p[k]);
+        v3_add(cur.t, cur.t, root->t);
+        double d[3];
+        v3_sub(d, cur.t, prev.t);
+        carry(&prev, d, &cur);
+        /* the joint's axis is fixed in the parent: +x for the roll
+         * joints, -y for the pitch joints (limb_fk.c) */
+        double z[3], wz[3];
+        m3_col(z, cur.R, (k & 1) ? 1 : 0);
+        if (k & 1)
+            v3_scale(z, z, -1.0);
+        v3_cross(wz, prev.w, z);
+        for (int i = 0; i < 3; i++) {
+            cur.w[i] += z[i] * dq[k];
+            cur.al[i] += z[i] * ddq[k] + wz[i] * dq[k];
+        }
+        body_add(Al, &mo[RSP_BODY_INDEX(l, k)], &cur, still); /* link 7 holds the wheel */
+        prev = cur;
+    }
+}
+
+/* Adds a limb's share Al to the running sums A. */
+static inline void acc_add(acc_t *A, const acc_t *Al)
+{
+    A->M += Al->M;
+    for (int k = 0; k < 3; k++) {
+        A->p[k] += Al->p[k];
+        A->v[k] += Al->v[k];
+        A->a[k] += Al->a[k];
+        A->hv[k] += Al->hv[k];
+        A->ha[k] += Al->ha[k];
+    }
+}
+
+/* Keeps a still limb's share (positions only) and sole for reuse while
+ * its pose and the body's hold; forgets it otherwise. */
+static inline void still_store(ts_still_limb_t *c, int still, const double *q, const double body[4],
+                               const acc_t *Al, const double sole[2])
+{
+    c->valid = still;
+    if (still) {
+        memcpy(c->q, q, sizeof c->q);
+        memcpy(c->body, body, sizeof c->body);
+        c->M = Al->M;
+        v3_copy(c->p, Al->p);
+        c->sole[0] = sole[0];
+        c->sole[1] = sole[1];
+    }
+}
+
+/* The sums the rows use, from the running sums; RSP_EINVAL when not finite. */
+static inline int sums_out(const acc_t *A, ts_sums_t *S)
+{
+    S->M = A->M;
+    S->Sx = A->p[0];
+    S->Sy = A->p[1];
+    /* sum m (p_x p'_z - p_z p'_x) = -(sum m p x p')_y, and so on */
+    S->Aux = -A->hv[1];
+    S->Axx = -A->ha[1];
+    S->Auy = A->hv[0];
+    S->Axy = A->ha[0];
+    S->Zu = A->v[2];
+    S->Zx = A->a[2];
+    S->Fxu = A->v[0];
+    S->Fxx = A->a[0];
+    S->Fyu = A->v[1];
+    S->Fyx = A->a[1];
+    return isfinite(S->Aux + S->Axx + S->Auy + S->Axy + S->Zu + S->Zx + S->Fxx + S->Fyx) ? RSP_OK : RSP_EINVAL;
+}
+
 /* Point-mass sums of a grid point, exact: the forward recursion of the
  * frames' velocities and accelerations with respect to s from the body to
  * each limb's links (Featherstone, "Rigid Body Dynamics Algorithms", 2008,
@@ -242,68 +328,11 @@ int ts_point_sums(rsp_time_scaling_t *ts, const rsp_ts_point_t *p, ts_sums_t *S,
         }
         /* the limb's share alone, then added: the same sum as a reused one */
         acc_t Al;
-        memset(&Al, 0, sizeof Al);
-        rsp_limb_frames_t fk;
-        rsp_limb_fk(m, (rsp_limb_t)l, q, &fk);
-        double sw[3];
-        m3_vmul(sw, Rz, fk.sole);
-        soles[l][0] = sw[0] + root.t[0];
-        soles[l][1] = sw[1] + root.t[1];
-        motion_t prev = root, cur;
-        for (int k = 0; k < RSP_LIMB_JOINTS; k++) {
-            m3_mul(cur.R, Rz, fk.R[k]);
-            m3_vmul(cur.t, Rz, fk.p[k]);
-            v3_add(cur.t, cur.t, root.t);
-            double d[3];
-            v3_sub(d, cur.t, prev.t);
-            carry(&prev, d, &cur);
-            /* the joint's axis is fixed in the parent: +x for the roll
-             * joints, -y for the pitch joints (limb_fk.c) */
-            double z[3], wz[3];
-            m3_col(z, cur.R, (k & 1) ? 1 : 0);
-            if (k & 1)
-                v3_scale(z, z, -1.0);
-            v3_cross(wz, prev.w, z);
-            for (int i = 0; i < 3; i++) {
-                cur.w[i] += z[i] * dq[k];
-                cur.al[i] += z[i] * ddq[k] + wz[i] * dq[k];
-            }
-            body_add(&Al, &mo[RSP_BODY_INDEX(l, k)], &cur, still); /* link 7 holds the wheel */
-            prev = cur;
-        }
-        A.M += Al.M;
-        for (int k = 0; k < 3; k++) {
-            A.p[k] += Al.p[k];
-            A.v[k] += Al.v[k];
-            A.a[k] += Al.a[k];
-            A.hv[k] += Al.hv[k];
-            A.ha[k] += Al.ha[k];
-        }
-        c->valid = still;
-        if (still) {
-            memcpy(c->q, q, sizeof c->q);
-            memcpy(c->body, p->body, sizeof c->body);
-            c->M = Al.M;
-            v3_copy(c->p, Al.p);
-            c->sole[0] = soles[l][0];
-            c->sole[1] = soles[l][1];
-        }
+        limb_share(m, mo, l, q, dq, ddq, Rz, &root, still, &Al, soles[l]);
+        acc_add(&A, &Al);
+        still_store(c, still, q, p->body, &Al, soles[l]);
     }
-    S->M = A.M;
-    S->Sx = A.p[0];
-    S->Sy = A.p[1];
-    /* sum m (p_x p'_z - p_z p'_x) = -(sum m p x p')_y, and so on */
-    S->Aux = -A.hv[1];
-    S->Axx = -A.ha[1];
-    S->Auy = A.hv[0];
-    S->Axy = A.ha[0];
-    S->Zu = A.v[2];
-    S->Zx = A.a[2];
-    S->Fxu = A.v[0];
-    S->Fxx = A.a[0];
-    S->Fyu = A.v[1];
-    S->Fyx = A.a[1];
-    return isfinite(S->Aux + S->Axx + S->Auy + S->Axy + S->Zu + S->Zx + S->Fxx + S->Fyx) ? RSP_OK : RSP_EINVAL;
+    return sums_out(&A, S);
 }
 
 static void add(ts_row_t *out, int *m, double a, double b, double c, int kind)
@@ -364,6 +393,34 @@ static int finite_point(const rsp_ts_point_t *p)
     return 1;
 }
 
+/* The support of grid point i from its sole centres `all`: the feet down
+ * on both intervals that meet here, as the edges of their discs' hull. */
+static inline int point_support(const rsp_ts_point_t *pts, int n, int i, const double all[RSP_NUM_LIMBS][2],
+                                double rho, ts_point_rows_t *R, rsp_err_t *err)
+{
+    const rsp_ts_point_t *p = &pts[i];
+    double soles[RSP_NUM_LIMBS][2];
+    unsigned down = p->stance;
+    if (i > 0)
+        down &= pts[i - 1].stance;
+    if (i + 1 < n)
+        down &= pts[i + 1].stance;
+    int ns = 0;
+    for (int l = 0; l < RSP_NUM_LIMBS; l++)
+        if (down & (1u << l)) {
+            soles[ns][0] = all[l][0];
+            soles[ns][1] = all[l][1];
+            ns++;
+        }
+    if (ns == 0)
+        return rsp_err_set(err, RSP_EUNREACHABLE, "time scaling: no foot on the ground at s = %.6g", p->s);
+    double edges[TS_MAX_EDGES][3];
+    const int ne = support_edges((const double(*)[2])soles, ns, rho, edges);
+    memcpy(R->edge, edges, sizeof edges[0] * (size_t)ne);
+    R->ne = ne;
+    return RSP_OK;
+}
+
 int ts_build_rows(rsp_time_scaling_t *ts, const rsp_ts_point_t *pts, int n, const rsp_ts_limits_t *L,
                   rsp_err_t *err)
 {
@@ -410,28 +467,12 @@ int ts_build_rows(rsp_time_scaling_t *ts, const rsp_ts_point_t *pts, int n, cons
         R->xmax = fmin(fmin(R->xvel, L->sd_max * L->sd_max), TS_X_CAP);
         if (!L->balance)
             continue;
-        double all[RSP_NUM_LIMBS][2], soles[RSP_NUM_LIMBS][2];
+        double all[RSP_NUM_LIMBS][2];
         if (ts_point_sums(ts, p, &R->S, all))
             return rsp_err_set(err, RSP_EINVAL, "time scaling: the configuration at grid point %d is not valid", i);
-        /* The feet down on both intervals that meet here. */
-        unsigned down = p->stance;
-        if (i > 0)
-            down &= pts[i - 1].stance;
-        if (i + 1 < n)
-            down &= pts[i + 1].stance;
-        int ns = 0;
-        for (int l = 0; l < RSP_NUM_LIMBS; l++)
-            if (down & (1u << l)) {
-                soles[ns][0] = all[l][0];
-                soles[ns][1] = all[l][1];
-                ns++;
-            }
-        if (ns == 0)
-            return rsp_err_set(err, RSP_EUNREACHABLE, "time scaling: no foot on the ground at s = %.6g", p->s);
-        double edges[TS_MAX_EDGES][3];
-        const int ne = support_edges((const double(*)[2])soles, ns, rho, edges);
-        memcpy(R->edge, edges, sizeof edges[0] * (size_t)ne);
-        R->ne = ne;
+        const int rc = point_support(pts, n, i, (const double(*)[2])all, rho, R, err);
+        if (rc)
+            return rc;
     }
     return RSP_OK;
 }
