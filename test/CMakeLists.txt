@@ -58,35 +58,28 @@ add_executable(rsp_test_send_raw loopback/send_raw.c)
 target_link_libraries(rsp_test_send_raw PRIVATE rsp_lcmtypes)
 add_test(NAME loopback_tables COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/loopback/make_tables.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(loopback_tables PROPERTIES FIXTURES_SETUP loopback_tables LABELS loopback TIMEOUT 300)
-file(GLOB RSP_LOOPBACK_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/loopback/test_*.sh)
-foreach(script ${RSP_LOOPBACK_TESTS})
-  get_filename_component(name ${script} NAME_WE)
-  string(REGEX REPLACE "^test_" "" name ${name})
-  add_test(NAME loopback_${name}
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/loopback/in_netns.sh ${PROJECT_SOURCE_DIR} ${script}
-                   ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-  # alone: each runs a 500 Hz daemon and a fake robot, and on a 2-core
-  # container under a CPU quota even a SCHED_FIFO loop is throttled for
-  # 10-20 ms when other tests saturate both cores (measured: missed deadlines
-  # that the fake robot rightly counts as setpoint gaps)
-  set_tests_properties(loopback_${name} PROPERTIES FIXTURES_REQUIRED loopback_tables LABELS loopback TIMEOUT 400
-                       RUN_SERIAL TRUE)
-endforeach()
+# Every scenario LABEL/test_NAME.sh becomes test LABEL_NAME, run alone: each
+# runs a 500 Hz daemon and a robot on the wall clock, and on a 2-core
+# container under a CPU quota even a SCHED_FIFO loop is throttled for 10-20 ms
+# when other tests saturate both cores (measured: missed deadlines that the
+# fake robot rightly counts as setpoint gaps).
+function(rsp_netns_scenarios label)
+  file(GLOB scripts CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${label}/test_*.sh)
+  foreach(script ${scripts})
+    get_filename_component(name ${script} NAME_WE)
+    string(REGEX REPLACE "^test_" "" name ${name})
+    add_test(NAME ${label}_${name}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/loopback/in_netns.sh ${PROJECT_SOURCE_DIR} ${script}
+                     ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+    set_tests_properties(${label}_${name} PROPERTIES FIXTURES_REQUIRED loopback_tables LABELS ${label} TIMEOUT 400
+                         RUN_SERIAL TRUE)
+  endforeach()
+endfunction()
+rsp_netns_scenarios(loopback)
 # Physics tests (label "physics"): the same loop with rsp-sim-robot (MuJoCo)
-# in place of the fake robot, each in its own private network namespace, and
-# trajectory replays without LCM (test/physics/test_*.sh).
-file(GLOB RSP_PHYSICS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/physics/test_*.sh)
-foreach(script ${RSP_PHYSICS_TESTS})
-  get_filename_component(name ${script} NAME_WE)
-  string(REGEX REPLACE "^test_" "" name ${name})
-  add_test(NAME physics_${name}
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/loopback/in_netns.sh ${PROJECT_SOURCE_DIR} ${script}
-                   ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-  # alone, for the same reason as the loopback tests: the simulation follows
-  # the wall clock
-  set_tests_properties(physics_${name} PROPERTIES FIXTURES_REQUIRED loopback_tables LABELS physics TIMEOUT 400
-                       RUN_SERIAL TRUE)
-endforeach()
+# in place of the fake robot, and trajectory replays without LCM
+# (test/physics/test_*.sh).
+rsp_netns_scenarios(physics)
 # The simulated robot's pieces (tools/rsp-sim-robot) under test with MuJoCo.
 target_sources(test_sim_model PRIVATE ${PROJECT_SOURCE_DIR}/tools/rsp-sim-robot/sim.c
                ${PROJECT_SOURCE_DIR}/tools/rsp-sim-robot/physics_monitor.c)

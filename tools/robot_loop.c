@@ -5,7 +5,18 @@
 #include <poll.h>
 #include <time.h>
 
+#include "cli_args.h"
 #include "rsp/rsp_clock.h"
+
+volatile sig_atomic_t robot_loop_stop = 0;
+
+static void on_stop_signal(int sig)
+{
+    (void)sig;
+    robot_loop_stop = 1;
+}
+
+int robot_loop_on_stop_signals(void) { return cli_on_stop_signals(on_stop_signal); }
 
 int robot_loop_wait_until(lcm_t *lcm, int fd, int64_t deadline, volatile sig_atomic_t *stop)
 {

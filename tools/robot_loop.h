@@ -9,6 +9,16 @@
 
 #include <lcm/lcm.h>
 
+/* The channels a robot speaks on (README, "The daemon"). */
+#define CH_SETPOINT "RSP_JOINT_SETPOINT"
+#define CH_STATE "RSP_ROBOT_STATE"
+#define CH_HEARTBEAT "RSP_HEARTBEAT"
+#define CH_STATUS "RSP_PLAN_STATUS"
+
+/* Set by SIGINT/SIGTERM once robot_loop_on_stop_signals succeeded. */
+extern volatile sig_atomic_t robot_loop_stop;
+int robot_loop_on_stop_signals(void);
+
 /* Handles the messages that arrive until deadline (ns, rsp_clock_ns), then
  * sleeps the sub-millisecond rest with clock_nanosleep TIMER_ABSTIME; returns
  * early once *stop is set. -1 if LCM failed. */

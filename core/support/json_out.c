@@ -139,6 +139,15 @@ void json_field_number(json_t *w, const char *key, double v)
     json_number(w, v);
 }
 
+void json_field_number_or_null(json_t *w, const char *key, int have, double v)
+{
+    json_key(w, key);
+    if (have && isfinite(v))
+        json_number(w, v);
+    else
+        json_null(w);
+}
+
 void json_field_int(json_t *w, const char *key, long long v)
 {
     json_key(w, key);

@@ -46,6 +46,9 @@ void json_field_number(json_t *w, const char *key, double v);
 void json_field_int(json_t *w, const char *key, long long v);
 void json_field_bool(json_t *w, const char *key, int v);
 void json_field_string(json_t *w, const char *key, const char *s);
+/* The number when have is set and it is finite, else null: a quantity that
+ * was never measured (JSON has no NaN). */
+void json_field_number_or_null(json_t *w, const char *key, int have, double v);
 /* A limit: the number, or the string "inf" for an absent limit (JSON has no
  * infinity). */
 void json_field_limit(json_t *w, const char *key, double v);

@@ -32,17 +32,6 @@
 
 static const char *PROG = "rsp-fake-robot";
 
-#define CH_SETPOINT "RSP_JOINT_SETPOINT"
-#define CH_STATE "RSP_ROBOT_STATE"
-#define CH_HEARTBEAT "RSP_HEARTBEAT"
-#define CH_STATUS "RSP_PLAN_STATUS"
-
-static volatile sig_atomic_t g_stop = 0;
-static void on_signal(int sig)
-{
-    (void)sig;
-    g_stop = 1;
-}
 
 static void usage(FILE *o)
 {
@@ -95,12 +84,7 @@ static void on_status(const lcm_recv_buf_t *rbuf, const char *channel, const rsp
     (void)rbuf;
     (void)channel;
     robot_t *r = user;
-    /* A prediction: a plan's status with a positive finite speed (rejections
-     * and stop requests carry none). */
-    if (msg->state != RSP_PLAN_STATUS_T_STATE_REJECTED && isfinite(msg->speed_mps) && msg->speed_mps > 0) {
-        r->mon.have_predicted = 1;
-        r->mon.predicted_speed = msg->speed_mps;
-    }
+    fr_monitor_add_status(&r->mon, msg);
 }
 
 static int64_t ts_us(const struct timespec *t) { return (int64_t)t->tv_sec * 1000000 + t->tv_nsec / 1000; }
@@ -342,7 +326,7 @@ static int fake_robot_run(fake_robot_loop_t *L, int fd, double rate)
     const int64_t period = (int64_t)llround(1e9 / rate);
     int64_t deadline = rsp_clock_ns(), last_tick = deadline, next_beat = deadline;
     int status = 0;
-    while (!status && !g_stop) {
+    while (!status && !robot_loop_stop) {
         if (robot_loop_drain(L->lcm, fd)) {
             cli_error(PROG, "LCM receive failed");
             status = 1;
@@ -373,7 +357,7 @@ static int fake_robot_run(fake_robot_loop_t *L, int fd, double rate)
             if (after > deadline + period)
                 deadline = after; /* fell behind: resynchronise rather than burst */
         }
-        if (robot_loop_wait_until(L->lcm, fd, deadline, &g_stop)) {
+        if (robot_loop_wait_until(L->lcm, fd, deadline, &robot_loop_stop)) {
             cli_error(PROG, "LCM receive failed");
             status = 1;
         }
@@ -423,7 +407,7 @@ int main(int argc, char **argv)
         return 1;
     const double body0_z = fake_robot_stand_nominal(&r, model);
 
-    if (cli_on_stop_signals(on_signal)) {
+    if (robot_loop_on_stop_signals()) {
         cli_error(PROG, "cannot install the SIGINT/SIGTERM handlers");
         return 1;
     }

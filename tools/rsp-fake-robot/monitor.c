@@ -410,13 +410,12 @@ double fr_monitor_measured_speed(const fr_monitor_t *m)
     return med;
 }
 
-static void number_or_null(json_t *w, const char *key, int have, double v)
+void fr_monitor_add_status(fr_monitor_t *m, const rsp_plan_status_t *msg)
 {
-    json_key(w, key);
-    if (have && isfinite(v))
-        json_number(w, v);
-    else
-        json_null(w);
+    if (msg->state != RSP_PLAN_STATUS_T_STATE_REJECTED && isfinite(msg->speed_mps) && msg->speed_mps > 0) {
+        m->have_predicted = 1;
+        m->predicted_speed = msg->speed_mps;
+    }
 }
 
 void fr_monitor_write_fields(const fr_monitor_t *m, json_t *w)
@@ -424,9 +423,9 @@ void fr_monitor_write_fields(const fr_monitor_t *m, json_t *w)
     const double measured = fr_monitor_measured_speed(m);
     json_field_number(w, "distance", m->distance);
     json_field_number(w, "duration", m->duration);
-    number_or_null(w, "measured_speed_mps", m->n_cycles > 0, measured);
-    number_or_null(w, "average_speed_mps", m->duration > 0, m->duration > 0 ? m->distance / m->duration : 0.0);
-    number_or_null(w, "predicted_speed_mps", m->have_predicted, m->predicted_speed);
+    json_field_number_or_null(w, "measured_speed_mps", m->n_cycles > 0, measured);
+    json_field_number_or_null(w, "average_speed_mps", m->duration > 0, m->duration > 0 ? m->distance / m->duration : 0.0);
+    json_field_number_or_null(w, "predicted_speed_mps", m->have_predicted, m->predicted_speed);
     json_field_int(w, "cycles_measured", m->n_cycles);
     json_key(w, "cycle_speeds_mps");
     json_number_array(w, m->cycle_speeds, m->n_cycles);

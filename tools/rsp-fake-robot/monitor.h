@@ -46,6 +46,7 @@
 #include "rsp/rsp_model.h"
 #include "rsp/rsp_true_zmp.h"
 #include "rsp_joint_setpoint_t.h"
+#include "rsp_plan_status_t.h"
 
 #define FR_PERIOD_WINDOW 63
 
@@ -98,6 +99,9 @@ typedef struct fr_monitor {
 int fr_monitor_init(fr_monitor_t *m, const rsp_model_t *model, const fr_params_t *p, rsp_err_t *err);
 void fr_monitor_free(fr_monitor_t *m);
 void fr_monitor_add(fr_monitor_t *m, const rsp_joint_setpoint_t *sp);
+/* A plan's status: its predicted speed when it carries one (positive and
+ * finite; rejections and stop requests carry none). */
+void fr_monitor_add_status(fr_monitor_t *m, const rsp_plan_status_t *msg);
 /* Runs the checks still pending on the last setpoint (call once at the end). */
 void fr_monitor_finish(fr_monitor_t *m);
 /* Median of the complete cycles' speeds; NAN when none. */

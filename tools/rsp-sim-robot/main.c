@@ -35,17 +35,6 @@
 
 static const char *PROG = "rsp-sim-robot";
 
-#define CH_SETPOINT "RSP_JOINT_SETPOINT"
-#define CH_STATE "RSP_ROBOT_STATE"
-#define CH_HEARTBEAT "RSP_HEARTBEAT"
-#define CH_STATUS "RSP_PLAN_STATUS"
-
-static volatile sig_atomic_t g_stop = 0;
-static void on_signal(int sig)
-{
-    (void)sig;
-    g_stop = 1;
-}
 
 typedef struct options {
     const char *url, *summary_out, *model_path, *replay_path;
@@ -401,10 +390,7 @@ static void on_status(const lcm_recv_buf_t *rbuf, const char *channel, const rsp
     (void)rbuf;
     (void)channel;
     robot_t *r = user;
-    if (msg->state != RSP_PLAN_STATUS_T_STATE_REJECTED && isfinite(msg->speed_mps) && msg->speed_mps > 0) {
-        r->fr.have_predicted = 1;
-        r->fr.predicted_speed = msg->speed_mps;
-    }
+    fr_monitor_add_status(&r->fr, msg);
 }
 
 static int publish_state(lcm_t *lcm, const robot_t *r, const sim_state_t *st, long long seq)
@@ -515,7 +501,7 @@ static int lcm_loop(lcm_t *lcm, robot_t *r, const options_t *o, char *hash, loop
     rsp_err_t err;
     sim_state_t st;
     sim_read(r->sim, &st);
-    while (!g_stop) {
+    while (!robot_loop_stop) {
         if (robot_loop_drain(lcm, fd)) {
             cli_error(PROG, "LCM receive failed");
             return 1;
@@ -540,7 +526,7 @@ static int lcm_loop(lcm_t *lcm, robot_t *r, const options_t *o, char *hash, loop
         deadline += period;
         if (rsp_clock_ns() > deadline + period)
             deadline = rsp_clock_ns(); /* late: the next round steps what is due */
-        if (robot_loop_wait_until(lcm, fd, deadline, &g_stop)) {
+        if (robot_loop_wait_until(lcm, fd, deadline, &robot_loop_stop)) {
             cli_error(PROG, "LCM receive failed");
             return 1;
         }
@@ -629,7 +615,7 @@ static int run_lcm(const options_t *o, const rsp_model_t *model, const rsp_physi
     rsp_joint_setpoint_t_subscription_t *ssub = NULL;
     rsp_plan_status_t_subscription_t *psub = NULL;
     loop_stats_t ls = {0};
-    if (cli_on_stop_signals(on_signal)) {
+    if (robot_loop_on_stop_signals()) {
         cli_error(PROG, "cannot install the SIGINT/SIGTERM handlers");
         status = 1;
     } else if (open_lcm(o, &r, &lcm, &ssub, &psub)) {

@@ -227,15 +227,6 @@ void pm_finish(phys_monitor_t *m) { close_stretch(m); }
 
 static double deg(double r) { return r * 180.0 / M_PI; }
 
-/* JSON has no NaN: a quantity that was never measured is null. */
-static void field_or_null(json_t *w, const char *key, int have, double v)
-{
-    json_key(w, key);
-    if (have && isfinite(v))
-        json_number(w, v);
-    else
-        json_null(w);
-}
 
 static void write_cop(const phys_monitor_t *m, json_t *w)
 {
@@ -246,12 +237,12 @@ static void write_cop(const phys_monitor_t *m, json_t *w)
     json_field_int(w, "zmp_samples", e->n);
     const double mean = e->n ? e->sum / (double)e->n : 0.0;
     const double var = e->n ? e->sum2 / (double)e->n - mean * mean : 0.0;
-    field_or_null(w, "error_mean_m", e->n > 0, mean);
-    field_or_null(w, "error_std_m", e->n > 0, sqrt(var > 0 ? var : 0));
-    field_or_null(w, "error_max_m", e->n > 0, e->max);
+    json_field_number_or_null(w, "error_mean_m", e->n > 0, mean);
+    json_field_number_or_null(w, "error_std_m", e->n > 0, sqrt(var > 0 ? var : 0));
+    json_field_number_or_null(w, "error_max_m", e->n > 0, e->max);
     /* -inf: a step with no support at all */
-    field_or_null(w, "min_support_margin_m", m->cop_samples > 0, m->cop_min_margin);
-    field_or_null(w, "max_excursion_m", m->cop_samples > 0,
+    json_field_number_or_null(w, "min_support_margin_m", m->cop_samples > 0, m->cop_min_margin);
+    json_field_number_or_null(w, "max_excursion_m", m->cop_samples > 0,
                   m->cop_min_margin < 0 ? (isfinite(m->cop_min_margin) ? -m->cop_min_margin : 1e9) : 0.0);
     json_field_int(w, "outside_steps", m->cop_outside);
     json_end_object(w);
@@ -261,7 +252,7 @@ void pm_write_summary(const phys_monitor_t *m, json_t *w)
 {
     json_begin_object(w);
     json_field_bool(w, "fell", m->fell);
-    field_or_null(w, "fell_time_s", m->fell, m->fell_time);
+    json_field_number_or_null(w, "fell_time_s", m->fell, m->fell_time);
     json_field_string(w, "fell_reason", m->fell ? m->fell_reason : NULL);
     json_field_number(w, "sim_time_s", m->sim_time);
     json_field_int(w, "steps", m->steps);
@@ -269,22 +260,22 @@ void pm_write_summary(const phys_monitor_t *m, json_t *w)
     json_field_number(w, "plan_time_s", m->plan_time);
     json_field_number(w, "advance_planned_m", m->plan_advance);
     json_field_number(w, "advance_simulated_m", m->sim_advance);
-    field_or_null(w, "advance_error", fabs(m->plan_advance) > 1e-9, m->sim_advance / m->plan_advance - 1);
+    json_field_number_or_null(w, "advance_error", fabs(m->plan_advance) > 1e-9, m->sim_advance / m->plan_advance - 1);
     json_field_number(w, "max_roll_deg", deg(m->max_roll));
     json_field_number(w, "max_pitch_deg", deg(m->max_pitch));
-    field_or_null(w, "min_height_m", m->steps > 0, m->min_height);
+    json_field_number_or_null(w, "min_height_m", m->steps > 0, m->min_height);
     json_field_number(w, "stance_slip_max_m", m->slip_max);
     json_field_string(w, "stance_slip_limb", m->slip_limb >= 0 ? rsp_limb_name((rsp_limb_t)m->slip_limb) : NULL);
-    field_or_null(w, "stance_slip_time_s", m->slip_limb >= 0, m->slip_time);
+    json_field_number_or_null(w, "stance_slip_time_s", m->slip_limb >= 0, m->slip_time);
     json_field_number(w, "early_touchdown_max_m", m->early_touchdown);
     json_field_string(w, "early_touchdown_limb", m->early_limb >= 0 ? rsp_limb_name((rsp_limb_t)m->early_limb) : NULL);
     json_field_number(w, "peak_torque_nm", m->tau_peak_max);
-    field_or_null(w, "peak_torque_time_s", m->tau_peak_max > 0, m->tau_peak_time);
+    json_field_number_or_null(w, "peak_torque_time_s", m->tau_peak_max > 0, m->tau_peak_time);
     json_field_bool(w, "peak_torque_in_plan", m->tau_peak_in_plan);
     json_key(w, "peak_torque_per_joint_nm");
     json_number_array(w, m->tau_peak, RSP_NUM_JOINTS);
     json_field_int(w, "torque_saturated_steps", m->saturated_steps);
-    field_or_null(w, "torque_saturated_first_s", m->saturated_steps > 0, m->saturated_first);
+    json_field_number_or_null(w, "torque_saturated_first_s", m->saturated_steps > 0, m->saturated_first);
     json_field_bool(w, "link_floor_contact", m->link_floor);
     write_cop(m, w);
     json_end_object(w);
