@@ -3,26 +3,37 @@
 
 #include "cli_args.h"
 #include "rspd_request.h"
+#include "rsp/rsp_model.h"
 
 #include <stdio.h>
 #include <string.h>
 
 #define PROG "rspd"
 
+/* The robot's joint-speed limit by default: the model's. */
+static double model_vmax(void)
+{
+    rsp_model_params_t p;
+    rsp_model_params_default(&p);
+    return p.v_max;
+}
+
 static void usage(void)
 {
     printf("usage: rspd [--config FILE] [--lcm-url URL] [--tables DIR] [--rate HZ] [--log-dir DIR]\n"
-           "            [--watchdog-ms MS] [--polish-budget SEC] [--snapshot-size WxH] [--status-hz HZ] [--amax A]\n"
+           "            [--watchdog-ms MS] [--polish-budget SEC] [--snapshot-size WxH] [--status-hz HZ]\n"
+           "            [--max-joint-speed V] [--max-joint-accel A]\n"
            "  The onboard gait planner: loads and checks the tables in DIR (default $RSP_TABLES, else the\n"
            "  build tree's tables/default or the installed share/rsp/tables), takes\n"
            "  gait requests on RSP_GAIT_REQUEST, streams joint setpoints on RSP_JOINT_SETPOINT at HZ (default\n"
            "  500), reports on RSP_PLAN_STATUS and RSP_HEARTBEAT, watches RSP_ROBOT_STATE (default timeout\n"
            "  500 ms), logs requests and outcomes as JSON lines and snapshots as PNG into the log dir\n"
            "  (default rspd-log). The LCM URL defaults to $LCM_DEFAULT_URL, else LCM's usual URL.\n"
-           "  A is the robot's joint-acceleration limit in rad/s^2 (default %g, in [%g, %g]): every plan\n"
-           "  is timed within it, a request with amax 0 gets it, and a request above it is rejected.\n"
-           "  SIGINT/SIGTERM: smooth stop, final status, exit 0.\n",
-           RSPD_AMAX_DEFAULT, RSPD_AMAX_MIN, RSPD_AMAX_MAX);
+           "  The robot's limits bound every request: V its joint-speed limit in rad/s (default the model's\n"
+           "  %g, in [%g, %g]), A its joint-acceleration limit in rad/s^2 (--amax A is the same; default\n"
+           "  %g, in [%g, %g]). A request above either is rejected naming the limit; one with amax 0\n"
+           "  gets A. SIGINT/SIGTERM: smooth stop, final status, exit 0.\n",
+           model_vmax(), RSPD_VMAX_MIN, RSPD_VMAX_MAX, RSPD_AMAX_DEFAULT, RSPD_AMAX_MIN, RSPD_AMAX_MAX);
 }
 
 /* One option by name with its value text (from a flag or the file). */
@@ -41,6 +52,17 @@ static int apply(rspd_config_t *c, const char *key, const char *val, const char 
         snprintf(dst, cap, "%s", val);
         return 0;
     }
+    if (!strcmp(key, "max-joint-speed")) {
+        if (cli_parse_double(val, &d) || d < RSPD_VMAX_MIN || d > RSPD_VMAX_MAX) {
+            cli_error(PROG, "%s%s--max-joint-speed expects rad/s in [%g, %g], got '%s'", where, where[0] ? ": " : "",
+                      RSPD_VMAX_MIN, RSPD_VMAX_MAX, val);
+            return -1;
+        }
+        c->vmax = d;
+        return 0;
+    }
+    if (!strcmp(key, "max-joint-accel"))
+        key = "amax";
     if (!strcmp(key, "rate") || !strcmp(key, "polish-budget") || !strcmp(key, "status-hz") || !strcmp(key, "amax")) {
         const int amax = !strcmp(key, "amax");
         const double lo = amax ? RSPD_AMAX_MIN : !strcmp(key, "rate") ? 10.0 : !strcmp(key, "status-hz") ? 0.1 : 0.05;
@@ -152,6 +174,7 @@ int rspd_config_parse(rspd_config_t *c, int argc, char **argv)
     c->snapshot_height = 480;
     c->status_hz = 2.0;
     c->amax = RSPD_AMAX_DEFAULT;
+    c->vmax = model_vmax();
     /* the file first, so that flags override it */
     for (int i = 1; i < argc; i++) {
         if (cli_is_flag(argv[i], "--help") || cli_is_flag(argv[i], "-h")) {

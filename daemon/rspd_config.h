@@ -14,8 +14,11 @@ typedef struct rspd_config {
     double polish_budget;  /* Ipopt CPU budget for the crawl polish, s (default 2; 0.05..60) */
     int snapshot_width, snapshot_height; /* default 640 x 480 */
     double status_hz;      /* executing status rate (default 2) */
-    double amax;           /* the robot's joint-acceleration limit, rad/s^2: the default and the
-                              bound of every request (default RSPD_AMAX_DEFAULT; RSPD_AMAX_MIN..MAX) */
+    double amax;           /* the robot's joint-acceleration limit, rad/s^2 (--max-joint-accel, or
+                              --amax): the default and the bound of every request (default
+                              RSPD_AMAX_DEFAULT; RSPD_AMAX_MIN..MAX) */
+    double vmax;           /* the robot's joint-speed limit, rad/s (--max-joint-speed): the bound of
+                              every request (default: the model's v_max; RSPD_VMAX_MIN..MAX) */
 } rspd_config_t;
 
 /* Defaults, then the config file (if --config FILE), then the flags.

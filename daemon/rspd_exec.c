@@ -35,7 +35,6 @@ struct rspd_exec {
     atomic_int quit, finished;
     atomic_uint robot_seq;       /* seqlock over robot_q / robot_body */
     double robot_q[RSP_NUM_JOINTS], robot_body[4];
-    atomic_int have_robot;
 
     /* events and snapshot rings (single producer: this thread) */
     rspd_event_t ev[RSPD_EVENTS];
@@ -45,6 +44,8 @@ struct rspd_exec {
 
     /* counters */
     atomic_llong setpoints, missed, snap_drops, cur_id, progress_ppm;
+    atomic_llong published_seq;  /* seq of the last setpoint sent (for the robot's echo) */
+    atomic_llong stream_start_seq; /* first seq of the current stream, -1 while not streaming */
     atomic_int hb_state, realtime;
     uint32_t lat[RSPD_LAT_BINS + 1];
     double lat_max_us, step_max_us, publish_max_us;
@@ -81,6 +82,7 @@ int rspd_exec_create(const rsp_model_t *model, const char *lcm_url, double rate,
     e->slots = slots;
     e->cur = -1;
     e->last_phase = -2;
+    atomic_store(&e->stream_start_seq, -1);
     e->lcm = lcm_create(lcm_url && lcm_url[0] ? lcm_url : NULL);
     if (!e->lcm) {
         free(e);
@@ -107,13 +109,16 @@ int rspd_exec_finished(const rspd_exec_t *e) { return atomic_load(&e->finished);
 void rspd_exec_robot_state(rspd_exec_t *e, const double q[RSP_NUM_JOINTS], const double body[4])
 {
     /* one writer (the LCM thread); the loop reads with the seqlock */
-    atomic_fetch_add(&e->robot_seq, 1);
+    atomic_fetch_add_explicit(&e->robot_seq, 1, memory_order_relaxed);
+    atomic_thread_fence(memory_order_release); /* the odd count is visible before the copy */
     memcpy(e->robot_q, q, sizeof e->robot_q);
     memcpy(e->robot_body, body, sizeof e->robot_body);
-    atomic_fetch_add(&e->robot_seq, 1);
-    atomic_store(&e->have_robot, 1);
+    atomic_fetch_add_explicit(&e->robot_seq, 1, memory_order_release);
     atomic_store(&e->last_state_ns, rsp_clock_ns());
 }
+
+int64_t rspd_exec_last_seq(const rspd_exec_t *e) { return atomic_load(&e->published_seq); }
+int64_t rspd_exec_stream_start(const rspd_exec_t *e) { return atomic_load(&e->stream_start_seq); }
 
 int rspd_exec_robot_alive(const rspd_exec_t *e)
 {
@@ -357,6 +362,50 @@ static void reposition_at(rspd_exec_t *e)
     e->mask = 0;
 }
 
+/* The latest robot state, read under the seqlock; 0 if the writer kept
+ * interfering (bounded: it holds the lock for a 256-byte copy). */
+static int read_robot(rspd_exec_t *e, double q[RSP_NUM_JOINTS], double body[4])
+{
+    for (int tries = 0; tries < 100; tries++) {
+        const unsigned a = atomic_load_explicit(&e->robot_seq, memory_order_acquire);
+        memcpy(q, e->robot_q, RSP_NUM_JOINTS * sizeof(double));
+        memcpy(body, e->robot_body, 4 * sizeof(double));
+        /* the copies must complete before the second read of the sequence */
+        atomic_thread_fence(memory_order_acquire);
+        const unsigned b = atomic_load_explicit(&e->robot_seq, memory_order_relaxed);
+        if (a == b && !(a & 1u))
+            return 1;
+    }
+    return 0;
+}
+
+/* Holding: the first robot state becomes the hold pose, and afterwards the
+ * hold follows the robot whenever it is more than RSPD_RESYNC_TOL away from
+ * the held setpoint in any joint (restarted, moved by hand): the setpoint
+ * goes to where the robot is, never the robot to a stale setpoint, and the
+ * next plan starts from there. */
+static void hold_at_robot(rspd_exec_t *e)
+{
+    double q[RSP_NUM_JOINTS], body[4];
+    if (!read_robot(e, q, body))
+        return;
+    if (e->mode == M_WAIT)
+        atomic_store(&e->stream_start_seq, e->seq + 1);
+    if (e->mode == M_HOLD) {
+        double worst = 0.0;
+        for (int j = 0; j < RSP_NUM_JOINTS; j++)
+            worst = fmax(worst, fabs(q[j] - e->q[j]));
+        if (worst <= RSPD_RESYNC_TOL)
+            return;
+        push_event(e, RSPD_EV_RESYNC, 0, 0, 0, worst);
+    }
+    memcpy(e->q, q, sizeof e->q);
+    memcpy(e->q_prev, q, sizeof e->q_prev);
+    memcpy(e->body, body, sizeof e->body);
+    e->mask = 15u; /* standing */
+    to_hold(e);
+}
+
 /* A tick's commands: the first robot state, stops, shutdown, preemption,
  * the watchdog and a pending plan. */
 static void step_commands(rspd_exec_t *e, int64_t now)
@@ -364,21 +413,16 @@ static void step_commands(rspd_exec_t *e, int64_t now)
     const int moving = e->mode == M_PLAY || e->mode == M_REPOSITION || e->mode == M_STOP_WAIT;
     const rspd_slot_t *s = e->cur >= 0 ? &e->slots[e->cur] : NULL;
     const double ramp = s ? s->ramp_time : 0.5;
-    if (e->mode == M_WAIT && atomic_load(&e->have_robot)) {
-        unsigned a, b;
-        int tries = 0;
-        do { /* bounded: the writer holds the lock for a 256-byte copy */
-            a = atomic_load(&e->robot_seq);
-            memcpy(e->q, e->robot_q, sizeof e->q);
-            memcpy(e->body, e->robot_body, sizeof e->body);
-            b = atomic_load(&e->robot_seq);
-        } while ((a != b || (a & 1u)) && ++tries < 100);
-        if (a == b && !(a & 1u)) {
-            memcpy(e->q_prev, e->q, sizeof e->q_prev);
-            e->mask = 15u; /* standing */
-            to_hold(e);
-        }
+    const int alive = atomic_load(&e->last_state_ns) > 0 && now - atomic_load(&e->last_state_ns) <= e->watchdog_ns;
+    if (e->mode == M_HOLD && !alive) {
+        /* nobody to hold: stop streaming, so that a robot started next is not
+         * sent to where this one stood (the next live state holds anew) */
+        e->mode = M_WAIT;
+        atomic_store(&e->stream_start_seq, -1);
+        push_event(e, RSPD_EV_ROBOT_LOST, 0, 0, 0, 0.0);
     }
+    if ((e->mode == M_WAIT || e->mode == M_HOLD) && alive)
+        hold_at_robot(e);
     /* stop requests */
     const int64_t sid = atomic_load(&e->stop_id);
     if (sid && sid != e->handled_stop) {
@@ -518,6 +562,7 @@ static void publish(rspd_exec_t *e, int64_t deadline)
     const int n = rsp_joint_setpoint_t_encode(e->buf, 0, (int)sizeof e->buf, &m);
     if (n > 0 && lcm_publish(e->lcm, "RSP_JOINT_SETPOINT", e->buf, (unsigned)n) == 0)
         atomic_fetch_add(&e->setpoints, 1);
+    atomic_store(&e->published_seq, e->seq);
 }
 
 static void *loop(void *arg)

@@ -39,6 +39,10 @@
 #define RSPD_MAX_STOP_TIMES 4096
 #define RSPD_SLOTS 2
 #define RSPD_EVENTS 64
+/* Holding, a robot this far from the held setpoint in any joint (rad) takes
+ * the hold with it (rspd_exec.c, hold_at_robot): well above a stiff servo's
+ * sag under load (5 mrad in rsp-sim-robot), far below a restarted robot. */
+#define RSPD_RESYNC_TOL 0.05
 #define RSPD_SNAP_JOBS 16
 #define RSPD_LAT_BINS 20000 /* wake-up latency histogram, 1 us bins */
 
@@ -69,7 +73,9 @@ enum {
     RSPD_EV_STARTED = 1,   /* id: the plan's repositioning began */
     RSPD_EV_DONE = 2,      /* id ran to its end */
     RSPD_EV_ABORTED = 3,   /* id stopped early: cause, by */
-    RSPD_EV_STOP_DONE = 4  /* the stop request id is complete (robot holding) */
+    RSPD_EV_STOP_DONE = 4, /* the stop request id is complete (robot holding) */
+    RSPD_EV_RESYNC = 5,    /* holding: the hold moved to the measured robot (progress: the gap, rad) */
+    RSPD_EV_ROBOT_LOST = 6 /* holding without a live robot: streaming stops until one reports */
 };
 enum { RSPD_CAUSE_STOP = 1, RSPD_CAUSE_PREEMPT = 2, RSPD_CAUSE_WATCHDOG = 3, RSPD_CAUSE_SHUTDOWN = 4, RSPD_CAUSE_INTERNAL = 5 };
 
@@ -106,6 +112,11 @@ void rspd_exec_quit(rspd_exec_t *e);           /* smooth stop, then the thread e
 int rspd_exec_finished(const rspd_exec_t *e);  /* the thread has ended */
 /* 1 if a robot state arrived within the watchdog timeout. */
 int rspd_exec_robot_alive(const rspd_exec_t *e);
+/* Sequence number of the last setpoint published (0 before the first), and
+ * the first of the current stream (-1 while nothing is streamed: before the
+ * first robot state, and after the robot was lost while holding). */
+int64_t rspd_exec_last_seq(const rspd_exec_t *e);
+int64_t rspd_exec_stream_start(const rspd_exec_t *e);
 
 /* Events and snapshot jobs (one consumer thread each). 1 if one was taken. */
 int rspd_exec_next_event(rspd_exec_t *e, rspd_event_t *ev);

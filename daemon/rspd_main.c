@@ -7,6 +7,7 @@
 #include "rsp/rsp_clock.h"
 #include "rspd_config.h"
 #include "rspd_exec.h"
+#include "rspd_guard.h"
 #include "rspd_planner.h"
 #include "rspd_request.h"
 #include "rspd_snapshots.h"
@@ -43,25 +44,63 @@ typedef struct daemon_ctx {
     lcm_t *lcm;
     char model_hash[65];
     int64_t requests, rejected, robot_states, hb_seq;
+    rspd_senders_t senders;    /* request freshness (LCM thread) */
+    rspd_robot_guard_t robot;  /* robot-state trust (LCM thread) */
+    int64_t alarm_logged_at;   /* refused + alarms when the last one was logged */
     int locked;                /* mlockall succeeded */
 } daemon_ctx_t;
+
+/* Wall clock, us since the epoch: what requests' utime is measured against. */
+static int64_t epoch_us(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
+}
+
+static void reject(daemon_ctx_t *d, const rsp_gait_request_t *m, const char *reason)
+{
+    d->rejected++;
+    rspd_status_info_t info;
+    memset(&info, 0, sizeof info);
+    info.gait = m->gait;
+    rspd_status_report(&d->status, m->request_id, RSP_PLAN_STATUS_T_STATE_REJECTED, reason, &info);
+}
+
+static void reset_robot(daemon_ctx_t *d, const rspd_request_t *r);
 
 static void on_request(const lcm_recv_buf_t *rb, const char *ch, const rsp_gait_request_t *m, void *user)
 {
     (void)rb;
     (void)ch;
     daemon_ctx_t *d = user;
-    if (m->request_id > 0 && rspd_status_resend(&d->status, m->request_id))
-        return; /* a resend: answered again, not acted on twice */
+    rspd_status_info_t seen;
+    if (m->gait == RSP_GAIT_REQUEST_T_GAIT_STOP && m->request_id > 0 && rspd_status_info(&d->status, m->request_id, &seen) &&
+        seen.gait == RSP_GAIT_REQUEST_T_GAIT_STOP) {
+        rspd_status_resend(&d->status, m->request_id); /* a stop resent: answered again */
+        return;
+    }
+    char fresh_why[256];
+    const int fresh = rspd_senders_check(&d->senders, m, epoch_us(), fresh_why, sizeof fresh_why);
+    if (fresh == RSPD_REQ_RESEND) {
+        rspd_status_resend(&d->status, m->request_id); /* answered again, not acted on twice */
+        return;
+    }
+    if (fresh == RSPD_REQ_REJECT) {
+        d->requests++;
+        reject(d, m, fresh_why);
+        return;
+    }
     d->requests++;
     rspd_request_t r;
     char reason[256];
-    if (rspd_request_validate(m, &d->tables, d->cfg.amax, &r, reason, sizeof reason)) {
-        d->rejected++;
-        rspd_status_info_t info;
-        memset(&info, 0, sizeof info);
-        info.gait = m->gait;
-        rspd_status_report(&d->status, m->request_id, RSP_PLAN_STATUS_T_STATE_REJECTED, reason, &info);
+    const rspd_limits_t limits = {.vmax = d->cfg.vmax, .amax = d->cfg.amax};
+    if (rspd_request_validate(m, &d->tables, &limits, &r, reason, sizeof reason)) {
+        reject(d, m, reason);
+        return;
+    }
+    if (r.gait == RSP_GAIT_REQUEST_T_GAIT_RESET_ROBOT) {
+        reset_robot(d, &r);
         return;
     }
     rspd_status_info_t info;
@@ -81,19 +120,52 @@ static void on_request(const lcm_recv_buf_t *rb, const char *ch, const rsp_gait_
     }
 }
 
+/* Only a plausible state of the robot rspd follows, echoing a recent
+ * setpoint, is a sign of life; anything else is counted and logged (the
+ * first, then one in every 1000, so a flood cannot fill the log). */
 static void on_robot_state(const lcm_recv_buf_t *rb, const char *ch, const rsp_robot_state_t *m, void *user)
 {
     (void)rb;
     (void)ch;
     daemon_ctx_t *d = user;
-    for (int j = 0; j < 28; j++)
-        if (!isfinite(m->q[j]))
-            return; /* a corrupt state is not a sign of life */
-    for (int k = 0; k < 4; k++)
-        if (!isfinite(m->body[k]))
-            return;
+    char why[200];
+    const int64_t window = (int64_t)(d->cfg.rate * 1e-3 * d->cfg.watchdog_ms) + 1;
+    const rspd_stream_seq_t stream = {rspd_exec_last_seq(d->exec), rspd_exec_stream_start(d->exec)};
+    const int v = rspd_robot_guard_check(&d->robot, d->model, m, stream, window, why, sizeof why);
+    if (v != RSPD_STATE_LIVE) {
+        const int64_t bad = d->robot.refused + d->robot.alarms;
+        if (bad == 1 || bad - d->alarm_logged_at >= 1000) {
+            char fields[400], q[300];
+            json_quote(why, q, sizeof q);
+            snprintf(fields, sizeof fields, "\"kind\": \"%s\", \"reason\": %s, \"refused\": %lld, \"alarms\": %lld",
+                     v == RSPD_STATE_ALARM ? "alarm" : "refused", q, (long long)d->robot.refused,
+                     (long long)d->robot.alarms);
+            rspd_status_log(&d->status, "robot_state", fields);
+            d->alarm_logged_at = bad;
+        }
+        return;
+    }
     d->robot_states++;
     rspd_exec_robot_state(d->exec, m->q, m->body);
+}
+
+/* An operator's reset of the robot identity: only while nothing moves. */
+static void reset_robot(daemon_ctx_t *d, const rspd_request_t *r)
+{
+    rspd_exec_stats_t st;
+    rspd_exec_get_stats(d->exec, &st);
+    if (st.state != RSP_HEARTBEAT_T_STATE_IDLE && st.state != RSP_HEARTBEAT_T_STATE_HOLDING) {
+        d->rejected++;
+        rspd_status_report(&d->status, r->id, RSP_PLAN_STATUS_T_STATE_REJECTED,
+                           "the robot identity can be reset only while holding", NULL);
+        return;
+    }
+    char fields[120];
+    snprintf(fields, sizeof fields, "\"previous_robot_id\": %lld", (long long)d->robot.robot_id);
+    rspd_robot_guard_reset(&d->robot);
+    rspd_status_log(&d->status, "robot_reset", fields);
+    rspd_status_report(&d->status, r->id, RSP_PLAN_STATUS_T_STATE_DONE,
+                       "robot identity reset: the next plausible robot state is followed", NULL);
 }
 
 static void heartbeat(daemon_ctx_t *d)
@@ -127,6 +199,9 @@ static void heartbeat(daemon_ctx_t *d)
     hb.requests = d->requests;
     hb.rejected = d->rejected;
     hb.setpoints = st.setpoints;
+    hb.robot_id = d->robot.robot_id;
+    hb.robot_states_refused = d->robot.refused;
+    hb.robot_alarms = d->robot.alarms;
     hb.missed_deadlines = st.missed_deadlines;
     hb.robot_states = d->robot_states;
     (void)rsp_heartbeat_t_publish(d->lcm, "RSP_HEARTBEAT", &hb);
@@ -172,6 +247,13 @@ static void drain_events(daemon_ctx_t *d, int64_t *executing_id)
         }
         case RSPD_EV_STOP_DONE:
             rspd_status_report(&d->status, ev.id, RSP_PLAN_STATUS_T_STATE_DONE, "stopped; holding", NULL);
+            break;
+        case RSPD_EV_ROBOT_LOST:
+            rspd_status_log(&d->status, "robot_lost", "\"streaming\": false");
+            break;
+        case RSPD_EV_RESYNC:
+            snprintf(why, sizeof why, "\"gap_rad\": %.4f", ev.progress);
+            rspd_status_log(&d->status, "resync", why);
             break;
         default:
             break;

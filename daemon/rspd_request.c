@@ -13,6 +13,7 @@ const char *rspd_gait_name(int gait)
     case RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME: return "two-at-a-time";
     case RSP_GAIT_REQUEST_T_GAIT_AUTO: return "auto";
     case RSP_GAIT_REQUEST_T_GAIT_STOP: return "stop";
+    case RSP_GAIT_REQUEST_T_GAIT_RESET_ROBOT: return "reset-robot";
     default: return "?";
     }
 }
@@ -36,13 +37,14 @@ static int check_amax(double amax, double limit, double *out, char *reason, size
         return no(reason, n, "amax must be 0 (the daemon's limit, %g rad/s^2) or in [%g, %g] rad/s^2, got %g", limit,
                   RSPD_AMAX_MIN, limit, amax);
     if (amax > limit)
-        return no(reason, n, "amax %g rad/s^2 is above the robot's joint-acceleration limit %g rad/s^2 (rspd --amax)",
+        return no(reason, n,
+                  "amax %g rad/s^2 is above the robot's joint-acceleration limit %g rad/s^2 (rspd --max-joint-accel)",
                   amax, limit);
     *out = amax == 0.0 ? limit : amax;
     return 0;
 }
 
-int rspd_request_validate(const rsp_gait_request_t *m, const rspd_tables_t *t, double amax_limit,
+int rspd_request_validate(const rsp_gait_request_t *m, const rspd_tables_t *t, const rspd_limits_t *limits,
                           rspd_request_t *o, char *reason, size_t n)
 {
     memset(o, 0, sizeof *o);
@@ -50,15 +52,18 @@ int rspd_request_validate(const rsp_gait_request_t *m, const rspd_tables_t *t, d
     if (m->request_id <= 0)
         return no(reason, n, "request_id must be positive, got %lld", (long long)m->request_id);
     o->gait = m->gait;
-    if (m->gait < RSP_GAIT_REQUEST_T_GAIT_CRAWL || m->gait > RSP_GAIT_REQUEST_T_GAIT_STOP)
-        return no(reason, n, "unknown gait %d (1 crawl, 2 two-at-a-time, 3 auto, 4 stop)", m->gait);
-    if (m->gait == RSP_GAIT_REQUEST_T_GAIT_STOP)
-        return 0; /* a stop needs nothing else */
+    if (m->gait < RSP_GAIT_REQUEST_T_GAIT_CRAWL || m->gait > RSP_GAIT_REQUEST_T_GAIT_RESET_ROBOT)
+        return no(reason, n, "unknown gait %d (1 crawl, 2 two-at-a-time, 3 auto, 4 stop, 5 reset-robot)", m->gait);
+    if (m->gait == RSP_GAIT_REQUEST_T_GAIT_STOP || m->gait == RSP_GAIT_REQUEST_T_GAIT_RESET_ROBOT)
+        return 0; /* a stop or a reset needs nothing else */
     if (!isfinite(m->vmax) || m->vmax < RSPD_VMAX_MIN || m->vmax > RSPD_VMAX_MAX)
         return no(reason, n, "vmax must be a joint-velocity limit in [%g, %g] rad/s, got %g", RSPD_VMAX_MIN,
                   RSPD_VMAX_MAX, m->vmax);
+    if (m->vmax > limits->vmax)
+        return no(reason, n, "vmax %g rad/s is above the robot's joint-speed limit %g rad/s (rspd --max-joint-speed)",
+                  m->vmax, limits->vmax);
     o->vmax = m->vmax;
-    if (check_amax(m->amax, amax_limit, &o->amax, reason, n))
+    if (check_amax(m->amax, limits->amax, &o->amax, reason, n))
         return -1;
     if (!isfinite(m->distance) || m->distance < 0.0 || m->distance > RSP_GAIT_REQUEST_T_DISTANCE_MAX)
         return no(reason, n, "distance must be in [0, %g] m (0: use cycles), got %g", RSP_GAIT_REQUEST_T_DISTANCE_MAX,

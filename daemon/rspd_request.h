@@ -41,9 +41,15 @@ typedef struct rspd_request {
 #define RSPD_CRAWL_FAMILY RSP_IK_PAPER_8TH_FAMILY
 #define RSPD_TWO_AT_A_TIME_FAMILY RSP_IK_PAPER_3RD_FAMILY
 
-/* 0 and *out filled, or -1 with the reason. amax_limit: the daemon's
- * configured acceleration limit, rad/s^2. */
-int rspd_request_validate(const rsp_gait_request_t *m, const rspd_tables_t *t, double amax_limit,
+/* The robot's own limits (rspd --max-joint-speed, --max-joint-accel): they
+ * bound every request, whatever it asks for. */
+typedef struct rspd_limits {
+    double vmax; /* rad/s */
+    double amax; /* rad/s^2 */
+} rspd_limits_t;
+
+/* 0 and *out filled, or -1 with the reason. */
+int rspd_request_validate(const rsp_gait_request_t *m, const rspd_tables_t *t, const rspd_limits_t *limits,
                           rspd_request_t *out, char *reason, size_t n);
 const char *rspd_gait_name(int gait); /* "crawl", "two-at-a-time", "auto", "stop", "?" */
 

@@ -75,7 +75,8 @@ static int validate(double a, double limit, int gait, rspd_request_t *o, char *w
     m.vmax = 1.3;
     m.amax = a;
     why[0] = 0;
-    return rspd_request_validate(&m, &t, limit, o, why, n);
+    const rspd_limits_t limits = {.vmax = 2.0, .amax = limit};
+    return rspd_request_validate(&m, &t, &limits, o, why, n);
 }
 
 static void test_request(void)

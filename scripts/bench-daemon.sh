@@ -38,10 +38,12 @@ PIDS=()
 cleanup() { for p in "${PIDS[@]:-}"; do kill -TERM "$p" 2> /dev/null || true; done; wait 2> /dev/null || true; rm -rf "$LOG"; }
 trap cleanup EXIT
 echo "bench-daemon: tables $TABLES"
-"$BUILD/daemon/rspd" --tables "$TABLES" --log-dir "$LOG" 2> "$LOG/rspd.err" &
+# the two-at-a-time latency runs at 1.3 rad/s: above the model's 1 rad/s, so
+# this robot is declared faster (the paper's study speeds)
+"$BUILD/daemon/rspd" --tables "$TABLES" --log-dir "$LOG" --max-joint-speed 2 2> "$LOG/rspd.err" &
 D=$!
 PIDS+=("$D")
-"$BUILD/tools/rsp-fake-robot" > "$LOG/robot.json" 2> "$LOG/robot.err" &
+"$BUILD/tools/rsp-fake-robot" --joint-speed-limit 2 > "$LOG/robot.json" 2> "$LOG/robot.err" &
 R=$!
 PIDS+=("$R")
 C="$BUILD/bench/daemon_bench_client"

@@ -4,6 +4,7 @@
 #include <errno.h>
 #include <poll.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "cli_args.h"
 #include "rsp/rsp_clock.h"
@@ -17,6 +18,20 @@ static void on_stop_signal(int sig)
 }
 
 int robot_loop_on_stop_signals(void) { return cli_on_stop_signals(on_stop_signal); }
+
+int64_t robot_loop_identity(void)
+{
+    static int64_t id; /* fixed at the first call */
+    if (id)
+        return id;
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    const uint64_t mix = ((uint64_t)getpid() << 40) ^ ((uint64_t)ts.tv_sec << 20) ^ (uint64_t)ts.tv_nsec;
+    id = (int64_t)(mix & (uint64_t)INT64_MAX);
+    if (!id)
+        id = 1;
+    return id;
+}
 
 int robot_loop_wait_until(lcm_t *lcm, int fd, int64_t deadline, volatile sig_atomic_t *stop)
 {

@@ -19,6 +19,10 @@
 extern volatile sig_atomic_t robot_loop_stop;
 int robot_loop_on_stop_signals(void);
 
+/* This run's robot identity for robot_state_t.robot_id: nonzero, different
+ * for every start (rspd follows one identity until an operator resets it). */
+int64_t robot_loop_identity(void);
+
 /* Handles the messages that arrive until deadline (ns, rsp_clock_ns), then
  * sleeps the sub-millisecond rest with clock_nanosleep TIMER_ABSTIME; returns
  * early once *stop is set. -1 if LCM failed. */

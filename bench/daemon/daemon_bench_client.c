@@ -88,7 +88,12 @@ static int request(lcm_t *l, int gait, int polish, double vmax, double amax, int
     r.vmax = vmax > 0.0 ? vmax : gait == RSP_GAIT_REQUEST_T_GAIT_CRAWL ? 1.0 : 1.3;
     r.amax = amax;
     r.polish = (int8_t)polish;
-    r.utime = (int64_t)(rsp_clock_s() * 1e6);
+    struct timespec wall;
+    clock_gettime(CLOCK_REALTIME, &wall);
+    r.utime = (int64_t)wall.tv_sec * 1000000 + wall.tv_nsec / 1000;
+    char sender[48];
+    snprintf(sender, sizeof sender, "daemon_bench_client@%d", (int)getpid());
+    r.sender = sender;
     return rsp_gait_request_t_publish(l, "RSP_GAIT_REQUEST", &r);
 }
 

@@ -27,6 +27,8 @@ int main(void)
     memset(&r, 0, sizeof r);
     r.request_id = 42;
     r.vmax = 1.5;
+    char sender[] = "consumer";
+    r.sender = sender;
     uint8_t buf[256];
     const int n = rsp_gait_request_t_encode(buf, 0, sizeof buf, &r);
     const int ok = n > 0 && rsp_gait_request_t_decode(buf, 0, n, &back) == n && back.request_id == 42;

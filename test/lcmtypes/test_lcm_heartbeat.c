@@ -46,7 +46,7 @@ int main(void)
     rsp_heartbeat_t msg = {.utime = 1, .seq = 1, .process = name, .pid = 1, .model_hash = hash};
     /* hash, utime, seq, process, pid, model_hash, state, request_id,
      * num_tables (0 tables), 5 counters */
-    CHECK_EQ_INT(rsp_heartbeat_t_encoded_size(&msg), 8 + 8 + 8 + (4 + 9) + 4 + (4 + 9) + 1 + 8 + 4 + 5 * 8);
+    CHECK_EQ_INT(rsp_heartbeat_t_encoded_size(&msg), 8 + 8 + 8 + (4 + 9) + 4 + (4 + 9) + 1 + 8 + 4 + 5 * 8 + 3 * 8);
     /* A joint setpoint must fit one UDP datagram (issue: under 1400 bytes). */
     rsp_joint_setpoint_t sp;
     memset(&sp, 0, sizeof sp);

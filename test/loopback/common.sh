@@ -39,9 +39,14 @@ lb_cleanup() {
   [ -n "${LB_KEEP:-}" ] && cp -r "$LOG" "$LB_KEEP" 2> /dev/null; rm -rf "$TMP"
 }
 
+# The robot's joint-speed limit of the scenarios (rspd --max-joint-speed and
+# the robots' --joint-speed-limit): above the model's 1 rad/s, since the
+# scenarios walk at the paper's study speeds; a scenario may set LB_VMAX.
+LB_VMAX=${LB_VMAX:-2}
+
 # lb_daemon [ARGS...]: rspd in the background; RSPD_PID
 lb_daemon() {
-  "$RSPD" --tables "$TABLES" --log-dir "$LOG" "$@" > "$LOG/rspd.out" 2> "$LOG/rspd.err" &
+  "$RSPD" --tables "$TABLES" --log-dir "$LOG" --max-joint-speed "$LB_VMAX" "$@" > "$LOG/rspd.out" 2> "$LOG/rspd.err" &
   RSPD_PID=$!
   PIDS+=("$RSPD_PID")
 }
@@ -51,18 +56,30 @@ lb_robot() {
   # 50 ms gaps allowed: on the 2-vCPU CI machine even the SCHED_FIFO loop was
   # seen stalled for 10-20 ms (the daemon counts those missed deadlines; make
   # bench reports them); a lost setpoint still counts at once
-  "$ROBOT" --max-gap-ms 50 --summary-out "$LOG/robot.json" > "$LOG/robot.out" 2> "$LOG/robot.err" &
+  "$ROBOT" --max-gap-ms 50 --joint-speed-limit "$LB_VMAX" --summary-out "$LOG/robot.json" "$@" \
+    > "$LOG/robot.out" 2> "$LOG/robot.err" &
   ROBOT_PID=$!
   PIDS+=("$ROBOT_PID")
+  lb_follow_new_robot
+}
+
+# A robot started after another: rspd follows one robot identity until an
+# operator resets it, so reset it for the new one (the first needs none).
+lb_follow_new_robot() {
+  if [ -n "${LB_HAD_ROBOT:-}" ]; then
+    "$SEND" reset-robot --wait-ready 30 --timeout 30 > "$LOG/reset.out" 2>&1 || lb_fail "reset-robot: $(cat "$LOG/reset.out")"
+  fi
+  LB_HAD_ROBOT=1
 }
 
 # lb_sim_robot [ARGS...]: the MuJoCo robot (rsp-sim-robot) in the background in
 # place of the fake robot; ROBOT_PID, summary in $LOG/robot.json
 lb_sim_robot() {
-  "$BUILD/tools/rsp-sim-robot" --max-gap-ms 50 --summary-out "$LOG/robot.json" "$@" \
+  "$BUILD/tools/rsp-sim-robot" --max-gap-ms 50 --joint-speed-limit "$LB_VMAX" --summary-out "$LOG/robot.json" "$@" \
     > "$LOG/robot.out" 2> "$LOG/robot.err" &
   ROBOT_PID=$!
   PIDS+=("$ROBOT_PID")
+  lb_follow_new_robot
 }
 
 # lb_check_physics ADVANCE_TOL SLIP_MAX: the simulated robot did not fall, its

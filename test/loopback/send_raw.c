@@ -5,7 +5,9 @@
  * aborted; or the first status with --first) and exits 0; 3 on timeout.
  *   rsp_test_send_raw [--url URL] [--timeout SEC] [--first] key=value ...
  * keys: id gait cycles distance vmax amax step_height step_length ik_family
- * polish snapshots; values are strtod/strtoll text, so nan and inf work. */
+ * polish snapshots sender utime; values are strtod/strtoll text, so nan and
+ * inf work. utime defaults to the wall clock at each send (+ utime_offset
+ * seconds, a key too), sender to "send_raw@PID". */
 #include "rsp_gait_request_t.h"
 #include "rsp_plan_status_t.h"
 
@@ -14,6 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 static int64_t want;
 static int got, first_only;
@@ -49,6 +52,11 @@ int main(int argc, char **argv)
     rsp_gait_request_t r;
     memset(&r, 0, sizeof r);
     r.request_id = 1000 + (int64_t)(now() * 1000) % 1000000;
+    char sender[64];
+    snprintf(sender, sizeof sender, "send_raw@%d", (int)getpid());
+    r.sender = sender;
+    int64_t fixed_utime = 0;
+    double utime_offset = 0.0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (!strcmp(a, "--url") && i + 1 < argc) {
@@ -93,6 +101,12 @@ int main(int argc, char **argv)
             r.polish = (int8_t)strtol(v, NULL, 10);
         else if (KEY("snapshots"))
             r.snapshots = (int8_t)strtol(v, NULL, 10);
+        else if (KEY("sender"))
+            r.sender = (char *)v;
+        else if (KEY("utime"))
+            fixed_utime = strtoll(v, NULL, 10);
+        else if (KEY("utime_offset"))
+            utime_offset = strtod(v, NULL);
         else {
             fprintf(stderr, "send_raw: unknown key '%.*s'\n", (int)k, a);
             return 2;
@@ -109,7 +123,10 @@ int main(int argc, char **argv)
     double next = 0.0;
     while (!got && now() < end) {
         if (now() >= next) {
-            r.utime = (int64_t)(now() * 1e6);
+            struct timespec wall;
+            clock_gettime(CLOCK_REALTIME, &wall);
+            r.utime = fixed_utime ? fixed_utime
+                                  : (int64_t)wall.tv_sec * 1000000 + wall.tv_nsec / 1000 + (int64_t)(utime_offset * 1e6);
             rsp_gait_request_t_publish(l, "RSP_GAIT_REQUEST", &r);
             next = now() + 0.5;
         }

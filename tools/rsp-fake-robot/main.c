@@ -37,13 +37,15 @@ static void usage(FILE *o)
 {
     fprintf(o,
             "usage: rsp-fake-robot [--lcm-url URL] [--rate HZ] [--slip-tol M] [--zmp-margin M] [--max-gap-ms MS]\n"
-            "                      [--summary-out FILE]\n"
+            "                      [--joint-speed-limit V] [--summary-out FILE]\n"
             "  The stand-in for the robot. Follows the joint setpoints on RSP_JOINT_SETPOINT\n"
-            "  (each joint moves toward the latest setpoint at most at its vmax), publishes\n"
+            "  (each joint moves toward the latest setpoint at most at the robot's joint-speed limit V,\n"
+            "  default the model's, or the setpoint's vmax when lower), publishes\n"
             "  robot_state_t on RSP_ROBOT_STATE at HZ (default 200) and heartbeat_t\n"
             "  (process \"rsp-fake-robot\") on RSP_HEARTBEAT at 1 Hz, and listens to\n"
             "  RSP_PLAN_STATUS for the predicted speed. It judges every setpoint: joint\n"
-            "  speed over vmax, joint limits, a stance sole slipping more than --slip-tol\n"
+            "  speed over V (or the setpoint's lower vmax: a setpoint cannot raise V), joint limits,\n"
+            "  a stance sole slipping more than --slip-tol\n"
             "  (default 0.001 m), the true ZMP (or the COM) closer than --zmp-margin\n"
             "  (default 0 m) to the edge of the support (stance soles' hull widened by the\n"
             "  foot radius), and gaps in the stream (a lost setpoint, or a time gap over\n"
@@ -101,9 +103,10 @@ static void track(robot_t *r, double dt)
         memset(r->qd, 0, sizeof r->qd);
         return;
     }
-    double v = r->target.vmax;
-    if (!(isfinite(v) && v > 0))
-        v = rsp_model_get_params(r->model)->v_max;
+    /* the robot's own limit, or the setpoint's vmax when lower */
+    double v = r->mon.p.joint_speed_limit;
+    if (isfinite(r->target.vmax) && r->target.vmax > 0 && r->target.vmax < v)
+        v = r->target.vmax;
     for (int j = 0; j < RSP_NUM_JOINTS; j++) {
         const double goal = r->target.q[j];
         if (!isfinite(goal)) {
@@ -164,6 +167,9 @@ static int fake_robot_parse_args(int argc, char **argv, fake_robot_opts_t *o)
             }
         } else if (cli_is_flag(a, "--zmp-margin")) {
             if (cli_take_double_in(PROG, argc, argv, &i, &o->fp.zmp_margin, -1.0, 1.0))
+                return CLI_EXIT_USAGE;
+        } else if (cli_is_flag(a, "--joint-speed-limit")) {
+            if (cli_take_double_in(PROG, argc, argv, &i, &o->fp.joint_speed_limit, 0.01, 100.0))
                 return CLI_EXIT_USAGE;
         } else if (cli_is_flag(a, "--max-gap-ms")) {
             double ms = 0.0;
@@ -273,6 +279,7 @@ static int fake_robot_publish_state(fake_robot_loop_t *L, const struct timespec 
     memset(&st, 0, sizeof st);
     st.utime = ts_us(ts);
     st.seq = ++L->state_seq;
+    st.robot_id = robot_loop_identity();
     st.setpoint_seq = r->have_target ? r->target.seq : 0;
     memcpy(st.q, r->q, sizeof st.q);
     memcpy(st.qd, r->qd, sizeof st.qd);

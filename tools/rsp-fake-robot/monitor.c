@@ -39,6 +39,8 @@ int fr_monitor_init(fr_monitor_t *m, const rsp_model_t *model, const fr_params_t
     memset(m, 0, sizeof *m);
     m->model = model;
     m->p = *p;
+    if (!(m->p.joint_speed_limit > 0))
+        m->p.joint_speed_limit = rsp_model_get_params(model)->v_max;
     if (rsp_data_create(model, &m->data, err))
         return -1;
     if (rsp_zmp_work_create(model, &m->zw, err)) {
@@ -254,10 +256,12 @@ static void check_joint_speeds(fr_monitor_t *m, const rsp_joint_setpoint_t *prev
                 wj = j;
             }
         }
-        if (worst > cur->vmax * (1 + 1e-3) + 1e-9)
-            violation(m, FR_V_VELOCITY, cur, "%s q%d moves at %.4f rad/s, above vmax %.4f rad/s",
+        const int own = isfinite(cur->vmax) && cur->vmax > 0 && cur->vmax < m->p.joint_speed_limit;
+        const double v = own ? cur->vmax : m->p.joint_speed_limit;
+        if (worst > v * (1 + 1e-3) + 1e-9)
+            violation(m, FR_V_VELOCITY, cur, "%s q%d moves at %.4f rad/s, above %s %.4f rad/s",
                       rsp_limb_name((rsp_limb_t)(wj / RSP_LIMB_JOINTS)), wj % RSP_LIMB_JOINTS + 1, worst,
-                      cur->vmax);
+                      own ? "the setpoint's vmax" : "the robot's joint-speed limit", v);
     }
 }
 

@@ -7,8 +7,10 @@
  * Per setpoint k (in arrival order; "consecutive" = seq(k) = seq(k-1) + 1):
  *  - joint_limit: any limb outside rsp_within_limits, or a non-finite value
  *    (such a setpoint is otherwise ignored);
- *  - velocity: |q_k - q_{k-1}| / dt > vmax_k (1 + 1e-3) + 1e-9 for any joint,
- *    dt from the utimes (a valid bound across gaps too);
+ *  - velocity: |q_k - q_{k-1}| / dt > v (1 + 1e-3) + 1e-9 for any joint, with
+ *    v the robot's joint-speed limit (joint_speed_limit), or the setpoint's
+ *    vmax_k when that is lower (a setpoint's own vmax is not trusted to raise
+ *    the robot's limit); dt from the utimes (a valid bound across gaps too);
  *  - slip: a limb on the ground in both of two consecutive setpoints whose
  *    sole's world position (setpoint body pose x, y, z, yaw + limb FK) moves
  *    by more than slip_tol;
@@ -56,6 +58,7 @@ typedef struct fr_params {
     double slip_tol;   /* m */
     double zmp_margin; /* m */
     double max_gap_s;  /* a time gap counts above this; 0: above 3 setpoint periods */
+    double joint_speed_limit; /* rad/s, the robot's; 0: the model's v_max */
     int report_max;    /* violations described per kind (stderr) */
     FILE *report;      /* where to describe them; NULL = silent */
 } fr_params_t;

@@ -4,6 +4,7 @@
  *            [--snapshots none|start|phases] [--timeout SEC] [--wait-ready SEC]
  *            [--lcm-url URL] [--json]
  *   rsp-send stop [--timeout SEC] [--wait-ready SEC] [--lcm-url URL] [--json]
+ *   rsp-send reset-robot [--timeout SEC] [--wait-ready SEC] [--lcm-url URL] [--json]
  *   rsp-send --watch [--timeout SEC] [--lcm-url URL] [--json]
  *
  * Protocol (lcmtypes/gait_request_t.lcm, plan_status_t.lcm): the request
@@ -58,6 +59,7 @@ static void usage(FILE *o)
             "                [--snapshots none|start|phases] [--timeout SEC] [--wait-ready SEC]\n"
             "                [--lcm-url URL] [--json]\n"
             "       rsp-send stop [--timeout SEC] [--wait-ready SEC] [--lcm-url URL] [--json]\n"
+            "       rsp-send reset-robot [--timeout SEC] [--wait-ready SEC] [--lcm-url URL] [--json]\n"
             "       rsp-send --watch [--timeout SEC] [--lcm-url URL] [--json]\n"
             "  Sends a gait request to rspd (RSP_GAIT_REQUEST): walk N (1..%d) gait cycles or\n"
             "  M (0, %g] metres forward under the joint-speed limit V in [%g, %g] rad/s\n"
@@ -74,6 +76,10 @@ static void usage(FILE *o)
             "  a heartbeat of process \"rspd\" (exit 3 if none).\n"
             "  stop: ends the current plan with a smooth stop; exit 0 once the daemon\n"
             "  reports the stop request DONE.\n"
+            "  reset-robot: rspd forgets the robot it follows (only while holding) and follows the\n"
+            "  next plausible robot state it hears: after a robot restarted, or was replaced.\n"
+            "  Requests carry the sender \"rsp-send@HOST:PID\" and the wall-clock utime, which rspd\n"
+            "  checks for freshness (gait_request_t).\n"
             "  --watch: prints every heartbeat on RSP_HEARTBEAT (process, pid, state,\n"
             "  request, tables, counters) until --timeout SEC (default: until SIGINT); exit 0.\n"
             "  --lcm-url defaults to LCM's default (LCM_DEFAULT_URL).\n"
@@ -85,7 +91,7 @@ static void usage(FILE *o)
             RSP_GAIT_REQUEST_T_STEP_LENGTH_MAX);
 }
 
-enum mode { MODE_SEND, MODE_STOP, MODE_WATCH };
+enum mode { MODE_SEND, MODE_STOP, MODE_RESET, MODE_WATCH };
 
 typedef struct opts {
     enum mode mode;
@@ -208,6 +214,9 @@ static int parse_args(int argc, char **argv, opts_t *o)
     if (argc > 1 && !strcmp(argv[1], "stop")) {
         o->mode = MODE_STOP;
         i = 2;
+    } else if (argc > 1 && !strcmp(argv[1], "reset-robot")) {
+        o->mode = MODE_RESET;
+        i = 2;
     }
     while (i < argc) {
         const char *a = argv[i];
@@ -235,14 +244,14 @@ static int parse_args(int argc, char **argv, opts_t *o)
             o->json = 1;
             i++;
         } else if (cli_is_flag(a, "--watch")) {
-            if (o->mode == MODE_STOP) {
-                cli_error(PROG, "stop and --watch are exclusive");
+            if (o->mode == MODE_STOP || o->mode == MODE_RESET) {
+                cli_error(PROG, "%s and --watch are exclusive", o->mode == MODE_STOP ? "stop" : "reset-robot");
                 return -1;
             }
             o->mode = MODE_WATCH;
             i++;
-        } else if (!strcmp(a, "stop")) {
-            cli_error(PROG, "'stop' must be the first argument");
+        } else if (!strcmp(a, "stop") || !strcmp(a, "reset-robot")) {
+            cli_error(PROG, "'%s' must be the first argument", a);
             return -1;
         } else {
             cli_error(PROG, "unknown argument '%s' (see --help)", a);
@@ -251,7 +260,8 @@ static int parse_args(int argc, char **argv, opts_t *o)
     }
     if (o->mode != MODE_SEND) {
         if (o->gait_flag) {
-            cli_error(PROG, "%s does not take %s", o->mode == MODE_STOP ? "stop" : "--watch", o->gait_flag);
+            cli_error(PROG, "%s does not take %s",
+                      o->mode == MODE_STOP ? "stop" : o->mode == MODE_RESET ? "reset-robot" : "--watch", o->gait_flag);
             return -1;
         }
         if (o->mode == MODE_WATCH && o->wait_ready >= 0) {
@@ -302,6 +312,8 @@ static const char *gait_name(int g)
         return "auto";
     case RSP_GAIT_REQUEST_T_GAIT_STOP:
         return "stop";
+    case RSP_GAIT_REQUEST_T_GAIT_RESET_ROBOT:
+        return "reset-robot";
     case 0:
         return "none";
     default:
@@ -527,6 +539,15 @@ static int run_watch(lcm_t *lcm, opts_t *o)
     return status;
 }
 
+/* CLOCK_REALTIME in us: a request's utime (LCM's convention, which rspd
+ * checks against its own clock). */
+static int64_t epoch_us(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
+}
+
 static int64_t make_request_id(void)
 {
     int64_t id = ((int64_t)getpid() << 24) ^ rsp_clock_us();
@@ -593,8 +614,18 @@ static int run_request(lcm_t *lcm, opts_t *o, const char *model_hash)
     rsp_gait_request_t rq;
     memset(&rq, 0, sizeof rq);
     s.request_id = rq.request_id = beat.request_id = make_request_id();
+    /* who sends: one identity per process, so its ids only need to increase
+     * within it (gait_request_t) */
+    char sender[RSP_GAIT_REQUEST_T_SENDER_MAX + 1], host[32] = "host";
+    if (gethostname(host, sizeof host - 1) != 0)
+        snprintf(host, sizeof host, "host");
+    host[sizeof host - 1] = '\0';
+    snprintf(sender, sizeof sender, "rsp-send@%s:%d", host, (int)getpid());
+    rq.sender = sender;
     if (o->mode == MODE_STOP) {
         rq.gait = RSP_GAIT_REQUEST_T_GAIT_STOP;
+    } else if (o->mode == MODE_RESET) {
+        rq.gait = RSP_GAIT_REQUEST_T_GAIT_RESET_ROBOT;
     } else {
         rq.gait = (int8_t)o->gait;
         rq.cycles = o->cycles;
@@ -616,7 +647,7 @@ static int run_request(lcm_t *lcm, opts_t *o, const char *model_hash)
         if (now >= end)
             break;
         if (!s.heard && now >= next_send) {
-            rq.utime = now;
+            rq.utime = epoch_us();
             if (rsp_gait_request_t_publish(lcm, CH_REQUEST, &rq) != 0) {
                 cli_error(PROG, "cannot publish on %s", CH_REQUEST);
                 status = 1;

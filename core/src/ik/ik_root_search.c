@@ -565,9 +565,13 @@ static mask_t mask_next(const mask_t *m, int n)
 {
     const int nw = (n + 63) >> 6;
     mask_t r;
+    /* n <= GRID_N_FINE always; the bounds against MASK_WORDS are spelled out
+     * for the compiler, which otherwise warns under the sanitizers' inlining */
     for (int j = 0; j < MASK_WORDS; j++)
-        r.w[j] = j < nw ? (m->w[j] >> 1) | (j + 1 < nw ? m->w[j + 1] << 63 : 0) : 0;
-    r.w[(n - 1) >> 6] |= (m->w[0] & 1u) << ((n - 1) & 63);
+        r.w[j] = j < nw ? (m->w[j] >> 1) | (j + 1 < nw && j + 1 < MASK_WORDS ? m->w[j + 1] << 63 : 0) : 0;
+    const int last = (n - 1) >> 6;
+    if (last >= 0 && last < MASK_WORDS)
+        r.w[last] |= (m->w[0] & 1u) << ((n - 1) & 63);
     return r;
 }
 
