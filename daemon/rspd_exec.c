@@ -270,6 +270,10 @@ static void to_hold(rspd_exec_t *e)
 static void finish_stop(rspd_exec_t *e)
 {
     const rspd_slot_t *s = &e->slots[e->cur];
+    /* a repositioning move runs between two standing poses and claims no
+     * stance while it moves; stopped, the robot stands on its four feet */
+    if (e->stop_rep)
+        e->mask = 15u;
     push_event(e, RSPD_EV_ABORTED, s->request_id, e->cause, e->cause_by, progress(e));
     if (e->cause == RSPD_CAUSE_STOP && e->stop_for) {
         push_event(e, RSPD_EV_STOP_DONE, e->stop_for, 0, 0, 1.0);

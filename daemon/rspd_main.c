@@ -83,7 +83,14 @@ static void on_request(const lcm_recv_buf_t *rb, const char *ch, const rsp_gait_
     char fresh_why[256];
     const int fresh = rspd_senders_check(&d->senders, m, epoch_us(), fresh_why, sizeof fresh_why);
     if (fresh == RSPD_REQ_RESEND) {
-        rspd_status_resend(&d->status, m->request_id); /* answered again, not acted on twice */
+        /* answered again, never acted on twice; one whose status has left the
+         * recent store is answered as handled */
+        if (!rspd_status_resend(&d->status, m->request_id)) {
+            char why[160];
+            snprintf(why, sizeof why, "request %lld was already handled (a resend or a replay)",
+                     (long long)m->request_id);
+            reject(d, m, why);
+        }
         return;
     }
     if (fresh == RSPD_REQ_REJECT) {

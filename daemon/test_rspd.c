@@ -1,8 +1,10 @@
 /* Unit test of rspd's parts that need no LCM, tables or threads: the
- * acceleration limit's option (rspd_config.h), the request contract's amax
- * rule (rspd_request.h) and the shape cache (rspd_shape_cache.h). The
+ * robot's limits as options (rspd_config.h), the request contract's vmax and
+ * amax rules (rspd_request.h), request freshness and robot-state trust
+ * (rspd_guard.h) and the shape cache (rspd_shape_cache.h). The
  * loopback tests (test/loopback) run the daemon itself. */
 #include "rspd_config.h"
+#include "rspd_guard.h"
 #include "rspd_request.h"
 #include "rspd_shape_cache.h"
 #include "rspd_status.h"
@@ -33,11 +35,23 @@ static int parse(rspd_config_t *c, const char *a1, const char *a2, const char *a
     return rspd_config_parse(c, argc, argv);
 }
 
+/* The joint-speed limit's default: the model's. */
+static double parse_vmax_default(void)
+{
+    rspd_config_t c;
+    char *argv[] = {(char *)"rspd", NULL};
+    return rspd_config_parse(&c, 1, argv) == 0 ? c.vmax : -1.0;
+}
+
 static void test_config(void)
 {
     rspd_config_t c;
     CHECK(parse(&c, NULL, NULL, NULL, NULL) == 0 && c.amax == RSPD_AMAX_DEFAULT);
     CHECK(parse(&c, "--amax", "15", NULL, NULL) == 0 && c.amax == 15.0);
+    CHECK(parse(&c, "--max-joint-accel", "12", NULL, NULL) == 0 && c.amax == 12.0);
+    CHECK(parse(&c, "--max-joint-speed", "2", NULL, NULL) == 0 && c.vmax == 2.0);
+    CHECK(parse(&c, "--max-joint-speed", "0", NULL, NULL) == -1);
+    CHECK(parse(&c, "--max-joint-speed", "nan", NULL, NULL) == -1);
     CHECK(parse(&c, "--amax", "0.05", NULL, NULL) == -1);
     CHECK(parse(&c, "--amax", "5000", NULL, NULL) == -1);
     CHECK(parse(&c, "--amax", "nan", NULL, NULL) == -1);
@@ -95,6 +109,23 @@ static void test_request(void)
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         CHECK(validate(bad[i], 20.0, RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME, &o, why, sizeof why) == -1);
         CHECK(strncmp(why, "amax", 4) == 0);
+    }
+    /* above the robot's joint-speed limit (2 rad/s here): rejected naming it */
+    {
+        static char dummy[1];
+        rspd_tables_t t;
+        memset(&t, 0, sizeof t);
+        t.ik[6] = (rsp_ik_table_t *)(void *)dummy;
+        rsp_gait_request_t m;
+        memset(&m, 0, sizeof m);
+        m.request_id = 8;
+        m.gait = RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME;
+        m.cycles = 1;
+        m.vmax = 2.5;
+        const rspd_limits_t limits = {.vmax = 2.0, .amax = 20.0};
+        CHECK(rspd_request_validate(&m, &t, &limits, &o, why, sizeof why) == -1);
+        CHECK(strstr(why, "vmax 2.5 rad/s is above the robot's joint-speed limit 2 rad/s"));
+        CHECK(parse_vmax_default() == 1.0);
     }
     /* a stop carries no limits */
     CHECK(validate(NAN, 20.0, RSP_GAIT_REQUEST_T_GAIT_STOP, &o, why, sizeof why) == 0);
@@ -242,6 +273,123 @@ static void test_status_log(void)
     rmdir(dir);
 }
 
+static rsp_gait_request_t fresh(const char *sender, int64_t id, int64_t utime, double vmax)
+{
+    rsp_gait_request_t m;
+    memset(&m, 0, sizeof m);
+    m.sender = (char *)sender;
+    m.request_id = id;
+    m.utime = utime;
+    m.gait = RSP_GAIT_REQUEST_T_GAIT_CRAWL;
+    m.cycles = 1;
+    m.vmax = vmax;
+    return m;
+}
+
+/* Freshness: new ids go, a resend is recognised, a replay after any number
+ * of other requests, a reused id with another payload, a stale or future
+ * utime and a missing sender are rejected; a STOP always goes; a flood of
+ * senders cannot evict a recent mark. */
+static void test_senders(void)
+{
+    static rspd_senders_t s;
+    memset(&s, 0, sizeof s);
+    char why[256];
+    const int64_t now = 1800000000000000LL, tol = RSP_GAIT_REQUEST_T_UTIME_TOLERANCE_US;
+    rsp_gait_request_t a = fresh("op@a", 10, now, 1.0);
+    CHECK(rspd_senders_check(&s, &a, now, why, sizeof why) == RSPD_REQ_NEW);
+    CHECK(rspd_senders_check(&s, &a, now + 500000, why, sizeof why) == RSPD_REQ_RESEND);
+    rsp_gait_request_t b = fresh("op@a", 10, now, 0.5); /* same id, another vmax */
+    CHECK(rspd_senders_check(&s, &b, now, why, sizeof why) == RSPD_REQ_REJECT && strstr(why, "reused"));
+    rsp_gait_request_t c = fresh("op@a", 11, now + 1, 1.0);
+    CHECK(rspd_senders_check(&s, &c, now, why, sizeof why) == RSPD_REQ_NEW);
+    for (int i = 0; i < 200; i++) { /* other senders' traffic in between */
+        char name[32];
+        snprintf(name, sizeof name, "other%d", i % 30);
+        rsp_gait_request_t o = fresh(name, 1000 + i, now + 2, 1.0);
+        rspd_senders_check(&s, &o, now, why, sizeof why);
+    }
+    CHECK(rspd_senders_check(&s, &a, now + 3, why, sizeof why) == RSPD_REQ_REJECT && strstr(why, "replayed"));
+    rsp_gait_request_t old = fresh("op@a", 12, now - 5, 1.0); /* utime behind the last */
+    CHECK(rspd_senders_check(&s, &old, now, why, sizeof why) == RSPD_REQ_REJECT && strstr(why, "behind"));
+    rsp_gait_request_t stale = fresh("op@b", 1, now - tol - 1, 1.0), future = fresh("op@b", 1, now + tol + 1, 1.0);
+    CHECK(rspd_senders_check(&s, &stale, now, why, sizeof why) == RSPD_REQ_REJECT && strstr(why, "stale"));
+    CHECK(rspd_senders_check(&s, &future, now, why, sizeof why) == RSPD_REQ_REJECT && strstr(why, "stale"));
+    const int64_t bad_utimes[] = {1, -1, INT64_MAX};
+    for (int i = 0; i < 3; i++) {
+        rsp_gait_request_t u = fresh("op@c", 1, bad_utimes[i], 1.0);
+        CHECK(rspd_senders_check(&s, &u, now, why, sizeof why) == RSPD_REQ_REJECT);
+    }
+    rsp_gait_request_t anon = fresh("", 1, now, 1.0);
+    CHECK(rspd_senders_check(&s, &anon, now, why, sizeof why) == RSPD_REQ_REJECT && strstr(why, "sender"));
+    rsp_gait_request_t stop = fresh("", 10, 1, 0.0); /* a replayed, anonymous, stale stop: still honoured */
+    stop.gait = RSP_GAIT_REQUEST_T_GAIT_STOP;
+    CHECK(rspd_senders_check(&s, &stop, now, why, sizeof why) == RSPD_REQ_NEW);
+    /* a flood of fresh senders fills the store, then is refused: op@a's mark stays */
+    int refused = 0;
+    for (int i = 0; i < 3 * RSPD_SENDERS; i++) {
+        char name[32];
+        snprintf(name, sizeof name, "flood%d", i);
+        rsp_gait_request_t f = fresh(name, 1, now, 1.0);
+        refused += rspd_senders_check(&s, &f, now, why, sizeof why) == RSPD_REQ_REJECT;
+    }
+    CHECK(refused > 0 && strstr(why, "too many senders"));
+    CHECK(rspd_senders_check(&s, &a, now + 4, why, sizeof why) == RSPD_REQ_REJECT && strstr(why, "replayed"));
+    /* past the tolerance the idle entries are reused, and a replay of theirs is stale anyway */
+    rsp_gait_request_t late = fresh("late", 1, now + tol + 10, 1.0);
+    CHECK(rspd_senders_check(&s, &late, now + tol + 10, why, sizeof why) == RSPD_REQ_NEW);
+}
+
+/* Robot states: implausible ones refused, a second robot and a stale echo are
+ * alarms, the first plausible robot is latched until a reset. */
+static void test_robot_guard(void)
+{
+    rsp_model_params_t mp;
+    rsp_model_params_default(&mp);
+    rsp_model_t *model = NULL;
+    rsp_err_t err;
+    CHECK(rsp_model_create(&mp, &model, &err) == 0);
+    rsp_config_t c;
+    rsp_model_nominal_config(model, &c);
+    rsp_robot_state_t m;
+    memset(&m, 0, sizeof m);
+    memcpy(m.q, c.q, sizeof m.q);
+    m.body[2] = 0.75;
+    m.robot_id = 77;
+    rspd_robot_guard_t g = {0};
+    char why[200];
+    const rspd_stream_seq_t none = {0, -1}, streaming = {5000, 1000};
+    rsp_robot_state_t bad = m;
+    bad.q[3] = 10.0; /* the limits are +-2.6 */
+    CHECK(rspd_robot_guard_check(&g, model, &bad, none, 250, why, sizeof why) == RSPD_STATE_REFUSED);
+    CHECK(strstr(why, "FR q4") && g.robot_id == 0);
+    bad = m;
+    bad.qd[0] = NAN;
+    CHECK(rspd_robot_guard_check(&g, model, &bad, none, 250, why, sizeof why) == RSPD_STATE_REFUSED);
+    bad = m;
+    bad.robot_id = 0;
+    CHECK(rspd_robot_guard_check(&g, model, &bad, none, 250, why, sizeof why) == RSPD_STATE_REFUSED);
+    CHECK(rspd_robot_guard_check(&g, model, &m, none, 250, why, sizeof why) == RSPD_STATE_LIVE && g.robot_id == 77);
+    rsp_robot_state_t other = m;
+    other.robot_id = 78;
+    CHECK(rspd_robot_guard_check(&g, model, &other, none, 250, why, sizeof why) == RSPD_STATE_ALARM);
+    CHECK(strstr(why, "second robot"));
+    m.setpoint_seq = 4900;
+    CHECK(rspd_robot_guard_check(&g, model, &m, streaming, 250, why, sizeof why) == RSPD_STATE_LIVE);
+    m.setpoint_seq = 100; /* a frozen echo */
+    CHECK(rspd_robot_guard_check(&g, model, &m, streaming, 250, why, sizeof why) == RSPD_STATE_ALARM);
+    CHECK(strstr(why, "stale setpoint echo"));
+    m.setpoint_seq = 6000; /* ahead of what was sent */
+    CHECK(rspd_robot_guard_check(&g, model, &m, streaming, 250, why, sizeof why) == RSPD_STATE_ALARM);
+    const rspd_stream_seq_t fresh_stream = {5100, 5000}; /* just (re)started: the echo may lag */
+    m.setpoint_seq = 0;
+    CHECK(rspd_robot_guard_check(&g, model, &m, fresh_stream, 250, why, sizeof why) == RSPD_STATE_LIVE);
+    rspd_robot_guard_reset(&g);
+    CHECK(rspd_robot_guard_check(&g, model, &other, none, 250, why, sizeof why) == RSPD_STATE_LIVE);
+    CHECK(g.robot_id == 78 && g.refused == 3 && g.alarms == 3);
+    rsp_model_destroy(model);
+}
+
 int main(void)
 {
     static rspd_shape_cache_t cache;
@@ -249,6 +397,8 @@ int main(void)
     test_status_log();
     test_config();
     test_request();
+    test_senders();
+    test_robot_guard();
     test_cache_lookup(&cache);
     test_cache_replacement(&cache);
     test_search_params(&cache);

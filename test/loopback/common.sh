@@ -11,6 +11,7 @@ lb_init() {
   ROBOT="$BUILD/tools/rsp-fake-robot"
   SEND="$BUILD/tools/rsp-send"
   RAW="$BUILD/test/rsp_test_send_raw"
+  STATE="$BUILD/test/rsp_test_send_state"
   TMP=$(mktemp -d)
   LOG="$TMP/log"
   mkdir -p "$LOG"

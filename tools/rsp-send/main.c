@@ -444,6 +444,9 @@ static void on_beat_watch(const lcm_recv_buf_t *rbuf, const char *channel, const
         json_field_int(&w, "setpoints", m->setpoints);
         json_field_int(&w, "missed_deadlines", m->missed_deadlines);
         json_field_int(&w, "robot_states", m->robot_states);
+        json_field_int(&w, "robot_id", m->robot_id);
+        json_field_int(&w, "robot_states_refused", m->robot_states_refused);
+        json_field_int(&w, "robot_alarms", m->robot_alarms);
         json_end_object(&w);
         json_newline(&w);
     } else {
@@ -452,9 +455,11 @@ static void on_beat_watch(const lcm_recv_buf_t *rbuf, const char *channel, const
                m->model_hash ? m->model_hash : "", (int)m->num_tables);
         for (int k = 0; k < m->num_tables; k++)
             printf("%s%s (%.12s)", k ? ", " : " [", m->table_names[k], m->table_hashes[k]);
-        printf("%s, requests %lld, rejected %lld, setpoints %lld, missed deadlines %lld, robot states %lld\n",
+        printf("%s, requests %lld, rejected %lld, setpoints %lld, missed deadlines %lld, robot states %lld"
+               " (robot %lld; refused %lld, alarms %lld)\n",
                m->num_tables > 0 ? "]" : "", (long long)m->requests, (long long)m->rejected, (long long)m->setpoints,
-               (long long)m->missed_deadlines, (long long)m->robot_states);
+               (long long)m->missed_deadlines, (long long)m->robot_states, (long long)m->robot_id,
+               (long long)m->robot_states_refused, (long long)m->robot_alarms);
     }
     if (fflush(stdout) != 0 || ferror(stdout))
         s->io_error = 1;
