@@ -126,10 +126,12 @@ int rspd_robot_guard_check(rspd_robot_guard_t *g, const rsp_model_t *model, cons
 {
     if (state_plausible(model, m, reason, n) != RSPD_STATE_LIVE) {
         g->refused++;
+        g->by_kind[g->last_kind = RSPD_KIND_IMPLAUSIBLE]++;
         return RSPD_STATE_REFUSED;
     }
     if (g->robot_id && m->robot_id != g->robot_id) {
         g->alarms++;
+        g->by_kind[g->last_kind = RSPD_KIND_SECOND_ROBOT]++;
         return say(reason, n, RSPD_STATE_ALARM, "a second robot: state of robot %lld while following robot %lld",
                    (long long)m->robot_id, (long long)g->robot_id);
     }
@@ -137,6 +139,7 @@ int rspd_robot_guard_check(rspd_robot_guard_t *g, const rsp_model_t *model, cons
     const int settled = stream.start >= 0 && last_seq - stream.start >= echo_window;
     if (m->setpoint_seq > last_seq || (settled && m->setpoint_seq < last_seq - echo_window)) {
         g->alarms++;
+        g->by_kind[g->last_kind = RSPD_KIND_STALE_ECHO]++;
         return say(reason, n, RSPD_STATE_ALARM,
                    "stale setpoint echo: robot %lld applied setpoint %lld, the daemon last sent %lld",
                    (long long)m->robot_id, (long long)m->setpoint_seq, (long long)last_seq);

@@ -48,9 +48,14 @@ int rspd_senders_check(rspd_senders_t *s, const rsp_gait_request_t *m, int64_t n
 
 enum { RSPD_STATE_LIVE = 0, RSPD_STATE_REFUSED = 1, RSPD_STATE_ALARM = 2 };
 
+/* What the last non-LIVE verdict was about (rspd_robot_guard_t.last_kind). */
+enum { RSPD_KIND_IMPLAUSIBLE = 0, RSPD_KIND_SECOND_ROBOT = 1, RSPD_KIND_STALE_ECHO = 2, RSPD_KINDS = 3 };
+
 typedef struct rspd_robot_guard {
     int64_t robot_id;          /* the robot followed; 0: none yet (the next plausible state latches) */
     long long refused, alarms;
+    int last_kind;             /* RSPD_KIND_* of the last refusal or alarm */
+    long long by_kind[RSPD_KINDS];
 } rspd_robot_guard_t;
 
 /* What the daemon streams, for the echo check: the last seq published and

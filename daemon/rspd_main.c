@@ -46,7 +46,7 @@ typedef struct daemon_ctx {
     int64_t requests, rejected, robot_states, hb_seq;
     rspd_senders_t senders;    /* request freshness (LCM thread) */
     rspd_robot_guard_t robot;  /* robot-state trust (LCM thread) */
-    int64_t alarm_logged_at;   /* refused + alarms when the last one was logged */
+    long long alarm_logged_at[RSPD_KINDS]; /* per kind, its count when last logged */
     int locked;                /* mlockall succeeded */
 } daemon_ctx_t;
 
@@ -129,7 +129,8 @@ static void on_request(const lcm_recv_buf_t *rb, const char *ch, const rsp_gait_
 
 /* Only a plausible state of the robot rspd follows, echoing a recent
  * setpoint, is a sign of life; anything else is counted and logged (the
- * first, then one in every 1000, so a flood cannot fill the log). */
+ * first of each kind, then one in every 1000, so a flood cannot fill the
+ * log). */
 static void on_robot_state(const lcm_recv_buf_t *rb, const char *ch, const rsp_robot_state_t *m, void *user)
 {
     (void)rb;
@@ -140,15 +141,16 @@ static void on_robot_state(const lcm_recv_buf_t *rb, const char *ch, const rsp_r
     const rspd_stream_seq_t stream = {rspd_exec_last_seq(d->exec), rspd_exec_stream_start(d->exec)};
     const int v = rspd_robot_guard_check(&d->robot, d->model, m, stream, window, why, sizeof why);
     if (v != RSPD_STATE_LIVE) {
-        const int64_t bad = d->robot.refused + d->robot.alarms;
-        if (bad == 1 || bad - d->alarm_logged_at >= 1000) {
+        const int k = d->robot.last_kind;
+        const long long bad = d->robot.by_kind[k];
+        if (bad == 1 || bad - d->alarm_logged_at[k] >= 1000) {
             char fields[400], q[300];
             json_quote(why, q, sizeof q);
             snprintf(fields, sizeof fields, "\"kind\": \"%s\", \"reason\": %s, \"refused\": %lld, \"alarms\": %lld",
                      v == RSPD_STATE_ALARM ? "alarm" : "refused", q, (long long)d->robot.refused,
                      (long long)d->robot.alarms);
             rspd_status_log(&d->status, "robot_state", fields);
-            d->alarm_logged_at = bad;
+            d->alarm_logged_at[k] = bad;
         }
         return;
     }

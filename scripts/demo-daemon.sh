@@ -24,7 +24,10 @@ PIDS=()
 cleanup() { for p in "${PIDS[@]:-}"; do kill -TERM "$p" 2> /dev/null || true; done; wait 2> /dev/null || true; }
 trap cleanup EXIT
 daemon_up() { # a fresh rspd per request: its world frame and hold pose come from the robot it first hears
-  "$BUILD/daemon/rspd" --tables "$TABLES" --log-dir "$LOG" 2>> "$LOG/rspd.err" &
+  # the two-at-a-time request walks at 1.3 rad/s, above the model's 1 rad/s:
+  # this demo robot is declared that fast (rspd --max-joint-speed, and the
+  # robots judge against the same --joint-speed-limit)
+  "$BUILD/daemon/rspd" --tables "$TABLES" --log-dir "$LOG" --max-joint-speed 2 2>> "$LOG/rspd.err" &
   D=$!
   PIDS+=("$D")
 }
@@ -36,7 +39,7 @@ daemon_down() {
 robot_up() { # name, rsp-fake-robot|rsp-sim-robot: start it and wait for its heartbeat
   # gaps counted over 50 ms, as in the loopback tests (the daemon reports its
   # missed deadlines itself, in its exit line below)
-  "$BUILD/tools/$2" --max-gap-ms 50 --summary-out "$LOG/robot_$1.json" > /dev/null 2> "$LOG/robot_$1.err" &
+  "$BUILD/tools/$2" --max-gap-ms 50 --joint-speed-limit 2 --summary-out "$LOG/robot_$1.json" > /dev/null 2> "$LOG/robot_$1.err" &
   R=$!
   PIDS+=("$R")
   # The watch output is captured, not piped into grep -q: with pipefail, grep
