@@ -45,6 +45,7 @@ struct rspd_exec {
     /* counters */
     atomic_llong setpoints, missed, snap_drops, cur_id, progress_ppm;
     atomic_llong published_seq;  /* seq of the last setpoint sent (for the robot's echo) */
+    atomic_llong robot_id;       /* the robot followed: the setpoints are addressed to it */
     atomic_llong stream_start_seq; /* first seq of the current stream, -1 while not streaming */
     atomic_int hb_state, realtime;
     uint32_t lat[RSPD_LAT_BINS + 1];
@@ -106,8 +107,9 @@ void rspd_exec_request_stop(rspd_exec_t *e, int64_t stop_id) { atomic_store(&e->
 void rspd_exec_quit(rspd_exec_t *e) { atomic_store(&e->quit, 1); }
 int rspd_exec_finished(const rspd_exec_t *e) { return atomic_load(&e->finished); }
 
-void rspd_exec_robot_state(rspd_exec_t *e, const double q[RSP_NUM_JOINTS], const double body[4])
+void rspd_exec_robot_state(rspd_exec_t *e, int64_t robot_id, const double q[RSP_NUM_JOINTS], const double body[4])
 {
+    atomic_store(&e->robot_id, robot_id);
     /* one writer (the LCM thread); the loop reads with the seqlock */
     atomic_fetch_add_explicit(&e->robot_seq, 1, memory_order_relaxed);
     atomic_thread_fence(memory_order_release); /* the odd count is visible before the copy */
@@ -548,6 +550,7 @@ static void publish(rspd_exec_t *e, int64_t deadline)
     memset(&m, 0, sizeof m);
     m.utime = deadline / 1000;
     m.seq = ++e->seq;
+    m.robot_id = atomic_load(&e->robot_id);
     const int playing = e->mode == M_PLAY || e->mode == M_STOP_WAIT || e->mode == M_STOPPING ||
                         e->mode == M_REPOSITION;
     m.request_id = playing && e->cur >= 0 ? e->slots[e->cur].request_id : 0;
@@ -564,9 +567,10 @@ static void publish(rspd_exec_t *e, int64_t deadline)
     memcpy(e->q_prev, e->q, sizeof e->q_prev);
     /* encode into the preallocated buffer: the generated _publish mallocs */
     const int n = rsp_joint_setpoint_t_encode(e->buf, 0, (int)sizeof e->buf, &m);
+    /* before the send: a fast echo must not find its seq ahead of this */
+    atomic_store(&e->published_seq, e->seq);
     if (n > 0 && lcm_publish(e->lcm, "RSP_JOINT_SETPOINT", e->buf, (unsigned)n) == 0)
         atomic_fetch_add(&e->setpoints, 1);
-    atomic_store(&e->published_seq, e->seq);
 }
 
 static void *loop(void *arg)

@@ -71,19 +71,28 @@ int rspd_senders_check(rspd_senders_t *s, const rsp_gait_request_t *m, int64_t n
     if (len == 0 || len > RSP_GAIT_REQUEST_T_SENDER_MAX)
         return say(reason, n, RSPD_REQ_REJECT, "sender must name the sender in 1..%d characters, got %zu",
                    RSP_GAIT_REQUEST_T_SENDER_MAX, len);
-    const double off_s = 1e-6 * (double)(m->utime - now_us);
+    /* in double: utime may be anything, and int64 subtraction could overflow */
+    const double off_s = 1e-6 * ((double)m->utime - (double)now_us);
     if (m->utime <= 0 || fabs(off_s) * 1e6 > (double)RSP_GAIT_REQUEST_T_UTIME_TOLERANCE_US)
         return say(reason, n, RSPD_REQ_REJECT,
                    "stale request: utime %lld is %.3f s from the daemon's clock (tolerance %g s; utime is "
                    "microseconds since the epoch)",
                    (long long)m->utime, off_s, 1e-6 * (double)RSP_GAIT_REQUEST_T_UTIME_TOLERANCE_US);
     rspd_sender_t *e = find_sender(s, m->sender);
+    /* an entry idle beyond the tolerance guards nothing (a replay of its
+     * requests is stale by the clock): a sender of that name starts afresh,
+     * e.g. a new process that got the same pid */
+    if (e && now_us - e->last_utime > RSP_GAIT_REQUEST_T_UTIME_TOLERANCE_US)
+        e->last_id = 0, e->last_utime = 0, e->last_hash = 0;
     const uint64_t digest = rspd_request_digest(m);
-    if (e && m->request_id == e->last_id)
-        return digest == e->last_hash
-                   ? RSPD_REQ_RESEND
-                   : say(reason, n, RSPD_REQ_REJECT, "request id %lld of %s reused with a different request",
-                         (long long)m->request_id, m->sender);
+    if (e && m->request_id == e->last_id) {
+        if (digest != e->last_hash)
+            return say(reason, n, RSPD_REQ_REJECT, "request id %lld of %s reused with a different request",
+                       (long long)m->request_id, m->sender);
+        if (m->utime > e->last_utime)
+            e->last_utime = m->utime; /* a sender still resending is not idle */
+        return RSPD_REQ_RESEND;
+    }
     if (e && m->request_id < e->last_id)
         return say(reason, n, RSPD_REQ_REJECT,
                    "replayed request: id %lld is behind %s's last request %lld (ids increase per sender)",
@@ -136,8 +145,11 @@ int rspd_robot_guard_check(rspd_robot_guard_t *g, const rsp_model_t *model, cons
                    (long long)m->robot_id, (long long)g->robot_id);
     }
     const int64_t last_seq = stream.last;
-    const int settled = stream.start >= 0 && last_seq - stream.start >= echo_window;
-    if (m->setpoint_seq > last_seq || (settled && m->setpoint_seq < last_seq - echo_window)) {
+    /* not streaming, nothing to echo: a robot still echoing an earlier
+     * daemon's setpoints is not judged by this one's numbers */
+    const int streaming = stream.start >= 0;
+    const int settled = streaming && last_seq - stream.start >= echo_window;
+    if ((streaming && m->setpoint_seq > last_seq) || (settled && m->setpoint_seq < last_seq - echo_window)) {
         g->alarms++;
         g->by_kind[g->last_kind = RSPD_KIND_STALE_ECHO]++;
         return say(reason, n, RSPD_STATE_ALARM,

@@ -77,7 +77,10 @@ static void on_request(const lcm_recv_buf_t *rb, const char *ch, const rsp_gait_
     rspd_status_info_t seen;
     if (m->gait == RSP_GAIT_REQUEST_T_GAIT_STOP && m->request_id > 0 && rspd_status_info(&d->status, m->request_id, &seen) &&
         seen.gait == RSP_GAIT_REQUEST_T_GAIT_STOP) {
-        rspd_status_resend(&d->status, m->request_id); /* a stop resent: answered again */
+        /* a stop resent: answered again, and asked again (the loop ignores a
+         * stop id it has handled), so a colliding id still stops the robot */
+        rspd_status_resend(&d->status, m->request_id);
+        rspd_exec_request_stop(d->exec, m->request_id);
         return;
     }
     char fresh_why[256];
@@ -89,13 +92,14 @@ static void on_request(const lcm_recv_buf_t *rb, const char *ch, const rsp_gait_
             char why[160];
             snprintf(why, sizeof why, "request %lld was already handled (a resend or a replay)",
                      (long long)m->request_id);
-            reject(d, m, why);
+            rspd_status_answer(&d->status, m->request_id, RSP_PLAN_STATUS_T_STATE_REJECTED, why, m->gait);
         }
         return;
     }
     if (fresh == RSPD_REQ_REJECT) {
         d->requests++;
-        reject(d, m, fresh_why);
+        d->rejected++;
+        rspd_status_answer(&d->status, m->request_id, RSP_PLAN_STATUS_T_STATE_REJECTED, fresh_why, m->gait);
         return;
     }
     d->requests++;
@@ -155,7 +159,7 @@ static void on_robot_state(const lcm_recv_buf_t *rb, const char *ch, const rsp_r
         return;
     }
     d->robot_states++;
-    rspd_exec_robot_state(d->exec, m->q, m->body);
+    rspd_exec_robot_state(d->exec, m->robot_id, m->q, m->body);
 }
 
 /* An operator's reset of the robot identity: only while nothing moves. */
@@ -163,10 +167,11 @@ static void reset_robot(daemon_ctx_t *d, const rspd_request_t *r)
 {
     rspd_exec_stats_t st;
     rspd_exec_get_stats(d->exec, &st);
-    if (st.state != RSP_HEARTBEAT_T_STATE_IDLE && st.state != RSP_HEARTBEAT_T_STATE_HOLDING) {
+    if ((st.state != RSP_HEARTBEAT_T_STATE_IDLE && st.state != RSP_HEARTBEAT_T_STATE_HOLDING) ||
+        rspd_planner_busy(d->planner)) {
         d->rejected++;
         rspd_status_report(&d->status, r->id, RSP_PLAN_STATUS_T_STATE_REJECTED,
-                           "the robot identity can be reset only while holding", NULL);
+                           "the robot identity can be reset only while holding with nothing planned", NULL);
         return;
     }
     char fields[120];

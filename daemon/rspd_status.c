@@ -155,6 +155,33 @@ void rspd_status_report(rspd_status_store_t *s, int64_t id, int state, const cha
     pthread_mutex_unlock(&s->mu);
 }
 
+void rspd_status_answer(rspd_status_store_t *s, int64_t id, int state, const char *reason, int gait)
+{
+    pthread_mutex_lock(&s->mu);
+    const int i = find(s, id);
+    pthread_mutex_unlock(&s->mu);
+    if (i < 0) {
+        rspd_status_info_t info;
+        memset(&info, 0, sizeof info);
+        info.gait = gait;
+        rspd_status_report(s, id, state, reason, &info);
+        return;
+    }
+    pthread_mutex_lock(&s->mu);
+    const int j = find(s, id); /* the store may have moved meanwhile */
+    if (j >= 0) {
+        const rspd_status_entry_t kept = s->recent[j];
+        s->recent[j].state = state;
+        snprintf(s->recent[j].reason, sizeof s->recent[j].reason, "%s", reason ? reason : "");
+        memset(&s->recent[j].info, 0, sizeof s->recent[j].info);
+        s->recent[j].info.gait = gait;
+        publish_locked(s, j);
+        log_locked(s, j);
+        s->recent[j] = kept;
+    }
+    pthread_mutex_unlock(&s->mu);
+}
+
 int rspd_status_resend(rspd_status_store_t *s, int64_t id)
 {
     pthread_mutex_lock(&s->mu);

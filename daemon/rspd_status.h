@@ -25,17 +25,19 @@ typedef struct rspd_status_info {
     double phases[RSPD_MAX_PHASES];
 } rspd_status_info_t;
 
+typedef struct rspd_status_entry {
+    int64_t id;
+    int state;
+    char reason[256];
+    rspd_status_info_t info;
+} rspd_status_entry_t;
+
 typedef struct rspd_status_store {
     pthread_mutex_t mu;
     lcm_t *lcm;
     FILE *log;
     int n;
-    struct {
-        int64_t id;
-        int state;
-        char reason[256];
-        rspd_status_info_t info;
-    } recent[RSPD_RECENT];
+    rspd_status_entry_t recent[RSPD_RECENT];
 } rspd_status_store_t;
 
 /* log_path: the JSON-lines file (appended). Returns 0 or RSP_EIO. */
@@ -45,6 +47,10 @@ void rspd_status_close(rspd_status_store_t *s);
  * kept for the id, or zeros). */
 void rspd_status_report(rspd_status_store_t *s, int64_t id, int state, const char *reason,
                         const rspd_status_info_t *info);
+/* Publish and log an answer for id without replacing the status the store
+ * keeps for it (a replay or a reuse of the id of a real request must not
+ * overwrite that request's status); stored as usual when id is unknown. */
+void rspd_status_answer(rspd_status_store_t *s, int64_t id, int state, const char *reason, int gait);
 /* 1 and republished if id was seen (a resend), 0 if new. */
 int rspd_status_resend(rspd_status_store_t *s, int64_t id);
 /* The last info of id into *info (zeros if unknown); 1 if known. */

@@ -299,45 +299,53 @@ static void test_senders(void)
     rsp_gait_request_t a = fresh("op@a", 10, now, 1.0);
     CHECK(rspd_senders_check(&s, &a, now, why, sizeof why) == RSPD_REQ_NEW);
     CHECK(rspd_senders_check(&s, &a, now + 500000, why, sizeof why) == RSPD_REQ_RESEND);
-    rsp_gait_request_t b = fresh("op@a", 10, now, 0.5); /* same id, another vmax */
-    CHECK(rspd_senders_check(&s, &b, now, why, sizeof why) == RSPD_REQ_REJECT && strstr(why, "reused"));
-    rsp_gait_request_t c = fresh("op@a", 11, now + 1, 1.0);
-    CHECK(rspd_senders_check(&s, &c, now, why, sizeof why) == RSPD_REQ_NEW);
+    /* resent for longer than the tolerance (a long plan): still a resend */
+    for (int64_t t = now; t <= now + 2 * tol; t += 500000) {
+        rsp_gait_request_t r = a;
+        r.utime = t;
+        CHECK(rspd_senders_check(&s, &r, t, why, sizeof why) == RSPD_REQ_RESEND);
+    }
+    a.utime = now + 2 * tol;
+    const int64_t base = now + 2 * tol;
+    rsp_gait_request_t b = fresh("op@a", 10, base, 0.5); /* same id, another vmax */
+    CHECK(rspd_senders_check(&s, &b, base, why, sizeof why) == RSPD_REQ_REJECT && strstr(why, "reused"));
+    rsp_gait_request_t c = fresh("op@a", 11, base + 1, 1.0);
+    CHECK(rspd_senders_check(&s, &c, base, why, sizeof why) == RSPD_REQ_NEW);
     for (int i = 0; i < 200; i++) { /* other senders' traffic in between */
         char name[32];
         snprintf(name, sizeof name, "other%d", i % 30);
-        rsp_gait_request_t o = fresh(name, 1000 + i, now + 2, 1.0);
-        rspd_senders_check(&s, &o, now, why, sizeof why);
+        rsp_gait_request_t o = fresh(name, 1000 + i, base + 2, 1.0);
+        rspd_senders_check(&s, &o, base, why, sizeof why);
     }
-    CHECK(rspd_senders_check(&s, &a, now + 3, why, sizeof why) == RSPD_REQ_REJECT && strstr(why, "replayed"));
-    rsp_gait_request_t old = fresh("op@a", 12, now - 5, 1.0); /* utime behind the last */
-    CHECK(rspd_senders_check(&s, &old, now, why, sizeof why) == RSPD_REQ_REJECT && strstr(why, "behind"));
-    rsp_gait_request_t stale = fresh("op@b", 1, now - tol - 1, 1.0), future = fresh("op@b", 1, now + tol + 1, 1.0);
-    CHECK(rspd_senders_check(&s, &stale, now, why, sizeof why) == RSPD_REQ_REJECT && strstr(why, "stale"));
-    CHECK(rspd_senders_check(&s, &future, now, why, sizeof why) == RSPD_REQ_REJECT && strstr(why, "stale"));
+    CHECK(rspd_senders_check(&s, &a, base + 3, why, sizeof why) == RSPD_REQ_REJECT && strstr(why, "replayed"));
+    rsp_gait_request_t old = fresh("op@a", 12, base - 5, 1.0); /* utime behind the last */
+    CHECK(rspd_senders_check(&s, &old, base, why, sizeof why) == RSPD_REQ_REJECT && strstr(why, "behind"));
+    rsp_gait_request_t stale = fresh("op@b", 1, base - tol - 1, 1.0), future = fresh("op@b", 1, base + tol + 1, 1.0);
+    CHECK(rspd_senders_check(&s, &stale, base, why, sizeof why) == RSPD_REQ_REJECT && strstr(why, "stale"));
+    CHECK(rspd_senders_check(&s, &future, base, why, sizeof why) == RSPD_REQ_REJECT && strstr(why, "stale"));
     const int64_t bad_utimes[] = {1, -1, INT64_MAX};
     for (int i = 0; i < 3; i++) {
         rsp_gait_request_t u = fresh("op@c", 1, bad_utimes[i], 1.0);
-        CHECK(rspd_senders_check(&s, &u, now, why, sizeof why) == RSPD_REQ_REJECT);
+        CHECK(rspd_senders_check(&s, &u, base, why, sizeof why) == RSPD_REQ_REJECT);
     }
-    rsp_gait_request_t anon = fresh("", 1, now, 1.0);
-    CHECK(rspd_senders_check(&s, &anon, now, why, sizeof why) == RSPD_REQ_REJECT && strstr(why, "sender"));
+    rsp_gait_request_t anon = fresh("", 1, base, 1.0);
+    CHECK(rspd_senders_check(&s, &anon, base, why, sizeof why) == RSPD_REQ_REJECT && strstr(why, "sender"));
     rsp_gait_request_t stop = fresh("", 10, 1, 0.0); /* a replayed, anonymous, stale stop: still honoured */
     stop.gait = RSP_GAIT_REQUEST_T_GAIT_STOP;
-    CHECK(rspd_senders_check(&s, &stop, now, why, sizeof why) == RSPD_REQ_NEW);
+    CHECK(rspd_senders_check(&s, &stop, base, why, sizeof why) == RSPD_REQ_NEW);
     /* a flood of fresh senders fills the store, then is refused: op@a's mark stays */
     int refused = 0;
     for (int i = 0; i < 3 * RSPD_SENDERS; i++) {
         char name[32];
         snprintf(name, sizeof name, "flood%d", i);
-        rsp_gait_request_t f = fresh(name, 1, now, 1.0);
-        refused += rspd_senders_check(&s, &f, now, why, sizeof why) == RSPD_REQ_REJECT;
+        rsp_gait_request_t f = fresh(name, 1, base, 1.0);
+        refused += rspd_senders_check(&s, &f, base, why, sizeof why) == RSPD_REQ_REJECT;
     }
     CHECK(refused > 0 && strstr(why, "too many senders"));
-    CHECK(rspd_senders_check(&s, &a, now + 4, why, sizeof why) == RSPD_REQ_REJECT && strstr(why, "replayed"));
+    CHECK(rspd_senders_check(&s, &a, base + 4, why, sizeof why) == RSPD_REQ_REJECT && strstr(why, "replayed"));
     /* past the tolerance the idle entries are reused, and a replay of theirs is stale anyway */
-    rsp_gait_request_t late = fresh("late", 1, now + tol + 10, 1.0);
-    CHECK(rspd_senders_check(&s, &late, now + tol + 10, why, sizeof why) == RSPD_REQ_NEW);
+    rsp_gait_request_t late = fresh("late", 1, base + tol + 10, 1.0);
+    CHECK(rspd_senders_check(&s, &late, base + tol + 10, why, sizeof why) == RSPD_REQ_NEW);
 }
 
 /* Robot states: implausible ones refused, a second robot and a stale echo are

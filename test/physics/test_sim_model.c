@@ -147,6 +147,7 @@ static void test_verdict_catches(const rsp_model_t *m)
     ps.body[2] += 0.05;
     for (int k = 0; k < 100; k++) {
         ps.t = 0.002 * k;
+        ps.body[2] -= 1e-5; /* coming down */
         pm_add_plan(&pm, &ps);
         st.t = ps.t;
         memcpy(st.sole, sole, sizeof sole);
@@ -160,7 +161,7 @@ static void test_verdict_catches(const rsp_model_t *m)
     CHECK_NEAR(pm.slip_max, 99e-4, 1e-9);
     CHECK(pm.slip_limb == 1);
     CHECK(pm.fell && strcmp(pm.fell_reason, "chassis on the floor") == 0);
-    CHECK_NEAR(pm.early_touchdown, 0.05, 1e-9);
+    CHECK(pm.early_touchdown > 0.048 && pm.early_touchdown < 0.05);
     CHECK(pm.cop_outside > 0 && pm.cop_min_margin < -0.1);
     pm_free(&pm);
 }

@@ -67,7 +67,7 @@ typedef struct robot {
     double q[RSP_NUM_JOINTS], qd[RSP_NUM_JOINTS]; /* tracked joints */
     int have_target;
     rsp_joint_setpoint_t target; /* latest setpoint */
-    long long setpoints_in;
+    long long setpoints_in, setpoints_other;
 } robot_t;
 
 static void on_setpoint(const lcm_recv_buf_t *rbuf, const char *channel, const rsp_joint_setpoint_t *msg, void *user)
@@ -75,6 +75,10 @@ static void on_setpoint(const lcm_recv_buf_t *rbuf, const char *channel, const r
     (void)rbuf;
     (void)channel;
     robot_t *r = user;
+    if (msg->robot_id != robot_loop_identity()) {
+        r->setpoints_other++; /* another robot's stream (or one before rspd follows this one) */
+        return;
+    }
     r->setpoints_in++;
     fr_monitor_add(&r->mon, msg);
     r->target = *msg;

@@ -356,7 +356,7 @@ typedef struct robot {
     int have_target, new_target;
     rsp_joint_setpoint_t target;
     double target_time; /* sim time when the target arrived */
-    long long setpoints_in, refused;
+    long long setpoints_in, refused, setpoints_other;
 } robot_t;
 
 static void on_setpoint(const lcm_recv_buf_t *rbuf, const char *channel, const rsp_joint_setpoint_t *msg, void *user)
@@ -364,12 +364,18 @@ static void on_setpoint(const lcm_recv_buf_t *rbuf, const char *channel, const r
     (void)rbuf;
     (void)channel;
     robot_t *r = user;
+    if (msg->robot_id != robot_loop_identity()) {
+        r->setpoints_other++; /* another robot's stream (or one before rspd follows this one) */
+        return;
+    }
     r->setpoints_in++;
     fr_monitor_add(&r->fr, msg);
-    for (int j = 0; j < RSP_NUM_JOINTS; j++) {
-        if (!isfinite(msg->q[j]) || !isfinite(msg->qd[j])) {
+    for (int j = 0; j < RSP_NUM_JOINTS + 4; j++) {
+        const double v = j < RSP_NUM_JOINTS ? msg->q[j] : msg->body[j - RSP_NUM_JOINTS];
+        const double vd = j < RSP_NUM_JOINTS ? msg->qd[j] : 0.0;
+        if (!isfinite(v) || !isfinite(vd)) {
             if (r->refused++ < 5)
-                cli_error(PROG, "refused setpoint seq %lld: joint %d is not finite", (long long)msg->seq, j);
+                cli_error(PROG, "refused setpoint seq %lld: value %d (joints, then the body pose) is not finite", (long long)msg->seq, j);
             return;
         }
     }
@@ -452,9 +458,12 @@ static int lcm_step(robot_t *r, sim_state_t *st, rsp_err_t *err)
         h = h < EXTRAPOLATE_MAX_S ? h : EXTRAPOLATE_MAX_S;
         for (int j = 0; j < RSP_NUM_JOINTS; j++)
             q[j] = r->target.q[j] + h * r->target.qd[j];
-        const int rc = sim_set_target(r->sim, q, r->target.qd, err);
-        if (rc)
-            return rc;
+        if (sim_set_target(r->sim, q, r->target.qd, err) != RSP_OK) {
+            /* carried forward out of range: refused, the servo keeps the last target */
+            if (r->refused++ < 5)
+                cli_error(PROG, "refused setpoint seq %lld: %s", (long long)r->target.seq, err->message);
+            r->have_target = 0;
+        }
     }
     const int rc = sim_step(r->sim, err);
     if (rc)
@@ -547,6 +556,7 @@ static int write_lcm_summary(FILE *f, const robot_t *r, const loop_stats_t *ls)
     json_begin_object(&w);
     fr_monitor_write_fields(&r->fr, &w);
     json_field_int(&w, "setpoints_refused", r->refused);
+    json_field_int(&w, "setpoints_for_other_robots", r->setpoints_other);
     json_field_int(&w, "missed_deadlines", ls->missed);
     json_field_int(&w, "dropped_steps", ls->dropped);
     json_field_number(&w, "real_time_factor", ls->wall_s > 0 ? (double)ls->steps * sim_timestep(r->sim) / ls->wall_s : 0);
@@ -607,8 +617,14 @@ static int run_lcm(const options_t *o, const rsp_model_t *model, const rsp_physi
         return 1;
     }
     int status = 0;
-    if (fr_monitor_init(&r.fr, model, &o->fp, &err) || pm_init(&r.pm, model, &o->pp, &err)) {
+    if (fr_monitor_init(&r.fr, model, &o->fp, &err)) {
         cli_error(PROG, "%s", err.message);
+        sim_destroy(r.sim);
+        return 1;
+    }
+    if (pm_init(&r.pm, model, &o->pp, &err)) {
+        cli_error(PROG, "%s", err.message);
+        fr_monitor_free(&r.fr);
         sim_destroy(r.sim);
         return 1;
     }

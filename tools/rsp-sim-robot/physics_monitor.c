@@ -50,7 +50,9 @@ static void plan_soles(phys_monitor_t *m, const pm_plan_sample_t *s)
     for (int l = 0; l < RSP_NUM_LIMBS; l++) {
         rsp_limb_frames_t f;
         rsp_limb_fk(m->model, (rsp_limb_t)l, &s->q[RSP_LIMB_JOINTS * l], &f);
-        m->plan_sole_z[l] = s->body[2] + f.sole[2];
+        const double z = s->body[2] + f.sole[2];
+        m->plan_sole_falling[l] = m->have_plan && z < m->plan_sole_z[l] - 1e-9;
+        m->plan_sole_z[l] = z;
     }
 }
 
@@ -124,7 +126,11 @@ static void track_slip(phys_monitor_t *m, const sim_state_t *st)
     for (int l = 0; l < RSP_NUM_LIMBS; l++) {
         const int planned = m->have_plan && m->plan.in_plan && (m->plan.stance_mask & (1 << l));
         const int touching = (st->contact_mask >> l) & 1;
-        if (m->have_plan && m->plan.in_plan && !planned && touching && m->plan_sole_z[l] > m->early_touchdown) {
+        /* early touchdown: the swing sole comes down on the floor before the
+         * plan does (a sole still touching while the plan lifts it is a late
+         * lift-off: a stance leg's sag springing back) */
+        if (m->have_plan && m->plan.in_plan && !planned && touching && m->plan_sole_falling[l] &&
+            m->plan_sole_z[l] > m->early_touchdown) {
             m->early_touchdown = m->plan_sole_z[l];
             m->early_limb = l;
         }

@@ -12,9 +12,10 @@
  *    has it on the ground and the simulation has it pushing on the floor, the
  *    horizontal displacement of its sole centre until the plan lifts it or
  *    contact is lost; the largest over all stance periods;
- *  - early touchdown: the largest planned height of a swing sole that the
- *    simulation has pushing on the floor (servo compliance and tipping land
- *    feet before the plan does);
+ *  - early touchdown: the largest planned height of a descending swing sole
+ *    that the simulation has pushing on the floor (servo compliance and
+ *    tipping land feet before the plan does; a sole the plan is lifting is
+ *    a late lift-off, not counted);
  *  - torque: peak |tau| per joint and the steps with a joint at its limit;
  *  - centre of pressure: the measured CoP on the floor against the plan's
  *    true ZMP (rsp_true_zmp over three evenly spaced plan samples, the latest
@@ -64,6 +65,7 @@ typedef struct phys_monitor {
     int have_plan;
     pm_plan_sample_t plan;        /* the latest sample */
     double plan_sole_z[RSP_NUM_LIMBS]; /* planned sole heights */
+    int plan_sole_falling[RSP_NUM_LIMBS]; /* the planned sole moves down */
     int have_zmp;
     double zmp[2];
 
