@@ -131,6 +131,26 @@ static void log_locked(rspd_status_store_t *s, int i)
     fflush(s->log);
 }
 
+static int is_final(int state)
+{
+    return state == RSP_PLAN_STATUS_T_STATE_DONE || state == RSP_PLAN_STATUS_T_STATE_REJECTED ||
+           state == RSP_PLAN_STATUS_T_STATE_ABORTED;
+}
+
+/* The entry to give up for a new one: the oldest finished request, so that
+ * the statuses of requests still queued, planning or executing are never
+ * evicted by a flood of others (their periodic statuses and their DONE's
+ * progress and speed come from here); the oldest of all only if none is
+ * finished, which at most two live requests (rspd_exec.h: RSPD_SLOTS) and
+ * a planning one cannot cause. */
+static int victim(const rspd_status_store_t *s)
+{
+    for (int i = 0; i < s->n; i++)
+        if (is_final(s->recent[i].state))
+            return i;
+    return 0;
+}
+
 void rspd_status_report(rspd_status_store_t *s, int64_t id, int state, const char *reason,
                         const rspd_status_info_t *info)
 {
@@ -140,7 +160,8 @@ void rspd_status_report(rspd_status_store_t *s, int64_t id, int state, const cha
         if (s->n < RSPD_RECENT) {
             i = s->n++;
         } else {
-            memmove(&s->recent[0], &s->recent[1], sizeof s->recent[0] * (RSPD_RECENT - 1));
+            const int v = victim(s);
+            memmove(&s->recent[v], &s->recent[v + 1], sizeof s->recent[0] * (size_t)(RSPD_RECENT - 1 - v));
             i = RSPD_RECENT - 1;
         }
         memset(&s->recent[i], 0, sizeof s->recent[i]);

@@ -2,7 +2,8 @@
  * request is published on RSP_PLAN_STATUS and written as one JSON line to
  * <log-dir>/requests.jsonl (flushed at once, so nothing is lost between
  * runs); the latest status of recent requests is kept so a resent request
- * (same id) is answered again without being acted on twice. Thread-safe
+ * (same id) is answered again without being acted on twice, and a request
+ * still running keeps its entry whatever comes after it. Thread-safe
  * (the LCM thread and the planner thread both report). */
 #ifndef RSPD_STATUS_H
 #define RSPD_STATUS_H

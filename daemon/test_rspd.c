@@ -253,6 +253,18 @@ static void test_status_log(void)
     CHECK(rspd_status_resend(&st, 7) == 1 && rspd_status_resend(&st, 8) == 0);
     CHECK(rspd_status_state(&st, 7) == RSP_PLAN_STATUS_T_STATE_REJECTED);
     rspd_status_log(&st, "note", "\"x\": 1");
+    /* a running request's status survives a flood of other ids, and an
+     * answer to a replay of its id leaves it as it was */
+    info.speed_mps = 0.18;
+    info.progress = 0.4;
+    rspd_status_report(&st, 50, RSP_PLAN_STATUS_T_STATE_EXECUTING, "", &info);
+    for (int i = 0; i < 3 * RSPD_RECENT; i++)
+        rspd_status_report(&st, 1000 + i, RSP_PLAN_STATUS_T_STATE_REJECTED, "bad", NULL);
+    rspd_status_answer(&st, 50, RSP_PLAN_STATUS_T_STATE_REJECTED, "replayed", 1);
+    rspd_status_info_t kept;
+    CHECK(rspd_status_info(&st, 50, &kept) == 1 && kept.speed_mps == 0.18 && kept.progress == 0.4);
+    CHECK(rspd_status_state(&st, 50) == RSP_PLAN_STATUS_T_STATE_EXECUTING);
+    CHECK(rspd_status_state(&st, 1000) == 0); /* the oldest finished ones went */
     rspd_status_close(&st);
     lcm_destroy(lcm);
     /* every line parses (python3), and the reason is escaped, not cut */
