@@ -10,9 +10,7 @@ BUILD=$1
 TABLES=$2
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
-"$BUILD/tools/rsp-crawl" --tables "$TABLES" --vmax 1 --method vi --cycles 1 --dt 0.005 \
-  --trajectory-out "$TMP/crawl.csv" --json > /dev/null
-"$BUILD/tools/rsp-zmp" --tables "$TABLES" --vmax 1.62 --dt 0.005 --trajectory-out "$TMP/two.csv" --json > /dev/null
+"$(dirname "$0")/physics-trajectories.sh" "$BUILD" "$TABLES" "$TMP"
 for g in crawl two; do
   "$BUILD/tools/rsp-sim-robot" --replay "$TMP/$g.csv" --json > "$TMP/$g.json"
   python3 - "$TMP/$g.json" "$g" << 'PY'

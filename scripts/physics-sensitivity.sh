@@ -11,9 +11,7 @@ BUILD=$1
 TABLES=$2
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
-"$BUILD/tools/rsp-crawl" --tables "$TABLES" --vmax 1 --method vi --cycles 1 --dt 0.005 \
-  --trajectory-out "$TMP/crawl.csv" --json > /dev/null
-"$BUILD/tools/rsp-zmp" --tables "$TABLES" --vmax 1.62 --dt 0.005 --trajectory-out "$TMP/two.csv" --json > /dev/null
+"$(dirname "$0")/physics-trajectories.sh" "$BUILD" "$TABLES" "$TMP"
 # name low high (the default sits between)
 cases=("default - -"
        "kp 20000 100000" "kd 200 900" "torque_limit 400 1600" "armature 0.3 3"

@@ -55,7 +55,8 @@ static void usage(FILE *o)
             "  FILE): distance (m), duration (s), measured_speed_mps (median over complete\n"
             "  gait cycles, null if none), average_speed_mps (distance / duration over the\n"
             "  setpoints of a plan), predicted_speed_mps (last plan_status_t speed, null if\n"
-            "  none heard), cycles_measured, cycle_speeds_mps, setpoints, violations\n"
+            "  none heard), cycles_measured, cycle_speeds_mps, setpoints, setpoints_for_other_robots\n"
+            "  (streams addressed to another robot_id, ignored), violations\n"
             "  {velocity, joint_limit, slip, support, gaps}; then exits 0.\n"
             "  --lcm-url defaults to LCM's default (LCM_DEFAULT_URL).\n"
             "  Exit status: 0 ok, 1 runtime failure (LCM, model, I/O), 2 bad arguments.\n");
@@ -67,7 +68,7 @@ typedef struct robot {
     double q[RSP_NUM_JOINTS], qd[RSP_NUM_JOINTS]; /* tracked joints */
     int have_target;
     rsp_joint_setpoint_t target; /* latest setpoint */
-    long long setpoints_in, setpoints_other;
+    long long setpoints_in;
 } robot_t;
 
 static void on_setpoint(const lcm_recv_buf_t *rbuf, const char *channel, const rsp_joint_setpoint_t *msg, void *user)
@@ -75,12 +76,9 @@ static void on_setpoint(const lcm_recv_buf_t *rbuf, const char *channel, const r
     (void)rbuf;
     (void)channel;
     robot_t *r = user;
-    if (msg->robot_id != robot_loop_identity()) {
-        r->setpoints_other++; /* another robot's stream (or one before rspd follows this one) */
+    if (!fr_monitor_take(&r->mon, msg, robot_loop_identity()))
         return;
-    }
     r->setpoints_in++;
-    fr_monitor_add(&r->mon, msg);
     r->target = *msg;
     r->have_target = 1;
 }

@@ -414,6 +414,16 @@ double fr_monitor_measured_speed(const fr_monitor_t *m)
     return med;
 }
 
+int fr_monitor_take(fr_monitor_t *m, const rsp_joint_setpoint_t *sp, int64_t own_id)
+{
+    if (sp->robot_id != own_id) {
+        m->setpoints_other++; /* another robot's stream (or one before rspd follows this one) */
+        return 0;
+    }
+    fr_monitor_add(m, sp);
+    return 1;
+}
+
 void fr_monitor_add_status(fr_monitor_t *m, const rsp_plan_status_t *msg)
 {
     if (msg->state != RSP_PLAN_STATUS_T_STATE_REJECTED && isfinite(msg->speed_mps) && msg->speed_mps > 0) {
@@ -434,6 +444,7 @@ void fr_monitor_write_fields(const fr_monitor_t *m, json_t *w)
     json_key(w, "cycle_speeds_mps");
     json_number_array(w, m->cycle_speeds, m->n_cycles);
     json_field_int(w, "setpoints", m->setpoints);
+    json_field_int(w, "setpoints_for_other_robots", m->setpoints_other);
     json_key(w, "violations");
     json_begin_object(w);
     for (int k = 0; k < FR_V_COUNT; k++)

@@ -77,6 +77,7 @@ typedef struct fr_monitor {
     int support_pending; /* hist[2] still awaits its support check */
 
     long long setpoints;
+    long long setpoints_other; /* addressed to another robot, ignored */
     long long violations[FR_V_COUNT];
     /* The last FR_PERIOD_WINDOW utime steps between consecutive seqs. */
     int64_t steps_us[FR_PERIOD_WINDOW];
@@ -102,6 +103,10 @@ typedef struct fr_monitor {
 int fr_monitor_init(fr_monitor_t *m, const rsp_model_t *model, const fr_params_t *p, rsp_err_t *err);
 void fr_monitor_free(fr_monitor_t *m);
 void fr_monitor_add(fr_monitor_t *m, const rsp_joint_setpoint_t *sp);
+/* A setpoint as a robot of identity own_id receives it: judged (fr_monitor_add)
+ * and 1 when addressed to it; counted as another robot's stream and 0
+ * otherwise (the robot then ignores it). */
+int fr_monitor_take(fr_monitor_t *m, const rsp_joint_setpoint_t *sp, int64_t own_id);
 /* A plan's status: its predicted speed when it carries one (positive and
  * finite; rejections and stop requests carry none). */
 void fr_monitor_add_status(fr_monitor_t *m, const rsp_plan_status_t *msg);

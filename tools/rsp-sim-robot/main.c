@@ -356,7 +356,7 @@ typedef struct robot {
     int have_target, new_target;
     rsp_joint_setpoint_t target;
     double target_time; /* sim time when the target arrived */
-    long long setpoints_in, refused, setpoints_other;
+    long long setpoints_in, refused;
 } robot_t;
 
 static void on_setpoint(const lcm_recv_buf_t *rbuf, const char *channel, const rsp_joint_setpoint_t *msg, void *user)
@@ -364,12 +364,9 @@ static void on_setpoint(const lcm_recv_buf_t *rbuf, const char *channel, const r
     (void)rbuf;
     (void)channel;
     robot_t *r = user;
-    if (msg->robot_id != robot_loop_identity()) {
-        r->setpoints_other++; /* another robot's stream (or one before rspd follows this one) */
+    if (!fr_monitor_take(&r->fr, msg, robot_loop_identity()))
         return;
-    }
     r->setpoints_in++;
-    fr_monitor_add(&r->fr, msg);
     for (int j = 0; j < RSP_NUM_JOINTS + 4; j++) {
         const double v = j < RSP_NUM_JOINTS ? msg->q[j] : msg->body[j - RSP_NUM_JOINTS];
         const double vd = j < RSP_NUM_JOINTS ? msg->qd[j] : 0.0;
@@ -556,7 +553,6 @@ static int write_lcm_summary(FILE *f, const robot_t *r, const loop_stats_t *ls)
     json_begin_object(&w);
     fr_monitor_write_fields(&r->fr, &w);
     json_field_int(&w, "setpoints_refused", r->refused);
-    json_field_int(&w, "setpoints_for_other_robots", r->setpoints_other);
     json_field_int(&w, "missed_deadlines", ls->missed);
     json_field_int(&w, "dropped_steps", ls->dropped);
     json_field_number(&w, "real_time_factor", ls->wall_s > 0 ? (double)ls->steps * sim_timestep(r->sim) / ls->wall_s : 0);
