@@ -37,3 +37,8 @@ add_executable(test_rspd test_rspd.c)
 target_link_libraries(test_rspd PRIVATE rspd_modules)
 add_test(NAME test_rspd COMMAND test_rspd)
 set_tests_properties(test_rspd PROPERTIES LABELS unit TIMEOUT 60)
+# test_rspd_exec: the setpoint thread itself (memq://), its staged start.
+add_executable(test_rspd_exec test_rspd_exec.c)
+target_link_libraries(test_rspd_exec PRIVATE rspd_modules)
+add_test(NAME test_rspd_exec COMMAND test_rspd_exec)
+set_tests_properties(test_rspd_exec PROPERTIES LABELS unit TIMEOUT 60)

@@ -18,7 +18,12 @@
 #include <string.h>
 #include <time.h>
 
-enum { M_WAIT = 0, M_HOLD, M_REPOSITION, M_PLAY, M_STOP_WAIT, M_STOPPING };
+/* M_START_WAIT: standing at a plan's start while the planner finishes it. */
+enum { M_WAIT = 0, M_HOLD, M_REPOSITION, M_START_WAIT, M_PLAY, M_STOP_WAIT, M_STOPPING };
+
+/* A finished plan that starts farther than this from where the move to its
+ * announced start ended (rad in any joint, m of body) gets a second move. */
+#define RSPD_START_TOL 1e-9
 
 struct rspd_exec {
     const rsp_model_t *model;
@@ -225,6 +230,8 @@ static void sample_or_hold(rspd_exec_t *e, double t)
 static double progress(const rspd_exec_t *e)
 {
     const rspd_slot_t *s = &e->slots[e->cur];
+    if (e->stop_rep || e->mode == M_REPOSITION || e->mode == M_START_WAIT)
+        return 0.0; /* not walking yet */
     return s->duration > 0.0 ? fmin(1.0, e->t / s->duration) : 1.0;
 }
 
@@ -240,11 +247,15 @@ static void start_ramp(rspd_exec_t *e, double t0, double r0, double R)
 
 static void begin_stop(rspd_exec_t *e, int cause, int64_t by, double ramp)
 {
-    if (e->mode != M_PLAY && e->mode != M_REPOSITION && e->mode != M_STOP_WAIT)
+    if (e->mode != M_PLAY && e->mode != M_REPOSITION && e->mode != M_STOP_WAIT && e->mode != M_START_WAIT)
         return;
     e->cause = cause;
     e->cause_by = by;
-    e->stop_rep = e->mode == M_REPOSITION;
+    e->stop_rep = e->mode == M_REPOSITION || e->mode == M_START_WAIT;
+    if (e->mode == M_START_WAIT) {
+        finish_stop(e); /* standing at the start already */
+        return;
+    }
     if (e->stop_rep) {
         /* not walking yet: the placement move's own clock ramps down */
         e->ramp = ramp;
@@ -290,7 +301,27 @@ static double min_jerk(double s)
     return s * s * s * (10.0 + s * (-15.0 + 6.0 * s));
 }
 
-/* Take a pending plan (the robot is holding): reposition to its start. */
+/* A repositioning move from q_from/body_from to q0/body0 (minimum jerk),
+ * timed by the slot's limits. */
+static void begin_move(rspd_exec_t *e, const rspd_slot_t *s)
+{
+    double dq = 0.0;
+    for (int j = 0; j < RSP_NUM_JOINTS; j++)
+        dq = fmax(dq, fabs(e->q0[j] - e->q_from[j]));
+    dq = fmax(dq, fabs(e->body0[1] - e->body_from[1]) / 0.3);
+    /* minimum jerk peaks at 1.875 x the mean speed and at 10 / sqrt(3)
+     * dq / T^2 in acceleration: half of each limit */
+    e->rep_T = fmax(0.2, fmax(1.875 * dq / (0.5 * s->vmax), sqrt(5.7735 * dq / (0.5 * s->amax))));
+    e->rep_tau = 0.0;
+    e->mode = M_REPOSITION;
+    memcpy(e->q, e->q_from, sizeof e->q);
+    memcpy(e->body, e->body_from, sizeof e->body);
+    e->phase = -1;
+    e->mask = 0;
+}
+
+/* Take a pending plan (the robot is holding): move to its announced start,
+ * whether or not the plan itself is finished yet. */
 static void take_pending(rspd_exec_t *e)
 {
     for (int i = 0; i < RSPD_SLOTS; i++) {
@@ -303,41 +334,71 @@ static void take_pending(rspd_exec_t *e)
         const rspd_slot_t *s = &e->slots[i];
         memcpy(e->q_from, e->q, sizeof e->q_from);
         memcpy(e->body_from, e->body, sizeof e->body_from);
-        e->x_off = 0.0;
-        e->t = 0.0;
-        if (sample(e, 0.0)) {
-            /* cannot happen for a checked plan; refuse it rather than move */
-            memcpy(e->q, e->q_from, sizeof e->q);
-            memcpy(e->body, e->body_from, sizeof e->body);
-            push_event(e, RSPD_EV_ABORTED, s->request_id, RSPD_CAUSE_INTERNAL, 0, 0.0);
-            to_hold(e);
-            return;
-        }
         /* the plan continues from where the body is */
-        e->x_off = e->body_from[0] - e->body[0];
-        e->body[0] += e->x_off;
-        memcpy(e->q0, e->q, sizeof e->q0);
-        memcpy(e->body0, e->body, sizeof e->body0);
-        double dq = 0.0;
-        for (int j = 0; j < RSP_NUM_JOINTS; j++)
-            dq = fmax(dq, fabs(e->q0[j] - e->q_from[j]));
-        dq = fmax(dq, fabs(e->body0[1] - e->body_from[1]) / 0.3);
-        /* minimum jerk peaks at 1.875 x the mean speed and at 10 / sqrt(3)
-         * dq / T^2 in acceleration: half of each limit */
-        e->rep_T = fmax(0.2, fmax(1.875 * dq / (0.5 * s->vmax), sqrt(5.7735 * dq / (0.5 * s->amax))));
-        e->rep_tau = 0.0;
+        e->x_off = e->body_from[0] - s->body_start[0];
+        memcpy(e->q0, s->q_start, sizeof e->q0);
+        memcpy(e->body0, s->body_start, sizeof e->body0);
+        e->body0[0] += e->x_off;
+        e->t = 0.0;
         e->stop_rep = 0;
         e->next_stop = 0;
         e->last_phase = -2;
-        e->mode = M_REPOSITION;
-        memcpy(e->q, e->q_from, sizeof e->q);
-        memcpy(e->body, e->body_from, sizeof e->body);
-        e->phase = -1;
-        e->mask = 0;
+        begin_move(e, s);
         atomic_store(&e->cur_id, s->request_id);
         push_event(e, RSPD_EV_STARTED, s->request_id, 0, 0, 0.0);
         return;
     }
+}
+
+/* At the end of the move to the plan's start: walk once the plan is ready
+ * (after a second move if it starts elsewhere), stand there while it is
+ * being finished, and for good if it failed. */
+static void start_or_wait(rspd_exec_t *e, const rspd_slot_t *s)
+{
+    const int st = atomic_load_explicit(&s->plan, memory_order_acquire);
+    if (st == RSPD_PLAN_FINISHING) {
+        e->mode = M_START_WAIT;
+        e->mask = 15u; /* standing on the placed feet */
+        return;
+    }
+    if (st != RSPD_PLAN_READY) {
+        e->mask = 15u;
+        e->stop_rep = 1;
+        push_event(e, RSPD_EV_ABORTED, s->request_id, RSPD_CAUSE_PLAN_FAILED, 0, 0.0);
+        to_hold(e);
+        return;
+    }
+    double q[RSP_NUM_JOINTS], body[4];
+    memcpy(q, e->q, sizeof q);
+    memcpy(body, e->body, sizeof body);
+    e->t = 0.0;
+    if (sample(e, 0.0)) {
+        /* cannot happen for a checked plan; refuse it rather than move */
+        memcpy(e->q, q, sizeof q);
+        memcpy(e->body, body, sizeof body);
+        e->mask = 15u;
+        e->stop_rep = 1;
+        push_event(e, RSPD_EV_ABORTED, s->request_id, RSPD_CAUSE_INTERNAL, 0, 0.0);
+        to_hold(e);
+        return;
+    }
+    double gap = 0.0;
+    for (int j = 0; j < RSP_NUM_JOINTS; j++)
+        gap = fmax(gap, fabs(e->q[j] - q[j]));
+    for (int k = 0; k < 4; k++)
+        gap = fmax(gap, fabs(e->body[k] - body[k]));
+    if (gap > RSPD_START_TOL) {
+        memcpy(e->q0, e->q, sizeof e->q0);
+        memcpy(e->body0, e->body, sizeof e->body0);
+        memcpy(e->q_from, q, sizeof e->q_from);
+        memcpy(e->body_from, body, sizeof e->body_from);
+        begin_move(e, s);
+        return;
+    }
+    e->mode = M_PLAY;
+    if (s->snapshots != RSP_GAIT_REQUEST_T_SNAPSHOT_NONE)
+        push_snapshot(e); /* at plan start */
+    e->last_phase = e->phase;
 }
 
 static int pending_exists(const rspd_exec_t *e)
@@ -416,7 +477,8 @@ static void hold_at_robot(rspd_exec_t *e)
  * the watchdog and a pending plan. */
 static void step_commands(rspd_exec_t *e, int64_t now)
 {
-    const int moving = e->mode == M_PLAY || e->mode == M_REPOSITION || e->mode == M_STOP_WAIT;
+    const int moving = e->mode == M_PLAY || e->mode == M_REPOSITION || e->mode == M_STOP_WAIT ||
+                       e->mode == M_START_WAIT;
     const rspd_slot_t *s = e->cur >= 0 ? &e->slots[e->cur] : NULL;
     const double ramp = s ? s->ramp_time : 0.5;
     const int alive = atomic_load(&e->last_state_ns) > 0 && now - atomic_load(&e->last_state_ns) <= e->watchdog_ns;
@@ -447,7 +509,7 @@ static void step_commands(rspd_exec_t *e, int64_t now)
     if (moving && pending_exists(e) && e->mode != M_STOP_WAIT && e->mode != M_STOPPING)
         begin_stop(e, RSPD_CAUSE_PREEMPT, pending_id(e), ramp);
     /* watchdog: the robot must report while anything moves */
-    if ((e->mode == M_PLAY || e->mode == M_REPOSITION || e->mode == M_STOP_WAIT ||
+    if ((e->mode == M_PLAY || e->mode == M_REPOSITION || e->mode == M_STOP_WAIT || e->mode == M_START_WAIT ||
          (e->mode == M_STOPPING && e->cause != RSPD_CAUSE_WATCHDOG)) &&
         now - atomic_load(&e->last_state_ns) > e->watchdog_ns) {
         if (e->mode == M_STOPPING) {
@@ -473,14 +535,11 @@ static void step_motion(rspd_exec_t *e)
     case M_REPOSITION:
         e->rep_tau += e->dt;
         reposition_at(e);
-        if (e->rep_tau >= e->rep_T) {
-            e->mode = M_PLAY;
-            e->t = 0.0;
-            sample_or_hold(e, 0.0);
-            if (s->snapshots != RSP_GAIT_REQUEST_T_SNAPSHOT_NONE)
-                push_snapshot(e); /* at plan start */
-            e->last_phase = e->phase;
-        }
+        if (e->rep_tau >= e->rep_T)
+            start_or_wait(e, s);
+        break;
+    case M_START_WAIT:
+        start_or_wait(e, s);
         break;
     case M_PLAY:
         e->t += e->dt;
@@ -552,7 +611,7 @@ static void publish(rspd_exec_t *e, int64_t deadline)
     m.seq = ++e->seq;
     m.robot_id = atomic_load(&e->robot_id);
     const int playing = e->mode == M_PLAY || e->mode == M_STOP_WAIT || e->mode == M_STOPPING ||
-                        e->mode == M_REPOSITION;
+                        e->mode == M_REPOSITION || e->mode == M_START_WAIT;
     m.request_id = playing && e->cur >= 0 ? e->slots[e->cur].request_id : 0;
     m.plan_time = e->t;
     for (int j = 0; j < RSP_NUM_JOINTS; j++) {
@@ -561,7 +620,7 @@ static void publish(rspd_exec_t *e, int64_t deadline)
     }
     memcpy(m.body, e->body, sizeof m.body);
     m.stance_mask = (int8_t)e->mask;
-    m.phase = (int8_t)(playing && e->mode != M_REPOSITION ? e->phase : -1);
+    m.phase = (int8_t)(playing && e->mode != M_REPOSITION && e->mode != M_START_WAIT ? e->phase : -1);
     m.gait = (int8_t)(playing && e->cur >= 0 ? e->slots[e->cur].gait : 0);
     m.vmax = e->cur >= 0 ? e->slots[e->cur].vmax : 0.0;
     memcpy(e->q_prev, e->q, sizeof e->q_prev);

@@ -11,7 +11,11 @@
  *  - a new plan starts with a repositioning move from the current setpoint
  *    to the plan's first configuration (joint space, minimum-jerk, its peak
  *    joint speed and acceleration half the plan's limits; phase -1, stance
- *    mask 0: the feet are being placed, not walked on);
+ *    mask 0: the feet are being placed, not walked on). The move starts as
+ *    soon as the planner knows that configuration; the plan itself may be
+ *    finished behind it, and the robot stands at the start until it is
+ *    (stance mask 15). A plan that fails meanwhile leaves the robot standing
+ *    there; one that starts elsewhere (a polished swing) gets a second move;
  *  - a stop (stop request, preemption by a new plan, shutdown, watchdog)
  *    is a smooth time-scaling ramp: the plan keeps its path while its clock
  *    rate falls linearly from 1 to 0 over the ramp time, so every joint
@@ -47,23 +51,29 @@
 #define RSPD_LAT_BINS 20000 /* wake-up latency histogram, 1 us bins */
 
 enum { RSPD_SLOT_FREE = 0, RSPD_SLOT_PENDING = 1, RSPD_SLOT_ACTIVE = 2 };
+/* A slot's plan: its start is known at PENDING, the plan itself may follow
+ * (the robot moves to the start meanwhile, rspd_exec.c take_pending). */
+enum { RSPD_PLAN_FINISHING = 0, RSPD_PLAN_READY = 1, RSPD_PLAN_FAILED = 2 };
 
-/* A plan ready to stream, with the storage it lives in. */
+/* A plan to stream, with the storage it lives in. */
 typedef struct rspd_slot {
     atomic_int state;
     atomic_int readers;            /* snapshot jobs still reading the plan */
+    atomic_int plan;               /* RSPD_PLAN_*, set by the planner (release) */
     rsp_crawl_planner_t *crawl_planner;
     rsp_zmp_plan_t *zmp_plan;
     /* filled by the planner before PENDING */
     int gait;                      /* RSP_GAIT_REQUEST_T_GAIT_CRAWL or _TWO_AT_A_TIME */
     int64_t request_id;
-    const rsp_crawl_plan_t *crawl; /* the one in use */
-    const rsp_zmp_plan_t *zmp;
-    double duration;               /* s of plan time to run */
+    double q_start[RSP_NUM_JOINTS], body_start[4]; /* the plan's first configuration */
     double vmax;                   /* rad/s */
     double amax;                   /* rad/s^2 */
     double ramp_time;              /* s, the stop ramp */
     int snapshots;
+    /* filled by the planner before RSPD_PLAN_READY */
+    const rsp_crawl_plan_t *crawl; /* the one in use */
+    const rsp_zmp_plan_t *zmp;
+    double duration;               /* s of plan time to run */
     int n_stop;                    /* two-at-a-time: the checked stops (rspd_stops.h), */
     double stop_times[RSPD_MAX_STOP_TIMES]; /* each ramp's start (plan time, s, ascending) */
     double stop_ramp[RSPD_MAX_STOP_TIMES];  /* and length, s */
@@ -77,7 +87,8 @@ enum {
     RSPD_EV_RESYNC = 5,    /* holding: the hold moved to the measured robot (progress: the gap, rad) */
     RSPD_EV_ROBOT_LOST = 6 /* holding without a live robot: streaming stops until one reports */
 };
-enum { RSPD_CAUSE_STOP = 1, RSPD_CAUSE_PREEMPT = 2, RSPD_CAUSE_WATCHDOG = 3, RSPD_CAUSE_SHUTDOWN = 4, RSPD_CAUSE_INTERNAL = 5 };
+enum { RSPD_CAUSE_STOP = 1, RSPD_CAUSE_PREEMPT = 2, RSPD_CAUSE_WATCHDOG = 3, RSPD_CAUSE_SHUTDOWN = 4, RSPD_CAUSE_INTERNAL = 5,
+       RSPD_CAUSE_PLAN_FAILED = 6 /* the plan failed after the move to its start began (status set by the planner) */ };
 
 typedef struct rspd_event {
     int type, cause;

@@ -231,6 +231,7 @@ static const char *cause_text(const rspd_event_t *ev, char *buf, size_t n, int w
         break;
     case RSPD_CAUSE_SHUTDOWN: snprintf(buf, n, "the daemon is shutting down"); break;
     case RSPD_CAUSE_INTERNAL: snprintf(buf, n, "the plan could not be sampled; holding position"); break;
+    case RSPD_CAUSE_PLAN_FAILED: snprintf(buf, n, "planning failed; standing at the plan's start"); break;
     default: snprintf(buf, n, "aborted"); break;
     }
     return buf;
@@ -248,6 +249,11 @@ static void drain_events(daemon_ctx_t *d, int64_t *executing_id)
             break;
         case RSPD_EV_DONE:
         case RSPD_EV_ABORTED: {
+            if (ev.cause == RSPD_CAUSE_PLAN_FAILED) { /* the planner reported why */
+                if (*executing_id == ev.id)
+                    *executing_id = 0;
+                break;
+            }
             const int st = ev.type == RSPD_EV_DONE ? RSP_PLAN_STATUS_T_STATE_DONE : RSP_PLAN_STATUS_T_STATE_ABORTED;
             rspd_status_info_t info;
             const int have = rspd_status_info(&d->status, ev.id, &info);
@@ -324,10 +330,11 @@ static int start_up(daemon_ctx_t *d)
         fprintf(stderr, "rspd: %s\n", why);
         return 1;
     }
+    const rspd_limits_t limits = {.vmax = d->cfg.vmax, .amax = d->cfg.amax};
     int rc = rspd_exec_create(d->model, d->cfg.lcm_url, d->cfg.rate, d->cfg.watchdog_ms, d->slots, &d->exec, &err);
     if (!rc)
         rc = rspd_planner_create(d->model, &d->tables, d->slots, d->exec, &d->status, d->cfg.polish_budget,
-                                 &d->planner, &err);
+                                 &limits, &d->planner, &err);
     if (!rc)
         rc = rspd_snapshots_start(d->model, d->exec, d->slots, &d->status, d->cfg.log_dir, d->cfg.snapshot_width,
                                   d->cfg.snapshot_height, &d->snaps, &err);

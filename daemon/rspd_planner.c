@@ -30,6 +30,7 @@ struct rspd_planner {
     rspd_exec_t *exec;
     rspd_status_store_t *status;
     double budget;
+    rspd_limits_t limits;             /* the robot's (rspd_config.h) */
     pthread_t th;
     int started;
     pthread_mutex_t mu;
@@ -42,6 +43,16 @@ struct rspd_planner {
     rspd_shape_cache_t shapes;        /* searches done, by limits and step */
     rspd_shape_cache_t crawl_lengths; /* the crawl's step-length scans, by limits, step height and family */
 };
+
+/* One request being planned. A staged slot is with the setpoint thread:
+ * the robot moves to the plan's start while the plan is finished. */
+typedef struct job {
+    const rspd_request_t *r;
+    rspd_slot_t *s;
+    long long gen;   /* stop generation at its start */
+    int may_stage;   /* 0: the slot goes out only with the whole plan (auto) */
+    int staged;
+} job_t;
 
 static void sleep_ms(int ms)
 {
@@ -88,8 +99,47 @@ static int cycles_for(const rspd_request_t *r, double L)
     return c < 1.0 ? 1 : (c > 10000.0 ? 10000 : (int)c);
 }
 
+#define STAGED_NOTE "moving to the start while the plan is finished"
+
+/* Hand the slot to the setpoint thread with the plan's first configuration
+ * (rspd_exec.h). Returns 0, or -1 with why when a stop came meanwhile. */
+static int stage(rspd_planner_t *p, job_t *j, int gait, const double q[RSP_NUM_JOINTS], const double body[4],
+                 int plan, const char *reason, const rspd_status_info_t *info, char *why, size_t n)
+{
+    if (atomic_load(&p->stop_gen) != j->gen) {
+        snprintf(why, n, "stopped by request %lld while planning", (long long)atomic_load(&p->stop_by));
+        return -1;
+    }
+    rspd_slot_t *s = j->s;
+    s->gait = gait;
+    memcpy(s->q_start, q, sizeof s->q_start);
+    memcpy(s->body_start, body, sizeof s->body_start);
+    atomic_store(&s->plan, plan);
+    /* the status goes out before the slot can start */
+    rspd_status_report(p->status, j->r->id, RSP_PLAN_STATUS_T_STATE_PLANNING, reason, info);
+    atomic_store(&s->state, RSPD_SLOT_PENDING);
+    j->staged = plan == RSPD_PLAN_FINISHING;
+    return 0;
+}
+
+/* The crawl's parameters on table vi at the given limits. */
+static void crawl_setup(const rspd_planner_t *p, const rsp_vi_table_t *vi, int polish, double vmax, double amax,
+                        double step_length, rsp_crawl_params_t *base, rsp_crawl_request_t *rq)
+{
+    rsp_crawl_params_default(base);
+    base->swing.family = rsp_vi_table_family(vi);
+    base->swing.step_height = rsp_vi_table_step_height(vi);
+    base->swing.ground_z = rsp_vi_table_ground_z(vi);
+    rsp_crawl_request_default(rq);
+    rq->method = polish ? RSP_CRAWL_VI_POLISH : RSP_CRAWL_VI;
+    rq->v_max = vmax;
+    rq->a_max = amax;
+    rq->step_length = step_length;
+    rq->polish.max_cpu_time = p->budget;
+}
+
 /* Crawl into slot s. Returns 0, or -1 with the reason. */
-static int plan_crawl(rspd_planner_t *p, const rspd_request_t *r, rspd_slot_t *s, rspd_status_info_t *info,
+static int plan_crawl(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd_slot_t *s, rspd_status_info_t *info,
                       char *why, size_t n)
 {
     const int family = r->family ? r->family : RSPD_CRAWL_FAMILY;
@@ -99,17 +149,8 @@ static int plan_crawl(rspd_planner_t *p, const rspd_request_t *r, rspd_slot_t *s
         return -1;
     }
     rsp_crawl_params_t base;
-    rsp_crawl_params_default(&base);
-    base.swing.family = rsp_vi_table_family(vi);
-    base.swing.step_height = rsp_vi_table_step_height(vi);
-    base.swing.ground_z = rsp_vi_table_ground_z(vi);
     rsp_crawl_request_t rq;
-    rsp_crawl_request_default(&rq);
-    rq.method = r->polish ? RSP_CRAWL_VI_POLISH : RSP_CRAWL_VI;
-    rq.v_max = r->vmax;
-    rq.a_max = r->amax;
-    rq.step_length = r->step_length;
-    rq.polish.max_cpu_time = p->budget;
+    crawl_setup(p, vi, r->polish, r->vmax, r->amax, r->step_length, &base, &rq);
     /* A free step length: the scan's choice at these limits, if made before
      * (the same plan results, the scan being deterministic). */
     const rspd_shape_key_t key = {r->vmax, r->amax, r->step_height, NAN, family};
@@ -117,8 +158,20 @@ static int plan_crawl(rspd_planner_t *p, const rspd_request_t *r, rspd_slot_t *s
                                                                    : NULL;
     if (known)
         rq.step_length = known->step_length;
-    rsp_crawl_result_t res;
     rsp_err_t err;
+    if (j->may_stage) {
+        /* the start (and a free step length) first: the robot moves there
+         * while the cycle is checked at 1 ms and polished */
+        double L0, q0[RSP_NUM_JOINTS], b0[4];
+        if (rsp_crawl_planner_start(s->crawl_planner, vi, &base, &rq, &L0, q0, b0, &err)) {
+            snprintf(why, n, "no crawl plan: %.200s", err.message);
+            return -1;
+        }
+        rq.step_length = L0;
+        if (stage(p, j, RSP_GAIT_REQUEST_T_GAIT_CRAWL, q0, b0, RSPD_PLAN_FINISHING, STAGED_NOTE, NULL, why, n))
+            return -1;
+    }
+    rsp_crawl_result_t res;
     if (rsp_crawl_planner_run(s->crawl_planner, vi, &base, &rq, &res, &err)) {
         snprintf(why, n, "no crawl plan: %.200s", err.message);
         return -1;
@@ -139,14 +192,12 @@ static int plan_crawl(rspd_planner_t *p, const rspd_request_t *r, rspd_slot_t *s
         }
     }
     const rsp_crawl_report_t *c = &res.report;
-    s->gait = RSP_GAIT_REQUEST_T_GAIT_CRAWL;
+    if (!j->staged)
+        s->gait = RSP_GAIT_REQUEST_T_GAIT_CRAWL;
     s->crawl = rsp_crawl_planner_plan(s->crawl_planner);
     s->zmp = NULL;
     const int cycles = cycles_for(r, c->step_length);
     s->duration = cycles * c->cycle_time;
-    s->vmax = r->vmax;
-    s->amax = r->amax;
-    s->ramp_time = 1.0;
     s->n_stop = 0;
     memset(info, 0, sizeof *info);
     info->gait = RSP_GAIT_REQUEST_T_GAIT_CRAWL;
@@ -231,8 +282,8 @@ static int trot_shape(rspd_planner_t *p, const rspd_request_t *r, rsp_zmp_optima
 
 /* The built two-at-a-time plan into slot s, with its checked stops, and
  * the status info. Returns 0, or -1 with why. */
-static int trot_commit(rspd_planner_t *p, const rspd_request_t *r, const rsp_zmp_gait_report_t *rep, int cycles,
-                       rspd_slot_t *s, rspd_status_info_t *info, char *why, size_t n)
+static int trot_commit(rspd_planner_t *p, const job_t *j, const rspd_request_t *r, const rsp_zmp_gait_report_t *rep,
+                       int cycles, rspd_slot_t *s, rspd_status_info_t *info, char *why, size_t n)
 {
     rspd_stops_report_t sr;
     rsp_err_t err;
@@ -250,13 +301,11 @@ static int trot_commit(rspd_planner_t *p, const rspd_request_t *r, const rsp_zmp
              n_stop ? sr.ramp_max : 0.0, sr.peak_accel, r->amax, sr.seconds);
     rspd_status_log(p->status, "stops", f);
     s->n_stop = n_stop;
-    s->gait = RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME;
+    if (!j->staged)
+        s->gait = RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME;
     s->zmp = s->zmp_plan;
     s->crawl = NULL;
     s->duration = rsp_zmp_plan_duration(s->zmp);
-    s->vmax = r->vmax;
-    s->amax = r->amax;
-    s->ramp_time = 1.0; /* unused by its stops, which are checked ramps */
     memset(info, 0, sizeof *info);
     info->gait = RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME;
     info->speed_mps = rep->speed_mps;
@@ -272,9 +321,35 @@ static int trot_commit(rspd_planner_t *p, const rspd_request_t *r, const rsp_zmp
     return 0;
 }
 
+/* The two-at-a-time plan's start from a one-cycle plan of the same shape on
+ * the scratch plan, staged: the preview controller starts from rest at the
+ * same state whatever follows, so the whole plan starts there too (the
+ * setpoint thread moves again if it does not). 0, or -1 with why. */
+static int trot_stage(rspd_planner_t *p, job_t *j, const rsp_zmp_gait_params_t *P, char *why, size_t n)
+{
+    rsp_zmp_gait_params_t P1 = *P;
+    P1.cycles = 1;
+    rsp_zmp_gait_report_t rep;
+    rsp_err_t err;
+    double q0[RSP_NUM_JOINTS], b0[4];
+    if (rsp_zmp_plan_build(p->scratch, &P1, &rep, &err)) {
+        snprintf(why, n, "two-at-a-time plan: %.200s", err.message);
+        return -1;
+    }
+    if (!rep.feasible || !rep.within_limit || !rep.timed) {
+        snprintf(why, n, "two-at-a-time at L = %.3f m: %.190s", P->step_length, rep.reason);
+        return -1;
+    }
+    if (rsp_zmp_plan_sample(p->scratch, 0.0, q0, b0, NULL, NULL)) {
+        snprintf(why, n, "two-at-a-time plan: cannot be sampled at its start");
+        return -1;
+    }
+    return stage(p, j, RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME, q0, b0, RSPD_PLAN_FINISHING, STAGED_NOTE, NULL, why, n);
+}
+
 /* Two-at-a-time into slot s: the (cached) fastest shape at the request's
  * limits, re-timed over the requested cycles and checked at 1 ms. */
-static int plan_trot(rspd_planner_t *p, const rspd_request_t *r, rspd_slot_t *s, rspd_status_info_t *info,
+static int plan_trot(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd_slot_t *s, rspd_status_info_t *info,
                      char *note, size_t nn, char *why, size_t n)
 {
     rsp_zmp_optimal_result_t res;
@@ -308,6 +383,8 @@ static int plan_trot(rspd_planner_t *p, const rspd_request_t *r, rspd_slot_t *s,
                  (int)((ZMP_CAPACITY - 8.0 - (P.t_start + P.t_stop) / P.preview.dt) * P.preview.dt / ph.cycle));
         return -1;
     }
+    if (j->may_stage && trot_stage(p, j, &P, why, n))
+        return -1;
     rsp_zmp_gait_report_t rep;
     if (rsp_zmp_plan_build(s->zmp_plan, &P, &rep, &err)) {
         snprintf(why, n, "two-at-a-time plan: %.200s", err.message);
@@ -317,7 +394,7 @@ static int plan_trot(rspd_planner_t *p, const rspd_request_t *r, rspd_slot_t *s,
         snprintf(why, n, "two-at-a-time at L = %.3f m: %.190s", P.step_length, rep.reason);
         return -1;
     }
-    if (trot_commit(p, r, &rep, P.cycles, s, info, why, n))
+    if (trot_commit(p, j, r, &rep, P.cycles, s, info, why, n))
         return -1;
     snprintf(note, nn, "planned; two-at-a-time shape %s (%d candidates, %.2f s), plan built in %.2f s, %d stops",
              searched ? "searched" : tabled ? "from the shape table" : "cached", res.evals,
@@ -327,12 +404,13 @@ static int plan_trot(rspd_planner_t *p, const rspd_request_t *r, rspd_slot_t *s,
 
 /* Auto: the crawl planned, the two-at-a-time's speed from its (cached)
  * shape search; the faster one goes into slot s. */
-static int plan_auto(rspd_planner_t *p, const rspd_request_t *r, rspd_slot_t *s, rspd_status_info_t *info,
-                     char *note, size_t nn, char *why, size_t n)
+static int plan_auto(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd_slot_t *s,
+                     rspd_status_info_t *info, char *note, size_t nn, char *why, size_t n)
 {
     rspd_request_t c = *r;
     c.gait = RSP_GAIT_REQUEST_T_GAIT_CRAWL;
-    int rc = plan_crawl(p, &c, s, info, why, n);
+    j->may_stage = 0; /* the faster gait is known only at the end */
+    int rc = plan_crawl(p, j, &c, s, info, why, n);
     const double crawl_mps = rc ? 0.0 : info->speed_mps;
     rsp_zmp_optimal_result_t res;
     int searched;
@@ -347,7 +425,7 @@ static int plan_auto(rspd_planner_t *p, const rspd_request_t *r, rspd_slot_t *s,
         char tw[256];
         /* plan_trot touches the slot and info only once its plan holds, so
          * the crawl planned above stays ready if it fails */
-        const int trc = plan_trot(p, &t, s, info, tnote, sizeof tnote, tw, sizeof tw);
+        const int trc = plan_trot(p, j, &t, s, info, tnote, sizeof tnote, tw, sizeof tw);
         if (trc && !rc)
             snprintf(tnote, sizeof tnote, "the two-at-a-time plan failed, the crawl kept: %.150s", tw);
         else if (trc)
@@ -362,10 +440,62 @@ static int plan_auto(rspd_planner_t *p, const rspd_request_t *r, rspd_slot_t *s,
     return rc;
 }
 
+/* The first configuration of the finished plan in slot s; 0 or -1. */
+static int plan_start(const rspd_slot_t *s, double q[RSP_NUM_JOINTS], double body[4])
+{
+    if (s->gait == RSP_GAIT_REQUEST_T_GAIT_CRAWL)
+        return rsp_crawl_plan_sample(s->crawl, 0.0, q, body, NULL, NULL) ? -1 : 0;
+    return rsp_zmp_plan_sample(s->zmp, 0.0, q, body, NULL, NULL) ? -1 : 0;
+}
+
+/* The outcome of a staged plan: the slot is with the setpoint thread, so a
+ * failure or a stop leaves the robot standing at the start, reported
+ * ABORTED here (rspd_exec.h: RSPD_PLAN_FAILED). */
+static void finish_staged(rspd_planner_t *p, job_t *j, int rc, const char *why, const char *note,
+                          const rspd_status_info_t *info)
+{
+    const rspd_request_t *r = j->r;
+    char w[320];
+    if (!rc && atomic_load(&p->stop_gen) != j->gen) {
+        snprintf(w, sizeof w, "stopped by request %lld while planning", (long long)atomic_load(&p->stop_by));
+        rc = -1;
+        why = w;
+    } else if (rc) {
+        snprintf(w, sizeof w, "planning failed after the move to the start began: %.250s", why);
+        why = w;
+    }
+    if (rc) {
+        /* not taken yet: the robot need not move at all */
+        int expect = RSPD_SLOT_PENDING;
+        atomic_compare_exchange_strong(&j->s->state, &expect, RSPD_SLOT_FREE);
+        const int st = rspd_status_state(p->status, r->id);
+        if (st != RSP_PLAN_STATUS_T_STATE_ABORTED && st != RSP_PLAN_STATUS_T_STATE_DONE)
+            rspd_status_report(p->status, r->id, RSP_PLAN_STATUS_T_STATE_ABORTED, why, info);
+        atomic_store_explicit(&j->s->plan, RSPD_PLAN_FAILED, memory_order_release);
+        return;
+    }
+    /* how far the finished plan starts from the staged start (0 unless a
+     * polished swing moved it: the setpoint thread then moves again) */
+    double q[RSP_NUM_JOINTS], b[4], gap = -1.0;
+    if (!plan_start(j->s, q, b)) {
+        gap = 0.0;
+        for (int i = 0; i < RSP_NUM_JOINTS; i++)
+            gap = fmax(gap, fabs(q[i] - j->s->q_start[i]));
+        for (int i = 0; i < 4; i++)
+            gap = fmax(gap, fabs(b[i] - j->s->body_start[i]));
+    }
+    char f[160];
+    snprintf(f, sizeof f, "\"request_id\": %lld, \"start_gap\": %.3g, \"planning_time\": %.4f", (long long)r->id, gap,
+             info->planning_time);
+    rspd_status_log(p->status, "staged_plan", f);
+    /* the info before READY: DONE reports it */
+    rspd_status_refresh(p->status, r->id, note[0] ? note : "planned", info);
+    atomic_store_explicit(&j->s->plan, RSPD_PLAN_READY, memory_order_release);
+}
+
 static void handle(rspd_planner_t *p, const rspd_request_t *r)
 {
     const double t0 = rsp_clock_s();
-    const long long gen = atomic_load(&p->stop_gen);
     rspd_status_info_t info;
     memset(&info, 0, sizeof info);
     info.gait = r->gait;
@@ -376,42 +506,89 @@ static void handle(rspd_planner_t *p, const rspd_request_t *r)
                            "the robot is not reporting (no robot_state_t within the watchdog timeout)", &info);
         return;
     }
+    job_t j = {r, NULL, atomic_load(&p->stop_gen), 1, 0};
     const int slot = claim_slot(p, r->id);
     if (slot < 0) {
         rspd_status_report(p->status, r->id, RSP_PLAN_STATUS_T_STATE_REJECTED, "no plan slot became free", &info);
         return;
     }
-    rspd_slot_t *s = &p->slots[slot];
+    rspd_slot_t *s = j.s = &p->slots[slot];
+    /* what the setpoint thread reads from the start move on */
+    s->request_id = r->id;
+    s->snapshots = r->snapshots;
+    s->vmax = r->vmax;
+    s->amax = r->amax;
+    s->ramp_time = 1.0; /* the crawl's; the two-at-a-time's stops are checked ramps */
     int rc;
     char note[256] = "";
     if (r->gait == RSP_GAIT_REQUEST_T_GAIT_CRAWL)
-        rc = plan_crawl(p, r, s, &info, why, sizeof why);
+        rc = plan_crawl(p, &j, r, s, &info, why, sizeof why);
     else if (r->gait == RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME)
-        rc = plan_trot(p, r, s, &info, note, sizeof note, why, sizeof why);
+        rc = plan_trot(p, &j, r, s, &info, note, sizeof note, why, sizeof why);
     else
-        rc = plan_auto(p, r, s, &info, note, sizeof note, why, sizeof why);
+        rc = plan_auto(p, &j, r, s, &info, note, sizeof note, why, sizeof why);
     info.planning_time = rsp_clock_s() - t0;
+    if (j.staged) {
+        finish_staged(p, &j, rc, why, note, &info);
+        return;
+    }
     if (rc) {
         rspd_status_report(p->status, r->id, RSP_PLAN_STATUS_T_STATE_REJECTED, why, &info);
         return;
     }
-    if (atomic_load(&p->stop_gen) != gen) {
-        char w[96];
-        snprintf(w, sizeof w, "stopped by request %lld while planning", (long long)atomic_load(&p->stop_by));
-        rspd_status_report(p->status, r->id, RSP_PLAN_STATUS_T_STATE_ABORTED, w, &info);
+    double q0[RSP_NUM_JOINTS], b0[4];
+    if (plan_start(s, q0, b0)) {
+        rspd_status_report(p->status, r->id, RSP_PLAN_STATUS_T_STATE_REJECTED, "the plan cannot be sampled at its "
+                           "start", &info);
         return;
     }
-    s->request_id = r->id;
-    s->snapshots = r->snapshots;
-    /* the status goes out before the slot can start */
-    rspd_status_report(p->status, r->id, RSP_PLAN_STATUS_T_STATE_PLANNING, note[0] ? note : "planned", &info);
-    atomic_store(&s->state, RSPD_SLOT_PENDING);
+    if (stage(p, &j, s->gait, q0, b0, RSPD_PLAN_READY, note[0] ? note : "planned", &info, why, sizeof why))
+        rspd_status_report(p->status, r->id, RSP_PLAN_STATUS_T_STATE_ABORTED, why, &info);
+}
+
+/* The crawl's free step length at the robot's own limits (and at the
+ * model's joint-speed limit, when lower), for every crawl table: choosing it
+ * scans every length of the table (one timed cycle each, most of a first
+ * request's planning), and the robot mostly walks at its limits. Other
+ * limits scan on first use and are cached the same way; two-at-a-time
+ * shapes come from the shape table or a search on demand. */
+static void warm_up(rspd_planner_t *p)
+{
+    const double speeds[2] = {p->limits.vmax, fmin(p->limits.vmax, rsp_model_get_params(p->model)->v_max)};
+    for (int k = 0; k < p->tables->n_vi; k++)
+        for (int v = 0; v < 2; v++) {
+            if (v == 1 && speeds[1] == speeds[0])
+                continue;
+            const rsp_vi_table_t *vi = p->tables->vi[k];
+            rsp_crawl_params_t base;
+            rsp_crawl_request_t rq;
+            crawl_setup(p, vi, 0, speeds[v], p->limits.amax, NAN, &base, &rq);
+            double L, q[RSP_NUM_JOINTS], body[4];
+            rsp_err_t err;
+            const double t0 = rsp_clock_s();
+            const int rc = rsp_crawl_planner_start(p->slots[0].crawl_planner, vi, &base, &rq, &L, q, body, &err);
+            char f[300];
+            snprintf(f, sizeof f, "\"vmax\": %.9g, \"amax\": %.9g, \"step_height\": %.9g, \"family\": %d, "
+                                  "\"step_length\": %.9g, \"seconds\": %.4f%s",
+                     speeds[v], p->limits.amax, rsp_vi_table_step_height(vi), rsp_vi_table_family(vi),
+                     rc ? 0.0 : L, rsp_clock_s() - t0, rc ? ", \"found\": false" : "");
+            rspd_status_log(p->status, "crawl_length_warm", f);
+            if (rc)
+                continue;
+            const rspd_shape_key_t key = {speeds[v], p->limits.amax, rsp_vi_table_step_height(vi), NAN,
+                                          rsp_vi_table_family(vi)};
+            rsp_zmp_optimal_result_t chosen;
+            memset(&chosen, 0, sizeof chosen);
+            chosen.found = 1;
+            chosen.step_length = L;
+            rspd_shape_cache_put(&p->crawl_lengths, &key, &chosen);
+        }
 }
 
 static void *thread_main(void *arg)
 {
     rspd_planner_t *p = arg;
-    /* nothing to precompute: shapes are searched on demand and cached */
+    warm_up(p);
     atomic_store(&p->ready, 1);
     for (;;) {
         pthread_mutex_lock(&p->mu);
@@ -435,7 +612,7 @@ static void *thread_main(void *arg)
 
 int rspd_planner_create(const rsp_model_t *model, const rspd_tables_t *tables, rspd_slot_t *slots,
                         rspd_exec_t *exec, rspd_status_store_t *status, double polish_budget,
-                        rspd_planner_t **out, rsp_err_t *err)
+                        const rspd_limits_t *limits, rspd_planner_t **out, rsp_err_t *err)
 {
     rspd_planner_t *p = calloc(1, sizeof *p);
     if (!p)
@@ -446,6 +623,7 @@ int rspd_planner_create(const rsp_model_t *model, const rspd_tables_t *tables, r
     p->exec = exec;
     p->status = status;
     p->budget = polish_budget;
+    p->limits = *limits;
     pthread_mutex_init(&p->mu, NULL);
     pthread_cond_init(&p->cv, NULL);
     rspd_shape_cache_init(&p->shapes);

@@ -29,9 +29,11 @@
 
 typedef struct rspd_planner rspd_planner_t;
 
+/* limits: the robot's; the planner warms its caches at them before it is
+ * ready (rspd_planner.c, warm_up). */
 int rspd_planner_create(const rsp_model_t *model, const rspd_tables_t *tables, rspd_slot_t *slots,
                         rspd_exec_t *exec, rspd_status_store_t *status, double polish_budget,
-                        rspd_planner_t **out, rsp_err_t *err);
+                        const rspd_limits_t *limits, rspd_planner_t **out, rsp_err_t *err);
 void rspd_planner_destroy(rspd_planner_t *p); /* stops and joins the thread */
 /* Queue a validated request (the newest replaces one still waiting). */
 void rspd_planner_submit(rspd_planner_t *p, const rspd_request_t *r);
@@ -40,7 +42,8 @@ void rspd_planner_submit(rspd_planner_t *p, const rspd_request_t *r);
 void rspd_planner_cancel(rspd_planner_t *p, int64_t stop_id);
 /* 1 while planning or a request is queued. */
 int rspd_planner_busy(rspd_planner_t *p);
-/* 1 once the planner thread runs (requests are accepted before, and wait). */
+/* 1 once the planner thread runs and its caches are warm (requests are
+ * accepted before, and wait). */
 int rspd_planner_ready(rspd_planner_t *p);
 
 #endif

@@ -247,3 +247,19 @@ void rspd_status_log(rspd_status_store_t *s, const char *event, const char *json
     }
     pthread_mutex_unlock(&s->mu);
 }
+
+int rspd_status_refresh(rspd_status_store_t *s, int64_t id, const char *reason, const rspd_status_info_t *info)
+{
+    pthread_mutex_lock(&s->mu);
+    const int i = find(s, id);
+    const int live = i >= 0 && !is_final(s->recent[i].state);
+    if (live) {
+        snprintf(s->recent[i].reason, sizeof s->recent[i].reason, "%s", reason ? reason : "");
+        if (info)
+            s->recent[i].info = *info;
+        publish_locked(s, i);
+        log_locked(s, i);
+    }
+    pthread_mutex_unlock(&s->mu);
+    return live;
+}

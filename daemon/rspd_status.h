@@ -58,6 +58,10 @@ int rspd_status_resend(rspd_status_store_t *s, int64_t id);
 int rspd_status_info(rspd_status_store_t *s, int64_t id, rspd_status_info_t *info);
 /* The last state of id, 0 if unknown. */
 int rspd_status_state(rspd_status_store_t *s, int64_t id);
+/* Publish and log a new reason and info for id in the state it is in; 0 and
+ * nothing sent when id is unknown or finished (a plan finished behind its
+ * start move must not undo the stop that ended it). */
+int rspd_status_refresh(rspd_status_store_t *s, int64_t id, const char *reason, const rspd_status_info_t *info);
 /* A free-form log line {"event": ..., ...} (fields as a JSON fragment). */
 void rspd_status_log(rspd_status_store_t *s, const char *event, const char *json_fields);
 const char *rspd_state_name(int state);

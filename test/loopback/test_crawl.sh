@@ -4,8 +4,9 @@
 # snapshots at every phase: rsp-send exits 0, the status carries the limit
 # in force, the limit use and the eight phase times, the fake robot sees no
 # violation and measures the predicted speed within 2 %, snapshots and the
-# request log are written. A repeat at the same limits takes the step length
-# the first request's scan chose (logged as cached) and plans the same speed.
+# request log are written. The crawl at the robot's limits takes the step
+# length rspd's start-up scan chose (logged as cached); one at 0.8 rad/s
+# scans its own.
 set -euo pipefail
 source "$2/test/loopback/common.sh"
 source "$2/test/support/check_png.sh"
@@ -17,6 +18,16 @@ lb_robot
 grep -q '"state": "DONE"' "$LOG/send.out" || lb_fail "no DONE status"
 grep '"state": "DONE"' "$LOG/send.out" | grep -q '"polished": true' || lb_fail "the crawl was not polished"
 lb_check_status "$LOG/send.out" crawl 20 1 8
+# the move to the start began before the plan was finished (staged start),
+# and the finished plan starts exactly there
+python3 - "$LOG/send.out" "$LOG/requests.jsonl" <<'PY' || lb_fail "the staged start"
+import json, sys
+st = [json.loads(l) for l in open(sys.argv[1]) if l.startswith("{")]
+ex = [s for s in st if s["state"] == "EXECUTING"]
+assert ex and ex[0]["speed_mps"] == 0 and ex[-1]["speed_mps"] > 0, [(s["state"], s["speed_mps"]) for s in st]
+staged = [json.loads(l) for l in open(sys.argv[2]) if '"staged_plan"' in l]
+assert len(staged) == 1 and staged[0]["start_gap"] == 0, staged
+PY
 lb_stop_robot
 lb_check_robot 5000 0.02
 n=$(ls "$LOG"/snap_*.png 2> /dev/null | wc -l)
@@ -24,15 +35,18 @@ n=$(ls "$LOG"/snap_*.png 2> /dev/null | wc -l)
 check_png "$(ls "$LOG"/snap_*.png | head -1)" 1000 || lb_fail "the snapshot is not a proper PNG"
 grep -q '"state": "done"' "$LOG/requests.jsonl" || lb_fail "the request log lacks the done state"
 lb_robot
-"$SEND" --gait crawl --cycles 1 --vmax 1 --wait-ready 30 --timeout 200 --json \
-  > "$LOG/repeat.out" 2> "$LOG/repeat.err" || lb_fail "rsp-send repeat exited $?"
-grep -q '"event": "crawl_length".*"cached": false' "$LOG/requests.jsonl" || lb_fail "no scanned crawl_length event"
-grep -q '"event": "crawl_length".*"cached": true' "$LOG/requests.jsonl" || lb_fail "the repeat did not use the cache"
-python3 - "$LOG/send.out" "$LOG/repeat.out" <<'PY' || lb_fail "the repeat planned another crawl"
+"$SEND" --gait crawl --cycles 1 --vmax 0.8 --wait-ready 30 --timeout 200 --json \
+  > "$LOG/other.out" 2> "$LOG/other.err" || lb_fail "rsp-send at 0.8 rad/s exited $?"
+python3 - "$LOG/requests.jsonl" "$LOG/send.out" <<'PY' || lb_fail "the step-length cache"
 import json, sys
-done = [[json.loads(l) for l in open(p) if '"state": "DONE"' in l][-1] for p in sys.argv[1:]]
-assert done[0]["step_length"] == done[1]["step_length"], (done[0]["step_length"], done[1]["step_length"])
-assert done[0]["speed_mps"] == done[1]["speed_mps"], (done[0]["speed_mps"], done[1]["speed_mps"])
+log = [json.loads(l) for l in open(sys.argv[1])]
+warm = [e for e in log if e.get("event") == "crawl_length_warm" and e["vmax"] == 1 and abs(e["step_height"] - 0.06) < 1e-9]
+assert len(warm) == 1, warm
+used = [e for e in log if e.get("event") == "crawl_length"]
+assert [(e["vmax"], e["cached"]) for e in used] == [(1, True), (0.8, False)], used
+assert used[0]["step_length"] == warm[0]["step_length"], (used[0], warm[0])
+done = [json.loads(l) for l in open(sys.argv[2]) if '"state": "DONE"' in l][-1]
+assert abs(done["step_length"] - warm[0]["step_length"]) < 1e-9, (done, warm[0])
 PY
 lb_stop_robot
 lb_check_robot 500

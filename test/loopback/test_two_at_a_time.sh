@@ -8,6 +8,7 @@
 # without searching again, and the fake robot still sees no violation. A
 # request at 1.62 rad/s and the default 20 rad/s^2 takes its shape from the
 # shape table (its 1.5 rad/s point) without a search, and walks as planned.
+# Both start moving before their whole plan is built, from exactly its start.
 set -euo pipefail
 source "$2/test/loopback/common.sh"
 lb_init "$@"
@@ -41,6 +42,14 @@ grep -q '"event": "shape_table".*"used": true, "grid_vmax": 1.5, "grid_amax": 20
 n=$(grep -c '"event": "shape_search"' "$LOG/requests.jsonl")
 [ "$n" = 1 ] || lb_fail "$n shape searches logged, expected still 1 (the table answers)"
 lb_check_status "$LOG/table.out" two-at-a-time 20 1.62 4
+# both two-at-a-time requests moved to their start from a one-cycle plan
+# while the whole plan was built, and the whole plan starts exactly there
+# (auto chooses its gait at the end: not staged)
+python3 - "$LOG/requests.jsonl" <<'PY' || lb_fail "the staged start"
+import json, sys
+staged = [json.loads(l) for l in open(sys.argv[1]) if '"staged_plan"' in l]
+assert len(staged) == 2 and all(e["start_gap"] == 0 for e in staged), staged
+PY
 lb_stop_robot
 lb_check_robot 3000 0.02
 echo "PASS: two-at-a-time loopback"

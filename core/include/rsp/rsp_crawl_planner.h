@@ -90,6 +90,20 @@ int rsp_crawl_planner_create(const rsp_model_t *model, int capacity, rsp_crawl_p
                              rsp_err_t *err);
 void rsp_crawl_planner_destroy(rsp_crawl_planner_t *planner);
 
+/* Where rq's crawl starts, for moving the robot there while the plan is
+ * finished: the step length rq will use (given, or the table's fastest VI
+ * length: the same scan as rsp_crawl_planner_run) into *step_length, and the
+ * first configuration (t = 0: four feet down, body at x 0) of its VI cycle
+ * into q and body. Costs one step-length scan (none when rq gives the length)
+ * and one cycle timed without the 1 ms re-check or the polish. Run with that
+ * step length, RSP_CRAWL_VI starts from exactly this configuration; a
+ * polished swing may start from other joints of the same footholds.
+ * Returns like rsp_crawl_planner_run (RSP_EUNREACHABLE: no feasible cycle).
+ * The planner's plan is overwritten. */
+int rsp_crawl_planner_start(rsp_crawl_planner_t *planner, const rsp_vi_table_t *table,
+                            const rsp_crawl_params_t *base, const rsp_crawl_request_t *rq, double *step_length,
+                            double q[RSP_NUM_JOINTS], double body[4], rsp_err_t *err);
+
 /* Plan. base: family, H and ground_z must match the table (checked); its
  * v_max is replaced by the request's. Returns 0 with a feasible plan in
  * rsp_crawl_planner_plan, RSP_EINVAL for bad input (named), RSP_EUNREACHABLE

@@ -321,6 +321,38 @@ static int planner_polish_best(rsp_crawl_planner_t *P, const rsp_crawl_params_t 
     return RSP_OK;
 }
 
+int rsp_crawl_planner_start(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const rsp_crawl_params_t *base,
+                            const rsp_crawl_request_t *rq, double *step_length, double q[RSP_NUM_JOINTS],
+                            double body[4], rsp_err_t *err)
+{
+    if (!P || !T || !base || !rq || !step_length || !q || !body)
+        return rsp_err_set(err, RSP_EINVAL, "crawl planner: NULL argument");
+    int rc = planner_check_request(T, base, rq, err);
+    if (rc)
+        return rc;
+    rsp_crawl_params_t Cs = *base;
+    Cs.swing.v_max = rq->v_max;
+    Cs.swing.a_max = rq->a_max;
+    Cs.timed_check = 0;
+    int k = -1;
+    if ((rc = planner_step_length(P, T, &Cs, rq, &k, err)))
+        return rc;
+    rsp_swing_path_t vi_path;
+    if ((rc = rsp_vi_table_swing(T, k, rq->v_max, &vi_path, NULL)))
+        return rsp_err_set(err, rc, "crawl planner: table path of L = %.3f m unusable", rsp_vi_table_length(T, k));
+    rsp_crawl_report_t rep;
+    if ((rc = rsp_crawl_plan_build(P->model, &Cs, &vi_path, NULL, P->plan, &rep, err)))
+        return rc;
+    if (!rep.feasible)
+        return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: the VI path of L = %.3f m is infeasible: %s",
+                           rsp_vi_table_length(T, k), rep.reason);
+    if ((rc = rsp_crawl_plan_sample(P->plan, 0.0, q, body, NULL, NULL)))
+        return rsp_err_set(err, rc, "crawl planner: the cycle of L = %.3f m cannot be sampled at its start",
+                           rsp_vi_table_length(T, k));
+    *step_length = rsp_vi_table_length(T, k);
+    return RSP_OK;
+}
+
 int rsp_crawl_planner_run(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const rsp_crawl_params_t *base,
                           const rsp_crawl_request_t *rq, rsp_crawl_result_t *res, rsp_err_t *err)
 {
