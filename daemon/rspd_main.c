@@ -58,13 +58,11 @@ static int64_t epoch_us(void)
     return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
 }
 
+/* Answered always; logged by the flood rule (rspd_status.h). */
 static void reject(daemon_ctx_t *d, const rsp_gait_request_t *m, const char *reason)
 {
     d->rejected++;
-    rspd_status_info_t info;
-    memset(&info, 0, sizeof info);
-    info.gait = m->gait;
-    rspd_status_report(&d->status, m->request_id, RSP_PLAN_STATUS_T_STATE_REJECTED, reason, &info);
+    rspd_status_reject(&d->status, m->request_id, m->sender, m->gait, reason);
 }
 
 static void reset_robot(daemon_ctx_t *d, const rspd_request_t *r);
@@ -92,14 +90,14 @@ static void on_request(const lcm_recv_buf_t *rb, const char *ch, const rsp_gait_
             char why[160];
             snprintf(why, sizeof why, "request %lld was already handled (a resend or a replay)",
                      (long long)m->request_id);
-            rspd_status_answer(&d->status, m->request_id, RSP_PLAN_STATUS_T_STATE_REJECTED, why, m->gait);
+            rspd_status_reject(&d->status, m->request_id, m->sender, m->gait, why);
         }
         return;
     }
     if (fresh == RSPD_REQ_REJECT) {
         d->requests++;
         d->rejected++;
-        rspd_status_answer(&d->status, m->request_id, RSP_PLAN_STATUS_T_STATE_REJECTED, fresh_why, m->gait);
+        rspd_status_reject(&d->status, m->request_id, m->sender, m->gait, fresh_why);
         return;
     }
     d->requests++;
@@ -218,7 +216,13 @@ static void heartbeat(daemon_ctx_t *d)
     hb.robot_alarms = d->robot.alarms;
     hb.missed_deadlines = st.missed_deadlines;
     hb.robot_states = d->robot_states;
+    rspd_status_counters_t lc;
+    rspd_status_get_counters(&d->status, &lc);
+    hb.log_write_errors = lc.log_write_errors;
+    hb.log_records_dropped = lc.log_dropped;
+    hb.snapshot_failures = lc.snapshot_failures;
     (void)rsp_heartbeat_t_publish(d->lcm, "RSP_HEARTBEAT", &hb);
+    rspd_status_tick(&d->status); /* a rejection summary that is due */
 }
 
 static const char *cause_text(const rspd_event_t *ev, char *buf, size_t n, int watchdog_ms)
@@ -418,16 +422,20 @@ static void shut_down(daemon_ctx_t *d)
     rspd_planner_destroy(d->planner);
     rspd_exec_stats_t st;
     rspd_exec_get_stats(d->exec, &st);
+    rspd_status_counters_t lc;
+    rspd_status_get_counters(&d->status, &lc);
     char fields[2000];
     snprintf(fields, sizeof fields,
              "\"setpoints\": %lld, \"missed_deadlines\": %lld, \"latency_p50_us\": %.1f, \"latency_p99_us\": %.1f, "
              "\"latency_max_us\": %.1f, \"step_max_us\": %.1f, \"publish_max_us\": %.1f, \"snapshots\": %lld, "
              "\"snapshot_drops\": %lld, \"requests\": %lld, \"rejected\": %lld, \"robot_states\": %lld, "
-             "\"sched_fifo\": %s, \"mlockall\": %s",
+             "\"sched_fifo\": %s, \"mlockall\": %s, \"log_write_errors\": %lld, \"log_records_dropped\": %lld, "
+             "\"rejections_aggregated\": %lld, \"snapshot_failures\": %lld",
              (long long)st.setpoints, (long long)st.missed_deadlines, st.lat_p50_us, st.lat_p99_us, st.lat_max_us,
              st.step_max_us, st.publish_max_us, snaps_written, (long long)st.snapshot_drops, (long long)d->requests,
              (long long)d->rejected, (long long)d->robot_states, st.realtime ? "true" : "false",
-             d->locked ? "true" : "false");
+             d->locked ? "true" : "false", lc.log_write_errors, lc.log_dropped, lc.rejections_aggregated,
+             lc.snapshot_failures);
     rspd_status_log(&d->status, "exit", fields);
     fprintf(stderr, "rspd: exit {%s}\n", fields);
     rspd_exec_destroy(d->exec);

@@ -122,6 +122,7 @@ static void render(rspd_snapshots_t *s, rsp_snapshot_t *r, const rspd_snap_job_t
         snprintf(fields, sizeof fields, "\"request_id\": %lld, \"error\": \"%.200s\"", (long long)j->request_id,
                  err.message);
         rspd_status_log(s->status, "snapshot_failed", fields);
+        rspd_status_snapshot_failed(s->status, j->request_id);
     }
 }
 
@@ -141,6 +142,8 @@ static void *thread_main(void *arg)
         if (rspd_exec_next_snapshot(s->exec, &j)) {
             if (r && j.slot >= 0)
                 render(s, r, &j, ++count);
+            else if (j.slot >= 0)
+                rspd_status_snapshot_failed(s->status, j.request_id); /* no renderer */
             if (j.slot >= 0)
                 atomic_fetch_sub(&s->slots[j.slot].readers, 1);
             continue;

@@ -1,19 +1,24 @@
 /* Unit test of rspd's parts that need no LCM, tables or threads: the
  * robot's limits as options (rspd_config.h), the request contract's vmax and
  * amax rules (rspd_request.h), request freshness and robot-state trust
- * (rspd_guard.h) and the shape cache (rspd_shape_cache.h). The
+ * (rspd_guard.h), the shape cache (rspd_shape_cache.h) and the request
+ * log's record writer and flood rule (rspd_log.h, rspd_status.h). The
  * loopback tests (test/loopback) run the daemon itself. */
 #include "rspd_config.h"
 #include "rspd_guard.h"
+#include "rspd_log.h"
 #include "rspd_request.h"
 #include "rspd_shape_cache.h"
 #include "rspd_status.h"
 #include "json_out.h"
 
+#include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 static int failures;
@@ -285,6 +290,205 @@ static void test_status_log(void)
     rmdir(dir);
 }
 
+/* Faults for the record writer: the next write(2) writes only its first
+ * fault_short bytes (to fault_fd), or fails with fault_errno; fault_count
+ * writes are affected. */
+static int fault_fd = -1, fault_count, fault_short, fault_errno;
+
+static ssize_t faulty_write(int fd, const void *buf, size_t n)
+{
+    if (fault_count > 0) {
+        fault_count--;
+        if (fault_errno) {
+            errno = fault_errno;
+            return -1;
+        }
+        return write(fault_fd >= 0 ? fault_fd : fd, buf, (size_t)fault_short < n ? (size_t)fault_short : n);
+    }
+    return write(fault_fd >= 0 ? fault_fd : fd, buf, n);
+}
+
+/* The file's lines: count, whether every one parses as JSON (python3), and
+ * its text for strstr. */
+static int log_lines(const char *path, int *all_json, char *text, size_t n)
+{
+    char cmd[300];
+    snprintf(cmd, sizeof cmd,
+             "python3 -c 'import json,sys; [json.loads(l) for l in open(sys.argv[1], encoding=\"utf-8\")]' %s 2> /dev/null",
+             path);
+    *all_json = system(cmd) == 0;
+    FILE *f = fopen(path, "r");
+    size_t len = f ? fread(text, 1, n - 1, f) : 0;
+    text[len] = '\0';
+    if (f)
+        fclose(f);
+    int lines = 0;
+    for (size_t i = 0; i < len; i++)
+        lines += text[i] == '\n';
+    return lines;
+}
+
+/* Whole lines or nothing: a write that fails (ENOSPC) or stops short drops
+ * its record without a trace in the file, the next record written is
+ * preceded by a log_resumed record with the count, a fragment that cannot
+ * be cut off again is confined to a line of its own, and a record longer
+ * than the buffer is cut at a field boundary and says so. */
+static void test_log_writer(void)
+{
+    char dir[] = "/tmp/test_rspd_log_XXXXXX", path[128], why[200] = "";
+    static char text[200000];
+    CHECK(mkdtemp(dir) != NULL);
+    snprintf(path, sizeof path, "%s/requests.jsonl", dir);
+    static rspd_log_t l;
+    CHECK(rspd_log_open(&l, path, why, sizeof why) == 0);
+    l.write_fn = faulty_write;
+    CHECK(rspd_log_record(&l, 1, "\"event\": \"a\"") == 0);
+    fault_count = 1, fault_short = 17, fault_errno = 0; /* the disk fills up mid-record */
+    CHECK(rspd_log_record(&l, 2, "\"event\": \"b\", \"x\": 12345") != 0);
+    fault_count = 3, fault_errno = ENOSPC;
+    for (int i = 0; i < 3; i++)
+        CHECK(rspd_log_record(&l, 3 + i, "\"event\": \"c\"") != 0);
+    CHECK(l.write_errors == 4 && l.dropped == 4 && l.dropped_pending == 4 && !l.broken_line);
+    CHECK(rspd_log_record(&l, 10, "\"event\": \"d\"") == 0); /* space is back */
+    CHECK(l.dropped_pending == 0 && l.records == 3);
+    int ok = 0;
+    int lines = log_lines(path, &ok, text, sizeof text);
+    CHECK(ok && lines == 3);
+    CHECK(strstr(text, "{\"wall_us\": 1, \"event\": \"a\"}\n{\"wall_us\": 10, \"event\": \"log_resumed\", \"dropped\": 4, "
+                       "\"dropped_since_wall_us\": 2, \"errno\": 28, ") == text);
+    CHECK(strstr(text, "}\n{\"wall_us\": 10, \"event\": \"d\"}\n") != NULL);
+    /* a fragment that cannot be cut off (lseek fails on a pipe): the next
+     * record starts on a fresh line; every other line still parses */
+    const int file_fd = l.fd;
+    int pipe_fd[2];
+    CHECK(pipe(pipe_fd) == 0);
+    l.fd = pipe_fd[1];
+    fault_fd = file_fd;
+    fault_count = 1, fault_short = 9, fault_errno = 0;
+    CHECK(rspd_log_record(&l, 11, "\"event\": \"e\"") != 0 && l.broken_line == 1);
+    CHECK(rspd_log_record(&l, 12, "\"event\": \"f\"") == 0 && l.broken_line == 0);
+    l.fd = file_fd;
+    fault_fd = -1;
+    close(pipe_fd[0]);
+    close(pipe_fd[1]);
+    lines = log_lines(path, &ok, text, sizeof text);
+    CHECK(!ok && lines == 6 && strstr(text, "\n{\"wall_us\n{\"wall_us\": 12, \"event\": \"log_resumed\", \"dropped\": 1") != NULL);
+    /* too long: cut at the last whole field, marked, still one JSON line */
+    static char big[3 * RSPD_LOG_RECORD_MAX];
+    size_t off = 0;
+    for (int i = 0; off + 40 < sizeof big; i++)
+        off += (size_t)snprintf(big + off, sizeof big - off, "%s\"f%d\": [%d, \"a,b}\"]", i ? ", " : "", i, i);
+    CHECK(rspd_log_record(&l, 13, big) == 0 && l.truncated == 1);
+    rspd_log_close(&l);
+    unlink(path);
+    CHECK(rspd_log_open(&l, path, why, sizeof why) == 0);
+    CHECK(rspd_log_record(&l, 14, big) == 0);
+    rspd_log_close(&l);
+    lines = log_lines(path, &ok, text, sizeof text);
+    const size_t len = strlen(text);
+    CHECK(ok && lines == 1 && len <= RSPD_LOG_RECORD_MAX && len > RSPD_LOG_RECORD_MAX - 40);
+    CHECK(len > 30 && !strcmp(text + len - 22, "], \"truncated\": true}\n"));
+    unlink(path);
+    /* a real device with no space: ENOSPC from write(2) */
+    CHECK(rspd_log_open(&l, "/dev/full", why, sizeof why) == 0);
+    CHECK(rspd_log_record(&l, 1, "\"event\": \"g\"") != 0 && l.write_errors == 1 && l.last_errno == ENOSPC);
+    rspd_log_close(&l);
+    rmdir(dir);
+}
+
+/* Strings from outside (a sender's name) are escaped to valid JSON and
+ * valid UTF-8, and cut only between characters. */
+static void test_log_quote(void)
+{
+    char b[64];
+    CHECK(rspd_log_quote("a\"b\\c\nd\x01\x7f", b, sizeof b) == 0 && !strcmp(b, "\"a\\\"b\\\\c\\nd\\u0001\\u007f\""));
+    CHECK(rspd_log_quote("caf\xc3\xa9 \xe2\x82\xac", b, sizeof b) == 0 && !strcmp(b, "\"caf\xc3\xa9 \xe2\x82\xac\""));
+    /* a lone continuation byte, an overlong '/', a surrogate, a cut sequence */
+    CHECK(rspd_log_quote("\x80x\xc0\xaf\xed\xa0\x80\xe2\x82", b, sizeof b) == 0 &&
+          !strcmp(b, "\"\\ufffdx\\ufffd\\ufffd\\ufffd\\ufffd\\ufffd\\ufffd\\ufffd\""));
+    CHECK(rspd_log_quote("abc\"def", b, 7) == 1 && !strcmp(b, "\"abc\""));
+    CHECK(rspd_log_quote("\x01", b, 8) == 1 && !strcmp(b, "\"\""));
+    CHECK(rspd_log_quote("x", b, 2) == -1);
+}
+
+static int statuses_heard, last_lost, last_snap_failures;
+static void on_plan_status(const lcm_recv_buf_t *rb, const char *ch, const rsp_plan_status_t *m, void *u)
+{
+    (void)rb;
+    (void)ch;
+    (void)u;
+    statuses_heard++;
+    last_lost = m->log_records_lost;
+    last_snap_failures = m->snapshot_failures;
+}
+
+/* The status store over a failing log: a status says how many of its
+ * request's records are missing (its own included) and how many of its
+ * snapshots failed; the counters for the heartbeat add up. A flood of 20,000
+ * rejections grows the log by far less than 1 MB, and every rejection is in
+ * it: as a full record or counted in a summary. */
+static void test_status_faults(void)
+{
+    char dir[] = "/tmp/test_rspd_st_XXXXXX", path[128], why[200] = "";
+    static char text[200000];
+    CHECK(mkdtemp(dir) != NULL);
+    snprintf(path, sizeof path, "%s/requests.jsonl", dir);
+    lcm_t *lcm = lcm_create("memq://");
+    CHECK(lcm != NULL);
+    if (!lcm)
+        return;
+    rsp_plan_status_t_subscribe(lcm, "RSP_PLAN_STATUS", on_plan_status, NULL);
+    static rspd_status_store_t st;
+    CHECK(rspd_status_init(&st, lcm, path, why, sizeof why) == 0);
+    st.log.write_fn = faulty_write;
+    fault_count = 2, fault_errno = ENOSPC;
+    rspd_status_report(&st, 5, RSP_PLAN_STATUS_T_STATE_ACCEPTED, "crawl", NULL);
+    CHECK(lcm_handle_timeout(lcm, 100) > 0 && last_lost == 1);
+    rspd_status_snapshot_failed(&st, 5);
+    rspd_status_snapshot_failed(&st, 5);
+    rspd_status_snapshot_failed(&st, 99); /* unknown id: counted for the heartbeat only */
+    rspd_status_report(&st, 5, RSP_PLAN_STATUS_T_STATE_EXECUTING, "", NULL);
+    CHECK(lcm_handle_timeout(lcm, 100) > 0 && last_lost == 2 && last_snap_failures == 2);
+    rspd_status_report(&st, 5, RSP_PLAN_STATUS_T_STATE_DONE, "completed", NULL); /* space is back */
+    CHECK(lcm_handle_timeout(lcm, 100) > 0 && last_lost == 2 && last_snap_failures == 2);
+    rspd_status_counters_t c;
+    rspd_status_get_counters(&st, &c);
+    CHECK(c.log_write_errors == 2 && c.log_dropped == 2 && c.snapshot_failures == 3 && c.log_records == 2);
+    fault_errno = 0;
+    /* the flood: 4 senders, each with one kind of reason (numbers differ,
+     * kinds not): 4 full records per window */
+    const int n = 20000;
+    for (int i = 0; i < n; i++) {
+        char sender[32], reason[80];
+        snprintf(sender, sizeof sender, "flood%d", i % 4);
+        snprintf(reason, sizeof reason, i % 2 ? "vmax %d rad/s must be in (0, 2]" : "cycles %d is above 64", i);
+        rspd_status_reject(&st, 1000 + i, sender, 1, reason);
+    }
+    rspd_status_get_counters(&st, &c);
+    rspd_status_close(&st);
+    while (lcm_handle_timeout(lcm, 0) > 0)
+        ;
+    lcm_destroy(lcm);
+    struct stat sb;
+    CHECK(stat(path, &sb) == 0 && sb.st_size < 100000);
+    int ok = 0;
+    (void)log_lines(path, &ok, text, sizeof text);
+    CHECK(ok);
+    /* full rejection records + the summaries' counts = n */
+    long long full = 0, summed = 0;
+    for (const char *p = text; (p = strstr(p, "\"state\": \"rejected\"")) != NULL; p++)
+        full++;
+    for (const char *p = text; (p = strstr(p, "{\"count\": ")) != NULL; p++)
+        summed += strtoll(p + 10, NULL, 10);
+    CHECK(full >= 4 && full + summed == n && c.rejections_aggregated == summed);
+    CHECK(strstr(text, "\"event\": \"log_resumed\", \"dropped\": 2") != NULL);
+    CHECK(strstr(text, "\"sender\": \"flood3\"") != NULL && strstr(text, "\"first_sender\": \"flood") != NULL);
+    fprintf(stderr, "test_rspd: %d rejections: %lld bytes of log, %lld in full, %lld aggregated\n", n,
+            (long long)sb.st_size, full, summed);
+    unlink(path);
+    rmdir(dir);
+}
+
 static rsp_gait_request_t fresh(const char *sender, int64_t id, int64_t utime, double vmax)
 {
     rsp_gait_request_t m;
@@ -415,6 +619,9 @@ int main(void)
     static rspd_shape_cache_t cache;
     test_json_quote();
     test_status_log();
+    test_log_writer();
+    test_log_quote();
+    test_status_faults();
     test_config();
     test_request();
     test_senders();

@@ -360,6 +360,8 @@ static void print_status(session_t *s, const rsp_plan_status_t *m)
         json_field_number(&w, "amax", m->amax);
         json_field_number(&w, "limit_use", m->limit_use);
         json_field_number(&w, "progress", m->progress);
+        json_field_int(&w, "snapshot_failures", m->snapshot_failures);
+        json_field_int(&w, "log_records_lost", m->log_records_lost);
         json_end_object(&w);
         json_newline(&w);
     } else {
@@ -376,7 +378,10 @@ static void print_status(session_t *s, const rsp_plan_status_t *m)
             printf(" s, planning %.3f s, polished %s, peak %.3f rad/s, amax %g rad/s^2, limit use %.3f",
                    m->planning_time, m->polished ? "yes" : "no", m->peak_joint_speed, m->amax, m->limit_use);
         }
-        printf(", progress %.0f%%\n", 100.0 * m->progress);
+        printf(", progress %.0f%%", 100.0 * m->progress);
+        if (m->snapshot_failures > 0 || m->log_records_lost > 0)
+            printf(", snapshot failures %d, log records lost %d", (int)m->snapshot_failures, (int)m->log_records_lost);
+        printf("\n");
     }
     if (fflush(stdout) != 0 || ferror(stdout))
         s->io_error = 1;
@@ -447,6 +452,9 @@ static void on_beat_watch(const lcm_recv_buf_t *rbuf, const char *channel, const
         json_field_int(&w, "robot_id", m->robot_id);
         json_field_int(&w, "robot_states_refused", m->robot_states_refused);
         json_field_int(&w, "robot_alarms", m->robot_alarms);
+        json_field_int(&w, "log_write_errors", m->log_write_errors);
+        json_field_int(&w, "log_records_dropped", m->log_records_dropped);
+        json_field_int(&w, "snapshot_failures", m->snapshot_failures);
         json_end_object(&w);
         json_newline(&w);
     } else {
@@ -456,10 +464,12 @@ static void on_beat_watch(const lcm_recv_buf_t *rbuf, const char *channel, const
         for (int k = 0; k < m->num_tables; k++)
             printf("%s%s (%.12s)", k ? ", " : " [", m->table_names[k], m->table_hashes[k]);
         printf("%s, requests %lld, rejected %lld, setpoints %lld, missed deadlines %lld, robot states %lld"
-               " (robot %lld; refused %lld, alarms %lld)\n",
+               " (robot %lld; refused %lld, alarms %lld), log write errors %lld (records dropped %lld),"
+               " snapshot failures %lld\n",
                m->num_tables > 0 ? "]" : "", (long long)m->requests, (long long)m->rejected, (long long)m->setpoints,
                (long long)m->missed_deadlines, (long long)m->robot_states, (long long)m->robot_id,
-               (long long)m->robot_states_refused, (long long)m->robot_alarms);
+               (long long)m->robot_states_refused, (long long)m->robot_alarms, (long long)m->log_write_errors,
+               (long long)m->log_records_dropped, (long long)m->snapshot_failures);
     }
     if (fflush(stdout) != 0 || ferror(stdout))
         s->io_error = 1;
