@@ -56,6 +56,8 @@ endif()
 # test builds their small table directory once.
 add_executable(rsp_test_send_raw loopback/send_raw.c)
 target_link_libraries(rsp_test_send_raw PRIVATE rsp_lcmtypes)
+add_executable(rsp_test_send_flood loopback/send_flood.c)
+target_link_libraries(rsp_test_send_flood PRIVATE rsp_lcmtypes)
 add_executable(rsp_test_send_state loopback/send_state.c)
 target_link_libraries(rsp_test_send_state PRIVATE rsp_core rsp_lcmtypes m)
 add_test(NAME loopback_tables COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/loopback/make_tables.sh ${PROJECT_BINARY_DIR})
