@@ -76,10 +76,11 @@ done
 seq0=$(beat "$RSPD_PID" seq)
 beats_after "$RSPD_PID" "$seq0"
 for ((i = 0; i < 30; i++)); do
-  a=$(beat "$RSPD_PID" snapshot_failures)
+  a=$(beat "$RSPD_PID" snapshot_failures 2> /dev/null || echo none)
   beats_after "$RSPD_PID" "$(beat "$RSPD_PID" seq)"
-  [ "$(beat "$RSPD_PID" snapshot_failures)" = "$a" ] && break
+  [ "$(beat "$RSPD_PID" snapshot_failures 2> /dev/null || echo none)" = "$a" ] && break
 done
+every_line_json "$FULL/requests.jsonl"
 errors=$(beat "$RSPD_PID" log_write_errors)
 dropped=$(beat "$RSPD_PID" log_records_dropped)
 snapfail=$(beat "$RSPD_PID" snapshot_failures)
@@ -92,7 +93,6 @@ assert done["snapshot_failures"] >= 1 and done["log_records_lost"] >= 1, done
 print("crawl DONE on a full disk: %d snapshot failures, %d log records lost"
       % (done["snapshot_failures"], done["log_records_lost"]))
 PY
-every_line_json "$FULL/requests.jsonl"
 n_full=$(wc -l < "$FULL/requests.jsonl")
 echo "full disk: $errors write errors, $dropped records dropped, $snapfail snapshot failures; $n_full whole lines"
 
