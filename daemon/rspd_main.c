@@ -222,7 +222,7 @@ static void heartbeat(daemon_ctx_t *d)
     hb.log_records_dropped = lc.log_dropped;
     hb.snapshot_failures = lc.snapshot_failures;
     (void)rsp_heartbeat_t_publish(d->lcm, "RSP_HEARTBEAT", &hb);
-    rspd_status_tick(&d->status); /* a rejection summary that is due */
+    rspd_status_tick(&d->status, 0); /* a rejection summary that is due */
 }
 
 static const char *cause_text(const rspd_event_t *ev, char *buf, size_t n, int watchdog_ms)
@@ -422,6 +422,7 @@ static void shut_down(daemon_ctx_t *d)
     rspd_planner_destroy(d->planner);
     rspd_exec_stats_t st;
     rspd_exec_get_stats(d->exec, &st);
+    rspd_status_tick(&d->status, 1); /* the last rejection summary before the exit record */
     rspd_status_counters_t lc;
     rspd_status_get_counters(&d->status, &lc);
     char fields[2000];

@@ -169,9 +169,13 @@ static int reject_full_locked(rspd_status_store_t *s, const char *sender, const 
     int seen = 0;
     for (int i = 0; i < w->n_pairs && !seen; i++)
         seen = w->pairs[i] == pair;
-    if (!seen && w->n_pairs < RSPD_REJECT_PAIRS && w->credit >= (long long)cost) {
+    /* the first rejection of a window is free: rejections a second or more
+     * apart are all logged in full, whatever the credit */
+    const int first = w->n_pairs == 0 && w->suppressed == 0;
+    if (!seen && w->n_pairs < RSPD_REJECT_PAIRS && (first || w->credit >= (long long)cost)) {
         w->pairs[w->n_pairs++] = pair;
-        w->credit -= (long long)cost;
+        if (!first)
+            w->credit -= (long long)cost;
         return 1;
     }
     w->suppressed++;
@@ -331,10 +335,10 @@ void rspd_status_reject(rspd_status_store_t *s, int64_t id, const char *sender, 
     pthread_mutex_unlock(&s->mu);
 }
 
-void rspd_status_tick(rspd_status_store_t *s)
+void rspd_status_tick(rspd_status_store_t *s, int force)
 {
     pthread_mutex_lock(&s->mu);
-    close_window_locked(s, rsp_clock_us(), 0);
+    close_window_locked(s, rsp_clock_us(), force);
     pthread_mutex_unlock(&s->mu);
 }
 

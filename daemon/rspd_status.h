@@ -11,10 +11,12 @@
  * the log keeps, per window of RSPD_REJECT_WINDOW_US, the first rejection of
  * each (sender, reason kind) in full and counts the others in one
  * {"event": "rejections"} summary when the window closes. A reason's kind is
- * its text with the digits left out. Full records are paid from a byte
- * credit each rejection earns, so the log grows by at most
- * RSPD_REJECT_BURST_BYTES + RSPD_REJECT_CREDIT_BYTES per rejection plus one
- * summary per RSPD_REJECT_WINDOW_MAX_US, however the flood is shaped. */
+ * its text with the digits left out. The first record of a window is free;
+ * the other full records and the summaries are paid from a byte credit each
+ * rejection earns. So rejections grow the log by at most
+ * RSPD_REJECT_BURST_BYTES + RSPD_REJECT_CREDIT_BYTES per rejection + one
+ * record per RSPD_REJECT_WINDOW_US + one summary per
+ * RSPD_REJECT_WINDOW_MAX_US, however the flood is shaped. */
 #ifndef RSPD_STATUS_H
 #define RSPD_STATUS_H
 
@@ -115,10 +117,11 @@ int rspd_status_state(rspd_status_store_t *s, int64_t id);
  * REJECTED always, logged by the flood rule; like rspd_status_answer, the
  * status kept for a known id stays as it was. */
 void rspd_status_reject(rspd_status_store_t *s, int64_t id, const char *sender, int gait, const char *reason);
-/* Closes a rejection window that is due (its summary into the log); the
- * daemon calls it once a second so a summary never waits for the next
- * rejection. */
-void rspd_status_tick(rspd_status_store_t *s);
+/* Closes a rejection window that is due, or any open one with force (its
+ * summary into the log): the daemon calls it once a second so a summary
+ * never waits for the next rejection, and with force before its exit
+ * record. */
+void rspd_status_tick(rspd_status_store_t *s, int force);
 /* A snapshot of request id that could not be rendered or written: counted
  * for the heartbeat and in the request's status. */
 void rspd_status_snapshot_failed(rspd_status_store_t *s, int64_t id);

@@ -455,6 +455,19 @@ static void test_status_faults(void)
     rspd_status_get_counters(&st, &c);
     CHECK(c.log_write_errors == 2 && c.log_dropped == 2 && c.snapshot_failures == 3 && c.log_records == 2);
     fault_errno = 0;
+    /* the credit spent: a second rejection in the window is counted, not
+     * logged, and the window waits for the credit to pay for its summary;
+     * the first rejection of a new window is logged whatever the credit */
+    st.rej.credit = 0;
+    rspd_status_reject(&st, 900, "a", 1, "bad 1");
+    rspd_status_reject(&st, 901, "b", 1, "bad 2");
+    st.rej.start_us -= 2 * RSPD_REJECT_WINDOW_US;
+    rspd_status_tick(&st, 0);
+    CHECK(st.rej.suppressed == 1 && st.rej.start_us != 0);
+    rspd_status_tick(&st, 1);
+    CHECK(st.rej.start_us == 0 && st.rej.credit < 0);
+    rspd_status_reject(&st, 902, "c", 1, "bad 3");
+    st.rej.credit = RSPD_REJECT_BURST_BYTES;
     /* the flood: 4 senders, each with one kind of reason (numbers differ,
      * kinds not): 4 full records per window */
     const int n = 20000;
@@ -480,8 +493,11 @@ static void test_status_faults(void)
         full++;
     for (const char *p = text; (p = strstr(p, "{\"count\": ")) != NULL; p++)
         summed += strtoll(p + 10, NULL, 10);
-    CHECK(full >= 4 && full + summed == n && c.rejections_aggregated == summed);
+    CHECK(full >= 4 + 2 && full + summed == n + 3 && c.rejections_aggregated == summed);
     CHECK(strstr(text, "\"event\": \"log_resumed\", \"dropped\": 2") != NULL);
+    CHECK(strstr(text, "\"request_id\": 900, \"state\": \"rejected\"") != NULL &&
+          strstr(text, "\"request_id\": 901, ") == NULL && strstr(text, "\"request_id\": 902, \"state\": \"rejected\"") &&
+          strstr(text, "\"aggregated\": 1, \"kinds\": [{\"count\": 1, \"reason\": \"bad 2\", \"first_sender\": \"b\"}]"));
     CHECK(strstr(text, "\"sender\": \"flood3\"") != NULL && strstr(text, "\"first_sender\": \"flood") != NULL);
     fprintf(stderr, "test_rspd: %d rejections: %lld bytes of log, %lld in full, %lld aggregated\n", n,
             (long long)sb.st_size, full, summed);
