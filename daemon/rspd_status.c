@@ -1,7 +1,6 @@
 /* Plan status and request log (rspd_status.h). */
 #include "rspd_status.h"
 
-#include "json_out.h"
 #include "rsp/rsp_clock.h"
 
 #include "rsp/rsp_error.h"
