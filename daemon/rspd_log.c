@@ -49,6 +49,7 @@ static int put(rspd_log_t *l, const char *p, size_t n)
     /* a short write sets no errno: on a regular file it means no space */
     l->last_errno = w < 0 ? errno : ENOSPC;
     if (w > 0) {
+        l->short_writes++;
         const off_t end = lseek(l->fd, 0, SEEK_CUR);
         if (end < (off_t)w || ftruncate(l->fd, end - (off_t)w) != 0)
             l->broken_line = 1;

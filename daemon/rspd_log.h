@@ -39,6 +39,7 @@ typedef struct rspd_log {
     int last_errno;             /* of the last failed write */
     long long records;          /* records written (log_resumed ones included) */
     long long write_errors;     /* write(2) calls that failed or wrote short */
+    long long short_writes;     /* of them, those that wrote part of a record */
     long long dropped;          /* records that are not in the file, since open */
     long long dropped_pending;  /* of them since the last record written */
     long long truncated;        /* records cut to fit RSPD_LOG_RECORD_MAX */

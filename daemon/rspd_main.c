@@ -430,12 +430,14 @@ static void shut_down(daemon_ctx_t *d)
              "\"setpoints\": %lld, \"missed_deadlines\": %lld, \"latency_p50_us\": %.1f, \"latency_p99_us\": %.1f, "
              "\"latency_max_us\": %.1f, \"step_max_us\": %.1f, \"publish_max_us\": %.1f, \"snapshots\": %lld, "
              "\"snapshot_drops\": %lld, \"requests\": %lld, \"rejected\": %lld, \"robot_states\": %lld, "
-             "\"sched_fifo\": %s, \"mlockall\": %s, \"log_write_errors\": %lld, \"log_records_dropped\": %lld, "
+             "\"sched_fifo\": %s, \"mlockall\": %s, \"log_write_errors\": %lld, \"log_short_writes\": %lld, "
+             "\"log_records_dropped\": %lld, "
              "\"rejections_aggregated\": %lld, \"snapshot_failures\": %lld",
              (long long)st.setpoints, (long long)st.missed_deadlines, st.lat_p50_us, st.lat_p99_us, st.lat_max_us,
              st.step_max_us, st.publish_max_us, snaps_written, (long long)st.snapshot_drops, (long long)d->requests,
              (long long)d->rejected, (long long)d->robot_states, st.realtime ? "true" : "false",
-             d->locked ? "true" : "false", lc.log_write_errors, lc.log_dropped, lc.rejections_aggregated,
+             d->locked ? "true" : "false", lc.log_write_errors, lc.log_short_writes, lc.log_dropped,
+             lc.rejections_aggregated,
              lc.snapshot_failures);
     rspd_status_log(&d->status, "exit", fields);
     fprintf(stderr, "rspd: exit {%s}\n", fields);

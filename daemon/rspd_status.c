@@ -356,6 +356,7 @@ void rspd_status_get_counters(rspd_status_store_t *s, rspd_status_counters_t *c)
     pthread_mutex_lock(&s->mu);
     c->log_records = s->log.records;
     c->log_write_errors = s->log.write_errors;
+    c->log_short_writes = s->log.short_writes;
     c->log_dropped = s->log.dropped;
     c->log_truncated = s->log.truncated;
     c->rejections_aggregated = s->rejections_aggregated;

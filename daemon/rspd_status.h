@@ -79,7 +79,7 @@ typedef struct rspd_reject_window {
 
 /* Counters since start, for the heartbeat. */
 typedef struct rspd_status_counters {
-    long long log_records, log_write_errors, log_dropped, log_truncated;
+    long long log_records, log_write_errors, log_short_writes, log_dropped, log_truncated;
     long long rejections_aggregated; /* rejections counted in a summary instead of a record */
     long long snapshot_failures;
 } rspd_status_counters_t;

@@ -348,7 +348,7 @@ static void test_log_writer(void)
     fault_count = 3, fault_errno = ENOSPC;
     for (int i = 0; i < 3; i++)
         CHECK(rspd_log_record(&l, 3 + i, "\"event\": \"c\"") != 0);
-    CHECK(l.write_errors == 4 && l.dropped == 4 && l.dropped_pending == 4 && !l.broken_line);
+    CHECK(l.write_errors == 4 && l.short_writes == 1 && l.dropped == 4 && l.dropped_pending == 4 && !l.broken_line);
     CHECK(rspd_log_record(&l, 10, "\"event\": \"d\"") == 0); /* space is back */
     CHECK(l.dropped_pending == 0 && l.records == 3);
     int ok = 0;
@@ -468,6 +468,8 @@ static void test_status_faults(void)
     CHECK(st.rej.start_us == 0 && st.rej.credit < 0);
     rspd_status_reject(&st, 902, "c", 1, "bad 3");
     st.rej.credit = RSPD_REJECT_BURST_BYTES;
+    /* a sender's name that is not UTF-8 (the file is parsed as UTF-8 below) */
+    rspd_status_reject(&st, 800, "\xff\xfe\"x", 1, "bad \xc3");
     /* the flood: 4 senders, each with one kind of reason (numbers differ,
      * kinds not): 4 full records per window */
     const int n = 20000;
@@ -493,8 +495,9 @@ static void test_status_faults(void)
         full++;
     for (const char *p = text; (p = strstr(p, "{\"count\": ")) != NULL; p++)
         summed += strtoll(p + 10, NULL, 10);
-    CHECK(full >= 4 + 2 && full + summed == n + 3 && c.rejections_aggregated == summed);
+    CHECK(full >= 4 + 3 && full + summed == n + 4 && c.rejections_aggregated == summed);
     CHECK(strstr(text, "\"event\": \"log_resumed\", \"dropped\": 2") != NULL);
+    CHECK(strstr(text, "\"reason\": \"bad \\ufffd\", \"sender\": \"\\ufffd\\ufffd\\\"x\"") != NULL);
     CHECK(strstr(text, "\"request_id\": 900, \"state\": \"rejected\"") != NULL &&
           strstr(text, "\"request_id\": 901, ") == NULL && strstr(text, "\"request_id\": 902, \"state\": \"rejected\"") &&
           strstr(text, "\"aggregated\": 1, \"kinds\": [{\"count\": 1, \"reason\": \"bad 2\", \"first_sender\": \"b\"}]"));

@@ -119,6 +119,12 @@ lb_stop_robot
 kill -TERM "$RSPD_PID"
 wait "$RSPD_PID" || lb_fail "rspd exited $? after the full disk"
 grep -q '"event": "exit".*"log_write_errors": [1-9]' "$FULL/requests.jsonl" || lb_fail "no exit record with the write errors"
+python3 - "$FULL/requests.jsonl" << 'PY'
+import json, sys
+e = [json.loads(l) for l in open(sys.argv[1]) if '"event": "exit"' in l][-1]
+print("exit record: %d write errors, %d of them short writes cut off again, %d records dropped, %d snapshot failures"
+      % (e["log_write_errors"], e["log_short_writes"], e["log_records_dropped"], e["snapshot_failures"]))
+PY
 
 # --- a flood of 20,000 bad requests (the issue's: in 1.6 s)
 mkdir -p "$LOG/flood"
