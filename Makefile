@@ -8,7 +8,7 @@ JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_ARGS ?=
 BENCH_DAEMON_SECONDS ?= 60
 
-.PHONY: all build deps configure test test-asan fuzz bench tables demo clean
+.PHONY: all build deps configure test test-asan fuzz bench bench-soak tables demo clean
 
 all: build
 
@@ -52,6 +52,12 @@ bench: build
 	@scripts/bench-physics.sh $(BUILD) $(TABLES_DIR)
 	@echo "== rspd (scripts/bench-daemon.sh: private network namespace, $(BENCH_DAEMON_SECONDS) s stream)"
 	@scripts/bench-daemon.sh $(BUILD) $(TABLES_DIR) $(BENCH_DAEMON_SECONDS)
+
+# rspd under back-to-back requests for BENCH_SOAK_SECONDS (default 10 minutes):
+# missed deadlines, wake-up latency, peak memory (scripts/bench-soak.sh).
+BENCH_SOAK_SECONDS ?= 600
+bench-soak: build
+	@scripts/bench-soak.sh $(BUILD) $(TABLES_DIR) $(BENCH_SOAK_SECONDS)
 
 tables: build
 	scripts/make-tables.sh $(BUILD) $(TABLES_DIR)
