@@ -2,7 +2,8 @@
  * handed over with only its first configuration known starts the move
  * there at once; the robot then stands at the start until the plan is
  * finished, and a plan that fails or a stop meanwhile ends the request
- * there (ABORTED) with the robot held. The thread runs for real (500 Hz,
+ * there (ABORTED) with the robot held. And the resync of a held robot
+ * moved by hand (RSPD_RESYNC_TOL). The thread runs for real (500 Hz,
  * an in-process memq:// LCM); the checks wait for its events, bounded. */
 #include "rspd_exec.h"
 #include "rsp/rsp_clock.h"
@@ -10,6 +11,7 @@
 #include "rsp_gait_request_t.h"
 #include "rsp_heartbeat_t.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
@@ -131,6 +133,22 @@ int main(void)
     CHECK(n == 0);
     rspd_exec_get_stats(e, &st);
     CHECK(st.state == RSP_HEARTBEAT_T_STATE_IDLE && st.missed_deadlines >= 0);
+
+    /* 3. moved by hand while held: within RSPD_RESYNC_TOL the hold stays,
+     * beyond it the hold goes to where the robot is (never the robot back) */
+    for (int j = 0; j < RSP_NUM_JOINTS; j++)
+        robot_q[j] -= 0.05; /* the held start of 2 */
+    n = run_for(e, 0.2, ev, 64);
+    CHECK(find(ev, n, RSPD_EV_RESYNC, 0) == NULL);
+    robot_q[3] += 0.04;
+    n = run_for(e, 0.2, ev, 64);
+    CHECK(find(ev, n, RSPD_EV_RESYNC, 0) == NULL);
+    robot_q[3] += 0.3;
+    n = run_until(e, RSPD_EV_RESYNC, 0, ev, 64);
+    a = find(ev, n, RSPD_EV_RESYNC, 0);
+    CHECK(a && fabs(a->progress - 0.34) < 1e-9);
+    n = run_for(e, 0.2, ev, 64); /* held there now: no second resync */
+    CHECK(find(ev, n, RSPD_EV_RESYNC, 0) == NULL);
 
     rspd_exec_quit(e);
     n = run_for(e, 0.1, ev, 64);
