@@ -65,10 +65,34 @@ void rspd_shape_cache_put(rspd_shape_cache_t *c, const rspd_shape_key_t *k, cons
             if (c->e[j].stamp < c->e[i].stamp)
                 i = j;
     }
+    if (index_of(c, k) != i)
+        c->e[i].have_start = 0; /* another key's start */
     c->e[i].used = 1;
     c->e[i].stamp = ++c->clock;
     c->e[i].key = *k;
     c->e[i].result = *r;
+}
+
+int rspd_shape_cache_start(const rspd_shape_cache_t *c, const rspd_shape_key_t *k, double q[RSP_NUM_JOINTS],
+                           double body[4])
+{
+    const int i = index_of(c, k);
+    if (i < 0 || !c->e[i].have_start)
+        return 0;
+    memcpy(q, c->e[i].q_start, sizeof c->e[i].q_start);
+    memcpy(body, c->e[i].body_start, sizeof c->e[i].body_start);
+    return 1;
+}
+
+void rspd_shape_cache_set_start(rspd_shape_cache_t *c, const rspd_shape_key_t *k, const double q[RSP_NUM_JOINTS],
+                                const double body[4])
+{
+    const int i = index_of(c, k);
+    if (i < 0)
+        return;
+    memcpy(c->e[i].q_start, q, sizeof c->e[i].q_start);
+    memcpy(c->e[i].body_start, body, sizeof c->e[i].body_start);
+    c->e[i].have_start = 1;
 }
 
 void rspd_shape_search_params(const rspd_shape_key_t *k, const rspd_shape_entry_t *warm, rsp_zmp_optimal_params_t *o)
