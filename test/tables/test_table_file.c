@@ -535,6 +535,53 @@ static void test_corruption(void)
     unlink(g_bad);
 }
 
+/* What was validated at open is what the table returns: the file rewritten
+ * in place (same size, garbage payload and header), then truncated to 0
+ * bytes and removed, leaves the loaded table's bytes as they were (a file
+ * mapping would show the new bytes, then fault with SIGBUS). */
+static void test_changed_after_open(void)
+{
+    char path[160];
+    snprintf(path, sizeof path, "%s/changing.rspt", g_dir);
+    CHECK_EQ_INT(write_bytes(path, g_file, g_size), 0);
+    rsp_table_t *t = NULL;
+    rsp_err_t err;
+    CHECK_EQ_INT(rsp_table_open(path, RSP_TABLE_KIND_IK, g_model, &t, &err), RSP_OK);
+    if (!t)
+        return;
+    uint8_t *garbage = malloc(g_size);
+    CHECK(garbage != NULL);
+    if (!garbage) {
+        rsp_table_close(t);
+        return;
+    }
+    for (size_t i = 0; i < g_size; i++)
+        garbage[i] = (uint8_t)(0x5a ^ (i * 13));
+    FILE *f = fopen(path, "r+b"); /* in place: same inode, no truncation */
+    CHECK(f != NULL);
+    if (f) {
+        CHECK(fwrite(garbage, 1, g_size, f) == g_size);
+        CHECK(fclose(f) == 0);
+    }
+    CHECK(memcmp(rsp_table_payload(t), g_payload, sizeof g_payload) == 0);
+    CHECK(memcmp(rsp_table_record(t, 39), g_payload + 39 * 8, 8) == 0);
+    CHECK_EQ_INT(rsp_table_header(t)->record_count, 40);
+    CHECK(truncate(path, 0) == 0);
+    CHECK(memcmp(rsp_table_payload(t), g_payload, sizeof g_payload) == 0);
+    CHECK(unlink(path) == 0);
+    CHECK(memcmp(rsp_table_record(t, 0), g_payload, 8) == 0);
+    double v = 0;
+    CHECK_EQ_INT(rsp_table_param(t, "l1", &v), RSP_OK);
+    CHECK(v == 0.2);
+    rsp_table_close(t);
+    /* Opened again, the rewritten file is refused with its reason. */
+    CHECK_EQ_INT(write_bytes(path, garbage, g_size), 0);
+    CHECK_EQ_INT(rsp_table_open(path, RSP_TABLE_KIND_IK, g_model, &t, &err), RSP_EFORMAT);
+    CHECK(t == NULL && strstr(err.message, "bad magic") && strstr(err.message, path));
+    CHECK(unlink(path) == 0);
+    free(garbage);
+}
+
 /* No temporary files may be left behind by the writer. */
 static void test_no_leftovers(void)
 {
@@ -604,6 +651,7 @@ int main(void)
     test_round_trip();
     test_determinism();
     test_corruption();
+    test_changed_after_open();
     test_no_leftovers();
     free(g_file);
     remove_dir();

@@ -1,4 +1,4 @@
-/* The rsp table container: one versioned, checksummed, mmap-loadable file per
+/* The rsp table container: one versioned, checksummed file per
  * precomputed table (IK lookup tables, crawl value-iteration tables).
  * The byte layout is specified in tables/FORMAT.md; this is its C API.
  *
@@ -77,11 +77,13 @@ int rsp_table_header_add_param(rsp_table_header_t *hdr, const char *name, double
 int rsp_table_write(const char *path, const rsp_table_header_t *hdr,
                     const void *payload, size_t payload_size, rsp_err_t *err);
 
-typedef struct rsp_table rsp_table_t; /* opaque, read-only, mmap-backed */
+typedef struct rsp_table rsp_table_t; /* opaque, read-only, a private copy */
 
-/* Open and fully validate a table file: magic, version, header checksum,
- * kind (if expected_kind != 0), model hash (if expected_model_hash != NULL),
- * grid/size consistency, payload checksum. Errors name the file and problem. */
+/* Read a table file into private memory and fully validate that copy:
+ * magic, version, header checksum, kind (if expected_kind != 0), model hash
+ * (if expected_model_hash != NULL), grid/size consistency, payload checksum.
+ * Later changes to the file do not reach the table; a file that changes
+ * while it is read is RSP_EIO. Errors name the file and problem. */
 int rsp_table_open(const char *path, uint32_t expected_kind,
                    const uint8_t expected_model_hash[32], rsp_table_t **out,
                    rsp_err_t *err);

@@ -1,4 +1,4 @@
-/* The rsp table container: deterministic writer, validating mmap loader.
+/* The rsp table container: deterministic writer, validating loader.
  * The byte layout implemented here is specified in tables/FORMAT.md
  * ("Container layout"); keep the two in step. */
 #include "rsp/rsp_table_file.h"
@@ -11,7 +11,6 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -74,11 +73,14 @@ _Static_assert(RSP_TABLE_HEADER_SIZE % 64 == 0, "payload must stay 64-byte align
 
 struct rsp_table {
     rsp_table_header_t hdr; /* parsed copy: cheap rsp_table_header() */
-    const uint8_t *data;    /* whole file (mapping or caller buffer) */
+    const uint8_t *data;    /* whole file (private copy or caller buffer) */
     size_t size;
-    void *map;              /* non-NULL when we own an mmap of map_size bytes */
-    size_t map_size;
+    void *owned;            /* the private copy rsp_table_open allocated, else NULL */
 };
+
+/* Alignment of a private copy: the payload (at RSP_TABLE_HEADER_SIZE) stays
+ * 64-byte aligned as in the file, as FORMAT.md promises its readers. */
+#define TABLE_ALIGN 64u
 
 /* Unaligned-safe little-endian accessors (memcpy-free byte shifts). */
 static void put_u32(uint8_t *p, uint32_t v)
@@ -573,6 +575,52 @@ int rsp_table_open_mem(const void *data, size_t size, const char *name,
     return RSP_OK;
 }
 
+/* Whether the file behind fd still is the one fstat'ed before the read. */
+static int same_file(const struct stat *a, const struct stat *b)
+{
+    return a->st_dev == b->st_dev && a->st_ino == b->st_ino && a->st_size == b->st_size &&
+           a->st_mtim.tv_sec == b->st_mtim.tv_sec && a->st_mtim.tv_nsec == b->st_mtim.tv_nsec;
+}
+
+/* Read exactly size bytes of fd into buf, then check that the file ends
+ * there and did not change while it was read: a table rewritten or
+ * truncated under the reader is an error, never a mixed copy. */
+static int read_whole(int fd, const char *path, const struct stat *before, uint8_t *buf, size_t size,
+                      rsp_err_t *err)
+{
+    size_t got = 0;
+    while (got < size) { /* each pass reads >= 1 byte or ends the loop */
+        const ssize_t r = read(fd, buf + got, size - got);
+        if (r < 0 && errno == EINTR)
+            continue;
+        if (r < 0)
+            return rsp_err_set(err, RSP_EIO, "%s: read failed after %zu of %zu bytes: %s", path, got, size,
+                               strerror(errno));
+        if (r == 0)
+            return rsp_err_set(err, RSP_EIO, "%s: changed while being read: ended after %zu of %zu bytes", path,
+                               got, size);
+        got += (size_t)r;
+    }
+    uint8_t extra;
+    ssize_t r;
+    do
+        r = read(fd, &extra, 1);
+    while (r < 0 && errno == EINTR);
+    if (r < 0)
+        return rsp_err_set(err, RSP_EIO, "%s: read failed at byte %zu: %s", path, size, strerror(errno));
+    if (r > 0)
+        return rsp_err_set(err, RSP_EIO, "%s: changed while being read: longer than its %zu bytes", path, size);
+    struct stat after;
+    if (fstat(fd, &after) != 0)
+        return rsp_err_set(err, RSP_EIO, "%s: cannot stat: %s", path, strerror(errno));
+    if (!same_file(before, &after))
+        return rsp_err_set(err, RSP_EIO, "%s: changed while being read (size or modification time)", path);
+    return RSP_OK;
+}
+
+/* The file is read into private memory and validated there: what passed the
+ * checks is what the caller reads, whatever happens to the file later (a
+ * file mapping would follow in-place rewrites and fault on truncation). */
 int rsp_table_open(const char *path, uint32_t expected_kind,
                    const uint8_t expected_model_hash[32], rsp_table_t **out,
                    rsp_err_t *err)
@@ -596,46 +644,35 @@ int rsp_table_open(const char *path, uint32_t expected_kind,
         close(fd);
         return rsp_err_set(err, RSP_EIO, "%s: not a regular file", path);
     }
-    if ((uintmax_t)st.st_size > SIZE_MAX) {
+    if ((uintmax_t)st.st_size > SIZE_MAX - TABLE_ALIGN) {
         close(fd);
-        return rsp_err_set(err, RSP_EFORMAT, "%s: too large to map", path);
+        return rsp_err_set(err, RSP_EFORMAT, "%s: too large to load", path);
     }
-    size_t size = (size_t)st.st_size;
+    const size_t size = (size_t)st.st_size;
     rsp_table_t *t = calloc(1, sizeof *t);
-    if (!t) {
+    void *buf = NULL;
+    /* a whole number of alignment units, never 0 (aligned_alloc's rules) */
+    const size_t alloc = size ? (size + TABLE_ALIGN - 1) / TABLE_ALIGN * TABLE_ALIGN : TABLE_ALIGN;
+    if (!t || !(buf = aligned_alloc(TABLE_ALIGN, alloc))) {
+        free(t);
         close(fd);
-        return rsp_err_set(err, RSP_ENOMEM, "%s: out of memory", path);
+        return rsp_err_set(err, RSP_ENOMEM, "%s: out of memory for %zu bytes", path, size);
     }
-    void *map = NULL;
-    if (size >= RSP_TABLE_HEADER_SIZE) { /* shorter: parse_table reports it unread */
-        map = mmap(NULL, size, PROT_READ, MAP_PRIVATE, fd, 0);
-        if (map == MAP_FAILED) {
-            int rc = rsp_err_set(err, RSP_EIO, "%s: mmap failed: %s", path, strerror(errno));
-            close(fd);
-            free(t);
-            return rc;
-        }
-    }
-    /* The mapping stays valid after close; a failed close of a read-only fd
-     * loses nothing, but report it rather than ignore it. */
-    if (close(fd) != 0) {
-        int rc = rsp_err_set(err, RSP_EIO, "%s: close failed: %s", path, strerror(errno));
-        if (map)
-            munmap(map, size);
-        free(t);
-        return rc;
-    }
-    int rc = parse_table(map, size, path, expected_kind, expected_model_hash, &t->hdr, err);
+    int rc = read_whole(fd, path, &st, buf, size, err);
+    /* A failed close of a read-only fd loses nothing, but report it rather
+     * than ignore it. */
+    if (close(fd) != 0 && !rc)
+        rc = rsp_err_set(err, RSP_EIO, "%s: close failed: %s", path, strerror(errno));
+    if (!rc)
+        rc = parse_table(buf, size, path, expected_kind, expected_model_hash, &t->hdr, err);
     if (rc) {
-        if (map)
-            munmap(map, size);
+        free(buf);
         free(t);
         return rc;
     }
-    t->data = map;
+    t->data = buf;
     t->size = size;
-    t->map = map;
-    t->map_size = size;
+    t->owned = buf;
     *out = t;
     return RSP_OK;
 }
@@ -644,8 +681,7 @@ void rsp_table_close(rsp_table_t *table)
 {
     if (!table)
         return;
-    if (table->map)
-        munmap(table->map, table->map_size); /* cannot fail for our own mapping */
+    free(table->owned);
     free(table);
 }
 
