@@ -61,11 +61,17 @@ double rsp_vi_table_length(const rsp_vi_table_t *t, int k);
 int rsp_vi_table_has_path(const rsp_vi_table_t *t, int k);
 /* Index of the slice whose L is nearest `length` within half a step, or -1. */
 int rsp_vi_table_find_length(const rsp_vi_table_t *t, double length);
+/* The loaded value / policy containers (rsp_table_file.h), e.g. for their
+ * payload hashes. */
+const struct rsp_table *rsp_vi_table_value_container(const rsp_vi_table_t *t);
+const struct rsp_table *rsp_vi_table_policy_container(const rsp_vi_table_t *t);
 
 /* The policy path of slice k as a swing path (rsp_crawl_vi_path_to_swing's
  * rules) and the start's value at v_max (s, scaled from the table's).
  * Returns 0, RSP_EINVAL (k out of range, v_max not positive),
- * RSP_EUNREACHABLE (no pair in this slice). No allocation. */
+ * RSP_EUNREACHABLE (no pair in this slice), RSP_EFORMAT (the walk from the
+ * start does not reach the goal within the slice's number of states: a
+ * policy loop, which the open-time checks already refuse). No allocation. */
 int rsp_vi_table_swing(const rsp_vi_table_t *t, int k, double v_max, rsp_swing_path_t *path,
                        double *value);
 

@@ -75,6 +75,8 @@ int rsp_zmp_shape_table_lookup(const rsp_zmp_shape_table_t *t, const rsp_zmp_gai
 
 double rsp_zmp_shape_table_step_height(const rsp_zmp_shape_table_t *t);
 const rsp_zmp_shape_grid_t *rsp_zmp_shape_table_grid(const rsp_zmp_shape_table_t *t);
+/* The payload SHA-256 (32 bytes) of the file as it was validated at open. */
+const uint8_t *rsp_zmp_shape_table_sha256(const rsp_zmp_shape_table_t *t);
 
 #ifdef __cplusplus
 }

@@ -11,6 +11,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -75,12 +76,9 @@ struct rsp_table {
     rsp_table_header_t hdr; /* parsed copy: cheap rsp_table_header() */
     const uint8_t *data;    /* whole file (private copy or caller buffer) */
     size_t size;
-    void *owned;            /* the private copy rsp_table_open allocated, else NULL */
+    void *owned;            /* rsp_table_open's private copy (anonymous pages), else NULL */
+    size_t owned_size;
 };
-
-/* Alignment of a private copy: the payload (at RSP_TABLE_HEADER_SIZE) stays
- * 64-byte aligned as in the file, as FORMAT.md promises its readers. */
-#define TABLE_ALIGN 64u
 
 /* Unaligned-safe little-endian accessors (memcpy-free byte shifts). */
 static void put_u32(uint8_t *p, uint32_t v)
@@ -618,9 +616,12 @@ static int read_whole(int fd, const char *path, const struct stat *before, uint8
     return RSP_OK;
 }
 
-/* The file is read into private memory and validated there: what passed the
- * checks is what the caller reads, whatever happens to the file later (a
- * file mapping would follow in-place rewrites and fault on truncation). */
+/* The file is read into private anonymous pages and validated there: what
+ * passed the checks is what the caller reads, whatever happens to the file
+ * later (a file mapping would follow in-place rewrites and fault on
+ * truncation). Anonymous pages, not malloc: page-aligned (so the payload is
+ * 64-byte aligned as in the file) and returned to the system on close, so
+ * tables opened only to be validated leave no resident memory behind. */
 int rsp_table_open(const char *path, uint32_t expected_kind,
                    const uint8_t expected_model_hash[32], rsp_table_t **out,
                    rsp_err_t *err)
@@ -644,16 +645,15 @@ int rsp_table_open(const char *path, uint32_t expected_kind,
         close(fd);
         return rsp_err_set(err, RSP_EIO, "%s: not a regular file", path);
     }
-    if ((uintmax_t)st.st_size > SIZE_MAX - TABLE_ALIGN) {
+    if ((uintmax_t)st.st_size > SIZE_MAX) {
         close(fd);
         return rsp_err_set(err, RSP_EFORMAT, "%s: too large to load", path);
     }
     const size_t size = (size_t)st.st_size;
     rsp_table_t *t = calloc(1, sizeof *t);
-    void *buf = NULL;
-    /* a whole number of alignment units, never 0 (aligned_alloc's rules) */
-    const size_t alloc = size ? (size + TABLE_ALIGN - 1) / TABLE_ALIGN * TABLE_ALIGN : TABLE_ALIGN;
-    if (!t || !(buf = aligned_alloc(TABLE_ALIGN, alloc))) {
+    const size_t alloc = size ? size : 1; /* mmap refuses length 0 */
+    void *buf = t ? mmap(NULL, alloc, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0) : MAP_FAILED;
+    if (buf == MAP_FAILED) {
         free(t);
         close(fd);
         return rsp_err_set(err, RSP_ENOMEM, "%s: out of memory for %zu bytes", path, size);
@@ -666,13 +666,22 @@ int rsp_table_open(const char *path, uint32_t expected_kind,
     if (!rc)
         rc = parse_table(buf, size, path, expected_kind, expected_model_hash, &t->hdr, err);
     if (rc) {
-        free(buf);
+        munmap(buf, alloc);
+        free(t);
+        return rc;
+    }
+    /* Read-only from here: a stray write through a cast faults at once
+     * instead of corrupting a validated table. */
+    if (mprotect(buf, alloc, PROT_READ) != 0) {
+        rc = rsp_err_set(err, RSP_EIO, "%s: mprotect failed: %s", path, strerror(errno));
+        munmap(buf, alloc);
         free(t);
         return rc;
     }
     t->data = buf;
     t->size = size;
     t->owned = buf;
+    t->owned_size = alloc;
     *out = t;
     return RSP_OK;
 }
@@ -681,7 +690,8 @@ void rsp_table_close(rsp_table_t *table)
 {
     if (!table)
         return;
-    free(table->owned);
+    if (table->owned)
+        munmap(table->owned, table->owned_size); /* cannot fail for our own mapping */
     free(table);
 }
 

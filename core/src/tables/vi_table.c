@@ -182,16 +182,23 @@ static int vit_read_axes(rsp_vi_table_t *T, const rsp_table_dim_t *D, const char
     return RSP_OK;
 }
 
-/* Length slice k's records: known flags, next states in range, values not
- * NaN, at most one start and one goal (both VALID, both or neither), into
- * T->start[k] and T->goal[k]. */
+/* Length slice k's records: known flags, next states in range and never the
+ * state itself, values not NaN, at most one start and one goal (both VALID,
+ * both or neither, not the same state), into T->start[k] and T->goal[k]. */
 static int vit_check_records(rsp_vi_table_t *T, int k, const char *ppath, rsp_err_t *err)
 {
     const double *v = T->val + (size_t)k * T->slice;
     const vit_policy_t *q = T->pol + (size_t)k * T->slice;
     T->start[k] = T->goal[k] = -1;
     for (int s = 0; s < T->slice; s++) {
-        if (q[s].flags & ~7u || q[s].next < -1 || q[s].next >= T->slice || isnan(v[s]) ||
+        if (q[s].next < -1 || q[s].next >= T->slice)
+            return rsp_err_set(err, RSP_EFORMAT,
+                               "%s: VI table: record %d of length slice %d: next state %d outside 0..%d (or -1)",
+                               ppath, s, k, (int)q[s].next, T->slice - 1);
+        if (q[s].next == s)
+            return rsp_err_set(err, RSP_EFORMAT,
+                               "%s: VI table: record %d of length slice %d: the policy loops on itself", ppath, s, k);
+        if (q[s].flags & ~7u || isnan(v[s]) ||
             (q[s].flags & (RSP_VIT_START | RSP_VIT_GOAL) && !(q[s].flags & RSP_VIT_VALID)))
             return rsp_err_set(err, RSP_EFORMAT, "%s: VI table: bad record %d of length slice %d", ppath, s, k);
         if (q[s].flags & RSP_VIT_START) {
@@ -208,11 +215,14 @@ static int vit_check_records(rsp_vi_table_t *T, int k, const char *ppath, rsp_er
     if ((T->start[k] >= 0) != (T->goal[k] >= 0))
         return rsp_err_set(err, RSP_EFORMAT, "%s: VI table: length slice %d has a start without a goal or back",
                            ppath, k);
+    if (T->start[k] >= 0 && T->start[k] == T->goal[k])
+        return rsp_err_set(err, RSP_EFORMAT, "%s: VI table: length slice %d starts at its goal", ppath, k);
     return RSP_OK;
 }
 
 /* The policy of length slice k (with a start) must descend in value from
- * the start to the goal, whose value is 0. */
+ * the start to the goal, whose value is 0: a loop (values cannot descend
+ * around it) or a walk longer than the slice's states is refused. */
 static int vit_check_descent(const rsp_vi_table_t *T, int k, const char *vpath, const char *ppath, rsp_err_t *err)
 {
     const double *v = T->val + (size_t)k * T->slice;
@@ -283,6 +293,8 @@ double rsp_vi_table_length(const rsp_vi_table_t *t, int k)
 {
     return (t && k >= 0 && k < t->n_len) ? t->len_min + k * t->len_step : NAN;
 }
+const struct rsp_table *rsp_vi_table_value_container(const rsp_vi_table_t *t) { return t ? t->value : NULL; }
+const struct rsp_table *rsp_vi_table_policy_container(const rsp_vi_table_t *t) { return t ? t->policy : NULL; }
 int rsp_vi_table_has_path(const rsp_vi_table_t *t, int k) { return t && k >= 0 && k < t->n_len && t->start[k] >= 0; }
 
 int rsp_vi_table_find_length(const rsp_vi_table_t *t, double length)
@@ -301,11 +313,16 @@ int rsp_vi_table_swing(const rsp_vi_table_t *t, int k, double v_max, rsp_swing_p
     if (t->start[k] < 0)
         return RSP_EUNREACHABLE;
     const vit_policy_t *q = t->pol + (size_t)k * t->slice;
-    /* Walk twice (count, then pick the thinned states) so nothing is allocated;
-     * the open-time check guarantees the walk ends at the goal. */
+    /* Walk twice (count, then pick the thinned states) so nothing is allocated.
+     * The open-time check (vit_check_descent) makes the walk end at the goal;
+     * the bound keeps it finite whatever the records say: a path visits each
+     * state at most once, so more than `slice` steps is a loop. */
     int n = 1;
-    for (int s = t->start[k]; s != t->goal[k]; s = q[s].next)
+    for (int s = t->start[k]; s != t->goal[k]; s = q[s].next) {
+        if (n > t->slice || q[s].next < 0 || q[s].next >= t->slice)
+            return RSP_EFORMAT;
         n++;
+    }
     const int m = n <= RSP_SWING_MAX_WAYPOINTS ? n : RSP_SWING_MAX_WAYPOINTS;
     int32_t pick[RSP_SWING_MAX_WAYPOINTS];
     int i = 0, idx = 0;

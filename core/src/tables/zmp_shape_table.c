@@ -18,6 +18,7 @@ struct rsp_zmp_shape_table {
     int family;
     double step_height, swing_overlap, dt;
     double (*rec)[R_N]; /* copied out of the file at open */
+    uint8_t sha[32];    /* payload SHA-256 of the file as validated */
 };
 
 void rsp_zmp_shape_grid_default(rsp_zmp_shape_grid_t *g)
@@ -216,6 +217,8 @@ int rsp_zmp_shape_table_open(const rsp_model_t *model, const rsp_ik_table_t *ik,
         }
     }
 out:
+    if (!rc)
+        memcpy(t->sha, rsp_table_header(f)->payload_sha256, sizeof t->sha);
     rsp_table_close(f);
     if (rc) {
         rsp_zmp_shape_table_close(t);
@@ -285,3 +288,5 @@ int rsp_zmp_shape_table_lookup(const rsp_zmp_shape_table_t *t, const rsp_zmp_gai
 
 double rsp_zmp_shape_table_step_height(const rsp_zmp_shape_table_t *t) { return t ? t->step_height : NAN; }
 const rsp_zmp_shape_grid_t *rsp_zmp_shape_table_grid(const rsp_zmp_shape_table_t *t) { return t ? &t->g : NULL; }
+
+const uint8_t *rsp_zmp_shape_table_sha256(const rsp_zmp_shape_table_t *t) { return t ? t->sha : NULL; }
