@@ -1,14 +1,20 @@
 /* The daemon's tables (rspd): every IK table ik_family{1..8}.rspt and every
  * crawl VI pair vi_family{F}_h{mm}.{value,policy}.rspt found in the table
  * directory, each fully validated (container checksums, the model hash,
- * layout; rsp_ik_table_open, rsp_vi_table_open). The two-at-a-time gait needs
- * the IK table of its family (6 by default), the crawl a VI pair of its
- * family and step height, so start-up refuses a directory without
- * ik_family6.rspt or without any VI pair, and any file that fails its
- * checks, naming the file and the reason: nothing is half-loaded. The
+ * layout, VI policy semantics; rsp_ik_table_open, rsp_vi_table_open). The
+ * two-at-a-time gait needs the IK table of its family (6), the crawl a VI
+ * pair of its family and step height, so start-up refuses a directory
+ * without ik_family6.rspt or without any VI pair, and any file that fails
+ * its checks, naming the file and the reason: nothing is half-loaded. The
  * two-at-a-time shape tables zmp_shapes_family{F}_h{mm}.rspt are optional
  * (without one, requests search their shape) and checked against the IK
- * table of their family (rsp_zmp_shape_table_open). */
+ * table of their family (rsp_zmp_shape_table_open).
+ *
+ * Kept in memory (private copies, rsp_table_file.h): what the planners
+ * read, i.e. the family-6 IK table, every VI pair and the family-6 shape
+ * tables. The other IK tables (no gait of rspd uses them) and the shape
+ * tables of other families are validated and hashed one at a time and
+ * freed at once, so they cost start-up time but no memory. */
 #ifndef RSPD_TABLES_H
 #define RSPD_TABLES_H
 
@@ -21,7 +27,7 @@
 #define RSPD_MAX_TABLE_FILES (8 + 2 * RSPD_MAX_VI + RSPD_MAX_SHAPES)
 
 typedef struct rspd_tables {
-    rsp_ik_table_t *ik[9];            /* by family 1..8, NULL if absent */
+    rsp_ik_table_t *ik[9];            /* ik[RSPD_TWO_AT_A_TIME_FAMILY] only (the one used); others NULL */
     int n_vi;
     rsp_vi_table_t *vi[RSPD_MAX_VI];
     int vi_family[RSPD_MAX_VI];
@@ -31,7 +37,8 @@ typedef struct rspd_tables {
     int shapes_family[RSPD_MAX_SHAPES];
     int n_files;                      /* for the heartbeat */
     char names[RSPD_MAX_TABLE_FILES][64];
-    char hashes[RSPD_MAX_TABLE_FILES][65]; /* payload SHA-256, hex */
+    char hashes[RSPD_MAX_TABLE_FILES][65]; /* payload SHA-256 of the copy validated, hex */
+    int kept[RSPD_MAX_TABLE_FILES];   /* 1: held in memory; 0: validated and freed */
 } rspd_tables_t;
 
 /* Load dir; on failure everything loaded is closed and err names the file. */
