@@ -41,7 +41,27 @@ struct rspd_planner {
     rsp_zmp_plan_t *scratch;          /* shape search candidates */
     rspd_shape_cache_t shapes;        /* searches done, by limits and step */
     rspd_shape_cache_t crawl_lengths; /* the crawl's step-length scans, by limits, step height and family */
+    int fault;                        /* the last plan failed by a planner fault, not the request */
+    atomic_int quitting;              /* set by rspd_planner_destroy: long solves end early */
+    long long plan_gen;               /* stop_gen when the current request's planning began */
 };
+
+/* Polled by the polish between Ipopt iterations: the daemon is shutting
+ * down, or a stop came in while planning (the plan would be aborted anyway). */
+static int planner_cancelled(void *ctx)
+{
+    rspd_planner_t *p = ctx;
+    return atomic_load(&p->quitting) || atomic_load(&p->stop_gen) != p->plan_gen;
+}
+
+/* Error codes that mean the planner could not finish (a table that breaks
+ * its own checks, a method that did not converge, no memory or I/O): the
+ * request is ABORTED. Any other failure is the request's (no feasible
+ * gait at its limits, a step length outside the table): REJECTED. */
+static int planner_fault(int code)
+{
+    return code == RSP_EFORMAT || code == RSP_ENOCONVERGE || code == RSP_ENOMEM || code == RSP_EIO;
+}
 
 static void sleep_ms(int ms)
 {
@@ -110,6 +130,8 @@ static int plan_crawl(rspd_planner_t *p, const rspd_request_t *r, rspd_slot_t *s
     rq.a_max = r->amax;
     rq.step_length = r->step_length;
     rq.polish.max_cpu_time = p->budget;
+    rq.polish.cancel = planner_cancelled;
+    rq.polish.cancel_ctx = p;
     /* A free step length: the scan's choice at these limits, if made before
      * (the same plan results, the scan being deterministic). */
     const rspd_shape_key_t key = {r->vmax, r->amax, r->step_height, NAN, family};
@@ -120,7 +142,8 @@ static int plan_crawl(rspd_planner_t *p, const rspd_request_t *r, rspd_slot_t *s
     rsp_crawl_result_t res;
     rsp_err_t err;
     if (rsp_crawl_planner_run(s->crawl_planner, vi, &base, &rq, &res, &err)) {
-        snprintf(why, n, "no crawl plan: %.200s", err.message);
+        p->fault = planner_fault(err.code);
+        snprintf(why, n, "%s: %.200s", p->fault ? "crawl planner stopped" : "no crawl plan", err.message);
         return -1;
     }
     if (isnan(r->step_length)) {
@@ -215,6 +238,7 @@ static int trot_shape(rspd_planner_t *p, const rspd_request_t *r, rsp_zmp_optima
     zmp_params(r, RSPD_TWO_AT_A_TIME_FAMILY, &P);
     rsp_err_t err;
     if (rsp_zmp_optimal_search(p->scratch, &P, &o, res, &err)) {
+        p->fault = planner_fault(err.code);
         snprintf(why, n, "two-at-a-time shape search failed: %.200s", err.message);
         return -1;
     }
@@ -310,6 +334,7 @@ static int plan_trot(rspd_planner_t *p, const rspd_request_t *r, rspd_slot_t *s,
     }
     rsp_zmp_gait_report_t rep;
     if (rsp_zmp_plan_build(s->zmp_plan, &P, &rep, &err)) {
+        p->fault = planner_fault(err.code);
         snprintf(why, n, "two-at-a-time plan: %.200s", err.message);
         return -1;
     }
@@ -366,6 +391,7 @@ static void handle(rspd_planner_t *p, const rspd_request_t *r)
 {
     const double t0 = rsp_clock_s();
     const long long gen = atomic_load(&p->stop_gen);
+    p->plan_gen = gen;
     rspd_status_info_t info;
     memset(&info, 0, sizeof info);
     info.gait = r->gait;
@@ -384,6 +410,7 @@ static void handle(rspd_planner_t *p, const rspd_request_t *r)
     rspd_slot_t *s = &p->slots[slot];
     int rc;
     char note[256] = "";
+    p->fault = 0;
     if (r->gait == RSP_GAIT_REQUEST_T_GAIT_CRAWL)
         rc = plan_crawl(p, r, s, &info, why, sizeof why);
     else if (r->gait == RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME)
@@ -392,7 +419,8 @@ static void handle(rspd_planner_t *p, const rspd_request_t *r)
         rc = plan_auto(p, r, s, &info, note, sizeof note, why, sizeof why);
     info.planning_time = rsp_clock_s() - t0;
     if (rc) {
-        rspd_status_report(p->status, r->id, RSP_PLAN_STATUS_T_STATE_REJECTED, why, &info);
+        rspd_status_report(p->status, r->id,
+                           p->fault ? RSP_PLAN_STATUS_T_STATE_ABORTED : RSP_PLAN_STATUS_T_STATE_REJECTED, why, &info);
         return;
     }
     if (atomic_load(&p->stop_gen) != gen) {
@@ -473,6 +501,7 @@ void rspd_planner_destroy(rspd_planner_t *p)
     if (!p)
         return;
     if (p->started) {
+        atomic_store(&p->quitting, 1);
         pthread_mutex_lock(&p->mu);
         p->quit = 1;
         pthread_cond_signal(&p->cv);

@@ -10,6 +10,13 @@
 
 #include <string.h>
 
+static int cancel_calls;
+static int cancel_now(void *ctx)
+{
+    ++*(int *)ctx;
+    return 1;
+}
+
 int main(void)
 {
     rsp_model_t *m = test_default_model();
@@ -79,6 +86,25 @@ int main(void)
     CHECK_NEAR(R.t_after, R.t_before, 0.0);
     CHECK_MSG(strstr(R.message, "unpolished") != NULL, "%s", R.message);
     CHECK(R.verified.feasible);
+    /* A budget used up at the first iteration: the solve ends there (checked
+     * on the wall clock as well as by Ipopt's CPU time), the unpolished
+     * swing is kept and the report names the budget. */
+    Q = P;
+    Q.max_cpu_time = 1e-9;
+    CHECK_EQ_INT(rsp_swing_polish(m, &C.swing, &path, NULL, NULL, &Q, w, &R, &err), 0);
+    CHECK(!R.polished);
+    CHECK(R.iterations <= 1);
+    CHECK_NEAR(R.t_after, R.t_before, 0.0);
+    CHECK_MSG(strstr(R.message, "budget") != NULL && strstr(R.message, "unpolished") != NULL, "%s", R.message);
+    CHECK(R.verified.feasible);
+    /* Cancelled from outside at the first iteration: the same fallback. */
+    Q = P;
+    Q.cancel = cancel_now;
+    Q.cancel_ctx = &cancel_calls;
+    CHECK_EQ_INT(rsp_swing_polish(m, &C.swing, &path, NULL, NULL, &Q, w, &R, &err), 0);
+    CHECK(!R.polished && R.iterations <= 1 && cancel_calls >= 1);
+    CHECK_NEAR(R.t_after, R.t_before, 0.0);
+    CHECK_MSG(strstr(R.message, "cancelled") != NULL, "%s", R.message);
     /* Refusals. */
     rsp_swing_path_t bad = path;
     bad.w[4][2] -= 0.05; /* below the standoff: infeasible start */

@@ -32,6 +32,10 @@
  * limited-memory), since the clearance has no second derivatives.
  * Options set on every solve: print_level 0, sb yes, max_iter, max_cpu_time,
  * tol 1e-6, acceptable_tol 1e-4, mu_strategy adaptive, linear_solver mumps.
+ * max_cpu_time also bounds the solve's wall time (checked after every
+ * iteration; Ipopt 3.11 has no wall-time option and counts process CPU time),
+ * so a solve ends within about one iteration past its budget, and the
+ * unpolished swing is kept ("polish budget ... used up").
  * Size with the defaults (M = 10, C = 2): 87 variables, 420 linear and 95
  * nonlinear constraints; 70-90 ms and 10-17 iterations a swing here
  * (bench/bench_crawl.c), about 80 % of it inside MUMPS and BLAS.
@@ -61,8 +65,13 @@ typedef struct rsp_polish_params {
     int spans;              /* M, knot spans of the B-spline (default 10) */
     int colloc;             /* C, collocation intervals per span (default 2) */
     int max_iter;           /* Ipopt max_iter (default 300) */
-    double max_cpu_time;    /* Ipopt max_cpu_time, s (default 1.0) */
+    double max_cpu_time;    /* Ipopt max_cpu_time and wall-time budget of the solve, s (default 1.0) */
     double tol;             /* Ipopt tol (default 1e-6) */
+    /* Optional cancellation, polled after every Ipopt iteration (NULL: none):
+     * a nonzero return ends the solve as a used-up budget does. Lets a
+     * daemon end a long solve when it is told to stop. */
+    int (*cancel)(void *ctx);
+    void *cancel_ctx;
 } rsp_polish_params_t;
 
 void rsp_polish_params_default(rsp_polish_params_t *p);

@@ -164,7 +164,13 @@ static int planner_step_length(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, 
         double best = 0.0;
         for (int i = 0; i < rsp_vi_table_length_count(T); i++) {
             rsp_swing_path_t sw;
-            if (!rsp_vi_table_has_path(T, i) || rsp_vi_table_swing(T, i, rq->v_max, &sw, NULL))
+            if (!rsp_vi_table_has_path(T, i))
+                continue;
+            if ((rc = rsp_vi_table_swing(T, i, rq->v_max, &sw, NULL)) == RSP_EFORMAT)
+                return rsp_err_set(err, RSP_EFORMAT,
+                                   "crawl planner: the table's policy for L = %.3f m does not reach its goal (a loop)",
+                                   rsp_vi_table_length(T, i));
+            if (rc)
                 continue;
             if ((rc = rsp_crawl_plan_build(P->model, Cs, &sw, NULL, P->plan, &rep, err)))
                 return rc;

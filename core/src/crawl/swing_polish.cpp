@@ -194,6 +194,13 @@ class PolishNLP : public Ipopt::TNLP {
     std::vector<double> x0, xbest;
     int status = -100;
     double obj = 0;
+    // Wall-clock end of the solve: Ipopt's max_cpu_time counts the process's
+    // CPU time, which a starved planner thread accrues slower than the wall
+    // clock, so the budget is also enforced here, once per iteration.
+    std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
+    bool past_deadline = false, cancelled = false;
+    int (*cancel)(void *) = nullptr;
+    void *cancel_ctx = nullptr;
 
     int n_free() const { return B.M + 1; } // P_1..P_{M+1}
     int nvar() const { return NJ * n_free() + B.M; }
@@ -394,6 +401,14 @@ class PolishNLP : public Ipopt::TNLP {
         }
         return true;
     }
+    bool intermediate_callback(Ipopt::AlgorithmMode, Ipopt::Index, Ipopt::Number, Ipopt::Number, Ipopt::Number,
+                               Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number,
+                               Ipopt::Index, const Ipopt::IpoptData *, Ipopt::IpoptCalculatedQuantities *) override
+    {
+        past_deadline = std::chrono::steady_clock::now() >= deadline;
+        cancelled = cancel && cancel(cancel_ctx);
+        return !past_deadline && !cancelled; // false: Ipopt stops with User_Requested_Stop
+    }
     void finalize_solution(Ipopt::SolverReturn st, Ipopt::Index n, const Ipopt::Number *x, const Ipopt::Number *,
                            const Ipopt::Number *, Ipopt::Index, const Ipopt::Number *, const Ipopt::Number *,
                            Ipopt::Number f, const Ipopt::IpoptData *, Ipopt::IpoptCalculatedQuantities *) override
@@ -571,6 +586,9 @@ static bool polish_solve(const Ipopt::SmartPtr<PolishNLP> &nlp, const rsp_polish
     app->Options()->SetStringValue("hessian_approximation", "limited-memory");
     app->Options()->SetStringValue("linear_solver", "mumps");
     const auto t_solve = clk::now();
+    nlp->deadline = t_solve + std::chrono::duration_cast<clk::duration>(std::chrono::duration<double>(pp->max_cpu_time));
+    nlp->cancel = pp->cancel;
+    nlp->cancel_ctx = pp->cancel_ctx;
     Ipopt::ApplicationReturnStatus status = app->Initialize();
     if (status != Ipopt::Solve_Succeeded)
         return false;
@@ -669,6 +687,8 @@ void rsp_polish_params_default(rsp_polish_params_t *p)
     p->max_iter = 300;
     p->max_cpu_time = 1.0;
     p->tol = 1e-6;
+    p->cancel = nullptr;
+    p->cancel_ctx = nullptr;
 }
 
 int rsp_polish_work_create(int capacity, rsp_polish_work_t **out, rsp_err_t *err)
@@ -769,8 +789,16 @@ int rsp_swing_polish(const rsp_model_t *model, const rsp_swing_params_t *sp, con
         return polish_fallback(s, w, rep, "Ipopt did not initialise");
     if (status != Ipopt::Solve_Succeeded && status != Ipopt::Solved_To_Acceptable_Level) {
         char why[200];
-        std::snprintf(why, sizeof why, "Ipopt returned status %d after %d iterations; unpolished swing kept",
-                      (int)status, rep->iterations);
+        if (nlp->cancelled)
+            std::snprintf(why, sizeof why, "polish cancelled after %d iterations; unpolished swing kept",
+                          rep->iterations);
+        else if (nlp->past_deadline || status == Ipopt::Maximum_CpuTime_Exceeded)
+            std::snprintf(why, sizeof why,
+                          "polish budget of %.3g s used up after %d iterations (Ipopt status %d); unpolished swing kept",
+                          pp->max_cpu_time, rep->iterations, (int)status);
+        else
+            std::snprintf(why, sizeof why, "Ipopt returned status %d after %d iterations; unpolished swing kept",
+                          (int)status, rep->iterations);
         return polish_fallback(s, w, rep, why);
     }
     // 3. Dense samples of the polished free part; lift and lower kept.
