@@ -17,14 +17,12 @@ static void hex(const uint8_t h[32], char out[65])
 
 /* Record one file's name and the payload hash of the copy that was
  * validated (never of a second read: the file may have changed since). */
-static int record(rspd_tables_t *t, const char *dir, const char *name, const uint8_t sha[32], int kept,
-                  rsp_err_t *err)
+static int record(rspd_tables_t *t, const char *dir, const char *name, const uint8_t sha[32], rsp_err_t *err)
 {
     if (t->n_files >= RSPD_MAX_TABLE_FILES)
         return rsp_err_set(err, RSP_EINVAL, "%s: more than %d table files", dir, RSPD_MAX_TABLE_FILES);
     snprintf(t->names[t->n_files], sizeof t->names[0], "%s", name);
     hex(sha, t->hashes[t->n_files]);
-    t->kept[t->n_files] = kept;
     t->n_files++;
     return RSP_OK;
 }
@@ -54,9 +52,12 @@ static int list_dir(const char *dir, listing_t *L, rsp_err_t *err)
     while (!rc && (e = readdir(d)) != NULL) {
         int f = 0, mm = 0, len = 0;
         const char *n = e->d_name;
-        if (strlen(n) >= sizeof L->ik[0])
-            continue; /* longer than any table name */
-        if (sscanf(n, "ik_family%d.rspt%n", &f, &len) == 1 && n[len] == 0) {
+        const int too_long = strlen(n) >= sizeof L->ik[0];
+        if (too_long && strstr(n, ".rspt"))
+            rc = rsp_err_set(err, RSP_EINVAL, "%s/%.80s...: table file name too long", dir, n);
+        else if (too_long)
+            continue;
+        else if (sscanf(n, "ik_family%d.rspt%n", &f, &len) == 1 && n[len] == 0) {
             if (f < 1 || f > 8)
                 rc = rsp_err_set(err, RSP_EFORMAT, "%s/%s: no such IK family", dir, n);
             else
@@ -104,7 +105,7 @@ static int load_shape(const rsp_model_t *model, const char *dir, const listing_t
     if (fabs(H * 1000.0 - L->shape_mm[k]) > 0.5)
         rc = rsp_err_set(err, RSP_EFORMAT, "%s holds H %.4f m, not what its name says", path, H);
     if (!rc)
-        rc = record(t, dir, L->shape[k], rsp_zmp_shape_table_sha256(s), keep, err);
+        rc = record(t, dir, L->shape[k], rsp_zmp_shape_table_sha256(s), err);
     if (rc || !keep) {
         rsp_zmp_shape_table_close(s);
         return rc;
@@ -130,7 +131,7 @@ static int load_ik(const rsp_model_t *model, const char *dir, const listing_t *L
     if (rsp_ik_table_family(ik) != f)
         rc = rsp_err_set(err, RSP_EFORMAT, "%s holds family %d, not %d", path, rsp_ik_table_family(ik), f);
     if (!rc)
-        rc = record(t, dir, L->ik[f], payload_sha(rsp_ik_table_container(ik)), keep, err);
+        rc = record(t, dir, L->ik[f], payload_sha(rsp_ik_table_container(ik)), err);
     for (int k = 0; k < L->n_shape && !rc; k++)
         if (L->shape_fam[k] == f)
             rc = load_shape(model, dir, L, k, ik, keep, t, err);
@@ -161,9 +162,9 @@ static int load_vi(const rsp_model_t *model, const char *dir, const listing_t *L
     if (t->vi_family[i] != L->vi_fam[k] || fabs(t->vi_step_height[i] * 1000.0 - L->vi_mm[k]) > 0.5)
         return rsp_err_set(err, RSP_EFORMAT, "%s holds family %d, H %.4f m, not what its name says", path,
                            t->vi_family[i], t->vi_step_height[i]);
-    if ((rc = record(t, dir, L->vi[k], payload_sha(rsp_vi_table_value_container(t->vi[i])), 1, err)))
+    if ((rc = record(t, dir, L->vi[k], payload_sha(rsp_vi_table_value_container(t->vi[i])), err)))
         return rc;
-    return record(t, dir, pol, payload_sha(rsp_vi_table_policy_container(t->vi[i])), 1, err);
+    return record(t, dir, pol, payload_sha(rsp_vi_table_policy_container(t->vi[i])), err);
 }
 
 int rspd_tables_load(const rsp_model_t *model, const char *dir, rspd_tables_t *t, rsp_err_t *err)

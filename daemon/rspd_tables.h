@@ -38,7 +38,6 @@ typedef struct rspd_tables {
     int n_files;                      /* for the heartbeat */
     char names[RSPD_MAX_TABLE_FILES][64];
     char hashes[RSPD_MAX_TABLE_FILES][65]; /* payload SHA-256 of the copy validated, hex */
-    int kept[RSPD_MAX_TABLE_FILES];   /* 1: held in memory; 0: validated and freed */
 } rspd_tables_t;
 
 /* Load dir; on failure everything loaded is closed and err names the file. */
