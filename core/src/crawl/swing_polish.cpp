@@ -195,8 +195,8 @@ class PolishNLP : public Ipopt::TNLP {
     int status = -100;
     double obj = 0;
     // Wall-clock end of the solve: Ipopt's max_cpu_time counts the process's
-    // CPU time, which a starved planner thread accrues slower than the wall
-    // clock, so the budget is also enforced here, once per iteration.
+    // CPU time, which falls behind the wall clock when the process waits for
+    // a CPU, so the budget is also enforced here, once per iteration.
     std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
     bool past_deadline = false, cancelled = false;
     int (*cancel)(void *) = nullptr;
