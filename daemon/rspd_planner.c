@@ -63,6 +63,16 @@ static int planner_fault(int code)
     return code == RSP_EFORMAT || code == RSP_ENOCONVERGE || code == RSP_ENOMEM || code == RSP_EIO;
 }
 
+/* Why a request was stopped: by a stop request, or (stop id 0, which no
+ * request has) by the daemon's shutdown. */
+static void stop_reason(char *out, size_t n, long long stop_id, const char *when)
+{
+    if (stop_id == 0)
+        snprintf(out, n, "the daemon is shutting down (%s)", when);
+    else
+        snprintf(out, n, "stopped by request %lld %s", stop_id, when);
+}
+
 static void sleep_ms(int ms)
 {
     struct timespec ts = {ms / 1000, (long)(ms % 1000) * 1000000L};
@@ -425,7 +435,7 @@ static void handle(rspd_planner_t *p, const rspd_request_t *r)
     }
     if (atomic_load(&p->stop_gen) != gen) {
         char w[96];
-        snprintf(w, sizeof w, "stopped by request %lld while planning", (long long)atomic_load(&p->stop_by));
+        stop_reason(w, sizeof w, atomic_load(&p->stop_by), "while planning");
         rspd_status_report(p->status, r->id, RSP_PLAN_STATUS_T_STATE_ABORTED, w, &info);
         return;
     }
@@ -541,7 +551,7 @@ void rspd_planner_cancel(rspd_planner_t *p, int64_t stop_id)
     atomic_fetch_add(&p->stop_gen, 1);
     if (p->has_req) {
         char why[96];
-        snprintf(why, sizeof why, "stopped by request %lld before planning", (long long)stop_id);
+        stop_reason(why, sizeof why, stop_id, "before planning");
         rspd_status_report(p->status, p->req.id, RSP_PLAN_STATUS_T_STATE_ABORTED, why, NULL);
         p->has_req = 0;
     }
@@ -550,7 +560,7 @@ void rspd_planner_cancel(rspd_planner_t *p, int64_t stop_id)
         int expect = RSPD_SLOT_PENDING;
         if (atomic_compare_exchange_strong(&p->slots[i].state, &expect, RSPD_SLOT_FREE)) {
             char why[96];
-            snprintf(why, sizeof why, "stopped by request %lld before it started", (long long)stop_id);
+            stop_reason(why, sizeof why, stop_id, "before it started");
             rspd_status_report(p->status, p->slots[i].request_id, RSP_PLAN_STATUS_T_STATE_ABORTED, why, NULL);
         }
     }

@@ -7,8 +7,9 @@
 # streaming without a gap (the fake robot counts none), ends the gait DONE,
 # plans a new crawl and a two-at-a-time gait from its own copies (DONE, the
 # crawl the same as before), then, with the policy overwritten by garbage,
-# one more crawl (DONE), and exits 0 on SIGTERM within 5 s. The start
-# record's table hashes are those of the original files.
+# one more crawl (DONE), and exits 0 within 5 s of a SIGTERM sent while a
+# polished crawl is planned (ABORTED). The start record's table hashes are
+# those of the original files.
 set -euo pipefail
 source "$2/test/loopback/common.sh"
 lb_init "$@"
@@ -84,7 +85,12 @@ PY
 grep -q "\"vi_family3_h060.policy.rspt\", \"sha256\": \"$orig_sha\"" "$LOG/requests.jsonl" \
   || lb_fail "the start record lacks the policy's payload hash as loaded"
 
-# SIGTERM: exits 0 within 5 s.
+# SIGTERM while a polished crawl is being planned (or has just started):
+# rspd exits 0 within 5 s, the request ends ABORTED.
+"$SEND" --gait crawl --cycles 1 --vmax 1 --wait-ready 30 --timeout 60 > "$LOG/send5.out" 2>&1 &
+S=$!
+PIDS+=("$S")
+lb_wait_line "$LOG/send5.out" "PLANNING" 30
 t0=$(date +%s%N)
 kill -TERM "$RSPD_PID"
 for ((i = 0; i < 50; i++)); do
@@ -98,6 +104,12 @@ rc=$?
 set -e
 [ "$rc" = 0 ] || lb_fail "rspd exited $rc on SIGTERM"
 echo "rspd exited $(( ($(date +%s%N) - t0) / 1000000 )) ms after SIGTERM"
+set +e
+wait "$S"
+rcs=$?
+set -e
+[ "$rcs" = 1 ] || lb_fail "the request planned at SIGTERM: rsp-send exited $rcs, expected 1 (aborted)"
+grep -q "ABORTED (the daemon is shutting down" "$LOG/send5.out" || lb_fail "no ABORTED status for the request planned at SIGTERM"
 lb_stop_robot
 lb_check_robot 3000
 echo "PASS: tables changed under rspd"
