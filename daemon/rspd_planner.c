@@ -42,6 +42,9 @@ struct rspd_planner {
     rsp_zmp_plan_t *scratch;          /* shape search candidates */
     rspd_shape_cache_t shapes;        /* searches done, by limits and step */
     rspd_shape_cache_t crawl_lengths; /* the crawl's step-length scans, by limits, step height and family */
+    int fault;                        /* the last plan failed by a planner fault, not the request */
+    atomic_int quitting;              /* set by rspd_planner_destroy: long solves end early */
+    long long plan_gen;               /* stop_gen when the current request's planning began */
 };
 
 /* One request being planned. A staged slot is with the setpoint thread:
@@ -53,6 +56,33 @@ typedef struct job {
     int may_stage;   /* 0: the slot goes out only with the whole plan (auto) */
     int staged;
 } job_t;
+
+/* Polled by the polish between Ipopt iterations: the daemon is shutting
+ * down, or a stop came in while planning (the plan would be aborted anyway). */
+static int planner_cancelled(void *ctx)
+{
+    rspd_planner_t *p = ctx;
+    return atomic_load(&p->quitting) || atomic_load(&p->stop_gen) != p->plan_gen;
+}
+
+/* Error codes that mean the planner could not finish (a table that breaks
+ * its own checks, a method that did not converge, no memory or I/O): the
+ * request is ABORTED. Any other failure is the request's (no feasible
+ * gait at its limits, a step length outside the table): REJECTED. */
+static int planner_fault(int code)
+{
+    return code == RSP_EFORMAT || code == RSP_ENOCONVERGE || code == RSP_ENOMEM || code == RSP_EIO;
+}
+
+/* Why a request was stopped: by a stop request, or (stop id 0, which no
+ * request has) by the daemon's shutdown. */
+static void stop_reason(char *out, size_t n, long long stop_id, const char *when)
+{
+    if (stop_id == 0)
+        snprintf(out, n, "the daemon is shutting down (%s)", when);
+    else
+        snprintf(out, n, "stopped by request %lld %s", stop_id, when);
+}
 
 static void sleep_ms(int ms)
 {
@@ -107,7 +137,7 @@ static int stage(rspd_planner_t *p, job_t *j, int gait, const double q[RSP_NUM_J
                  int plan, const char *reason, const rspd_status_info_t *info, char *why, size_t n)
 {
     if (atomic_load(&p->stop_gen) != j->gen) {
-        snprintf(why, n, "stopped by request %lld while planning", (long long)atomic_load(&p->stop_by));
+        stop_reason(why, n, atomic_load(&p->stop_by), "while planning");
         return -1;
     }
     rspd_slot_t *s = j->s;
@@ -123,7 +153,7 @@ static int stage(rspd_planner_t *p, job_t *j, int gait, const double q[RSP_NUM_J
 }
 
 /* The crawl's parameters on table vi at the given limits. */
-static void crawl_setup(const rspd_planner_t *p, const rsp_vi_table_t *vi, int polish, double vmax, double amax,
+static void crawl_setup(rspd_planner_t *p, const rsp_vi_table_t *vi, int polish, double vmax, double amax,
                         double step_length, rsp_crawl_params_t *base, rsp_crawl_request_t *rq)
 {
     rsp_crawl_params_default(base);
@@ -136,6 +166,8 @@ static void crawl_setup(const rspd_planner_t *p, const rsp_vi_table_t *vi, int p
     rq->a_max = amax;
     rq->step_length = step_length;
     rq->polish.max_cpu_time = p->budget;
+    rq->polish.cancel = planner_cancelled;
+    rq->polish.cancel_ctx = p;
 }
 
 /* Crawl into slot s. Returns 0, or -1 with the reason. */
@@ -173,7 +205,8 @@ static int plan_crawl(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd
     }
     rsp_crawl_result_t res;
     if (rsp_crawl_planner_run(s->crawl_planner, vi, &base, &rq, &res, &err)) {
-        snprintf(why, n, "no crawl plan: %.200s", err.message);
+        p->fault = planner_fault(err.code);
+        snprintf(why, n, "%s: %.200s", p->fault ? "crawl planner stopped" : "no crawl plan", err.message);
         return -1;
     }
     if (isnan(r->step_length)) {
@@ -266,6 +299,7 @@ static int trot_shape(rspd_planner_t *p, const rspd_request_t *r, rsp_zmp_optima
     zmp_params(r, RSPD_TWO_AT_A_TIME_FAMILY, &P);
     rsp_err_t err;
     if (rsp_zmp_optimal_search(p->scratch, &P, &o, res, &err)) {
+        p->fault = planner_fault(err.code);
         snprintf(why, n, "two-at-a-time shape search failed: %.200s", err.message);
         return -1;
     }
@@ -393,6 +427,7 @@ static int plan_trot(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd_
         return -1;
     rsp_zmp_gait_report_t rep;
     if (rsp_zmp_plan_build(s->zmp_plan, &P, &rep, &err)) {
+        p->fault = planner_fault(err.code);
         snprintf(why, n, "two-at-a-time plan: %.200s", err.message);
         return -1;
     }
@@ -466,7 +501,7 @@ static void finish_staged(rspd_planner_t *p, job_t *j, int rc, const char *why, 
     const rspd_request_t *r = j->r;
     char w[320];
     if (!rc && atomic_load(&p->stop_gen) != j->gen) {
-        snprintf(w, sizeof w, "stopped by request %lld while planning", (long long)atomic_load(&p->stop_by));
+        stop_reason(w, sizeof w, atomic_load(&p->stop_by), "while planning");
         rc = -1;
         why = w;
     } else if (rc) {
@@ -516,6 +551,7 @@ static void handle(rspd_planner_t *p, const rspd_request_t *r)
         return;
     }
     job_t j = {r, NULL, atomic_load(&p->stop_gen), 1, 0};
+    p->plan_gen = j.gen;
     const int slot = claim_slot(p, r->id);
     if (slot < 0) {
         rspd_status_report(p->status, r->id, RSP_PLAN_STATUS_T_STATE_REJECTED, "no plan slot became free", &info);
@@ -530,6 +566,7 @@ static void handle(rspd_planner_t *p, const rspd_request_t *r)
     s->ramp_time = 1.0; /* the crawl's; the two-at-a-time's stops are checked ramps */
     int rc;
     char note[256] = "";
+    p->fault = 0;
     if (r->gait == RSP_GAIT_REQUEST_T_GAIT_CRAWL)
         rc = plan_crawl(p, &j, r, s, &info, why, sizeof why);
     else if (r->gait == RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME)
@@ -542,7 +579,8 @@ static void handle(rspd_planner_t *p, const rspd_request_t *r)
         return;
     }
     if (rc) {
-        rspd_status_report(p->status, r->id, RSP_PLAN_STATUS_T_STATE_REJECTED, why, &info);
+        rspd_status_report(p->status, r->id,
+                           p->fault ? RSP_PLAN_STATUS_T_STATE_ABORTED : RSP_PLAN_STATUS_T_STATE_REJECTED, why, &info);
         return;
     }
     double q0[RSP_NUM_JOINTS], b0[4];
@@ -660,6 +698,7 @@ void rspd_planner_destroy(rspd_planner_t *p)
     if (!p)
         return;
     if (p->started) {
+        atomic_store(&p->quitting, 1);
         pthread_mutex_lock(&p->mu);
         p->quit = 1;
         pthread_cond_signal(&p->cv);
@@ -699,7 +738,7 @@ void rspd_planner_cancel(rspd_planner_t *p, int64_t stop_id)
     atomic_fetch_add(&p->stop_gen, 1);
     if (p->has_req) {
         char why[96];
-        snprintf(why, sizeof why, "stopped by request %lld before planning", (long long)stop_id);
+        stop_reason(why, sizeof why, stop_id, "before planning");
         rspd_status_report(p->status, p->req.id, RSP_PLAN_STATUS_T_STATE_ABORTED, why, NULL);
         p->has_req = 0;
     }
@@ -708,7 +747,7 @@ void rspd_planner_cancel(rspd_planner_t *p, int64_t stop_id)
         int expect = RSPD_SLOT_PENDING;
         if (atomic_compare_exchange_strong(&p->slots[i].state, &expect, RSPD_SLOT_FREE)) {
             char why[96];
-            snprintf(why, sizeof why, "stopped by request %lld before it started", (long long)stop_id);
+            stop_reason(why, sizeof why, stop_id, "before it started");
             rspd_status_report(p->status, p->slots[i].request_id, RSP_PLAN_STATUS_T_STATE_ABORTED, why, NULL);
         }
     }
