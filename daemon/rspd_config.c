@@ -22,7 +22,7 @@ static void usage(void)
 {
     printf("usage: rspd [--config FILE] [--lcm-url URL] [--tables DIR] [--rate HZ] [--log-dir DIR]\n"
            "            [--watchdog-ms MS] [--polish-budget SEC] [--snapshot-size WxH] [--status-hz HZ]\n"
-           "            [--max-joint-speed V] [--max-joint-accel A]\n"
+           "            [--max-joint-speed V] [--max-joint-accel A] [--rt-cpu auto|none|N]\n"
            "  The onboard gait planner: loads and checks the tables in DIR (default $RSP_TABLES, else the\n"
            "  build tree's tables/default or the installed share/rsp/tables), takes\n"
            "  gait requests on RSP_GAIT_REQUEST, streams joint setpoints on RSP_JOINT_SETPOINT at HZ (default\n"
@@ -32,7 +32,9 @@ static void usage(void)
            "  The robot's limits bound every request: V its joint-speed limit in rad/s (default the model's\n"
            "  %g, in [%g, %g]), A its joint-acceleration limit in rad/s^2 (--amax A is the same; default\n"
            "  %g, in [%g, %g]). A request above either is rejected naming the limit; one with amax 0\n"
-           "  gets A. SIGINT/SIGTERM: smooth stop, final status, exit 0.\n",
+           "  gets A. --rt-cpu: the setpoint thread's CPU, the other threads kept off it (default auto:\n"
+           "  the last CPU rspd may use, when it may use two or more). SIGINT/SIGTERM: smooth stop, final\n"
+           "  status, exit 0.\n",
            model_vmax(), RSPD_VMAX_MIN, RSPD_VMAX_MAX, RSPD_AMAX_DEFAULT, RSPD_AMAX_MIN, RSPD_AMAX_MAX);
 }
 
@@ -80,6 +82,19 @@ static int apply(rspd_config_t *c, const char *key, const char *val, const char 
             c->status_hz = d;
         else
             c->polish_budget = d;
+        return 0;
+    }
+    if (!strcmp(key, "rt-cpu")) {
+        if (!strcmp(val, "auto"))
+            c->rt_cpu = RSPD_RT_CPU_AUTO;
+        else if (!strcmp(val, "none"))
+            c->rt_cpu = RSPD_RT_CPU_NONE;
+        else if (cli_parse_int(val, &i) || i < 0 || i > 1023) {
+            cli_error(PROG, "%s%s--rt-cpu expects auto, none or a CPU number in [0, 1023], got '%s'", where,
+                      where[0] ? ": " : "", val);
+            return -1;
+        } else
+            c->rt_cpu = i;
         return 0;
     }
     if (!strcmp(key, "watchdog-ms")) {
@@ -175,6 +190,7 @@ int rspd_config_parse(rspd_config_t *c, int argc, char **argv)
     c->status_hz = 2.0;
     c->amax = RSPD_AMAX_DEFAULT;
     c->vmax = model_vmax();
+    c->rt_cpu = RSPD_RT_CPU_AUTO;
     /* the file first, so that flags override it */
     for (int i = 1; i < argc; i++) {
         if (cli_is_flag(argv[i], "--help") || cli_is_flag(argv[i], "-h")) {

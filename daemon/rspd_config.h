@@ -19,7 +19,13 @@ typedef struct rspd_config {
                               RSPD_AMAX_DEFAULT; RSPD_AMAX_MIN..MAX) */
     double vmax;           /* the robot's joint-speed limit, rad/s (--max-joint-speed): the bound of
                               every request (default: the model's v_max; RSPD_VMAX_MIN..MAX) */
+    int rt_cpu;            /* the setpoint thread's CPU (--rt-cpu): RSPD_RT_CPU_AUTO (default: the
+                              last CPU rspd may use, when it may use two or more), RSPD_RT_CPU_NONE,
+                              or a CPU number 0..1023 */
 } rspd_config_t;
+
+#define RSPD_RT_CPU_AUTO (-2)
+#define RSPD_RT_CPU_NONE (-1)
 
 /* Defaults, then the config file (if --config FILE), then the flags.
  * Returns 0; 1 when --help was printed; -1 after printing the error. */

@@ -1,6 +1,7 @@
 /* The setpoint thread (rspd_exec.h). Everything the loop touches is
  * allocated in rspd_exec_create; the loop's work per tick is bounded (28
  * joints, a plan sample, one encode and one publish). */
+#define _GNU_SOURCE /* pthread_setaffinity_np */
 #include "rspd_exec.h"
 #include "rsp/rsp_clock.h"
 
@@ -53,6 +54,8 @@ struct rspd_exec {
     atomic_llong robot_id;       /* the robot followed: the setpoints are addressed to it */
     atomic_llong stream_start_seq; /* first seq of the current stream, -1 while not streaming */
     atomic_int hb_state, realtime;
+    int cpu;                     /* the CPU to pin the loop to, -1 none */
+    atomic_int pinned_cpu;       /* where it runs pinned, -1 not pinned */
     uint32_t lat[RSPD_LAT_BINS + 1];
     double lat_max_us, step_max_us, publish_max_us;
 
@@ -80,6 +83,8 @@ int rspd_exec_create(const rsp_model_t *model, const char *lcm_url, double rate,
     rspd_exec_t *e = calloc(1, sizeof *e);
     if (!e)
         return rsp_err_set(err, RSP_ENOMEM, "rspd: out of memory");
+    e->cpu = -1;
+    atomic_store(&e->pinned_cpu, -1);
     e->model = model;
     e->rate = rate;
     e->dt = 1.0 / rate;
@@ -639,6 +644,15 @@ static void *loop(void *arg)
      * otherwise the loop runs at normal priority and says so in the log. */
     struct sched_param sp = {.sched_priority = 40};
     atomic_store(&e->realtime, pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0);
+    /* Its own CPU, the other threads kept off it (rspd_main.c): no planner
+     * or renderer shares its caches, and it does not migrate. */
+    if (e->cpu >= 0) {
+        cpu_set_t one;
+        CPU_ZERO(&one);
+        CPU_SET(e->cpu, &one);
+        if (pthread_setaffinity_np(pthread_self(), sizeof one, &one) == 0)
+            atomic_store(&e->pinned_cpu, e->cpu);
+    }
     int64_t deadline = rsp_clock_ns() + e->period_ns;
     for (;;) {
         struct timespec ts = {(time_t)(deadline / 1000000000LL), (long)(deadline % 1000000000LL)};
@@ -679,6 +693,8 @@ static void *loop(void *arg)
     return NULL;
 }
 
+void rspd_exec_set_cpu(rspd_exec_t *e, int cpu) { e->cpu = cpu; }
+
 int rspd_exec_start(rspd_exec_t *e, rsp_err_t *err)
 {
     if (pthread_create(&e->thread, NULL, loop, e))
@@ -718,6 +734,7 @@ void rspd_exec_get_stats(const rspd_exec_t *e, rspd_exec_stats_t *s)
     s->missed_deadlines = atomic_load(&e->missed);
     s->snapshot_drops = atomic_load(&e->snap_drops);
     s->state = atomic_load(&e->hb_state);
+    s->pinned_cpu = atomic_load(&e->pinned_cpu);
     s->request_id = atomic_load(&e->cur_id);
     s->progress = atomic_load(&e->progress_ppm) * 1e-6;
     s->realtime = atomic_load(&e->realtime);

@@ -112,6 +112,8 @@ typedef struct rspd_exec rspd_exec_t;
 int rspd_exec_create(const rsp_model_t *model, const char *lcm_url, double rate, int watchdog_ms,
                      rspd_slot_t *slots, rspd_exec_t **out, rsp_err_t *err);
 void rspd_exec_destroy(rspd_exec_t *e);
+/* The CPU the thread pins itself to when it starts (-1: none, the default). */
+void rspd_exec_set_cpu(rspd_exec_t *e, int cpu);
 /* Start / join the thread (join after rspd_exec_quit and the final stop). */
 int rspd_exec_start(rspd_exec_t *e, rsp_err_t *err);
 void rspd_exec_join(rspd_exec_t *e);
@@ -139,6 +141,7 @@ typedef struct rspd_exec_stats {
     int64_t request_id;    /* the plan streamed last */
     double progress;       /* 0..1 of its duration */
     int realtime;          /* the loop runs under SCHED_FIFO */
+    int pinned_cpu;        /* the CPU it is pinned to, -1 none */
     double lat_p50_us, lat_p99_us, lat_max_us; /* wake-up latency after the deadline */
     double step_max_us, publish_max_us;        /* longest plan step and publish */
 } rspd_exec_stats_t;

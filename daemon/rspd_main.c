@@ -2,6 +2,7 @@
  * Threads: this one (LCM: requests, robot states, statuses, heartbeats),
  * the planner (rspd_planner.c), the setpoint loop (rspd_exec.c, the
  * real-time path) and the snapshot renderer (rspd_snapshots.c). */
+#define _GNU_SOURCE /* sched_getaffinity, pthread_setaffinity_np */
 #include "cli_args.h"
 #include "json_out.h"
 #include "rsp/rsp_clock.h"
@@ -19,6 +20,8 @@
 #include "rsp_robot_state_t.h"
 
 #include <errno.h>
+#include <pthread.h>
+#include <sched.h>
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
@@ -285,6 +288,35 @@ static void drain_events(daemon_ctx_t *d, int64_t *executing_id)
     }
 }
 
+/* The setpoint loop's CPU by --rt-cpu, -1 for none, -2 for a CPU rspd may
+ * not use (start-up is refused: a named CPU is a decision): this thread, and with it
+ * every thread and process started from here, is kept off it (the loop
+ * pins itself there, rspd_exec_set_cpu). */
+static int choose_rt_cpu(const rspd_config_t *c)
+{
+    cpu_set_t allowed;
+    if (c->rt_cpu == RSPD_RT_CPU_NONE || sched_getaffinity(0, sizeof allowed, &allowed) != 0)
+        return -1;
+    int cpu = c->rt_cpu;
+    if (cpu == RSPD_RT_CPU_AUTO) {
+        if (CPU_COUNT(&allowed) < 2)
+            return -1; /* one CPU: nothing to keep apart */
+        for (int i = 0; i < CPU_SETSIZE; i++)
+            if (CPU_ISSET(i, &allowed))
+                cpu = i;
+    } else if (cpu >= CPU_SETSIZE || !CPU_ISSET(cpu, &allowed)) {
+        fprintf(stderr, "rspd: --rt-cpu %d is not a CPU this process may use\n", cpu);
+        return -2;
+    }
+    cpu_set_t rest = allowed;
+    CPU_CLR(cpu, &rest);
+    if (CPU_COUNT(&rest) > 0 && pthread_setaffinity_np(pthread_self(), sizeof rest, &rest) != 0) {
+        fprintf(stderr, "rspd: cannot keep the other threads off CPU %d; the setpoint loop is not pinned\n", cpu);
+        return -1;
+    }
+    return cpu;
+}
+
 static int make_dir(const char *dir)
 {
     if (mkdir(dir, 0775) == 0 || errno == EEXIST) {
@@ -335,7 +367,12 @@ static int start_up(daemon_ctx_t *d)
         return 1;
     }
     const rspd_limits_t limits = {.vmax = d->cfg.vmax, .amax = d->cfg.amax};
+    const int rt_cpu = choose_rt_cpu(&d->cfg);
+    if (rt_cpu == -2)
+        return 1;
     int rc = rspd_exec_create(d->model, d->cfg.lcm_url, d->cfg.rate, d->cfg.watchdog_ms, d->slots, &d->exec, &err);
+    if (!rc)
+        rspd_exec_set_cpu(d->exec, rt_cpu);
     if (!rc)
         rc = rspd_planner_create(d->model, &d->tables, d->slots, d->exec, &d->status, d->cfg.polish_budget,
                                  &limits, &d->planner, &err);
@@ -437,13 +474,13 @@ static void shut_down(daemon_ctx_t *d)
              "\"setpoints\": %lld, \"missed_deadlines\": %lld, \"latency_p50_us\": %.1f, \"latency_p99_us\": %.1f, "
              "\"latency_max_us\": %.1f, \"step_max_us\": %.1f, \"publish_max_us\": %.1f, \"snapshots\": %lld, "
              "\"snapshot_drops\": %lld, \"requests\": %lld, \"rejected\": %lld, \"robot_states\": %lld, "
-             "\"sched_fifo\": %s, \"mlockall\": %s, \"log_write_errors\": %lld, \"log_short_writes\": %lld, "
+             "\"sched_fifo\": %s, \"rt_cpu\": %d, \"mlockall\": %s, \"log_write_errors\": %lld, \"log_short_writes\": %lld, "
              "\"log_records_dropped\": %lld, "
              "\"rejections_aggregated\": %lld, \"snapshot_failures\": %lld",
              (long long)st.setpoints, (long long)st.missed_deadlines, st.lat_p50_us, st.lat_p99_us, st.lat_max_us,
              st.step_max_us, st.publish_max_us, snaps_written, (long long)st.snapshot_drops, (long long)d->requests,
              (long long)d->rejected, (long long)d->robot_states, st.realtime ? "true" : "false",
-             d->locked ? "true" : "false", lc.log_write_errors, lc.log_short_writes, lc.log_dropped,
+             st.pinned_cpu, d->locked ? "true" : "false", lc.log_write_errors, lc.log_short_writes, lc.log_dropped,
              lc.rejections_aggregated,
              lc.snapshot_failures);
     rspd_status_log(&d->status, "exit", fields);

@@ -31,6 +31,9 @@ expect 2 "unexpected argument" stray
 expect 2 "amax" --amax 0
 expect 2 "amax" --amax nan
 expect 2 "amax" --amax 1e6
+expect 2 "rt-cpu" --rt-cpu bogus
+expect 2 "rt-cpu" --rt-cpu 1024
+expect 2 "rt-cpu" --rt-cpu -3
 printf 'rate = 250\n# a comment\nwatchdog-ms = 800  # trailing\n' > "$TMP/good.conf"
 printf 'rate = 250\nfrobnicate = 3\n' > "$TMP/bad.conf"
 printf 'rate 250\n' > "$TMP/syntax.conf"
