@@ -3,6 +3,7 @@
  * joints, a plan sample, one encode and one publish). */
 #include "rspd_exec.h"
 #include "rsp/rsp_clock.h"
+#include "rspd_memory.h"
 
 #include "rspd_stops.h"
 
@@ -84,6 +85,8 @@ int rspd_exec_create(const rsp_model_t *model, const char *lcm_url, double rate,
     e->cur = -1;
     e->last_phase = -2;
     atomic_store(&e->stream_start_seq, -1);
+    /* calloc's pages are untouched: fault the loop's state in now */
+    rspd_prefault(e, sizeof *e);
     e->lcm = lcm_create(lcm_url && lcm_url[0] ? lcm_url : NULL);
     if (!e->lcm) {
         free(e);
@@ -620,9 +623,16 @@ static void *loop(void *arg)
     return NULL;
 }
 
+/* The loop with its stack faulted in first (rspd_memory.h). */
+static void *loop_prefaulted(void *arg)
+{
+    rspd_prefault_stack(RSPD_STACK_RT_PREFAULT);
+    return loop(arg);
+}
+
 int rspd_exec_start(rspd_exec_t *e, rsp_err_t *err)
 {
-    if (pthread_create(&e->thread, NULL, loop, e))
+    if (rspd_thread_create(&e->thread, RSPD_STACK_RT, loop_prefaulted, e))
         return rsp_err_set(err, RSP_ENOMEM, "rspd: cannot start the setpoint thread");
     e->started = 1;
     return RSP_OK;

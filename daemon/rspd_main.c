@@ -1,13 +1,15 @@
 /* rspd: the onboard gait planner daemon (issue 5; README "The daemon").
  * Threads: this one (LCM: requests, robot states, statuses, heartbeats),
  * the planner (rspd_planner.c), the setpoint loop (rspd_exec.c, the
- * real-time path) and the snapshot renderer (rspd_snapshots.c). */
+ * real-time path) and the snapshots (rspd_snapshots.c), which feed the
+ * renderer process rspd-render. */
 #include "cli_args.h"
 #include "json_out.h"
 #include "rsp/rsp_clock.h"
 #include "rspd_config.h"
 #include "rspd_exec.h"
 #include "rspd_guard.h"
+#include "rspd_memory.h"
 #include "rspd_planner.h"
 #include "rspd_request.h"
 #include "rspd_snapshots.h"
@@ -24,7 +26,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/mman.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
@@ -284,14 +285,14 @@ static int make_dir(const char *dir)
     return -1;
 }
 
-/* Model, log dir, tables, LCM, status log, setpoint loop, planner and
- * snapshots, in that order; memory locked once everything exists. 0, or 1
- * after printing why. */
+/* Memory lock, model, log dir, tables, LCM, status log, setpoint loop,
+ * planner and snapshots, in that order. 0, or 1 after printing why. */
 static int start_up(daemon_ctx_t *d)
 {
-    /* Mesa's llvmpipe renders with one thread per core by default; one is
-     * enough for snapshots and leaves the other core to the setpoint loop */
-    setenv("LP_NUM_THREADS", "1", 0);
+    /* code, static data (the plan slots' metadata) locked and resident
+     * before anything is allocated; later memory as it is touched
+     * (rspd_memory.h; needs CAP_IPC_LOCK or a memlock limit) */
+    d->locked = rspd_lock_memory() == 0;
     if (!d->cfg.lcm_url[0] && getenv("LCM_DEFAULT_URL"))
         snprintf(d->cfg.lcm_url, sizeof d->cfg.lcm_url, "%s", getenv("LCM_DEFAULT_URL"));
     rsp_model_params_t mp;
@@ -331,9 +332,6 @@ static int start_up(daemon_ctx_t *d)
     if (!rc)
         rc = rspd_snapshots_start(d->model, d->exec, d->slots, &d->status, d->cfg.log_dir, d->cfg.snapshot_width,
                                   d->cfg.snapshot_height, &d->snaps, &err);
-    /* everything the setpoint loop touches exists now: keep it resident (no
-     * page faults in the loop; needs CAP_IPC_LOCK or a memlock limit) */
-    d->locked = !rc && mlockall(MCL_CURRENT) == 0;
     if (!rc)
         rc = rspd_exec_start(d->exec, &err);
     if (rc) {
@@ -413,8 +411,8 @@ static void run(daemon_ctx_t *d)
 /* The exit record (the setpoint loop's statistics) and the teardown. */
 static void shut_down(daemon_ctx_t *d)
 {
+    rspd_snapshots_stop(d->snaps); /* its counters final */
     const long long snaps_written = (long long)rspd_snapshots_written(d->snaps);
-    rspd_snapshots_stop(d->snaps);
     rspd_planner_destroy(d->planner);
     rspd_exec_stats_t st;
     rspd_exec_get_stats(d->exec, &st);
@@ -423,11 +421,14 @@ static void shut_down(daemon_ctx_t *d)
              "\"setpoints\": %lld, \"missed_deadlines\": %lld, \"latency_p50_us\": %.1f, \"latency_p99_us\": %.1f, "
              "\"latency_max_us\": %.1f, \"step_max_us\": %.1f, \"publish_max_us\": %.1f, \"snapshots\": %lld, "
              "\"snapshot_drops\": %lld, \"requests\": %lld, \"rejected\": %lld, \"robot_states\": %lld, "
-             "\"sched_fifo\": %s, \"mlockall\": %s",
+             "\"sched_fifo\": %s, \"mlockall\": %s, \"snapshots_dropped\": %lld, \"snapshots_failed\": %lld, "
+             "\"renderer_restarts\": %lld",
              (long long)st.setpoints, (long long)st.missed_deadlines, st.lat_p50_us, st.lat_p99_us, st.lat_max_us,
              st.step_max_us, st.publish_max_us, snaps_written, (long long)st.snapshot_drops, (long long)d->requests,
              (long long)d->rejected, (long long)d->robot_states, st.realtime ? "true" : "false",
-             d->locked ? "true" : "false");
+             d->locked ? "true" : "false", (long long)rspd_snapshots_dropped(d->snaps),
+             (long long)rspd_snapshots_failed(d->snaps), (long long)rspd_snapshots_restarts(d->snaps));
+    rspd_snapshots_destroy(d->snaps);
     rspd_status_log(&d->status, "exit", fields);
     fprintf(stderr, "rspd: exit {%s}\n", fields);
     rspd_exec_destroy(d->exec);

@@ -1,6 +1,7 @@
 /* The planning thread (rspd_planner.h). */
 #include "rspd_planner.h"
 #include "rsp/rsp_clock.h"
+#include "rspd_memory.h"
 
 #include "rspd_shape_cache.h"
 #include "rspd_stops.h"
@@ -457,7 +458,7 @@ int rspd_planner_create(const rsp_model_t *model, const rspd_tables_t *tables, r
             rc = rsp_zmp_plan_create(model, tables->ik[RSPD_TWO_AT_A_TIME_FAMILY], ZMP_CAPACITY, &slots[i].zmp_plan,
                                      err);
     }
-    if (!rc && pthread_create(&p->th, NULL, thread_main, p))
+    if (!rc && rspd_thread_create(&p->th, RSPD_STACK_PLANNER, thread_main, p))
         rc = rsp_err_set(err, RSP_ENOMEM, "rspd: cannot start the planner thread");
     if (rc) {
         rspd_planner_destroy(p);
