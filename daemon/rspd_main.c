@@ -9,6 +9,7 @@
 #include "rspd_config.h"
 #include "rspd_exec.h"
 #include "rspd_guard.h"
+#include "rspd_lcm_filter.h"
 #include "rspd_memory.h"
 #include "rspd_planner.h"
 #include "rspd_request.h"
@@ -453,6 +454,15 @@ int main(int argc, char **argv)
     }
     rsp_gait_request_t_subscription_set_queue_capacity(sr, 100);
     rsp_robot_state_t_subscription_set_queue_capacity(ss, 1000);
+    /* liblcm's reassembly is bounded by what the kernel lets through */
+    char why[300], fields[400];
+    const int nf = rspd_lcm_filter_fragments(d.cfg.lcm_url, why, sizeof why);
+    if (nf < 0) {
+        fprintf(stderr, "rspd: %s\n", why);
+        return 1;
+    }
+    snprintf(fields, sizeof fields, "\"sockets\": %d, \"max_message_bytes\": %d", nf, RSPD_LCM_MAX_MESSAGE);
+    rspd_status_log(&d.status, "lcm_filter", fields);
     if (cli_on_stop_signals(on_signal)) {
         cli_error("rspd", "cannot install the SIGINT/SIGTERM handlers");
         return 1;

@@ -58,6 +58,7 @@ add_executable(rsp_test_send_raw loopback/send_raw.c)
 target_link_libraries(rsp_test_send_raw PRIVATE rsp_lcmtypes)
 add_executable(rsp_test_send_state loopback/send_state.c)
 target_link_libraries(rsp_test_send_state PRIVATE rsp_core rsp_lcmtypes m)
+add_executable(rsp_test_send_fragments loopback/send_fragments.c)
 add_test(NAME loopback_tables COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/loopback/make_tables.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(loopback_tables PROPERTIES FIXTURES_SETUP loopback_tables LABELS loopback TIMEOUT 300)
 # Every scenario LABEL/test_NAME.sh becomes test LABEL_NAME, run alone: each
