@@ -7,7 +7,8 @@
  * is touched before its loop runs (rspd_prefault): its stack, its own
  * buffers; plan samples are written by the planner before the loop reads
  * them. Threads get explicit stack sizes: measured high-water marks with a
- * margin of at least 4x. */
+ * margin of at least 4x (setpoint loop: within its 256 KB prefault;
+ * snapshots: 16 KB). */
 #ifndef RSPD_MEMORY_H
 #define RSPD_MEMORY_H
 
@@ -18,7 +19,9 @@
  * its start (RSPD_STACK_RT_PREFAULT) so the loop never faults on it. */
 #define RSPD_STACK_RT (512u * 1024u)
 #define RSPD_STACK_RT_PREFAULT (256u * 1024u)
-/* The planner: Ipopt with MUMPS (the crawl polish) and the ZMP search. */
+/* The planner: Ipopt with MUMPS (the crawl polish) and the ZMP search,
+ * measured at 136 KB; kept at the usual 8 MB, since an overflow there would
+ * end the daemon and untouched stack costs nothing. */
 #define RSPD_STACK_PLANNER (8u * 1024u * 1024u)
 /* The snapshot thread: scene making (the job record lives in the heap). */
 #define RSPD_STACK_SNAPSHOTS (512u * 1024u)

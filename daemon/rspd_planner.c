@@ -17,7 +17,11 @@
 #include <string.h>
 #include <time.h>
 
-#define ZMP_CAPACITY 100000   /* samples per plan: 500 s of nominal path at 5 ms */
+/* Samples per plan: 300 s of nominal path at 5 ms (at 1.3 rad/s, 289
+ * cycles, 90 m). Each slot's samples are locked as the planner writes them,
+ * about 0.75 MB per 1000 samples with the timed path (measured): the longest plan in
+ * both slots stays within rspd's 200 MB; a longer walk is several requests. */
+#define ZMP_CAPACITY 60000
 #define SEARCH_CAPACITY 40000 /* a search candidate: 3 cycles of at most 2 x 3 s x 2.5 (rsp_zmp_optimal.h
                                  bounds) and the standing start and stop, under 10000 samples */
 /* Dense samples of one crawl cycle: set by the path's geometry, not by its

@@ -31,6 +31,7 @@ extern char **environ;
 typedef struct inflight {
     int64_t seq, request_id;
     int phase;
+    double plan_time;
     char name[RSPD_RENDER_NAME_LEN];
 } inflight_t;
 
@@ -307,8 +308,8 @@ static int take_replies(rspd_snapshots_t *s)
             char path[4096 + RSPD_RENDER_NAME_LEN + 2];
             snprintf(path, sizeof path, "%s/%s", s->dir, job.name);
             json_quote(path, q, sizeof q);
-            snprintf(fields, sizeof fields, "\"request_id\": %lld, \"path\": %s, \"phase\": %d",
-                     (long long)job.request_id, q, job.phase);
+            snprintf(fields, sizeof fields, "\"request_id\": %lld, \"path\": %s, \"phase\": %d, \"plan_time\": %.3f",
+                     (long long)job.request_id, q, job.phase, job.plan_time);
             rspd_status_log(s->status, "snapshot", fields);
         } else {
             atomic_fetch_add(&s->failed, 1);
@@ -337,6 +338,7 @@ static void submit(rspd_snapshots_t *s, const rspd_snap_job_t *j)
         f->seq = s->msg.seq;
         f->request_id = j->request_id;
         f->phase = j->phase;
+        f->plan_time = j->plan_time;
         snprintf(f->name, sizeof f->name, "%s", s->msg.name);
     } else if (k < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
         log_dropped(s, j->request_id, "renderer busy");
