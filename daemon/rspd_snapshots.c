@@ -160,7 +160,7 @@ static void log_dropped(rspd_snapshots_t *s, int64_t request_id, const char *why
 static void disable(rspd_snapshots_t *s, const char *why)
 {
     s->disabled = 1;
-    char q[RSPD_RENDER_MESSAGE_LEN * 6 + 8], fields[RSPD_RENDER_MESSAGE_LEN * 6 + 32];
+    char q[9000], fields[9100]; /* a path of up to 4 KB, escaped */
     json_quote(why, q, sizeof q);
     snprintf(fields, sizeof fields, "\"reason\": %s", q);
     rspd_status_log(s->status, "snapshots_disabled", fields);
@@ -464,12 +464,18 @@ int rspd_snapshots_start(const rsp_model_t *model, rspd_exec_t *exec, rspd_slot_
     s->height = height;
     rsp_model_hash_hex(model, s->model_hash);
     int rc = rsp_data_create(model, &s->data, err);
-    if (!rc && renderer_path(s->exe, sizeof s->exe))
-        rc = rsp_err_set(err, RSP_EIO, "rspd: cannot find its own executable (for " RENDERER_EXE ")");
-    if (!rc && access(s->exe, X_OK))
-        rc = rsp_err_set(err, RSP_EIO, "rspd: no renderer: %s is not an executable", s->exe);
     if (!rc) {
-        (void)spawn_renderer(s); /* a failure disables snapshots, logged */
+        /* without a renderer rspd runs on, snapshots disabled (logged) */
+        char why[4200];
+        if (renderer_path(s->exe, sizeof s->exe))
+            disable(s, "cannot find rspd's own executable, next to which " RENDERER_EXE " is");
+        else if (access(s->exe, X_OK)) {
+            snprintf(why, sizeof why, "no renderer: %s is not an executable", s->exe);
+            disable(s, why);
+        } else
+            (void)spawn_renderer(s); /* a failure disables snapshots, logged */
+        if (s->disabled)
+            fprintf(stderr, "rspd: snapshots disabled (see the log's snapshots_disabled record)\n");
         if (rspd_thread_create(&s->th, RSPD_STACK_SNAPSHOTS, thread_main, s))
             rc = rsp_err_set(err, RSP_ENOMEM, "rspd: cannot start the snapshot thread");
     }
