@@ -2,7 +2,8 @@
 # rspd's memory (docs/daemon.md "Processes and memory"): rspd and
 # rsp-fake-robot in a private network namespace (never the host's network);
 # VmHWM, VmRSS, anonymous and locked-resident memory (smaps_rollup Locked)
-# of rspd and of its renderer process, at idle, after a polished crawl,
+# of rspd and of its renderer process (Locked is proportional: pages shared
+# with another process count in part), at idle, after a polished crawl,
 # after a two-at-a-time request, and while executing the longest
 # two-at-a-time plan a slot holds (the most cycles the daemon's rejection
 # names, then stopped). Usage: memory-daemon.sh BUILD [TABLES_DIR] (default
@@ -31,7 +32,7 @@ PIDS+=("$D")
 PIDS+=("$!")
 mem() {
   local p=$1
-  printf '%s: VmHWM %s MB, VmRSS %s MB (anonymous %s MB), locked resident %s MB\n' "$2" \
+  printf '%s: VmHWM %s MB, VmRSS %s MB (anonymous %s MB), locked resident %s MB (proportional)\n' "$2" \
     "$(awk '/^VmHWM/ {print int($2 / 1024)}' "/proc/$p/status")" "$(awk '/^VmRSS/ {print int($2 / 1024)}' "/proc/$p/status")" \
     "$(awk '/^RssAnon/ {print int($2 / 1024)}' "/proc/$p/status")" "$(awk '/^Locked/ {print int($2 / 1024)}' "/proc/$p/smaps_rollup")"
 }
