@@ -1,6 +1,7 @@
 /* The planning thread (rspd_planner.h). */
 #include "rspd_planner.h"
 #include "rsp/rsp_clock.h"
+#include "rspd_memory.h"
 
 #include "rspd_shape_cache.h"
 #include "rspd_stops.h"
@@ -16,7 +17,11 @@
 #include <string.h>
 #include <time.h>
 
-#define ZMP_CAPACITY 100000   /* samples per plan: 500 s of nominal path at 5 ms */
+/* Samples per plan: 300 s of nominal path at 5 ms (at 1.3 rad/s, 289
+ * cycles, 90 m). Each slot's samples are locked as the planner writes them,
+ * about 0.75 MB per 1000 samples with the timed path (measured): the longest plan in
+ * both slots stays within rspd's 200 MB; a longer walk is several requests. */
+#define ZMP_CAPACITY 60000
 #define SEARCH_CAPACITY 40000 /* a search candidate: 3 cycles of at most 2 x 3 s x 2.5 (rsp_zmp_optimal.h
                                  bounds) and the standing start and stop, under 10000 samples */
 /* Dense samples of one crawl cycle: set by the path's geometry, not by its
@@ -682,7 +687,7 @@ int rspd_planner_create(const rsp_model_t *model, const rspd_tables_t *tables, r
             rc = rsp_zmp_plan_create(model, tables->ik[RSPD_TWO_AT_A_TIME_FAMILY], ZMP_CAPACITY, &slots[i].zmp_plan,
                                      err);
     }
-    if (!rc && pthread_create(&p->th, NULL, thread_main, p))
+    if (!rc && rspd_thread_create(&p->th, RSPD_STACK_PLANNER, thread_main, p))
         rc = rsp_err_set(err, RSP_ENOMEM, "rspd: cannot start the planner thread");
     if (rc) {
         rspd_planner_destroy(p);
