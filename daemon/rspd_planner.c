@@ -360,38 +360,6 @@ static int trot_commit(rspd_planner_t *p, const job_t *j, const rspd_request_t *
     return 0;
 }
 
-/* The two-at-a-time plan's start, staged: kept with the shape k in the
- * cache, else from a one-cycle plan of that shape on the scratch plan (the
- * preview controller starts from rest at the same state whatever follows,
- * so the whole plan starts there too; the setpoint thread moves again if it
- * does not). 0, or -1 with why. */
-static int trot_stage(rspd_planner_t *p, job_t *j, const rspd_shape_key_t *k, const rsp_zmp_gait_params_t *P,
-                      char *why, size_t n)
-{
-    double q0[RSP_NUM_JOINTS], b0[4];
-    if (rspd_shape_cache_start(&p->shapes, k, q0, b0))
-        return stage(p, j, RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME, q0, b0, RSPD_PLAN_FINISHING, STAGED_NOTE, NULL, why,
-                     n);
-    rsp_zmp_gait_params_t P1 = *P;
-    P1.cycles = 1;
-    rsp_zmp_gait_report_t rep;
-    rsp_err_t err;
-    if (rsp_zmp_plan_build(p->scratch, &P1, &rep, &err)) {
-        snprintf(why, n, "two-at-a-time plan: %.200s", err.message);
-        return -1;
-    }
-    if (!rep.feasible || !rep.within_limit || !rep.timed) {
-        snprintf(why, n, "two-at-a-time at L = %.3f m: %.190s", P->step_length, rep.reason);
-        return -1;
-    }
-    if (rsp_zmp_plan_sample(p->scratch, 0.0, q0, b0, NULL, NULL)) {
-        snprintf(why, n, "two-at-a-time plan: cannot be sampled at its start");
-        return -1;
-    }
-    rspd_shape_cache_set_start(&p->shapes, k, q0, b0);
-    return stage(p, j, RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME, q0, b0, RSPD_PLAN_FINISHING, STAGED_NOTE, NULL, why, n);
-}
-
 /* Two-at-a-time into slot s: the (cached) fastest shape at the request's
  * limits, re-timed over the requested cycles and checked at 1 ms. */
 static int plan_trot(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd_slot_t *s, rspd_status_info_t *info,
@@ -428,7 +396,12 @@ static int plan_trot(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd_
                  (int)((ZMP_CAPACITY - 8.0 - (P.t_start + P.t_stop) / P.preview.dt) * P.preview.dt / ph.cycle));
         return -1;
     }
-    if (j->may_stage && trot_stage(p, j, &k, &P, why, n))
+    /* a repeated request moves to its start at once; any other once its
+     * plan holds (its start depends on every cycle of the reference), the
+     * stops being checked behind the move */
+    double q0[RSP_NUM_JOINTS], b0[4];
+    if (j->may_stage && rspd_shape_cache_start(&p->shapes, &k, P.cycles, q0, b0) &&
+        stage(p, j, RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME, q0, b0, RSPD_PLAN_FINISHING, STAGED_NOTE, NULL, why, n))
         return -1;
     rsp_zmp_gait_report_t rep;
     if (rsp_zmp_plan_build(s->zmp_plan, &P, &rep, &err)) {
@@ -440,9 +413,14 @@ static int plan_trot(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd_
         snprintf(why, n, "two-at-a-time at L = %.3f m: %.190s", P.step_length, rep.reason);
         return -1;
     }
-    double q0[RSP_NUM_JOINTS], b0[4];
-    if (!rsp_zmp_plan_sample(s->zmp_plan, 0.0, q0, b0, NULL, NULL))
-        rspd_shape_cache_set_start(&p->shapes, &k, q0, b0); /* the whole plan's, for the next request */
+    if (rsp_zmp_plan_sample(s->zmp_plan, 0.0, q0, b0, NULL, NULL)) {
+        snprintf(why, n, "two-at-a-time plan: cannot be sampled at its start");
+        return -1;
+    }
+    rspd_shape_cache_set_start(&p->shapes, &k, P.cycles, q0, b0);
+    if (j->may_stage && !j->staged &&
+        stage(p, j, RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME, q0, b0, RSPD_PLAN_FINISHING, STAGED_NOTE, NULL, why, n))
+        return -1;
     if (trot_commit(p, j, r, &rep, P.cycles, s, info, why, n))
         return -1;
     snprintf(note, nn, "planned; two-at-a-time shape %s (%d candidates, %.2f s), plan built in %.2f s, %d stops",

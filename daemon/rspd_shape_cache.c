@@ -73,25 +73,26 @@ void rspd_shape_cache_put(rspd_shape_cache_t *c, const rspd_shape_key_t *k, cons
     c->e[i].result = *r;
 }
 
-int rspd_shape_cache_start(const rspd_shape_cache_t *c, const rspd_shape_key_t *k, double q[RSP_NUM_JOINTS],
-                           double body[4])
+int rspd_shape_cache_start(const rspd_shape_cache_t *c, const rspd_shape_key_t *k, int cycles,
+                           double q[RSP_NUM_JOINTS], double body[4])
 {
     const int i = index_of(c, k);
-    if (i < 0 || !c->e[i].have_start)
+    if (i < 0 || !c->e[i].have_start || c->e[i].start_cycles != cycles)
         return 0;
     memcpy(q, c->e[i].q_start, sizeof c->e[i].q_start);
     memcpy(body, c->e[i].body_start, sizeof c->e[i].body_start);
     return 1;
 }
 
-void rspd_shape_cache_set_start(rspd_shape_cache_t *c, const rspd_shape_key_t *k, const double q[RSP_NUM_JOINTS],
-                                const double body[4])
+void rspd_shape_cache_set_start(rspd_shape_cache_t *c, const rspd_shape_key_t *k, int cycles,
+                                const double q[RSP_NUM_JOINTS], const double body[4])
 {
     const int i = index_of(c, k);
     if (i < 0)
         return;
     memcpy(c->e[i].q_start, q, sizeof c->e[i].q_start);
     memcpy(c->e[i].body_start, body, sizeof c->e[i].body_start);
+    c->e[i].start_cycles = cycles;
     c->e[i].have_start = 1;
 }
 

@@ -9,8 +9,8 @@
  * The crawl's step-length scan (one cycle built per table length) is
  * memoized the same way in a second cache: its key has the crawl's family,
  * its result only the step length chosen (result.step_length).
- * A two-at-a-time entry also keeps its plan's first configuration, so a
- * repeated request starts moving before any plan is built.
+ * A two-at-a-time entry also keeps its last plan's first configuration, so
+ * a repeated request starts moving before its plan is built.
  * A fixed number of entries, allocated with the planner and replaced least
  * recently used first: nothing is allocated per request. Not thread-safe
  * (the planner thread alone uses it). */
@@ -34,7 +34,8 @@ typedef struct rspd_shape_entry {
     unsigned long long stamp; /* last use, for the replacement */
     rspd_shape_key_t key;
     rsp_zmp_optimal_result_t result; /* found or not: both are answers */
-    int have_start;                  /* the plan's first configuration is known: */
+    int have_start;                  /* the first configuration of its plan of start_cycles */
+    int start_cycles;
     double q_start[RSP_NUM_JOINTS], body_start[4];
 } rspd_shape_entry_t;
 
@@ -53,14 +54,14 @@ const rsp_zmp_optimal_result_t *rspd_shape_cache_find(rspd_shape_cache_t *c, con
 const rspd_shape_entry_t *rspd_shape_cache_nearest(const rspd_shape_cache_t *c, const rspd_shape_key_t *k);
 /* Stores r for k, replacing k's entry, a free one or the least recently used. */
 void rspd_shape_cache_put(rspd_shape_cache_t *c, const rspd_shape_key_t *k, const rsp_zmp_optimal_result_t *r);
-/* The first configuration of k's plan, kept with its shape (a plan of that
- * shape starts there whatever its cycles, rspd_planner.c trot_stage): 1 and
- * q, body filled if known. */
-int rspd_shape_cache_start(const rspd_shape_cache_t *c, const rspd_shape_key_t *k, double q[RSP_NUM_JOINTS],
-                           double body[4]);
+/* The first configuration of the plan of k's shape over `cycles` cycles,
+ * kept with the shape (the preview controller's start depends on the whole
+ * reference, so on the cycles too): 1 and q, body filled if known. */
+int rspd_shape_cache_start(const rspd_shape_cache_t *c, const rspd_shape_key_t *k, int cycles,
+                           double q[RSP_NUM_JOINTS], double body[4]);
 /* Keeps it for k's entry (nothing if k has none). */
-void rspd_shape_cache_set_start(rspd_shape_cache_t *c, const rspd_shape_key_t *k, const double q[RSP_NUM_JOINTS],
-                                const double body[4]);
+void rspd_shape_cache_set_start(rspd_shape_cache_t *c, const rspd_shape_key_t *k, int cycles,
+                                const double q[RSP_NUM_JOINTS], const double body[4]);
 /* The search parameters for k: the defaults, with a given step length fixed
  * (bounds and start), and, warm started from `warm` (may be NULL), its shape
  * as the start (so the scan of L is skipped) and RSPD_SHAPE_WARM_EVALS. */

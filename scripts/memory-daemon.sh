@@ -52,7 +52,13 @@ n=$(grep -o 'at most [0-9]* cycles' "$LOG/t1.out" | tail -1 | awk '{print $3}' |
 if [ -n "$n" ]; then
   "$SEND" --gait two-at-a-time --cycles "$n" --vmax 1.3 --timeout 900 > "$LOG/t2.out" 2>&1 &
   PIDS+=("$!")
-  for i in $(seq 1 3000); do grep -q EXECUTING "$LOG/t2.out" && break; sleep 0.2; done
+  # the plan finished, not only the move to its start (staged start: the
+  # first EXECUTING status comes before the plan's figures)
+  for i in $(seq 1 3000); do
+    grep -q 'EXECUTING.*gait two-at-a-time, speed [1-9]' "$LOG/t2.out" && break
+    grep -q 'DONE\|REJECTED\|ABORTED' "$LOG/t2.out" && { echo "the longest plan: $(tail -1 "$LOG/t2.out")"; break; }
+    sleep 0.2
+  done
   both "executing the longest two-at-a-time plan ($n cycles at 1.3 rad/s)"
   "$SEND" stop --timeout 30 > /dev/null 2>&1 || true
 else

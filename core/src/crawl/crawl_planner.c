@@ -327,6 +327,18 @@ static int planner_polish_best(rsp_crawl_planner_t *P, const rsp_crawl_params_t 
     return RSP_OK;
 }
 
+/* The request's limits on base (C), and the searches' copy, which times its
+ * candidates without the 1 ms re-check (Cs). */
+static void request_params(const rsp_crawl_params_t *base, const rsp_crawl_request_t *rq, rsp_crawl_params_t *C,
+                           rsp_crawl_params_t *Cs)
+{
+    *C = *base;
+    C->swing.v_max = rq->v_max;
+    C->swing.a_max = rq->a_max;
+    *Cs = *C;
+    Cs->timed_check = 0;
+}
+
 int rsp_crawl_planner_start(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const rsp_crawl_params_t *base,
                             const rsp_crawl_request_t *rq, double *step_length, double q[RSP_NUM_JOINTS],
                             double body[4], rsp_err_t *err)
@@ -336,10 +348,8 @@ int rsp_crawl_planner_start(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, con
     int rc = planner_check_request(T, base, rq, err);
     if (rc)
         return rc;
-    rsp_crawl_params_t Cs = *base;
-    Cs.swing.v_max = rq->v_max;
-    Cs.swing.a_max = rq->a_max;
-    Cs.timed_check = 0;
+    rsp_crawl_params_t C, Cs;
+    request_params(base, rq, &C, &Cs);
     int k = -1;
     if ((rc = planner_step_length(P, T, &Cs, rq, &k, err)))
         return rc;
@@ -370,12 +380,8 @@ int rsp_crawl_planner_run(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const
     int rc = planner_check_request(T, base, rq, err);
     if (rc)
         return rc;
-    rsp_crawl_params_t C = *base;
-    C.swing.v_max = rq->v_max;
-    C.swing.a_max = rq->a_max;
-    /* The searches time their candidates without the 1 ms re-check. */
-    rsp_crawl_params_t Cs = C;
-    Cs.timed_check = 0;
+    rsp_crawl_params_t C, Cs;
+    request_params(base, rq, &C, &Cs);
     const rsp_model_t *m = P->model;
     rsp_crawl_report_t rep;
     int k = -1;
