@@ -59,7 +59,7 @@ if [ -n "$n" ]; then
     grep -q 'DONE\|REJECTED\|ABORTED' "$LOG/t2.out" && { echo "the longest plan: $(tail -1 "$LOG/t2.out")"; break; }
     sleep 0.2
   done
-  both "executing the longest two-at-a-time plan ($n cycles at 1.3 rad/s)"
+  both "with the longest two-at-a-time plan a slot holds ($n cycles at 1.3 rad/s) built or refused"
   "$SEND" stop --timeout 30 > /dev/null 2>&1 || true
 else
   echo "no capacity rejection at 1000 cycles: $(tail -1 "$LOG/t1.out")"
