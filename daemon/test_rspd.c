@@ -437,7 +437,8 @@ static void test_status_faults(void)
     CHECK(lcm != NULL);
     if (!lcm)
         return;
-    rsp_plan_status_t_subscribe(lcm, "RSP_PLAN_STATUS", on_plan_status, NULL);
+    rsp_plan_status_t_subscription_t *sub = rsp_plan_status_t_subscribe(lcm, "RSP_PLAN_STATUS", on_plan_status, NULL);
+    CHECK(sub != NULL);
     static rspd_status_store_t st;
     CHECK(rspd_status_init(&st, lcm, path, why, sizeof why) == 0);
     st.log.write_fn = faulty_write;
@@ -483,6 +484,7 @@ static void test_status_faults(void)
     rspd_status_close(&st);
     while (lcm_handle_timeout(lcm, 0) > 0)
         ;
+    rsp_plan_status_t_unsubscribe(lcm, sub);
     lcm_destroy(lcm);
     struct stat sb;
     CHECK(stat(path, &sb) == 0 && sb.st_size < 100000);
