@@ -135,6 +135,8 @@ void rspd_exec_robot_state(rspd_exec_t *e, int64_t robot_id, const double q[RSP_
 int64_t rspd_exec_last_seq(const rspd_exec_t *e) { return atomic_load(&e->published_seq); }
 int64_t rspd_exec_stream_start(const rspd_exec_t *e) { return atomic_load(&e->stream_start_seq); }
 
+int rspd_exec_holding(const rspd_exec_t *e) { return atomic_load(&e->hb_state) == RSP_HEARTBEAT_T_STATE_IDLE; }
+
 int rspd_exec_robot_alive(const rspd_exec_t *e)
 {
     const int64_t last = atomic_load(&e->last_state_ns);

@@ -123,6 +123,8 @@ void rspd_exec_request_stop(rspd_exec_t *e, int64_t stop_id);
 void rspd_exec_robot_state(rspd_exec_t *e, int64_t robot_id, const double q[RSP_NUM_JOINTS], const double body[4]);
 void rspd_exec_quit(rspd_exec_t *e);           /* smooth stop, then the thread ends */
 int rspd_exec_finished(const rspd_exec_t *e);  /* the thread has ended */
+/* 1 while the loop holds (or waits for a robot): no plan moving or stopping. */
+int rspd_exec_holding(const rspd_exec_t *e);
 /* 1 if a robot state arrived within the watchdog timeout. */
 int rspd_exec_robot_alive(const rspd_exec_t *e);
 /* Sequence number of the last setpoint published (0 before the first), and

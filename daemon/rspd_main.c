@@ -252,13 +252,18 @@ static void drain_events(daemon_ctx_t *d, int64_t *executing_id)
     while (rspd_exec_next_event(d->exec, &ev)) {
         char why[160];
         switch (ev.type) {
-        case RSPD_EV_STARTED:
+        case RSPD_EV_STARTED: {
             *executing_id = ev.id;
-            rspd_status_report(&d->status, ev.id, RSP_PLAN_STATUS_T_STATE_EXECUTING, "", NULL);
+            const int st = rspd_status_state(&d->status, ev.id);
+            if (st != RSP_PLAN_STATUS_T_STATE_DONE && st != RSP_PLAN_STATUS_T_STATE_ABORTED &&
+                st != RSP_PLAN_STATUS_T_STATE_REJECTED) /* never over a final state */
+                rspd_status_report(&d->status, ev.id, RSP_PLAN_STATUS_T_STATE_EXECUTING, "", NULL);
             break;
+        }
         case RSPD_EV_DONE:
         case RSPD_EV_ABORTED: {
-            if (ev.cause == RSPD_CAUSE_PLAN_FAILED) { /* the planner reported why */
+            if (ev.cause == RSPD_CAUSE_PLAN_FAILED) { /* the planner left the reason */
+                (void)rspd_status_finish(&d->status, ev.id, RSP_PLAN_STATUS_T_STATE_ABORTED);
                 if (*executing_id == ev.id)
                     *executing_id = 0;
                 break;
@@ -434,14 +439,8 @@ static void run(daemon_ctx_t *d)
         if (executing && now >= next_status) {
             rspd_exec_stats_t st;
             rspd_exec_get_stats(d->exec, &st);
-            if (st.request_id == executing &&
-                rspd_status_state(&d->status, executing) == RSP_PLAN_STATUS_T_STATE_EXECUTING) {
-                /* progress in the stored info */
-                rspd_status_info_t info;
-                (void)rspd_status_info(&d->status, executing, &info);
-                info.progress = st.progress;
-                rspd_status_report(&d->status, executing, RSP_PLAN_STATUS_T_STATE_EXECUTING, "", &info);
-            }
+            if (st.request_id == executing)
+                (void)rspd_status_progress(&d->status, executing, st.progress);
             next_status = now + status_period;
         }
         if (g_quit && !quit_at) {

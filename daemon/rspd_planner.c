@@ -141,10 +141,6 @@ static int cycles_for(const rspd_request_t *r, double L)
 static int stage(rspd_planner_t *p, job_t *j, int gait, const double q[RSP_NUM_JOINTS], const double body[4],
                  int plan, const char *reason, const rspd_status_info_t *info, char *why, size_t n)
 {
-    if (atomic_load(&p->stop_gen) != j->gen) {
-        stop_reason(why, n, atomic_load(&p->stop_by), "while planning");
-        return -1;
-    }
     rspd_slot_t *s = j->s;
     s->gait = gait;
     memcpy(s->q_start, q, sizeof s->q_start);
@@ -152,7 +148,17 @@ static int stage(rspd_planner_t *p, job_t *j, int gait, const double q[RSP_NUM_J
     atomic_store(&s->plan, plan);
     /* the status goes out before the slot can start */
     rspd_status_report(p->status, j->r->id, RSP_PLAN_STATUS_T_STATE_PLANNING, reason, info);
-    atomic_store(&s->state, RSPD_SLOT_PENDING);
+    /* a stop either comes before (seen here) or finds the slot PENDING
+     * (rspd_planner_cancel bumps stop_gen under the same lock) */
+    pthread_mutex_lock(&p->mu);
+    const int stopped = atomic_load(&p->stop_gen) != j->gen;
+    if (!stopped)
+        atomic_store(&s->state, RSPD_SLOT_PENDING);
+    pthread_mutex_unlock(&p->mu);
+    if (stopped) {
+        stop_reason(why, n, atomic_load(&p->stop_by), "while planning");
+        return -1;
+    }
     j->staged = plan == RSPD_PLAN_FINISHING;
     return 0;
 }
@@ -201,7 +207,8 @@ static int plan_crawl(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd
          * while the cycle is checked at 1 ms and polished */
         double L0, q0[RSP_NUM_JOINTS], b0[4];
         if (rsp_crawl_planner_start(s->crawl_planner, vi, &base, &rq, &L0, q0, b0, &err)) {
-            snprintf(why, n, "no crawl plan: %.200s", err.message);
+            p->fault = planner_fault(err.code);
+            snprintf(why, n, "%s: %.200s", p->fault ? "crawl planner stopped" : "no crawl plan", err.message);
             return -1;
         }
         rq.step_length = L0;
@@ -475,29 +482,29 @@ static int plan_start(const rspd_slot_t *s, double q[RSP_NUM_JOINTS], double bod
     return rsp_zmp_plan_sample(s->zmp, 0.0, q, body, NULL, NULL) ? -1 : 0;
 }
 
-/* The outcome of a staged plan: the slot is with the setpoint thread, so a
- * failure or a stop leaves the robot standing at the start, reported
- * ABORTED here (rspd_exec.h: RSPD_PLAN_FAILED). */
+/* The outcome of a staged plan. Taken by the setpoint thread, the slot's
+ * outcome is that thread's to report: a failure leaves the reason for its
+ * RSPD_PLAN_FAILED event (the robot stands at the start), a stop is its own
+ * stop. Still PENDING, the slot is taken back and reported here; freed by
+ * a stop, it was reported by rspd_planner_cancel. */
 static void finish_staged(rspd_planner_t *p, job_t *j, int rc, const char *why, const char *note,
                           const rspd_status_info_t *info)
 {
     const rspd_request_t *r = j->r;
-    char w[320];
-    if (!rc && atomic_load(&p->stop_gen) != j->gen) {
-        stop_reason(w, sizeof w, atomic_load(&p->stop_by), "while planning");
-        rc = -1;
-        why = w;
-    } else if (rc) {
-        snprintf(w, sizeof w, "planning failed after the move to the start began: %.250s", why);
-        why = w;
-    }
-    if (rc) {
-        /* not taken yet: the robot need not move at all */
+    const int stopped = atomic_load(&p->stop_gen) != j->gen;
+    if (rc || stopped) {
         int expect = RSPD_SLOT_PENDING;
-        atomic_compare_exchange_strong(&j->s->state, &expect, RSPD_SLOT_FREE);
-        const int st = rspd_status_state(p->status, r->id);
-        if (st != RSP_PLAN_STATUS_T_STATE_ABORTED && st != RSP_PLAN_STATUS_T_STATE_DONE)
-            rspd_status_report(p->status, r->id, RSP_PLAN_STATUS_T_STATE_ABORTED, why, info);
+        const int taken_back = atomic_compare_exchange_strong(&j->s->state, &expect, RSPD_SLOT_FREE);
+        char w[320];
+        if (stopped)
+            stop_reason(w, sizeof w, atomic_load(&p->stop_by), "while planning");
+        else
+            snprintf(w, sizeof w, "%s: %.250s", taken_back ? "planning failed" :
+                     "planning failed after the move to the start began", why);
+        if (taken_back)
+            rspd_status_report(p->status, r->id, RSP_PLAN_STATUS_T_STATE_ABORTED, w, info);
+        else if (!stopped && expect == RSPD_SLOT_ACTIVE)
+            (void)rspd_status_refresh(p->status, r->id, w, info);
         atomic_store_explicit(&j->s->plan, RSPD_PLAN_FAILED, memory_order_release);
         return;
     }
@@ -533,7 +540,9 @@ static void handle(rspd_planner_t *p, const rspd_request_t *r)
                            "the robot is not reporting (no robot_state_t within the watchdog timeout)", &info);
         return;
     }
-    job_t j = {r, NULL, atomic_load(&p->stop_gen), 1, 0};
+    /* staged only onto a holding robot: a running plan is preempted by one
+     * that is known to hold, never by one that may yet fail */
+    job_t j = {r, NULL, atomic_load(&p->stop_gen), rspd_exec_holding(p->exec), 0};
     p->plan_gen = j.gen;
     const int slot = claim_slot(p, r->id);
     if (slot < 0) {
@@ -562,8 +571,10 @@ static void handle(rspd_planner_t *p, const rspd_request_t *r)
         return;
     }
     if (rc) {
+        const int stopped = atomic_load(&p->stop_gen) != j.gen;
         rspd_status_report(p->status, r->id,
-                           p->fault ? RSP_PLAN_STATUS_T_STATE_ABORTED : RSP_PLAN_STATUS_T_STATE_REJECTED, why, &info);
+                           p->fault || stopped ? RSP_PLAN_STATUS_T_STATE_ABORTED : RSP_PLAN_STATUS_T_STATE_REJECTED,
+                           why, &info);
         return;
     }
     double q0[RSP_NUM_JOINTS], b0[4];

@@ -423,3 +423,32 @@ int rspd_status_refresh(rspd_status_store_t *s, int64_t id, const char *reason, 
     pthread_mutex_unlock(&s->mu);
     return live;
 }
+
+int rspd_status_progress(rspd_status_store_t *s, int64_t id, double progress)
+{
+    pthread_mutex_lock(&s->mu);
+    const int i = find(s, id);
+    const int live = i >= 0 && s->recent[i].state == RSP_PLAN_STATUS_T_STATE_EXECUTING;
+    if (live) {
+        s->recent[i].reason[0] = 0;
+        s->recent[i].info.progress = progress;
+        log_locked(s, i, NULL);
+        publish_locked(s, i);
+    }
+    pthread_mutex_unlock(&s->mu);
+    return live;
+}
+
+int rspd_status_finish(rspd_status_store_t *s, int64_t id, int state)
+{
+    pthread_mutex_lock(&s->mu);
+    const int i = find(s, id);
+    const int live = i >= 0 && !is_final(s->recent[i].state);
+    if (live) {
+        s->recent[i].state = state;
+        log_locked(s, i, NULL);
+        publish_locked(s, i);
+    }
+    pthread_mutex_unlock(&s->mu);
+    return live;
+}

@@ -130,6 +130,12 @@ void rspd_status_tick(rspd_status_store_t *s, int force);
  * for the heartbeat and in the request's status. */
 void rspd_status_snapshot_failed(rspd_status_store_t *s, int64_t id);
 void rspd_status_get_counters(rspd_status_store_t *s, rspd_status_counters_t *c);
+/* Progress of id while it is EXECUTING: published with the info kept for
+ * it (one lock, so a refresh of the info is never undone); 0 otherwise. */
+int rspd_status_progress(rspd_status_store_t *s, int64_t id, double progress);
+/* id's final state with the reason and info kept for it, unless it is
+ * final already; 1 if reported. */
+int rspd_status_finish(rspd_status_store_t *s, int64_t id, int state);
 /* A free-form log line {"event": ..., ...} (fields as a JSON fragment). */
 void rspd_status_log(rspd_status_store_t *s, const char *event, const char *json_fields);
 const char *rspd_state_name(int state);
