@@ -131,6 +131,18 @@ static void on_request(const lcm_recv_buf_t *rb, const char *ch, const rsp_gait_
     }
 }
 
+/* Requests arrive raw and are decoded by rspd_request_decode, which frees
+ * what a truncated message allocated (lcm-gen's stub leaks it); one that
+ * does not decode is dropped, as the stub drops it. */
+static void on_request_raw(const lcm_recv_buf_t *rb, const char *ch, void *user)
+{
+    rsp_gait_request_t m;
+    if (rspd_request_decode(rb->data, rb->data_size, &m))
+        return;
+    on_request(rb, ch, &m, user);
+    rsp_gait_request_t_decode_cleanup(&m);
+}
+
 /* Only a plausible state of the robot rspd follows, echoing a recent
  * setpoint, is a sign of life; anything else is counted and logged (the
  * first of each kind, then one in every 1000, so a flood cannot fill the
@@ -444,13 +456,13 @@ int main(int argc, char **argv)
         return prc > 0 ? 0 : 2;
     if (start_up(&d))
         return 1;
-    rsp_gait_request_t_subscription_t *sr = rsp_gait_request_t_subscribe(d.lcm, "RSP_GAIT_REQUEST", on_request, &d);
+    lcm_subscription_t *sr = lcm_subscribe(d.lcm, "RSP_GAIT_REQUEST", on_request_raw, &d);
     rsp_robot_state_t_subscription_t *ss = rsp_robot_state_t_subscribe(d.lcm, "RSP_ROBOT_STATE", on_robot_state, &d);
     if (!sr || !ss) {
         fprintf(stderr, "rspd: LCM subscriptions failed\n");
         return 1;
     }
-    rsp_gait_request_t_subscription_set_queue_capacity(sr, 100);
+    lcm_subscription_set_queue_capacity(sr, 100);
     rsp_robot_state_t_subscription_set_queue_capacity(ss, 1000);
     if (cli_on_stop_signals(on_signal)) {
         cli_error("rspd", "cannot install the SIGINT/SIGTERM handlers");
@@ -459,7 +471,7 @@ int main(int argc, char **argv)
     log_start(&d);
     run(&d);
     shut_down(&d);
-    rsp_gait_request_t_unsubscribe(d.lcm, sr);
+    lcm_unsubscribe(d.lcm, sr);
     rsp_robot_state_t_unsubscribe(d.lcm, ss);
     lcm_destroy(d.lcm);
     rspd_tables_close(&d.tables);

@@ -1,6 +1,7 @@
 /* Gait request validation (rspd_request.h). */
 #include "rspd_request.h"
 
+#include <limits.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -16,6 +17,34 @@ const char *rspd_gait_name(int gait)
     case RSP_GAIT_REQUEST_T_GAIT_RESET_ROBOT: return "reset-robot";
     default: return "?";
     }
+}
+
+/* lcm-gen's string decoder (lcm_coretypes.h) trusts the length field: a
+ * negative one makes it copy to a failed malloc, zero or one whose last byte
+ * is not NUL leaves the string unterminated. The sender is gait_request_t's
+ * only string, at a fixed place (after the 8-byte fingerprint and the int64
+ * utime: a big-endian int32 length counting the NUL, then the bytes), so its
+ * frame is checked here first. */
+#define SENDER_LEN_AT 16
+
+static int sender_frame_ok(const uint8_t *b, size_t len)
+{
+    if (len < SENDER_LEN_AT + 4)
+        return 0;
+    const uint32_t n = (uint32_t)b[SENDER_LEN_AT] << 24 | (uint32_t)b[SENDER_LEN_AT + 1] << 16 |
+                       (uint32_t)b[SENDER_LEN_AT + 2] << 8 | b[SENDER_LEN_AT + 3];
+    return n >= 1 && n <= len - (SENDER_LEN_AT + 4) && b[SENDER_LEN_AT + 4 + n - 1] == 0;
+}
+
+int rspd_request_decode(const void *buf, size_t len, rsp_gait_request_t *m)
+{
+    memset(m, 0, sizeof *m);
+    if (len > INT_MAX || !sender_frame_ok(buf, len) || rsp_gait_request_t_decode(buf, 0, (int)len, m) < 0) {
+        rsp_gait_request_t_decode_cleanup(m); /* frees what a partial decode allocated */
+        memset(m, 0, sizeof *m);
+        return -1;
+    }
+    return 0;
 }
 
 static int no(char *reason, size_t n, const char *fmt, ...) __attribute__((format(printf, 3, 4)));

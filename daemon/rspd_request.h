@@ -48,6 +48,14 @@ typedef struct rspd_limits {
     double amax; /* rad/s^2 */
 } rspd_limits_t;
 
+/* Decodes a gait_request_t from the bus: 0 with *m filled (release it with
+ * rsp_gait_request_t_decode_cleanup), or -1 with *m zeroed and nothing held.
+ * lcm-gen's decoder alone is not safe on hostile bytes: it trusts the sender
+ * string's length field (negative: a copy to a failed malloc, a crash; no
+ * NUL at the end: an unterminated string), and it keeps the string when a
+ * later field is cut short, which its subscription stub then leaks. */
+int rspd_request_decode(const void *buf, size_t len, rsp_gait_request_t *m);
+
 /* 0 and *out filled, or -1 with the reason. */
 int rspd_request_validate(const rsp_gait_request_t *m, const rspd_tables_t *t, const rspd_limits_t *limits,
                           rspd_request_t *out, char *reason, size_t n);

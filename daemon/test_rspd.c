@@ -410,6 +410,45 @@ static void test_robot_guard(void)
     rsp_model_destroy(model);
 }
 
+/* A request cut short after its sender string: nothing decoded is kept
+ * (lcm-gen's decoder alone keeps the string, which its stub then leaks). */
+static void test_request_decode(void)
+{
+    rsp_gait_request_t m, d;
+    memset(&m, 0, sizeof m);
+    m.utime = 1;
+    m.sender = "a sender whose name is long";
+    m.request_id = 3;
+    m.gait = RSP_GAIT_REQUEST_T_GAIT_CRAWL;
+    uint8_t buf[256];
+    const int n = rsp_gait_request_t_encode(buf, 0, (int)sizeof buf, &m);
+    CHECK(n > 0);
+    if (n <= 0)
+        return;
+    CHECK(rspd_request_decode(buf, (size_t)n, &d) == 0 && d.sender && !strcmp(d.sender, m.sender) &&
+          d.request_id == 3);
+    rsp_gait_request_t_decode_cleanup(&d);
+    const size_t cut = 8 + 8 + 4 + strlen(m.sender) + 1 + 3; /* hash, utime, string, 3 bytes of the id */
+    d.sender = (char *)"stale";
+    CHECK(rspd_request_decode(buf, cut, &d) == -1 && d.sender == NULL && d.request_id == 0);
+    CHECK(rspd_request_decode(buf, 7, &d) == -1 && d.sender == NULL);
+    /* the sender's length field (big-endian int32 at byte 16, counting the
+     * NUL): negative crashed lcm-gen's decoder, 0 or a last byte that is not
+     * NUL left the string unterminated */
+    uint8_t bad[256];
+    const uint8_t lens[][4] = {{0xff, 0xff, 0xff, 0xff}, {0x80, 0, 0, 0}, {0, 0, 0, 0}, {0x7f, 0xff, 0xff, 0xff}};
+    for (size_t i = 0; i < sizeof lens / sizeof lens[0]; i++) {
+        memcpy(bad, buf, (size_t)n);
+        memcpy(bad + 16, lens[i], 4);
+        CHECK(rspd_request_decode(bad, (size_t)n, &d) == -1 && d.sender == NULL);
+    }
+    memcpy(bad, buf, (size_t)n);
+    bad[20 + strlen(m.sender)] = 'x'; /* the NUL */
+    CHECK(rspd_request_decode(bad, (size_t)n, &d) == -1 && d.sender == NULL);
+    buf[0] ^= 1; /* another type's fingerprint */
+    CHECK(rspd_request_decode(buf, (size_t)n, &d) == -1 && d.sender == NULL);
+}
+
 int main(void)
 {
     static rspd_shape_cache_t cache;
@@ -417,6 +456,7 @@ int main(void)
     test_status_log();
     test_config();
     test_request();
+    test_request_decode();
     test_senders();
     test_robot_guard();
     test_cache_lookup(&cache);
