@@ -63,6 +63,9 @@ target_include_directories(rsp_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/suppor
 target_link_libraries(rsp_support PUBLIC rsp_core)
 target_compile_definitions(rsp_support PRIVATE RSP_VERSION="${PROJECT_VERSION}" RSP_BINARY_DIR="${PROJECT_BINARY_DIR}"
                            RSP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" RSP_INSTALL_TABLES_DIR="${RSP_INSTALL_TABLES_DIR}")
+if(RSP_FUZZ)
+  target_compile_options(rsp_support PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
+endif()
 
 # rsp_render: off-screen PNG snapshots of the robot (snapshot.h) for rspd's
 # logs and rsp-snapshot. OSMesa must come before anything GL on the link line,

@@ -22,6 +22,10 @@ set_target_properties(rsp_lcmtypes PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(rsp_lcmtypes PUBLIC $<BUILD_INTERFACE:${GEN}>
                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/rsp_lcmtypes>)
 target_link_libraries(rsp_lcmtypes PUBLIC $<BUILD_INTERFACE:PkgConfig::LCM> $<INSTALL_INTERFACE:rsp::lcm>)
+# The decoders are what fuzz_request and fuzz_robot_state fuzz first.
+if(RSP_FUZZ)
+  target_compile_options(rsp_lcmtypes PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
+endif()
 # The same types for Python (lcm-gen -p): a package `rsp` for lcm-logplayer
 # scripts and analysis.
 set(GEN_PY ${CMAKE_CURRENT_BINARY_DIR}/python)

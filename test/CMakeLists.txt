@@ -41,11 +41,27 @@ foreach(script ${RSP_CLI_TESTS})
   set_tests_properties(cli_${name} PROPERTIES LABELS cli TIMEOUT 600)
 endforeach()
 
+# libFuzzer targets (test/fuzz/, `make fuzz`, docs/testing.md): built only
+# with RSP_FUZZ=ON and clang, never part of ctest. The daemon's modules they
+# fuzz are compiled into them, so the fuzzer's coverage reaches those too.
 if(RSP_FUZZ)
-  add_executable(fuzz_table_loader fuzz/fuzz_table_loader.c)
-  target_compile_options(fuzz_table_loader PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_options(fuzz_table_loader PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_libraries(fuzz_table_loader PRIVATE rsp_core)
+  set(RSP_FUZZ_TARGETS)
+  function(rsp_fuzz_target name)
+    add_executable(${name} fuzz/${name}.c ${ARGN})
+    target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/daemon ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
+    target_link_libraries(${name} PRIVATE rsp_support rsp_core rsp_lcmtypes m)
+    set(RSP_FUZZ_TARGETS ${RSP_FUZZ_TARGETS} ${name} PARENT_SCOPE)
+  endfunction()
+  set(D ${PROJECT_SOURCE_DIR}/daemon)
+  rsp_fuzz_target(fuzz_table_loader)
+  rsp_fuzz_target(fuzz_ik_table)
+  rsp_fuzz_target(fuzz_vi_table)
+  rsp_fuzz_target(fuzz_request ${D}/rspd_request.c ${D}/rspd_guard.c ${D}/rspd_tables.c)
+  rsp_fuzz_target(fuzz_robot_state ${D}/rspd_guard.c)
+  rsp_fuzz_target(fuzz_config ${D}/rspd_config.c)
+  add_custom_target(fuzz_all DEPENDS ${RSP_FUZZ_TARGETS})
 endif()
 
 # Loopback tests (label "loopback"): rspd, rsp-fake-robot and rsp-send as

@@ -6,13 +6,13 @@
  * structural checks behind it would never be fuzzed. Whenever a table opens,
  * every header field and payload byte is read so ASan sees any bad bound.
  *
- * RSP_FUZZ_WRITE_SEED=path: LLVMFuzzerInitialize writes a small valid table
- * there (scripts/run-fuzz.sh uses it to seed the corpus), then fuzzing goes on. */
+ * Seed mode (fuzz_util.h): a small valid IK-kind table. */
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "fuzz_util.h"
 #include "rsp/rsp_sha256.h"
 #include "rsp/rsp_table_file.h"
 
@@ -32,8 +32,10 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
     (void)argv;
     rsp_sha256("rsp fuzz seed model", 19, g_model);
     g_null = fopen("/dev/null", "w");
-    const char *seed = getenv("RSP_FUZZ_WRITE_SEED");
-    if (seed && *seed) {
+    const char *dir = fuzz_seed_dir();
+    if (dir) {
+        char seed[4096];
+        snprintf(seed, sizeof seed, "%s/seed-00", dir);
         rsp_table_header_t h;
         rsp_err_t err;
         uint8_t payload[3 * 4 * 8];
@@ -48,7 +50,7 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
             fprintf(stderr, "fuzz_table_loader: writing seed %s: %s\n", seed, err.message);
             exit(1);
         }
-        fprintf(stderr, "fuzz_table_loader: wrote seed table %s\n", seed);
+        exit(0);
     }
     return 0;
 }
