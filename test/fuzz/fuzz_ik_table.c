@@ -25,6 +25,7 @@ int LLVMFuzzerInitialize(int *argc, char ***argv);
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 static rsp_model_t *g_model;
+static int g_verbose; /* RSP_FUZZ_VERBOSE=1: the loader's verdict on each input */
 static uint8_t g_hash[32];
 static ft_memfile_t g_file;
 static fuzz_buf_t g_buf;
@@ -63,6 +64,7 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
         exit(1);
     }
     rsp_model_hash(g_model, g_hash);
+    g_verbose = getenv("RSP_FUZZ_VERBOSE") != NULL;
     const char *dir = fuzz_seed_dir();
     if (dir) {
         char path[4096];
@@ -143,6 +145,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     rsp_err_t err;
     err.message[0] = 0;
     const int rc = rsp_ik_table_open(g_model, g_file.path, &T, &err);
+    if (g_verbose)
+        fprintf(stderr, "%s\n", rc ? err.message : "accepted");
     if (rc) {
         FUZZ_ASSERT(T == NULL && err.code == rc && strstr(err.message, g_file.path) != NULL);
         return 0;

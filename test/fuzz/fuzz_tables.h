@@ -62,8 +62,10 @@ static inline int ft_make_container(const uint8_t *in, size_t size, uint32_t kin
     ft_put32(h + FT_OFF_KIND, kind);
     memcpy(h + FT_OFF_MODEL, model, 32);
     uint32_t ndim = ft_get32(h + FT_OFF_NDIM), np = ft_get32(h + FT_OFF_NPARAMS);
-    ndim = 1 + ndim % RSP_TABLE_MAX_DIMS;
-    np %= RSP_TABLE_MAX_PARAMS + 1;
+    if (ndim < 1 || ndim > RSP_TABLE_MAX_DIMS)
+        ndim = 1 + ndim % RSP_TABLE_MAX_DIMS;
+    if (np > RSP_TABLE_MAX_PARAMS)
+        np %= RSP_TABLE_MAX_PARAMS + 1;
     ft_put32(h + FT_OFF_NDIM, ndim);
     ft_put32(h + FT_OFF_NPARAMS, np);
     memset(h + 60, 0, 4);
