@@ -14,7 +14,7 @@
  * A rejected table leaves *out NULL and a message naming the file.
  *
  * Seed mode (fuzz_util.h): two small tables built by rsp_ik_table_build
- * (4-D and 5-D grids around the nominal stance). */
+ * (4-D and 5-D grids around the nominal stance, 32 and 64 points). */
 #include "fuzz_tables.h"
 #include "rsp/rsp_ik.h"
 #include "rsp/rsp_ik_table.h"
@@ -35,14 +35,17 @@ static void build_seed(const char *path, int pitch, int family)
     rsp_ik_build_params_t p;
     rsp_ik_build_params_default(&p);
     p.family = family;
-    p.x = (rsp_ik_axis_t){0.56, 0.04, 3, 0};
-    p.y = (rsp_ik_axis_t){-0.535, 0.035, 3, 0};
-    p.z = (rsp_ik_axis_t){-0.625, 0.025, 3, 0};
-    p.yaw = (rsp_ik_axis_t){-M_PI, 2.0 * M_PI / 8, 8, 1};
+    /* 2 x 2 x 2 x 4 (x 2) points: every open checks every record, and the
+     * fewer there are, the more mutations land in the header */
+    p.x = (rsp_ik_axis_t){0.56, 0.04, 2, 0};
+    p.y = (rsp_ik_axis_t){-0.52, 0.035, 2, 0};
+    p.z = (rsp_ik_axis_t){-0.625, 0.025, 2, 0};
+    p.yaw = (rsp_ik_axis_t){-M_PI, 2.0 * M_PI / 4, 4, 1};
     p.has_pitch = pitch;
-    p.pitch = (rsp_ik_axis_t){-0.1, 0.1, 3, 0};
+    p.pitch = (rsp_ik_axis_t){-0.1, 0.1, 2, 0};
     const double region[6] = {0.5, 0.7, -0.6, -0.4, -0.7, -0.5};
     memcpy(p.yaw_region, region, sizeof region);
+    p.smooth_dq = 10.0; /* the coarse grid's neighbours are far apart: keep its cells VALID */
     p.threads = 1;
     p.progress = NULL;
     rsp_err_t err;
@@ -81,7 +84,7 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
 static void check_lookups(const rsp_ik_table_t *T)
 {
     const rsp_table_header_t *h = rsp_table_header(rsp_ik_table_container(T));
-    static const double fr[] = {0.0, 0.5, 0.37, 1.0};
+    static const double fr[] = {0.0, 0.25, 0.3, 0.5, 1.0};
     for (size_t i = 0; i < sizeof fr / sizeof fr[0]; i++) {
         double c[5] = {0, 0, 0, 0, 0};
         for (uint32_t d = 0; d < h->ndim; d++) {
@@ -93,6 +96,8 @@ static void check_lookups(const rsp_ik_table_t *T)
         rsp_err_t err;
         err.message[0] = 0;
         const int rc = rsp_ik_table_lookup(T, RSP_LIMB_FR, &pose, NAN, q, &err);
+        if (g_verbose)
+            fprintf(stderr, "lookup %zu: %s\n", i, rc ? err.message : "ok");
         FUZZ_ASSERT(rc == 0 || rc == RSP_ERANGE || rc == RSP_EUNREACHABLE || rc == RSP_EINVAL);
         if (rc) {
             FUZZ_ASSERT(err.message[0] != 0);
