@@ -14,6 +14,7 @@ endif()
 
 option(RSP_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 option(RSP_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(RSP_TSAN "Build with -fsanitize=thread (make test-tsan)" OFF)
 option(RSP_WERROR "Treat warnings as errors" ON)
 
 add_compile_options(-Wall -Wextra)
@@ -25,6 +26,19 @@ add_compile_definitions(_DEFAULT_SOURCE _POSIX_C_SOURCE=200809L)
 if(RSP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(RSP_TSAN)
+  if(RSP_SANITIZE)
+    message(FATAL_ERROR "RSP_TSAN and RSP_SANITIZE cannot be combined")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+  # ThreadSanitizer does not model standalone fences, and GCC says so
+  # (-Wtsan) at every atomic_thread_fence. The seqlock in rspd_exec.c keeps
+  # its fences for the hardware; TSan judges it by its atomics alone.
+  if(CMAKE_C_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-tsan)
+  endif()
 endif()
 
 # --- dependencies (Debian 12 packages; see docs/dependencies.md) ---------------

@@ -3,12 +3,13 @@
 BUILD      ?= build
 ASAN_BUILD ?= build-asan
 FUZZ_BUILD ?= build-fuzz
+TSAN_BUILD ?= build-tsan
 TABLES_DIR ?= tables/default
 JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_ARGS ?=
 BENCH_DAEMON_SECONDS ?= 60
 
-.PHONY: all build deps configure test test-asan fuzz bench tables demo clean
+.PHONY: all build deps configure test test-asan test-tsan fuzz fuzz-build fuzz-long fuzz-corpus bench tables demo clean
 
 all: build
 
@@ -37,12 +38,39 @@ test-asan: deps
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  ctest --output-on-failure -j $(JOBS) -L unit --timeout 1800
 
-# libFuzzer target for the table loader; FUZZ_SECONDS bounds the run.
-FUZZ_SECONDS ?= 30
-fuzz: deps
-	CC=clang CXX=clang++ cmake -S . -B $(FUZZ_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Debug -DRSP_FUZZ=ON $(CMAKE_ARGS)
-	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target fuzz_table_loader
-	scripts/run-fuzz.sh $(FUZZ_BUILD)/test/fuzz_table_loader $(FUZZ_SECONDS)
+# libFuzzer targets (test/fuzz/, docs/testing.md), built with clang at -O2 with ASan + UBSan in
+# $(FUZZ_BUILD). `make fuzz` runs each for FUZZ_SECONDS (CI), `make fuzz-long` each for FUZZ_RUNS
+# executions; both print executions and exec/s per target and fail on any crash or broken invariant,
+# after trying every target. `make fuzz-corpus` regenerates the checked-in seed corpora.
+FUZZ_TARGETS ?= fuzz_request fuzz_robot_state fuzz_config fuzz_ik_table fuzz_vi_table fuzz_table_loader
+FUZZ_SECONDS ?= 25
+FUZZ_RUNS ?= 10000000
+fuzz-build: deps
+	CC=clang CXX=clang++ cmake -S . -B $(FUZZ_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRSP_FUZZ=ON $(CMAKE_ARGS)
+	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target fuzz_all
+
+fuzz: fuzz-build
+	@fail=0; for t in $(FUZZ_TARGETS); do \
+	  scripts/run-fuzz.sh --seconds $(FUZZ_SECONDS) $(FUZZ_BUILD)/test/$$t test/fuzz/corpus/$$t || fail=1; \
+	done; exit $$fail
+
+fuzz-long: fuzz-build
+	@fail=0; for t in $(FUZZ_TARGETS); do \
+	  scripts/run-fuzz.sh --runs $(FUZZ_RUNS) $(FUZZ_BUILD)/test/$$t test/fuzz/corpus/$$t || fail=1; \
+	done; exit $$fail
+
+fuzz-corpus: fuzz-build
+	scripts/make-fuzz-corpus.sh $(FUZZ_BUILD)
+
+# The daemon's tests under ThreadSanitizer (CI runs this after `make test-asan`): test_rspd and
+# test_rspd_threads (planner, setpoint and snapshot threads on memq://; its table fixture is built
+# by the TSan rsp-precompute, whose IK build is threaded too). test/tsan.supp holds the
+# suppressions, for third-party libraries only.
+test-tsan: deps
+	cmake -S . -B $(TSAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRSP_TSAN=ON $(CMAKE_ARGS)
+	cmake --build $(TSAN_BUILD) -j $(JOBS) --target test_rspd test_rspd_threads rsp-precompute
+	cd $(TSAN_BUILD) && TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$(CURDIR)/test/tsan.supp" \
+	  ctest --output-on-failure -R '^test_rspd(_threads)?$$' --timeout 1800
 
 bench: build
 	@for b in $(BUILD)/bench/bench_*; do echo "== $$b"; $$b || exit 1; done
@@ -62,4 +90,4 @@ demo: deps
 	scripts/demo.sh $(BUILD) $(TABLES_DIR)
 
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD) $(FUZZ_BUILD)
+	rm -rf $(BUILD) $(ASAN_BUILD) $(FUZZ_BUILD) $(TSAN_BUILD)

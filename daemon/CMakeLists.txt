@@ -37,3 +37,11 @@ add_executable(test_rspd test_rspd.c)
 target_link_libraries(test_rspd PRIVATE rspd_modules)
 add_test(NAME test_rspd COMMAND test_rspd)
 set_tests_properties(test_rspd PROPERTIES LABELS unit TIMEOUT 60)
+
+# test_rspd_threads: the planner, setpoint and snapshot threads together on
+# memq://, with the loopback tests' small tables (`make test-tsan` runs it
+# under ThreadSanitizer).
+add_executable(test_rspd_threads test_rspd_threads.c)
+target_link_libraries(test_rspd_threads PRIVATE rspd_modules)
+add_test(NAME test_rspd_threads COMMAND test_rspd_threads ${PROJECT_BINARY_DIR}/test-tables/loopback)
+set_tests_properties(test_rspd_threads PROPERTIES LABELS "unit;threads" TIMEOUT 900 FIXTURES_REQUIRED loopback_tables)
