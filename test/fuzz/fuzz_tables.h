@@ -32,8 +32,9 @@
 #define FT_PARAM_SIZE 24
 #define FT_OFF_RESERVED_TAIL 1600
 /* Larger payloads are not built: the loaders' checks are per record, and
- * big inputs only slow the fuzzer down. */
-#define FT_MAX_PAYLOAD (1u << 20)
+ * a grid mutated to a large count would have its zero padding hashed twice
+ * per run (at 1 MiB, hashing took a quarter of fuzz_ik_table's time). */
+#define FT_MAX_PAYLOAD (1u << 16)
 
 static inline uint32_t ft_get32(const uint8_t *p)
 {
