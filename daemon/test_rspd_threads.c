@@ -25,6 +25,16 @@
 #include <string.h>
 #include <time.h>
 
+/* LeakSanitizer (make test-asan): OSMesa keeps the few hundred bytes it
+ * allocates in OSMesaMakeCurrent after the snapshot thread destroys its
+ * context (test/render/test_snapshot.c measured it); leaks whose stack
+ * lies in libOSMesa are suppressed for this test, everything else is
+ * checked. LSan's documented hook; a plain function in other builds. */
+const char *__lsan_default_suppressions(void);
+const char *__lsan_default_suppressions(void) { return "leak:libOSMesa.so\n"; }
+const char *__lsan_default_options(void);
+const char *__lsan_default_options(void) { return "print_suppressions=0"; }
+
 /* Liveness bound for every wait (ThreadSanitizer slows planning 5-15x). */
 #define WAIT_LIMIT_S 600.0
 #define TEST_VMAX 5.0 /* rad/s */
