@@ -5,6 +5,12 @@
 #include "rsp_math.h"
 #include "vi_internal.h"
 
+/* The step lengths a VI table may hold, m: the crawl's range
+ * (rsp_crawl_plan_build) and a grid fine enough for any table we build. */
+#define RSP_VIT_LENGTH_MIN 0.01
+#define RSP_VIT_LENGTH_MAX 2.0
+#define RSP_VIT_LENGTH_STEP_MIN 1e-4
+
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -163,6 +169,15 @@ static int vit_read_axes(rsp_vi_table_t *T, const rsp_table_dim_t *D, const char
     if ((rc = get(T->value, vpath, "family", &fam, err)) || (rc = get(T->value, vpath, "step_height", &H, err)) ||
         (rc = get(T->value, vpath, "ground_z", &gz, err)) || (rc = get(T->value, vpath, "v_max", &vmax, err)))
         return rc;
+    /* step lengths the crawl can take (rsp_crawl_plan_build: (0.01, 2) m),
+     * each its own: a request's length must find its own slice */
+    const double L_last = D[0].min + (D[0].count - 1.0) * D[0].step;
+    if (!(D[0].min >= RSP_VIT_LENGTH_MIN) || !(L_last <= RSP_VIT_LENGTH_MAX) ||
+        (D[0].count > 1 && !(D[0].step >= RSP_VIT_LENGTH_STEP_MIN)))
+        return rsp_err_set(err, RSP_EFORMAT,
+                           "%s: VI table: step lengths %g + k %g m (%u of them) outside [%g, %g] m or closer than %g m",
+                           vpath, D[0].min, D[0].step, (unsigned)D[0].count, RSP_VIT_LENGTH_MIN, RSP_VIT_LENGTH_MAX,
+                           RSP_VIT_LENGTH_STEP_MIN);
     if (!is_int(fam, 1, 8) || !(H > 0.0 && H <= 0.5) || !(vmax > 0.0) || fabs(D[3].min - (gz + H)) > 1e-9)
         return rsp_err_set(err, RSP_EFORMAT,
                            "%s: VI table: family %g, step height %g, v_max %g or z axis (%g vs ground_z + H = %g) invalid",
@@ -222,7 +237,8 @@ static int vit_check_records(rsp_vi_table_t *T, int k, const char *ppath, rsp_er
 
 /* The policy of length slice k (with a start) must descend in value from
  * the start to the goal, whose value is 0: a loop (values cannot descend
- * around it) or a walk longer than the slice's states is refused. */
+ * around it) or a walk longer than the slice's states is refused; the start
+ * value is finite and both ends are on the standoff plane. */
 static int vit_check_descent(const rsp_vi_table_t *T, int k, const char *vpath, const char *ppath, rsp_err_t *err)
 {
     const double *v = T->val + (size_t)k * T->slice;
@@ -238,6 +254,15 @@ static int vit_check_descent(const rsp_vi_table_t *T, int k, const char *vpath, 
     }
     if (!(v[T->goal[k]] == 0.0))
         return rsp_err_set(err, RSP_EFORMAT, "%s: VI table: goal value of length slice %d is not 0", vpath, k);
+    if (!isfinite(v[T->start[k]]))
+        return rsp_err_set(err, RSP_EFORMAT, "%s: VI table: start value of length slice %d is not finite", vpath, k);
+    /* the swing lifts from and lands on the standoff plane (z index 0) */
+    double a[4], b[4];
+    vi_coords(&T->axes, T->start[k], a);
+    vi_coords(&T->axes, T->goal[k], b);
+    if (fabs(a[2] - T->axes.z.min) > 1e-9 || fabs(b[2] - T->axes.z.min) > 1e-9)
+        return rsp_err_set(err, RSP_EFORMAT, "%s: VI table: the start or goal of length slice %d is off the standoff "
+                           "plane z = %g m", ppath, k, T->axes.z.min);
     return RSP_OK;
 }
 
