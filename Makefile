@@ -8,6 +8,7 @@ TABLES_DIR ?= tables/default
 JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_ARGS ?=
 BENCH_DAEMON_SECONDS ?= 60
+BENCH_FUZZ_SECONDS ?= 10
 
 .PHONY: all build deps configure test test-asan test-tsan fuzz fuzz-build fuzz-long fuzz-corpus bench bench-soak tables demo clean
 
@@ -80,6 +81,8 @@ bench: build
 	@scripts/bench-physics.sh $(BUILD) $(TABLES_DIR)
 	@echo "== rspd (scripts/bench-daemon.sh: private network namespace, $(BENCH_DAEMON_SECONDS) s stream)"
 	@scripts/bench-daemon.sh $(BUILD) $(TABLES_DIR) $(BENCH_DAEMON_SECONDS)
+	@echo "== fuzz targets ($(BENCH_FUZZ_SECONDS) s each: executions and exec/s; make fuzz-long runs 10^7 each)"
+	@$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=$(BENCH_FUZZ_SECONDS)
 
 # rspd under back-to-back requests for BENCH_SOAK_SECONDS (default 10 minutes):
 # missed deadlines, wake-up latency, peak memory (scripts/bench-soak.sh).
