@@ -59,13 +59,7 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
 {
     (void)argc;
     (void)argv;
-    rsp_model_params_t p;
-    rsp_err_t err;
-    rsp_model_params_default(&p);
-    if (rsp_model_create(&p, &g_model, &err)) {
-        fprintf(stderr, "fuzz_ik_table: model: %s\n", err.message);
-        exit(1);
-    }
+    g_model = fuzz_model("fuzz_ik_table");
     rsp_model_hash(g_model, g_hash);
     g_verbose = getenv("RSP_FUZZ_VERBOSE") != NULL;
     const char *dir = fuzz_seed_dir();

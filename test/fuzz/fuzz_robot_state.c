@@ -132,13 +132,7 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
 {
     (void)argc;
     (void)argv;
-    rsp_model_params_t p;
-    rsp_err_t err;
-    rsp_model_params_default(&p);
-    if (rsp_model_create(&p, &g_model, &err)) {
-        fprintf(stderr, "fuzz_robot_state: model: %s\n", err.message);
-        exit(1);
-    }
+    g_model = fuzz_model("fuzz_robot_state");
     uint8_t buf[1024];
     rsp_robot_state_t m = nominal(1, 0);
     encode(&m, buf, sizeof buf);

@@ -13,6 +13,8 @@
 #ifndef RSP_FUZZ_UTIL_H
 #define RSP_FUZZ_UTIL_H
 
+#include "rsp/rsp_model.h"
+
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -29,6 +31,20 @@
     } while (0)
 
 /* The seed directory, or NULL when not in seed mode. */
+/* The default model, or exit 1 naming the target (LLVMFuzzerInitialize). */
+static inline rsp_model_t *fuzz_model(const char *target)
+{
+    rsp_model_params_t p;
+    rsp_err_t err;
+    rsp_model_t *m = NULL;
+    rsp_model_params_default(&p);
+    if (rsp_model_create(&p, &m, &err)) {
+        fprintf(stderr, "%s: model: %s\n", target, err.message);
+        exit(1);
+    }
+    return m;
+}
+
 static inline const char *fuzz_seed_dir(void)
 {
     const char *d = getenv("RSP_FUZZ_WRITE_SEEDS");
