@@ -69,7 +69,7 @@ fuzz-corpus: fuzz-build
 # suppressions, for third-party libraries only.
 test-tsan: deps
 	cmake -S . -B $(TSAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRSP_TSAN=ON $(CMAKE_ARGS)
-	cmake --build $(TSAN_BUILD) -j $(JOBS) --target test_rspd test_rspd_threads test_rspd_exec rsp-precompute
+	cmake --build $(TSAN_BUILD) -j $(JOBS) --target test_rspd test_rspd_threads test_rspd_exec rsp-precompute rspd-render
 	cd $(TSAN_BUILD) && TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$(CURDIR)/test/tsan.supp" \
 	  ctest --output-on-failure -R '^test_rspd(_threads|_exec)?$$' --timeout 1800
 

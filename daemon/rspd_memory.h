@@ -15,16 +15,24 @@
 #include <pthread.h>
 #include <stddef.h>
 
+/* Under a sanitizer its runtime takes part of every thread's stack (TSan's
+ * static TLS sits at the stack's top, ASan adds redzones), so the stacks
+ * grow by this much there. */
+#if defined(__SANITIZE_THREAD__) || defined(__SANITIZE_ADDRESS__)
+#define RSPD_STACK_SANITIZER (8u * 1024u * 1024u)
+#else
+#define RSPD_STACK_SANITIZER 0u
+#endif
 /* The setpoint loop: sampling, FK and the LCM encode; prefaulted whole at
  * its start (RSPD_STACK_RT_PREFAULT) so the loop never faults on it. */
-#define RSPD_STACK_RT (512u * 1024u)
+#define RSPD_STACK_RT (512u * 1024u + RSPD_STACK_SANITIZER)
 #define RSPD_STACK_RT_PREFAULT (256u * 1024u)
 /* The planner: Ipopt with MUMPS (the crawl polish) and the ZMP search,
  * measured at 136 KB; kept at the usual 8 MB, since an overflow there would
  * end the daemon and untouched stack costs nothing. */
-#define RSPD_STACK_PLANNER (8u * 1024u * 1024u)
+#define RSPD_STACK_PLANNER (8u * 1024u * 1024u + RSPD_STACK_SANITIZER)
 /* The snapshot thread: scene making (the job record lives in the heap). */
-#define RSPD_STACK_SNAPSHOTS (512u * 1024u)
+#define RSPD_STACK_SNAPSHOTS (512u * 1024u + RSPD_STACK_SANITIZER)
 
 /* pthread_create with that stack size; 0 or an errno value. */
 int rspd_thread_create(pthread_t *th, size_t stack_bytes, void *(*fn)(void *), void *arg);
