@@ -132,7 +132,7 @@ int main(void)
     n = run_for(e, 0.1, ev, 64);
     CHECK(n == 0);
     rspd_exec_get_stats(e, &st);
-    CHECK(st.state == RSP_HEARTBEAT_T_STATE_IDLE && st.missed_deadlines >= 0);
+    CHECK(st.state == RSP_HEARTBEAT_T_STATE_IDLE);
 
     /* 3. moved by hand while held: within RSPD_RESYNC_TOL the hold stays,
      * beyond it the hold goes to where the robot is (never the robot back) */
