@@ -49,6 +49,13 @@ target_link_libraries(test_rspd_exec PRIVATE rspd_modules)
 add_test(NAME test_rspd_exec COMMAND test_rspd_exec)
 set_tests_properties(test_rspd_exec PROPERTIES LABELS "unit;threads" TIMEOUT 60)
 
+# test_rspd_stops: the braking stops of a two-at-a-time plan, checked by the
+# tests' own 1 ms check (test/support).
+add_executable(test_rspd_stops test_rspd_stops.c)
+target_link_libraries(test_rspd_stops PRIVATE rspd_modules rsp_test_support)
+target_include_directories(test_rspd_stops PRIVATE ${PROJECT_SOURCE_DIR}/test)
+add_test(NAME test_rspd_stops COMMAND test_rspd_stops)
+set_tests_properties(test_rspd_stops PROPERTIES LABELS unit TIMEOUT 300)
 # test_rspd_threads: the planner, setpoint and snapshot threads together on
 # memq://, with the loopback tests' small tables (`make test-tsan` runs it
 # under ThreadSanitizer).

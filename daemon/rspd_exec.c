@@ -68,7 +68,9 @@ struct rspd_exec {
     double t, tau, ramp, rep_T, rep_tau, x_off;
     double ramp_t0, ramp_r0;     /* a plan's stop ramp: its start (plan time) and clock rate */
     int stop_rep;                /* the stop ramps a repositioning move */
-    int next_stop;
+    int next_stop;               /* two-at-a-time: the first stop not yet passed */
+    int stop_k;                  /* the braking stop awaited or followed, -1: none (a linear ramp) */
+    double stop_base;            /* plan time of its cycle's start (crawl), 0 */
     int last_phase;
     double q[RSP_NUM_JOINTS], q_prev[RSP_NUM_JOINTS], body[4];
     double q_from[RSP_NUM_JOINTS], body_from[4], q0[RSP_NUM_JOINTS], body0[4];
@@ -245,6 +247,14 @@ static double progress(const rspd_exec_t *e)
     return s->duration > 0.0 ? fmin(1.0, e->t / s->duration) : 1.0;
 }
 
+/* Plan time along a linear ramp of the clock rate that starts at plan time
+ * t0 with rate r0 and reaches rest after R s. */
+static double ramp_plan_time(double t0, double r0, double R, double tau)
+{
+    const double u = tau < R ? tau : R;
+    return t0 + r0 * (u - u * u / (2.0 * R));
+}
+
 /* A ramp of the plan's clock from plan time t0 at rate r0 to rest in R s. */
 static void start_ramp(rspd_exec_t *e, double t0, double r0, double R)
 {
@@ -252,7 +262,46 @@ static void start_ramp(rspd_exec_t *e, double t0, double r0, double R)
     e->ramp_r0 = r0;
     e->ramp = R;
     e->tau = 0.0;
+    e->stop_k = -1;
     e->mode = M_STOPPING;
+}
+
+/* The next braking stop that leaves the plan at or after its clock e->t
+ * into stop_k / stop_base (-1: none before the plan's end). Bounded by the
+ * stop count. */
+static void find_next_stop(rspd_exec_t *e, const rspd_slot_t *s)
+{
+    const rspd_stops_t *st = &s->stops;
+    e->stop_k = -1;
+    e->stop_base = 0.0;
+    if (s->cycle > 0.0) {
+        /* the crawl's stops repeat every cycle: this cycle's, or the next's first */
+        const double c = floor(e->t / s->cycle);
+        for (int k = 0; k < st->n && e->stop_k < 0; k++)
+            if (c * s->cycle + st->t0[k] >= e->t) {
+                e->stop_k = k;
+                e->stop_base = c * s->cycle;
+            }
+        if (e->stop_k < 0 && st->n > 0) {
+            e->stop_k = 0;
+            e->stop_base = (c + 1.0) * s->cycle;
+        }
+    } else {
+        while (e->next_stop < st->n && st->t0[e->next_stop] < e->t)
+            e->next_stop++;
+        if (e->next_stop < st->n)
+            e->stop_k = e->next_stop;
+    }
+    /* one that would rest past the plan's end is no stop: the end is at rest */
+    if (e->stop_k >= 0 && e->stop_base + st->plan[st->off[e->stop_k] + st->len[e->stop_k] - 1] > s->duration)
+        e->stop_k = -1;
+}
+
+/* Plan time tau s into the braking stop followed. */
+static double stop_plan_time(const rspd_exec_t *e, const rspd_slot_t *s)
+{
+    const rspd_stops_t *st = &s->stops;
+    return e->stop_base + rspd_stop_plan_time(st->plan + st->off[e->stop_k], st->len[e->stop_k], e->tau);
 }
 
 static void begin_stop(rspd_exec_t *e, int cause, int64_t by, double ramp)
@@ -274,10 +323,10 @@ static void begin_stop(rspd_exec_t *e, int cause, int64_t by, double ramp)
         return;
     }
     const rspd_slot_t *s = &e->slots[e->cur];
-    if (s->gait == RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME && cause != RSPD_CAUSE_WATCHDOG) {
-        /* run on to the next checked stop (rspd_stops.h), or the plan's end */
-        while (e->next_stop < s->n_stop && s->stop_times[e->next_stop] < e->t)
-            e->next_stop++;
+    if (cause != RSPD_CAUSE_WATCHDOG)
+        find_next_stop(e, s);
+    if (cause != RSPD_CAUSE_WATCHDOG && (e->stop_k >= 0 || s->gait == RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME)) {
+        /* run on to the next braking stop (rspd_stops.h), or the plan's end */
         e->mode = M_STOP_WAIT;
     } else {
         start_ramp(e, e->t, 1.0, ramp);
@@ -352,6 +401,7 @@ static void take_pending(rspd_exec_t *e)
         e->t = 0.0;
         e->stop_rep = 0;
         e->next_stop = 0;
+        e->stop_k = -1;
         e->last_phase = -2;
         begin_move(e, s);
         atomic_store(&e->cur_id, s->request_id);
@@ -526,8 +576,9 @@ static void step_commands(rspd_exec_t *e, int64_t now)
             e->cause = RSPD_CAUSE_WATCHDOG;
             if (e->stop_rep)
                 e->ramp = fmin(e->ramp, 0.3);
-            else if (e->ramp - e->tau > 0.3) /* the rest of the ramp in 0.3 s, from the rate it has */
+            else if (e->stop_k < 0 && e->ramp - e->tau > 0.3) /* the rest of the ramp in 0.3 s, from the rate it has */
                 start_ramp(e, e->t, e->ramp_r0 * (1.0 - e->tau / e->ramp), 0.3);
+            /* a braking stop ends in its own time, within the limits */
         } else {
             begin_stop(e, RSPD_CAUSE_WATCHDOG, 0, 0.3);
         }
@@ -563,13 +614,15 @@ static void step_motion(rspd_exec_t *e)
         }
         break;
     case M_STOP_WAIT:
-        if (e->next_stop < s->n_stop && e->t + e->dt >= s->stop_times[e->next_stop]) {
-            /* the ramp starts exactly where it was checked, within this step */
-            const double t0 = s->stop_times[e->next_stop];
-            start_ramp(e, t0, 1.0, s->stop_ramp[e->next_stop]);
-            e->tau = e->t + e->dt - t0;
-            e->t = rspd_ramp_plan_time(t0, 1.0, e->ramp, e->tau);
+        if (e->stop_k >= 0 && e->t + e->dt >= e->stop_base + s->stops.t0[e->stop_k]) {
+            /* the braking starts exactly where it was checked, within this step */
+            e->tau = e->t + e->dt - (e->stop_base + s->stops.t0[e->stop_k]);
+            e->ramp = (s->stops.len[e->stop_k] - 1) * RSPD_STOP_DT;
+            e->mode = M_STOPPING;
+            e->t = fmin(s->duration, stop_plan_time(e, s));
             sample_or_hold(e, e->t);
+            if (e->tau >= e->ramp)
+                finish_stop(e);
             break;
         }
         e->t += e->dt;
@@ -589,7 +642,8 @@ static void step_motion(rspd_exec_t *e)
             reposition_at(e);
         } else {
             e->tau += e->dt;
-            e->t = fmin(s->duration, rspd_ramp_plan_time(e->ramp_t0, e->ramp_r0, e->ramp, e->tau));
+            e->t = fmin(s->duration, e->stop_k >= 0 ? stop_plan_time(e, s)
+                                                     : ramp_plan_time(e->ramp_t0, e->ramp_r0, e->ramp, e->tau));
             sample_or_hold(e, e->t);
         }
         if (e->tau >= e->ramp || (!e->stop_rep && e->t >= s->duration))
@@ -633,6 +687,7 @@ static void publish(rspd_exec_t *e, int64_t deadline)
     m.phase = (int8_t)(playing && e->mode != M_REPOSITION && e->mode != M_START_WAIT ? e->phase : -1);
     m.gait = (int8_t)(playing && e->cur >= 0 ? e->slots[e->cur].gait : 0);
     m.vmax = e->cur >= 0 ? e->slots[e->cur].vmax : 0.0;
+    m.amax = e->cur >= 0 ? e->slots[e->cur].amax : 0.0;
     memcpy(e->q_prev, e->q, sizeof e->q_prev);
     /* encode into the preallocated buffer: the generated _publish mallocs */
     const int n = rsp_joint_setpoint_t_encode(e->buf, 0, (int)sizeof e->buf, &m);

@@ -16,15 +16,17 @@
  *    finished behind it, and the robot stands at the start until it is
  *    (stance mask 15). A plan that fails meanwhile leaves the robot standing
  *    there; one that starts elsewhere (a polished swing) gets a second move;
- *  - a stop (stop request, preemption by a new plan, shutdown, watchdog)
- *    is a smooth time-scaling ramp: the plan keeps its path while its clock
- *    rate falls linearly from 1 to 0 over the ramp time, so every joint
- *    speed falls smoothly to zero and never exceeds the plan's; the
- *    two-at-a-time gait runs on to the next of its checked stops (a ramp
- *    start and length the planner verified at 1 ms to end with all feet
- *    down and the true ZMP inside the support, rspd_stops.h) and ramps
- *    from exactly there, or else to the plan's end (the crawl is
- *    statically stable at every instant);
+ *  - a stop (stop request, preemption by a new plan, shutdown) runs on to
+ *    the plan's next braking stop and follows it to rest: a time-optimal
+ *    braking along the plan's own path within the request's joint speed and
+ *    acceleration limits, checked at 1 ms by the planner with the true ZMP
+ *    inside the support (rspd_stops.h; the two-at-a-time's rest in a
+ *    four-foot window, the crawl's anywhere in its cycle). Without a next
+ *    stop the two-at-a-time runs to the plan's end (at rest, all feet down)
+ *    and the crawl ramps its clock rate linearly from 1 to 0 over its ramp
+ *    time (the path kept, no joint faster than the plan's). The watchdog's
+ *    stop is that fast ramp (0.3 s) at once, or the braking already under
+ *    way: a robot that does not report is not waited for;
  *  - the end of a plan and every stop leave the robot holding the last
  *    setpoint (velocity 0);
  *  - watchdog: while a plan moves, robot_state_t must arrive within the
@@ -35,12 +37,12 @@
 
 #include "rsp/rsp_crawl_planner.h"
 #include "rsp/rsp_zmp_gait.h"
+#include "rspd_stops.h"
 
 #include <lcm/lcm.h>
 #include <stdatomic.h>
 #include <stdint.h>
 
-#define RSPD_MAX_STOP_TIMES 4096
 #define RSPD_SLOTS 2
 #define RSPD_EVENTS 64
 /* Holding, a robot this far from the held setpoint in any joint (rad) takes
@@ -74,9 +76,8 @@ typedef struct rspd_slot {
     const rsp_crawl_plan_t *crawl; /* the one in use */
     const rsp_zmp_plan_t *zmp;
     double duration;               /* s of plan time to run */
-    int n_stop;                    /* two-at-a-time: the checked stops (rspd_stops.h), */
-    double stop_times[RSPD_MAX_STOP_TIMES]; /* each ramp's start (plan time, s, ascending) */
-    double stop_ramp[RSPD_MAX_STOP_TIMES];  /* and length, s */
+    double cycle;                  /* s: the crawl's cycle (its stops are in cycle time), 0 two-at-a-time */
+    rspd_stops_t stops;            /* the braking stops the loop may take (rspd_stops.h) */
 } rspd_slot_t;
 
 enum {

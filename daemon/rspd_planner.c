@@ -4,6 +4,7 @@
 #include "rspd_memory.h"
 
 #include "rspd_shape_cache.h"
+#include "rspd_log.h"
 #include "rspd_stops.h"
 
 #include "rsp/rsp_ik.h"
@@ -45,6 +46,7 @@ struct rspd_planner {
     rspd_request_t req;
     atomic_int ready;
     rsp_zmp_plan_t *scratch;          /* shape search candidates */
+    rspd_stop_finder_t *stops;        /* the braking stops' solves */
     rspd_shape_cache_t shapes;        /* searches done, by limits and step */
     rspd_shape_cache_t crawl_lengths; /* the crawl's step-length scans, by limits, step height and family */
     int fault;                        /* the last plan failed by a planner fault, not the request */
@@ -181,6 +183,34 @@ static void crawl_setup(rspd_planner_t *p, const rsp_vi_table_t *vi, int polish,
     rq->polish.cancel_ctx = p;
 }
 
+/* The braking stops of the plan in slot s (rspd_stops.h), logged. Returns
+ * 0, or -1 with why (a solve or check that could not run). */
+static int find_stops(rspd_planner_t *p, const rspd_request_t *r, const rsp_timed_path_t *tp, int periodic,
+                      rsp_ts_limits_t *L, rspd_slot_t *s, const char *gait, char *why, size_t n)
+{
+    L->zmp_check_margin = RSPD_STOP_ZMP_MARGIN;
+    L->clearance = NAN; /* the path is the plan's, checked with it */
+    rspd_stops_report_t sr;
+    rsp_err_t err;
+    if (rspd_stops_find(p->stops, tp, periodic, L, &s->stops, &sr, &err)) {
+        p->fault = planner_fault(err.code);
+        snprintf(why, n, "%s stops: %.200s", gait, err.message);
+        return -1;
+    }
+    char reason[200];
+    if (rspd_log_quote(sr.verified == sr.windows ? "" : sr.last_reason, reason, sizeof reason) < 0)
+        reason[0] = '\0';
+    char f[600];
+    snprintf(f, sizeof f,
+             "\"request_id\": %lld, \"gait\": \"%s\", \"windows\": %d, \"stops\": %d, \"solves\": %d, "
+             "\"checks\": %d, \"brake_min\": %.3f, \"brake_max\": %.3f, \"lead_max\": %.3f, \"peak_accel\": %.4g, "
+             "\"amax\": %.9g, \"seconds\": %.4f, \"last_reason\": %s",
+             (long long)r->id, gait, sr.windows, sr.verified, sr.solves, sr.checks, sr.brake_min, sr.brake_max,
+             sr.lead_max, sr.peak_accel, r->amax, sr.seconds, reason);
+    rspd_status_log(p->status, "stops", f);
+    return 0;
+}
+
 /* Crawl into slot s. Returns 0, or -1 with the reason. */
 static int plan_crawl(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd_slot_t *s, rspd_status_info_t *info,
                       char *why, size_t n)
@@ -243,7 +273,16 @@ static int plan_crawl(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd
     s->zmp = NULL;
     const int cycles = cycles_for(r, c->step_length);
     s->duration = cycles * c->cycle_time;
-    s->n_stop = 0;
+    s->cycle = c->cycle_time;
+    rsp_ts_limits_t L; /* the cycle's own, at the request's limits (crawl_gait.c, cycle_limits) */
+    rsp_ts_limits_default(&L);
+    L.v_max = r->vmax;
+    L.a_max = r->amax;
+    L.balance = base.balance;
+    L.zmp_margin = base.zmp_margin;
+    L.mu = base.mu;
+    if (find_stops(p, r, rsp_crawl_plan_timed_path(s->crawl), 1, &L, s, "crawl", why, n))
+        return -1;
     memset(info, 0, sizeof *info);
     info->gait = RSP_GAIT_REQUEST_T_GAIT_CRAWL;
     info->speed_mps = c->speed_mps;
@@ -328,25 +367,19 @@ static int trot_shape(rspd_planner_t *p, const rspd_request_t *r, rsp_zmp_optima
 
 /* The built two-at-a-time plan into slot s, with its checked stops, and
  * the status info. Returns 0, or -1 with why. */
-static int trot_commit(rspd_planner_t *p, const job_t *j, const rspd_request_t *r, const rsp_zmp_gait_report_t *rep,
-                       int cycles, rspd_slot_t *s, rspd_status_info_t *info, char *why, size_t n)
+static int trot_commit(rspd_planner_t *p, const job_t *j, const rspd_request_t *r, const rsp_zmp_gait_params_t *P,
+                       const rsp_zmp_gait_report_t *rep, rspd_slot_t *s, rspd_status_info_t *info, char *why, size_t n)
 {
-    rspd_stops_report_t sr;
-    rsp_err_t err;
-    const int n_stop = rspd_stops_find(p->model, s->zmp_plan, r->vmax, s->stop_times, s->stop_ramp,
-                                       RSPD_MAX_STOP_TIMES, &sr, &err);
-    if (n_stop < 0) {
-        snprintf(why, n, "two-at-a-time stops: %.200s", err.message);
+    /* braked within the limits the plan was timed at (zmp_gait_timed.c) */
+    rsp_ts_limits_t L;
+    rsp_ts_limits_default(&L);
+    L.v_max = P->legs.v_max;
+    L.a_max = P->legs.a_max;
+    L.zmp_margin = P->ts_zmp_margin;
+    L.mu = P->mu;
+    if (find_stops(p, r, rsp_zmp_plan_timed_path(s->zmp_plan), 0, &L, s, "two-at-a-time", why, n))
         return -1;
-    }
-    char f[400];
-    snprintf(f, sizeof f,
-             "\"request_id\": %lld, \"windows\": %d, \"stops\": %d, \"checks\": %d, \"ramp_min\": %.3f, "
-             "\"ramp_max\": %.3f, \"peak_accel\": %.4g, \"amax\": %.9g, \"seconds\": %.4f",
-             (long long)r->id, sr.windows, sr.verified, sr.checks, n_stop ? sr.ramp_min : 0.0,
-             n_stop ? sr.ramp_max : 0.0, sr.peak_accel, r->amax, sr.seconds);
-    rspd_status_log(p->status, "stops", f);
-    s->n_stop = n_stop;
+    s->cycle = 0.0;
     if (!j->staged)
         s->gait = RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME;
     s->zmp = s->zmp_plan;
@@ -356,7 +389,7 @@ static int trot_commit(rspd_planner_t *p, const job_t *j, const rspd_request_t *
     info->gait = RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME;
     info->speed_mps = rep->speed_mps;
     info->step_length = rep->step_length;
-    info->cycles = cycles;
+    info->cycles = P->cycles;
     info->duration = s->duration;
     info->peak_joint_speed = rep->peak_joint_speed;
     info->amax = r->amax;
@@ -428,11 +461,11 @@ static int plan_trot(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd_
     if (j->may_stage && !j->staged &&
         stage(p, j, RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME, q0, b0, RSPD_PLAN_FINISHING, STAGED_NOTE, NULL, why, n))
         return -1;
-    if (trot_commit(p, j, r, &rep, P.cycles, s, info, why, n))
+    if (trot_commit(p, j, r, &P, &rep, s, info, why, n))
         return -1;
     snprintf(note, nn, "planned; two-at-a-time shape %s (%d candidates, %.2f s), plan built in %.2f s, %d stops",
              searched ? "searched" : tabled ? "from the shape table" : "cached", res.evals,
-             searched ? res.seconds : 0.0, rep.plan_seconds, s->n_stop);
+             searched ? res.seconds : 0.0, rep.plan_seconds, s->stops.n);
     return 0;
 }
 
@@ -670,6 +703,8 @@ int rspd_planner_create(const rsp_model_t *model, const rspd_tables_t *tables, r
     rspd_shape_cache_init(&p->shapes);
     rspd_shape_cache_init(&p->crawl_lengths);
     int rc = rsp_zmp_plan_create(model, tables->ik[RSPD_TWO_AT_A_TIME_FAMILY], SEARCH_CAPACITY, &p->scratch, err);
+    if (!rc)
+        rc = rspd_stop_finder_create(model, &p->stops, err);
     for (int i = 0; !rc && i < RSPD_SLOTS; i++) {
         rc = rsp_crawl_planner_create(model, CRAWL_CAPACITY, &slots[i].crawl_planner, err);
         if (!rc)
@@ -706,6 +741,7 @@ void rspd_planner_destroy(rspd_planner_t *p)
         p->slots[i].zmp_plan = NULL;
     }
     rsp_zmp_plan_destroy(p->scratch);
+    rspd_stop_finder_destroy(p->stops);
     pthread_cond_destroy(&p->cv);
     pthread_mutex_destroy(&p->mu);
     free(p);

@@ -1,55 +1,79 @@
-/* Where and how the setpoint loop may stop a two-at-a-time plan (rspd_exec.h).
- * A stop slows the plan's clock: plan time t0 + r0 (tau - tau^2 / (2 R))
- * over the ramp's own time tau in [0, R] (the clock rate falls linearly
- * from r0 to 0), so the path is kept and no joint speeds up, but the
- * deceleration moves the true ZMP. The re-timed gait's four-foot transfers
- * are short and its swings keep the true ZMP near the support's edge, so a
- * stop cannot just ramp down at the next transfer: the planner picks each
- * stop here and checks it. For every four-foot window of the plan as
- * the loop samples it (a foot is down between two samples of the timed path
- * only if it is down at both), a ramp that ends past the window's middle,
- * starting earlier (in the swing before) when it is longer than the window,
- * the longest of a few lengths (0.3 s down to 25 ms) whose motion passes
- * the 1 ms check (rsp_timed_check): joint limits and speed limit, the true
- * ZMP at least RSPD_STOP_ZMP_MARGIN inside the support, normal force and
- * friction. A window without such a ramp is left out: a stop waits for the
- * next checked one, or for the plan's end (at rest, all feet down). The
- * acceleration limit is not asked of a stop, since braking within a
- * transfer needs more than a_max (docs/time_scaling.md); the peak is
- * reported. A stop that honours a_max needs a braking profile from the time
- * scaling itself (from the plan's state to rest). */
+/* Where and how the setpoint loop stops a plan (rspd_exec.h): braking
+ * profiles along the plan's own path, time-optimal from the plan's state at
+ * a start t0 to rest at a later path point within the request's joint speed
+ * and acceleration limits and the balance rows (rsp_timed_path_stop, after
+ * the time scaling's stop solve), each checked at 1 ms as the loop plays it.
+ *  - two-at-a-time: one stop per four-foot window of the plan (a foot is
+ *    down between two samples of the timed path only if it is down at both),
+ *    at rest past the window's middle (away from the foot changes, where the
+ *    sampled stance flips), all feet down; it leaves the plan as late as it
+ *    can (t0 on a 1 ms grid, found by bisection: a stop reachable from t0 is
+ *    reachable from any earlier start), earlier in steps when the check
+ *    fails. A window without such a stop is left out: a stop waits for the
+ *    next, or for the plan's end (at rest, all feet down).
+ *  - crawl: statically stable at every instant, so a stop may rest anywhere:
+ *    stops leave the cycle every RSPD_CRAWL_STOP_SPACING s of cycle time and
+ *    rest within the same cycle. Every cycle is the same motion shifted in x,
+ *    so one cycle's stops serve all of them.
+ * A stop is kept as the plan time at every RSPD_STOP_DT of its own time
+ * (rspd_stop_plan_time interpolates linearly between). The check runs on
+ * exactly that function, from just before t0 (the plan on its own clock) to
+ * rest: joint limits, speed <= vmax, acceleration <= amax, the true ZMP at
+ * least RSPD_STOP_ZMP_MARGIN inside the support, normal force and friction. */
 #ifndef RSPD_STOPS_H
 #define RSPD_STOPS_H
 
-#include "rsp/rsp_zmp_gait.h"
+#include "rsp/rsp_timed_path.h"
 
 #define RSPD_STOP_ZMP_MARGIN 0.005 /* m: what the 1 ms check keeps, for the setpoints' own sampling */
+#define RSPD_STOP_DT 1e-3          /* s: a stop's plan times are kept at this step of its own time */
+#define RSPD_MAX_STOPS 4096        /* per plan (two-at-a-time: 2 windows a cycle, 288 cycles in a slot) */
+#define RSPD_STOP_POOL (1 << 19)   /* plan-time samples per plan, all stops (4 MB): about 0.4 s each */
+#define RSPD_CRAWL_STOP_SPACING 0.2 /* s of cycle time between the crawl's stop starts */
 
-/* Plan time along a ramp that starts at plan time t0 with clock rate r0 and
- * reaches rest after R s (tau < 0: before the ramp, at rate 1). */
-static inline double rspd_ramp_plan_time(double t0, double r0, double R, double tau)
+/* Plan time at tau s into a stop kept as len plan times (tau < 0: before
+ * it, on the plan's own clock; past its end: at rest). */
+static inline double rspd_stop_plan_time(const double *tab, int len, double tau)
 {
-    if (tau < 0.0)
-        return t0 + tau;
-    const double u = tau < R ? tau : R;
-    return t0 + r0 * (u - u * u / (2.0 * R));
+    if (tau <= 0.0)
+        return tab[0] + tau;
+    const double k = tau / RSPD_STOP_DT;
+    if (k >= (double)(len - 1))
+        return tab[len - 1];
+    const int i = (int)k;
+    return tab[i] + (k - i) * (tab[i + 1] - tab[i]);
 }
 
+/* A plan's stops: start t0 (plan time; the crawl's: cycle time) ascending,
+ * each with len plan times from off in plan[] (cycle times for the crawl). */
+typedef struct rspd_stops {
+    int n;
+    double t0[RSPD_MAX_STOPS];
+    int off[RSPD_MAX_STOPS], len[RSPD_MAX_STOPS];
+    double plan[RSPD_STOP_POOL];
+} rspd_stops_t;
+
 typedef struct rspd_stops_report {
-    int windows;      /* four-foot windows in the plan */
-    int verified;     /* of them with a checked ramp */
-    int checks;       /* ramps checked */
-    double ramp_min, ramp_max; /* s, over the verified ones */
-    double peak_accel; /* rad/s^2, the largest joint acceleration of a verified stop */
-    double seconds;   /* wall time */
-    char last_reason[160]; /* why the last rejected ramp failed */
+    int windows;       /* four-foot windows (crawl: stop starts tried) */
+    int verified;      /* stops kept */
+    int solves, checks; /* braking solves and 1 ms checks run */
+    double brake_min, brake_max; /* s, the kept stops' durations */
+    double lead_max;   /* s, the longest run from a stop's t0 to its rest (plan time) */
+    double peak_accel; /* rad/s^2, the largest joint acceleration of a kept stop */
+    double seconds;    /* wall time */
+    char last_reason[160]; /* why the last stop left out failed */
 } rspd_stops_report_t;
 
-/* The checked stops of a built, timed plan at the joint speed limit vmax:
- * up to cap ramp starts (plan time, ascending) into start[] and their
- * lengths into ramp[]. Returns how many, or -1 with err (a check that could
- * not run). */
-int rspd_stops_find(const rsp_model_t *model, rsp_zmp_plan_t *plan, double vmax, double *start, double *ramp,
-                    int cap, rspd_stops_report_t *rep, rsp_err_t *err);
+/* The time scaling and grid the searches solve in (one per planner). */
+typedef struct rspd_stop_finder rspd_stop_finder_t;
+int rspd_stop_finder_create(const rsp_model_t *model, rspd_stop_finder_t **out, rsp_err_t *err);
+void rspd_stop_finder_destroy(rspd_stop_finder_t *f);
+
+/* The stops of a solved timed path at the limits L (v_max, a_max, balance,
+ * margins: the plan's own): periodic 0 for a rest-to-rest plan (the
+ * two-at-a-time's windows), 1 for a crawl cycle. Returns 0 (out->n may be
+ * 0), or a negative code with err (a solve or check that could not run). */
+int rspd_stops_find(rspd_stop_finder_t *f, const rsp_timed_path_t *tp, int periodic, const rsp_ts_limits_t *L,
+                    rspd_stops_t *out, rspd_stops_report_t *rep, rsp_err_t *err);
 
 #endif

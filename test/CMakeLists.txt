@@ -1,8 +1,8 @@
 # Unit tests: every test_*.c (or .cpp) in a folder named after the unit it
 # tests (core/src's model, ik, tables, crawl, two_at_a_time, time_scaling;
-# the renderer; the LCM types) is one executable and one ctest test
+# the renderer; the LCM types; the fake robot's judge) is one executable and one ctest test
 # labelled "unit" (the set CI reruns under ASan+UBSan).
-set(RSP_TEST_UNITS model ik tables crawl two_at_a_time time_scaling render lcmtypes physics)
+set(RSP_TEST_UNITS model ik tables crawl two_at_a_time time_scaling render lcmtypes physics robot)
 set(RSP_UNIT_TESTS)
 foreach(u ${RSP_TEST_UNITS})
   file(GLOB unit_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${u}/test_*.c
@@ -107,6 +107,10 @@ target_sources(test_sim_model PRIVATE ${PROJECT_SOURCE_DIR}/tools/rsp-sim-robot/
 target_include_directories(test_sim_model PRIVATE ${PROJECT_SOURCE_DIR}/tools/rsp-sim-robot
                            ${PROJECT_SOURCE_DIR}/core/support)
 target_link_libraries(test_sim_model PRIVATE rsp_mujoco rsp_support)
+# The fake robot's judge of the setpoint stream (tools/rsp-fake-robot).
+target_sources(test_robot_monitor PRIVATE ${PROJECT_SOURCE_DIR}/tools/rsp-fake-robot/monitor.c)
+target_include_directories(test_robot_monitor PRIVATE ${PROJECT_SOURCE_DIR}/tools/rsp-fake-robot)
+target_link_libraries(test_robot_monitor PRIVATE rsp_support)
 # White-box: the time scaling's point-mass sums against central differences.
 target_include_directories(test_point_sums PRIVATE ${PROJECT_SOURCE_DIR}/core/src/time_scaling
                            ${PROJECT_SOURCE_DIR}/core/src/model)

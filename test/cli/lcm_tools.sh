@@ -124,7 +124,8 @@ import json, sys
 j = json.load(open(sys.argv[1]))
 assert json.load(open(sys.argv[2])) == j, "--summary-out differs from stdout"
 assert j["setpoints"] == 0, j
-assert j["violations"] == {"velocity": 0, "joint_limit": 0, "slip": 0, "support": 0, "gaps": 0}, j
+assert j["violations"] == {"velocity": 0, "joint_limit": 0, "slip": 0, "support": 0, "gaps": 0, "accel": 0}, j
+assert j["peak_joint_accel"] == 0, j
 assert j["measured_speed_mps"] is None and j["average_speed_mps"] is None and j["predicted_speed_mps"] is None, j
 assert j["distance"] == 0 and j["duration"] == 0 and j["cycles_measured"] == 0, j
 PY

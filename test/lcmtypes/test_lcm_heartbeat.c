@@ -51,7 +51,7 @@ int main(void)
     /* A joint setpoint must fit one UDP datagram (issue: under 1400 bytes). */
     rsp_joint_setpoint_t sp;
     memset(&sp, 0, sizeof sp);
-    CHECK_EQ_INT(rsp_joint_setpoint_t_encoded_size(&sp), 8 + 5 * 8 + 2 * 28 * 8 + 4 * 8 + 3 + 8);
+    CHECK_EQ_INT(rsp_joint_setpoint_t_encoded_size(&sp), 8 + 5 * 8 + 2 * 28 * 8 + 4 * 8 + 3 + 2 * 8);
     CHECK(rsp_joint_setpoint_t_encoded_size(&sp) < 1400);
     rsp_heartbeat_t_unsubscribe(lcm, sub);
     lcm_destroy(lcm);

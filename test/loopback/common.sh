@@ -44,6 +44,9 @@ lb_cleanup() {
 # the robots' --joint-speed-limit): above the model's 1 rad/s, since the
 # scenarios walk at the paper's study speeds; a scenario may set LB_VMAX.
 LB_VMAX=${LB_VMAX:-2}
+# The robots' joint-acceleration limit (--joint-accel-limit): rspd's default
+# bound, so every setpoint is judged against it or its own lower amax.
+LB_AMAX=${LB_AMAX:-20}
 
 # lb_daemon [ARGS...]: rspd in the background; RSPD_PID
 lb_daemon() {
@@ -57,7 +60,7 @@ lb_robot() {
   # 50 ms gaps allowed: on the 2-vCPU CI machine even the SCHED_FIFO loop was
   # seen stalled for 10-20 ms (the daemon counts those missed deadlines; make
   # bench reports them); a lost setpoint still counts at once
-  "$ROBOT" --max-gap-ms 50 --joint-speed-limit "$LB_VMAX" --summary-out "$LOG/robot.json" "$@" \
+  "$ROBOT" --max-gap-ms 50 --joint-speed-limit "$LB_VMAX" --joint-accel-limit "$LB_AMAX" --summary-out "$LOG/robot.json" "$@" \
     > "$LOG/robot.out" 2> "$LOG/robot.err" &
   ROBOT_PID=$!
   PIDS+=("$ROBOT_PID")
@@ -76,7 +79,7 @@ lb_follow_new_robot() {
 # lb_sim_robot [ARGS...]: the MuJoCo robot (rsp-sim-robot) in the background in
 # place of the fake robot; ROBOT_PID, summary in $LOG/robot.json
 lb_sim_robot() {
-  "$BUILD/tools/rsp-sim-robot" --max-gap-ms 50 --joint-speed-limit "$LB_VMAX" --summary-out "$LOG/robot.json" "$@" \
+  "$BUILD/tools/rsp-sim-robot" --max-gap-ms 50 --joint-speed-limit "$LB_VMAX" --joint-accel-limit "$LB_AMAX" --summary-out "$LOG/robot.json" "$@" \
     > "$LOG/robot.out" 2> "$LOG/robot.err" &
   ROBOT_PID=$!
   PIDS+=("$ROBOT_PID")

@@ -37,14 +37,15 @@ static void usage(FILE *o)
 {
     fprintf(o,
             "usage: rsp-fake-robot [--lcm-url URL] [--rate HZ] [--slip-tol M] [--zmp-margin M] [--max-gap-ms MS]\n"
-            "                      [--joint-speed-limit V] [--summary-out FILE]\n"
+            "                      [--joint-speed-limit V] [--joint-accel-limit A] [--summary-out FILE]\n"
             "  The stand-in for the robot. Follows the joint setpoints on RSP_JOINT_SETPOINT\n"
             "  (each joint moves toward the latest setpoint at most at the robot's joint-speed limit V,\n"
             "  default the model's, or the setpoint's vmax when lower), publishes\n"
             "  robot_state_t on RSP_ROBOT_STATE at HZ (default 200) and heartbeat_t\n"
             "  (process \"rsp-fake-robot\") on RSP_HEARTBEAT at 1 Hz, and listens to\n"
             "  RSP_PLAN_STATUS for the predicted speed. It judges every setpoint: joint\n"
-            "  speed over V (or the setpoint's lower vmax: a setpoint cannot raise V), joint limits,\n"
+            "  speed over V (or the setpoint's lower vmax: a setpoint cannot raise V), joint acceleration\n"
+            "  over the robot's limit A (default 20 rad/s^2, or the setpoint's lower amax), joint limits,\n"
             "  a stance sole slipping more than --slip-tol\n"
             "  (default 0.001 m), the true ZMP (or the COM) closer than --zmp-margin\n"
             "  (default 0 m) to the edge of the support (stance soles' hull widened by the\n"
@@ -56,8 +57,8 @@ static void usage(FILE *o)
             "  gait cycles, null if none), average_speed_mps (distance / duration over the\n"
             "  setpoints of a plan), predicted_speed_mps (last plan_status_t speed, null if\n"
             "  none heard), cycles_measured, cycle_speeds_mps, setpoints, setpoints_for_other_robots\n"
-            "  (streams addressed to another robot_id, ignored), violations\n"
-            "  {velocity, joint_limit, slip, support, gaps}; then exits 0.\n"
+            "  (streams addressed to another robot_id, ignored), peak_joint_accel (rad/s^2), violations\n"
+            "  {velocity, joint_limit, slip, support, gaps, accel}; then exits 0.\n"
             "  --lcm-url defaults to LCM's default (LCM_DEFAULT_URL).\n"
             "  Exit status: 0 ok, 1 runtime failure (LCM, model, I/O), 2 bad arguments.\n");
 }
@@ -172,6 +173,9 @@ static int fake_robot_parse_args(int argc, char **argv, fake_robot_opts_t *o)
                 return CLI_EXIT_USAGE;
         } else if (cli_is_flag(a, "--joint-speed-limit")) {
             if (cli_take_double_in(PROG, argc, argv, &i, &o->fp.joint_speed_limit, 0.01, 100.0))
+                return CLI_EXIT_USAGE;
+        } else if (cli_is_flag(a, "--joint-accel-limit")) {
+            if (cli_take_double_in(PROG, argc, argv, &i, &o->fp.joint_accel_limit, 0.01, 1000.0))
                 return CLI_EXIT_USAGE;
         } else if (cli_is_flag(a, "--max-gap-ms")) {
             double ms = 0.0;

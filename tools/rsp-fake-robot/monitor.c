@@ -5,13 +5,14 @@
 
 #include "rsp/rsp_ik.h"
 #include "rsp/rsp_kinematics.h"
+#include "rsp/rsp_time_scaling.h"
 
 #include <math.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 
-static const char *const KIND_NAME[FR_V_COUNT] = {"velocity", "joint_limit", "slip", "support", "gaps"};
+static const char *const KIND_NAME[FR_V_COUNT] = {"velocity", "joint_limit", "slip", "support", "gaps", "accel"};
 
 /* The last phase of a gait cycle: crawl 0..7, two-at-a-time 0..3. */
 static int last_phase(int gait) { return gait == 1 ? 7 : 3; }
@@ -41,6 +42,8 @@ int fr_monitor_init(fr_monitor_t *m, const rsp_model_t *model, const fr_params_t
     m->p = *p;
     if (!(m->p.joint_speed_limit > 0))
         m->p.joint_speed_limit = rsp_model_get_params(model)->v_max;
+    if (!(m->p.joint_accel_limit > 0))
+        m->p.joint_accel_limit = RSP_AMAX_DEFAULT;
     if (rsp_data_create(model, &m->data, err))
         return -1;
     if (rsp_zmp_work_create(model, &m->zw, err)) {
@@ -305,6 +308,31 @@ static void slip_and_progress(fr_monitor_t *m, const rsp_joint_setpoint_t *prev,
     }
 }
 
+/* Joint accelerations at hist[1] from the evenly spaced triple hist[0..2]. */
+static void check_joint_accels(fr_monitor_t *m)
+{
+    const rsp_joint_setpoint_t *h = m->hist;
+    if (h[0].request_id == 0 && h[1].request_id == 0 && h[2].request_id == 0)
+        return;
+    const double dt = 0.5e-6 * (double)(h[2].utime - h[0].utime);
+    double worst = 0.0;
+    int wj = 0;
+    for (int j = 0; j < RSP_NUM_JOINTS; j++) {
+        const double a = fabs(h[2].q[j] - 2.0 * h[1].q[j] + h[0].q[j]) / (dt * dt);
+        if (a > worst) {
+            worst = a;
+            wj = j;
+        }
+    }
+    m->peak_accel = fmax(m->peak_accel, worst);
+    const int own = isfinite(h[1].amax) && h[1].amax > 0 && h[1].amax < m->p.joint_accel_limit;
+    const double a = own ? h[1].amax : m->p.joint_accel_limit;
+    if (worst > a * (1 + 1e-2))
+        violation(m, FR_V_ACCEL, &h[1], "%s q%d accelerates at %.3f rad/s^2, above %s %.3f rad/s^2",
+                  rsp_limb_name((rsp_limb_t)(wj / RSP_LIMB_JOINTS)), wj % RSP_LIMB_JOINTS + 1, worst,
+                  own ? "the setpoint's amax" : "the robot's joint-acceleration limit", a);
+}
+
 /* Shifts the history; the support check of the previous setpoint runs now
  * that its successor is known (true ZMP over an evenly spaced consecutive
  * triple, else the COM). */
@@ -319,14 +347,15 @@ static void shift_history(fr_monitor_t *m, const rsp_joint_setpoint_t *cur, cons
     const int had = m->n_hist;
     if (m->n_hist < 3)
         m->n_hist++;
-    if (had && m->support_pending) {
-        int zmp = 0;
-        if (m->n_hist == 3 && consecutive(&m->hist[0], &m->hist[1]) && consecutive(&m->hist[1], &m->hist[2])) {
-            const int64_t a = m->hist[1].utime - m->hist[0].utime, b = m->hist[2].utime - m->hist[1].utime;
-            zmp = a > 0 && b > 0 && llabs((long long)(b - a)) <= 1;
-        }
-        check_support(m, 1, zmp);
+    int even = 0;
+    if (m->n_hist == 3 && consecutive(&m->hist[0], &m->hist[1]) && consecutive(&m->hist[1], &m->hist[2])) {
+        const int64_t a = m->hist[1].utime - m->hist[0].utime, b = m->hist[2].utime - m->hist[1].utime;
+        even = a > 0 && b > 0 && llabs((long long)(b - a)) <= 1;
     }
+    if (even)
+        check_joint_accels(m);
+    if (had && m->support_pending)
+        check_support(m, 1, even);
     m->support_pending = 1;
 }
 
@@ -436,6 +465,7 @@ void fr_monitor_write_fields(const fr_monitor_t *m, json_t *w)
 {
     const double measured = fr_monitor_measured_speed(m);
     json_field_number(w, "distance", m->distance);
+    json_field_number(w, "peak_joint_accel", m->peak_accel);
     json_field_number(w, "duration", m->duration);
     json_field_number_or_null(w, "measured_speed_mps", m->n_cycles > 0, measured);
     json_field_number_or_null(w, "average_speed_mps", m->duration > 0, m->duration > 0 ? m->distance / m->duration : 0.0);

@@ -11,6 +11,13 @@
  *    v the robot's joint-speed limit (joint_speed_limit), or the setpoint's
  *    vmax_k when that is lower (a setpoint's own vmax is not trusted to raise
  *    the robot's limit); dt from the utimes (a valid bound across gaps too);
+ *  - accel: |q_{k+1} - 2 q_k + q_{k-1}| / dt^2 > a (1 + 1e-2) for any joint
+ *    over a consecutive, evenly spaced triple (within 1 us), with a the
+ *    robot's joint-acceleration limit (joint_accel_limit) or the setpoint's
+ *    amax when lower, as for the speed. The 1 % covers a motion checked by
+ *    central differences at 1 ms and sampled here at the stream's own
+ *    instants. A triple of holding setpoints (request_id 0 in all three) is
+ *    not judged: the hold moves only by a resync, to where the robot is;
  *  - slip: a limb on the ground in both of two consecutive setpoints whose
  *    sole's world position (setpoint body pose x, y, z, yaw + limb FK) moves
  *    by more than slip_tol;
@@ -52,13 +59,14 @@
 
 #define FR_PERIOD_WINDOW 63
 
-enum { FR_V_VELOCITY, FR_V_JOINT_LIMIT, FR_V_SLIP, FR_V_SUPPORT, FR_V_GAPS, FR_V_COUNT };
+enum { FR_V_VELOCITY, FR_V_JOINT_LIMIT, FR_V_SLIP, FR_V_SUPPORT, FR_V_GAPS, FR_V_ACCEL, FR_V_COUNT };
 
 typedef struct fr_params {
     double slip_tol;   /* m */
     double zmp_margin; /* m */
     double max_gap_s;  /* a time gap counts above this; 0: above 3 setpoint periods */
     double joint_speed_limit; /* rad/s, the robot's; 0: the model's v_max */
+    double joint_accel_limit; /* rad/s^2, the robot's; 0: RSP_AMAX_DEFAULT */
     int report_max;    /* violations described per kind (stderr) */
     FILE *report;      /* where to describe them; NULL = silent */
 } fr_params_t;
@@ -79,6 +87,7 @@ typedef struct fr_monitor {
     long long setpoints;
     long long setpoints_other; /* addressed to another robot, ignored */
     long long violations[FR_V_COUNT];
+    double peak_accel; /* rad/s^2, the largest judged joint acceleration */
     /* The last FR_PERIOD_WINDOW utime steps between consecutive seqs. */
     int64_t steps_us[FR_PERIOD_WINDOW];
     long long n_steps;

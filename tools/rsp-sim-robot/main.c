@@ -51,8 +51,7 @@ static void usage(FILE *o)
     fprintf(o,
             "usage: rsp-sim-robot [--lcm-url URL] [--rate HZ] [--model FILE.xml] [--physics NAME=VALUE]... [--summary-out FILE]\n"
             "                     [--slip-tol M] [--zmp-margin M] [--max-gap-ms MS] [--fall-height M] [--fall-tilt DEG]\n"
-            "                     [--touchdown-tol M] [--joint-speed-limit V]\n"
-            "                     [--touchdown-tol M] [--joint-speed-limit V]\n"
+            "                     [--touchdown-tol M] [--joint-speed-limit V] [--joint-accel-limit A]\n"
             "       rsp-sim-robot --replay FILE.csv [--json] [--speedup S] [--settle S] [--hold S] [--model FILE.xml]\n"
             "  RoboSimian in MuJoCo (the model of `rsp-model mjcf`, or --model FILE.xml with the\n"
             "  same joint, motor, site and floor names), a drop-in for rsp-fake-robot. It steps\n"
@@ -67,7 +66,7 @@ static void usage(FILE *o)
             "  value is refused (the servo keeps the previous one) and counted.\n"
             "  On SIGINT or SIGTERM it prints one JSON object to stdout (and --summary-out FILE):\n"
             "  the fields of rsp-fake-robot's summary (the same judge of the setpoint stream;\n"
-            "  --slip-tol, --zmp-margin, --max-gap-ms, --joint-speed-limit as there), setpoints_refused,\n"
+            "  --slip-tol, --zmp-margin, --max-gap-ms, --joint-speed-limit, --joint-accel-limit as there), setpoints_refused,\n"
             "  missed_deadlines (1 ms rounds that had to catch up), dropped_steps (a backlog over\n"
             "  50 ms given up to overload), real_time_factor (simulated / wall time), and \"physics\": fell (a chassis box on the floor, the chassis\n"
             "  below --fall-height M, default 0.3, or roll/pitch over --fall-tilt DEG, default 30),\n"
@@ -110,6 +109,8 @@ static int parse_judge_flag(options_t *o, int argc, char **argv, int *i, int *ba
         *bad = cli_take_double_in(PROG, argc, argv, i, &o->fp.zmp_margin, -1.0, 1.0);
     } else if (cli_is_flag(a, "--joint-speed-limit")) {
         *bad = cli_take_double_in(PROG, argc, argv, i, &o->fp.joint_speed_limit, 0.01, 100.0);
+    } else if (cli_is_flag(a, "--joint-accel-limit")) {
+        *bad = cli_take_double_in(PROG, argc, argv, i, &o->fp.joint_accel_limit, 0.01, 1000.0);
     } else if (cli_is_flag(a, "--max-gap-ms")) {
         *bad = cli_take_double_in(PROG, argc, argv, i, &v, 0.0, 10000.0);
         o->fp.max_gap_s = 1e-3 * v;

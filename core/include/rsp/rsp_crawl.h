@@ -150,6 +150,7 @@ double rsp_crawl_plan_step_length(const rsp_crawl_plan_t *plan);
 /* The cycle's timed path (rsp_timed_path.h) as the last build left it, for
  * re-timing studies and benchmarks; re-solving it changes the plan. */
 rsp_timed_path_t *rsp_crawl_plan_path(rsp_crawl_plan_t *plan);
+const rsp_timed_path_t *rsp_crawl_plan_timed_path(const rsp_crawl_plan_t *plan);
 /* Dense samples (times, body x, joints) of the cycle for checks and export;
  * the times are the timed cycle's. */
 int rsp_crawl_plan_dense(const rsp_crawl_plan_t *plan, const double **t, const double **body_x,

@@ -150,7 +150,8 @@ int rsp_time_scaling_solve(rsp_time_scaling_t *ts, const rsp_ts_point_t *pts, in
 
 /* A stop along the path: from s'^2 = x_start at the first grid point to
  * rest at the last, time-optimal within the same limits (the braking of a
- * running plan: rsp_timed_path_stop). Returns 0 with the profile,
+ * running plan: rsp_timed_path_stop). An x_start up to 1e-3 (relative)
+ * outside what the first point admits starts at its bound. Returns 0 with the profile,
  * RSP_EUNREACHABLE when the path cannot be brought to rest by its end from
  * that speed (err says how fast it could be), RSP_EINVAL (also without an
  * acceleration limit and balance rows: braking is then instant). */

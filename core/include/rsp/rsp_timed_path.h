@@ -84,8 +84,9 @@ int rsp_timed_path_sample(const rsp_timed_path_t *p, double t, double body[4], d
 int rsp_timed_path_sample_s(const rsp_timed_path_t *p, double s, double body[4], double q[RSP_NUM_JOINTS],
                             unsigned *stance, int *phase);
 
-/* Braking a solved rest-to-rest path: from its state at time t0 (s(t0),
- * s'(t0)) to rest at path parameter s_stop (> s(t0)), time-optimal along
+/* Braking a solved path: from its state at time t0 (s(t0), s'(t0); cycle
+ * time in [0, T) for a periodic timing, braked within that cycle) to rest
+ * at path parameter s_stop (> s(t0)), time-optimal along
  * the same path within limits (rsp_time_scaling_solve_stop), on the path's
  * own grid between the two. stop: a time scaling of its own (its profile is
  * the stop: rsp_time_scaling_eval over the stop's time gives s, and

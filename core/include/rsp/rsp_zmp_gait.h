@@ -201,6 +201,7 @@ int rsp_zmp_plan_dense(const rsp_zmp_plan_t *plan, rsp_zmp_dense_t *out);
  * or with steady_only the steady cycle), for re-timing studies and
  * benchmarks; re-solving it changes the plan. */
 rsp_timed_path_t *rsp_zmp_plan_path(rsp_zmp_plan_t *plan);
+const rsp_timed_path_t *rsp_zmp_plan_timed_path(const rsp_zmp_plan_t *plan);
 
 /* The nominal COB-to-COM map of the last build: n samples of b (COB x
  * relative to B's first midpoint) and COM - COB (x, y, z). Returns n (0

@@ -130,6 +130,7 @@ void rsp_crawl_plan_destroy(rsp_crawl_plan_t *p)
 }
 
 rsp_timed_path_t *rsp_crawl_plan_path(rsp_crawl_plan_t *p) { return p ? p->tp : NULL; }
+const rsp_timed_path_t *rsp_crawl_plan_timed_path(const rsp_crawl_plan_t *p) { return p ? p->tp : NULL; }
 
 double rsp_crawl_plan_cycle_time(const rsp_crawl_plan_t *p) { return p && p->feasible ? p->T : NAN; }
 double rsp_crawl_plan_step_length(const rsp_crawl_plan_t *p) { return p && p->feasible ? p->L : NAN; }

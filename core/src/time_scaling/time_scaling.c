@@ -301,6 +301,8 @@ static int times(rsp_time_scaling_t *ts, int n, rsp_err_t *err)
     return RSP_OK;
 }
 
+#define STOP_START_TOL 1e-3 /* relative, on s'^2 (5e-4 on the speed) */
+
 /* The solve; stop: from s'^2 = x_start at the first point to rest at the
  * last (bc unused). */
 static int solve(rsp_time_scaling_t *ts, const rsp_ts_point_t *pts, int n, const rsp_ts_limits_t *L,
@@ -326,7 +328,10 @@ static int solve(rsp_time_scaling_t *ts, const rsp_ts_point_t *pts, int n, const
         const int bad = backward(ts, n, 0.0, 0.0);
         if (bad >= 0)
             return ts_unreachable(ts, pts, bad, err);
-        if (!(x_start <= ts->khi[0] * (1.0 + 1e-9) && x_start >= ts->klo[0] * (1.0 - 1e-9)))
+        /* A start on the plan's own limit curve may lie a hair above this
+         * grid's (its first point is interpolated): up to STOP_START_TOL it
+         * starts on the curve, a speed step the 1 ms check of the stop sees. */
+        if (!(x_start <= ts->khi[0] * (1.0 + STOP_START_TOL) && x_start >= ts->klo[0] * (1.0 - STOP_START_TOL)))
             return rsp_err_set(err, RSP_EUNREACHABLE,
                                "time scaling: no stop by s = %.6g from s' = %.6g (at most %.6g can be stopped there)",
                                pts[n - 1].s, sqrt(x_start), sqrt(ts->khi[0]));

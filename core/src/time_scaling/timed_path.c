@@ -481,8 +481,11 @@ static void grid_point_at(const rsp_timed_path_t *p, double sv, rsp_ts_point_t *
 int rsp_timed_path_stop(const rsp_timed_path_t *p, rsp_time_scaling_t *stop, rsp_ts_point_t *buf, int cap,
                         const rsp_ts_limits_t *L, double t0, double s_stop, rsp_ts_result_t *res, rsp_err_t *err)
 {
-    if (!p || !p->solved || !stop || !buf || !L || !res || p->periodic)
-        return rsp_err_set(err, RSP_EINVAL, "timed path stop: NULL argument, or no rest-to-rest timing");
+    if (!p || !p->solved || !stop || !buf || !L || !res)
+        return rsp_err_set(err, RSP_EINVAL, "timed path stop: NULL argument, or an unsolved path");
+    /* a periodic timing is braked within one of its cycles: t0 is cycle time */
+    if (p->periodic && !(t0 >= 0.0 && t0 < p->T))
+        return rsp_err_set(err, RSP_EINVAL, "timed path stop: t0 %g outside the cycle [0, %g)", t0, p->T);
     double s0, sd0;
     if (!isfinite(t0) || rsp_time_scaling_eval(p->ts, t0, &s0, &sd0, NULL) || !(s_stop > s0 && s_stop <= 1.0))
         return rsp_err_set(err, RSP_EINVAL, "timed path stop: t0 %g or s_stop %g outside the path", t0, s_stop);

@@ -131,6 +131,7 @@ int rsp_zmp_plan_dense(const rsp_zmp_plan_t *p, rsp_zmp_dense_t *o)
 }
 
 rsp_timed_path_t *rsp_zmp_plan_path(rsp_zmp_plan_t *p) { return p ? p->tp : NULL; }
+const rsp_timed_path_t *rsp_zmp_plan_timed_path(const rsp_zmp_plan_t *p) { return p ? p->tp : NULL; }
 
 int rsp_zmp_plan_map(const rsp_zmp_plan_t *p, const double **b, const double (**off)[3])
 {
