@@ -18,11 +18,12 @@
 #include <string.h>
 #include <time.h>
 
-/* Samples per plan: 300 s of nominal path at 5 ms (at 1.3 rad/s, 289
- * cycles, 90 m). Each slot's samples are locked as the planner writes them,
- * about 0.75 MB per 1000 samples with the timed path (measured): the longest plan in
- * both slots stays within rspd's 200 MB; a longer walk is several requests. */
-#define ZMP_CAPACITY 60000
+/* Samples per plan: 150 s of nominal path at 5 ms (at 1.3 rad/s, 142
+ * cycles, 44 m). Each slot's samples and timing grid (a point per timed
+ * sample, zmp_gait.c) are locked as the planner writes them, about 1.5 MB
+ * per 1000 samples (scripts/memory-daemon.sh): the longest plan in both
+ * slots stays within rspd's 200 MB; a longer walk is several requests. */
+#define ZMP_CAPACITY 30000
 #define SEARCH_CAPACITY 40000 /* a search candidate: 3 cycles of at most 2 x 3 s x 2.5 (rsp_zmp_optimal.h
                                  bounds) and the standing start and stop, under 10000 samples */
 /* Dense samples of one crawl cycle: set by the path's geometry, not by its
@@ -400,6 +401,26 @@ static int trot_commit(rspd_planner_t *p, const job_t *j, const rspd_request_t *
     return 0;
 }
 
+/* The two-at-a-time path's start as the plan build reports it (before its
+ * timing): the slot is staged there. */
+typedef struct trot_stage {
+    rspd_planner_t *p;
+    job_t *j;
+    char *why;
+    size_t n;
+    int failed;
+} trot_stage_t;
+
+static int trot_path_ready(void *ctx, const double q0[RSP_NUM_JOINTS], const double body0[4])
+{
+    trot_stage_t *t = ctx;
+    if (t->j->staged)
+        return 0;
+    t->failed = stage(t->p, t->j, RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME, q0, body0, RSPD_PLAN_FINISHING, STAGED_NOTE,
+                      NULL, t->why, t->n) != 0;
+    return t->failed ? RSP_EINVAL : 0;
+}
+
 /* Two-at-a-time into slot s: the (cached) fastest shape at the request's
  * limits, re-timed over the requested cycles and checked at 1 ms. */
 static int plan_trot(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd_slot_t *s, rspd_status_info_t *info,
@@ -437,14 +458,21 @@ static int plan_trot(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd_
         return -1;
     }
     /* a repeated request moves to its start at once; any other once its
-     * plan holds (its start depends on every cycle of the reference), the
-     * stops being checked behind the move */
+     * path holds (its start depends on every cycle of the reference), its
+     * timing, the 1 ms check and the stops being done behind the move */
     double q0[RSP_NUM_JOINTS], b0[4];
     if (j->may_stage && rspd_shape_cache_start(&p->shapes, &k, P.cycles, q0, b0) &&
         stage(p, j, RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME, q0, b0, RSPD_PLAN_FINISHING, STAGED_NOTE, NULL, why, n))
         return -1;
     rsp_zmp_gait_report_t rep;
-    if (rsp_zmp_plan_build(s->zmp_plan, &P, &rep, &err)) {
+    trot_stage_t ts = {p, j, why, n, 0};
+    if (j->may_stage)
+        rsp_zmp_plan_on_path(s->zmp_plan, trot_path_ready, &ts);
+    const int built = rsp_zmp_plan_build(s->zmp_plan, &P, &rep, &err);
+    rsp_zmp_plan_on_path(s->zmp_plan, NULL, NULL);
+    if (ts.failed)
+        return -1;
+    if (built) {
         p->fault = planner_fault(err.code);
         snprintf(why, n, "two-at-a-time plan: %.200s", err.message);
         return -1;

@@ -28,7 +28,7 @@
 #define RSPD_STOP_ZMP_MARGIN 0.005 /* m: what the 1 ms check keeps, for the setpoints' own sampling */
 #define RSPD_STOP_DT 1e-3          /* s: a stop's plan times are kept at this step of its own time */
 #define RSPD_MAX_STOPS 4096        /* per plan (two-at-a-time: 2 windows a cycle, 288 cycles in a slot) */
-#define RSPD_STOP_POOL (1 << 19)   /* plan-time samples per plan, all stops (4 MB): about 0.4 s each */
+#define RSPD_STOP_POOL (1 << 18)   /* plan-time samples per plan, all stops (2 MB): 0.45 s each for RSPD_MAX_STOPS / 8 */
 #define RSPD_CRAWL_STOP_SPACING 0.2 /* s of cycle time between the crawl's stop starts */
 
 /* Plan time at tau s into a stop kept as len plan times (tau < 0: before

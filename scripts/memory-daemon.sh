@@ -6,7 +6,7 @@
 # with another process count in part), at idle, after a polished crawl,
 # after a two-at-a-time request, and while executing the longest
 # two-at-a-time plan a slot holds (the most cycles the daemon's rejection
-# names, then stopped). Usage: memory-daemon.sh BUILD [TABLES_DIR] (default
+# names, then a second one into the other slot, then stopped). Usage: memory-daemon.sh BUILD [TABLES_DIR] (default
 # tables/default).
 set -euo pipefail
 BUILD=$(cd "$1" && pwd)
@@ -60,6 +60,16 @@ if [ -n "$n" ]; then
     sleep 0.2
   done
   both "with the longest two-at-a-time plan a slot holds ($n cycles at 1.3 rad/s) built or refused"
+  # a second one planned into the other slot while the first executes:
+  # both slots hold the longest plan (the first is preempted once it is)
+  "$SEND" --gait two-at-a-time --cycles "$n" --vmax 1.3 --timeout 900 > "$LOG/t3.out" 2>&1 &
+  PIDS+=("$!")
+  for i in $(seq 1 3000); do
+    grep -q 'EXECUTING.*gait two-at-a-time, speed [1-9]' "$LOG/t3.out" && break
+    grep -q 'DONE\|REJECTED\|ABORTED' "$LOG/t3.out" && { echo "the second longest plan: $(tail -1 "$LOG/t3.out")"; break; }
+    sleep 0.2
+  done
+  both "with both slots holding the longest plan"
   "$SEND" stop --timeout 30 > /dev/null 2>&1 || true
 else
   echo "no capacity rejection at 1000 cycles: $(tail -1 "$LOG/t1.out")"

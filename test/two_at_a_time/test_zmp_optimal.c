@@ -227,6 +227,26 @@ int main(void)
         rsp_timed_path_destroy(tp);
     }
 
+    /* A long plan keeps a grid point at every timed sample (the timing's
+     * resolution does not fall with the plan's length; a coarser grid made
+     * plans of more than about 37 cycles at 1.3 rad/s infeasible at their
+     * first swing) and walks as fast as the short one. */
+    {
+        rsp_zmp_plan_t *lp = NULL;
+        CHECK_EQ_INT(rsp_zmp_plan_create(m, fx.table, 16000, &lp, &err), 0);
+        rsp_zmp_gait_params_t Pl = P;
+        Pl.cycles = 60;
+        rsp_zmp_gait_report_t rl;
+        CHECK_EQ_INT(rsp_zmp_plan_build(lp, &Pl, &rl, &err), 0);
+        CHECK_MSG(rl.feasible && rl.within_limit && rl.timed, "%s", rl.reason);
+        const int samples = rsp_timed_path_count(rsp_zmp_plan_path(lp));
+        printf("60 cycles: %d timed samples, %d grid points, %.2f ft/min (%d cycles: %.2f)\n", samples,
+               rl.timing.points, rl.speed_ftmin, P.cycles, r.speed_ftmin);
+        CHECK(samples > 4096 && rl.timing.points >= samples);
+        CHECK(fabs(rl.speed_mps / r.speed_mps - 1.0) < 5e-3);
+        rsp_zmp_plan_destroy(lp);
+    }
+
     /* Bad shape parameters are refused. */
     rsp_zmp_optimal_params_t bad = o;
     bad.lo[RSP_ZMP_SHAPE_L] = -1.0;

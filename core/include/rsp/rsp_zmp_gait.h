@@ -177,6 +177,15 @@ void rsp_zmp_plan_destroy(rsp_zmp_plan_t *plan);
 int rsp_zmp_plan_build(rsp_zmp_plan_t *plan, const rsp_zmp_gait_params_t *params,
                        rsp_zmp_gait_report_t *report, rsp_err_t *err);
 
+/* Called by rsp_zmp_plan_build once a path is built and passes its checks,
+ * before it is timed: its first configuration (body x, y, z, yaw), which
+ * the timing keeps (a caller may start moving there). A nonzero return
+ * ends the build with that code (a negative one; RSP_EINVAL otherwise).
+ * Not called for a steady-only evaluation. */
+typedef int (*rsp_zmp_path_fn)(void *ctx, const double q0[RSP_NUM_JOINTS], const double body0[4]);
+/* Sets the plan's hook (NULL: none) for the builds that follow. */
+void rsp_zmp_plan_on_path(rsp_zmp_plan_t *plan, rsp_zmp_path_fn fn, void *ctx);
+
 /* A built, feasible plan at time t in [0, duration] (t = 0: the start of the
  * standing start). Joints and body linear between samples. body = (x, y, z,
  * yaw) of the COB in the world. phase: RSP_ZMP_PHASE_*; stance_mask: bit

@@ -131,6 +131,14 @@ int rsp_zmp_plan_dense(const rsp_zmp_plan_t *p, rsp_zmp_dense_t *o)
 }
 
 rsp_timed_path_t *rsp_zmp_plan_path(rsp_zmp_plan_t *p) { return p ? p->tp : NULL; }
+
+void rsp_zmp_plan_on_path(rsp_zmp_plan_t *p, rsp_zmp_path_fn fn, void *ctx)
+{
+    if (!p)
+        return;
+    p->on_path = fn;
+    p->on_path_ctx = ctx;
+}
 const rsp_timed_path_t *rsp_zmp_plan_timed_path(const rsp_zmp_plan_t *p) { return p ? p->tp : NULL; }
 
 int rsp_zmp_plan_map(const rsp_zmp_plan_t *p, const double **b, const double (**off)[3])
@@ -543,6 +551,12 @@ int rsp_zmp_plan_build(rsp_zmp_plan_t *p, const rsp_zmp_gait_params_t *P, rsp_zm
     r->duration = (n - 1) * b.dt;
     if ((rc = zmp_plan_check(p, P, r, err)))
         return rc;
+    if (r->feasible && !P->steady_only && p->on_path) {
+        /* the timed path's first sample is this one (zmp_gait_timed.c, add_sample) */
+        const double body0[4] = {p->body[0][0], p->body[0][1], p->body_z, 0.0};
+        if ((rc = p->on_path(p->on_path_ctx, p->q[0], body0)))
+            return rc < 0 ? rc : RSP_EINVAL;
+    }
     if (P->timing.rule == RSP_ZMP_TIMING_OPTIMAL && r->feasible && (rc = zmp_plan_retime(p, P, r, err)))
         return rc;
     /* A steady-only evaluation cannot be sampled. */

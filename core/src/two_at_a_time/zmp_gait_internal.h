@@ -76,6 +76,8 @@ struct rsp_zmp_plan {
     double dt, t_start;           /* sample spacing; gait time = plan time - t_start */
     int k_offset;                 /* steady_only: sample 0 is the plan's sample k_offset */
     double body_z;
+    rsp_zmp_path_fn on_path;      /* rsp_zmp_plan_on_path */
+    void *on_path_ctx;
     double *t, (*body)[2], (*q)[RSP_NUM_JOINTS];
     int *phase;
     unsigned *stance;
@@ -96,7 +98,7 @@ struct rsp_zmp_plan {
 };
 
 #define ZMP_TIMED_STRIDE 2
-#define ZMP_TIMED_GRID_CAPACITY 8192
+#define ZMP_TIMED_GRID_CAPACITY 65536 /* grid points: a point per timed sample and as many for refinement */
 
 /* Re-time a checked plan built from the OPTIMAL rule's nominal phases
  * (zmp_gait_timed.c). Fills the timing part of r; r->feasible and
