@@ -4,7 +4,9 @@
 # 600): a polished crawl cycle, an unpolished one, three two-at-a-time
 # cycles at 1.3 rad/s, a stop in the middle of a crawl, in turn. Prints the
 # requests served, rspd's missed deadlines and wake-up latency (its exit
-# record), its peak memory, and the fake robot's verdict. Nothing is asserted
+# record), its peak memory, the fake robot's verdict, and what a stall
+# witness on each CPU and the kernel's steal time saw of the machine itself
+# (a virtual machine's CPU taken away stops rspd too). Nothing is asserted
 # on time: the figures are for the issue's targets (<= 1 missed deadline in
 # 10 minutes, wake-up p99 <= 200 us on an idle machine).
 # Usage: scripts/bench-soak.sh BUILD [TABLES] [SECS]
@@ -33,6 +35,26 @@ PIDS+=("$D")
 R=$!
 PIDS+=("$R")
 SEND="$BUILD/tools/rsp-send"
+# A stall witness per CPU: a plain process that sleeps 2 ms at a time and
+# notes every wake-up more than 30 ms late. On an otherwise idle machine
+# nothing on the machine delays it that long, so such a stall is the CPU
+# itself taken away (the hypervisor, a VM's host), which delays rspd's
+# setpoint loop as well and is not a fault of rspd's.
+steal0=$(awk '/^cpu / {print $9}' /proc/stat)
+for cpu in $(python3 -c 'import os; print(" ".join(map(str, sorted(os.sched_getaffinity(0)))))'); do
+  python3 - "$cpu" > "$LOG/witness$cpu" << 'PY' &
+import os, sys, time
+os.sched_setaffinity(0, {int(sys.argv[1])})
+last = time.monotonic()
+while True:
+    time.sleep(0.002)
+    now = time.monotonic()
+    if now - last > 0.03:
+        print("%.6f %.1f" % (now, 1e3 * (now - last)), flush=True)
+    last = now
+PY
+  PIDS+=("$!")
+done
 "$SEND" --gait crawl --cycles 1 --vmax 1 --no-polish --wait-ready 60 --timeout 300 > /dev/null 2>&1 \
   || { echo "bench-soak: the first request failed"; cat "$LOG/rspd.err"; exit 1; }
 n=1
@@ -60,6 +82,12 @@ kill -TERM "$D"
 wait "$D" || true
 kill -TERM "$R"
 wait "$R" || true
+steal1=$(awk '/^cpu / {print $9}' /proc/stat)
+for w in "$LOG"/witness*; do
+  cpu=${w##*witness}
+  awk -v cpu="$cpu" '{n++; if ($2 > m) m = $2} END {printf "stall witness on CPU %s: %d stalls over 30 ms, longest %.1f ms\n", cpu, n, m}' "$w"
+done
+echo "CPU time stolen from this machine (/proc/stat steal): $(( (steal1 - steal0) * 10 )) ms over the soak"
 echo "bench-soak: $n requests back to back over $SECS s ($fails not as expected)"
 kid_note=""
 [ -n "$kid_hwm" ] && kid_note=", child processes at peak:$kid_hwm"
