@@ -323,9 +323,12 @@ static void begin_stop(rspd_exec_t *e, int cause, int64_t by, double ramp)
         return;
     }
     const rspd_slot_t *s = &e->slots[e->cur];
-    if (cause != RSPD_CAUSE_WATCHDOG)
-        find_next_stop(e, s);
-    if (cause != RSPD_CAUSE_WATCHDOG && (e->stop_k >= 0 || s->gait == RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME)) {
+    find_next_stop(e, s);
+    /* the watchdog waits for a braking stop only if it comes soon */
+    if (cause == RSPD_CAUSE_WATCHDOG && e->stop_k >= 0 &&
+        e->stop_base + s->stops.t0[e->stop_k] - e->t > RSPD_WATCHDOG_STOP_WAIT)
+        e->stop_k = -1;
+    if (e->stop_k >= 0 || (cause != RSPD_CAUSE_WATCHDOG && s->gait == RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME)) {
         /* run on to the next braking stop (rspd_stops.h), or the plan's end */
         e->mode = M_STOP_WAIT;
     } else {

@@ -24,9 +24,10 @@
  *    four-foot window, the crawl's anywhere in its cycle). Without a next
  *    stop the two-at-a-time runs to the plan's end (at rest, all feet down)
  *    and the crawl ramps its clock rate linearly from 1 to 0 over its ramp
- *    time (the path kept, no joint faster than the plan's). The watchdog's
- *    stop is that fast ramp (0.3 s) at once, or the braking already under
- *    way: a robot that does not report is not waited for;
+ *    time (the path kept, no joint faster than the plan's). The watchdog
+ *    takes a braking stop that starts within RSPD_WATCHDOG_STOP_WAIT of
+ *    plan time (or one under way), else that ramp over 0.3 s at once: a
+ *    robot that does not report is not waited for long;
  *  - the end of a plan and every stop leave the robot holding the last
  *    setpoint (velocity 0);
  *  - watchdog: while a plan moves, robot_state_t must arrive within the
@@ -49,6 +50,10 @@
  * the hold with it (rspd_exec.c, hold_at_robot): well above a stiff servo's
  * sag under load (5 mrad in rsp-sim-robot), far below a restarted robot. */
 #define RSPD_RESYNC_TOL 0.05
+/* s of plan time the watchdog waits for the next braking stop: a stop
+ * window or two of the two-at-a-time gait at the study speeds (its
+ * braking is checked, a fast ramp in a swing is not). */
+#define RSPD_WATCHDOG_STOP_WAIT 1.0
 #define RSPD_SNAP_JOBS 16
 #define RSPD_LAT_BINS 20000 /* wake-up latency histogram, 1 us bins */
 
