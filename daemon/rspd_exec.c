@@ -41,7 +41,10 @@ struct rspd_exec {
     atomic_llong last_state_ns;  /* receipt of the last robot state */
     atomic_int quit, finished;
     atomic_uint robot_seq;       /* seqlock over robot_q / robot_body */
-    double robot_q[RSP_NUM_JOINTS], robot_body[4];
+    /* the doubles' bits, each an atomic read and written relaxed: the
+     * seqlock's data then races with nothing (Boehm 2012, "Can seqlocks get
+     * along with programming language memory models?") */
+    atomic_uint_least64_t robot_q[RSP_NUM_JOINTS], robot_body[4];
 
     /* events and snapshot rings (single producer: this thread) */
     rspd_event_t ev[RSPD_EVENTS];
@@ -86,6 +89,10 @@ int rspd_exec_create(const rsp_model_t *model, const char *lcm_url, double rate,
     rspd_exec_t *e = calloc(1, sizeof *e);
     if (!e)
         return rsp_err_set(err, RSP_ENOMEM, "rspd: out of memory");
+    if (!atomic_is_lock_free(&e->robot_q[0])) {
+        free(e);
+        return rsp_err_set(err, RSP_EINVAL, "rspd: 64-bit atomics are not lock-free here (the setpoint loop must not lock)");
+    }
     e->cpu = -1;
     atomic_store(&e->pinned_cpu, -1);
     e->model = model;
@@ -122,14 +129,40 @@ void rspd_exec_request_stop(rspd_exec_t *e, int64_t stop_id) { atomic_store(&e->
 void rspd_exec_quit(rspd_exec_t *e) { atomic_store(&e->quit, 1); }
 int rspd_exec_finished(const rspd_exec_t *e) { return atomic_load(&e->finished); }
 
+static uint_least64_t bits_of(double d)
+{
+    uint_least64_t u;
+    memcpy(&u, &d, sizeof u);
+    return u;
+}
+
+static double double_of(uint_least64_t u)
+{
+    double d;
+    memcpy(&d, &u, sizeof d);
+    return d;
+}
+
+static void put_bits(atomic_uint_least64_t *dst, const double *src, int n)
+{
+    for (int i = 0; i < n; i++)
+        atomic_store_explicit(&dst[i], bits_of(src[i]), memory_order_relaxed);
+}
+
+static void get_bits(double *dst, const atomic_uint_least64_t *src, int n)
+{
+    for (int i = 0; i < n; i++)
+        dst[i] = double_of(atomic_load_explicit(&src[i], memory_order_relaxed));
+}
+
 void rspd_exec_robot_state(rspd_exec_t *e, int64_t robot_id, const double q[RSP_NUM_JOINTS], const double body[4])
 {
     atomic_store(&e->robot_id, robot_id);
     /* one writer (the LCM thread); the loop reads with the seqlock */
     atomic_fetch_add_explicit(&e->robot_seq, 1, memory_order_relaxed);
     atomic_thread_fence(memory_order_release); /* the odd count is visible before the copy */
-    memcpy(e->robot_q, q, sizeof e->robot_q);
-    memcpy(e->robot_body, body, sizeof e->robot_body);
+    put_bits(e->robot_q, q, RSP_NUM_JOINTS);
+    put_bits(e->robot_body, body, 4);
     atomic_fetch_add_explicit(&e->robot_seq, 1, memory_order_release);
     atomic_store(&e->last_state_ns, rsp_clock_ns());
 }
@@ -498,8 +531,8 @@ static int read_robot(rspd_exec_t *e, double q[RSP_NUM_JOINTS], double body[4])
 {
     for (int tries = 0; tries < 100; tries++) {
         const unsigned a = atomic_load_explicit(&e->robot_seq, memory_order_acquire);
-        memcpy(q, e->robot_q, RSP_NUM_JOINTS * sizeof(double));
-        memcpy(body, e->robot_body, 4 * sizeof(double));
+        get_bits(q, e->robot_q, RSP_NUM_JOINTS);
+        get_bits(body, e->robot_body, 4);
         /* the copies must complete before the second read of the sequence */
         atomic_thread_fence(memory_order_acquire);
         const unsigned b = atomic_load_explicit(&e->robot_seq, memory_order_relaxed);
