@@ -71,6 +71,8 @@ struct rspd_exec {
     double t, tau, ramp, rep_T, rep_tau, x_off;
     double ramp_t0, ramp_r0;     /* a plan's stop ramp: its start (plan time) and clock rate */
     int stop_rep;                /* the stop ramps a repositioning move */
+    int64_t resync_ns;           /* when the hold last moved to the robot, 0 none in this hold */
+    int resync_refused;          /* latched: the robot does not hold the setpoint */
     int next_stop;               /* two-at-a-time: the first stop not yet passed */
     int stop_k;                  /* the braking stop awaited or followed, -1: none (a linear ramp) */
     double stop_base;            /* plan time of its cycle's start (crawl), 0 */
@@ -438,6 +440,8 @@ static void take_pending(rspd_exec_t *e)
         e->stop_rep = 0;
         e->next_stop = 0;
         e->stop_k = -1;
+        e->resync_ns = 0; /* a new hold after this plan */
+        e->resync_refused = 0;
         e->last_phase = -2;
         begin_move(e, s);
         atomic_store(&e->cur_id, s->request_id);
@@ -547,19 +551,32 @@ static int read_robot(rspd_exec_t *e, double q[RSP_NUM_JOINTS], double body[4])
  * the held setpoint in any joint (restarted, moved by hand): the setpoint
  * goes to where the robot is, never the robot to a stale setpoint, and the
  * next plan starts from there. */
-static void hold_at_robot(rspd_exec_t *e)
+static void hold_at_robot(rspd_exec_t *e, int64_t now)
 {
     double q[RSP_NUM_JOINTS], body[4];
     if (!read_robot(e, q, body))
         return;
-    if (e->mode == M_WAIT)
+    if (e->mode == M_WAIT) {
         atomic_store(&e->stream_start_seq, e->seq + 1);
+        e->resync_ns = 0;
+        e->resync_refused = 0;
+    }
     if (e->mode == M_HOLD) {
         double worst = 0.0;
         for (int j = 0; j < RSP_NUM_JOINTS; j++)
             worst = fmax(worst, fabs(q[j] - e->q[j]));
-        if (worst <= RSPD_RESYNC_TOL)
+        if (worst <= RSPD_RESYNC_TOL) {
+            e->resync_refused = 0; /* it holds the setpoint again */
             return;
+        }
+        if (e->resync_refused)
+            return;
+        if (e->resync_ns && now - e->resync_ns < (int64_t)(RSPD_RESYNC_SETTLE_S * 1e9)) {
+            e->resync_refused = 1;
+            push_event(e, RSPD_EV_RESYNC_REFUSED, 0, 0, 0, worst);
+            return;
+        }
+        e->resync_ns = now;
         push_event(e, RSPD_EV_RESYNC, 0, 0, 0, worst);
     }
     memcpy(e->q, q, sizeof e->q);
@@ -586,7 +603,7 @@ static void step_commands(rspd_exec_t *e, int64_t now)
         push_event(e, RSPD_EV_ROBOT_LOST, 0, 0, 0, 0.0);
     }
     if ((e->mode == M_WAIT || e->mode == M_HOLD) && alive)
-        hold_at_robot(e);
+        hold_at_robot(e, now);
     /* stop requests */
     const int64_t sid = atomic_load(&e->stop_id);
     if (sid && sid != e->handled_stop) {

@@ -50,6 +50,11 @@
  * the hold with it (rspd_exec.c, hold_at_robot): well above a stiff servo's
  * sag under load (5 mrad in rsp-sim-robot), far below a restarted robot. */
 #define RSPD_RESYNC_TOL 0.05
+/* A robot that leaves the hold again within this long of a resync does not
+ * hold its setpoint (a servo sagging under load): the hold is not moved
+ * again until the robot comes back within the tolerance or a plan starts,
+ * since chasing it would lower the setpoint without end (rspd_exec.c). */
+#define RSPD_RESYNC_SETTLE_S 2.0
 /* s of plan time the watchdog waits for the next braking stop: a stop
  * window or two of the two-at-a-time gait at the study speeds (its
  * braking is checked, a fast ramp in a swing is not). */
@@ -91,7 +96,8 @@ enum {
     RSPD_EV_ABORTED = 3,   /* id stopped early: cause, by */
     RSPD_EV_STOP_DONE = 4, /* the stop request id is complete (robot holding) */
     RSPD_EV_RESYNC = 5,    /* holding: the hold moved to the measured robot (progress: the gap, rad) */
-    RSPD_EV_ROBOT_LOST = 6 /* holding without a live robot: streaming stops until one reports */
+    RSPD_EV_ROBOT_LOST = 6, /* holding without a live robot: streaming stops until one reports */
+    RSPD_EV_RESYNC_REFUSED = 7 /* holding: a second resync within RSPD_RESYNC_SETTLE_S refused (progress: the gap) */
 };
 enum { RSPD_CAUSE_STOP = 1, RSPD_CAUSE_PREEMPT = 2, RSPD_CAUSE_WATCHDOG = 3, RSPD_CAUSE_SHUTDOWN = 4, RSPD_CAUSE_INTERNAL = 5,
        RSPD_CAUSE_PLAN_FAILED = 6 /* the plan failed after the move to its start began (status set by the planner) */ };

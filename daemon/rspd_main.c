@@ -301,6 +301,11 @@ static void drain_events(daemon_ctx_t *d, int64_t *executing_id)
             snprintf(why, sizeof why, "\"gap_rad\": %.4f", ev.progress);
             rspd_status_log(&d->status, "resync", why);
             break;
+        case RSPD_EV_RESYNC_REFUSED:
+            snprintf(why, sizeof why, "\"gap_rad\": %.4f, \"reason\": \"the robot left the hold again within %.1f s "
+                     "of a resync: it does not hold its setpoint; the hold stays\"", ev.progress, RSPD_RESYNC_SETTLE_S);
+            rspd_status_log(&d->status, "resync_refused", why);
+            break;
         default:
             break;
         }

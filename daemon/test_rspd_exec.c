@@ -3,7 +3,8 @@
  * there at once; the robot then stands at the start until the plan is
  * finished, and a plan that fails or a stop meanwhile ends the request
  * there (ABORTED) with the robot held. And the resync of a held robot
- * moved by hand (RSPD_RESYNC_TOL). The thread runs for real (500 Hz,
+ * moved by hand (RSPD_RESYNC_TOL), and of a robot that does not hold its
+ * setpoint (RSPD_RESYNC_SETTLE_S: not chased). The thread runs for real (500 Hz,
  * an in-process memq:// LCM); the checks wait for its events, bounded. */
 #include "rspd_exec.h"
 #include "rsp/rsp_clock.h"
@@ -149,6 +150,26 @@ int main(void)
     CHECK(a && fabs(a->progress - 0.34) < 1e-9);
     n = run_for(e, 0.2, ev, 64); /* held there now: no second resync */
     CHECK(find(ev, n, RSPD_EV_RESYNC, 0) == NULL);
+    /* 4. a robot that sags away again at once (a weak servo) is not chased:
+     * the second resync within RSPD_RESYNC_SETTLE_S is refused, once */
+    robot_q[3] -= 0.2;
+    n = run_until(e, RSPD_EV_RESYNC_REFUSED, 0, ev, 64);
+    a = find(ev, n, RSPD_EV_RESYNC_REFUSED, 0);
+    CHECK(a && fabs(a->progress - 0.2) < 1e-9);
+    CHECK(find(ev, n, RSPD_EV_RESYNC, 0) == NULL);
+    robot_q[3] -= 0.2;
+    n = run_for(e, 0.2, ev, 64);
+    CHECK(find(ev, n, RSPD_EV_RESYNC, 0) == NULL && find(ev, n, RSPD_EV_RESYNC_REFUSED, 0) == NULL);
+    /* back within the tolerance, the latch clears; after the settle time a
+     * robot moved again is followed */
+    robot_q[3] += 0.4;
+    n = run_for(e, 0.1, ev, 64);
+    CHECK(n == 0);
+    n = run_for(e, RSPD_RESYNC_SETTLE_S, ev, 64);
+    robot_q[3] += 0.3;
+    n = run_until(e, RSPD_EV_RESYNC, 0, ev, 64);
+    a = find(ev, n, RSPD_EV_RESYNC, 0);
+    CHECK(a && fabs(a->progress - 0.3) < 1e-9);
 
     rspd_exec_quit(e);
     n = run_for(e, 0.1, ev, 64);
