@@ -160,4 +160,4 @@ int rspd_robot_guard_check(rspd_robot_guard_t *g, const rsp_model_t *model, cons
     return RSPD_STATE_LIVE;
 }
 
-void rspd_robot_guard_reset(rspd_robot_guard_t *g) { g->robot_id = 0; }
+void rspd_robot_guard_reset(rspd_robot_guard_t *g, int64_t robot_id) { g->robot_id = robot_id > 0 ? robot_id : 0; }

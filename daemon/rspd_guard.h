@@ -70,7 +70,9 @@ typedef struct rspd_stream_seq {
  * echo_window behind it), with the reason. */
 int rspd_robot_guard_check(rspd_robot_guard_t *g, const rsp_model_t *model, const rsp_robot_state_t *m,
                            rspd_stream_seq_t stream, int64_t echo_window, char *reason, size_t n);
-/* An operator's reset: the next plausible state latches its robot. */
-void rspd_robot_guard_reset(rspd_robot_guard_t *g);
+/* An operator's reset: robot_id becomes the robot followed, or with 0 the
+ * next plausible state latches its robot (a named robot leaves no window
+ * in which another source could be latched). */
+void rspd_robot_guard_reset(rspd_robot_guard_t *g, int64_t robot_id);
 
 #endif

@@ -190,11 +190,16 @@ static void reset_robot(daemon_ctx_t *d, const rspd_request_t *r)
         return;
     }
     char fields[120];
-    snprintf(fields, sizeof fields, "\"previous_robot_id\": %lld", (long long)d->robot.robot_id);
-    rspd_robot_guard_reset(&d->robot);
+    snprintf(fields, sizeof fields, "\"previous_robot_id\": %lld, \"robot_id\": %lld", (long long)d->robot.robot_id,
+             (long long)r->robot_id);
+    rspd_robot_guard_reset(&d->robot, r->robot_id);
     rspd_status_log(&d->status, "robot_reset", fields);
-    rspd_status_report(&d->status, r->id, RSP_PLAN_STATUS_T_STATE_DONE,
-                       "robot identity reset: the next plausible robot state is followed", NULL);
+    char note[120];
+    if (r->robot_id)
+        snprintf(note, sizeof note, "robot identity reset: robot %lld is followed", (long long)r->robot_id);
+    else
+        snprintf(note, sizeof note, "robot identity reset: the next plausible robot state is followed");
+    rspd_status_report(&d->status, r->id, RSP_PLAN_STATUS_T_STATE_DONE, note, NULL);
 }
 
 static void heartbeat(daemon_ctx_t *d)

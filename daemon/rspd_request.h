@@ -24,6 +24,7 @@ typedef struct rspd_request {
     int family;          /* 1..8, 0: the gait's default */
     int polish;
     int snapshots;       /* RSP_GAIT_REQUEST_T_SNAPSHOT_* */
+    int64_t robot_id;    /* reset-robot: the robot named, 0: the next plausible one */
 } rspd_request_t;
 
 /* The request contract: its ranges are constants of gait_request_t

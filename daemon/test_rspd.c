@@ -134,6 +134,25 @@ static void test_request(void)
     }
     /* a stop carries no limits */
     CHECK(validate(NAN, 20.0, RSP_GAIT_REQUEST_T_GAIT_STOP, &o, why, sizeof why) == 0);
+    /* only reset-robot names a robot, and only a positive id */
+    {
+        static char dummy[1];
+        rspd_tables_t t;
+        memset(&t, 0, sizeof t);
+        t.ik[6] = (rsp_ik_table_t *)(void *)dummy;
+        rsp_gait_request_t m;
+        memset(&m, 0, sizeof m);
+        m.request_id = 9;
+        m.gait = RSP_GAIT_REQUEST_T_GAIT_RESET_ROBOT;
+        m.robot_id = 4242;
+        const rspd_limits_t limits = {.vmax = 2.0, .amax = 20.0};
+        CHECK(rspd_request_validate(&m, &t, &limits, &o, why, sizeof why) == 0 && o.robot_id == 4242);
+        m.robot_id = -1;
+        CHECK(rspd_request_validate(&m, &t, &limits, &o, why, sizeof why) == -1 && strstr(why, "robot_id -1"));
+        m.robot_id = 5;
+        m.gait = RSP_GAIT_REQUEST_T_GAIT_STOP;
+        CHECK(rspd_request_validate(&m, &t, &limits, &o, why, sizeof why) == -1 && strstr(why, "only reset-robot"));
+    }
 }
 
 static rsp_zmp_optimal_result_t result(int found, double speed, double L)
@@ -629,9 +648,14 @@ static void test_robot_guard(void)
     const rspd_stream_seq_t fresh_stream = {5100, 5000}; /* just (re)started: the echo may lag */
     m.setpoint_seq = 0;
     CHECK(rspd_robot_guard_check(&g, model, &m, fresh_stream, 250, why, sizeof why) == RSPD_STATE_LIVE);
-    rspd_robot_guard_reset(&g);
+    rspd_robot_guard_reset(&g, 0);
     CHECK(rspd_robot_guard_check(&g, model, &other, none, 250, why, sizeof why) == RSPD_STATE_LIVE);
     CHECK(g.robot_id == 78 && g.refused == 3 && g.alarms == 3);
+    /* a reset naming the robot: another source is an alarm at once, never latched */
+    rspd_robot_guard_reset(&g, 77);
+    CHECK(rspd_robot_guard_check(&g, model, &other, none, 250, why, sizeof why) == RSPD_STATE_ALARM);
+    CHECK(g.robot_id == 77);
+    CHECK(rspd_robot_guard_check(&g, model, &m, fresh_stream, 250, why, sizeof why) == RSPD_STATE_LIVE);
     rsp_model_destroy(model);
 }
 

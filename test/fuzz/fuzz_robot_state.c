@@ -185,7 +185,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                 st.last = st.start; /* a stream sends its first seq at once */
         }
         if (control & 2) {
-            rspd_robot_guard_reset(&g);
+            rspd_robot_guard_reset(&g, 0);
             latched = 0;
         }
         rsp_robot_state_t m;

@@ -4,7 +4,7 @@
  *            [--snapshots none|start|phases] [--timeout SEC] [--wait-ready SEC]
  *            [--lcm-url URL] [--json]
  *   rsp-send stop [--timeout SEC] [--wait-ready SEC] [--lcm-url URL] [--json]
- *   rsp-send reset-robot [--timeout SEC] [--wait-ready SEC] [--lcm-url URL] [--json]
+ *   rsp-send reset-robot [--robot-id ID] [--timeout SEC] [--wait-ready SEC] [--lcm-url URL] [--json]
  *   rsp-send --watch [--timeout SEC] [--lcm-url URL] [--json]
  *
  * Protocol (lcmtypes/gait_request_t.lcm, plan_status_t.lcm): the request
@@ -59,7 +59,7 @@ static void usage(FILE *o)
             "                [--snapshots none|start|phases] [--timeout SEC] [--wait-ready SEC]\n"
             "                [--lcm-url URL] [--json]\n"
             "       rsp-send stop [--timeout SEC] [--wait-ready SEC] [--lcm-url URL] [--json]\n"
-            "       rsp-send reset-robot [--timeout SEC] [--wait-ready SEC] [--lcm-url URL] [--json]\n"
+            "       rsp-send reset-robot [--robot-id ID] [--timeout SEC] [--wait-ready SEC] [--lcm-url URL] [--json]\n"
             "       rsp-send --watch [--timeout SEC] [--lcm-url URL] [--json]\n"
             "  Sends a gait request to rspd (RSP_GAIT_REQUEST): walk N (1..%d) gait cycles or\n"
             "  M (0, %g] metres forward under the joint-speed limit V in [%g, %g] rad/s\n"
@@ -76,8 +76,9 @@ static void usage(FILE *o)
             "  a heartbeat of process \"rspd\" (exit 3 if none).\n"
             "  stop: ends the current plan with a smooth stop; exit 0 once the daemon\n"
             "  reports the stop request DONE.\n"
-            "  reset-robot: rspd forgets the robot it follows (only while holding) and follows the\n"
-            "  next plausible robot state it hears: after a robot restarted, or was replaced.\n"
+            "  reset-robot: rspd forgets the robot it follows (only while holding) and follows robot ID\n"
+            "  (robot_state_t.robot_id, > 0: no other source can be latched meanwhile), or without\n"
+            "  --robot-id the next plausible robot state it hears: after a robot restarted, or was replaced.\n"
             "  Requests carry the sender \"rsp-send@HOST:PID\" and the wall-clock utime, which rspd\n"
             "  checks for freshness (gait_request_t).\n"
             "  --watch: prints every heartbeat on RSP_HEARTBEAT (process, pid, state,\n"
@@ -106,6 +107,7 @@ typedef struct opts {
     int snapshots;
     double timeout;    /* s; < 0: none given */
     double wait_ready; /* s; < 0: no wait */
+    long long robot_id; /* reset-robot --robot-id, 0: none given */
     const char *url;
     int json;
     const char *gait_flag; /* first gait-only flag seen (for stop/--watch errors) */
@@ -240,6 +242,18 @@ static int parse_args(int argc, char **argv, opts_t *o)
                 cli_error(PROG, "--lcm-url expects a non-empty URL");
                 return -1;
             }
+        } else if (cli_is_flag(a, "--robot-id")) {
+            const char *v = NULL;
+            if (cli_take_string(PROG, argc, argv, &i, &v))
+                return -1;
+            char *end = NULL;
+            errno = 0;
+            const long long id = strtoll(v, &end, 10);
+            if (o->mode != MODE_RESET || errno || end == v || *end || id <= 0) {
+                cli_error(PROG, "--robot-id takes a robot id > 0 and goes with reset-robot, got '%s'", v);
+                return -1;
+            }
+            o->robot_id = id;
         } else if (cli_is_flag(a, "--json")) {
             o->json = 1;
             i++;
@@ -641,6 +655,7 @@ static int run_request(lcm_t *lcm, opts_t *o, const char *model_hash)
         rq.gait = RSP_GAIT_REQUEST_T_GAIT_STOP;
     } else if (o->mode == MODE_RESET) {
         rq.gait = RSP_GAIT_REQUEST_T_GAIT_RESET_ROBOT;
+        rq.robot_id = o->robot_id;
     } else {
         rq.gait = (int8_t)o->gait;
         rq.cycles = o->cycles;
