@@ -98,6 +98,17 @@ static int validate(double a, double limit, int gait, rspd_request_t *o, char *w
     return rspd_request_validate(&m, &t, &limits, o, why, n);
 }
 
+/* m against the two-at-a-time's table only and the robot's 2 rad/s, 20 rad/s^2. */
+static int validate_message(const rsp_gait_request_t *m, rspd_request_t *o, char *why, size_t n)
+{
+    static char dummy[1];
+    rspd_tables_t t;
+    memset(&t, 0, sizeof t);
+    t.ik[6] = (rsp_ik_table_t *)(void *)dummy; /* only looked at for presence */
+    const rspd_limits_t limits = {.vmax = 2.0, .amax = 20.0};
+    return rspd_request_validate(m, &t, &limits, o, why, n);
+}
+
 static void test_request(void)
 {
     rspd_request_t o;
@@ -116,43 +127,28 @@ static void test_request(void)
         CHECK(strncmp(why, "amax", 4) == 0);
     }
     /* above the robot's joint-speed limit (2 rad/s here): rejected naming it */
-    {
-        static char dummy[1];
-        rspd_tables_t t;
-        memset(&t, 0, sizeof t);
-        t.ik[6] = (rsp_ik_table_t *)(void *)dummy;
-        rsp_gait_request_t m;
-        memset(&m, 0, sizeof m);
-        m.request_id = 8;
-        m.gait = RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME;
-        m.cycles = 1;
-        m.vmax = 2.5;
-        const rspd_limits_t limits = {.vmax = 2.0, .amax = 20.0};
-        CHECK(rspd_request_validate(&m, &t, &limits, &o, why, sizeof why) == -1);
-        CHECK(strstr(why, "vmax 2.5 rad/s is above the robot's joint-speed limit 2 rad/s"));
-        CHECK(parse_vmax_default() == 1.0);
-    }
+    rsp_gait_request_t m;
+    memset(&m, 0, sizeof m);
+    m.request_id = 8;
+    m.gait = RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME;
+    m.cycles = 1;
+    m.vmax = 2.5;
+    CHECK(validate_message(&m, &o, why, sizeof why) == -1);
+    CHECK(strstr(why, "vmax 2.5 rad/s is above the robot's joint-speed limit 2 rad/s"));
+    CHECK(parse_vmax_default() == 1.0);
     /* a stop carries no limits */
     CHECK(validate(NAN, 20.0, RSP_GAIT_REQUEST_T_GAIT_STOP, &o, why, sizeof why) == 0);
     /* only reset-robot names a robot, and only a positive id */
-    {
-        static char dummy[1];
-        rspd_tables_t t;
-        memset(&t, 0, sizeof t);
-        t.ik[6] = (rsp_ik_table_t *)(void *)dummy;
-        rsp_gait_request_t m;
-        memset(&m, 0, sizeof m);
-        m.request_id = 9;
-        m.gait = RSP_GAIT_REQUEST_T_GAIT_RESET_ROBOT;
-        m.robot_id = 4242;
-        const rspd_limits_t limits = {.vmax = 2.0, .amax = 20.0};
-        CHECK(rspd_request_validate(&m, &t, &limits, &o, why, sizeof why) == 0 && o.robot_id == 4242);
-        m.robot_id = -1;
-        CHECK(rspd_request_validate(&m, &t, &limits, &o, why, sizeof why) == -1 && strstr(why, "robot_id -1"));
-        m.robot_id = 5;
-        m.gait = RSP_GAIT_REQUEST_T_GAIT_STOP;
-        CHECK(rspd_request_validate(&m, &t, &limits, &o, why, sizeof why) == -1 && strstr(why, "only reset-robot"));
-    }
+    memset(&m, 0, sizeof m);
+    m.request_id = 9;
+    m.gait = RSP_GAIT_REQUEST_T_GAIT_RESET_ROBOT;
+    m.robot_id = 4242;
+    CHECK(validate_message(&m, &o, why, sizeof why) == 0 && o.robot_id == 4242);
+    m.robot_id = -1;
+    CHECK(validate_message(&m, &o, why, sizeof why) == -1 && strstr(why, "robot_id -1"));
+    m.robot_id = 5;
+    m.gait = RSP_GAIT_REQUEST_T_GAIT_STOP;
+    CHECK(validate_message(&m, &o, why, sizeof why) == -1 && strstr(why, "only reset-robot"));
 }
 
 static rsp_zmp_optimal_result_t result(int found, double speed, double L)

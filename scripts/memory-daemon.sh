@@ -50,25 +50,23 @@ both "after a two-at-a-time request"
 "$SEND" --gait two-at-a-time --cycles 1000 --vmax 1.3 --timeout 300 > "$LOG/t1.out" 2>&1 || true
 n=$(grep -o 'at most [0-9]* cycles' "$LOG/t1.out" | tail -1 | awk '{print $3}' || true)
 if [ -n "$n" ]; then
-  "$SEND" --gait two-at-a-time --cycles "$n" --vmax 1.3 --timeout 900 > "$LOG/t2.out" 2>&1 &
-  PIDS+=("$!")
-  # the plan finished, not only the move to its start (staged start: the
-  # first EXECUTING status comes before the plan's figures)
-  for i in $(seq 1 3000); do
-    grep -q 'EXECUTING.*gait two-at-a-time, speed [1-9]' "$LOG/t2.out" && break
-    grep -q 'DONE\|REJECTED\|ABORTED' "$LOG/t2.out" && { echo "the longest plan: $(tail -1 "$LOG/t2.out")"; break; }
-    sleep 0.2
-  done
+  # the longest plan requested in the background, until it is finished,
+  # not only moving to its start (staged start: the first EXECUTING status
+  # comes before the plan's figures): longest OUT LABEL
+  longest() {
+    "$SEND" --gait two-at-a-time --cycles "$n" --vmax 1.3 --timeout 900 > "$LOG/$1" 2>&1 &
+    PIDS+=("$!")
+    for i in $(seq 1 3000); do
+      grep -q 'EXECUTING.*gait two-at-a-time, speed [1-9]' "$LOG/$1" && break
+      grep -q 'DONE\|REJECTED\|ABORTED' "$LOG/$1" && { echo "$2: $(tail -1 "$LOG/$1")"; break; }
+      sleep 0.2
+    done
+  }
+  longest t2.out "the longest plan"
   both "with the longest two-at-a-time plan a slot holds ($n cycles at 1.3 rad/s) built or refused"
   # a second one planned into the other slot while the first executes:
   # both slots hold the longest plan (the first is preempted once it is)
-  "$SEND" --gait two-at-a-time --cycles "$n" --vmax 1.3 --timeout 900 > "$LOG/t3.out" 2>&1 &
-  PIDS+=("$!")
-  for i in $(seq 1 3000); do
-    grep -q 'EXECUTING.*gait two-at-a-time, speed [1-9]' "$LOG/t3.out" && break
-    grep -q 'DONE\|REJECTED\|ABORTED' "$LOG/t3.out" && { echo "the second longest plan: $(tail -1 "$LOG/t3.out")"; break; }
-    sleep 0.2
-  done
+  longest t3.out "the second longest plan"
   both "with both slots holding the longest plan"
   "$SEND" stop --timeout 30 > /dev/null 2>&1 || true
 else
