@@ -1,6 +1,7 @@
 /* The setpoint thread (rspd_exec.h). Everything the loop touches is
  * allocated in rspd_exec_create; the loop's work per tick is bounded (28
- * joints, a plan sample, one encode and one publish). */
+ * joints, a plan sample, one encode and one publish; at a stop, one scan of
+ * the plan's stops, at most RSPD_MAX_STOPS). */
 #define _GNU_SOURCE /* pthread_setaffinity_np */
 #include "rspd_exec.h"
 #include "rsp/rsp_clock.h"
@@ -40,6 +41,8 @@ struct rspd_exec {
     atomic_llong stop_id;        /* latest stop request (0 none) */
     atomic_llong last_state_ns;  /* receipt of the last robot state */
     atomic_int quit, finished;
+    atomic_int hold_reset;       /* an operator's reset-robot: follow the robot anew */
+    atomic_int resync_latched;   /* resync_refused, for other threads */
     atomic_uint robot_seq;       /* seqlock over robot_q / robot_body */
     /* the doubles' bits, each an atomic read and written relaxed: the
      * seqlock's data then races with nothing (Boehm 2012, "Can seqlocks get
@@ -76,6 +79,7 @@ struct rspd_exec {
     int next_stop;               /* two-at-a-time: the first stop not yet passed */
     int stop_k;                  /* the braking stop awaited or followed, -1: none (a linear ramp) */
     double stop_base;            /* plan time of its cycle's start (crawl), 0 */
+    double stop_end;             /* without one: the plan time of the rest awaited (plan or cycle end) */
     int last_phase;
     double q[RSP_NUM_JOINTS], q_prev[RSP_NUM_JOINTS], body[4];
     double q_from[RSP_NUM_JOINTS], body_from[4], q0[RSP_NUM_JOINTS], body0[4];
@@ -129,6 +133,8 @@ void rspd_exec_destroy(rspd_exec_t *e)
 
 void rspd_exec_request_stop(rspd_exec_t *e, int64_t stop_id) { atomic_store(&e->stop_id, stop_id); }
 void rspd_exec_quit(rspd_exec_t *e) { atomic_store(&e->quit, 1); }
+void rspd_exec_reset_hold(rspd_exec_t *e) { atomic_store(&e->hold_reset, 1); }
+int rspd_exec_resync_refused(const rspd_exec_t *e) { return atomic_load(&e->resync_latched); }
 int rspd_exec_finished(const rspd_exec_t *e) { return atomic_load(&e->finished); }
 
 static uint_least64_t bits_of(double d)
@@ -309,18 +315,17 @@ static void find_next_stop(rspd_exec_t *e, const rspd_slot_t *s)
     const rspd_stops_t *st = &s->stops;
     e->stop_k = -1;
     e->stop_base = 0.0;
+    e->stop_end = s->duration;
     if (s->cycle > 0.0) {
-        /* the crawl's stops repeat every cycle: this cycle's, or the next's first */
+        /* the crawl's stops repeat every cycle: this cycle's next one, or
+         * the cycle's end, where its rest-to-rest timing is at rest */
         const double c = floor(e->t / s->cycle);
         for (int k = 0; k < st->n && e->stop_k < 0; k++)
             if (c * s->cycle + st->t0[k] >= e->t) {
                 e->stop_k = k;
                 e->stop_base = c * s->cycle;
             }
-        if (e->stop_k < 0 && st->n > 0) {
-            e->stop_k = 0;
-            e->stop_base = (c + 1.0) * s->cycle;
-        }
+        e->stop_end = fmin(s->duration, (c + 1.0) * s->cycle);
     } else {
         while (e->next_stop < st->n && st->t0[e->next_stop] < e->t)
             e->next_stop++;
@@ -330,6 +335,15 @@ static void find_next_stop(rspd_exec_t *e, const rspd_slot_t *s)
     /* one that would rest past the plan's end is no stop: the end is at rest */
     if (e->stop_k >= 0 && e->stop_base + st->plan[st->off[e->stop_k] + st->len[e->stop_k] - 1] > s->duration)
         e->stop_k = -1;
+}
+
+/* Plan time at which the awaited stop is at rest. */
+static double stop_rest(const rspd_exec_t *e, const rspd_slot_t *s)
+{
+    if (e->stop_k < 0)
+        return e->stop_end;
+    const rspd_stops_t *st = &s->stops;
+    return e->stop_base + st->plan[st->off[e->stop_k] + st->len[e->stop_k] - 1];
 }
 
 /* Plan time tau s into the braking stop followed. */
@@ -359,16 +373,13 @@ static void begin_stop(rspd_exec_t *e, int cause, int64_t by, double ramp)
     }
     const rspd_slot_t *s = &e->slots[e->cur];
     find_next_stop(e, s);
-    /* the watchdog waits for a braking stop only if it comes soon */
-    if (cause == RSPD_CAUSE_WATCHDOG && e->stop_k >= 0 &&
-        e->stop_base + s->stops.t0[e->stop_k] - e->t > RSPD_WATCHDOG_STOP_WAIT)
-        e->stop_k = -1;
-    if (e->stop_k >= 0 || (cause != RSPD_CAUSE_WATCHDOG && s->gait == RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME)) {
-        /* run on to the next braking stop (rspd_stops.h), or the plan's end */
+    /* run on to the next braking stop (rspd_stops.h), or to the rest at the
+     * plan's (the crawl's cycle's) end; the watchdog only if that rest
+     * comes soon, else at once along a fast ramp */
+    if (cause != RSPD_CAUSE_WATCHDOG || stop_rest(e, s) - e->t <= RSPD_WATCHDOG_STOP_WAIT)
         e->mode = M_STOP_WAIT;
-    } else {
+    else
         start_ramp(e, e->t, 1.0, ramp);
-    }
 }
 
 static void to_hold(rspd_exec_t *e)
@@ -385,7 +396,7 @@ static void finish_stop(rspd_exec_t *e)
     if (e->stop_rep)
         e->mask = 15u;
     push_event(e, RSPD_EV_ABORTED, s->request_id, e->cause, e->cause_by, progress(e));
-    if (e->cause == RSPD_CAUSE_STOP && e->stop_for) {
+    if (e->stop_for) { /* the stop request is done too, whatever ended the plan */
         push_event(e, RSPD_EV_STOP_DONE, e->stop_for, 0, 0, 1.0);
         e->stop_for = 0;
     }
@@ -417,6 +428,23 @@ static void begin_move(rspd_exec_t *e, const rspd_slot_t *s)
     e->mask = 0;
 }
 
+/* The latest robot state, read under the seqlock; 0 if the writer kept
+ * interfering (bounded: it holds the lock for a 256-byte copy). */
+static int read_robot(rspd_exec_t *e, double q[RSP_NUM_JOINTS], double body[4])
+{
+    for (int tries = 0; tries < 100; tries++) {
+        const unsigned a = atomic_load_explicit(&e->robot_seq, memory_order_acquire);
+        get_bits(q, e->robot_q, RSP_NUM_JOINTS);
+        get_bits(body, e->robot_body, 4);
+        /* the copies must complete before the second read of the sequence */
+        atomic_thread_fence(memory_order_acquire);
+        const unsigned b = atomic_load_explicit(&e->robot_seq, memory_order_relaxed);
+        if (a == b && !(a & 1u))
+            return 1;
+    }
+    return 0;
+}
+
 /* Take a pending plan (the robot is holding): move to its announced start,
  * whether or not the plan itself is finished yet. */
 static void take_pending(rspd_exec_t *e)
@@ -429,6 +457,13 @@ static void take_pending(rspd_exec_t *e)
             atomic_store(&e->slots[e->cur].state, RSPD_SLOT_FREE);
         e->cur = i;
         const rspd_slot_t *s = &e->slots[i];
+        /* a robot that did not hold the setpoint moves from where it is */
+        double rq[RSP_NUM_JOINTS], rb[4];
+        if (e->resync_refused && read_robot(e, rq, rb)) {
+            memcpy(e->q, rq, sizeof e->q);
+            memcpy(e->q_prev, rq, sizeof e->q_prev);
+            memcpy(e->body, rb, sizeof e->body);
+        }
         memcpy(e->q_from, e->q, sizeof e->q_from);
         memcpy(e->body_from, e->body, sizeof e->body_from);
         /* the plan continues from where the body is */
@@ -529,23 +564,6 @@ static void reposition_at(rspd_exec_t *e)
     e->mask = 0;
 }
 
-/* The latest robot state, read under the seqlock; 0 if the writer kept
- * interfering (bounded: it holds the lock for a 256-byte copy). */
-static int read_robot(rspd_exec_t *e, double q[RSP_NUM_JOINTS], double body[4])
-{
-    for (int tries = 0; tries < 100; tries++) {
-        const unsigned a = atomic_load_explicit(&e->robot_seq, memory_order_acquire);
-        get_bits(q, e->robot_q, RSP_NUM_JOINTS);
-        get_bits(body, e->robot_body, 4);
-        /* the copies must complete before the second read of the sequence */
-        atomic_thread_fence(memory_order_acquire);
-        const unsigned b = atomic_load_explicit(&e->robot_seq, memory_order_relaxed);
-        if (a == b && !(a & 1u))
-            return 1;
-    }
-    return 0;
-}
-
 /* Holding: the first robot state becomes the hold pose, and afterwards the
  * hold follows the robot whenever it is more than RSPD_RESYNC_TOL away from
  * the held setpoint in any joint (restarted, moved by hand): the setpoint
@@ -556,10 +574,13 @@ static void hold_at_robot(rspd_exec_t *e, int64_t now)
     double q[RSP_NUM_JOINTS], body[4];
     if (!read_robot(e, q, body))
         return;
-    if (e->mode == M_WAIT) {
-        atomic_store(&e->stream_start_seq, e->seq + 1);
+    if (e->mode == M_WAIT || atomic_exchange(&e->hold_reset, 0)) {
+        /* a new stream, or the operator's reset: follow this robot anew */
+        if (e->mode == M_WAIT)
+            atomic_store(&e->stream_start_seq, e->seq + 1);
         e->resync_ns = 0;
         e->resync_refused = 0;
+        atomic_store(&e->resync_latched, 0);
     }
     if (e->mode == M_HOLD) {
         double worst = 0.0;
@@ -567,12 +588,14 @@ static void hold_at_robot(rspd_exec_t *e, int64_t now)
             worst = fmax(worst, fabs(q[j] - e->q[j]));
         if (worst <= RSPD_RESYNC_TOL) {
             e->resync_refused = 0; /* it holds the setpoint again */
+            atomic_store(&e->resync_latched, 0);
             return;
         }
         if (e->resync_refused)
             return;
         if (e->resync_ns && now - e->resync_ns < (int64_t)(RSPD_RESYNC_SETTLE_S * 1e9)) {
             e->resync_refused = 1;
+            atomic_store(&e->resync_latched, 1);
             push_event(e, RSPD_EV_RESYNC_REFUSED, 0, 0, 0, worst);
             return;
         }
@@ -632,8 +655,8 @@ static void step_commands(rspd_exec_t *e, int64_t now)
             else if (e->stop_k < 0 && e->ramp - e->tau > 0.3) /* the rest of the ramp in 0.3 s, from the rate it has */
                 start_ramp(e, e->t, e->ramp_r0 * (1.0 - e->tau / e->ramp), 0.3);
             /* a braking stop ends in its own time, within the limits */
-        } else {
-            begin_stop(e, RSPD_CAUSE_WATCHDOG, 0, 0.3);
+        } else if (e->mode != M_STOP_WAIT || e->cause != RSPD_CAUSE_WATCHDOG) {
+            begin_stop(e, RSPD_CAUSE_WATCHDOG, 0, 0.3); /* once: it waits for a near rest, or ramps */
         }
     }
     if (e->mode == M_HOLD && !atomic_load(&e->quit) && pending_exists(e) &&
@@ -674,15 +697,17 @@ static void step_motion(rspd_exec_t *e)
             e->mode = M_STOPPING;
             e->t = fmin(s->duration, stop_plan_time(e, s));
             sample_or_hold(e, e->t);
-            if (e->tau >= e->ramp)
+            if (e->mode == M_STOPPING && e->tau >= e->ramp)
                 finish_stop(e);
             break;
         }
         e->t += e->dt;
-        if (e->t >= s->duration) {
-            e->t = s->duration;
+        const double rest = e->stop_k < 0 ? e->stop_end : s->duration;
+        if (e->t >= rest) {
+            e->t = rest;
             sample_or_hold(e, e->t);
-            finish_stop(e);
+            if (e->mode == M_STOP_WAIT)
+                finish_stop(e);
             break;
         }
         sample_or_hold(e, e->t);

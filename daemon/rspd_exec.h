@@ -23,11 +23,13 @@
  *    inside the support (rspd_stops.h; the two-at-a-time's rest in a
  *    four-foot window, the crawl's anywhere in its cycle). Without a next
  *    stop the two-at-a-time runs to the plan's end (at rest, all feet down)
- *    and the crawl ramps its clock rate linearly from 1 to 0 over its ramp
+ *    and the crawl to its cycle's end (its timing is rest to rest there);
+ *    the crawl without any stop ramps its clock rate linearly from 1 to 0 over its ramp
  *    time (the path kept, no joint faster than the plan's). The watchdog
- *    takes a braking stop that starts within RSPD_WATCHDOG_STOP_WAIT of
- *    plan time (or one under way), else that ramp over 0.3 s at once: a
- *    robot that does not report is not waited for long;
+ *    takes a braking stop (or the plan's or the crawl cycle's end) that is
+ *    at rest within RSPD_WATCHDOG_STOP_WAIT of plan time, or lets one under
+ *    way end, else that ramp over 0.3 s at once: a robot that does not
+ *    report is not waited for long;
  *  - the end of a plan and every stop leave the robot holding the last
  *    setpoint (velocity 0);
  *  - watchdog: while a plan moves, robot_state_t must arrive within the
@@ -55,9 +57,9 @@
  * again until the robot comes back within the tolerance or a plan starts,
  * since chasing it would lower the setpoint without end (rspd_exec.c). */
 #define RSPD_RESYNC_SETTLE_S 2.0
-/* s of plan time the watchdog waits for the next braking stop: a stop
- * window or two of the two-at-a-time gait at the study speeds (its
- * braking is checked, a fast ramp in a swing is not). */
+/* s of plan time within which the watchdog lets a stop come to rest: the
+ * next stop window of the two-at-a-time gait at the study speeds and its
+ * braking (checked; a fast ramp in a swing is not). */
 #define RSPD_WATCHDOG_STOP_WAIT 1.0
 #define RSPD_SNAP_JOBS 16
 #define RSPD_LAT_BINS 20000 /* wake-up latency histogram, 1 us bins */
@@ -134,6 +136,12 @@ void rspd_exec_join(rspd_exec_t *e);
 void rspd_exec_request_stop(rspd_exec_t *e, int64_t stop_id);
 void rspd_exec_robot_state(rspd_exec_t *e, int64_t robot_id, const double q[RSP_NUM_JOINTS], const double body[4]);
 void rspd_exec_quit(rspd_exec_t *e);           /* smooth stop, then the thread ends */
+/* An operator's reset-robot: the hold follows the robot anew (a refused
+ * resync is forgotten). */
+void rspd_exec_reset_hold(rspd_exec_t *e);
+/* 1 while a resync is refused (RSPD_RESYNC_SETTLE_S): the robot does not
+ * hold its setpoint, and new plans are refused until reset-robot. */
+int rspd_exec_resync_refused(const rspd_exec_t *e);
 int rspd_exec_finished(const rspd_exec_t *e);  /* the thread has ended */
 /* 1 while the loop holds (or waits for a robot): no plan moving or stopping. */
 int rspd_exec_holding(const rspd_exec_t *e);

@@ -37,6 +37,7 @@ uint64_t rspd_request_digest(const rsp_gait_request_t *m)
     h = fnv(h, d, sizeof d);
     const int8_t b[] = {m->ik_family, m->polish, m->snapshots};
     h = fnv(h, b, sizeof b);
+    h = fnv(h, &m->robot_id, sizeof m->robot_id);
     if (m->sender)
         h = fnv(h, m->sender, strlen(m->sender));
     return h;

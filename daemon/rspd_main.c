@@ -117,6 +117,11 @@ static void on_request(const lcm_recv_buf_t *rb, const char *ch, const rsp_gait_
         reset_robot(d, &r);
         return;
     }
+    if (r.gait != RSP_GAIT_REQUEST_T_GAIT_STOP && rspd_exec_resync_refused(d->exec)) {
+        reject(d, m, "the robot does not hold its setpoint (it left the hold again within 2 s of a resync); "
+                     "rsp-send reset-robot once it stands still");
+        return;
+    }
     rspd_status_info_t info;
     memset(&info, 0, sizeof info);
     info.gait = r.gait;
@@ -193,6 +198,7 @@ static void reset_robot(daemon_ctx_t *d, const rspd_request_t *r)
     snprintf(fields, sizeof fields, "\"previous_robot_id\": %lld, \"robot_id\": %lld", (long long)d->robot.robot_id,
              (long long)r->robot_id);
     rspd_robot_guard_reset(&d->robot, r->robot_id);
+    rspd_exec_reset_hold(d->exec);
     rspd_status_log(&d->status, "robot_reset", fields);
     char note[120];
     if (r->robot_id)

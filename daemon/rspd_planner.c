@@ -48,6 +48,8 @@ struct rspd_planner {
     atomic_int ready;
     rsp_zmp_plan_t *scratch;          /* shape search candidates */
     rspd_stop_finder_t *stops;        /* the braking stops' solves */
+    rspd_stops_t *trot_stops;         /* a two-at-a-time plan's stops until it is committed (auto keeps the
+                                         crawl's in the slot if it fails) */
     rspd_shape_cache_t shapes;        /* searches done, by limits and step */
     rspd_shape_cache_t crawl_lengths; /* the crawl's step-length scans, by limits, step height and family */
     int fault;                        /* the last plan failed by a planner fault, not the request */
@@ -187,13 +189,13 @@ static void crawl_setup(rspd_planner_t *p, const rsp_vi_table_t *vi, int polish,
 /* The braking stops of the plan in slot s (rspd_stops.h), logged. Returns
  * 0, or -1 with why (a solve or check that could not run). */
 static int find_stops(rspd_planner_t *p, const rspd_request_t *r, const rsp_timed_path_t *tp, int periodic,
-                      rsp_ts_limits_t *L, rspd_slot_t *s, const char *gait, char *why, size_t n)
+                      rsp_ts_limits_t *L, rspd_stops_t *out, const char *gait, char *why, size_t n)
 {
     L->zmp_check_margin = RSPD_STOP_ZMP_MARGIN;
     L->clearance = NAN; /* the path is the plan's, checked with it */
     rspd_stops_report_t sr;
     rsp_err_t err;
-    if (rspd_stops_find(p->stops, tp, periodic, L, &s->stops, &sr, &err)) {
+    if (rspd_stops_find(p->stops, tp, periodic, L, out, &sr, &err)) {
         p->fault = planner_fault(err.code);
         snprintf(why, n, "%s stops: %.200s", gait, err.message);
         return -1;
@@ -205,9 +207,9 @@ static int find_stops(rspd_planner_t *p, const rspd_request_t *r, const rsp_time
     snprintf(f, sizeof f,
              "\"request_id\": %lld, \"gait\": \"%s\", \"windows\": %d, \"stops\": %d, \"solves\": %d, "
              "\"checks\": %d, \"brake_min\": %.3f, \"brake_max\": %.3f, \"lead_max\": %.3f, \"peak_accel\": %.4g, "
-             "\"amax\": %.9g, \"seconds\": %.4f, \"last_reason\": %s",
+             "\"amax\": %.9g, \"pool_full\": %s, \"seconds\": %.4f, \"last_reason\": %s",
              (long long)r->id, gait, sr.windows, sr.verified, sr.solves, sr.checks, sr.brake_min, sr.brake_max,
-             sr.lead_max, sr.peak_accel, r->amax, sr.seconds, reason);
+             sr.lead_max, sr.peak_accel, r->amax, sr.pool_full ? "true" : "false", sr.seconds, reason);
     rspd_status_log(p->status, "stops", f);
     return 0;
 }
@@ -282,7 +284,7 @@ static int plan_crawl(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd
     L.balance = base.balance;
     L.zmp_margin = base.zmp_margin;
     L.mu = base.mu;
-    if (find_stops(p, r, rsp_crawl_plan_timed_path(s->crawl), 1, &L, s, "crawl", why, n))
+    if (find_stops(p, r, rsp_crawl_plan_timed_path(s->crawl), 1, &L, &s->stops, "crawl", why, n))
         return -1;
     memset(info, 0, sizeof *info);
     info->gait = RSP_GAIT_REQUEST_T_GAIT_CRAWL;
@@ -366,7 +368,7 @@ static int trot_shape(rspd_planner_t *p, const rspd_request_t *r, rsp_zmp_optima
     return 0;
 }
 
-/* The built two-at-a-time plan into slot s, with its checked stops, and
+/* The built two-at-a-time plan into slot s, with its braking stops, and
  * the status info. Returns 0, or -1 with why. */
 static int trot_commit(rspd_planner_t *p, const job_t *j, const rspd_request_t *r, const rsp_zmp_gait_params_t *P,
                        const rsp_zmp_gait_report_t *rep, rspd_slot_t *s, rspd_status_info_t *info, char *why, size_t n)
@@ -378,8 +380,9 @@ static int trot_commit(rspd_planner_t *p, const job_t *j, const rspd_request_t *
     L.a_max = P->legs.a_max;
     L.zmp_margin = P->ts_zmp_margin;
     L.mu = P->mu;
-    if (find_stops(p, r, rsp_zmp_plan_timed_path(s->zmp_plan), 0, &L, s, "two-at-a-time", why, n))
+    if (find_stops(p, r, rsp_zmp_plan_timed_path(s->zmp_plan), 0, &L, p->trot_stops, "two-at-a-time", why, n))
         return -1;
+    rspd_stops_copy(&s->stops, p->trot_stops);
     s->cycle = 0.0;
     if (!j->staged)
         s->gait = RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME;
@@ -616,7 +619,7 @@ static void handle(rspd_planner_t *p, const rspd_request_t *r)
     s->snapshots = r->snapshots;
     s->vmax = r->vmax;
     s->amax = r->amax;
-    s->ramp_time = 1.0; /* the crawl's; the two-at-a-time's stops are checked ramps */
+    s->ramp_time = 1.0; /* a linear ramp's (a stopped move to the start, a crawl without stops) */
     int rc;
     char note[256] = "";
     p->fault = 0;
@@ -733,6 +736,8 @@ int rspd_planner_create(const rsp_model_t *model, const rspd_tables_t *tables, r
     int rc = rsp_zmp_plan_create(model, tables->ik[RSPD_TWO_AT_A_TIME_FAMILY], SEARCH_CAPACITY, &p->scratch, err);
     if (!rc)
         rc = rspd_stop_finder_create(model, &p->stops, err);
+    if (!rc && !(p->trot_stops = calloc(1, sizeof *p->trot_stops)))
+        rc = rsp_err_set(err, RSP_ENOMEM, "rspd: out of memory for the stops");
     for (int i = 0; !rc && i < RSPD_SLOTS; i++) {
         rc = rsp_crawl_planner_create(model, CRAWL_CAPACITY, &slots[i].crawl_planner, err);
         if (!rc)
@@ -770,6 +775,7 @@ void rspd_planner_destroy(rspd_planner_t *p)
     }
     rsp_zmp_plan_destroy(p->scratch);
     rspd_stop_finder_destroy(p->stops);
+    free(p->trot_stops);
     pthread_cond_destroy(&p->cv);
     pthread_mutex_destroy(&p->mu);
     free(p);

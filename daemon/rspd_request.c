@@ -83,12 +83,14 @@ int rspd_request_validate(const rsp_gait_request_t *m, const rspd_tables_t *t, c
     o->gait = m->gait;
     if (m->gait < RSP_GAIT_REQUEST_T_GAIT_CRAWL || m->gait > RSP_GAIT_REQUEST_T_GAIT_RESET_ROBOT)
         return no(reason, n, "unknown gait %d (1 crawl, 2 two-at-a-time, 3 auto, 4 stop, 5 reset-robot)", m->gait);
+    if (m->gait == RSP_GAIT_REQUEST_T_GAIT_STOP)
+        return 0; /* a stop needs nothing else, and is always honoured */
     if (m->robot_id < 0 || (m->robot_id != 0 && m->gait != RSP_GAIT_REQUEST_T_GAIT_RESET_ROBOT))
         return no(reason, n, "robot_id %lld: only reset-robot names a robot (> 0), every other request sends 0",
                   (long long)m->robot_id);
     o->robot_id = m->robot_id;
-    if (m->gait == RSP_GAIT_REQUEST_T_GAIT_STOP || m->gait == RSP_GAIT_REQUEST_T_GAIT_RESET_ROBOT)
-        return 0; /* a stop or a reset needs nothing else */
+    if (m->gait == RSP_GAIT_REQUEST_T_GAIT_RESET_ROBOT)
+        return 0; /* a reset needs nothing else */
     if (!isfinite(m->vmax) || m->vmax < RSPD_VMAX_MIN || m->vmax > RSPD_VMAX_MAX)
         return no(reason, n, "vmax must be a joint-velocity limit in [%g, %g] rad/s, got %g", RSPD_VMAX_MIN,
                   RSPD_VMAX_MAX, m->vmax);

@@ -74,7 +74,9 @@ static int solve(rspd_stop_finder_t *f, const rsp_timed_path_t *tp, const rsp_ts
                  double s_stop, rspd_stops_report_t *rep, rsp_ts_result_t *res, rsp_err_t *err)
 {
     rep->solves++;
-    return rsp_timed_path_stop(tp, f->ts, f->buf, GRID_CAP, L, t0, s_stop, res, err);
+    const int rc = rsp_timed_path_stop(tp, f->ts, f->buf, GRID_CAP, L, t0, s_stop, res, err);
+    /* more grid points than a stop has room for: no stop from there */
+    return rc == RSP_ERANGE ? RSP_EUNREACHABLE : rc;
 }
 
 /* The solved stop from t0, tabulated into out's pool and checked; kept if
@@ -83,9 +85,12 @@ static int keep(rspd_stop_finder_t *f, const rsp_timed_path_t *tp, const rsp_ts_
                 const rsp_ts_result_t *res, rspd_stops_t *out, rspd_stops_report_t *rep, rsp_err_t *err)
 {
     const int off = out->n ? out->off[out->n - 1] + out->len[out->n - 1] : 0;
+    if (!(res->duration >= 0.0 && res->duration < 60.0))
+        return rsp_err_set(err, RSP_EINVAL, "rspd stops: a stop from %.3f s lasts %g s", t0, res->duration);
     const int len = (int)ceil(res->duration / RSPD_STOP_DT) + 1;
-    if (out->n >= RSPD_MAX_STOPS || !(res->duration >= 0.0) || len > RSPD_STOP_POOL - off) {
+    if (out->n >= RSPD_MAX_STOPS || len > RSPD_STOP_POOL - off) {
         snprintf(rep->last_reason, sizeof rep->last_reason, "no room for more stops (%d kept)", out->n);
+        rep->pool_full = 1;
         return 0;
     }
     const rsp_time_scaling_t *plan = rsp_timed_path_scaling(tp);
@@ -180,7 +185,7 @@ static int find_windows(rspd_stop_finder_t *f, const rsp_timed_path_t *tp, const
     const unsigned *st;
     const int n = rsp_timed_path_samples(tp, &t, NULL, &st);
     const rsp_time_scaling_t *plan = rsp_timed_path_scaling(tp);
-    for (int k = 0; k < n && out->n < RSPD_MAX_STOPS; k++) {
+    for (int k = 0; k < n && out->n < RSPD_MAX_STOPS && !rep->pool_full; k++) {
         /* a window: all four feet down from sample k to sample e */
         if ((st[k] & 0xfu) != 0xfu || (k > 0 && (st[k - 1] & 0xfu) == 0xfu))
             continue;
@@ -208,7 +213,13 @@ static int find_cycle(rspd_stop_finder_t *f, const rsp_timed_path_t *tp, const r
 {
     const double T = rsp_timed_path_duration(tp);
     const rsp_time_scaling_t *plan = rsp_timed_path_scaling(tp);
-    for (double t0 = 0.0; t0 < T - CRAWL_REST_STEP && out->n < RSPD_MAX_STOPS; t0 = grid_ms(t0 + RSPD_CRAWL_STOP_SPACING + 1e-9)) {
+    for (double t0 = 0.0; t0 < T - CRAWL_REST_STEP && out->n < RSPD_MAX_STOPS && !rep->pool_full;
+         t0 = grid_ms(t0 + RSPD_CRAWL_STOP_SPACING + 1e-9)) {
+        double s0, sd0;
+        if (rsp_time_scaling_eval(plan, t0, &s0, &sd0, NULL))
+            return rsp_err_set(err, RSP_EINVAL, "rspd stops: no path point at %.3f s", t0);
+        if (sd0 < 1e-6)
+            continue; /* at rest there (a corner): nothing to brake */
         rep->windows++;
         int rc = RSP_EUNREACHABLE;
         rsp_ts_result_t res;
@@ -220,7 +231,7 @@ static int find_cycle(rspd_stop_finder_t *f, const rsp_timed_path_t *tp, const r
         }
         if (rc == RSP_EUNREACHABLE) {
             snprintf(rep->last_reason, sizeof rep->last_reason, "no rest in the cycle from %.3f s: %.100s", t0,
-                     err->message);
+                     err ? err->message : "");
             continue;
         }
         if (rc)
@@ -229,6 +240,17 @@ static int find_cycle(rspd_stop_finder_t *f, const rsp_timed_path_t *tp, const r
             return rc;
     }
     return 0;
+}
+
+void rspd_stops_copy(rspd_stops_t *dst, const rspd_stops_t *src)
+{
+    const int n = src->n;
+    const int used = n ? src->off[n - 1] + src->len[n - 1] : 0;
+    dst->n = n;
+    memcpy(dst->t0, src->t0, sizeof dst->t0[0] * (size_t)n);
+    memcpy(dst->off, src->off, sizeof dst->off[0] * (size_t)n);
+    memcpy(dst->len, src->len, sizeof dst->len[0] * (size_t)n);
+    memcpy(dst->plan, src->plan, sizeof dst->plan[0] * (size_t)used);
 }
 
 int rspd_stops_find(rspd_stop_finder_t *f, const rsp_timed_path_t *tp, int periodic, const rsp_ts_limits_t *L,

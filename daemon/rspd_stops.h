@@ -12,9 +12,10 @@
  *    fails. A window without such a stop is left out: a stop waits for the
  *    next, or for the plan's end (at rest, all feet down).
  *  - crawl: statically stable at every instant, so a stop may rest anywhere:
- *    stops leave the cycle every RSPD_CRAWL_STOP_SPACING s of cycle time and
- *    rest within the same cycle. Every cycle is the same motion shifted in x,
- *    so one cycle's stops serve all of them.
+ *    stops leave the cycle every RSPD_CRAWL_STOP_SPACING s of cycle time
+ *    where it moves (its cycle is timed rest to rest: the cycle's end is a
+ *    stop of its own, rspd_exec.c) and rest within the same cycle. Every
+ *    cycle is the same motion shifted in x, so one cycle's stops serve all.
  * A stop is kept as the plan time at every RSPD_STOP_DT of its own time
  * (rspd_stop_plan_time interpolates linearly between). The check runs on
  * exactly that function, from just before t0 (the plan on its own clock) to
@@ -27,8 +28,8 @@
 
 #define RSPD_STOP_ZMP_MARGIN 0.005 /* m: what the 1 ms check keeps, for the setpoints' own sampling */
 #define RSPD_STOP_DT 1e-3          /* s: a stop's plan times are kept at this step of its own time */
-#define RSPD_MAX_STOPS 4096        /* per plan (two-at-a-time: 2 windows a cycle, 288 cycles in a slot) */
-#define RSPD_STOP_POOL (1 << 18)   /* plan-time samples per plan, all stops (2 MB): 0.45 s each for RSPD_MAX_STOPS / 8 */
+#define RSPD_MAX_STOPS 4096        /* per plan (two-at-a-time: 2 windows a cycle, 142 cycles in a slot) */
+#define RSPD_STOP_POOL (1 << 18)   /* plan-time samples per plan, all stops (2 MB): 0.9 s each for 284 windows */
 #define RSPD_CRAWL_STOP_SPACING 0.2 /* s of cycle time between the crawl's stop starts */
 
 /* Plan time at tau s into a stop kept as len plan times (tau < 0: before
@@ -60,6 +61,7 @@ typedef struct rspd_stops_report {
     double brake_min, brake_max; /* s, the kept stops' durations */
     double lead_max;   /* s, the longest run from a stop's t0 to its rest (plan time) */
     double peak_accel; /* rad/s^2, the largest joint acceleration of a kept stop */
+    int pool_full;     /* stops were left out for want of room */
     double seconds;    /* wall time */
     char last_reason[160]; /* why the last stop left out failed */
 } rspd_stops_report_t;
@@ -75,5 +77,7 @@ void rspd_stop_finder_destroy(rspd_stop_finder_t *f);
  * 0), or a negative code with err (a solve or check that could not run). */
 int rspd_stops_find(rspd_stop_finder_t *f, const rsp_timed_path_t *tp, int periodic, const rsp_ts_limits_t *L,
                     rspd_stops_t *out, rspd_stops_report_t *rep, rsp_err_t *err);
+/* src's stops into dst (only the part in use is copied). */
+void rspd_stops_copy(rspd_stops_t *dst, const rspd_stops_t *src);
 
 #endif

@@ -146,9 +146,14 @@ static void test_request(void)
     CHECK(validate_message(&m, &o, why, sizeof why) == 0 && o.robot_id == 4242);
     m.robot_id = -1;
     CHECK(validate_message(&m, &o, why, sizeof why) == -1 && strstr(why, "robot_id -1"));
+    rsp_gait_request_t m2 = m;
+    m2.robot_id = 4243; /* the same id with another robot is another payload */
+    CHECK(rspd_request_digest(&m) != rspd_request_digest(&m2));
     m.robot_id = 5;
-    m.gait = RSP_GAIT_REQUEST_T_GAIT_STOP;
+    m.gait = RSP_GAIT_REQUEST_T_GAIT_CRAWL;
     CHECK(validate_message(&m, &o, why, sizeof why) == -1 && strstr(why, "only reset-robot"));
+    m.gait = RSP_GAIT_REQUEST_T_GAIT_STOP; /* a stop is honoured whatever else it carries */
+    CHECK(validate_message(&m, &o, why, sizeof why) == 0);
 }
 
 static rsp_zmp_optimal_result_t result(int found, double speed, double L)

@@ -160,11 +160,20 @@ int main(void)
     robot_q[3] -= 0.2;
     n = run_for(e, 0.2, ev, 64);
     CHECK(find(ev, n, RSPD_EV_RESYNC, 0) == NULL && find(ev, n, RSPD_EV_RESYNC_REFUSED, 0) == NULL);
-    /* back within the tolerance, the latch clears; after the settle time a
-     * robot moved again is followed */
+    CHECK(rspd_exec_resync_refused(e));
+    /* back within the tolerance, the latch clears */
     robot_q[3] += 0.4;
     n = run_for(e, 0.1, ev, 64);
-    CHECK(n == 0);
+    CHECK(n == 0 && !rspd_exec_resync_refused(e));
+    /* refused again; the operator's reset-robot follows the robot at once */
+    robot_q[3] -= 0.2;
+    n = run_until(e, RSPD_EV_RESYNC_REFUSED, 0, ev, 64);
+    CHECK(find(ev, n, RSPD_EV_RESYNC_REFUSED, 0) != NULL && rspd_exec_resync_refused(e));
+    rspd_exec_reset_hold(e);
+    n = run_until(e, RSPD_EV_RESYNC, 0, ev, 64);
+    a = find(ev, n, RSPD_EV_RESYNC, 0);
+    CHECK(a && fabs(a->progress - 0.2) < 1e-9 && !rspd_exec_resync_refused(e));
+    /* after the settle time a robot moved again is followed */
     n = run_for(e, RSPD_RESYNC_SETTLE_S, ev, 64);
     robot_q[3] += 0.3;
     n = run_until(e, RSPD_EV_RESYNC, 0, ev, 64);

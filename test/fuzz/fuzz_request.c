@@ -179,10 +179,12 @@ static void check_accepted(const rsp_gait_request_t *m, const rspd_request_t *r,
     FUZZ_ASSERT(r->id == m->request_id && r->id > 0);
     FUZZ_ASSERT(r->gait == m->gait && r->gait >= RSP_GAIT_REQUEST_T_GAIT_CRAWL &&
                 r->gait <= RSP_GAIT_REQUEST_T_GAIT_RESET_ROBOT);
+    if (r->gait == RSP_GAIT_REQUEST_T_GAIT_STOP)
+        return; /* honoured whatever else it carries */
     /* only a reset names a robot, never a negative id */
     FUZZ_ASSERT(r->robot_id == m->robot_id && r->robot_id >= 0);
     FUZZ_ASSERT(r->robot_id == 0 || r->gait == RSP_GAIT_REQUEST_T_GAIT_RESET_ROBOT);
-    if (r->gait == RSP_GAIT_REQUEST_T_GAIT_STOP || r->gait == RSP_GAIT_REQUEST_T_GAIT_RESET_ROBOT)
+    if (r->gait == RSP_GAIT_REQUEST_T_GAIT_RESET_ROBOT)
         return;
     FUZZ_ASSERT(isfinite(r->vmax) && r->vmax >= RSPD_VMAX_MIN && r->vmax <= lim->vmax && r->vmax == m->vmax);
     FUZZ_ASSERT(isfinite(r->amax) && r->amax >= RSPD_AMAX_MIN && r->amax <= lim->amax);

@@ -312,7 +312,8 @@ static void slip_and_progress(fr_monitor_t *m, const rsp_joint_setpoint_t *prev,
 static void check_joint_accels(fr_monitor_t *m)
 {
     const rsp_joint_setpoint_t *h = m->hist;
-    if (h[0].request_id == 0 && h[1].request_id == 0 && h[2].request_id == 0)
+    /* a step between two holding setpoints is a resync, to where the robot is */
+    if ((h[0].request_id == 0 && h[1].request_id == 0) || (h[1].request_id == 0 && h[2].request_id == 0))
         return;
     const double dt = 0.5e-6 * (double)(h[2].utime - h[0].utime);
     double worst = 0.0;

@@ -16,8 +16,9 @@
  *    robot's joint-acceleration limit (joint_accel_limit) or the setpoint's
  *    amax when lower, as for the speed. The 1 % covers a motion checked by
  *    central differences at 1 ms and sampled here at the stream's own
- *    instants. A triple of holding setpoints (request_id 0 in all three) is
- *    not judged: the hold moves only by a resync, to where the robot is;
+ *    instants. A triple with two consecutive holding setpoints (request_id
+ *    0) is not judged: the hold moves only by a resync, to where the robot
+ *    is (a plan starts and ends at rest, so nothing else is left out);
  *  - slip: a limb on the ground in both of two consecutive setpoints whose
  *    sole's world position (setpoint body pose x, y, z, yaw + limb FK) moves
  *    by more than slip_tol;
