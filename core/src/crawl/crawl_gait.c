@@ -5,8 +5,10 @@
 #include "rsp/rsp_ik.h"
 #include "rsp/rsp_ik_track.h"
 #include "rsp/rsp_timed_path.h"
+#include "rsp/rsp_flat_path.h"
 
 #include "model_internal.h"
+#include "timed_path_internal.h"
 #include "rsp_math.h"
 #include "rsp/rsp_support_polygon.h"
 
@@ -631,26 +633,34 @@ int rsp_crawl_plan_build_samples(const rsp_model_t *model, const rsp_crawl_param
     return assemble(&g, p, (const double(*)[RSP_LIMB_JOINTS])p->swq, p->swt, p->swpart, n, r, err);
 }
 
+/* The crawl cycle's view: its timed path wrapped by the cycle. */
+static int crawl_view(const rsp_crawl_plan_t *p, tp_view_t *v)
+{
+    if (tp_view_of(p->tp, v))
+        return RSP_EINVAL;
+    v->cycle_T = p->T;
+    v->cycle_L = p->L;
+    return RSP_OK;
+}
+
 /* The timed cycle at t >= 0, periodic (no feasibility check: the 1 ms check
  * samples a cycle before it is declared feasible). */
 static int sample_at(const rsp_crawl_plan_t *p, double t, double q[RSP_NUM_JOINTS], double body[4], int *phase,
                      unsigned *stance_mask)
 {
-    const double c = floor(t / p->T);
-    double tc = t - c * p->T;
-    if (tc >= p->T)
-        tc = p->T;
-    unsigned mask;
-    int ph;
-    const int rc = rsp_timed_path_sample(p->tp, tc, body, q, &mask, &ph);
-    if (rc)
-        return rc;
-    body[0] += c * p->L;
-    if (phase)
-        *phase = ph;
-    if (stance_mask)
-        *stance_mask = mask;
-    return RSP_OK;
+    tp_view_t v;
+    if (crawl_view(p, &v))
+        return RSP_EINVAL;
+    return tp_view_sample(&v, t, body, q, stance_mask, phase);
+}
+
+int rsp_crawl_plan_flatten(const rsp_crawl_plan_t *p, void *mem, size_t bytes, rsp_err_t *err)
+{
+    tp_view_t v;
+    if (!p || !p->feasible || crawl_view(p, &v))
+        return rsp_err_set(err, RSP_EINVAL, "crawl flatten: no feasible timed cycle");
+    v.t_lo = 0.0; /* rsp_crawl_plan_sample's range of t */
+    return tp_flatten(&v, mem, bytes, err);
 }
 
 int rsp_crawl_plan_sample(const rsp_crawl_plan_t *p, double t, double q[RSP_NUM_JOINTS], double body[4],

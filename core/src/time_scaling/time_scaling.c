@@ -418,45 +418,45 @@ int rsp_time_scaling_profile(const rsp_time_scaling_t *ts, const double **s, con
     return ts->n;
 }
 
-int rsp_time_scaling_eval(const rsp_time_scaling_t *ts, double t, double *s, double *sd, double *sdd)
+int ts_profile_eval(int n, const double *ps, const double *px, const double *pu, const double *pt, int free_u,
+                    double t, double *s, double *sd, double *sdd)
 {
-    if (!ts || ts->n == 0 || !isfinite(t))
+    if (n < 2 || !isfinite(t))
         return RSP_EINVAL;
-    const int n = ts->n;
     if (t <= 0.0)
         t = 0.0;
-    if (t >= ts->t[n - 1])
-        t = ts->t[n - 1];
+    if (t >= pt[n - 1])
+        t = pt[n - 1];
     int lo = 0, hi = n - 1;
     while (hi - lo > 1) {
         const int mid = (lo + hi) / 2;
-        if (ts->t[mid] <= t)
+        if (pt[mid] <= t)
             lo = mid;
         else
             hi = mid;
     }
     /* Skip zero-length intervals (breaks). */
-    while (lo + 1 < n - 1 && ts->t[lo + 1] <= t && ts->t[lo + 1] >= ts->t[lo + 2])
+    while (lo + 1 < n - 1 && pt[lo + 1] <= t && pt[lo + 1] >= pt[lo + 2])
         lo++;
-    const double d = ts->s[lo + 1] - ts->s[lo], tau = t - ts->t[lo], span = ts->t[lo + 1] - ts->t[lo];
+    const double d = ps[lo + 1] - ps[lo], tau = t - pt[lo], span = pt[lo + 1] - pt[lo];
     double sv, v, a;
     if (!(span > 0.0) || !(d > 0.0)) {
-        sv = ts->s[lo + 1];
-        v = sqrt(ts->x[lo + 1]);
+        sv = ps[lo + 1];
+        v = sqrt(px[lo + 1]);
         a = 0.0;
-    } else if (ts->free_u) {
+    } else if (free_u) {
         /* s' jumps at grid points: s linear in t within an interval. */
         const double f = tau / span;
-        sv = ts->s[lo] + f * d;
+        sv = ps[lo] + f * d;
         v = d / span;
         a = 0.0;
     } else {
-        const double v0 = sqrt(ts->x[lo]), u = ts->u[lo];
-        sv = ts->s[lo] + v0 * tau + 0.5 * u * tau * tau;
+        const double v0 = sqrt(px[lo]), u = pu[lo];
+        sv = ps[lo] + v0 * tau + 0.5 * u * tau * tau;
         v = v0 + u * tau;
         a = u;
-        if (sv > ts->s[lo + 1])
-            sv = ts->s[lo + 1];
+        if (sv > ps[lo + 1])
+            sv = ps[lo + 1];
         if (v < 0.0)
             v = 0.0;
     }
@@ -467,6 +467,22 @@ int rsp_time_scaling_eval(const rsp_time_scaling_t *ts, double t, double *s, dou
     if (sdd)
         *sdd = a;
     return RSP_OK;
+}
+
+int rsp_time_scaling_eval(const rsp_time_scaling_t *ts, double t, double *s, double *sd, double *sdd)
+{
+    if (!ts || ts->n == 0 || !isfinite(t))
+        return RSP_EINVAL;
+    if (ts->n == 1) { /* a single point: rest there */
+        if (s)
+            *s = ts->s[0];
+        if (sd)
+            *sd = sqrt(ts->x[0]);
+        if (sdd)
+            *sdd = 0.0;
+        return RSP_OK;
+    }
+    return ts_profile_eval(ts->n, ts->s, ts->x, ts->u, ts->t, ts->free_u, t, s, sd, sdd);
 }
 
 double rsp_time_scaling_time_at(const rsp_time_scaling_t *ts, double s)

@@ -100,6 +100,12 @@ void ts_classify(rsp_time_scaling_t *ts, int n, int count[6]);
 /* Sole centres (x, y in the world) of the limbs in `stance` for a
  * configuration; returns their number. */
 int ts_stance_soles(const rsp_model_t *model, const rsp_config_t *c, unsigned stance, double soles[4][2]);
+/* s, s' and s'' at time t of a solved profile of n >= 2 points (s, x = s'^2,
+ * u = s'', t; rsp_time_scaling_eval): the one evaluation of a profile,
+ * wherever its arrays live (a flat path's too, rsp_flat_path.h). Bounded
+ * reads for any contents. Returns 0, RSP_EINVAL (n < 2, t not finite). */
+int ts_profile_eval(int n, const double *s, const double *x, const double *u, const double *t, int free_u,
+                    double tt, double *so, double *sd, double *sdd);
 /* The configuration of a grid point's pose and joints. */
 void ts_config(const double body[4], const double q[RSP_NUM_JOINTS], rsp_config_t *c);
 

@@ -3,6 +3,7 @@
 #include "rsp/rsp_timed_path.h"
 
 #include "time_scaling_internal.h"
+#include "timed_path_internal.h"
 
 #include "model_internal.h"
 
@@ -10,23 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define D 32 /* body x, y, z, yaw and the 28 joints */
-
-struct rsp_timed_path {
-    const rsp_model_t *model;
-    int cap, gcap, n, solved, periodic;
-    double (*c)[D], (*m)[D]; /* samples, the spline's second derivatives */
-    double *tri;             /* the spline solve's scratch */
-    double *s, *t;
-    unsigned *stance;
-    int *phase;
-    unsigned char *seg_start; /* 1: a segment starts at this sample */
-    rsp_ts_point_t *grid;
-    double *gs, *gf;          /* grid: s, and its place f in spline interval glo */
-    int *glo, ng;
-    rsp_time_scaling_t *ts;
-    double T, advance_x;
-};
+#define D TP_D
 
 int rsp_timed_path_create(const rsp_model_t *model, int capacity, int grid_capacity, rsp_timed_path_t **out,
                           rsp_err_t *err)
@@ -414,57 +399,122 @@ int rsp_timed_path_solve(rsp_timed_path_t *p, const rsp_ts_limits_t *L, rsp_ts_b
     return solve_grid(p, L, bc, advance_x, res, err);
 }
 
-/* The configuration at path parameter sv (no periodic shift). */
-static void config_at_s(const rsp_timed_path_t *p, double sv, double body[4], double q[RSP_NUM_JOINTS],
-                        unsigned *stance, int *phase)
+int tp_view_of(const rsp_timed_path_t *p, tp_view_t *v)
 {
-    const int lo = sample_interval(p, sv), hi = lo + 1;
-    const double h = p->s[hi] - p->s[lo];
+    if (!p || !p->solved)
+        return RSP_EINVAL;
+    const double *gs, *gx, *gu, *gt;
+    const int ng = rsp_time_scaling_profile(p->ts, &gs, &gx, &gu, &gt, NULL);
+    if (ng < 2 || p->n < 2)
+        return RSP_EINVAL;
+    v->n = p->n;
+    v->ng = ng;
+    v->linear = p->ts->free_u;
+    v->periodic = p->periodic;
+    v->c = (const double(*)[TP_D])p->c;
+    v->m = (const double(*)[TP_D])p->m;
+    v->s = p->s;
+    v->stance = p->stance;
+    v->phase = p->phase;
+    v->gs = gs;
+    v->gx = gx;
+    v->gu = gu;
+    v->gt = gt;
+    v->T = p->T;
+    v->advance_x = p->advance_x;
+    v->cycle_T = 0.0;
+    v->cycle_L = 0.0;
+    v->t_lo = -INFINITY;
+    v->t_hi = INFINITY;
+    return RSP_OK;
+}
+
+/* The sample interval [a, a + 1] of the view holding path parameter sv:
+ * the last a with s_a <= sv, at most n - 2 (sample_interval's rule). */
+static int view_interval(const tp_view_t *v, double sv)
+{
+    int a = 0, b = v->n - 1;
+    while (b - a > 1) {
+        const int mid = (a + b) / 2;
+        if (v->s[mid] <= sv)
+            a = mid;
+        else
+            b = mid;
+    }
+    return a;
+}
+
+/* The configuration at path parameter sv (no periodic shift). */
+static void view_config_at_s(const tp_view_t *v, double sv, double body[4], double q[RSP_NUM_JOINTS],
+                             unsigned *stance, int *phase)
+{
+    const int lo = view_interval(v, sv), hi = lo + 1;
+    const double h = v->s[hi] - v->s[lo];
     double c[D];
     if (!(h > 0.0)) {
-        memcpy(c, p->c[hi], sizeof c);
+        memcpy(c, v->c[hi], sizeof c);
     } else {
-        double f = (sv - p->s[lo]) / h;
+        double f = (sv - v->s[lo]) / h;
         f = f < 0.0 ? 0.0 : (f > 1.0 ? 1.0 : f);
         /* The saturation rule's timing is linear between samples. */
-        const int lin = p->ts->free_u;
+        const int lin = v->linear;
         const double g = 1.0 - f, k0 = h * h / 6.0 * (g * g * g - g), k1 = h * h / 6.0 * (f * f * f - f);
         for (int j = 0; j < D; j++)
-            c[j] = g * p->c[lo][j] + f * p->c[hi][j] + (lin ? 0.0 : k0 * p->m[lo][j] + k1 * p->m[hi][j]);
+            c[j] = g * v->c[lo][j] + f * v->c[hi][j] + (lin ? 0.0 : k0 * v->m[lo][j] + k1 * v->m[hi][j]);
     }
     memcpy(body, c, 4 * sizeof c[0]);
     memcpy(q, c + 4, RSP_NUM_JOINTS * sizeof c[0]);
     if (stance)
-        *stance = p->stance[lo] & p->stance[hi];
+        *stance = v->stance[lo] & v->stance[hi];
     if (phase)
-        *phase = p->phase[hi];
+        *phase = v->phase[hi];
+}
+
+int tp_view_sample(const tp_view_t *v, double t, double body[4], double q[RSP_NUM_JOINTS], unsigned *stance,
+                   int *phase)
+{
+    if (!body || !q || !isfinite(t) || !(t >= v->t_lo) || !(t <= v->t_hi))
+        return RSP_EINVAL;
+    /* the crawl's cycle (rsp_crawl_plan_sample) */
+    double cycles = 0.0;
+    if (v->cycle_T > 0.0) {
+        cycles = floor(t / v->cycle_T);
+        t -= cycles * v->cycle_T;
+        if (t >= v->cycle_T)
+            t = v->cycle_T;
+    }
+    double shift = 0.0;
+    if (v->periodic) {
+        const double c = floor(t / v->T);
+        t -= c * v->T;
+        shift = c * v->advance_x;
+    }
+    double sv;
+    if (ts_profile_eval(v->ng, v->gs, v->gx, v->gu, v->gt, v->linear, t, &sv, NULL, NULL))
+        return RSP_EINVAL;
+    view_config_at_s(v, sv, body, q, stance, phase);
+    body[0] += shift;
+    if (v->cycle_T > 0.0)
+        body[0] += cycles * v->cycle_L;
+    return RSP_OK;
 }
 
 int rsp_timed_path_sample(const rsp_timed_path_t *p, double t, double body[4], double q[RSP_NUM_JOINTS],
                           unsigned *stance, int *phase)
 {
-    if (!p || !p->solved || !body || !q || !isfinite(t))
+    tp_view_t v;
+    if (tp_view_of(p, &v))
         return RSP_EINVAL;
-    double shift = 0.0;
-    if (p->periodic) {
-        const double c = floor(t / p->T);
-        t -= c * p->T;
-        shift = c * p->advance_x;
-    }
-    double sv;
-    if (rsp_time_scaling_eval(p->ts, t, &sv, NULL, NULL))
-        return RSP_EINVAL;
-    config_at_s(p, sv, body, q, stance, phase);
-    body[0] += shift;
-    return RSP_OK;
+    return tp_view_sample(&v, t, body, q, stance, phase);
 }
 
 int rsp_timed_path_sample_s(const rsp_timed_path_t *p, double s, double body[4], double q[RSP_NUM_JOINTS],
                             unsigned *stance, int *phase)
 {
-    if (!p || !p->solved || !body || !q || !(s >= 0.0 && s <= 1.0))
+    tp_view_t v;
+    if (!body || !q || !(s >= 0.0 && s <= 1.0) || tp_view_of(p, &v))
         return RSP_EINVAL;
-    config_at_s(p, s, body, q, stance, phase);
+    view_config_at_s(&v, s, body, q, stance, phase);
     return RSP_OK;
 }
 

@@ -5,6 +5,8 @@
 #include "rsp/rsp_clock.h"
 
 #include "model_internal.h"
+#include "timed_path_internal.h"
+#include "rsp/rsp_flat_path.h"
 #include "rsp/rsp_ik.h"
 
 #include <math.h>
@@ -571,8 +573,12 @@ int rsp_zmp_plan_sample(const rsp_zmp_plan_t *p, double t, double q[RSP_NUM_JOIN
     if (!p || !p->feasible || !q || !body || !isfinite(t) || t < 0.0 ||
         t > rsp_zmp_plan_duration(p) * (1 + 1e-12))
         return RSP_EINVAL;
-    if (p->timed)
-        return rsp_timed_path_sample(p->tp, t, body, q, stance_mask, phase);
+    if (p->timed) {
+        tp_view_t v;
+        if (tp_view_of(p->tp, &v))
+            return RSP_EINVAL;
+        return tp_view_sample(&v, t, body, q, stance_mask, phase);
+    }
     const double s = t / p->dt;
     int k = (int)floor(s);
     if (k > p->n - 2)
@@ -590,4 +596,15 @@ int rsp_zmp_plan_sample(const rsp_zmp_plan_t *p, double t, double q[RSP_NUM_JOIN
     if (stance_mask)
         *stance_mask = p->stance[kk];
     return RSP_OK;
+}
+
+int rsp_zmp_plan_flatten(const rsp_zmp_plan_t *p, void *mem, size_t bytes, rsp_err_t *err)
+{
+    tp_view_t v;
+    if (!p || !p->feasible || !p->timed || tp_view_of(p->tp, &v))
+        return rsp_err_set(err, RSP_EINVAL, "zmp flatten: no feasible timed plan");
+    /* rsp_zmp_plan_sample's range of t */
+    v.t_lo = 0.0;
+    v.t_hi = rsp_zmp_plan_duration(p) * (1 + 1e-12);
+    return tp_flatten(&v, mem, bytes, err);
 }
