@@ -1,11 +1,13 @@
-# rspd: the onboard daemon (README "The daemon"). Threads: LCM (main), planner,
-# setpoint loop, snapshots; the snapshots' renderer is a process of its own,
-# rspd-render, so that OSMesa and LLVM are never mapped into rspd.
+# rspd: the onboard daemon (README "The daemon"). Threads: LCM (main), setpoint
+# loop, snapshots; the planner is a process of its own, rspd-plan, so that a
+# crash in planning cannot end the setpoint stream, and so is the snapshots'
+# renderer, rspd-render, so that OSMesa and LLVM are never mapped into rspd.
 find_package(Threads REQUIRED)
 # Its modules (everything but main) as a library, which the daemon and its
 # unit test link alike.
 file(GLOB RSPD_MODULES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/rspd_*.c)
-list(REMOVE_ITEM RSPD_MODULES ${CMAKE_CURRENT_SOURCE_DIR}/rspd_main.c ${CMAKE_CURRENT_SOURCE_DIR}/rspd_render_main.c)
+list(REMOVE_ITEM RSPD_MODULES ${CMAKE_CURRENT_SOURCE_DIR}/rspd_main.c ${CMAKE_CURRENT_SOURCE_DIR}/rspd_render_main.c
+     ${CMAKE_CURRENT_SOURCE_DIR}/rspd_plan_main.c)
 add_library(rspd_modules STATIC ${RSPD_MODULES})
 target_include_directories(rspd_modules PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rspd_modules PUBLIC rsp_support rsp_core rsp_lcmtypes Threads::Threads m)
@@ -15,8 +17,12 @@ target_link_libraries(rspd PRIVATE rspd_modules)
 add_executable(rspd-render rspd_render_main.c)
 target_include_directories(rspd-render PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rspd-render PRIVATE rsp_render rsp_core)
-add_dependencies(rspd rspd-render)
-install(TARGETS rspd rspd-render RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# rspd-plan: the planner in a process of its own (rspd_planproc.h), found
+# next to rspd like the renderer.
+add_executable(rspd-plan rspd_plan_main.c)
+target_link_libraries(rspd-plan PRIVATE rspd_modules)
+add_dependencies(rspd rspd-render rspd-plan)
+install(TARGETS rspd rspd-render rspd-plan RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # The unit and the example config name absolute paths, so they are written
 # at install time, for the prefix of that install (`cmake --install --prefix`).
 install(CODE "

@@ -89,6 +89,22 @@ struct rspd_exec {
     uint8_t buf[2048];
 };
 
+int rspd_slots_init(rspd_slot_t *slots, int n, rsp_err_t *err)
+{
+    for (int i = 0; i < n; i++) {
+        rspd_slot_t *s = &slots[i];
+        atomic_store(&s->state, RSPD_SLOT_FREE);
+        atomic_store(&s->readers, 0);
+        atomic_store(&s->plan, RSPD_PLAN_FAILED);
+        s->request_id = 0;
+        s->stops.n = 0;
+        s->n_zmp = 0;
+        if (rsp_flat_path_init(s->path, sizeof s->path, RSPD_PATH_SAMPLES, RSPD_PATH_PROFILE, err))
+            return RSP_EINVAL;
+    }
+    return RSP_OK;
+}
+
 int rspd_exec_create(const rsp_model_t *model, const char *lcm_url, double rate, int watchdog_ms,
                      rspd_slot_t *slots, rspd_exec_t **out, rsp_err_t *err)
 {
@@ -250,10 +266,7 @@ static int sample(rspd_exec_t *e, double t)
     int ph = 0;
     unsigned mk = 0;
     int rc;
-    if (s->gait == RSP_GAIT_REQUEST_T_GAIT_CRAWL)
-        rc = rsp_crawl_plan_sample(s->crawl, t, e->q, e->body, &ph, &mk);
-    else
-        rc = rsp_zmp_plan_sample(s->zmp, fmin(t, s->duration), e->q, e->body, &ph, &mk);
+    rc = rspd_slot_sample(s, t, e->q, e->body, &ph, &mk);
     if (rc)
         return rc;
     e->body[0] += e->x_off;
@@ -316,22 +329,26 @@ static void find_next_stop(rspd_exec_t *e, const rspd_slot_t *s)
     e->stop_k = -1;
     e->stop_base = 0.0;
     e->stop_end = s->duration;
+    /* the count and each stop bounded: the planner process wrote them */
+    const int n_st = st->n < 0 ? 0 : (st->n > RSPD_MAX_STOPS ? RSPD_MAX_STOPS : st->n);
     if (s->cycle > 0.0) {
         /* the crawl's stops repeat every cycle: this cycle's next one, or
          * the cycle's end, where its rest-to-rest timing is at rest */
         const double c = floor(e->t / s->cycle);
-        for (int k = 0; k < st->n && e->stop_k < 0; k++)
+        for (int k = 0; k < n_st && e->stop_k < 0; k++)
             if (c * s->cycle + st->t0[k] >= e->t) {
                 e->stop_k = k;
                 e->stop_base = c * s->cycle;
             }
         e->stop_end = fmin(s->duration, (c + 1.0) * s->cycle);
     } else {
-        while (e->next_stop < st->n && st->t0[e->next_stop] < e->t)
+        while (e->next_stop < n_st && st->t0[e->next_stop] < e->t)
             e->next_stop++;
-        if (e->next_stop < st->n)
+        if (e->next_stop < n_st)
             e->stop_k = e->next_stop;
     }
+    if (e->stop_k >= 0 && !rspd_stop_in_bounds(st, e->stop_k))
+        e->stop_k = -1;
     /* one that would rest past the plan's end is no stop: the end is at rest */
     if (e->stop_k >= 0 && e->stop_base + st->plan[st->off[e->stop_k] + st->len[e->stop_k] - 1] > s->duration)
         e->stop_k = -1;

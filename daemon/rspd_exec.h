@@ -39,7 +39,9 @@
 #define RSPD_EXEC_H
 
 #include "rsp/rsp_crawl_planner.h"
+#include "rsp/rsp_flat_path.h"
 #include "rsp/rsp_zmp_gait.h"
+#include "rsp_gait_request_t.h"
 #include "rspd_stops.h"
 
 #include <lcm/lcm.h>
@@ -47,6 +49,19 @@
 #include <stdint.h>
 
 #define RSPD_SLOTS 2
+/* The planner's capacities (rspd_planner.c): a two-at-a-time plan of
+ * RSPD_ZMP_CAPACITY dense samples (150 s at 5 ms), timed on every second one
+ * with a grid of twice that (core/src/two_at_a_time: ZMP_TIMED_STRIDE,
+ * ZMP_TIMED_GRID_CAPACITY), and a crawl cycle of RSPD_CRAWL_CAPACITY dense
+ * samples (grid at most CRAWL_GRID_CAPACITY 8192); their timed paths take
+ * at most RSPD_PATH_SAMPLES samples and RSPD_PATH_PROFILE points of the
+ * time scaling, so a slot's flat path (rsp_flat_path.h) holds either (a
+ * plan that did not fit would be refused, RSP_ERANGE, never cut). */
+#define RSPD_ZMP_CAPACITY 30000
+#define RSPD_CRAWL_CAPACITY (1 << 14)
+#define RSPD_PATH_SAMPLES (RSPD_ZMP_CAPACITY / 2 + 2)
+#define RSPD_PATH_PROFILE (2 * RSPD_PATH_SAMPLES)
+#define RSPD_PATH_BYTES RSP_FLAT_PATH_BYTES(RSPD_PATH_SAMPLES, RSPD_PATH_PROFILE)
 #define RSPD_EVENTS 64
 /* Holding, a robot this far from the held setpoint in any joint (rad) takes
  * the hold with it (rspd_exec.c, hold_at_robot): well above a stiff servo's
@@ -69,13 +84,13 @@ enum { RSPD_SLOT_FREE = 0, RSPD_SLOT_PENDING = 1, RSPD_SLOT_ACTIVE = 2 };
  * (the robot moves to the start meanwhile, rspd_exec.c take_pending). */
 enum { RSPD_PLAN_FINISHING = 0, RSPD_PLAN_READY = 1, RSPD_PLAN_FAILED = 2 };
 
-/* A plan to stream, with the storage it lives in. */
+/* A plan to stream, with the storage it lives in. Slots live in memory
+ * shared with the planner process (rspd_planproc.h): nothing in them
+ * points anywhere, the plan itself is a flat path. */
 typedef struct rspd_slot {
     atomic_int state;
     atomic_int readers;            /* snapshot jobs still reading the plan */
     atomic_int plan;               /* RSPD_PLAN_*, set by the planner (release) */
-    rsp_crawl_planner_t *crawl_planner;
-    rsp_zmp_plan_t *zmp_plan;
     /* filled by the planner before PENDING */
     int gait;                      /* RSP_GAIT_REQUEST_T_GAIT_CRAWL or _TWO_AT_A_TIME */
     int64_t request_id;
@@ -85,12 +100,28 @@ typedef struct rspd_slot {
     double ramp_time;              /* s, the stop ramp */
     int snapshots;
     /* filled by the planner before RSPD_PLAN_READY */
-    const rsp_crawl_plan_t *crawl; /* the one in use */
-    const rsp_zmp_plan_t *zmp;
     double duration;               /* s of plan time to run */
     double cycle;                  /* s: the crawl's cycle (its stops are in cycle time), 0 two-at-a-time */
     rspd_stops_t stops;            /* the braking stops the loop may take (rspd_stops.h) */
+    /* for the snapshots: the two-at-a-time's true ZMP at its dense samples
+     * (zmp_dt apart) */
+    int n_zmp;
+    double zmp_dt;
+    double zmp_true[RSPD_ZMP_CAPACITY][2];
+    /* the plan: the crawl cycle or the two-at-a-time plan, timed
+     * (rsp_flat_path_sample) */
+    _Alignas(8) unsigned char path[RSPD_PATH_BYTES];
 } rspd_slot_t;
+
+/* The plan of slot s at plan time t (the two-at-a-time's clamped to its
+ * duration): rsp_flat_path_sample over the slot. */
+static inline int rspd_slot_sample(const rspd_slot_t *s, double t, double q[RSP_NUM_JOINTS], double body[4],
+                                   int *phase, unsigned *mask)
+{
+    if (s->gait != RSP_GAIT_REQUEST_T_GAIT_CRAWL)
+        t = t < s->duration ? t : s->duration;
+    return rsp_flat_path_sample(s->path, sizeof s->path, t, body, q, mask, phase);
+}
 
 enum {
     RSPD_EV_STARTED = 1,   /* id: the plan's repositioning began */
@@ -120,6 +151,9 @@ typedef struct rspd_snap_job {
     unsigned stance_mask;
     double x_offset;       /* world x of the plan's origin */
 } rspd_snap_job_t;
+
+/* Lay out n slots (FREE, empty flat paths): 0 or RSP_EINVAL. */
+int rspd_slots_init(rspd_slot_t *slots, int n, rsp_err_t *err);
 
 typedef struct rspd_exec rspd_exec_t;
 

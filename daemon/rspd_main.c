@@ -1,8 +1,9 @@
 /* rspd: the onboard gait planner daemon (issue 5; README "The daemon").
- * Threads: this one (LCM: requests, robot states, statuses, heartbeats),
- * the planner (rspd_planner.c), the setpoint loop (rspd_exec.c, the
+ * Threads: this one (LCM: requests, robot states, statuses, heartbeats, the
+ * planner process's records), the setpoint loop (rspd_exec.c, the
  * real-time path) and the snapshots (rspd_snapshots.c), which feed the
- * renderer process rspd-render. */
+ * renderer process rspd-render. The planner runs in the process rspd-plan
+ * (rspd_planproc.h, rspd_planner.c), on plan slots in shared memory. */
 #define _GNU_SOURCE /* sched_getaffinity, pthread_setaffinity_np */
 #include "cli_args.h"
 #include "json_out.h"
@@ -12,7 +13,7 @@
 #include "rspd_guard.h"
 #include "rspd_lcm_filter.h"
 #include "rspd_memory.h"
-#include "rspd_planner.h"
+#include "rspd_planproc.h"
 #include "rspd_request.h"
 #include "rspd_snapshots.h"
 #include "rspd_status.h"
@@ -41,9 +42,8 @@ typedef struct daemon_ctx {
     rspd_config_t cfg;
     rsp_model_t *model;
     rspd_tables_t tables;
-    rspd_slot_t slots[RSPD_SLOTS];
     rspd_exec_t *exec;
-    rspd_planner_t *planner;
+    rspd_planproc_t *planner;  /* the planner process and the shared plan slots */
     rspd_snapshots_t *snaps;
     rspd_status_store_t status;
     lcm_t *lcm;
@@ -132,10 +132,10 @@ static void on_request(const lcm_recv_buf_t *rb, const char *ch, const rsp_gait_
         snprintf(note, sizeof note, "%s at %.3f rad/s, %g rad/s^2", rspd_gait_name(r.gait), r.vmax, r.amax);
     rspd_status_report(&d->status, r.id, RSP_PLAN_STATUS_T_STATE_ACCEPTED, note, &info);
     if (r.gait == RSP_GAIT_REQUEST_T_GAIT_STOP) {
-        rspd_planner_cancel(d->planner, r.id);
+        rspd_planproc_cancel(d->planner, r.id);
         rspd_exec_request_stop(d->exec, r.id);
     } else {
-        rspd_planner_submit(d->planner, &r);
+        rspd_planproc_submit(d->planner, &r);
     }
 }
 
@@ -188,7 +188,7 @@ static void reset_robot(daemon_ctx_t *d, const rspd_request_t *r)
     rspd_exec_stats_t st;
     rspd_exec_get_stats(d->exec, &st);
     if ((st.state != RSP_HEARTBEAT_T_STATE_IDLE && st.state != RSP_HEARTBEAT_T_STATE_HOLDING) ||
-        rspd_planner_busy(d->planner)) {
+        rspd_planproc_busy(d->planner)) {
         d->rejected++;
         rspd_status_report(&d->status, r->id, RSP_PLAN_STATUS_T_STATE_REJECTED,
                            "the robot identity can be reset only while holding with nothing planned", NULL);
@@ -222,7 +222,7 @@ static void heartbeat(daemon_ctx_t *d)
     hb.model_hash = d->model_hash;
     /* planning also until the planner thread runs (requests wait for it) */
     hb.state = (int8_t)(st.state == RSP_HEARTBEAT_T_STATE_IDLE &&
-                                (rspd_planner_busy(d->planner) || !rspd_planner_ready(d->planner))
+                                (rspd_planproc_busy(d->planner) || !rspd_planproc_ready(d->planner))
                             ? RSP_HEARTBEAT_T_STATE_PLANNING
                             : st.state);
     if (st.state == RSP_HEARTBEAT_T_STATE_IDLE && !rspd_exec_robot_alive(d->exec) && st.setpoints > 0)
@@ -249,6 +249,7 @@ static void heartbeat(daemon_ctx_t *d)
     hb.log_write_errors = lc.log_write_errors;
     hb.log_records_dropped = lc.log_dropped;
     hb.snapshot_failures = lc.snapshot_failures;
+    hb.planner_restarts = rspd_planproc_restarts(d->planner);
     (void)rsp_heartbeat_t_publish(d->lcm, "RSP_HEARTBEAT", &hb);
     rspd_status_tick(&d->status, 0); /* a rejection summary that is due */
 }
@@ -271,11 +272,15 @@ static const char *cause_text(const rspd_event_t *ev, char *buf, size_t n, int w
 
 static void drain_events(daemon_ctx_t *d, int64_t *executing_id)
 {
+    /* the planner's records first: a status it sent before its slot went
+     * PENDING is in before the start that the slot led to */
+    rspd_planproc_poll(d->planner);
     rspd_event_t ev;
     while (rspd_exec_next_event(d->exec, &ev)) {
         char why[160];
         switch (ev.type) {
         case RSPD_EV_STARTED: {
+            rspd_planproc_poll(d->planner); /* sent before this event was made */
             *executing_id = ev.id;
             const int st = rspd_status_state(&d->status, ev.id);
             if (st != RSP_PLAN_STATUS_T_STATE_DONE && st != RSP_PLAN_STATUS_T_STATE_ABORTED &&
@@ -405,14 +410,19 @@ static int start_up(daemon_ctx_t *d)
     const int rt_cpu = choose_rt_cpu(&d->cfg);
     if (rt_cpu == -2)
         return 1;
-    int rc = rspd_exec_create(d->model, d->cfg.lcm_url, d->cfg.rate, d->cfg.watchdog_ms, d->slots, &d->exec, &err);
+    /* the planner process first: spawned off this thread's CPUs, it loads
+     * the tables while the rest starts */
+    int rc = rspd_planproc_start(d->model, &d->tables, d->cfg.tables, d->cfg.polish_budget, &limits, &d->status,
+                                 &d->planner, &err);
+    rspd_slot_t *slots = rc ? NULL : rspd_planproc_slots(d->planner);
     if (!rc)
+        rc = rspd_exec_create(d->model, d->cfg.lcm_url, d->cfg.rate, d->cfg.watchdog_ms, slots, &d->exec, &err);
+    if (!rc) {
         rspd_exec_set_cpu(d->exec, rt_cpu);
+        rspd_planproc_set_exec(d->planner, d->exec);
+    }
     if (!rc)
-        rc = rspd_planner_create(d->model, &d->tables, d->slots, d->exec, &d->status, d->cfg.polish_budget,
-                                 &limits, &d->planner, &err);
-    if (!rc)
-        rc = rspd_snapshots_start(d->model, d->exec, d->slots, &d->status, d->cfg.log_dir, d->cfg.snapshot_width,
+        rc = rspd_snapshots_start(d->model, d->exec, slots, &d->status, d->cfg.log_dir, d->cfg.snapshot_width,
                                   d->cfg.snapshot_height, &d->snaps, &err);
     if (!rc)
         rc = rspd_exec_start(d->exec, &err);
@@ -473,7 +483,7 @@ static void run(daemon_ctx_t *d)
         }
         if (g_quit && !quit_at) {
             quit_at = now;
-            rspd_planner_cancel(d->planner, 0);
+            rspd_planproc_cancel(d->planner, 0);
             rspd_exec_quit(d->exec);
         }
         if (quit_at && (rspd_exec_finished(d->exec) || now - quit_at > 15000000))
@@ -489,7 +499,11 @@ static void shut_down(daemon_ctx_t *d)
 {
     rspd_snapshots_stop(d->snaps); /* its counters final */
     const long long snaps_written = (long long)rspd_snapshots_written(d->snaps);
-    rspd_planner_destroy(d->planner);
+    const long long planner_restarts = (long long)rspd_planproc_restarts(d->planner),
+                    planner_bad = (long long)rspd_planproc_bad_records(d->planner),
+                    planner_bad_plans = (long long)rspd_planproc_bad_plans(d->planner);
+    const int slots_locked = rspd_planproc_locked(d->planner);
+    rspd_planproc_destroy(d->planner);
     rspd_exec_stats_t st;
     rspd_exec_get_stats(d->exec, &st);
     rspd_status_tick(&d->status, 1); /* the last rejection summary before the exit record */
@@ -503,13 +517,15 @@ static void shut_down(daemon_ctx_t *d)
              "\"sched_fifo\": %s, \"rt_cpu\": %d, \"mlockall\": %s, \"log_write_errors\": %lld, "
              "\"log_short_writes\": %lld, \"log_records_dropped\": %lld, \"rejections_aggregated\": %lld, "
              "\"snapshot_failures\": %lld, \"snapshots_dropped\": %lld, \"snapshots_failed\": %lld, "
-             "\"renderer_restarts\": %lld",
+             "\"renderer_restarts\": %lld, \"planner_restarts\": %lld, \"planner_records_refused\": %lld, "
+             "\"planner_plans_refused\": %lld, \"plan_slots_bytes\": %zu, \"plan_slots_locked\": %s",
              (long long)st.setpoints, (long long)st.missed_deadlines, st.lat_p50_us, st.lat_p99_us, st.lat_max_us,
              st.step_max_us, st.publish_max_us, snaps_written, (long long)st.snapshot_drops, (long long)d->requests,
              (long long)d->rejected, (long long)d->robot_states, st.realtime ? "true" : "false", st.pinned_cpu,
              d->locked ? "true" : "false", lc.log_write_errors, lc.log_short_writes, lc.log_dropped,
              lc.rejections_aggregated, lc.snapshot_failures, (long long)rspd_snapshots_dropped(d->snaps),
-             (long long)rspd_snapshots_failed(d->snaps), (long long)rspd_snapshots_restarts(d->snaps));
+             (long long)rspd_snapshots_failed(d->snaps), (long long)rspd_snapshots_restarts(d->snaps), planner_restarts,
+             planner_bad, planner_bad_plans, rspd_planproc_shared_bytes(), slots_locked ? "true" : "false");
     rspd_snapshots_destroy(d->snaps);
     rspd_status_log(&d->status, "exit", fields);
     fprintf(stderr, "rspd: exit {%s}\n", fields);

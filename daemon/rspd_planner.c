@@ -19,23 +19,25 @@
 #include <time.h>
 
 /* Samples per plan: 150 s of nominal path at 5 ms (at 1.3 rad/s, 142
- * cycles, 44 m). Each slot's samples and timing grid (a point per timed
- * sample, zmp_gait.c) are locked as the planner writes them, about 1.5 MB
- * per 1000 samples (scripts/memory-daemon.sh): the longest plan in both
- * slots stays within rspd's 200 MB; a longer walk is several requests. */
-#define ZMP_CAPACITY 30000
+ * cycles, 44 m); a longer walk is several requests. The planner builds in
+ * its own heap, samples and timing grid (a point per timed sample,
+ * zmp_gait.c), about 1.5 MB per 1000 samples (scripts/memory-daemon.sh),
+ * and copies the timed plan into the slot's flat path (rspd_exec.h sizes it
+ * for these capacities). */
+#define ZMP_CAPACITY RSPD_ZMP_CAPACITY
 #define SEARCH_CAPACITY 40000 /* a search candidate: 3 cycles of at most 2 x 3 s x 2.5 (rsp_zmp_optimal.h
                                  bounds) and the standing start and stop, under 10000 samples */
 /* Dense samples of one crawl cycle: set by the path's geometry, not by its
  * timing (under 5000 with the default tables). */
-#define CRAWL_CAPACITY (1 << 14)
+#define CRAWL_CAPACITY RSPD_CRAWL_CAPACITY
 
 struct rspd_planner {
     const rsp_model_t *model;
     const rspd_tables_t *tables;
     rspd_slot_t *slots;
-    rspd_exec_t *exec;
-    rspd_status_store_t *status;
+    rspd_planner_io_t io;             /* statuses, the log and the setpoint loop's state */
+    rsp_crawl_planner_t *crawl_planner[RSPD_SLOTS]; /* each slot's plans are built here, then flattened */
+    rsp_zmp_plan_t *zmp_plan[RSPD_SLOTS];
     double budget;
     rspd_limits_t limits;             /* the robot's (rspd_config.h) */
     pthread_t th;
@@ -43,7 +45,8 @@ struct rspd_planner {
     pthread_mutex_t mu;
     pthread_cond_t cv;
     int quit, has_req, busy;
-    atomic_llong stop_gen, stop_by;   /* bumped by every stop */
+    atomic_llong own_stop[2];         /* stop generation and stop id, unless the caller shares its own */
+    atomic_llong *stop_gen, *stop_by; /* bumped by every stop (rspd_planner_io_t) */
     rspd_request_t req;
     atomic_int ready;
     rsp_zmp_plan_t *scratch;          /* shape search candidates */
@@ -62,17 +65,60 @@ struct rspd_planner {
 typedef struct job {
     const rspd_request_t *r;
     rspd_slot_t *s;
+    int slot;
     long long gen;   /* stop generation at its start */
     int may_stage;   /* 0: the slot goes out only with the whole plan (auto) */
     int staged;
 } job_t;
+
+static void st_report(rspd_planner_t *p, int64_t id, int state, const char *reason, const rspd_status_info_t *info)
+{
+    p->io.report(p->io.ctx, id, state, reason, info);
+}
+
+static int st_refresh(rspd_planner_t *p, int64_t id, const char *reason, const rspd_status_info_t *info)
+{
+    return p->io.refresh(p->io.ctx, id, reason, info);
+}
+
+static void st_log(rspd_planner_t *p, const char *event, const char *fields) { p->io.log(p->io.ctx, event, fields); }
+
+/* The in-process io (rspd_planner_io_direct). */
+static void direct_report(void *ctx, int64_t id, int state, const char *reason, const rspd_status_info_t *info)
+{
+    rspd_status_report(((rspd_planner_direct_t *)ctx)->status, id, state, reason, info);
+}
+
+static int direct_refresh(void *ctx, int64_t id, const char *reason, const rspd_status_info_t *info)
+{
+    return rspd_status_refresh(((rspd_planner_direct_t *)ctx)->status, id, reason, info);
+}
+
+static void direct_log(void *ctx, const char *event, const char *fields)
+{
+    rspd_status_log(((rspd_planner_direct_t *)ctx)->status, event, fields);
+}
+
+static int direct_holding(void *ctx) { return rspd_exec_holding(((rspd_planner_direct_t *)ctx)->exec); }
+static int direct_alive(void *ctx) { return rspd_exec_robot_alive(((rspd_planner_direct_t *)ctx)->exec); }
+
+void rspd_planner_io_direct(rspd_planner_io_t *io, rspd_planner_direct_t *d)
+{
+    memset(io, 0, sizeof *io);
+    io->ctx = d;
+    io->report = direct_report;
+    io->refresh = direct_refresh;
+    io->log = direct_log;
+    io->holding = direct_holding;
+    io->robot_alive = direct_alive;
+}
 
 /* Polled by the polish between Ipopt iterations: the daemon is shutting
  * down, or a stop came in while planning (the plan would be aborted anyway). */
 static int planner_cancelled(void *ctx)
 {
     rspd_planner_t *p = ctx;
-    return atomic_load(&p->quitting) || atomic_load(&p->stop_gen) != p->plan_gen;
+    return atomic_load(&p->quitting) || atomic_load(p->stop_gen) != p->plan_gen;
 }
 
 /* Error codes that mean the planner could not finish (a table that breaks
@@ -123,7 +169,7 @@ static int claim_slot(rspd_planner_t *p, int64_t for_id)
             if (atomic_compare_exchange_strong(&p->slots[i].state, &expect, RSPD_SLOT_FREE)) {
                 char why[96];
                 snprintf(why, sizeof why, "superseded by request %lld before it started", (long long)for_id);
-                rspd_status_report(p->status, p->slots[i].request_id, RSP_PLAN_STATUS_T_STATE_ABORTED, why, NULL);
+                st_report(p, p->slots[i].request_id, RSP_PLAN_STATUS_T_STATE_ABORTED, why, NULL);
             }
         }
         sleep_ms(1);
@@ -152,16 +198,25 @@ static int stage(rspd_planner_t *p, job_t *j, int gait, const double q[RSP_NUM_J
     memcpy(s->body_start, body, sizeof s->body_start);
     atomic_store(&s->plan, plan);
     /* the status goes out before the slot can start */
-    rspd_status_report(p->status, j->r->id, RSP_PLAN_STATUS_T_STATE_PLANNING, reason, info);
+    st_report(p, j->r->id, RSP_PLAN_STATUS_T_STATE_PLANNING, reason, info);
     /* a stop either comes before (seen here) or finds the slot PENDING
      * (rspd_planner_cancel bumps stop_gen under the same lock) */
     pthread_mutex_lock(&p->mu);
-    const int stopped = atomic_load(&p->stop_gen) != j->gen;
-    if (!stopped)
+    int stopped = atomic_load(p->stop_gen) != j->gen;
+    if (!stopped) {
         atomic_store(&s->state, RSPD_SLOT_PENDING);
+        /* a stop generation shared with rspd (rspd_planproc.c) is bumped
+         * outside this lock, before rspd takes pending slots back: seen
+         * here, or the slot was PENDING for rspd to take (or the setpoint
+         * loop took it first and serves the stop itself) */
+        int expect = RSPD_SLOT_PENDING;
+        if (atomic_load(p->stop_gen) != j->gen &&
+            (atomic_compare_exchange_strong(&s->state, &expect, RSPD_SLOT_FREE) || expect == RSPD_SLOT_FREE))
+            stopped = 1;
+    }
     pthread_mutex_unlock(&p->mu);
     if (stopped) {
-        stop_reason(why, n, atomic_load(&p->stop_by), "while planning");
+        stop_reason(why, n, atomic_load(p->stop_by), "while planning");
         return -1;
     }
     j->staged = plan == RSPD_PLAN_FINISHING;
@@ -210,7 +265,7 @@ static int find_stops(rspd_planner_t *p, const rspd_request_t *r, const rsp_time
              "\"amax\": %.9g, \"pool_full\": %s, \"seconds\": %.4f, \"last_reason\": %s",
              (long long)r->id, gait, sr.windows, sr.verified, sr.solves, sr.checks, sr.brake_min, sr.brake_max,
              sr.lead_max, sr.peak_accel, r->amax, sr.pool_full ? "true" : "false", sr.seconds, reason);
-    rspd_status_log(p->status, "stops", f);
+    st_log(p, "stops", f);
     return 0;
 }
 
@@ -239,7 +294,7 @@ static int plan_crawl(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd
         /* the start (and a free step length) first: the robot moves there
          * while the cycle is checked at 1 ms and polished */
         double L0, q0[RSP_NUM_JOINTS], b0[4];
-        if (rsp_crawl_planner_start(s->crawl_planner, vi, &base, &rq, &L0, q0, b0, &err)) {
+        if (rsp_crawl_planner_start(p->crawl_planner[j->slot], vi, &base, &rq, &L0, q0, b0, &err)) {
             p->fault = planner_fault(err.code);
             snprintf(why, n, "%s: %.200s", p->fault ? "crawl planner stopped" : "no crawl plan", err.message);
             return -1;
@@ -249,7 +304,7 @@ static int plan_crawl(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd
             return -1;
     }
     rsp_crawl_result_t res;
-    if (rsp_crawl_planner_run(s->crawl_planner, vi, &base, &rq, &res, &err)) {
+    if (rsp_crawl_planner_run(p->crawl_planner[j->slot], vi, &base, &rq, &res, &err)) {
         p->fault = planner_fault(err.code);
         snprintf(why, n, "%s: %.200s", p->fault ? "crawl planner stopped" : "no crawl plan", err.message);
         return -1;
@@ -259,7 +314,7 @@ static int plan_crawl(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd
         snprintf(f, sizeof f, "\"vmax\": %.9g, \"amax\": %.9g, \"step_height\": %.9g, \"family\": %d, "
                               "\"step_length\": %.9g, \"cached\": %s",
                  r->vmax, r->amax, r->step_height, family, res.report.step_length, known ? "true" : "false");
-        rspd_status_log(p->status, "crawl_length", f);
+        st_log(p, "crawl_length", f);
         if (!known) {
             rsp_zmp_optimal_result_t chosen;
             memset(&chosen, 0, sizeof chosen);
@@ -272,8 +327,12 @@ static int plan_crawl(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd
     const rsp_crawl_report_t *c = &res.report;
     if (!j->staged)
         s->gait = RSP_GAIT_REQUEST_T_GAIT_CRAWL;
-    s->crawl = rsp_crawl_planner_plan(s->crawl_planner);
-    s->zmp = NULL;
+    if (rsp_crawl_plan_flatten(rsp_crawl_planner_plan(p->crawl_planner[j->slot]), s->path, sizeof s->path, &err)) {
+        p->fault = 1;
+        snprintf(why, n, "crawl plan: %.200s", err.message);
+        return -1;
+    }
+    s->n_zmp = 0;
     const int cycles = cycles_for(r, c->step_length);
     s->duration = cycles * c->cycle_time;
     s->cycle = c->cycle_time;
@@ -284,7 +343,8 @@ static int plan_crawl(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd
     L.balance = base.balance;
     L.zmp_margin = base.zmp_margin;
     L.mu = base.mu;
-    if (find_stops(p, r, rsp_crawl_plan_timed_path(s->crawl), 1, &L, &s->stops, "crawl", why, n))
+    if (find_stops(p, r, rsp_crawl_plan_timed_path(rsp_crawl_planner_plan(p->crawl_planner[j->slot])), 1, &L,
+                   &s->stops, "crawl", why, n))
         return -1;
     memset(info, 0, sizeof *info);
     info->gait = RSP_GAIT_REQUEST_T_GAIT_CRAWL;
@@ -335,7 +395,7 @@ static int trot_shape(rspd_planner_t *p, const rspd_request_t *r, rsp_zmp_optima
                  "\"grid_amax\": %.9g, \"tabulated_speed_mps\": %.9g",
                  r->vmax, r->amax, r->step_height, !trc && res->found ? "true" : "false", trc ? 0.0 : gv,
                  trc ? 0.0 : ga, !trc && res->found ? res->speed_mps : 0.0);
-        rspd_status_log(p->status, "shape_table", f);
+        st_log(p, "shape_table", f);
         if (!trc && res->found) {
             rspd_shape_cache_put(&p->shapes, &k, res);
             *tabled = 1;
@@ -364,7 +424,7 @@ static int trot_shape(rspd_planner_t *p, const rspd_request_t *r, rsp_zmp_optima
              "[%.9g, %.9g, %.9g, %.9g]",
              r->vmax, r->amax, r->step_height, isnan(r->step_length) ? "false" : "true", warm_vmax, res->evals, res->seconds, res->found ? "true" : "false", res->speed_mps,
              res->shape[0], res->shape[1], res->shape[2], res->shape[3]);
-    rspd_status_log(p->status, "shape_search", f);
+    st_log(p, "shape_search", f);
     return 0;
 }
 
@@ -374,21 +434,34 @@ static int trot_commit(rspd_planner_t *p, const job_t *j, const rspd_request_t *
                        const rsp_zmp_gait_report_t *rep, rspd_slot_t *s, rspd_status_info_t *info, char *why, size_t n)
 {
     /* braked within the limits the plan was timed at (zmp_gait_timed.c) */
+    rsp_zmp_plan_t *zp = p->zmp_plan[j->slot];
     rsp_ts_limits_t L;
     rsp_ts_limits_default(&L);
     L.v_max = P->legs.v_max;
     L.a_max = P->legs.a_max;
     L.zmp_margin = P->ts_zmp_margin;
     L.mu = P->mu;
-    if (find_stops(p, r, rsp_zmp_plan_timed_path(s->zmp_plan), 0, &L, p->trot_stops, "two-at-a-time", why, n))
+    if (find_stops(p, r, rsp_zmp_plan_timed_path(zp), 0, &L, p->trot_stops, "two-at-a-time", why, n))
         return -1;
+    /* the plan into the slot: its flat path, and the true ZMP for the
+     * snapshots (the slot keeps its old plan until here: plan_auto) */
+    rsp_err_t err;
+    if (rsp_zmp_plan_flatten(zp, s->path, sizeof s->path, &err)) {
+        p->fault = 1;
+        snprintf(why, n, "two-at-a-time plan: %.200s", err.message);
+        return -1;
+    }
     rspd_stops_copy(&s->stops, p->trot_stops);
+    rsp_zmp_dense_t dense;
+    const int nd = rsp_zmp_plan_dense(zp, &dense);
+    s->n_zmp = nd < RSPD_ZMP_CAPACITY ? nd : RSPD_ZMP_CAPACITY;
+    s->zmp_dt = nd > 1 ? dense.t[1] - dense.t[0] : 0.0;
+    if (s->n_zmp > 0)
+        memcpy(s->zmp_true, dense.zmp_true, sizeof s->zmp_true[0] * (size_t)s->n_zmp);
     s->cycle = 0.0;
     if (!j->staged)
         s->gait = RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME;
-    s->zmp = s->zmp_plan;
-    s->crawl = NULL;
-    s->duration = rsp_zmp_plan_duration(s->zmp);
+    s->duration = rsp_zmp_plan_duration(zp);
     memset(info, 0, sizeof *info);
     info->gait = RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME;
     info->speed_mps = rep->speed_mps;
@@ -470,9 +543,9 @@ static int plan_trot(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd_
     rsp_zmp_gait_report_t rep;
     trot_stage_t ts = {p, j, why, n, 0};
     if (j->may_stage)
-        rsp_zmp_plan_on_path(s->zmp_plan, trot_path_ready, &ts);
-    const int built = rsp_zmp_plan_build(s->zmp_plan, &P, &rep, &err);
-    rsp_zmp_plan_on_path(s->zmp_plan, NULL, NULL);
+        rsp_zmp_plan_on_path(p->zmp_plan[j->slot], trot_path_ready, &ts);
+    const int built = rsp_zmp_plan_build(p->zmp_plan[j->slot], &P, &rep, &err);
+    rsp_zmp_plan_on_path(p->zmp_plan[j->slot], NULL, NULL);
     if (ts.failed)
         return -1;
     if (built) {
@@ -484,7 +557,7 @@ static int plan_trot(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd_
         snprintf(why, n, "two-at-a-time at L = %.3f m: %.190s", P.step_length, rep.reason);
         return -1;
     }
-    if (rsp_zmp_plan_sample(s->zmp_plan, 0.0, q0, b0, NULL, NULL)) {
+    if (rsp_zmp_plan_sample(p->zmp_plan[j->slot], 0.0, q0, b0, NULL, NULL)) {
         snprintf(why, n, "two-at-a-time plan: cannot be sampled at its start");
         return -1;
     }
@@ -541,9 +614,7 @@ static int plan_auto(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd_
 /* The first configuration of the finished plan in slot s; 0 or -1. */
 static int plan_start(const rspd_slot_t *s, double q[RSP_NUM_JOINTS], double body[4])
 {
-    if (s->gait == RSP_GAIT_REQUEST_T_GAIT_CRAWL)
-        return rsp_crawl_plan_sample(s->crawl, 0.0, q, body, NULL, NULL) ? -1 : 0;
-    return rsp_zmp_plan_sample(s->zmp, 0.0, q, body, NULL, NULL) ? -1 : 0;
+    return rspd_slot_sample(s, 0.0, q, body, NULL, NULL) ? -1 : 0;
 }
 
 /* The outcome of a staged plan. Taken by the setpoint thread, the slot's
@@ -555,20 +626,20 @@ static void finish_staged(rspd_planner_t *p, job_t *j, int rc, const char *why, 
                           const rspd_status_info_t *info)
 {
     const rspd_request_t *r = j->r;
-    const int stopped = atomic_load(&p->stop_gen) != j->gen;
+    const int stopped = atomic_load(p->stop_gen) != j->gen;
     if (rc || stopped) {
         int expect = RSPD_SLOT_PENDING;
         const int taken_back = atomic_compare_exchange_strong(&j->s->state, &expect, RSPD_SLOT_FREE);
         char w[320];
         if (stopped)
-            stop_reason(w, sizeof w, atomic_load(&p->stop_by), "while planning");
+            stop_reason(w, sizeof w, atomic_load(p->stop_by), "while planning");
         else
             snprintf(w, sizeof w, "%s: %.250s", taken_back ? "planning failed" :
                      "planning failed after the move to the start began", why);
         if (taken_back)
-            rspd_status_report(p->status, r->id, RSP_PLAN_STATUS_T_STATE_ABORTED, w, info);
+            st_report(p, r->id, RSP_PLAN_STATUS_T_STATE_ABORTED, w, info);
         else if (!stopped && expect == RSPD_SLOT_ACTIVE)
-            (void)rspd_status_refresh(p->status, r->id, w, info);
+            (void)st_refresh(p, r->id, w, info);
         atomic_store_explicit(&j->s->plan, RSPD_PLAN_FAILED, memory_order_release);
         return;
     }
@@ -585,9 +656,11 @@ static void finish_staged(rspd_planner_t *p, job_t *j, int rc, const char *why, 
     char f[160];
     snprintf(f, sizeof f, "\"request_id\": %lld, \"start_gap\": %.3g, \"planning_time\": %.4f", (long long)r->id, gap,
              info->planning_time);
-    rspd_status_log(p->status, "staged_plan", f);
+    st_log(p, "staged_plan", f);
     /* the info before READY: DONE reports it */
-    rspd_status_refresh(p->status, r->id, note[0] ? note : "planned", info);
+    st_refresh(p, r->id, note[0] ? note : "planned", info);
+    if (p->io.planned)
+        p->io.planned(p->io.ctx, j->slot, r->id);
     atomic_store_explicit(&j->s->plan, RSPD_PLAN_READY, memory_order_release);
 }
 
@@ -597,23 +670,24 @@ static void handle(rspd_planner_t *p, const rspd_request_t *r)
     rspd_status_info_t info;
     memset(&info, 0, sizeof info);
     info.gait = r->gait;
-    rspd_status_report(p->status, r->id, RSP_PLAN_STATUS_T_STATE_PLANNING, "", &info);
+    st_report(p, r->id, RSP_PLAN_STATUS_T_STATE_PLANNING, "", &info);
     char why[256] = "";
-    if (!rspd_exec_robot_alive(p->exec)) {
-        rspd_status_report(p->status, r->id, RSP_PLAN_STATUS_T_STATE_REJECTED,
+    if (!p->io.robot_alive(p->io.ctx)) {
+        st_report(p, r->id, RSP_PLAN_STATUS_T_STATE_REJECTED,
                            "the robot is not reporting (no robot_state_t within the watchdog timeout)", &info);
         return;
     }
     /* staged only onto a holding robot: a running plan is preempted by one
      * that is known to hold, never by one that may yet fail */
-    job_t j = {r, NULL, atomic_load(&p->stop_gen), rspd_exec_holding(p->exec), 0};
+    job_t j = {r, NULL, -1, atomic_load(p->stop_gen), p->io.holding(p->io.ctx), 0};
     p->plan_gen = j.gen;
     const int slot = claim_slot(p, r->id);
     if (slot < 0) {
-        rspd_status_report(p->status, r->id, RSP_PLAN_STATUS_T_STATE_REJECTED, "no plan slot became free", &info);
+        st_report(p, r->id, RSP_PLAN_STATUS_T_STATE_REJECTED, "no plan slot became free", &info);
         return;
     }
     rspd_slot_t *s = j.s = &p->slots[slot];
+    j.slot = slot;
     /* what the setpoint thread reads from the start move on */
     s->request_id = r->id;
     s->snapshots = r->snapshots;
@@ -635,20 +709,22 @@ static void handle(rspd_planner_t *p, const rspd_request_t *r)
         return;
     }
     if (rc) {
-        const int stopped = atomic_load(&p->stop_gen) != j.gen;
-        rspd_status_report(p->status, r->id,
+        const int stopped = atomic_load(p->stop_gen) != j.gen;
+        st_report(p, r->id,
                            p->fault || stopped ? RSP_PLAN_STATUS_T_STATE_ABORTED : RSP_PLAN_STATUS_T_STATE_REJECTED,
                            why, &info);
         return;
     }
     double q0[RSP_NUM_JOINTS], b0[4];
     if (plan_start(s, q0, b0)) {
-        rspd_status_report(p->status, r->id, RSP_PLAN_STATUS_T_STATE_REJECTED, "the plan cannot be sampled at its "
+        st_report(p, r->id, RSP_PLAN_STATUS_T_STATE_REJECTED, "the plan cannot be sampled at its "
                            "start", &info);
         return;
     }
+    if (p->io.planned)
+        p->io.planned(p->io.ctx, j.slot, r->id);
     if (stage(p, &j, s->gait, q0, b0, RSPD_PLAN_READY, note[0] ? note : "planned", &info, why, sizeof why))
-        rspd_status_report(p->status, r->id, RSP_PLAN_STATUS_T_STATE_ABORTED, why, &info);
+        st_report(p, r->id, RSP_PLAN_STATUS_T_STATE_ABORTED, why, &info);
 }
 
 /* The crawl's free step length at the robot's own limits (and at the
@@ -671,13 +747,13 @@ static void warm_up(rspd_planner_t *p)
             double L, q[RSP_NUM_JOINTS], body[4];
             rsp_err_t err;
             const double t0 = rsp_clock_s();
-            const int rc = rsp_crawl_planner_start(p->slots[0].crawl_planner, vi, &base, &rq, &L, q, body, &err);
+            const int rc = rsp_crawl_planner_start(p->crawl_planner[0], vi, &base, &rq, &L, q, body, &err);
             char f[300];
             snprintf(f, sizeof f, "\"vmax\": %.9g, \"amax\": %.9g, \"step_height\": %.9g, \"family\": %d, "
                                   "\"step_length\": %.9g, \"seconds\": %.4f%s",
                      speeds[v], p->limits.amax, rsp_vi_table_step_height(vi), rsp_vi_table_family(vi),
                      rc ? 0.0 : L, rsp_clock_s() - t0, rc ? ", \"found\": false" : "");
-            rspd_status_log(p->status, "crawl_length_warm", f);
+            st_log(p, "crawl_length_warm", f);
             if (rc)
                 continue;
             const rspd_shape_key_t key = {speeds[v], p->limits.amax, rsp_vi_table_step_height(vi), NAN,
@@ -716,8 +792,8 @@ static void *thread_main(void *arg)
 }
 
 int rspd_planner_create(const rsp_model_t *model, const rspd_tables_t *tables, rspd_slot_t *slots,
-                        rspd_exec_t *exec, rspd_status_store_t *status, double polish_budget,
-                        const rspd_limits_t *limits, rspd_planner_t **out, rsp_err_t *err)
+                        const rspd_planner_io_t *io, double polish_budget, const rspd_limits_t *limits,
+                        rspd_planner_t **out, rsp_err_t *err)
 {
     rspd_planner_t *p = calloc(1, sizeof *p);
     if (!p)
@@ -725,8 +801,9 @@ int rspd_planner_create(const rsp_model_t *model, const rspd_tables_t *tables, r
     p->model = model;
     p->tables = tables;
     p->slots = slots;
-    p->exec = exec;
-    p->status = status;
+    p->io = *io;
+    p->stop_gen = io->stop ? &io->stop[0] : &p->own_stop[0];
+    p->stop_by = io->stop ? &io->stop[1] : &p->own_stop[1];
     p->budget = polish_budget;
     p->limits = *limits;
     pthread_mutex_init(&p->mu, NULL);
@@ -739,9 +816,9 @@ int rspd_planner_create(const rsp_model_t *model, const rspd_tables_t *tables, r
     if (!rc && !(p->trot_stops = calloc(1, sizeof *p->trot_stops)))
         rc = rsp_err_set(err, RSP_ENOMEM, "rspd: out of memory for the stops");
     for (int i = 0; !rc && i < RSPD_SLOTS; i++) {
-        rc = rsp_crawl_planner_create(model, CRAWL_CAPACITY, &slots[i].crawl_planner, err);
+        rc = rsp_crawl_planner_create(model, CRAWL_CAPACITY, &p->crawl_planner[i], err);
         if (!rc)
-            rc = rsp_zmp_plan_create(model, tables->ik[RSPD_TWO_AT_A_TIME_FAMILY], ZMP_CAPACITY, &slots[i].zmp_plan,
+            rc = rsp_zmp_plan_create(model, tables->ik[RSPD_TWO_AT_A_TIME_FAMILY], ZMP_CAPACITY, &p->zmp_plan[i],
                                      err);
     }
     if (!rc && rspd_thread_create(&p->th, RSPD_STACK_PLANNER, thread_main, p))
@@ -768,10 +845,8 @@ void rspd_planner_destroy(rspd_planner_t *p)
         pthread_join(p->th, NULL);
     }
     for (int i = 0; i < RSPD_SLOTS; i++) {
-        rsp_crawl_planner_destroy(p->slots[i].crawl_planner);
-        rsp_zmp_plan_destroy(p->slots[i].zmp_plan);
-        p->slots[i].crawl_planner = NULL;
-        p->slots[i].zmp_plan = NULL;
+        rsp_crawl_planner_destroy(p->crawl_planner[i]);
+        rsp_zmp_plan_destroy(p->zmp_plan[i]);
     }
     rsp_zmp_plan_destroy(p->scratch);
     rspd_stop_finder_destroy(p->stops);
@@ -787,7 +862,7 @@ void rspd_planner_submit(rspd_planner_t *p, const rspd_request_t *r)
     if (p->has_req) {
         char why[96];
         snprintf(why, sizeof why, "superseded by request %lld before planning", (long long)r->id);
-        rspd_status_report(p->status, p->req.id, RSP_PLAN_STATUS_T_STATE_ABORTED, why, NULL);
+        st_report(p, p->req.id, RSP_PLAN_STATUS_T_STATE_ABORTED, why, NULL);
     }
     p->req = *r;
     p->has_req = 1;
@@ -798,12 +873,12 @@ void rspd_planner_submit(rspd_planner_t *p, const rspd_request_t *r)
 void rspd_planner_cancel(rspd_planner_t *p, int64_t stop_id)
 {
     pthread_mutex_lock(&p->mu);
-    atomic_store(&p->stop_by, stop_id);
-    atomic_fetch_add(&p->stop_gen, 1);
+    atomic_store(p->stop_by, stop_id);
+    atomic_fetch_add(p->stop_gen, 1);
     if (p->has_req) {
         char why[96];
         stop_reason(why, sizeof why, stop_id, "before planning");
-        rspd_status_report(p->status, p->req.id, RSP_PLAN_STATUS_T_STATE_ABORTED, why, NULL);
+        st_report(p, p->req.id, RSP_PLAN_STATUS_T_STATE_ABORTED, why, NULL);
         p->has_req = 0;
     }
     pthread_mutex_unlock(&p->mu);
@@ -812,7 +887,7 @@ void rspd_planner_cancel(rspd_planner_t *p, int64_t stop_id)
         if (atomic_compare_exchange_strong(&p->slots[i].state, &expect, RSPD_SLOT_FREE)) {
             char why[96];
             stop_reason(why, sizeof why, stop_id, "before it started");
-            rspd_status_report(p->status, p->slots[i].request_id, RSP_PLAN_STATUS_T_STATE_ABORTED, why, NULL);
+            st_report(p, p->slots[i].request_id, RSP_PLAN_STATUS_T_STATE_ABORTED, why, NULL);
         }
     }
 }

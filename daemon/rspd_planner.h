@@ -29,11 +29,38 @@
 
 typedef struct rspd_planner rspd_planner_t;
 
+/* What the planner tells and asks: every status, refresh and log record it
+ * makes, and whether the setpoint loop holds and the robot reports. In
+ * rspd's planner process (rspd_plan_main.c) these are records to rspd and
+ * flags in shared memory; in process (tests) the status store and the
+ * setpoint loop themselves (rspd_planner_io_direct). stop: the stop
+ * generation and stop id [2], shared with whoever cancels from outside the
+ * planner (rspd, in shared memory), or NULL for the planner's own. */
+typedef struct rspd_planner_io {
+    void *ctx;
+    void (*report)(void *ctx, int64_t id, int state, const char *reason, const rspd_status_info_t *info);
+    int (*refresh)(void *ctx, int64_t id, const char *reason, const rspd_status_info_t *info);
+    void (*log)(void *ctx, const char *event, const char *fields);
+    int (*holding)(void *ctx);
+    int (*robot_alive)(void *ctx);
+    /* may be NULL: the plan of request id is whole in slot, about to be
+     * marked RSPD_PLAN_READY (rspd checks it) */
+    void (*planned)(void *ctx, int slot, int64_t id);
+    atomic_llong *stop;
+} rspd_planner_io_t;
+
+typedef struct rspd_planner_direct {
+    rspd_status_store_t *status;
+    rspd_exec_t *exec;
+} rspd_planner_direct_t;
+/* The in-process io over d (which must outlive the planner). */
+void rspd_planner_io_direct(rspd_planner_io_t *io, rspd_planner_direct_t *d);
+
 /* limits: the robot's; the planner warms its caches at them before it is
  * ready (rspd_planner.c, warm_up). */
 int rspd_planner_create(const rsp_model_t *model, const rspd_tables_t *tables, rspd_slot_t *slots,
-                        rspd_exec_t *exec, rspd_status_store_t *status, double polish_budget,
-                        const rspd_limits_t *limits, rspd_planner_t **out, rsp_err_t *err);
+                        const rspd_planner_io_t *io, double polish_budget, const rspd_limits_t *limits,
+                        rspd_planner_t **out, rsp_err_t *err);
 void rspd_planner_destroy(rspd_planner_t *p); /* stops and joins the thread */
 /* Queue a validated request (the newest replaces one still waiting). */
 void rspd_planner_submit(rspd_planner_t *p, const rspd_request_t *r);

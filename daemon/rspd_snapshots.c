@@ -67,7 +67,7 @@ static int foot_path(rspd_snapshots_t *s, const rspd_snap_job_t *j, double (*pat
 {
     const rspd_slot_t *sl = &s->slots[j->slot];
     const int crawl = sl->gait == RSP_GAIT_REQUEST_T_GAIT_CRAWL;
-    const double T = crawl ? rsp_crawl_plan_cycle_time(sl->crawl) : fmin(sl->duration - j->plan_time, 8.0);
+    const double T = crawl ? sl->cycle : fmin(sl->duration - j->plan_time, 8.0);
     if (!(T > 0.0))
         return 0;
     double q[RSP_NUM_JOINTS], body[4];
@@ -75,8 +75,7 @@ static int foot_path(rspd_snapshots_t *s, const rspd_snap_job_t *j, double (*pat
     int limb = -1;
     for (int i = 0; i < RSPD_RENDER_PATH_POINTS && limb < 0; i++) { /* bounded scan for the next swing */
         const double t = j->plan_time + T * i / (RSPD_RENDER_PATH_POINTS - 1);
-        const int rc = crawl ? rsp_crawl_plan_sample(sl->crawl, t, q, body, NULL, &mask)
-                             : rsp_zmp_plan_sample(sl->zmp, fmin(t, sl->duration), q, body, NULL, &mask);
+        const int rc = rspd_slot_sample(sl, t, q, body, NULL, &mask);
         if (rc)
             return 0;
         for (int l = 0; l < RSP_NUM_LIMBS && limb < 0; l++)
@@ -88,8 +87,7 @@ static int foot_path(rspd_snapshots_t *s, const rspd_snap_job_t *j, double (*pat
     int n = 0;
     for (int i = 0; i < RSPD_RENDER_PATH_POINTS; i++) {
         const double t = j->plan_time + T * i / (RSPD_RENDER_PATH_POINTS - 1);
-        const int rc = crawl ? rsp_crawl_plan_sample(sl->crawl, t, q, body, NULL, NULL)
-                             : rsp_zmp_plan_sample(sl->zmp, fmin(t, sl->duration), q, body, NULL, NULL);
+        const int rc = rspd_slot_sample(sl, t, q, body, NULL, NULL);
         if (rc)
             break;
         rsp_limb_frames_t f;
@@ -120,13 +118,13 @@ static void make_scene(rspd_snapshots_t *s, const rspd_snap_job_t *j, int64_t co
         m->has_com = 1;
     const rspd_slot_t *sl = &s->slots[j->slot];
     if (sl->gait == RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME) {
-        rsp_zmp_dense_t d;
-        const int n = rsp_zmp_plan_dense(sl->zmp, &d);
-        const int k = (int)lround(j->plan_time / (n > 1 ? d.t[1] - d.t[0] : 1.0));
-        if (k > 0 && k < n - 1 && isfinite(d.zmp_true[k][0])) {
+        const int n = sl->n_zmp > 0 && sl->n_zmp <= RSPD_ZMP_CAPACITY ? sl->n_zmp : 0;
+        const double k_f = j->plan_time / (n > 1 && sl->zmp_dt > 0.0 ? sl->zmp_dt : 1.0);
+        const int k = k_f >= 0.0 && k_f < RSPD_ZMP_CAPACITY ? (int)lround(k_f) : -1;
+        if (k > 0 && k < n - 1 && isfinite(sl->zmp_true[k][0]) && isfinite(sl->zmp_true[k][1])) {
             m->has_zmp = 1;
-            m->zmp[0] = d.zmp_true[k][0] + j->x_offset;
-            m->zmp[1] = d.zmp_true[k][1];
+            m->zmp[0] = sl->zmp_true[k][0] + j->x_offset;
+            m->zmp[1] = sl->zmp_true[k][1];
         }
     } else if (m->has_com) {
         /* quasi-static crawl: the ZMP is the COM's ground projection */

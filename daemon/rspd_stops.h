@@ -54,6 +54,15 @@ typedef struct rspd_stops {
     double plan[RSPD_STOP_POOL];
 } rspd_stops_t;
 
+/* Stop k of st lies within its arrays (off, len in range of the pool): the
+ * setpoint loop asks before it follows one, since the slots are written by
+ * another process (rspd_planproc.h). */
+static inline int rspd_stop_in_bounds(const rspd_stops_t *st, int k)
+{
+    return k >= 0 && k < RSPD_MAX_STOPS && st->off[k] >= 0 && st->len[k] >= 1 &&
+           st->len[k] <= RSPD_STOP_POOL - st->off[k];
+}
+
 typedef struct rspd_stops_report {
     int windows;       /* four-foot windows (crawl: stop starts tried) */
     int verified;      /* stops kept */

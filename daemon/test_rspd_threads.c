@@ -156,8 +156,12 @@ static int start(rig_t *r, const char *tables, const char *log_dir)
         return -1;
     }
     const rspd_limits_t limits = {.vmax = 2.0, .amax = 20.0};
-    if (rspd_exec_create(r->model, "memq://", 500.0, 500, r->slots, &r->exec, &err) ||
-        rspd_planner_create(r->model, &r->tables, r->slots, r->exec, &r->status, 2.0, &limits, &r->planner, &err) ||
+    static rspd_planner_direct_t direct;
+    rspd_planner_io_t io;
+    if (rspd_slots_init(r->slots, RSPD_SLOTS, &err) ||
+        rspd_exec_create(r->model, "memq://", 500.0, 500, r->slots, &r->exec, &err) ||
+        (direct = (rspd_planner_direct_t){&r->status, r->exec}, rspd_planner_io_direct(&io, &direct),
+         rspd_planner_create(r->model, &r->tables, r->slots, &io, 2.0, &limits, &r->planner, &err)) ||
         rspd_snapshots_start(r->model, r->exec, r->slots, &r->status, log_dir, 160, 120, &r->snaps, &err) ||
         rspd_exec_start(r->exec, &err)) {
         fprintf(stderr, "test_rspd_threads: %s\n", err.message);
