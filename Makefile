@@ -63,15 +63,16 @@ fuzz-long: fuzz-build
 fuzz-corpus: fuzz-build
 	scripts/make-fuzz-corpus.sh $(FUZZ_BUILD)
 
-# The daemon's tests under ThreadSanitizer (CI runs this after `make test-asan`): test_rspd and
+# The daemon's tests under ThreadSanitizer (CI runs this after `make test-asan`): test_rspd,
 # test_rspd_threads (planner, setpoint and snapshot threads on memq://; its table fixture is built
-# by the TSan rsp-precompute, whose IK build is threaded too). test/tsan.supp holds the
+# by the TSan rsp-precompute, whose IK build is threaded too), test_rspd_exec and
+# test_rspd_planproc (the planner process's records and restarts, with a fake rspd-plan). test/tsan.supp holds the
 # suppressions, for third-party libraries only.
 test-tsan: deps
 	cmake -S . -B $(TSAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRSP_TSAN=ON $(CMAKE_ARGS)
-	cmake --build $(TSAN_BUILD) -j $(JOBS) --target test_rspd test_rspd_threads test_rspd_exec rsp-precompute rspd-render
+	cmake --build $(TSAN_BUILD) -j $(JOBS) --target test_rspd test_rspd_threads test_rspd_exec test_rspd_planproc rsp-precompute rspd-render
 	cd $(TSAN_BUILD) && TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$(CURDIR)/test/tsan.supp" \
-	  ctest --output-on-failure -R '^test_rspd(_threads|_exec)?$$' --timeout 1800
+	  ctest --output-on-failure -R '^test_rspd(_threads|_exec|_planproc)?$$' --timeout 1800
 
 bench: build
 	@for b in $(BUILD)/bench/bench_*; do echo "== $$b"; $$b || exit 1; done

@@ -62,6 +62,22 @@ target_link_libraries(test_rspd_stops PRIVATE rspd_modules rsp_test_support)
 target_include_directories(test_rspd_stops PRIVATE ${PROJECT_SOURCE_DIR}/test)
 add_test(NAME test_rspd_stops COMMAND test_rspd_stops)
 set_tests_properties(test_rspd_stops PROPERTIES LABELS unit TIMEOUT 300)
+
+# test_rspd_planproc: rspd's side of the planner process against a fake
+# rspd-plan (test_fake_planner.c) that sends bad records and crashes; both
+# built into a directory of their own, where rspd_planproc finds the fake.
+add_executable(test_rspd_planproc test_rspd_planproc.c)
+target_link_libraries(test_rspd_planproc PRIVATE rspd_modules)
+add_executable(test_fake_planner test_fake_planner.c)
+target_include_directories(test_fake_planner PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(test_fake_planner PRIVATE rspd_modules)
+set_target_properties(test_rspd_planproc test_fake_planner PROPERTIES RUNTIME_OUTPUT_DIRECTORY
+                      ${CMAKE_CURRENT_BINARY_DIR}/fakeplan)
+set_target_properties(test_fake_planner PROPERTIES OUTPUT_NAME rspd-plan)
+add_dependencies(test_rspd_planproc test_fake_planner)
+add_test(NAME test_rspd_planproc COMMAND test_rspd_planproc)
+set_tests_properties(test_rspd_planproc PROPERTIES LABELS "unit;threads" TIMEOUT 120)
+
 # test_rspd_threads: the planner, setpoint and snapshot threads together on
 # memq://, with the loopback tests' small tables (`make test-tsan` runs it
 # under ThreadSanitizer).
