@@ -393,6 +393,10 @@ static int start_up(daemon_ctx_t *d)
         rsp_model_destroy(d->model);
         return 1;
     }
+    /* validated and hashed: the planner process plans from its own copy,
+     * checked against these hashes, and rspd keeps none (its peak memory is
+     * the loading, before the plan slots are mapped) */
+    rspd_tables_drop_data(&d->tables);
     d->lcm = lcm_create(d->cfg.lcm_url[0] ? d->cfg.lcm_url : NULL);
     if (!d->lcm) {
         fprintf(stderr, "rspd: LCM could not start on %s\n", d->cfg.lcm_url[0] ? d->cfg.lcm_url : "the default URL");

@@ -133,7 +133,7 @@ int rspd_request_validate(const rsp_gait_request_t *m, const rspd_tables_t *t, c
     const int crawl = m->gait != RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME, trot = m->gait != RSP_GAIT_REQUEST_T_GAIT_CRAWL;
     if (crawl && m->gait == RSP_GAIT_REQUEST_T_GAIT_CRAWL) {
         const int f = o->family ? o->family : RSPD_CRAWL_FAMILY;
-        if (!rspd_tables_vi(t, f, o->step_height))
+        if (!rspd_tables_has_vi(t, f, o->step_height))
             return no(reason, n, "no crawl VI table for family %d at step height %.3f m is loaded", f,
                       o->step_height);
     }
@@ -142,7 +142,7 @@ int rspd_request_validate(const rsp_gait_request_t *m, const rspd_tables_t *t, c
          * family 6 only (rsp_zmp_gait.h: family 3's law reaches 18 cm of x) */
         return no(reason, n, "the two-at-a-time gait runs on IK family %d (0 for the default), got %d",
                   RSPD_TWO_AT_A_TIME_FAMILY, o->family);
-    if (trot && !t->ik[RSPD_TWO_AT_A_TIME_FAMILY])
+    if (trot && !t->has_ik[RSPD_TWO_AT_A_TIME_FAMILY])
         return no(reason, n, "no IK table for family %d is loaded (the two-at-a-time gait needs it)",
                   RSPD_TWO_AT_A_TIME_FAMILY);
     if (m->gait == RSP_GAIT_REQUEST_T_GAIT_AUTO && o->family)

@@ -190,9 +190,34 @@ int rspd_tables_load(const rsp_model_t *model, const char *dir, rspd_tables_t *t
     if (!rc && t->n_vi == 0)
         rc = rsp_err_set(err, RSP_EIO, "%s has no crawl VI tables vi_family*_h*.{value,policy}.rspt "
                                        "(build the tables with `make tables`)", dir);
+    for (int f = 1; f <= 8 && !rc; f++)
+        t->has_ik[f] = L.ik[f][0] != 0;
     if (rc)
         rspd_tables_close(t);
     return rc;
+}
+
+void rspd_tables_drop_data(rspd_tables_t *t)
+{
+    for (int f = 1; f <= 8; f++) {
+        rsp_ik_table_close(t->ik[f]);
+        t->ik[f] = NULL;
+    }
+    for (int k = 0; k < t->n_vi; k++) {
+        rsp_vi_table_close(t->vi[k]);
+        t->vi[k] = NULL;
+    }
+    for (int k = 0; k < t->n_shapes; k++)
+        rsp_zmp_shape_table_close(t->shapes[k]);
+    t->n_shapes = 0;
+}
+
+int rspd_tables_has_vi(const rspd_tables_t *t, int family, double step_height)
+{
+    for (int k = 0; k < t->n_vi; k++)
+        if (t->vi_family[k] == family && fabs(t->vi_step_height[k] - step_height) < 5e-4)
+            return 1;
+    return 0;
 }
 
 void rspd_tables_close(rspd_tables_t *t)

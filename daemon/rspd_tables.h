@@ -35,6 +35,7 @@ typedef struct rspd_tables {
     int n_shapes;
     rsp_zmp_shape_table_t *shapes[RSPD_MAX_SHAPES];
     int shapes_family[RSPD_MAX_SHAPES];
+    int has_ik[9];                    /* an IK table of the family was validated (kept or not) */
     int n_files;                      /* for the heartbeat */
     char names[RSPD_MAX_TABLE_FILES][64];
     char hashes[RSPD_MAX_TABLE_FILES][65]; /* payload SHA-256 of the copy validated, hex */
@@ -43,6 +44,13 @@ typedef struct rspd_tables {
 /* Load dir; on failure everything loaded is closed and err names the file. */
 int rspd_tables_load(const rsp_model_t *model, const char *dir, rspd_tables_t *t, rsp_err_t *err);
 void rspd_tables_close(rspd_tables_t *t);
+/* Free what the planners read, keeping what was validated (names, hashes,
+ * families and step heights): rspd itself plans nothing (its planner is a
+ * process of its own that loads its own copy, rspd_planproc.h) and
+ * validates requests with rspd_tables_has_vi and has_ik only. */
+void rspd_tables_drop_data(rspd_tables_t *t);
+/* 1 if a VI pair for family and step height (within 0.5 mm) was loaded. */
+int rspd_tables_has_vi(const rspd_tables_t *t, int family, double step_height);
 /* The VI pair for family and step height (within 0.5 mm), or NULL. */
 const rsp_vi_table_t *rspd_tables_vi(const rspd_tables_t *t, int family, double step_height);
 /* The shape table for family and step height (within 0.5 mm), or NULL. */

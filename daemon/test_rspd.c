@@ -78,12 +78,10 @@ static void test_config(void)
 /* A request at amax a against the limit; returns the validation's result. */
 static int validate(double a, double limit, int gait, rspd_request_t *o, char *why, size_t n)
 {
-    static char dummy[1];
     rspd_tables_t t;
     memset(&t, 0, sizeof t);
-    t.ik[6] = (rsp_ik_table_t *)(void *)dummy; /* only looked at for presence */
+    t.has_ik[6] = 1; /* what rspd keeps of validated tables (rspd_tables_drop_data) */
     t.n_vi = 1;
-    t.vi[0] = (rsp_vi_table_t *)(void *)dummy;
     t.vi_family[0] = 3;
     t.vi_step_height[0] = 0.06;
     rsp_gait_request_t m;
@@ -101,10 +99,9 @@ static int validate(double a, double limit, int gait, rspd_request_t *o, char *w
 /* m against the two-at-a-time's table only and the robot's 2 rad/s, 20 rad/s^2. */
 static int validate_message(const rsp_gait_request_t *m, rspd_request_t *o, char *why, size_t n)
 {
-    static char dummy[1];
     rspd_tables_t t;
     memset(&t, 0, sizeof t);
-    t.ik[6] = (rsp_ik_table_t *)(void *)dummy; /* only looked at for presence */
+    t.has_ik[6] = 1; /* what rspd keeps of validated tables (rspd_tables_drop_data) */
     const rspd_limits_t limits = {.vmax = 2.0, .amax = 20.0};
     return rspd_request_validate(m, &t, &limits, o, why, n);
 }

@@ -199,9 +199,9 @@ static void check_accepted(const rsp_gait_request_t *m, const rspd_request_t *r,
     FUZZ_ASSERT(r->polish == 0 || r->polish == 1);
     FUZZ_ASSERT(r->snapshots >= RSP_GAIT_REQUEST_T_SNAPSHOT_NONE && r->snapshots <= RSP_GAIT_REQUEST_T_SNAPSHOT_PHASES);
     if (r->gait == RSP_GAIT_REQUEST_T_GAIT_CRAWL)
-        FUZZ_ASSERT(rspd_tables_vi(t, r->family ? r->family : RSPD_CRAWL_FAMILY, r->step_height) != NULL);
+        FUZZ_ASSERT(rspd_tables_has_vi(t, r->family ? r->family : RSPD_CRAWL_FAMILY, r->step_height));
     if (r->gait != RSP_GAIT_REQUEST_T_GAIT_CRAWL)
-        FUZZ_ASSERT(t->ik[RSPD_TWO_AT_A_TIME_FAMILY] != NULL);
+        FUZZ_ASSERT(t->has_ik[RSPD_TWO_AT_A_TIME_FAMILY]);
     if (r->gait == RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME)
         FUZZ_ASSERT(r->family == 0 || r->family == RSPD_TWO_AT_A_TIME_FAMILY);
     if (r->gait == RSP_GAIT_REQUEST_T_GAIT_AUTO)
@@ -255,20 +255,18 @@ static void check_fresh(int v, const rsp_gait_request_t *m, int64_t now, const c
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-    static char dummy[1];
     static rspd_senders_t senders;
     static seen_t seen[MAX_MESSAGES];
     memset(&senders, 0, sizeof senders);
     int nseen = 0;
-    /* the stub table set: only presence and the VI keys are looked at */
+    /* the stub table set: what rspd keeps of validated tables (rspd_tables_drop_data) */
     rspd_tables_t t;
     memset(&t, 0, sizeof t);
     const uint8_t pick = size ? data[0] : 0;
     if (!(pick & 1))
-        t.ik[RSPD_TWO_AT_A_TIME_FAMILY] = (rsp_ik_table_t *)(void *)dummy;
+        t.has_ik[RSPD_TWO_AT_A_TIME_FAMILY] = 1;
     if (!(pick & 2)) {
         t.n_vi = 2;
-        t.vi[0] = t.vi[1] = (rsp_vi_table_t *)(void *)dummy;
         t.vi_family[0] = t.vi_family[1] = RSPD_CRAWL_FAMILY;
         t.vi_step_height[0] = 0.06, t.vi_step_height[1] = 0.10;
     }
