@@ -358,7 +358,8 @@ void rspd_planproc_cancel(rspd_planproc_t *pp, int64_t stop_id)
 }
 
 int rspd_planproc_busy(rspd_planproc_t *pp) { return pp->busy || pp->has_queued || pp->acked < pp->seq; }
-int rspd_planproc_ready(rspd_planproc_t *pp) { return pp->ready && pp->fd >= 0 && !pp->closing; }
+/* Disabled counts as ready: a request is answered at once (REJECTED). */
+int rspd_planproc_ready(rspd_planproc_t *pp) { return pp->disabled || (pp->ready && pp->fd >= 0 && !pp->closing); }
 
 static int is_final(int st)
 {

@@ -54,7 +54,8 @@ rspd_slot_t *rspd_planproc_slots(rspd_planproc_t *pp);
 int rspd_planproc_locked(const rspd_planproc_t *pp);
 size_t rspd_planproc_shared_bytes(void);
 
-/* As rspd_planner_submit / _cancel / _busy / _ready (LCM thread). */
+/* As rspd_planner_submit / _cancel / _busy / _ready (LCM thread); ready
+ * also once planning is disabled (requests are then REJECTED at once). */
 void rspd_planproc_submit(rspd_planproc_t *pp, const rspd_request_t *r);
 void rspd_planproc_cancel(rspd_planproc_t *pp, int64_t stop_id);
 int rspd_planproc_busy(rspd_planproc_t *pp);

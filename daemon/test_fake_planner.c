@@ -12,6 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/socket.h>
+#include <sys/syscall.h>
 #include <unistd.h>
 
 static void put(const void *m, size_t n) { (void)send(RSPD_PLAN_FD, m, n, MSG_NOSIGNAL); }
@@ -96,7 +97,15 @@ int main(void)
     strcpy(m.reason, "fake planning");
     put(&m, sizeof m);
     usleep(200000); /* rspd takes them before it sees the death */
-    signal(SIGSEGV, SIG_DFL); /* a sanitizer's handler would turn it into an abort */
-    raise(SIGSEGV);
+    /* the default action set in the kernel itself: a sanitizer's handler
+     * (installed behind libc's sigaction) would turn it into an abort */
+    struct {
+        void *handler;
+        unsigned long flags;
+        void *restorer;
+        unsigned long mask;
+    } dfl = {NULL, 0, NULL, 0};
+    (void)syscall(SYS_rt_sigaction, SIGSEGV, &dfl, NULL, sizeof dfl.mask);
+    (void)syscall(SYS_kill, getpid(), SIGSEGV);
     return 0;
 }

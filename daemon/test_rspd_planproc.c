@@ -147,7 +147,8 @@ static int new_child(rspd_planproc_t *pp, void *arg)
 static int is_disabled(rspd_planproc_t *pp, void *arg)
 {
     (void)arg;
-    return rspd_planproc_restarts(pp) == RSPD_PLAN_MAX_RESTARTS && rspd_planproc_pid(pp) == 0;
+    return rspd_planproc_restarts(pp) == RSPD_PLAN_MAX_RESTARTS && rspd_planproc_pid(pp) == 0 &&
+           rspd_planproc_ready(pp) && !rspd_planproc_busy(pp);
 }
 
 static void test_child(void)

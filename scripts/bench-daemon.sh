@@ -11,7 +11,7 @@
 #     jitter at the receiver (p50/p99/max) and lost setpoints, the daemon's
 #     own wake-up latency and missed deadlines (its exit record);
 #   - rspd's CPU use over that minute and its peak memory (VmHWM), and that
-#     of its renderer process (rspd-render) apart.
+#     of its planner and renderer processes (rspd-plan, rspd-render) apart.
 # Tables: TABLES_DIR if it holds the default tables, else the loopback
 # fixture (built here). Usage: bench-daemon.sh BUILD [TABLES_DIR] [SECONDS]
 # [RUNS] (latency runs per request kind, default 3).
@@ -68,8 +68,8 @@ rss=$(awk '/VmRSS/ {print $2, $3}' "/proc/$D/status")
 python3 -c "import sys; c0,c1,t0,t1,tk=map(float,sys.argv[1:]); print('rspd CPU use over %.0f s: %.1f %% of one core' % (t1-t0, 100*(c1-c0)/tk/(t1-t0)))" \
   "$cpu0" "$cpu1" "$t0" "$t1" "$tick"
 echo "rspd memory: peak (VmHWM) $hwm, resident now $rss"
-for c in $(pgrep -P "$D" -x rspd-render || true); do
-  echo "rspd-render (pid $c) memory: peak (VmHWM) $(awk '/VmHWM/ {print $2, $3}' "/proc/$c/status"), resident now" \
+for c in $(pgrep -P "$D" -x rspd-plan || true) $(pgrep -P "$D" -x rspd-render || true); do
+  echo "$(cat "/proc/$c/comm") (pid $c) memory: peak (VmHWM) $(awk '/VmHWM/ {print $2, $3}' "/proc/$c/status"), resident now" \
     "$(awk '/VmRSS/ {print $2, $3}' "/proc/$c/status")"
 done
 "$BUILD/tools/rsp-send" stop --timeout 30 > /dev/null 2>&1 || true

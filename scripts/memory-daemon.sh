@@ -2,7 +2,7 @@
 # rspd's memory (docs/daemon.md "Processes and memory"): rspd and
 # rsp-fake-robot in a private network namespace (never the host's network);
 # VmHWM, VmRSS, anonymous and locked-resident memory (smaps_rollup Locked)
-# of rspd and of its renderer process (Locked is proportional: pages shared
+# of rspd and of its planner and renderer processes (Locked is proportional: pages shared
 # with another process count in part), at idle, after a polished crawl,
 # after a two-at-a-time request, and while executing the longest
 # two-at-a-time plan a slot holds (the most cycles the daemon's rejection
@@ -38,6 +38,7 @@ mem() {
 }
 both() {
   mem "$D" "rspd, $1"
+  for c in $(pgrep -P "$D" -x rspd-plan || true); do mem "$c" "  rspd-plan"; done
   for c in $(pgrep -P "$D" -x rspd-render || true); do mem "$c" "  rspd-render"; done
 }
 # ready: a stop answered while idle

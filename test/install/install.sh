@@ -14,7 +14,7 @@ trap 'rm -rf "$TMP"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 P="$TMP/prefix"
 cmake --install "$BUILD" --prefix "$P" > "$TMP/install.log" || fail "cmake --install failed: $(tail -3 "$TMP/install.log")"
-for f in bin/rspd bin/rspd-render bin/rsp-zmp bin/rsp-precompute include/rsp/rsp_model.h include/rsp_lcmtypes/rsp_gait_request_t.h \
+for f in bin/rspd bin/rspd-plan bin/rspd-render bin/rsp-zmp bin/rsp-precompute include/rsp/rsp_model.h include/rsp_lcmtypes/rsp_gait_request_t.h \
          lib/librsp_core.a lib/librsp_core.so lib/cmake/rsp/rspConfig.cmake lib/pkgconfig/rsp.pc \
          lib/systemd/system/rspd.service share/doc/rsp/README.md share/doc/rsp/examples/rspd.conf.example \
          share/rsp/lcmtypes/gait_request_t.lcm lib/python3/dist-packages/rsp/__init__.py; do

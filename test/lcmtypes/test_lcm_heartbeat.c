@@ -45,9 +45,9 @@ int main(void)
     /* Encoded size is fixed by the schema: a change to the message shows here. */
     rsp_heartbeat_t msg = {.utime = 1, .seq = 1, .process = name, .pid = 1, .model_hash = hash};
     /* hash, utime, seq, process, pid, model_hash, state, request_id,
-     * num_tables (0 tables), 5 counters, 3 of the robot, 3 of the log and snapshots */
+     * num_tables (0 tables), 5 counters, 3 of the robot, 3 of the log and snapshots, the planner's restarts */
     CHECK_EQ_INT(rsp_heartbeat_t_encoded_size(&msg),
-                 8 + 8 + 8 + (4 + 9) + 4 + (4 + 9) + 1 + 8 + 4 + 5 * 8 + 3 * 8 + 3 * 8);
+                 8 + 8 + 8 + (4 + 9) + 4 + (4 + 9) + 1 + 8 + 4 + 5 * 8 + 3 * 8 + 3 * 8 + 8);
     /* A joint setpoint must fit one UDP datagram (issue: under 1400 bytes). */
     rsp_joint_setpoint_t sp;
     memset(&sp, 0, sizeof sp);

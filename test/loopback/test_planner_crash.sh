@@ -11,8 +11,8 @@
 #      plan lives in rspd's shared memory, so the gait runs on to DONE, and
 #      the next request (after the second restart) is DONE.
 #  Throughout, the fake robot sees no setpoint gap over 50 ms and no
-#  violation. (c) rspd exits 0 on SIGTERM, its exit record counting two
-#  planner restarts.
+#  violation; the heartbeat counts two planner restarts. (c) rspd exits 0 on
+#  SIGTERM, its exit record counting two planner restarts.
 # With LB_OLD_RSPD=1 (rspd from before the planner process, whose planner is
 # a thread) the SIGSEGV goes to rspd's planner thread itself (tgkill; the
 # thread found as the one burning CPU while a request is planned): rspd dies
@@ -22,6 +22,8 @@ source "$2/test/loopback/common.sh"
 lb_init "$@"
 lb_daemon
 lb_robot
+"$SEND" --watch --json --timeout 600 > "$LOG/watch.out" 2>&1 &
+PIDS+=("$!")
 
 planner_pid() { pgrep -P "$RSPD_PID" -x rspd-plan || true; }
 
@@ -111,6 +113,13 @@ kill -0 "$RSPD_PID" 2> /dev/null || lb_fail "rspd died with its planner"
 child3=$(planner_pid)
 [ -n "$child3" ] && [ "$child3" != "$child2" ] || lb_fail "no third planner (before: $child2, now: '${child3}')"
 
+# the heartbeat counts the restarts (one a second: wait for one after the last)
+for ((i = 0; i < 50; i++)); do
+  grep '"process": "rspd"' "$LOG/watch.out" | tail -n 1 | grep -q '"planner_restarts": 2' && break
+  sleep 0.1
+done
+grep '"process": "rspd"' "$LOG/watch.out" | tail -n 1 | grep -q '"planner_restarts": 2' \
+  || lb_fail "the heartbeat does not count 2 planner restarts: $(grep '"process": "rspd"' "$LOG/watch.out" | tail -n 1)"
 lb_stop_robot
 lb_check_robot 4000
 # (c)

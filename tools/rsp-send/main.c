@@ -469,6 +469,7 @@ static void on_beat_watch(const lcm_recv_buf_t *rbuf, const char *channel, const
         json_field_int(&w, "log_write_errors", m->log_write_errors);
         json_field_int(&w, "log_records_dropped", m->log_records_dropped);
         json_field_int(&w, "snapshot_failures", m->snapshot_failures);
+        json_field_int(&w, "planner_restarts", m->planner_restarts);
         json_end_object(&w);
         json_newline(&w);
     } else {
@@ -479,11 +480,11 @@ static void on_beat_watch(const lcm_recv_buf_t *rbuf, const char *channel, const
             printf("%s%s (%.12s)", k ? ", " : " [", m->table_names[k], m->table_hashes[k]);
         printf("%s, requests %lld, rejected %lld, setpoints %lld, missed deadlines %lld, robot states %lld"
                " (robot %lld; refused %lld, alarms %lld), log write errors %lld (records dropped %lld),"
-               " snapshot failures %lld\n",
+               " snapshot failures %lld, planner restarts %lld\n",
                m->num_tables > 0 ? "]" : "", (long long)m->requests, (long long)m->rejected, (long long)m->setpoints,
                (long long)m->missed_deadlines, (long long)m->robot_states, (long long)m->robot_id,
                (long long)m->robot_states_refused, (long long)m->robot_alarms, (long long)m->log_write_errors,
-               (long long)m->log_records_dropped, (long long)m->snapshot_failures);
+               (long long)m->log_records_dropped, (long long)m->snapshot_failures, (long long)m->planner_restarts);
     }
     if (fflush(stdout) != 0 || ferror(stdout))
         s->io_error = 1;
