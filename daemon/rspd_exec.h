@@ -3,7 +3,8 @@
  * active plan and publishes joint_setpoint_t. It allocates nothing after
  * rspd_exec_create, every loop is bounded, and it never blocks on another
  * thread: plans arrive through slots (an atomic FREE -> PENDING -> ACTIVE
- * handshake with the planner thread), commands through atomics, and events
+ * handshake with the planner, a thread of rspd-plan on shared memory,
+ * rspd_planproc.h), commands through atomics, and events
  * (started, done, aborted, stop done) leave through a single-producer ring
  * that the main thread drains.
  *

@@ -220,7 +220,7 @@ static void heartbeat(daemon_ctx_t *d)
     hb.process = proc;
     hb.pid = (int32_t)getpid();
     hb.model_hash = d->model_hash;
-    /* planning also until the planner thread runs (requests wait for it) */
+    /* planning also until the planner process is ready (requests wait for it) */
     hb.state = (int8_t)(st.state == RSP_HEARTBEAT_T_STATE_IDLE &&
                                 (rspd_planproc_busy(d->planner) || !rspd_planproc_ready(d->planner))
                             ? RSP_HEARTBEAT_T_STATE_PLANNING

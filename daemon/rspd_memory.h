@@ -28,8 +28,9 @@
 #define RSPD_STACK_RT (512u * 1024u + RSPD_STACK_SANITIZER)
 #define RSPD_STACK_RT_PREFAULT (256u * 1024u)
 /* The planner: Ipopt with MUMPS (the crawl polish) and the ZMP search,
- * measured at 136 KB; kept at the usual 8 MB, since an overflow there would
- * end the daemon and untouched stack costs nothing. */
+ * measured at 136 KB; kept at the usual 8 MB (in rspd-plan, which it would
+ * end: rspd restarts it, but the request is lost), and untouched stack costs
+ * nothing. */
 #define RSPD_STACK_PLANNER (8u * 1024u * 1024u + RSPD_STACK_SANITIZER)
 /* The snapshot thread: scene making (the job record lives in the heap). */
 #define RSPD_STACK_SNAPSHOTS (512u * 1024u + RSPD_STACK_SANITIZER)

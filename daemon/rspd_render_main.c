@@ -20,7 +20,7 @@
 #include <unistd.h>
 
 #define PROG "rspd-render"
-/* Below the planner thread, which shares the cores with it. */
+/* Below the planner process, which shares the cores with it. */
 #define RENDER_NICE 10
 
 static int reply(int fd, int64_t seq, int rc, const char *message)
