@@ -36,8 +36,10 @@ struct rspd_planner {
     const rspd_tables_t *tables;
     rspd_slot_t *slots;
     rspd_planner_io_t io;             /* statuses, the log and the setpoint loop's state */
-    rsp_crawl_planner_t *crawl_planner[RSPD_SLOTS]; /* each slot's plans are built here, then flattened */
-    rsp_zmp_plan_t *zmp_plan[RSPD_SLOTS];
+    /* plans are built here, one request at a time, then flattened into the
+     * request's slot: a slot's plan needs nothing of them afterwards */
+    rsp_crawl_planner_t *crawl_planner;
+    rsp_zmp_plan_t *zmp_plan;
     double budget;
     rspd_limits_t limits;             /* the robot's (rspd_config.h) */
     pthread_t th;
@@ -294,7 +296,7 @@ static int plan_crawl(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd
         /* the start (and a free step length) first: the robot moves there
          * while the cycle is checked at 1 ms and polished */
         double L0, q0[RSP_NUM_JOINTS], b0[4];
-        if (rsp_crawl_planner_start(p->crawl_planner[j->slot], vi, &base, &rq, &L0, q0, b0, &err)) {
+        if (rsp_crawl_planner_start(p->crawl_planner, vi, &base, &rq, &L0, q0, b0, &err)) {
             p->fault = planner_fault(err.code);
             snprintf(why, n, "%s: %.200s", p->fault ? "crawl planner stopped" : "no crawl plan", err.message);
             return -1;
@@ -304,7 +306,7 @@ static int plan_crawl(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd
             return -1;
     }
     rsp_crawl_result_t res;
-    if (rsp_crawl_planner_run(p->crawl_planner[j->slot], vi, &base, &rq, &res, &err)) {
+    if (rsp_crawl_planner_run(p->crawl_planner, vi, &base, &rq, &res, &err)) {
         p->fault = planner_fault(err.code);
         snprintf(why, n, "%s: %.200s", p->fault ? "crawl planner stopped" : "no crawl plan", err.message);
         return -1;
@@ -327,7 +329,7 @@ static int plan_crawl(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd
     const rsp_crawl_report_t *c = &res.report;
     if (!j->staged)
         s->gait = RSP_GAIT_REQUEST_T_GAIT_CRAWL;
-    if (rsp_crawl_plan_flatten(rsp_crawl_planner_plan(p->crawl_planner[j->slot]), s->path, sizeof s->path, &err)) {
+    if (rsp_crawl_plan_flatten(rsp_crawl_planner_plan(p->crawl_planner), s->path, sizeof s->path, &err)) {
         p->fault = 1;
         snprintf(why, n, "crawl plan: %.200s", err.message);
         return -1;
@@ -343,7 +345,7 @@ static int plan_crawl(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd
     L.balance = base.balance;
     L.zmp_margin = base.zmp_margin;
     L.mu = base.mu;
-    if (find_stops(p, r, rsp_crawl_plan_timed_path(rsp_crawl_planner_plan(p->crawl_planner[j->slot])), 1, &L,
+    if (find_stops(p, r, rsp_crawl_plan_timed_path(rsp_crawl_planner_plan(p->crawl_planner)), 1, &L,
                    &s->stops, "crawl", why, n))
         return -1;
     memset(info, 0, sizeof *info);
@@ -434,7 +436,7 @@ static int trot_commit(rspd_planner_t *p, const job_t *j, const rspd_request_t *
                        const rsp_zmp_gait_report_t *rep, rspd_slot_t *s, rspd_status_info_t *info, char *why, size_t n)
 {
     /* braked within the limits the plan was timed at (zmp_gait_timed.c) */
-    rsp_zmp_plan_t *zp = p->zmp_plan[j->slot];
+    rsp_zmp_plan_t *zp = p->zmp_plan;
     rsp_ts_limits_t L;
     rsp_ts_limits_default(&L);
     L.v_max = P->legs.v_max;
@@ -543,9 +545,9 @@ static int plan_trot(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd_
     rsp_zmp_gait_report_t rep;
     trot_stage_t ts = {p, j, why, n, 0};
     if (j->may_stage)
-        rsp_zmp_plan_on_path(p->zmp_plan[j->slot], trot_path_ready, &ts);
-    const int built = rsp_zmp_plan_build(p->zmp_plan[j->slot], &P, &rep, &err);
-    rsp_zmp_plan_on_path(p->zmp_plan[j->slot], NULL, NULL);
+        rsp_zmp_plan_on_path(p->zmp_plan, trot_path_ready, &ts);
+    const int built = rsp_zmp_plan_build(p->zmp_plan, &P, &rep, &err);
+    rsp_zmp_plan_on_path(p->zmp_plan, NULL, NULL);
     if (ts.failed)
         return -1;
     if (built) {
@@ -557,7 +559,7 @@ static int plan_trot(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd_
         snprintf(why, n, "two-at-a-time at L = %.3f m: %.190s", P.step_length, rep.reason);
         return -1;
     }
-    if (rsp_zmp_plan_sample(p->zmp_plan[j->slot], 0.0, q0, b0, NULL, NULL)) {
+    if (rsp_zmp_plan_sample(p->zmp_plan, 0.0, q0, b0, NULL, NULL)) {
         snprintf(why, n, "two-at-a-time plan: cannot be sampled at its start");
         return -1;
     }
@@ -747,7 +749,7 @@ static void warm_up(rspd_planner_t *p)
             double L, q[RSP_NUM_JOINTS], body[4];
             rsp_err_t err;
             const double t0 = rsp_clock_s();
-            const int rc = rsp_crawl_planner_start(p->crawl_planner[0], vi, &base, &rq, &L, q, body, &err);
+            const int rc = rsp_crawl_planner_start(p->crawl_planner, vi, &base, &rq, &L, q, body, &err);
             char f[300];
             snprintf(f, sizeof f, "\"vmax\": %.9g, \"amax\": %.9g, \"step_height\": %.9g, \"family\": %d, "
                                   "\"step_length\": %.9g, \"seconds\": %.4f%s",
@@ -815,12 +817,10 @@ int rspd_planner_create(const rsp_model_t *model, const rspd_tables_t *tables, r
         rc = rspd_stop_finder_create(model, &p->stops, err);
     if (!rc && !(p->trot_stops = calloc(1, sizeof *p->trot_stops)))
         rc = rsp_err_set(err, RSP_ENOMEM, "rspd: out of memory for the stops");
-    for (int i = 0; !rc && i < RSPD_SLOTS; i++) {
-        rc = rsp_crawl_planner_create(model, CRAWL_CAPACITY, &p->crawl_planner[i], err);
-        if (!rc)
-            rc = rsp_zmp_plan_create(model, tables->ik[RSPD_TWO_AT_A_TIME_FAMILY], ZMP_CAPACITY, &p->zmp_plan[i],
-                                     err);
-    }
+    if (!rc)
+        rc = rsp_crawl_planner_create(model, CRAWL_CAPACITY, &p->crawl_planner, err);
+    if (!rc)
+        rc = rsp_zmp_plan_create(model, tables->ik[RSPD_TWO_AT_A_TIME_FAMILY], ZMP_CAPACITY, &p->zmp_plan, err);
     if (!rc && rspd_thread_create(&p->th, RSPD_STACK_PLANNER, thread_main, p))
         rc = rsp_err_set(err, RSP_ENOMEM, "rspd: cannot start the planner thread");
     if (rc) {
@@ -844,10 +844,8 @@ void rspd_planner_destroy(rspd_planner_t *p)
         pthread_mutex_unlock(&p->mu);
         pthread_join(p->th, NULL);
     }
-    for (int i = 0; i < RSPD_SLOTS; i++) {
-        rsp_crawl_planner_destroy(p->crawl_planner[i]);
-        rsp_zmp_plan_destroy(p->zmp_plan[i]);
-    }
+    rsp_crawl_planner_destroy(p->crawl_planner);
+    rsp_zmp_plan_destroy(p->zmp_plan);
     rsp_zmp_plan_destroy(p->scratch);
     rspd_stop_finder_destroy(p->stops);
     free(p->trot_stops);
