@@ -1,6 +1,7 @@
 /* rspd's side of the planner process (rspd_planproc.h). */
 #define _GNU_SOURCE /* memfd_create */
 #include "rspd_planproc.h"
+#include "rspd_child.h"
 
 #include "rsp/rsp_clock.h"
 #include "rsp_gait_request_t.h"
@@ -563,21 +564,6 @@ void rspd_planproc_poll(rspd_planproc_t *pp)
     }
 }
 
-/* rspd-plan in the directory of this executable. */
-static int planner_path(char *buf, size_t n)
-{
-    char exe[4096];
-    const ssize_t k = readlink("/proc/self/exe", exe, sizeof exe - 1);
-    if (k <= 0)
-        return -1;
-    exe[k] = 0;
-    char *slash = strrchr(exe, '/');
-    if (!slash)
-        return -1;
-    *slash = 0;
-    return snprintf(buf, n, "%s/" PLANNER_EXE, exe) < (int)n ? 0 : -1;
-}
-
 int rspd_planproc_start(const rsp_model_t *model, const rspd_tables_t *tables, const char *tables_dir,
                         double polish_budget, const rspd_limits_t *limits, rspd_status_store_t *status,
                         rspd_planproc_t **out, rsp_err_t *err)
@@ -592,7 +578,7 @@ int rspd_planproc_start(const rsp_model_t *model, const rspd_tables_t *tables, c
     pp->shm_fd = -1;
     const size_t bytes = sizeof(rspd_plan_shared_t);
     int rc = RSP_OK;
-    if (planner_path(pp->exe, sizeof pp->exe) || access(pp->exe, X_OK))
+    if (rspd_child_path(PLANNER_EXE, pp->exe, sizeof pp->exe) || access(pp->exe, X_OK))
         rc = rsp_err_set(err, RSP_EIO, "rspd: no planner %s next to rspd's own executable", PLANNER_EXE);
     if (!rc) {
         /* close-on-exec: only the child's dup of it survives its exec */

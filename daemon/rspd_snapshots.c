@@ -2,6 +2,7 @@
 #include "rspd_snapshots.h"
 
 #include "rspd_render_proto.h"
+#include "rspd_child.h"
 #include "rspd_memory.h"
 
 #include "json_out.h"
@@ -433,22 +434,6 @@ static void *thread_main(void *arg)
     return NULL;
 }
 
-/* rspd-render in the directory of this executable (build tree and install
- * alike). */
-static int renderer_path(char *buf, size_t n)
-{
-    char exe[4096];
-    const ssize_t k = readlink("/proc/self/exe", exe, sizeof exe - 1);
-    if (k <= 0)
-        return -1;
-    exe[k] = 0;
-    char *slash = strrchr(exe, '/');
-    if (!slash)
-        return -1;
-    *slash = 0;
-    return snprintf(buf, n, "%s/" RENDERER_EXE, exe) < (int)n ? 0 : -1;
-}
-
 int rspd_snapshots_start(const rsp_model_t *model, rspd_exec_t *exec, rspd_slot_t *slots, rspd_status_store_t *status,
                          const char *dir, int width, int height, rspd_snapshots_t **out, rsp_err_t *err)
 {
@@ -468,7 +453,7 @@ int rspd_snapshots_start(const rsp_model_t *model, rspd_exec_t *exec, rspd_slot_
     if (!rc) {
         /* without a renderer rspd runs on, snapshots disabled (logged) */
         char why[4200];
-        if (renderer_path(s->exe, sizeof s->exe))
+        if (rspd_child_path(RENDERER_EXE, s->exe, sizeof s->exe))
             disable(s, "cannot find rspd's own executable, next to which " RENDERER_EXE " is");
         else if (access(s->exe, X_OK)) {
             snprintf(why, sizeof why, "no renderer: %s is not an executable", s->exe);
