@@ -3,16 +3,16 @@
 #include "rspd_planproc.h"
 #include "rspd_child.h"
 
+#include "json_out.h"
+
 #include "rsp/rsp_clock.h"
 #include "rsp_gait_request_t.h"
 #include "rsp_plan_status_t.h"
 
 #include <errno.h>
-#include <fcntl.h>
 #include <math.h>
 #include <signal.h>
 #include <stdarg.h>
-#include <spawn.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -20,8 +20,6 @@
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
-
-extern char **environ;
 
 #define PLANNER_EXE "rspd-plan"
 #define RECORDS_PER_POLL 256   /* a flooding child waits for the next poll */
@@ -42,8 +40,9 @@ struct rspd_planproc {
     pid_t pid;
     int fd;                    /* rspd's end of the pair, -1 while none */
     int closing;               /* its socket ended: waiting to reap it */
-    int64_t started_us, closed_us, next_spawn_us;
-    int exits_in_row, disabled;
+    int64_t closed_us;
+    rspd_child_backoff_t backoff;
+    int disabled;
     int ready, busy;
     int64_t seq, acked;        /* commands sent, the last one the child took */
     int64_t known[RSPD_PLAN_KNOWN_IDS];
@@ -196,63 +195,26 @@ static void log_fields(rspd_planproc_t *pp, const char *event, const char *fmt, 
 
 static int spawn_child(rspd_planproc_t *pp)
 {
-    int sv[2];
-    if (socketpair(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0, sv)) {
-        log_fields(pp, "planner_spawn_failed", "\"reason\": \"no socket pair\"");
-        return -1;
-    }
-    posix_spawn_file_actions_t fa;
-    posix_spawnattr_t at;
-    sigset_t none, dfl;
-    sigemptyset(&none);
-    sigemptyset(&dfl);
-    sigaddset(&dfl, SIGPIPE);
-    sigaddset(&dfl, SIGINT);
-    sigaddset(&dfl, SIGTERM);
+    static const int dfl[] = {SIGPIPE, SIGINT, SIGTERM};
+    const rspd_child_spec_t spec = {.exe = pp->exe, .argv = pp->argv, .sock_to = RSPD_PLAN_FD,
+                                    .extra_fd = pp->shm_fd, .extra_to = RSPD_PLAN_SHM_FD,
+                                    .default_signals = dfl, .n_default_signals = 3};
     pid_t pid = 0;
-    int rc = posix_spawn_file_actions_init(&fa);
-    if (!rc) {
-        rc = posix_spawnattr_init(&at);
-        if (!rc) {
-            /* dup2 onto the fixed fds clears their close-on-exec; every
-             * other fd of rspd's is close-on-exec */
-            rc = posix_spawn_file_actions_adddup2(&fa, sv[1], RSPD_PLAN_FD);
-            if (!rc)
-                rc = posix_spawn_file_actions_adddup2(&fa, pp->shm_fd, RSPD_PLAN_SHM_FD);
-            if (!rc)
-                rc = posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-            if (!rc)
-                rc = posix_spawnattr_setflags(&at, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
-            if (!rc)
-                rc = posix_spawnattr_setsigmask(&at, &none);
-            if (!rc)
-                rc = posix_spawnattr_setsigdefault(&at, &dfl);
-            if (!rc)
-                rc = posix_spawn(&pid, pp->exe, &fa, &at, pp->argv, environ);
-            posix_spawnattr_destroy(&at);
-        }
-        posix_spawn_file_actions_destroy(&fa);
-    }
-    close(sv[1]);
-    if (rc) {
-        close(sv[0]);
-        log_fields(pp, "planner_spawn_failed", "\"reason\": \"posix_spawn: %s\"", strerror(rc));
+    int fd = -1;
+    char why[4200 + 64];
+    if (rspd_child_spawn(&spec, &pid, &fd, why, sizeof why)) {
+        char q[9000], fields[9100]; /* a path of up to 4 KB, escaped */
+        json_quote(why, q, sizeof q);
+        snprintf(fields, sizeof fields, "\"reason\": %s", q);
+        rspd_status_log(pp->status, "planner_spawn_failed", fields);
         return -1;
     }
-    const int fl = fcntl(sv[0], F_GETFL);
-    if (fl < 0 || fcntl(sv[0], F_SETFL, fl | O_NONBLOCK)) {
-        close(sv[0]);
-        kill(pid, SIGKILL);
-        (void)waitpid(pid, NULL, 0); /* just killed: reaped at once */
-        log_fields(pp, "planner_spawn_failed", "\"reason\": \"cannot make the socket non-blocking\"");
-        return -1;
-    }
-    pp->fd = sv[0];
+    pp->fd = fd;
     pp->pid = pid;
     pp->closing = 0;
     pp->ready = pp->busy = 0;
     pp->acked = pp->seq;
-    pp->started_us = rsp_clock_us();
+    pp->backoff.started_us = rsp_clock_us();
     log_fields(pp, "planner_started", "\"pid\": %d", (int)pid);
     return 0;
 }
@@ -407,12 +369,12 @@ static void child_gone(rspd_planproc_t *pp, int status)
         }
     }
     pp->n_known = 0;
+    char how[48];
+    rspd_child_status_fields(status, how, sizeof how);
     log_fields(pp, "planner_exited",
-               "\"pid\": %d, \"%s\": %d, \"reason\": \"%s\", \"requests_aborted\": %d, \"slots_taken_back\": %d, "
+               "\"pid\": %d, %s, \"reason\": \"%s\", \"requests_aborted\": %d, \"slots_taken_back\": %d, "
                "\"starts_failed\": %d",
-               (int)pp->pid, WIFSIGNALED(status) ? "signal" : "exit_code",
-               WIFSIGNALED(status) ? WTERMSIG(status) : (WIFEXITED(status) ? WEXITSTATUS(status) : -1), why, aborted,
-               taken, failed);
+               (int)pp->pid, how, why, aborted, taken, failed);
     if (pp->fd >= 0)
         close(pp->fd);
     pp->fd = -1;
@@ -420,22 +382,16 @@ static void child_gone(rspd_planproc_t *pp, int status)
     pp->closing = 0;
     pp->ready = pp->busy = 0;
     pp->acked = pp->seq;
-    const int64_t now = rsp_clock_us();
-    if (now - pp->started_us >= (int64_t)RSPD_PLAN_STABLE_S * 1000000)
-        pp->exits_in_row = 0;
-    pp->exits_in_row++;
-    if (pp->exits_in_row > RSPD_PLAN_MAX_RESTARTS) {
+    if (rspd_child_backoff_exit(&pp->backoff, rsp_clock_us())) {
         pp->disabled = 1;
         log_fields(pp, "planning_disabled", "\"reason\": \"the planner process exited %d times in a row, each "
-                   "within %d s of its start\"", pp->exits_in_row, RSPD_PLAN_STABLE_S);
+                   "within %d s of its start\"", pp->backoff.exits_in_row, RSPD_CHILD_STABLE_S);
         if (pp->has_queued) {
             rspd_status_report(pp->status, pp->queued.id, RSP_PLAN_STATUS_T_STATE_REJECTED,
                                "planning is disabled: the planner process kept dying (see the log)", NULL);
             pp->has_queued = 0;
         }
-        return;
     }
-    pp->next_spawn_us = now + ((int64_t)RSPD_PLAN_BACKOFF_MS * 1000 << (pp->exits_in_row - 1));
 }
 
 /* The braking stops as the setpoint loop reads them: NULL, or what is
@@ -547,19 +503,19 @@ void rspd_planproc_poll(rspd_planproc_t *pp)
                 (void)take_records(pp); /* what it said before it went */
             child_gone(pp, status);
         } else if (pp->closing && rsp_clock_us() - pp->closed_us > 2000000) {
-            kill(pp->pid, SIGKILL); /* its socket ended 2 s ago and it still runs */
+            (void)kill(pp->pid, SIGKILL); /* its socket ended 2 s ago and it still runs: reaped next poll */
         }
         if (pp->fd >= 0 && !pp->closing && pp->has_queued && send_request(pp, &pp->queued) == 0)
             pp->has_queued = 0;
         return;
     }
-    if (!pp->disabled && rsp_clock_us() >= pp->next_spawn_us) {
+    if (!pp->disabled && rsp_clock_us() >= pp->backoff.next_spawn_us) {
         if (spawn_child(pp) == 0) {
             pp->restarts++;
             if (pp->has_queued && send_request(pp, &pp->queued) == 0)
                 pp->has_queued = 0;
         } else {
-            pp->next_spawn_us = rsp_clock_us() + (int64_t)RSPD_PLAN_BACKOFF_MS * 1000;
+            pp->backoff.next_spawn_us = rsp_clock_us() + (int64_t)RSPD_CHILD_BACKOFF_MS * 1000;
         }
     }
 }
@@ -640,19 +596,7 @@ void rspd_planproc_destroy(rspd_planproc_t *pp)
          * flag that the end sets) */
         if (pp->fd >= 0)
             (void)shutdown(pp->fd, SHUT_RDWR);
-        int status = 0, reaped = 0;
-        for (int i = 0; i < RSPD_PLAN_QUIT_MS / 20 && !reaped; i++) {
-            reaped = waitpid(pp->pid, &status, WNOHANG) == pp->pid;
-            if (!reaped) {
-                struct timespec ts = {0, 20 * 1000000L};
-                nanosleep(&ts, NULL);
-            }
-        }
-        if (!reaped) {
-            kill(pp->pid, SIGKILL);
-            while (waitpid(pp->pid, &status, 0) < 0 && errno == EINTR) {
-            }
-        }
+        (void)rspd_child_reap_within(pp->pid, RSPD_PLAN_QUIT_MS);
     }
     if (pp->fd >= 0)
         close(pp->fd);

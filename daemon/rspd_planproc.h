@@ -17,9 +17,9 @@
  * marked RSPD_PLAN_FAILED (the robot stands at the start, ABORTED with
  * that reason); a finished plan (RSPD_PLAN_READY), streaming or waiting,
  * runs to its end or its stop from the shared memory. The child is started
- * again after RSPD_PLAN_BACKOFF_MS, doubling with each exit in a row (a
- * child that ran RSPD_PLAN_STABLE_S resets the count); after
- * RSPD_PLAN_MAX_RESTARTS exits in a row planning is disabled and every
+ * again after RSPD_CHILD_BACKOFF_MS, doubling with each exit in a row (a
+ * child that ran RSPD_CHILD_STABLE_S resets the count; rspd_child.h); after
+ * RSPD_CHILD_MAX_RESTARTS exits in a row planning is disabled and every
  * request REJECTED. Requests that arrive while no child runs wait in rspd
  * (the newest wins, as in the planner's own queue) and go to the next
  * child. */
@@ -30,9 +30,6 @@
 
 #include <sys/types.h>
 
-#define RSPD_PLAN_MAX_RESTARTS 5
-#define RSPD_PLAN_BACKOFF_MS 250
-#define RSPD_PLAN_STABLE_S 30
 /* At shutdown, the child gets this long to end its solve and exit before
  * it is killed. */
 #define RSPD_PLAN_QUIT_MS 3000

@@ -11,12 +11,10 @@
 #include "rsp_gait_request_t.h"
 
 #include <errno.h>
-#include <fcntl.h>
 #include <math.h>
 #include <poll.h>
 #include <pthread.h>
 #include <signal.h>
-#include <spawn.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -24,8 +22,6 @@
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
-
-extern char **environ;
 
 #define RENDERER_EXE "rspd-render"
 
@@ -54,8 +50,7 @@ struct rspd_snapshots {
     /* the snapshot thread's own */
     int fd;                     /* rspd's end of the pair, -1 while none */
     int disabled;
-    int exits_in_row;
-    int64_t started_us, next_spawn_us;
+    rspd_child_backoff_t backoff;
     int64_t seq, count;
     inflight_t inflight[RSPD_RENDER_INFLIGHT];
     int n_inflight;
@@ -170,61 +165,22 @@ static void disable(rspd_snapshots_t *s, const char *why)
  * (logged). */
 static int spawn_renderer(rspd_snapshots_t *s)
 {
-    int sv[2];
-    if (socketpair(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0, sv)) {
-        disable(s, "no socket pair for the renderer");
-        return -1;
-    }
     char size_w[16], size_h[16];
     snprintf(size_w, sizeof size_w, "%d", s->width);
     snprintf(size_h, sizeof size_h, "%d", s->height);
     char *argv[] = {RENDERER_EXE, s->dir, size_w, size_h, s->model_hash, NULL};
-    posix_spawn_file_actions_t fa;
-    posix_spawnattr_t at;
-    sigset_t none, dfl;
-    sigemptyset(&none);
-    sigemptyset(&dfl);
-    sigaddset(&dfl, SIGPIPE);
+    static const int dfl[] = {SIGPIPE};
+    const rspd_child_spec_t spec = {.exe = s->exe, .argv = argv, .sock_to = RSPD_RENDER_FD, .extra_fd = -1,
+                                    .default_signals = dfl, .n_default_signals = 1};
     pid_t pid = 0;
-    int rc = posix_spawn_file_actions_init(&fa);
-    if (!rc) {
-        rc = posix_spawnattr_init(&at);
-        if (!rc) {
-            /* dup2 onto the fixed fd clears its close-on-exec; every other
-             * fd of rspd's is close-on-exec or closed by the renderer */
-            rc = posix_spawn_file_actions_adddup2(&fa, sv[1], RSPD_RENDER_FD);
-            if (!rc)
-                rc = posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-            if (!rc)
-                rc = posix_spawnattr_setflags(&at, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
-            if (!rc)
-                rc = posix_spawnattr_setsigmask(&at, &none);
-            if (!rc)
-                rc = posix_spawnattr_setsigdefault(&at, &dfl);
-            if (!rc)
-                rc = posix_spawn(&pid, s->exe, &fa, &at, argv, environ);
-            posix_spawnattr_destroy(&at);
-        }
-        posix_spawn_file_actions_destroy(&fa);
-    }
-    close(sv[1]);
-    if (rc) {
-        close(sv[0]);
-        char why[4200 + 64];
-        snprintf(why, sizeof why, "cannot start the renderer %s: %s", s->exe, strerror(rc));
+    char why[4200 + 64];
+    if (rspd_child_spawn(&spec, &pid, &s->fd, why, sizeof why)) {
+        s->fd = -1;
         disable(s, why);
         return -1;
     }
-    if (fcntl(sv[0], F_SETFL, fcntl(sv[0], F_GETFL) | O_NONBLOCK)) {
-        close(sv[0]);
-        kill(pid, SIGKILL);
-        (void)waitpid(pid, NULL, 0);
-        disable(s, "cannot make the renderer's socket non-blocking");
-        return -1;
-    }
-    s->fd = sv[0];
     atomic_store(&s->pid, (int)pid);
-    s->started_us = rsp_clock_us();
+    s->backoff.started_us = rsp_clock_us();
     char fields[64];
     snprintf(fields, sizeof fields, "\"pid\": %d", (int)pid);
     rspd_status_log(s->status, "renderer_started", fields);
@@ -236,11 +192,8 @@ static int spawn_renderer(rspd_snapshots_t *s)
 static void renderer_gone(rspd_snapshots_t *s, int status, int reaped, const char *why)
 {
     const pid_t pid = (pid_t)atomic_load(&s->pid);
-    if (!reaped) {
-        kill(pid, SIGKILL);
-        while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-        }
-    }
+    if (!reaped)
+        status = rspd_child_kill(pid);
     close(s->fd);
     s->fd = -1;
     atomic_store(&s->pid, 0);
@@ -250,26 +203,16 @@ static void renderer_gone(rspd_snapshots_t *s, int status, int reaped, const cha
     }
     const int lost = s->n_inflight;
     s->n_inflight = 0;
-    char fields[300];
-    if (WIFSIGNALED(status))
-        snprintf(fields, sizeof fields, "\"pid\": %d, \"signal\": %d, \"unanswered\": %d, \"why\": \"%s\"", (int)pid,
-                 WTERMSIG(status), lost, why);
-    else
-        snprintf(fields, sizeof fields, "\"pid\": %d, \"exit_code\": %d, \"unanswered\": %d, \"why\": \"%s\"",
-                 (int)pid, WIFEXITED(status) ? WEXITSTATUS(status) : -1, lost, why);
+    char how[48], fields[300];
+    rspd_child_status_fields(status, how, sizeof how);
+    snprintf(fields, sizeof fields, "\"pid\": %d, %s, \"unanswered\": %d, \"why\": \"%s\"", (int)pid, how, lost, why);
     rspd_status_log(s->status, "renderer_exited", fields);
-    const int64_t now = rsp_clock_us();
-    if (now - s->started_us >= (int64_t)RSPD_RENDER_STABLE_S * 1000000)
-        s->exits_in_row = 0;
-    s->exits_in_row++;
-    if (s->exits_in_row > RSPD_RENDER_MAX_RESTARTS) {
+    if (rspd_child_backoff_exit(&s->backoff, rsp_clock_us())) {
         char reason[160];
         snprintf(reason, sizeof reason, "the renderer exited %d times in a row, each within %d s of its start",
-                 s->exits_in_row, RSPD_RENDER_STABLE_S);
+                 s->backoff.exits_in_row, RSPD_CHILD_STABLE_S);
         disable(s, reason);
-        return;
     }
-    s->next_spawn_us = now + ((int64_t)RSPD_RENDER_BACKOFF_MS * 1000 << (s->exits_in_row - 1));
 }
 
 /* Every reply waiting on the socket: counted and logged. -1 when the
@@ -369,7 +312,7 @@ static void tend_renderer(rspd_snapshots_t *s)
         }
         return;
     }
-    if (rsp_clock_us() >= s->next_spawn_us && spawn_renderer(s) == 0)
+    if (rsp_clock_us() >= s->backoff.next_spawn_us && spawn_renderer(s) == 0)
         atomic_fetch_add(&s->restarts, 1); /* the first one is started by rspd_snapshots_start */
 }
 
@@ -407,20 +350,7 @@ static void *thread_main(void *arg)
                 break;
         }
         if (s->fd >= 0) {
-            const pid_t pid = (pid_t)atomic_load(&s->pid);
-            int status = 0, reaped = 0;
-            for (int i = 0; i < 50 && !reaped; i++) { /* a second for it to see the end */
-                reaped = waitpid(pid, &status, WNOHANG) == pid;
-                if (!reaped) {
-                    struct timespec ts = {0, 20 * 1000000L};
-                    nanosleep(&ts, NULL);
-                }
-            }
-            if (!reaped) {
-                kill(pid, SIGKILL);
-                while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-                }
-            }
+            (void)rspd_child_reap_within((pid_t)atomic_load(&s->pid), 1000); /* a second for it to see the end */
             for (int i = 0; i < s->n_inflight; i++) {
                 atomic_fetch_add(&s->failed, 1);
                 log_failed(s, s->inflight[i].request_id, "not rendered before shutdown");

@@ -11,9 +11,9 @@
  * is busy (socket full) or restarting, the snapshot is dropped and counted;
  * nothing in the setpoint path waits on it. When it dies, its unanswered
  * jobs count as failed, the exit is logged, and it is started again after a
- * backoff; after RSPD_RENDER_MAX_RESTARTS exits in a row (each within
- * RSPD_RENDER_STABLE_S of its start), or a renderer that cannot make its
- * context, snapshots are disabled with the reason logged. */
+ * backoff (rspd_child.h's policy); after RSPD_CHILD_MAX_RESTARTS exits in
+ * a row (each within RSPD_CHILD_STABLE_S of its start), or a renderer that
+ * cannot make its context, snapshots are disabled with the reason logged. */
 #ifndef RSPD_SNAPSHOTS_H
 #define RSPD_SNAPSHOTS_H
 
@@ -22,12 +22,6 @@
 
 #include <sys/types.h>
 
-/* Restart policy: the first restart after RSPD_RENDER_BACKOFF_MS, doubling
- * with each exit in a row; a renderer that ran RSPD_RENDER_STABLE_S resets
- * the count. */
-#define RSPD_RENDER_MAX_RESTARTS 5
-#define RSPD_RENDER_BACKOFF_MS 250
-#define RSPD_RENDER_STABLE_S 30
 /* Jobs sent and not yet answered, at most (more are dropped). */
 #define RSPD_RENDER_INFLIGHT 16
 /* At shutdown, queued jobs get this long to finish before the renderer is

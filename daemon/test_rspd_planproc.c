@@ -9,6 +9,7 @@
  * request is REJECTED at once. Nothing here waits on the child: each step
  * polls as rspd's LCM thread does. */
 #include "rspd_planproc.h"
+#include "rspd_child.h"
 
 #include "rsp/rsp_clock.h"
 #include "rsp_plan_status_t.h"
@@ -147,7 +148,7 @@ static int new_child(rspd_planproc_t *pp, void *arg)
 static int is_disabled(rspd_planproc_t *pp, void *arg)
 {
     (void)arg;
-    return rspd_planproc_restarts(pp) == RSPD_PLAN_MAX_RESTARTS && rspd_planproc_pid(pp) == 0 &&
+    return rspd_planproc_restarts(pp) == RSPD_CHILD_MAX_RESTARTS && rspd_planproc_pid(pp) == 0 &&
            rspd_planproc_ready(pp) && !rspd_planproc_busy(pp);
 }
 
