@@ -49,6 +49,15 @@ pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(GLU REQUIRED IMPORTED_TARGET glu)
 find_package(PNG REQUIRED)
+# OMPL 1.5 (Debian libompl-dev): the RRT baseline of the crawl
+# (core/src/crawl/swing_rrt.cpp). Its config gives variables, no target, and
+# its OMPL_LIBRARIES names Boost's development symlinks, which libompl-dev
+# does not install: libompl.so alone is linked (it needs Boost's runtime).
+find_package(ompl REQUIRED)
+find_library(RSP_OMPL_LIBRARY ompl HINTS ${OMPL_LIBRARY_DIR} REQUIRED)
+add_library(rsp_ompl INTERFACE)
+target_include_directories(rsp_ompl SYSTEM INTERFACE ${OMPL_INCLUDE_DIRS})
+target_link_libraries(rsp_ompl INTERFACE ${RSP_OMPL_LIBRARY})
 # MuJoCo 2.2 (Debian libmujoco-dev): the physics of rsp-sim-robot. Found by
 # hand: the package's mujocoConfig.cmake lists /usr/include/libqhull_r, which
 # only libqhull-dev provides, and CMake refuses the imported target without it
@@ -110,7 +119,7 @@ set(CPACK_PACKAGE_NAME rsp)
 set(CPACK_PACKAGE_CONTACT "rsp maintainers <rsp@localhost>")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "RoboSimian fast-walking planner: rspd, tools and the rsp_core library")
 set(CPACK_DEBIAN_PACKAGE_DEPENDS
-    "liblcm1, coinor-libipopt1v5, libcholmod3, libosmesa6, libglu1-mesa, libpng16-16, gnuplot-nox, libmujoco2.2.2")
+    "liblcm1, coinor-libipopt1v5, libcholmod3, libosmesa6, libglu1-mesa, libpng16-16, gnuplot-nox, libmujoco2.2.2, libompl16")
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_GENERATOR DEB)
 include(CPack)

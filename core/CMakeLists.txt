@@ -22,7 +22,7 @@ add_library(rsp_core_objects OBJECT ${RSP_CORE_SOURCES})
 set_target_properties(rsp_core_objects PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(rsp_core_objects PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                            PRIVATE ${RSP_CORE_PRIVATE_INCLUDES})
-target_link_libraries(rsp_core_objects PUBLIC Eigen3::Eigen PkgConfig::IPOPT SuiteSparse::CHOLMOD)
+target_link_libraries(rsp_core_objects PUBLIC Eigen3::Eigen PkgConfig::IPOPT SuiteSparse::CHOLMOD PRIVATE rsp_ompl)
 if(RSP_FUZZ)
   target_compile_options(rsp_core_objects PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
 endif()
@@ -38,6 +38,7 @@ foreach(kind STATIC SHARED)
   # Eigen is used inside the library only; the C API needs none of it.
   target_link_libraries(${t} PRIVATE $<BUILD_INTERFACE:Eigen3::Eigen>
                         PUBLIC $<BUILD_INTERFACE:PkgConfig::IPOPT> $<BUILD_INTERFACE:SuiteSparse::CHOLMOD>
+                        $<BUILD_INTERFACE:${RSP_OMPL_LIBRARY}>
                         $<INSTALL_INTERFACE:rsp::deps> m)
   set_target_properties(${t} PROPERTIES OUTPUT_NAME rsp_core VERSION ${PROJECT_VERSION}
                         SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR} EXPORT_NAME ${t})

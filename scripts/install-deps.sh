@@ -5,7 +5,7 @@ set -euo pipefail
 pkgs=(build-essential cmake ninja-build pkg-config
       liblcm-dev liblcm-bin libeigen3-dev coinor-libipopt-dev libsuitesparse-dev
       libosmesa6-dev libglu1-mesa-dev libpng-dev libglib2.0-dev libmujoco-dev
-      liburdfdom-tools clang libclang-rt-14-dev gnuplot-nox
+      liburdfdom-tools libompl-dev clang libclang-rt-14-dev gnuplot-nox
       iproute2 util-linux python3)  # ip + unshare: the private network namespaces of the
                                     # loopback tests, demo and bench; python3: test checks
 missing=()

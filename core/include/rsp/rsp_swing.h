@@ -134,6 +134,27 @@ int rsp_swing_verify_samples(const rsp_model_t *model, const rsp_swing_params_t 
                              const double (*q)[RSP_LIMB_JOINTS], const int *part, double *t,
                              rsp_swing_report_t *report, rsp_err_t *err);
 
+/* The lift of a swing on its own (which 0: straight up from the foothold of
+ * ends' first waypoint, sampled as rsp_swing_evaluate samples it) or its
+ * lower (which 1: straight down onto the last waypoint's foothold), for a
+ * planner that makes the free part itself: the joints of its samples in the
+ * order the swing runs them into q (cap rows). Returns the count (> 1), 0
+ * with the reason in why (n bytes) when the family has no continuous IK
+ * there, or a negative error for bad input or too small a cap. */
+int rsp_swing_vertical(const rsp_model_t *model, const rsp_swing_params_t *params, const rsp_swing_path_t *ends,
+                       const double *q_hint, int which, int cap, double (*q)[RSP_LIMB_JOINTS], char *why, size_t n);
+
+/* One configuration of the free part (e.g. a sampling-based planner's
+ * state, rsp_swing_rrt.h), judged as the samples above are: 1 when q is
+ * within the joint limits, in params->family, at least smooth.min_sigma
+ * from a singularity, clear of itself, the chassis and obstacles by more
+ * than coll_margin, and its sole at or above the standoff height (within
+ * standoff_tol); else 0 with the first failure in why (n bytes; why may be
+ * NULL). */
+int rsp_swing_free_state_ok(const rsp_model_t *model, const rsp_swing_params_t *params,
+                            const rsp_swing_obstacles_t *obstacles, const double q[RSP_LIMB_JOINTS], char *why,
+                            size_t n);
+
 /* Shape-preserving cubic through the path's waypoints (uniform knots): per
  * coordinate, between two knots it stays within their values, so a path
  * whose waypoints keep the standoff height never dips below it in between

@@ -6,6 +6,7 @@
 #include "rsp/rsp_time_scaling.h"
 #include "rsp/rsp_ik.h"
 #include "rsp/rsp_ik_track.h"
+#include "rsp/rsp_joint_speed.h"
 
 #include "model_internal.h"
 #include "rsp_math.h"
@@ -225,6 +226,43 @@ static inline double sample_clearance(const rsp_model_t *model, const rsp_swing_
         }
     }
     return d;
+}
+
+int rsp_swing_free_state_ok(const rsp_model_t *model, const rsp_swing_params_t *p, const rsp_swing_obstacles_t *obs,
+                            const double q[RSP_LIMB_JOINTS], char *why, size_t n)
+{
+    char none[1];
+    if (!why) {
+        why = none;
+        n = sizeof none;
+    }
+    if (!rsp_within_limits(model, q)) {
+        snprintf(why, n, "joint limit exceeded");
+        return 0;
+    }
+    if (rsp_ik_family(model, RSP_LIMB_FR, q) != p->family) {
+        snprintf(why, n, "not in family %d", p->family);
+        return 0;
+    }
+    const double sigma = rsp_limb_sigma_min(model, RSP_LIMB_FR, q);
+    if (!(sigma >= p->smooth.min_sigma)) {
+        snprintf(why, n, "sigma_min %.2g below %.2g: near a singularity", sigma, p->smooth.min_sigma);
+        return 0;
+    }
+    rsp_limb_frames_t f;
+    rsp_limb_fk(model, RSP_LIMB_FR, q, &f);
+    const double so = sole_standoff(&f, model->p.foot_radius, p->ground_z - model->p.foot_length + p->step_height);
+    if (so < -p->standoff_tol) {
+        snprintf(why, n, "sole %.4f m below the standoff height", -so);
+        return 0;
+    }
+    const char *what;
+    const double d = sample_clearance(model, obs, &f, &what);
+    if (!(d > p->coll_margin)) {
+        snprintf(why, n, "clearance %.4f m to %s, margin %.3f", d, what, p->coll_margin);
+        return 0;
+    }
+    return 1;
 }
 
 /* Times per part and the checks at every sample of w. Returns 0 or an
@@ -469,6 +507,51 @@ int rsp_swing_evaluate(const rsp_model_t *model, const rsp_swing_params_t *p,
         return rc;
     swing_base_counts(&S);
     return swing_refine(&S, obs, w, rep, err);
+}
+
+int rsp_swing_vertical(const rsp_model_t *model, const rsp_swing_params_t *p, const rsp_swing_path_t *ends,
+                       const double *q_hint, int which, int cap, double (*q)[RSP_LIMB_JOINTS], char *why, size_t n)
+{
+    if (!model || !p || !ends || !q || !why || (which != 0 && which != 1) || ends->n < 2 ||
+        ends->n > RSP_SWING_MAX_WAYPOINTS)
+        return RSP_EINVAL;
+    int rc = check_params(p, NULL);
+    if (rc)
+        return rc;
+    /* one foothold's vertical line, as the lift of a path standing there */
+    rsp_swing_path_t here = {.n = 2, .foot_yaw = ends->foot_yaw};
+    memcpy(here.w[0], ends->w[which ? ends->n - 1 : 0], sizeof here.w[0]);
+    memcpy(here.w[1], here.w[0], sizeof here.w[1]);
+    sampler_t S;
+    memset(&S, 0, sizeof S);
+    S.m = model;
+    S.p = p;
+    S.path = &here;
+    rsp_swing_report_t rep;
+    memset(&rep, 0, sizeof rep);
+    int found = 0;
+    if ((rc = swing_liftoff(model, p, &here, q_hint, &S, &found, &rep, NULL)))
+        return rc;
+    if (!found) {
+        snprintf(why, n, "%s", rep.reason);
+        return 0;
+    }
+    swing_base_counts(&S);
+    const int k = S.lift_count + 1;
+    if (k > cap)
+        return RSP_ERANGE;
+    for (int i = 0; i < k; i++) {
+        const rsp_foot_pose_t fp = {{here.w[0][0], here.w[0][1], p->ground_z + p->step_height * (double)i / (k - 1)},
+                                    here.w[0][3], 0.0, 0.0};
+        const int r = which ? k - 1 - i : i;
+        const int prev = which ? r + 1 : r - 1;
+        if (rsp_ik_track(model, RSP_LIMB_FR, &fp, p->family, i == 0 ? S.q0 : q[prev], here.foot_yaw, q[r])) {
+            snprintf(why, n, "no continuous IK of family %d on the vertical line at %.3f, %.3f (z %.3f)", p->family,
+                     fp.j7[0], fp.j7[1], fp.j7[2]);
+            return 0;
+        }
+    }
+    return k;
 }
 
 /* Independent of how the samples were made: the family at every sample,
