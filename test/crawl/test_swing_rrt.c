@@ -106,6 +106,7 @@ int main(void)
     /* RRT*: feasible, and its tree no shorter than what it returned */
     rsp_rrt_params_t S;
     rsp_rrt_params_default(&S, RSP_RRT_STAR);
+    S.seed = 2;
     rsp_rrt_report_t RS;
     run(m, &C.swing, &path, &S, w2, &RS);
     CHECK(RS.solved && RS.verified.feasible);

@@ -1,6 +1,6 @@
 /* rsp-crawl: plan the one-at-a-time crawl gait and report its timing and
  * speed (Ha & Byl sec. III.B-C, eq. (4); rsp_crawl_planner.h).
- *   rsp-crawl --vmax V --method vi|gradient-vi|gradient-heuristic|polish
+ *   rsp-crawl --vmax V --method vi|gradient-vi|gradient-heuristic|polish|vi-polish|rrt
  *             [--family F] [--step-height H] [--step-length L] [--json]
  *             [--trajectory-out FILE.csv] [--dt DT] [--cycles N] ...
  * Exit codes: 0 ok, 1 no feasible gait or runtime failure, 2 bad arguments. */
@@ -20,10 +20,11 @@ static void usage(FILE *o)
 {
     fprintf(o,
             "usage: rsp-crawl --vmax V [--amax A|inf] [--no-zmp]\n"
-            "                 [--method vi|gradient-vi|gradient-heuristic|polish|vi-polish]\n"
+            "                 [--method vi|gradient-vi|gradient-heuristic|polish|vi-polish|rrt]\n"
             "                 [--family F] [--step-height H] [--step-length L] [--json]\n"
             "                 [--tables DIR | --vi PREFIX] [--iterations N] [--seed S]\n"
-            "                 [--polish-cpu SEC] [--polish-spans M] [--trajectory-out FILE.csv]\n"
+            "                 [--polish-cpu SEC] [--polish-spans M] [--rrt-star]\n"
+            "                 [--rrt-iterations N] [--trajectory-out FILE.csv]\n"
             "                 [--dt DT]\n"
             "                 [--cycles N]\n"
             "  Plans the crawl of the front-right swing (others mirrored) for joint-speed\n"
@@ -35,6 +36,10 @@ static void usage(FILE *o)
             "  without it the table's fastest VI length is used. Method default: polish.\n"
             "  --iterations/--seed: the gradient search (default 300, 1). --polish-cpu:\n"
             "  Ipopt max_cpu_time (default 1 s); --polish-spans: B-spline spans (default 10).\n"
+            "  rrt: the RRT baseline on OMPL, RRT-Connect (--rrt-star: RRT*) in the swing\n"
+            "  leg's joint space between the VI path's footholds, shortcut-smoothed;\n"
+            "  --seed S (default 1) repeats it exactly; --rrt-iterations: the planner's\n"
+            "  iterations (default 20000, RRT* 10000).\n"
             "  The cycle is timed at V and the joint acceleration limit A (rad/s^2, default\n"
             "  20; inf: none) with the true ZMP kept inside the support (--no-zmp: not; the\n"
             "  static COM margin is checked either way). --amax inf --no-zmp is the paper's\n"
@@ -147,6 +152,23 @@ static int json_result(const rsp_crawl_result_t *res, const rsp_crawl_params_t *
         json_field_int(&w, "constraints", p->constraints);
         json_end_object(&w);
     }
+    if (res->method == RSP_CRAWL_RRT) {
+        const rsp_rrt_report_t *p = &res->rrt;
+        json_key(&w, "rrt");
+        json_begin_object(&w);
+        json_field_string(&w, "planner", rq.rrt.algorithm == RSP_RRT_STAR ? "RRT*" : "RRT-Connect");
+        json_field_int(&w, "seed", (int)rq.rrt.seed);
+        json_field_string(&w, "message", p->message);
+        json_field_int(&w, "iterations", p->iterations);
+        json_field_int(&w, "tree_states", p->tree_states);
+        json_field_int(&w, "vertices_raw", p->vertices_raw);
+        json_field_int(&w, "vertices_smoothed", p->vertices_final);
+        json_field_number(&w, "length_raw_rad", p->length_raw);
+        json_field_number(&w, "length_smoothed_rad", p->length_final);
+        json_field_bool(&w, "timed_out", p->timed_out);
+        json_field_number(&w, "seconds", p->seconds);
+        json_end_object(&w);
+    }
     json_field_number(&w, "planning_seconds", res->seconds);
     if (traj)
         json_field_string(&w, "trajectory", traj);
@@ -175,12 +197,17 @@ static void print_result(const rsp_crawl_result_t *res, const rsp_crawl_params_t
         printf("  polish (from %s): %s, Ipopt status %d, %d iterations, %.3f s\n",
                rsp_crawl_method_name((rsp_crawl_method_t)res->polish_from), res->polish.message,
                res->polish.ipopt_status, res->polish.iterations, res->polish.solve_seconds);
+    if (res->method == RSP_CRAWL_RRT)
+        printf("  rrt (%s, seed %u): %s, %d iterations, %d tree states, path %.3f -> %.3f rad smoothed, %.3f s\n",
+               rq.rrt.algorithm == RSP_RRT_STAR ? "RRT*" : "RRT-Connect", (unsigned)rq.rrt.seed, res->rrt.message,
+               res->rrt.iterations, res->rrt.tree_states, res->rrt.length_raw, res->rrt.length_final,
+               res->rrt.seconds);
 }
 
 /* The command line's settings. */
 typedef struct crawl_opts {
     rsp_crawl_request_t rq;
-    int family, json, cycles, have_vmax, family_given, h_given, zmp;
+    int family, json, cycles, have_vmax, family_given, h_given, zmp, rrt_iterations_given;
     double H, dt;
     const char *tables, *vi, *traj;
 } crawl_opts_t;
@@ -204,8 +231,8 @@ static int crawl_take_plan_flag(crawl_opts_t *o, int argc, char **argv, int *i)
         if (cli_take_string(PROG, argc, argv, i, &v))
             return -1;
         if (rsp_crawl_method_from_name(v, &o->rq.method)) {
-            cli_error(PROG, "--method expects vi, gradient-vi, gradient-heuristic, polish or vi-polish, got '%s'",
-                      v);
+            cli_error(PROG,
+                      "--method expects vi, gradient-vi, gradient-heuristic, polish, vi-polish or rrt, got '%s'", v);
             return -1;
         }
     } else if (cli_is_flag(a, "--iterations")) {
@@ -220,6 +247,20 @@ static int crawl_take_plan_flag(crawl_opts_t *o, int argc, char **argv, int *i)
             return -1;
         }
         o->rq.gradient.seed = (uint64_t)s;
+        o->rq.rrt.seed = (uint32_t)s;
+    } else if (cli_is_flag(a, "--rrt-star")) {
+        /* the iteration default follows the algorithm unless given */
+        const int given = o->rrt_iterations_given, n = o->rq.rrt.max_iterations;
+        const uint32_t seed = o->rq.rrt.seed;
+        rsp_rrt_params_default(&o->rq.rrt, RSP_RRT_STAR);
+        o->rq.rrt.seed = seed;
+        if (given)
+            o->rq.rrt.max_iterations = n;
+        (*i)++;
+    } else if (cli_is_flag(a, "--rrt-iterations")) {
+        if (cli_take_int_in(PROG, argc, argv, i, &o->rq.rrt.max_iterations, 1, 10000000))
+            return -1;
+        o->rrt_iterations_given = 1;
     } else if (cli_is_flag(a, "--polish-spans")) {
         if (cli_take_int_in(PROG, argc, argv, i, &o->rq.polish.spans, 2, 64))
             return -1;

@@ -23,6 +23,11 @@
  *   vi-polish           the table's path polished directly, without the
  *                       gradient searches: under a second, for planning
  *                       on request (the daemon), at some speed cost.
+ *   rrt                 the RRT baseline (rsp_swing_rrt.h, OMPL): a swing
+ *                       planned in joint space between the VI path's
+ *                       footholds, clear of the FR swing's stance
+ *                       neighbours, shortcut-smoothed, with the request's
+ *                       seed (RRT-Connect, or RRT* by rrt.algorithm).
  * Step length: the requested one must be a table length (within half a
  * table step); NAN picks the table length whose VI crawl is fastest. Every
  * method's result is a feasible, checked cycle or an error saying why none
@@ -38,6 +43,7 @@
 
 #include "rsp/rsp_gradient_search.h"
 #include "rsp/rsp_swing_polish.h"
+#include "rsp/rsp_swing_rrt.h"
 #include "rsp/rsp_vi_table.h"
 
 #ifdef __cplusplus
@@ -49,8 +55,10 @@ typedef enum rsp_crawl_method {
     RSP_CRAWL_GRADIENT_VI = 1,
     RSP_CRAWL_GRADIENT_HEURISTIC = 2,
     RSP_CRAWL_POLISH = 3,
-    RSP_CRAWL_VI_POLISH = 4
+    RSP_CRAWL_VI_POLISH = 4,
+    RSP_CRAWL_RRT = 5
 } rsp_crawl_method_t;
+#define RSP_CRAWL_METHODS 6
 
 const char *rsp_crawl_method_name(rsp_crawl_method_t m); /* "vi", "gradient-vi", ... */
 int rsp_crawl_method_from_name(const char *name, rsp_crawl_method_t *m); /* 0 or RSP_EINVAL */
@@ -62,10 +70,11 @@ typedef struct rsp_crawl_request {
     double step_length;           /* m, or NAN for the table's fastest */
     rsp_gradient_params_t gradient;
     rsp_polish_params_t polish;
+    rsp_rrt_params_t rrt;
 } rsp_crawl_request_t;
 
 /* Defaults: polish, v_max 1, a_max RSP_AMAX_DEFAULT, the table's fastest
- * length, default gradient and polish parameters. */
+ * length, default gradient, polish and RRT-Connect parameters. */
 void rsp_crawl_request_default(rsp_crawl_request_t *r);
 
 typedef struct rsp_crawl_result {
@@ -80,6 +89,7 @@ typedef struct rsp_crawl_result {
     int heuristic_linear_yaw;     /* the heuristic start needed the linear-yaw fallback */
     int polish_from;              /* RSP_CRAWL_GRADIENT_VI, _HEURISTIC or RSP_CRAWL_VI */
     rsp_polish_report_t polish;   /* when run */
+    rsp_rrt_report_t rrt;         /* when run */
     double seconds;               /* wall time of the run */
 } rsp_crawl_result_t;
 

@@ -41,7 +41,7 @@ typedef enum rsp_rrt_algorithm {
 typedef struct rsp_rrt_params {
     rsp_rrt_algorithm_t algorithm; /* default RSP_RRT_CONNECT */
     uint32_t seed;                 /* default 1 */
-    int max_iterations;            /* planner iterations (default 20000; RRT* 3000) */
+    int max_iterations;            /* planner iterations (default 20000; RRT* 10000) */
     double max_seconds;            /* wall-time guard of the search, s (default 30) */
     double range;                  /* longest tree edge, rad (default 0.4) */
     double check_step;             /* joint-space distance between checked states on an edge, rad (default 0.01) */

@@ -13,18 +13,19 @@ struct rsp_crawl_planner {
     const rsp_model_t *model;
     rsp_crawl_plan_t *plan;
     rsp_polish_work_t *polish;
+    rsp_rrt_work_t *rrt;
 };
 
-static const char *NAMES[5] = {"vi", "gradient-vi", "gradient-heuristic", "polish", "vi-polish"};
+static const char *NAMES[RSP_CRAWL_METHODS] = {"vi", "gradient-vi", "gradient-heuristic", "polish", "vi-polish", "rrt"};
 
 const char *rsp_crawl_method_name(rsp_crawl_method_t m)
 {
-    return ((unsigned)m < 5u) ? NAMES[m] : "unknown";
+    return ((unsigned)m < (unsigned)RSP_CRAWL_METHODS) ? NAMES[m] : "unknown";
 }
 
 int rsp_crawl_method_from_name(const char *name, rsp_crawl_method_t *m)
 {
-    for (int i = 0; name && m && i < 5; i++)
+    for (int i = 0; name && m && i < RSP_CRAWL_METHODS; i++)
         if (!strcmp(name, NAMES[i])) {
             *m = (rsp_crawl_method_t)i;
             return RSP_OK;
@@ -43,6 +44,7 @@ void rsp_crawl_request_default(rsp_crawl_request_t *r)
     r->step_length = NAN;
     rsp_gradient_params_default(&r->gradient);
     rsp_polish_params_default(&r->polish);
+    rsp_rrt_params_default(&r->rrt, RSP_RRT_CONNECT);
 }
 
 int rsp_crawl_planner_create(const rsp_model_t *model, int capacity, rsp_crawl_planner_t **out, rsp_err_t *err)
@@ -57,6 +59,8 @@ int rsp_crawl_planner_create(const rsp_model_t *model, int capacity, rsp_crawl_p
     int rc = rsp_crawl_plan_create(model, capacity, &p->plan, err);
     if (!rc)
         rc = rsp_polish_work_create(capacity, &p->polish, err);
+    if (!rc)
+        rc = rsp_rrt_work_create(capacity, &p->rrt, err);
     if (rc) {
         rsp_crawl_planner_destroy(p);
         return rc;
@@ -71,6 +75,7 @@ void rsp_crawl_planner_destroy(rsp_crawl_planner_t *p)
         return;
     rsp_crawl_plan_destroy(p->plan);
     rsp_polish_work_destroy(p->polish);
+    rsp_rrt_work_destroy(p->rrt);
     free(p);
 }
 
@@ -135,7 +140,7 @@ static int polish_cycle(rsp_crawl_planner_t *P, const rsp_crawl_params_t *C, con
 static int planner_check_request(const rsp_vi_table_t *T, const rsp_crawl_params_t *base,
                                  const rsp_crawl_request_t *rq, rsp_err_t *err)
 {
-    if ((unsigned)rq->method > 4u)
+    if ((unsigned)rq->method >= (unsigned)RSP_CRAWL_METHODS)
         return rsp_err_set(err, RSP_EINVAL, "crawl planner: unknown method %d", (int)rq->method);
     if (!(rq->v_max > 0.0 && rq->v_max <= 100.0))
         return rsp_err_set(err, RSP_EINVAL, "crawl planner: v_max %g outside (0, 100] rad/s", rq->v_max);
@@ -224,6 +229,36 @@ static int planner_vi_polish(rsp_crawl_planner_t *P, const rsp_crawl_params_t *C
     res->seconds = rsp_clock_s() - t0;
     if (!res->report.feasible)
         return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: vi-polish produced no feasible cycle: %s",
+                           res->report.reason);
+    return RSP_OK;
+}
+
+/* RSP_CRAWL_RRT: a swing planned by OMPL between the VI path's footholds
+ * against the FR swing's stance neighbours in the VI cycle (plan), as a
+ * cycle. No feasible swing is an error naming why. */
+static int planner_rrt(rsp_crawl_planner_t *P, const rsp_crawl_params_t *C, const rsp_crawl_request_t *rq,
+                       const rsp_swing_path_t *vi_path, double L, double t0, rsp_crawl_result_t *res, rsp_err_t *err)
+{
+    const rsp_model_t *m = P->model;
+    rsp_swing_obstacles_t obs;
+    fr_neighbours(m, P->plan, &obs);
+    int rc = rsp_swing_rrt(m, &C->swing, vi_path, NULL, &obs, &rq->rrt, P->rrt, &res->rrt, err);
+    if (rc)
+        return rc;
+    res->path = *vi_path;
+    if (!res->rrt.verified.feasible) {
+        res->seconds = rsp_clock_s() - t0;
+        return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: rrt found no swing at L = %.3f m: %s", L,
+                           res->rrt.message);
+    }
+    const double(*q)[RSP_LIMB_JOINTS];
+    const int *part;
+    const int n = rsp_rrt_samples(P->rrt, &q, &part, NULL);
+    if ((rc = rsp_crawl_plan_build_samples(m, C, vi_path, n, q, part, P->plan, &res->report, err)))
+        return rc;
+    res->seconds = rsp_clock_s() - t0;
+    if (!res->report.feasible)
+        return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: the rrt swing fails the cycle at L = %.3f m: %s", L,
                            res->report.reason);
     return RSP_OK;
 }
@@ -401,6 +436,13 @@ int rsp_crawl_planner_run(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const
         return planner_finish_vi(&vi_path, &rep, L, t0, res, err);
     if (rq->method == RSP_CRAWL_VI_POLISH)
         return planner_vi_polish(P, &C, rq, &vi_path, &rep, L, t0, res, err);
+    if (rq->method == RSP_CRAWL_RRT) {
+        if (!rep.feasible)
+            return rsp_err_set(err, RSP_EUNREACHABLE,
+                               "crawl planner: the VI cycle of L = %.3f m, whose stance legs the rrt swing clears, "
+                               "is infeasible: %s", L, rep.reason);
+        return planner_rrt(P, &C, rq, &vi_path, L, t0, res, err);
+    }
     rsp_swing_path_t g_vi = vi_path, g_h = vi_path;
     double v_gvi = 0.0, v_gh = 0.0;
     if (rq->method == RSP_CRAWL_GRADIENT_VI || rq->method == RSP_CRAWL_POLISH) {

@@ -37,6 +37,7 @@ struct rsp_rrt_work {
 namespace {
 
 constexpr int J = RSP_LIMB_JOINTS;
+constexpr double GOAL_TOL = 0.1; // rad (joint-space distance) for RRT*
 
 // Each random stream of a run is its own OMPL RNG, seeded from the
 // request, so a run repeats whatever ran before it in the process.
@@ -113,7 +114,7 @@ extern "C" void rsp_rrt_params_default(rsp_rrt_params_t *p, rsp_rrt_algorithm_t 
     p->seed = 1;
     // RRT-Connect stops at its first connection; RRT* spends every
     // iteration improving, so fewer of them keep it to seconds.
-    p->max_iterations = a == RSP_RRT_STAR ? 3000 : 20000;
+    p->max_iterations = a == RSP_RRT_STAR ? 10000 : 20000;
     p->max_seconds = 30.0;
     p->range = 0.4;
     p->check_step = 0.01;
@@ -240,7 +241,11 @@ extern "C" int rsp_swing_rrt(const rsp_model_t *model, const rsp_swing_params_t 
             goal[j] = qb[j];
         }
         auto pdef = std::make_shared<ob::ProblemDefinition>(si);
-        pdef->setStartAndGoalStates(start, goal);
+        // RRT* grows from the start only and lands on one exact state
+        // rarely (the goal's sole sits exactly at the standoff height): it
+        // takes a tree state within GOAL_TOL and the checked straight motion
+        // from there to the goal. RRT-Connect grows a tree from the goal.
+        pdef->setStartAndGoalStates(start, goal, P->algorithm == RSP_RRT_STAR ? GOAL_TOL : 1e-12);
         ob::PlannerPtr planner;
         if (P->algorithm == RSP_RRT_STAR) {
             auto star = std::make_shared<SeededStar>(si, seed + 1);
@@ -275,15 +280,27 @@ extern "C" int rsp_swing_rrt(const rsp_model_t *model, const rsp_swing_params_t 
         planner->getPlannerData(pd);
         rep->tree_states = (int)pd.numVertices();
         if (st != ob::PlannerStatus::EXACT_SOLUTION) {
-            std::snprintf(rep->message, sizeof rep->message, "%s found no connection in %d iterations%s (%s)",
+            const double gap = pdef->hasApproximateSolution() ? pdef->getSolutionDifference() : NAN;
+            std::snprintf(rep->message, sizeof rep->message,
+                          "%s found no connection in %d iterations%s (%s, nearest %.3f rad from the goal)",
                           P->algorithm == RSP_RRT_STAR ? "RRT*" : "RRT-Connect", rep->iterations,
-                          timed_out ? ", cut short by the time guard" : "", st.asString().c_str());
+                          timed_out ? ", cut short by the time guard" : "", st.asString().c_str(), gap);
             w->n = 0;
             rep->seconds = rsp_clock_s() - t0;
             return RSP_OK;
         }
-        rep->solved = 1;
         og::PathGeometric &path = *pdef->getSolutionPath()->as<og::PathGeometric>();
+        if (si->distance(path.getState(path.getStateCount() - 1), goal.get()) > 0.0) {
+            if (!si->checkMotion(path.getState(path.getStateCount() - 1), goal.get())) {
+                std::snprintf(rep->message, sizeof rep->message,
+                              "RRT* came within %.2f rad of the goal, but not on a valid straight line", GOAL_TOL);
+                w->n = 0;
+                rep->seconds = rsp_clock_s() - t0;
+                return RSP_OK;
+            }
+            path.append(goal.get());
+        }
+        rep->solved = 1;
         rep->vertices_raw = (int)path.getStateCount();
         rep->length_raw = path_length(path);
         if (P->simplify) {
