@@ -5,6 +5,7 @@
 #define _GNU_SOURCE /* pthread_setaffinity_np */
 #include "rspd_exec.h"
 #include "rsp/rsp_clock.h"
+#include "rsp/rsp_ik.h"
 #include "rspd_memory.h"
 
 #include "rspd_stops.h"
@@ -22,7 +23,14 @@
 #include <time.h>
 
 /* M_START_WAIT: standing at a plan's start while the planner finishes it. */
-enum { M_WAIT = 0, M_HOLD, M_REPOSITION, M_START_WAIT, M_PLAY, M_STOP_WAIT, M_STOPPING };
+/* M_BRAKE: the plan-independent stop (a plan that cannot be sampled, or a
+ * setpoint the guard refuses): every joint decelerated at amax to rest. */
+enum { M_WAIT = 0, M_HOLD, M_REPOSITION, M_START_WAIT, M_PLAY, M_STOP_WAIT, M_STOPPING, M_BRAKE };
+
+/* The guard's bound on a tick's joint step: the plan's speed limit times
+ * this (the 1 ms-checked plans stay within 1.0; the margin absorbs the
+ * chord of a tick and rounding). */
+#define RSPD_GUARD_SPEED_FACTOR 1.2
 
 /* A finished plan that starts farther than this from where the move to its
  * announced start ended (rad in any joint, m of body) gets a second move. */
@@ -81,7 +89,9 @@ struct rspd_exec {
     double stop_base;            /* plan time of its cycle's start (crawl), 0 */
     double stop_end;             /* without one: the plan time of the rest awaited (plan or cycle end) */
     int last_phase;
-    double q[RSP_NUM_JOINTS], q_prev[RSP_NUM_JOINTS], body[4];
+    double q[RSP_NUM_JOINTS], q_prev[RSP_NUM_JOINTS], q_prev2[RSP_NUM_JOINTS], body[4], body_prev[4];
+    double brake_v[RSP_NUM_JOINTS], brake_a; /* M_BRAKE: joint velocities, deceleration */
+    atomic_llong plan_faults;    /* plans ended by M_BRAKE */
     double q_from[RSP_NUM_JOINTS], body_from[4], q0[RSP_NUM_JOINTS], body0[4];
     unsigned mask;
     int phase;
@@ -277,20 +287,69 @@ static int sample(rspd_exec_t *e, double t)
 
 static void finish_stop(rspd_exec_t *e);
 
-/* sample() for the loop: a checked plan cannot fail to sample, but if it
- * does the robot holds the last setpoint and the plan is aborted. */
-static void sample_or_hold(rspd_exec_t *e, double t)
+/* The plan-independent stop from the last setpoint published: each joint
+ * keeps its velocity of the last two setpoints and loses amax of it per
+ * second until all rest (M_BRAKE); the plan is then aborted (cause
+ * RSPD_CAUSE_INTERNAL). Joint limits are not re-checked on the way: the
+ * braking distance is v^2 / 2 amax, at most 25 mm of joint travel at 1
+ * rad/s and 20 rad/s^2. */
+static void start_brake(rspd_exec_t *e)
 {
-    double q[RSP_NUM_JOINTS], body[4];
-    memcpy(q, e->q, sizeof q);
-    memcpy(body, e->body, sizeof body);
-    if (sample(e, t) == 0)
-        return;
-    memcpy(e->q, q, sizeof q);
-    memcpy(e->body, body, sizeof body);
+    const rspd_slot_t *s = e->cur >= 0 ? &e->slots[e->cur] : NULL;
+    memcpy(e->q, e->q_prev, sizeof e->q);
+    memcpy(e->body, e->body_prev, sizeof e->body);
+    for (int j = 0; j < RSP_NUM_JOINTS; j++) {
+        const double v = (e->q_prev[j] - e->q_prev2[j]) / e->dt;
+        e->brake_v[j] = isfinite(v) ? v : 0.0;
+    }
+    e->brake_a = s && isfinite(s->amax) && s->amax > 0.0 ? s->amax : RSP_AMAX_DEFAULT;
     e->cause = RSPD_CAUSE_INTERNAL;
     e->cause_by = 0;
-    finish_stop(e);
+    e->mode = M_BRAKE;
+    atomic_fetch_add(&e->plan_faults, 1);
+}
+
+/* One tick of M_BRAKE; at rest, the plan ends. */
+static void brake_step(rspd_exec_t *e)
+{
+    const double dv = e->brake_a * e->dt;
+    int moving = 0;
+    for (int j = 0; j < RSP_NUM_JOINTS; j++) {
+        const double v = e->brake_v[j];
+        e->brake_v[j] = fabs(v) <= dv ? 0.0 : v - copysign(dv, v);
+        e->q[j] += e->brake_v[j] * e->dt;
+        moving |= e->brake_v[j] != 0.0;
+    }
+    if (!moving)
+        finish_stop(e);
+}
+
+/* sample() for the loop: a checked plan cannot fail to sample, but if it
+ * does the robot brakes from its last setpoint (start_brake). */
+static void sample_or_hold(rspd_exec_t *e, double t)
+{
+    if (sample(e, t) == 0)
+        return;
+    start_brake(e);
+}
+
+/* The last check before a plan's setpoint goes out: every joint finite and
+ * within its limits, its step within the plan's speed limit, the body pose
+ * finite. 0, or -1: the setpoint is not sent, the robot brakes. */
+static int guard(const rspd_exec_t *e)
+{
+    const rspd_slot_t *s = &e->slots[e->cur];
+    const double step = s->vmax * e->dt * RSPD_GUARD_SPEED_FACTOR + 1e-9;
+    for (int j = 0; j < RSP_NUM_JOINTS; j++)
+        if (!isfinite(e->q[j]) || !(fabs(e->q[j] - e->q_prev[j]) <= step))
+            return -1;
+    for (int l = 0; l < RSP_NUM_LIMBS; l++)
+        if (!rsp_within_limits(e->model, &e->q[RSP_LIMB_JOINTS * l]))
+            return -1;
+    for (int k = 0; k < 4; k++)
+        if (!isfinite(e->body[k]))
+            return -1;
+    return 0;
 }
 
 static double progress(const rspd_exec_t *e)
@@ -479,6 +538,7 @@ static void take_pending(rspd_exec_t *e)
         if (e->resync_refused && read_robot(e, rq, rb)) {
             memcpy(e->q, rq, sizeof e->q);
             memcpy(e->q_prev, rq, sizeof e->q_prev);
+            memcpy(e->q_prev2, rq, sizeof e->q_prev2);
             memcpy(e->body, rb, sizeof e->body);
         }
         memcpy(e->q_from, e->q, sizeof e->q_from);
@@ -621,6 +681,7 @@ static void hold_at_robot(rspd_exec_t *e, int64_t now)
     }
     memcpy(e->q, q, sizeof e->q);
     memcpy(e->q_prev, q, sizeof e->q_prev);
+    memcpy(e->q_prev2, q, sizeof e->q_prev2);
     memcpy(e->body, body, sizeof e->body);
     e->mask = 15u; /* standing */
     to_hold(e);
@@ -651,8 +712,8 @@ static void step_commands(rspd_exec_t *e, int64_t now)
         if (moving) {
             e->stop_for = sid;
             begin_stop(e, RSPD_CAUSE_STOP, sid, ramp);
-        } else if (e->mode == M_STOPPING) {
-            e->stop_for = sid; /* answered when the current ramp ends */
+        } else if (e->mode == M_STOPPING || e->mode == M_BRAKE) {
+            e->stop_for = sid; /* answered when the current ramp or braking ends */
         } else {
             push_event(e, RSPD_EV_STOP_DONE, sid, 0, 0, 1.0);
         }
@@ -729,6 +790,9 @@ static void step_motion(rspd_exec_t *e)
         }
         sample_or_hold(e, e->t);
         break;
+    case M_BRAKE:
+        brake_step(e);
+        break;
     case M_STOPPING:
         if (e->stop_rep) {
             const double r = fmax(0.0, 1.0 - e->tau / e->ramp);
@@ -755,11 +819,18 @@ static void step_motion(rspd_exec_t *e)
     }
 }
 
-/* One tick: the command checks, then the motion. */
+/* One tick: the command checks, the motion, and the guard over a plan's
+ * setpoint. */
 static void step(rspd_exec_t *e, int64_t now)
 {
     step_commands(e, now);
     step_motion(e);
+    const int m = e->mode;
+    if (e->cur >= 0 && (m == M_REPOSITION || m == M_START_WAIT || m == M_PLAY || m == M_STOP_WAIT || m == M_STOPPING) &&
+        guard(e)) {
+        start_brake(e);
+        brake_step(e);
+    }
 }
 
 static void publish(rspd_exec_t *e, int64_t deadline)
@@ -769,7 +840,7 @@ static void publish(rspd_exec_t *e, int64_t deadline)
     m.utime = deadline / 1000;
     m.seq = ++e->seq;
     m.robot_id = atomic_load(&e->robot_id);
-    const int playing = e->mode == M_PLAY || e->mode == M_STOP_WAIT || e->mode == M_STOPPING ||
+    const int playing = e->mode == M_PLAY || e->mode == M_STOP_WAIT || e->mode == M_STOPPING || e->mode == M_BRAKE ||
                         e->mode == M_REPOSITION || e->mode == M_START_WAIT;
     m.request_id = playing && e->cur >= 0 ? e->slots[e->cur].request_id : 0;
     m.plan_time = e->t;
@@ -783,7 +854,9 @@ static void publish(rspd_exec_t *e, int64_t deadline)
     m.gait = (int8_t)(playing && e->cur >= 0 ? e->slots[e->cur].gait : 0);
     m.vmax = e->cur >= 0 ? e->slots[e->cur].vmax : 0.0;
     m.amax = e->cur >= 0 ? e->slots[e->cur].amax : 0.0;
+    memcpy(e->q_prev2, e->q_prev, sizeof e->q_prev2);
     memcpy(e->q_prev, e->q, sizeof e->q_prev);
+    memcpy(e->body_prev, e->body, sizeof e->body_prev);
     /* encode into the preallocated buffer: the generated _publish mallocs */
     const int n = rsp_joint_setpoint_t_encode(e->buf, 0, (int)sizeof e->buf, &m);
     /* before the send: a fast echo must not find its seq ahead of this */
@@ -830,7 +903,7 @@ static void *loop(void *arg)
         e->publish_max_us = fmax(e->publish_max_us, (rsp_clock_ns() - t_step) / 1e3);
         const int m = e->mode;
         atomic_store(&e->hb_state, m == M_WAIT || m == M_HOLD ? RSP_HEARTBEAT_T_STATE_IDLE
-                                   : m == M_STOPPING || m == M_STOP_WAIT ? RSP_HEARTBEAT_T_STATE_STOPPING
+                                   : m == M_STOPPING || m == M_STOP_WAIT || m == M_BRAKE ? RSP_HEARTBEAT_T_STATE_STOPPING
                                                                          : RSP_HEARTBEAT_T_STATE_EXECUTING);
         if (atomic_load(&e->quit) && (m == M_WAIT || m == M_HOLD))
             break;
@@ -900,6 +973,7 @@ void rspd_exec_get_stats(const rspd_exec_t *e, rspd_exec_stats_t *s)
     s->request_id = atomic_load(&e->cur_id);
     s->progress = atomic_load(&e->progress_ppm) * 1e-6;
     s->realtime = atomic_load(&e->realtime);
+    s->plan_faults = atomic_load(&e->plan_faults);
     if (atomic_load(&e->finished)) {
         s->lat_p50_us = percentile(e, 0.5);
         s->lat_p99_us = percentile(e, 0.99);

@@ -33,6 +33,12 @@
  *    report is not waited for long;
  *  - the end of a plan and every stop leave the robot holding the last
  *    setpoint (velocity 0);
+ *  - a guard checks every setpoint of a plan before it goes out (joints
+ *    finite and within their limits, a tick's step within the plan's speed
+ *    limit, the body finite): one it refuses is not sent, and the robot
+ *    brakes from its last setpoint, each joint at amax to rest, without the
+ *    plan (M_BRAKE; also when a plan cannot be sampled); the plan is then
+ *    ABORTED (RSPD_CAUSE_INTERNAL);
  *  - watchdog: while a plan moves, robot_state_t must arrive within the
  *    timeout, or the plan stops (fast ramp) and is reported aborted; the
  *    daemon then holds position. */
@@ -77,6 +83,9 @@
  * next stop window of the two-at-a-time gait at the study speeds and its
  * braking (checked; a fast ramp in a swing is not). */
 #define RSPD_WATCHDOG_STOP_WAIT 1.0
+/* s: the linear stop ramp of a plan (a stopped move to the start, a crawl
+ * without braking stops). */
+#define RSPD_RAMP_TIME 1.0
 #define RSPD_SNAP_JOBS 16
 #define RSPD_LAT_BINS 20000 /* wake-up latency histogram, 1 us bins */
 
@@ -201,6 +210,7 @@ typedef struct rspd_exec_stats {
     int pinned_cpu;        /* the CPU it is pinned to, -1 none */
     double lat_p50_us, lat_p99_us, lat_max_us; /* wake-up latency after the deadline */
     double step_max_us, publish_max_us;        /* longest plan step and publish */
+    int64_t plan_faults;   /* plans ended by the plan-independent brake (unsamplable, or refused by the guard) */
 } rspd_exec_stats_t;
 /* Counters any time; the latency percentiles only after the thread ended. */
 void rspd_exec_get_stats(const rspd_exec_t *e, rspd_exec_stats_t *s);

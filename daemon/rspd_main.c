@@ -263,7 +263,9 @@ static const char *cause_text(const rspd_event_t *ev, char *buf, size_t n, int w
         snprintf(buf, n, "robot state lost (no robot_state_t for %d ms); holding position", watchdog_ms);
         break;
     case RSPD_CAUSE_SHUTDOWN: snprintf(buf, n, "the daemon is shutting down"); break;
-    case RSPD_CAUSE_INTERNAL: snprintf(buf, n, "the plan could not be sampled; holding position"); break;
+    case RSPD_CAUSE_INTERNAL:
+        snprintf(buf, n, "the plan could not be sampled or left the robot's limits; braked to rest within amax");
+        break;
     case RSPD_CAUSE_PLAN_FAILED: snprintf(buf, n, "planning failed; standing at the plan's start"); break;
     default: snprintf(buf, n, "aborted"); break;
     }
@@ -467,7 +469,7 @@ static void run(daemon_ctx_t *d)
     int64_t next_hb = rsp_clock_us(), next_status = rsp_clock_us(), executing = 0, quit_at = 0;
     const int64_t status_period = (int64_t)(1e6 / d->cfg.status_hz);
     for (;;) {
-        const int r = lcm_handle_timeout(d->lcm, 20);
+        const int r = lcm_handle_timeout(d->lcm, rspd_planproc_poll_ms(d->planner));
         if (r < 0 && !g_quit && errno != EINTR) {
             fprintf(stderr, "rspd: LCM receive failed; shutting down\n");
             g_quit = 1;
@@ -522,14 +524,16 @@ static void shut_down(daemon_ctx_t *d)
              "\"log_short_writes\": %lld, \"log_records_dropped\": %lld, \"rejections_aggregated\": %lld, "
              "\"snapshot_failures\": %lld, \"snapshots_dropped\": %lld, \"snapshots_failed\": %lld, "
              "\"renderer_restarts\": %lld, \"planner_restarts\": %lld, \"planner_records_refused\": %lld, "
-             "\"planner_plans_refused\": %lld, \"plan_slots_bytes\": %zu, \"plan_slots_locked\": %s",
+             "\"planner_plans_refused\": %lld, \"plan_slots_bytes\": %zu, \"plan_slots_locked\": %s, "
+             "\"plan_faults\": %lld",
              (long long)st.setpoints, (long long)st.missed_deadlines, st.lat_p50_us, st.lat_p99_us, st.lat_max_us,
              st.step_max_us, st.publish_max_us, snaps_written, (long long)st.snapshot_drops, (long long)d->requests,
              (long long)d->rejected, (long long)d->robot_states, st.realtime ? "true" : "false", st.pinned_cpu,
              d->locked ? "true" : "false", lc.log_write_errors, lc.log_short_writes, lc.log_dropped,
              lc.rejections_aggregated, lc.snapshot_failures, (long long)rspd_snapshots_dropped(d->snaps),
              (long long)rspd_snapshots_failed(d->snaps), (long long)rspd_snapshots_restarts(d->snaps), planner_restarts,
-             planner_bad, planner_bad_plans, rspd_planproc_shared_bytes(), slots_locked ? "true" : "false");
+             planner_bad, planner_bad_plans, rspd_planproc_shared_bytes(), slots_locked ? "true" : "false",
+             (long long)st.plan_faults);
     rspd_snapshots_destroy(d->snaps);
     rspd_status_log(&d->status, "exit", fields);
     fprintf(stderr, "rspd: exit {%s}\n", fields);

@@ -8,6 +8,7 @@
  * calls into a record for rspd. It exits when rspd closes the pair. Not
  * meant to be run by hand:
  *   rspd-plan TABLES_DIR POLISH_BUDGET VMAX AMAX MODEL_HASH [NAME=SHA256 ...] */
+#define _GNU_SOURCE /* close_range */
 #include "rspd_plan_proto.h"
 #include "rspd_planner.h"
 
@@ -154,8 +155,10 @@ int main(int argc, char **argv)
                 RSPD_PLAN_SHM_FD, sizeof(rspd_plan_shared_t));
         return 2;
     }
-    for (int k = RSPD_PLAN_SHM_FD + 1; k < 1024; k++)
-        (void)close(k);
+    /* rspd's fds are close-on-exec; this is the second line */
+    if (close_range(RSPD_PLAN_SHM_FD + 1, ~0u, 0))
+        for (int k = RSPD_PLAN_SHM_FD + 1; k < 1024; k++)
+            (void)close(k);
     /* rspd ends it by closing the pair: a stop signal to the process group
      * must not end a plan rspd is about to stream */
     signal(SIGINT, SIG_IGN);
@@ -212,6 +215,7 @@ int main(int argc, char **argv)
     static rspd_plan_cmd_t cmd;
     int64_t taken = 0, sent_taken = -1;
     int sent_ready = -1, sent_busy = -1, status = 0;
+    int64_t sent_us = 0;
     for (;;) {
         struct pollfd pf = {.fd = c.fd, .events = POLLIN};
         (void)poll(&pf, 1, 10);
@@ -242,7 +246,9 @@ int main(int argc, char **argv)
         if (end || c.broken)
             break;
         const int ready = rspd_planner_ready(p), busy = rspd_planner_busy(p);
-        if (ready != sent_ready || busy != sent_busy || taken != sent_taken) {
+        const int64_t now = rsp_clock_us();
+        if (ready != sent_ready || busy != sent_busy || taken != sent_taken ||
+            now - sent_us >= (int64_t)RSPD_PLAN_STATE_MS * 1000) { /* also as a sign of life */
             rspd_plan_msg_t s;
             memset(&s, 0, sizeof s);
             s.type = RSPD_PLAN_MSG_STATE;
@@ -253,6 +259,7 @@ int main(int argc, char **argv)
             sent_ready = ready;
             sent_busy = busy;
             sent_taken = taken;
+            sent_us = now;
         }
     }
     rspd_planner_destroy(p); /* ends a long solve early, joins the thread */

@@ -34,6 +34,8 @@
 #define RSPD_PLAN_REASON_LEN 256
 #define RSPD_PLAN_EVENT_LEN 32
 #define RSPD_PLAN_FIELDS_LEN 1024
+/* The child sends its STATE at least this often, as a sign of life. */
+#define RSPD_PLAN_STATE_MS 1000
 
 typedef struct rspd_plan_shared {
     uint64_t magic, bytes;          /* RSPD_PLAN_SHM_MAGIC, sizeof (rspd_plan_shared_t) */

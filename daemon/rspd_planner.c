@@ -457,7 +457,8 @@ static int trot_commit(rspd_planner_t *p, const job_t *j, const rspd_request_t *
     rsp_zmp_dense_t dense;
     const int nd = rsp_zmp_plan_dense(zp, &dense);
     s->n_zmp = nd < RSPD_ZMP_CAPACITY ? nd : RSPD_ZMP_CAPACITY;
-    s->zmp_dt = nd > 1 ? dense.t[1] - dense.t[0] : 0.0;
+    /* the mean spacing: the dense samples' first two may share a time */
+    s->zmp_dt = nd > 1 ? (dense.t[nd - 1] - dense.t[0]) / (nd - 1) : 0.0;
     if (s->n_zmp > 0)
         memcpy(s->zmp_true, dense.zmp_true, sizeof s->zmp_true[0] * (size_t)s->n_zmp);
     s->cycle = 0.0;
@@ -695,7 +696,7 @@ static void handle(rspd_planner_t *p, const rspd_request_t *r)
     s->snapshots = r->snapshots;
     s->vmax = r->vmax;
     s->amax = r->amax;
-    s->ramp_time = 1.0; /* a linear ramp's (a stopped move to the start, a crawl without stops) */
+    s->ramp_time = RSPD_RAMP_TIME;
     int rc;
     char note[256] = "";
     p->fault = 0;

@@ -6,6 +6,7 @@
 #include "json_out.h"
 
 #include "rsp/rsp_clock.h"
+#include "rsp/rsp_ik.h"
 #include "rsp_gait_request_t.h"
 #include "rsp_plan_status_t.h"
 
@@ -30,8 +31,11 @@ struct rspd_planproc {
     const rspd_tables_t *tables;
     rspd_status_store_t *status;
     rspd_exec_t *exec;
-    rspd_plan_shared_t *sh;
+    rspd_plan_shared_t *sh;    /* the child's staging slots and the stop generation */
+    rspd_slot_t *slots;        /* rspd's own slots, the only ones the setpoint loop reads */
     int shm_fd, locked;
+    int own[RSPD_SLOTS];       /* staging slot i is copied into slots[i] (ACTIVE for the child) */
+    double vmax_limit, amax_limit;
     char exe[4096];
     char *argv[8 + RSPD_MAX_TABLE_FILES];
     char arg_budget[32], arg_vmax[32], arg_amax[32], model_hash[65], tables_dir[4096];
@@ -40,13 +44,16 @@ struct rspd_planproc {
     pid_t pid;
     int fd;                    /* rspd's end of the pair, -1 while none */
     int closing;               /* its socket ended: waiting to reap it */
-    int64_t closed_us;
+    int64_t closed_us, heard_us; /* heard_us: its last valid record */
     rspd_child_backoff_t backoff;
     int disabled;
     int ready, busy;
     int64_t seq, acked;        /* commands sent, the last one the child took */
     int64_t known[RSPD_PLAN_KNOWN_IDS];
+    rspd_request_t known_req[RSPD_PLAN_KNOWN_IDS]; /* the request of each known id, as rspd validated it */
     int n_known;
+    int cancel_pending;        /* a CANCEL not yet sent (socket full) */
+    int64_t cancel_stop_id;
     int has_queued;            /* a request waiting for a child */
     rspd_request_t queued;
     int64_t restarts, bad_records, bad_plans;
@@ -54,13 +61,15 @@ struct rspd_planproc {
 };
 
 size_t rspd_planproc_shared_bytes(void) { return sizeof(rspd_plan_shared_t); }
-rspd_slot_t *rspd_planproc_slots(rspd_planproc_t *pp) { return pp->sh->slots; }
+rspd_slot_t *rspd_planproc_slots(rspd_planproc_t *pp) { return pp->slots; }
 int rspd_planproc_locked(const rspd_planproc_t *pp) { return pp->locked; }
 void rspd_planproc_set_exec(rspd_planproc_t *pp, rspd_exec_t *exec) { pp->exec = exec; }
 int64_t rspd_planproc_restarts(const rspd_planproc_t *pp) { return pp ? pp->restarts : 0; }
 int64_t rspd_planproc_bad_records(const rspd_planproc_t *pp) { return pp ? pp->bad_records : 0; }
 int64_t rspd_planproc_bad_plans(const rspd_planproc_t *pp) { return pp ? pp->bad_plans : 0; }
 pid_t rspd_planproc_pid(const rspd_planproc_t *pp) { return pp && pp->fd >= 0 ? pp->pid : 0; }
+
+static void mirror_slots(rspd_planproc_t *pp, int take_new);
 
 /* ---- the record check ---------------------------------------------------- */
 
@@ -87,10 +96,13 @@ static int text_ok(const char *s, size_t n, int may_be_empty)
 
 /* A JSON object's members without the braces, as rspd_status_log takes
  * them: strings closed (with escapes), brackets balanced outside strings,
- * no braces or brackets closed that were not opened. */
+ * no braces or brackets closed that were not opened, and no top-level key
+ * that rspd writes itself ("event", "wall_us"): a duplicate would fake the
+ * record for most readers. */
 static int json_fragment_ok(const char *s)
 {
     int depth = 0, in_str = 0;
+    const char *str = NULL; /* the top-level string being read */
     for (const char *c = s; *c; c++) {
         if (in_str) {
             if (*c == '\\') {
@@ -99,12 +111,23 @@ static int json_fragment_ok(const char *s)
                 c++;
             } else if (*c == '"') {
                 in_str = 0;
+                if (str) {
+                    const char *after = c + 1;
+                    while (*after == ' ')
+                        after++;
+                    const size_t len = (size_t)(c - str);
+                    if (*after == ':' && ((len == 5 && !memcmp(str, "event", 5)) ||
+                                          (len == 7 && !memcmp(str, "wall_us", 7))))
+                        return 0;
+                    str = NULL;
+                }
             }
             continue;
         }
-        if (*c == '"')
+        if (*c == '"') {
             in_str = 1;
-        else if (*c == '{' || *c == '[')
+            str = depth == 0 ? c + 1 : NULL;
+        } else if (*c == '{' || *c == '[')
             depth++;
         else if (*c == '}' || *c == ']') {
             if (--depth < 0)
@@ -214,18 +237,58 @@ static int spawn_child(rspd_planproc_t *pp)
     pp->closing = 0;
     pp->ready = pp->busy = 0;
     pp->acked = pp->seq;
-    pp->backoff.started_us = rsp_clock_us();
+    pp->backoff.started_us = pp->heard_us = rsp_clock_us();
     log_fields(pp, "planner_started", "\"pid\": %d", (int)pid);
     return 0;
 }
 
-static void remember(rspd_planproc_t *pp, int64_t id)
+static int is_final(int st)
+{
+    return st == RSP_PLAN_STATUS_T_STATE_DONE || st == RSP_PLAN_STATUS_T_STATE_ABORTED ||
+           st == RSP_PLAN_STATUS_T_STATE_REJECTED;
+}
+
+/* 1 if request id is in one of rspd's own slots. */
+static int in_own_slot(const rspd_planproc_t *pp, int64_t id)
+{
+    for (int i = 0; i < RSPD_SLOTS; i++)
+        if (pp->own[i] && pp->slots[i].request_id == id)
+            return 1;
+    return 0;
+}
+
+/* The request rspd sent as id, NULL if it is not known. */
+static const rspd_request_t *known_request(const rspd_planproc_t *pp, int64_t id)
+{
+    for (int i = 0; i < pp->n_known; i++)
+        if (id > 0 && pp->known[i] == id)
+            return &pp->known_req[i];
+    return NULL;
+}
+
+/* Keeps r among the known requests. A full store forgets the oldest one
+ * that is over (final, in no slot of rspd's), else the oldest in no slot:
+ * a request being planned or streamed keeps its records accepted however
+ * many others come. */
+static void remember(rspd_planproc_t *pp, const rspd_request_t *r)
 {
     if (pp->n_known == RSPD_PLAN_KNOWN_IDS) {
-        memmove(pp->known, pp->known + 1, sizeof pp->known[0] * (RSPD_PLAN_KNOWN_IDS - 1));
+        int drop = -1;
+        for (int i = 0; i < pp->n_known && drop < 0; i++)
+            if (is_final(rspd_status_state(pp->status, pp->known[i])) && !in_own_slot(pp, pp->known[i]))
+                drop = i;
+        for (int i = 0; i < pp->n_known && drop < 0; i++)
+            if (!in_own_slot(pp, pp->known[i]))
+                drop = i;
+        if (drop < 0)
+            drop = 0;
+        memmove(pp->known + drop, pp->known + drop + 1, sizeof pp->known[0] * (size_t)(pp->n_known - drop - 1));
+        memmove(pp->known_req + drop, pp->known_req + drop + 1,
+                sizeof pp->known_req[0] * (size_t)(pp->n_known - drop - 1));
         pp->n_known--;
     }
-    pp->known[pp->n_known++] = id;
+    pp->known[pp->n_known] = r->id;
+    pp->known_req[pp->n_known++] = *r;
 }
 
 /* The exec's state as the planner asks about it (rspd_planner_io_t). */
@@ -259,7 +322,7 @@ static int send_request(rspd_planproc_t *pp, const rspd_request_t *r)
     mirror_exec(pp);
     if (send_cmd(pp, &c))
         return -1;
-    remember(pp, r->id);
+    remember(pp, r);
     return 0;
 }
 
@@ -274,6 +337,15 @@ static void queue_request(rspd_planproc_t *pp, const rspd_request_t *r)
     pp->has_queued = 1;
 }
 
+/* The child takes a request only when it holds none: it then works on at
+ * most one at a time, whose id rspd keeps known, and the newest of those
+ * that came meanwhile waits here (as the planner's own queue would keep
+ * it). */
+static int child_idle(const rspd_planproc_t *pp)
+{
+    return pp->fd >= 0 && !pp->closing && pp->ready && !pp->busy && pp->acked == pp->seq && !pp->cancel_pending;
+}
+
 void rspd_planproc_submit(rspd_planproc_t *pp, const rspd_request_t *r)
 {
     if (pp->disabled) {
@@ -281,8 +353,8 @@ void rspd_planproc_submit(rspd_planproc_t *pp, const rspd_request_t *r)
                            "planning is disabled: the planner process kept dying (see the log)", NULL);
         return;
     }
-    if (pp->fd < 0 || pp->closing || pp->has_queued || send_request(pp, r))
-        queue_request(pp, r); /* for the next child */
+    if (pp->has_queued || !child_idle(pp) || send_request(pp, r))
+        queue_request(pp, r); /* for when the child is free */
 }
 
 static void stop_text(char *out, size_t n, int64_t stop_id, const char *when)
@@ -291,6 +363,18 @@ static void stop_text(char *out, size_t n, int64_t stop_id, const char *when)
         snprintf(out, n, "the daemon is shutting down (%s)", when);
     else
         snprintf(out, n, "stopped by request %lld %s", (long long)stop_id, when);
+}
+
+static void send_cancel(rspd_planproc_t *pp)
+{
+    rspd_plan_cmd_t c;
+    memset(&c, 0, sizeof c);
+    c.type = RSPD_PLAN_CMD_CANCEL;
+    c.stop_id = pp->cancel_stop_id;
+    if (send_cmd(pp, &c) == 0 || pp->fd < 0 || pp->closing)
+        pp->cancel_pending = 0; /* sent, or no child to cancel in (a new one starts empty) */
+    else
+        pp->cancel_pending = 1; /* socket full: sent again on the next poll, before any request */
 }
 
 void rspd_planproc_cancel(rspd_planproc_t *pp, int64_t stop_id)
@@ -306,28 +390,40 @@ void rspd_planproc_cancel(rspd_planproc_t *pp, int64_t stop_id)
         rspd_status_report(pp->status, pp->queued.id, RSP_PLAN_STATUS_T_STATE_ABORTED, why, NULL);
         pp->has_queued = 0;
     }
+    stop_text(why, sizeof why, stop_id, "before it started");
     for (int i = 0; i < RSPD_SLOTS; i++) {
         int expect = RSPD_SLOT_PENDING;
-        if (atomic_compare_exchange_strong(&pp->sh->slots[i].state, &expect, RSPD_SLOT_FREE)) {
-            stop_text(why, sizeof why, stop_id, "before it started");
-            rspd_status_report(pp->status, pp->sh->slots[i].request_id, RSP_PLAN_STATUS_T_STATE_ABORTED, why, NULL);
+        if (pp->own[i]) {
+            if (atomic_compare_exchange_strong(&pp->slots[i].state, &expect, RSPD_SLOT_FREE))
+                rspd_status_report(pp->status, pp->slots[i].request_id, RSP_PLAN_STATUS_T_STATE_ABORTED, why, NULL);
+        } else if (atomic_compare_exchange_strong(&pp->sh->slots[i].state, &expect, RSPD_SLOT_FREE)) {
+            /* staged and not yet taken: its id is the child's word, so only
+             * a request rspd sent is reported */
+            const int64_t id = pp->sh->slots[i].request_id;
+            if (known_request(pp, id))
+                rspd_status_report(pp->status, id, RSP_PLAN_STATUS_T_STATE_ABORTED, why, NULL);
         }
     }
-    rspd_plan_cmd_t c;
-    memset(&c, 0, sizeof c);
-    c.type = RSPD_PLAN_CMD_CANCEL;
-    c.stop_id = stop_id;
-    (void)send_cmd(pp, &c); /* no child: nothing of it to cancel */
+    pp->cancel_stop_id = stop_id;
+    send_cancel(pp);
 }
 
 int rspd_planproc_busy(rspd_planproc_t *pp) { return pp->busy || pp->has_queued || pp->acked < pp->seq; }
 /* Disabled counts as ready: a request is answered at once (REJECTED). */
 int rspd_planproc_ready(rspd_planproc_t *pp) { return pp->disabled || (pp->ready && pp->fd >= 0 && !pp->closing); }
 
-static int is_final(int st)
+/* No more children: logged, the queued request REJECTED, and every later
+ * one. */
+static void disable_planning(rspd_planproc_t *pp, const char *what)
 {
-    return st == RSP_PLAN_STATUS_T_STATE_DONE || st == RSP_PLAN_STATUS_T_STATE_ABORTED ||
-           st == RSP_PLAN_STATUS_T_STATE_REJECTED;
+    pp->disabled = 1;
+    log_fields(pp, "planning_disabled", "\"reason\": \"%s %d times in a row, each within %d s of its start\"", what,
+               pp->backoff.exits_in_row, RSPD_CHILD_STABLE_S);
+    if (pp->has_queued) {
+        rspd_status_report(pp->status, pp->queued.id, RSP_PLAN_STATUS_T_STATE_REJECTED,
+                           "planning is disabled: the planner process kept dying (see the log)", NULL);
+        pp->has_queued = 0;
+    }
 }
 
 /* What the dead child held: its requests ABORTED, its unfinished plans
@@ -339,31 +435,33 @@ static void child_gone(rspd_planproc_t *pp, int status)
         snprintf(why, sizeof why, "planner process died (signal %d)", WTERMSIG(status));
     else
         snprintf(why, sizeof why, "planner process exited (code %d)", WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+    /* what it finished before it went is checked and kept */
+    mirror_slots(pp, 1);
     int aborted = 0, failed = 0, taken = 0;
     for (int i = 0; i < RSPD_SLOTS; i++) {
-        rspd_slot_t *s = &pp->sh->slots[i];
-        if (atomic_load(&s->plan) != RSPD_PLAN_FINISHING)
+        rspd_slot_t *S = &pp->sh->slots[i], *P = &pp->slots[i];
+        if (!pp->own[i]) {
+            /* a staging slot rspd never took: the next child starts on it afresh */
+            atomic_store(&S->plan, RSPD_PLAN_FAILED);
+            atomic_store(&S->state, RSPD_SLOT_FREE);
             continue;
+        }
+        if (atomic_load(&P->plan) != RSPD_PLAN_FINISHING)
+            continue; /* finished (runs on from rspd's copy) or failed already */
+        (void)rspd_status_refresh(pp->status, P->request_id, why, NULL);
+        atomic_store_explicit(&P->plan, RSPD_PLAN_FAILED, memory_order_release);
         int expect = RSPD_SLOT_PENDING;
-        if (atomic_compare_exchange_strong(&s->state, &expect, RSPD_SLOT_FREE)) {
-            atomic_store(&s->plan, RSPD_PLAN_FAILED);
-            rspd_status_report(pp->status, s->request_id, RSP_PLAN_STATUS_T_STATE_ABORTED, why, NULL);
+        if (atomic_compare_exchange_strong(&P->state, &expect, RSPD_SLOT_FREE)) {
+            rspd_status_report(pp->status, P->request_id, RSP_PLAN_STATUS_T_STATE_ABORTED, why, NULL);
             taken++;
         } else if (expect == RSPD_SLOT_ACTIVE) {
-            /* moving to the start or standing there: the setpoint loop
-             * reports the failure with the reason kept here */
-            (void)rspd_status_refresh(pp->status, s->request_id, why, NULL);
-            atomic_store_explicit(&s->plan, RSPD_PLAN_FAILED, memory_order_release);
-            failed++;
+            failed++; /* moving to the start or standing there: the loop reports it with this reason */
         }
     }
     for (int k = 0; k < pp->n_known; k++) {
         const int64_t id = pp->known[k];
         const int st = rspd_status_state(pp->status, id);
-        int in_slot = 0;
-        for (int i = 0; i < RSPD_SLOTS; i++)
-            in_slot |= pp->sh->slots[i].request_id == id && atomic_load(&pp->sh->slots[i].state) != RSPD_SLOT_FREE;
-        if (!is_final(st) && st != RSP_PLAN_STATUS_T_STATE_EXECUTING && !in_slot) {
+        if (!is_final(st) && st != RSP_PLAN_STATUS_T_STATE_EXECUTING && !in_own_slot(pp, id)) {
             rspd_status_report(pp->status, id, RSP_PLAN_STATUS_T_STATE_ABORTED, why, NULL);
             aborted++;
         }
@@ -382,27 +480,33 @@ static void child_gone(rspd_planproc_t *pp, int status)
     pp->closing = 0;
     pp->ready = pp->busy = 0;
     pp->acked = pp->seq;
-    if (rspd_child_backoff_exit(&pp->backoff, rsp_clock_us())) {
-        pp->disabled = 1;
-        log_fields(pp, "planning_disabled", "\"reason\": \"the planner process exited %d times in a row, each "
-                   "within %d s of its start\"", pp->backoff.exits_in_row, RSPD_CHILD_STABLE_S);
-        if (pp->has_queued) {
-            rspd_status_report(pp->status, pp->queued.id, RSP_PLAN_STATUS_T_STATE_REJECTED,
-                               "planning is disabled: the planner process kept dying (see the log)", NULL);
-            pp->has_queued = 0;
-        }
-    }
+    if (rspd_child_backoff_exit(&pp->backoff, rsp_clock_us()))
+        disable_planning(pp, "the planner process exited");
 }
 
+/* ---- rspd's own slots ------------------------------------------------------
+ * The child writes its plans into staging slots in the shared mapping; the
+ * setpoint loop reads only rspd's slots. A staged start is copied when the
+ * child makes its staging slot PENDING (rspd then holds that slot ACTIVE, so
+ * the child cannot take it back or reuse it), a finished plan when the child
+ * makes it READY; each copy is checked before rspd itself makes its own slot
+ * PENDING or READY. What the child writes afterwards reaches nothing the
+ * loop reads, and the limits, ramp and snapshot policy come from rspd's own
+ * record of the request. */
+
+#define BODY_REACH 10.0 /* m: a body pose farther than this from the plan's origin is no plan of rspd's */
+
 /* The braking stops as the setpoint loop reads them: NULL, or what is
- * wrong. */
-static const char *stops_invalid(const rspd_stops_t *st)
+ * wrong. end: the plan time they must start within. */
+static const char *stops_invalid(const rspd_stops_t *st, double end)
 {
     if (st->n < 0 || st->n > RSPD_MAX_STOPS)
         return "stop count out of range";
     for (int k = 0; k < st->n; k++) {
         if (!rspd_stop_in_bounds(st, k) || !isfinite(st->t0[k]) || (k > 0 && !(st->t0[k] >= st->t0[k - 1])))
             return "a stop out of its arrays, or its starts not ascending and finite";
+        if (!(st->t0[k] >= 0.0 && st->t0[k] <= end))
+            return "a stop starts outside the plan";
         for (int i = 0; i < st->len[k]; i++)
             if (!isfinite(st->plan[st->off[k] + i]))
                 return "a stop's plan time is not finite";
@@ -410,32 +514,201 @@ static const char *stops_invalid(const rspd_stops_t *st)
     return NULL;
 }
 
-/* A plan the child says it finished: its flat path and stops checked in
- * full. */
-static void check_plan(rspd_planproc_t *pp, int slot, int64_t id)
+/* A start rspd can move the robot to: NULL, or what is wrong. */
+static const char *start_invalid(const rspd_planproc_t *pp, const rspd_slot_t *d, const rspd_request_t *r)
 {
-    rspd_slot_t *s = &pp->sh->slots[slot];
-    rsp_err_t err;
-    snprintf(err.message, sizeof err.message, "duration or cycle out of range");
-    const char *bad_stops = stops_invalid(&s->stops);
-    if (s->request_id == id && rsp_flat_path_check(s->path, sizeof s->path, &err) == 0 && isfinite(s->duration) &&
-        s->duration >= 0.0 && isfinite(s->cycle) && s->cycle >= 0.0 && !bad_stops)
-        return;
-    if (bad_stops)
-        snprintf(err.message, sizeof err.message, "%s", bad_stops);
+    if (!r)
+        return "a request id rspd did not send";
+    if (d->gait != RSP_GAIT_REQUEST_T_GAIT_CRAWL && d->gait != RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME)
+        return "an unknown gait";
+    if (r->gait != RSP_GAIT_REQUEST_T_GAIT_AUTO && d->gait != r->gait)
+        return "not the gait of its request";
+    for (int j = 0; j < RSP_NUM_JOINTS; j++)
+        if (!isfinite(d->q_start[j]))
+            return "a start joint is not finite";
+    for (int l = 0; l < RSP_NUM_LIMBS; l++)
+        if (!rsp_within_limits(pp->model, &d->q_start[RSP_LIMB_JOINTS * l]))
+            return "a start joint is outside its limits";
+    for (int k = 0; k < 4; k++)
+        if (!isfinite(d->body_start[k]))
+            return "the start body pose is not finite";
+    if (fabs(d->body_start[0]) > BODY_REACH || fabs(d->body_start[1]) > BODY_REACH ||
+        fabs(d->body_start[2]) > 2.0 || fabs(d->body_start[3]) > 2.0 * M_PI)
+        return "the start body pose is out of reach";
+    return NULL;
+}
+
+/* The plan in rspd's slot P, copied from staging: NULL, or what is wrong
+ * (err holds the flat path's reason). */
+static const char *copy_invalid(const rspd_slot_t *P, int n_zmp, rsp_err_t *err)
+{
+    if (rsp_flat_path_check(P->path, sizeof P->path, err))
+        return err->message;
+    if (!isfinite(P->duration) || !(P->duration > 0.0) || !isfinite(P->cycle) || !(P->cycle >= 0.0))
+        return "duration or cycle out of range";
+    const double path_T = rsp_flat_path_duration(P->path, sizeof P->path);
+    if (P->gait == RSP_GAIT_REQUEST_T_GAIT_CRAWL) {
+        const double c = rsp_flat_path_cycle_time(P->path, sizeof P->path);
+        if (!(P->cycle > 0.0) || !(fabs(P->cycle - c) <= 1e-9 * c))
+            return "the crawl's cycle is not its path's";
+    } else if (P->cycle != 0.0 || !(P->duration <= path_T * (1.0 + 1e-12)))
+        return "the two-at-a-time runs past its path, or has a cycle";
+    const char *bad = stops_invalid(&P->stops, P->gait == RSP_GAIT_REQUEST_T_GAIT_CRAWL ? P->cycle : P->duration);
+    if (bad)
+        return bad;
+    if (n_zmp < 0 || n_zmp > RSPD_ZMP_CAPACITY || !isfinite(P->zmp_dt) || !(P->zmp_dt >= 0.0) ||
+        (n_zmp > 1 && !(P->zmp_dt > 0.0)))
+        return "the true-ZMP samples are out of range";
+    /* NAN marks a sample without a true ZMP (no normal force) */
+    for (int i = 0; i < n_zmp; i++)
+        if (fabs(P->zmp_true[i][0]) > BODY_REACH + 1e3 || fabs(P->zmp_true[i][1]) > BODY_REACH + 1e3)
+            return "a true-ZMP sample is out of reach";
+    return NULL;
+}
+
+static void log_bad_plan(rspd_planproc_t *pp, int64_t id, int slot, const char *why)
+{
     pp->bad_plans++;
     char q[300];
-    snprintf(q, sizeof q, "%s", s->request_id != id ? "the slot holds another request" : err.message);
+    snprintf(q, sizeof q, "%s", why);
     for (char *c = q; *c; c++)
         if (*c == '"' || *c == '\\')
             *c = '\'';
     log_fields(pp, "planner_bad_plan", "\"request_id\": %lld, \"slot\": %d, \"reason\": \"%s\"", (long long)id, slot,
                q);
+}
+
+/* Copies the finished plan of staging slot i into rspd's slot and checks
+ * the copy: 1 ready, 0 not finished yet, -1 refused (why), -2 the planner
+ * failed it (and said so). */
+static int take_plan(rspd_planproc_t *pp, int i, char *why, size_t n)
+{
+    const rspd_slot_t *S = &pp->sh->slots[i];
+    rspd_slot_t *P = &pp->slots[i];
+    const int st = atomic_load_explicit(&S->plan, memory_order_acquire);
+    if (st == RSPD_PLAN_FINISHING)
+        return 0;
+    if (st != RSPD_PLAN_READY)
+        return -2;
+    P->duration = S->duration;
+    P->cycle = S->cycle;
+    P->stops = S->stops;
+    const int nz = S->n_zmp; /* read once: what is checked is what bounds the copy */
+    const int ok_nz = nz >= 0 && nz <= RSPD_ZMP_CAPACITY;
+    P->n_zmp = ok_nz ? nz : 0;
+    P->zmp_dt = S->zmp_dt;
+    memcpy(P->zmp_true, S->zmp_true, sizeof P->zmp_true[0] * (size_t)P->n_zmp);
+    memcpy(P->path, S->path, sizeof P->path);
+    rsp_err_t err;
+    const char *bad = copy_invalid(P, ok_nz ? nz : -1, &err);
+    if (bad) {
+        snprintf(why, n, "the planner's plan failed rspd's check: %s", bad);
+        return -1;
+    }
+    return 1;
+}
+
+/* Gives staging slot i back to the child (FREE) with its start refused. */
+static void refuse_start(rspd_planproc_t *pp, int i, int64_t id, const char *what)
+{
+    char why[200];
+    snprintf(why, sizeof why, "the planner's start failed rspd's check: %s", what);
+    log_bad_plan(pp, id, i, why);
+    if (known_request(pp, id))
+        rspd_status_report(pp->status, id, RSP_PLAN_STATUS_T_STATE_ABORTED, why, NULL);
+    atomic_store(&pp->sh->slots[i].plan, RSPD_PLAN_FAILED);
+    atomic_store(&pp->sh->slots[i].state, RSPD_SLOT_FREE);
+}
+
+/* A start the child staged in slot i: taken into rspd's slot i when that
+ * is free of its last plan and its snapshot readers. */
+static void take_staged(rspd_planproc_t *pp, int i)
+{
+    rspd_slot_t *S = &pp->sh->slots[i], *P = &pp->slots[i];
+    if (atomic_load(&P->state) != RSPD_SLOT_FREE || atomic_load(&P->readers) != 0)
+        return;
     int expect = RSPD_SLOT_PENDING;
-    if (atomic_compare_exchange_strong(&s->state, &expect, RSPD_SLOT_FREE))
-        rspd_status_report(pp->status, id, RSP_PLAN_STATUS_T_STATE_ABORTED, "the planner's plan failed rspd's check",
-                           NULL);
-    atomic_store(&s->plan, RSPD_PLAN_FAILED);
+    if (!atomic_compare_exchange_strong(&S->state, &expect, RSPD_SLOT_ACTIVE))
+        return;
+    P->request_id = S->request_id;
+    P->gait = S->gait;
+    memcpy(P->q_start, S->q_start, sizeof P->q_start);
+    memcpy(P->body_start, S->body_start, sizeof P->body_start);
+    const rspd_request_t *r = known_request(pp, P->request_id);
+    const char *bad = start_invalid(pp, P, r);
+    if (bad) {
+        refuse_start(pp, i, P->request_id, bad);
+        return;
+    }
+    P->vmax = r->vmax;
+    P->amax = r->amax;
+    P->ramp_time = RSPD_RAMP_TIME;
+    P->snapshots = r->snapshots;
+    atomic_store(&P->plan, RSPD_PLAN_FINISHING);
+    char why[300];
+    const int got = take_plan(pp, i, why, sizeof why);
+    if (got == -1 || got == -2) {
+        /* never started: ABORTED with rspd's reason, or with the one the
+         * planner left (it could not take the slot back itself) */
+        if (got == -1) {
+            log_bad_plan(pp, P->request_id, i, why);
+            rspd_status_report(pp->status, P->request_id, RSP_PLAN_STATUS_T_STATE_ABORTED, why, NULL);
+        } else {
+            (void)rspd_status_finish(pp->status, P->request_id, RSP_PLAN_STATUS_T_STATE_ABORTED);
+        }
+        atomic_store(&P->plan, RSPD_PLAN_FAILED);
+        atomic_store(&S->state, RSPD_SLOT_FREE);
+        return;
+    }
+    if (got == 1)
+        atomic_store_explicit(&P->plan, RSPD_PLAN_READY, memory_order_release);
+    pp->own[i] = 1;
+    atomic_store_explicit(&P->state, RSPD_SLOT_PENDING, memory_order_release);
+}
+
+/* One turn over the slots: staged starts and finished plans taken, and
+ * staging slots whose plan rspd has ended given back to the child. */
+static void mirror_slots(rspd_planproc_t *pp, int take_new)
+{
+    for (int i = 0; i < RSPD_SLOTS; i++) {
+        rspd_slot_t *S = &pp->sh->slots[i], *P = &pp->slots[i];
+        if (!pp->own[i]) {
+            if (take_new)
+                take_staged(pp, i);
+            continue;
+        }
+        if (atomic_load(&P->state) == RSPD_SLOT_FREE) {
+            /* ended by the loop, or taken back by a stop */
+            pp->own[i] = 0;
+            atomic_store(&S->state, RSPD_SLOT_FREE);
+            continue;
+        }
+        if (atomic_load(&P->plan) != RSPD_PLAN_FINISHING)
+            continue;
+        char why[300];
+        const int got = take_plan(pp, i, why, sizeof why);
+        if (got == 1) {
+            atomic_store_explicit(&P->plan, RSPD_PLAN_READY, memory_order_release);
+        } else if (got < 0) {
+            if (got == -1) {
+                log_bad_plan(pp, P->request_id, i, why);
+                (void)rspd_status_refresh(pp->status, P->request_id, why, NULL);
+            }
+            /* the reason first, then the failure the loop reports */
+            atomic_store_explicit(&P->plan, RSPD_PLAN_FAILED, memory_order_release);
+            int expect = RSPD_SLOT_PENDING;
+            if (atomic_compare_exchange_strong(&P->state, &expect, RSPD_SLOT_FREE)) /* not started yet */
+                (void)rspd_status_finish(pp->status, P->request_id, RSP_PLAN_STATUS_T_STATE_ABORTED);
+        }
+    }
+}
+
+int rspd_planproc_poll_ms(const rspd_planproc_t *pp)
+{
+    int waiting = pp->busy || pp->acked < pp->seq;
+    for (int i = 0; i < RSPD_SLOTS; i++)
+        waiting |= pp->own[i] && atomic_load(&pp->slots[i].plan) == RSPD_PLAN_FINISHING;
+    return waiting ? 2 : 20;
 }
 
 static void take(rspd_planproc_t *pp, const rspd_plan_msg_t *m)
@@ -447,17 +720,24 @@ static void take(rspd_planproc_t *pp, const rspd_plan_msg_t *m)
         if (m->seq > pp->acked)
             pp->acked = m->seq;
         break;
-    case RSPD_PLAN_MSG_REPORT:
-        rspd_status_report(pp->status, m->id, m->state, m->reason, m->has_info ? &m->info : NULL);
+    case RSPD_PLAN_MSG_REPORT: {
+        /* the planner's word never moves a request out of a final state
+         * (a stop may have ended it before this record was read) nor out
+         * of EXECUTING, and a plan rspd holds is ended by rspd alone */
+        const int st = rspd_status_state(pp->status, m->id);
+        if (!is_final(st) && st != RSP_PLAN_STATUS_T_STATE_EXECUTING &&
+            (m->state == RSP_PLAN_STATUS_T_STATE_PLANNING || !in_own_slot(pp, m->id)))
+            rspd_status_report(pp->status, m->id, m->state, m->reason, m->has_info ? &m->info : NULL);
         break;
-    case RSPD_PLAN_MSG_REFRESH:
+    }
+    case RSPD_PLAN_MSG_REFRESH: /* a reason or info for a live request (refresh leaves final ones be) */
         (void)rspd_status_refresh(pp->status, m->id, m->reason, m->has_info ? &m->info : NULL);
         break;
     case RSPD_PLAN_MSG_LOG:
         rspd_status_log(pp->status, m->event, m->fields);
         break;
     case RSPD_PLAN_MSG_PLANNED:
-        check_plan(pp, m->slot, m->id);
+        mirror_slots(pp, 1); /* the plan itself is taken from its READY, record or not */
         break;
     default:
         break;
@@ -483,6 +763,7 @@ static int take_records(rspd_planproc_t *pp)
                            (long long)pp->bad_records);
             continue;
         }
+        pp->heard_us = rsp_clock_us();
         take(pp, &pp->msg);
     }
     return 0;
@@ -504,18 +785,31 @@ void rspd_planproc_poll(rspd_planproc_t *pp)
             child_gone(pp, status);
         } else if (pp->closing && rsp_clock_us() - pp->closed_us > 2000000) {
             (void)kill(pp->pid, SIGKILL); /* its socket ended 2 s ago and it still runs: reaped next poll */
+        } else if (!pp->closing && rsp_clock_us() - pp->heard_us > (int64_t)RSPD_PLAN_SILENT_MS * 1000) {
+            /* alive and silent (it states itself every second): hung */
+            log_fields(pp, "planner_hung", "\"pid\": %d, \"silent_ms\": %lld", (int)pp->pid,
+                       (long long)((rsp_clock_us() - pp->heard_us) / 1000));
+            (void)kill(pp->pid, SIGKILL);
+            pp->heard_us = rsp_clock_us(); /* once: reaped on a later poll */
         }
-        if (pp->fd >= 0 && !pp->closing && pp->has_queued && send_request(pp, &pp->queued) == 0)
-            pp->has_queued = 0;
+        if (pp->pid > 0 && pp->fd >= 0 && !pp->closing) {
+            if (pp->cancel_pending)
+                send_cancel(pp);
+            if (pp->has_queued && child_idle(pp) && send_request(pp, &pp->queued) == 0)
+                pp->has_queued = 0;
+        }
+        mirror_slots(pp, pp->pid > 0 && pp->fd >= 0 && !pp->closing);
         return;
     }
+    mirror_slots(pp, 0);
     if (!pp->disabled && rsp_clock_us() >= pp->backoff.next_spawn_us) {
         if (spawn_child(pp) == 0) {
-            pp->restarts++;
-            if (pp->has_queued && send_request(pp, &pp->queued) == 0)
-                pp->has_queued = 0;
+            pp->restarts++; /* a queued request goes once the child says it is ready */
         } else {
-            pp->backoff.next_spawn_us = rsp_clock_us() + (int64_t)RSPD_CHILD_BACKOFF_MS * 1000;
+            /* a start that fails counts as an exit: backoff, then given up */
+            pp->backoff.started_us = rsp_clock_us();
+            if (rspd_child_backoff_exit(&pp->backoff, pp->backoff.started_us))
+                disable_planning(pp, "the planner process could not be started");
         }
     }
 }
@@ -551,12 +845,27 @@ int rspd_planproc_start(const rsp_model_t *model, const rspd_tables_t *tables, c
             pp->sh = m;
     }
     if (!rc) {
-        /* the setpoint loop reads any page of a plan: all resident and
-         * locked now, never faulted in the loop */
-        pp->locked = mlock(pp->sh, bytes) == 0;
         pp->sh->magic = RSPD_PLAN_SHM_MAGIC;
         pp->sh->bytes = bytes;
         rc = rspd_slots_init(pp->sh->slots, RSPD_SLOTS, err);
+    }
+    if (!rc) {
+        /* rspd's own slots: the setpoint loop reads any page of a plan, so
+         * all resident and locked now, never faulted in the loop */
+        void *m = mmap(NULL, sizeof(rspd_slot_t) * RSPD_SLOTS, PROT_READ | PROT_WRITE,
+                       MAP_PRIVATE | MAP_ANONYMOUS | MAP_POPULATE, -1, 0);
+        if (m == MAP_FAILED)
+            rc = rsp_err_set(err, RSP_ENOMEM, "rspd: no memory for the plan slots: %s", strerror(errno));
+        else
+            pp->slots = m;
+    }
+    if (!rc) {
+        pp->locked = mlock(pp->slots, sizeof(rspd_slot_t) * RSPD_SLOTS) == 0;
+        if (!pp->locked)
+            fprintf(stderr, "rspd: warning: the plan slots (%zu bytes) could not be locked in memory (%s): the "
+                            "setpoint loop may page-fault (raise RLIMIT_MEMLOCK, or LimitMEMLOCK= in the unit)\n",
+                    sizeof(rspd_slot_t) * RSPD_SLOTS, strerror(errno));
+        rc = rspd_slots_init(pp->slots, RSPD_SLOTS, err);
     }
     if (rc) {
         rspd_planproc_destroy(pp);
@@ -602,6 +911,8 @@ void rspd_planproc_destroy(rspd_planproc_t *pp)
         close(pp->fd);
     if (pp->sh)
         munmap(pp->sh, sizeof(rspd_plan_shared_t));
+    if (pp->slots)
+        munmap(pp->slots, sizeof(rspd_slot_t) * RSPD_SLOTS);
     if (pp->shm_fd >= 0)
         close(pp->shm_fd);
     free(pp);

@@ -33,7 +33,13 @@
 /* At shutdown, the child gets this long to end its solve and exit before
  * it is killed. */
 #define RSPD_PLAN_QUIT_MS 3000
-#define RSPD_PLAN_KNOWN_IDS 8   /* requests sent to the child whose records rspd accepts */
+/* A child silent for RSPD_PLAN_SILENT_MS (it states itself every
+ * RSPD_PLAN_STATE_MS, rspd_plan_proto.h) is hung: killed, and restarted as
+ * a dead one is. */
+#define RSPD_PLAN_SILENT_MS 5000
+/* Requests sent to the child whose records rspd accepts; the ones in a
+ * slot, or not yet over, are the last to be forgotten. */
+#define RSPD_PLAN_KNOWN_IDS 32
 
 typedef struct rspd_planproc rspd_planproc_t;
 
@@ -46,8 +52,10 @@ int rspd_planproc_start(const rsp_model_t *model, const rspd_tables_t *tables, c
                         double polish_budget, const rspd_limits_t *limits, rspd_status_store_t *status,
                         rspd_planproc_t **out, rsp_err_t *err);
 void rspd_planproc_set_exec(rspd_planproc_t *pp, rspd_exec_t *exec);
+/* rspd's own slots, the setpoint loop's and the snapshots' (the child's
+ * staging slots are copied into them, checked). */
 rspd_slot_t *rspd_planproc_slots(rspd_planproc_t *pp);
-/* 1 if the shared slots are locked in memory. */
+/* 1 if rspd's slots are locked in memory. */
 int rspd_planproc_locked(const rspd_planproc_t *pp);
 size_t rspd_planproc_shared_bytes(void);
 
@@ -60,6 +68,9 @@ int rspd_planproc_ready(rspd_planproc_t *pp);
 /* The child's records, its exit, its restart when due (LCM thread; never
  * blocks). */
 void rspd_planproc_poll(rspd_planproc_t *pp);
+/* How soon (ms) the LCM thread should poll again: soon while a plan is on
+ * its way (its start and its end are taken by polling), else 20. */
+int rspd_planproc_poll_ms(const rspd_planproc_t *pp);
 /* End the child (RSPD_PLAN_QUIT_MS at most) and free everything. */
 void rspd_planproc_destroy(rspd_planproc_t *pp);
 

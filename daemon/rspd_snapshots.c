@@ -175,8 +175,20 @@ static int spawn_renderer(rspd_snapshots_t *s)
     pid_t pid = 0;
     char why[4200 + 64];
     if (rspd_child_spawn(&spec, &pid, &s->fd, why, sizeof why)) {
+        /* counted as an exit: tried again after the backoff, given up as a
+         * renderer that keeps dying is */
         s->fd = -1;
-        disable(s, why);
+        char q[9000], fields[9100];
+        json_quote(why, q, sizeof q);
+        snprintf(fields, sizeof fields, "\"reason\": %s", q);
+        rspd_status_log(s->status, "renderer_spawn_failed", fields);
+        s->backoff.started_us = rsp_clock_us();
+        if (rspd_child_backoff_exit(&s->backoff, s->backoff.started_us)) {
+            char reason[160];
+            snprintf(reason, sizeof reason, "the renderer could not be started %d times in a row",
+                     s->backoff.exits_in_row);
+            disable(s, reason);
+        }
         return -1;
     }
     atomic_store(&s->pid, (int)pid);
@@ -389,7 +401,7 @@ int rspd_snapshots_start(const rsp_model_t *model, rspd_exec_t *exec, rspd_slot_
             snprintf(why, sizeof why, "no renderer: %s is not an executable", s->exe);
             disable(s, why);
         } else
-            (void)spawn_renderer(s); /* a failure disables snapshots, logged */
+            (void)spawn_renderer(s); /* a failure is logged and tried again after the backoff */
         if (s->disabled)
             fprintf(stderr, "rspd: snapshots disabled (see the log's snapshots_disabled record)\n");
         if (rspd_thread_create(&s->th, RSPD_STACK_SNAPSHOTS, thread_main, s))

@@ -4,11 +4,23 @@
  * what it does:
  *   bad   - says ready, waits for a request, sends ten malformed records and
  *           one good PLANNING report for it, then SIGSEGVs itself;
- *   exit  - exits 5 at once.
+ *   exit  - exits 5 at once;
+ *   stage - scribbles on the shared slots as a broken planner would, with no
+ *           record at all: for its first request a plausible start PENDING
+ *           in slot 0, for its second a start with a NaN joint in slot 1;
+ *           then, once rspd took slot 0, NaN and wild stop offsets over its
+ *           staging copy, READY over a plan that is no flat path, and a
+ *           late PLANNING report for the request rspd has ended;
+ *   hang  - says it is ready, then nothing (reads nothing, sends nothing);
+ *   late  - never says it took its first request; 0.5 s after it, a
+ *           PLANNING report for it (which rspd must still know, however
+ *           many requests came meanwhile).
  * Test-only: never installed, never next to rspd. */
 #include "rspd_plan_proto.h"
 
+#include <math.h>
 #include <signal.h>
+#include <sys/mman.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/socket.h>
@@ -25,24 +37,115 @@ static void msg(int type, int64_t id, rspd_plan_msg_t *m)
     m->id = id;
 }
 
-int main(void)
+/* The next request rspd sends (its id), or -1 once the pair is closed. */
+static int64_t next_request(rspd_plan_cmd_t *c)
 {
-    const char *mode = getenv("RSPD_FAKE_PLAN");
-    if (!mode || strcmp(mode, "bad"))
-        return 5;
+    for (;;) {
+        const ssize_t k = recv(RSPD_PLAN_FD, c, sizeof *c, 0);
+        if (k <= 0)
+            return -1;
+        if (k == (ssize_t)sizeof *c && c->type == RSPD_PLAN_CMD_REQUEST)
+            return c->req.id;
+    }
+}
+
+/* Says it took command seq and is idle again (so rspd sends the next). */
+static void ack(int64_t seq)
+{
     static rspd_plan_msg_t m;
     msg(RSPD_PLAN_MSG_STATE, 0, &m);
     m.ready = 1;
+    m.seq = seq;
+    put(&m, sizeof m);
+}
+
+static int idle(void)
+{
+    rspd_plan_cmd_t c;
+    while (next_request(&c) >= 0) {
+    }
+    return 0;
+}
+
+static int stage_mode(void)
+{
+    rspd_plan_shared_t *sh =
+        mmap(NULL, sizeof *sh, PROT_READ | PROT_WRITE, MAP_SHARED, RSPD_PLAN_SHM_FD, 0);
+    if (sh == MAP_FAILED)
+        return 1;
+    rspd_plan_cmd_t c;
+    const int64_t a = next_request(&c);
+    ack(c.seq);
+    const int64_t b = a < 0 ? -1 : next_request(&c);
+    if (a < 0 || b < 0)
+        return 1;
+    ack(c.seq);
+    const double body[4] = {0.0, 0.0, -0.7, 0.0};
+    for (int i = 0; i < 2; i++) {
+        rspd_slot_t *S = &sh->slots[i];
+        S->request_id = i ? b : a;
+        S->gait = RSP_GAIT_REQUEST_T_GAIT_CRAWL;
+        memset(S->q_start, 0, sizeof S->q_start);
+        if (i)
+            S->q_start[3] = NAN;
+        memcpy(S->body_start, body, sizeof S->body_start);
+        atomic_store(&S->plan, RSPD_PLAN_FINISHING);
+        atomic_store(&S->state, RSPD_SLOT_PENDING);
+    }
+    usleep(300000); /* rspd takes slot 0 and refuses slot 1 */
+    rspd_slot_t *S = &sh->slots[0];
+    S->q_start[0] = NAN;
+    S->vmax = -1.0;
+    S->stops.n = 1;
+    S->stops.off[0] = 1 << 30;
+    usleep(300000);
+    atomic_store(&S->plan, RSPD_PLAN_READY); /* its path was never written */
+    usleep(300000);
+    static rspd_plan_msg_t m;
+    msg(RSPD_PLAN_MSG_REPORT, a, &m);
+    m.state = 2;
+    strcpy(m.reason, "late planning");
+    put(&m, sizeof m);
+    return idle();
+}
+
+static int late_mode(void)
+{
+    rspd_plan_cmd_t c;
+    const int64_t a = next_request(&c);
+    if (a < 0)
+        return 1;
+    usleep(500000);
+    static rspd_plan_msg_t m;
+    msg(RSPD_PLAN_MSG_REPORT, a, &m);
+    m.state = 2;
+    strcpy(m.reason, "still planning the first");
+    put(&m, sizeof m);
+    return idle();
+}
+
+int main(void)
+{
+    const char *mode = getenv("RSPD_FAKE_PLAN");
+    static rspd_plan_msg_t m;
+    msg(RSPD_PLAN_MSG_STATE, 0, &m);
+    m.ready = 1;
+    if (mode && !strcmp(mode, "hang")) {
+        put(&m, sizeof m);
+        for (;;)
+            pause();
+    }
+    if (mode && (!strcmp(mode, "stage") || !strcmp(mode, "late"))) {
+        put(&m, sizeof m);
+        return mode[0] == 's' ? stage_mode() : late_mode();
+    }
+    if (!mode || strcmp(mode, "bad"))
+        return 5;
     put(&m, sizeof m);
     rspd_plan_cmd_t c;
-    for (;;) {
-        const ssize_t k = recv(RSPD_PLAN_FD, &c, sizeof c, 0);
-        if (k <= 0)
-            return 1;
-        if (k == (ssize_t)sizeof c && c.type == RSPD_PLAN_CMD_REQUEST)
-            break;
-    }
-    const int64_t id = c.req.id;
+    const int64_t id = next_request(&c);
+    if (id < 0)
+        return 1;
     msg(RSPD_PLAN_MSG_STATE, 0, &m);
     m.ready = 1;
     m.busy = 1;

@@ -4,7 +4,10 @@
  * finished, and a plan that fails or a stop meanwhile ends the request
  * there (ABORTED) with the robot held. And the resync of a held robot
  * moved by hand (RSPD_RESYNC_TOL), and of a robot that does not hold its
- * setpoint (RSPD_RESYNC_SETTLE_S: not chased). The thread runs for real (500 Hz,
+ * setpoint (RSPD_RESYNC_SETTLE_S: not chased). And the guard: a start past
+ * a joint limit (a plan rspd's checks would refuse, put straight into the
+ * slot) ends in the plan-independent brake, ABORTED for an internal cause,
+ * counted, the robot held. The thread runs for real (500 Hz,
  * an in-process memq:// LCM); the checks wait for its events, bounded. */
 #include "rspd_exec.h"
 #include "rsp/rsp_clock.h"
@@ -179,6 +182,30 @@ int main(void)
     n = run_until(e, RSPD_EV_RESYNC, 0, ev, 64);
     a = find(ev, n, RSPD_EV_RESYNC, 0);
     CHECK(a && fabs(a->progress - 0.3) < 1e-9);
+
+    /* 5. the guard: the move towards a start beyond a joint limit is cut
+     * where it crosses it, braked, ABORTED internal */
+    rsp_model_params_t lim;
+    rsp_model_params_default(&lim);
+    n = run_for(e, RSPD_RESYNC_SETTLE_S, ev, 64);
+    robot_q[1] = lim.q_max[1] - 0.1; /* held there (a resync) */
+    n = run_until(e, RSPD_EV_RESYNC, 0, ev, 64);
+    CHECK(find(ev, n, RSPD_EV_RESYNC, 0) != NULL);
+    stage(&slots[0], 21, 0.0);
+    slots[0].q_start[1] = lim.q_max[1] + 0.2;
+    n = run_until(e, RSPD_EV_ABORTED, 21, ev, 64);
+    a = find(ev, n, RSPD_EV_ABORTED, 21);
+    CHECK(a && a->cause == RSPD_CAUSE_INTERNAL);
+    rspd_exec_get_stats(e, &st);
+    CHECK(st.plan_faults == 1 && st.state == RSP_HEARTBEAT_T_STATE_IDLE);
+    /* a start within the limits passes the same guard */
+    stage(&slots[1], 22, 0.02);
+    atomic_store(&slots[1].plan, RSPD_PLAN_FAILED);
+    n = run_until(e, RSPD_EV_ABORTED, 22, ev, 64);
+    a = find(ev, n, RSPD_EV_ABORTED, 22);
+    CHECK(a && a->cause == RSPD_CAUSE_PLAN_FAILED);
+    rspd_exec_get_stats(e, &st);
+    CHECK(st.plan_faults == 1);
 
     rspd_exec_quit(e);
     n = run_for(e, 0.1, ev, 64);

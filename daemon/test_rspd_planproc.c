@@ -6,12 +6,20 @@
  * taken; the child's SIGSEGV ABORTs the request it held with "planner
  * process died (signal 11)" and logs the exit; a new child is started after
  * the backoff; a child that keeps exiting disables planning, after which a
- * request is REJECTED at once. Nothing here waits on the child: each step
- * polls as rspd's LCM thread does. */
+ * request is REJECTED at once. A child that scribbles on the shared slots
+ * without a record (fake "stage") reaches nothing the setpoint loop reads:
+ * a NaN start is refused, rspd's own copy of a taken start keeps its
+ * checked values and the request's limits whatever the child writes over
+ * its staging copy, a plan that is no flat path is refused, and a late
+ * report cannot move the ended request. While the child works on one
+ * request, 40 more wait in rspd, newest wins (fake "late"): the child
+ * holds one at a time, and its records for it stay accepted. Nothing here waits on the child:
+ * each step polls as rspd's LCM thread does. */
 #include "rspd_planproc.h"
 #include "rspd_child.h"
 
 #include "rsp/rsp_clock.h"
+#include "rsp_gait_request_t.h"
 #include "rsp_plan_status_t.h"
 
 #include <math.h>
@@ -80,6 +88,12 @@ static void test_check(void)
     CHECK(rspd_planproc_check(&m, n, known, 2, 3, why, sizeof why) == -1 && strstr(why, "JSON"));
     strcpy(m.fields, "\"a\": \"open");
     CHECK(rspd_planproc_check(&m, n, known, 2, 3, why, sizeof why) == -1);
+    strcpy(m.fields, "\"a\": 1, \"event\": \"planning_disabled\"");
+    CHECK(rspd_planproc_check(&m, n, known, 2, 3, why, sizeof why) == -1 && strstr(why, "JSON"));
+    strcpy(m.fields, "\"wall_us\" : 5");
+    CHECK(rspd_planproc_check(&m, n, known, 2, 3, why, sizeof why) == -1);
+    strcpy(m.fields, "\"a\": {\"event\": 1}, \"b\": \"event\"");
+    CHECK(rspd_planproc_check(&m, n, known, 2, 3, why, sizeof why) == 0);
     strcpy(m.fields, "\"a\": 1");
     strcpy(m.event, "exit");
     CHECK(rspd_planproc_check(&m, n, known, 2, 3, why, sizeof why) == -1 && strstr(why, "event"));
@@ -228,10 +242,208 @@ static void test_child(void)
     rmdir(dir);
 }
 
+typedef struct scribble {
+    rspd_status_store_t *st;
+} scribble_t;
+
+static int took_a(rspd_planproc_t *pp, void *arg)
+{
+    scribble_t *w = arg;
+    const rspd_slot_t *P = &rspd_planproc_slots(pp)[0];
+    return atomic_load(&P->state) == RSPD_SLOT_PENDING && P->request_id == 50 &&
+           rspd_status_state(w->st, 51) == RSP_PLAN_STATUS_T_STATE_ABORTED;
+}
+
+static int a_ended(rspd_planproc_t *pp, void *arg)
+{
+    (void)pp;
+    scribble_t *w = arg;
+    return rspd_status_state(w->st, 50) == RSP_PLAN_STATUS_T_STATE_ABORTED;
+}
+
+static int is_idle(rspd_planproc_t *pp, void *arg)
+{
+    (void)arg;
+    return rspd_planproc_ready(pp) && !rspd_planproc_busy(pp);
+}
+
+static int never(rspd_planproc_t *pp, void *arg)
+{
+    (void)pp;
+    (void)arg;
+    return 0;
+}
+
+static void status_init(rspd_status_store_t *st, lcm_t **lcm, char *dir, char *path, size_t n)
+{
+    char why[200] = "";
+    CHECK(mkdtemp(dir) != NULL);
+    snprintf(path, n, "%s/requests.jsonl", dir);
+    *lcm = lcm_create("memq://");
+    CHECK(*lcm && rspd_status_init(st, *lcm, path, why, sizeof why) == 0);
+}
+
+static rspd_request_t crawl_request(rspd_status_store_t *st, int64_t id)
+{
+    rspd_request_t r;
+    memset(&r, 0, sizeof r);
+    r.id = id;
+    r.gait = RSP_GAIT_REQUEST_T_GAIT_CRAWL;
+    r.cycles = 1;
+    r.vmax = 1.0;
+    r.amax = 20.0;
+    rspd_status_report(st, id, RSP_PLAN_STATUS_T_STATE_ACCEPTED, "crawl", NULL);
+    return r;
+}
+
+static void test_scribble(rsp_model_t *model)
+{
+    char dir[] = "/tmp/test_rspd_pps_XXXXXX", path[128];
+    static rspd_status_store_t st;
+    static rspd_tables_t tables;
+    lcm_t *lcm = NULL;
+    status_init(&st, &lcm, dir, path, sizeof path);
+    setenv("RSPD_FAKE_PLAN", "stage", 1);
+    const rspd_limits_t limits = {1.0, 20.0};
+    rspd_planproc_t *pp = NULL;
+    rsp_err_t err;
+    CHECK(rspd_planproc_start(model, &tables, dir, 1.0, &limits, &st, &pp, &err) == 0);
+    if (!pp)
+        return;
+    rspd_request_t a = crawl_request(&st, 50), b = crawl_request(&st, 51);
+    CHECK(poll_until(pp, is_idle, NULL, 5.0));
+    rspd_planproc_submit(pp, &a);
+    CHECK(poll_until(pp, is_idle, NULL, 5.0));
+    rspd_planproc_submit(pp, &b);
+    scribble_t w = {&st};
+    CHECK(poll_until(pp, took_a, &w, 5.0));
+    const rspd_slot_t *P = rspd_planproc_slots(pp);
+    const rspd_status_entry_t *e = entry(&st, 51);
+    CHECK(e && strstr(e->reason, "start failed rspd's check: a start joint is not finite"));
+    CHECK(atomic_load(&P[1].state) == RSPD_SLOT_FREE);
+    /* the child's writes over its staging copy after rspd took it */
+    CHECK(poll_until(pp, never, NULL, 0.45) == 0);
+    int finite = 1;
+    for (int j = 0; j < RSP_NUM_JOINTS; j++)
+        finite &= isfinite(P[0].q_start[j]);
+    CHECK(finite && P[0].vmax == 1.0 && P[0].amax == 20.0 && P[0].ramp_time == RSPD_RAMP_TIME);
+    CHECK(P[0].stops.n == 0 && atomic_load(&P[0].plan) == RSPD_PLAN_FINISHING);
+    /* READY over no flat path: refused, never READY in rspd's slot */
+    CHECK(poll_until(pp, a_ended, &w, 5.0));
+    e = entry(&st, 50);
+    CHECK(e && strstr(e->reason, "plan failed rspd's check"));
+    CHECK(atomic_load(&P[0].state) == RSPD_SLOT_FREE && atomic_load(&P[0].plan) == RSPD_PLAN_FAILED);
+    CHECK(rspd_planproc_bad_plans(pp) == 2);
+    /* the late PLANNING report leaves the ended request ended */
+    CHECK(poll_until(pp, never, NULL, 0.8) == 0);
+    CHECK(rspd_status_state(&st, 50) == RSP_PLAN_STATUS_T_STATE_ABORTED);
+    CHECK(rspd_planproc_bad_records(pp) == 0);
+    rspd_planproc_destroy(pp);
+    rspd_status_close(&st);
+    lcm_destroy(lcm);
+    unlink(path);
+    rmdir(dir);
+}
+
+static int first_refreshed(rspd_planproc_t *pp, void *arg)
+{
+    (void)pp;
+    scribble_t *w = arg;
+    const rspd_status_entry_t *e = entry(w->st, 60);
+    return e && strstr(e->reason, "still planning the first");
+}
+
+static void test_late(rsp_model_t *model)
+{
+    char dir[] = "/tmp/test_rspd_ppl_XXXXXX", path[128];
+    static rspd_status_store_t st;
+    static rspd_tables_t tables;
+    lcm_t *lcm = NULL;
+    status_init(&st, &lcm, dir, path, sizeof path);
+    setenv("RSPD_FAKE_PLAN", "late", 1);
+    const rspd_limits_t limits = {1.0, 20.0};
+    rspd_planproc_t *pp = NULL;
+    rsp_err_t err;
+    CHECK(rspd_planproc_start(model, &tables, dir, 1.0, &limits, &st, &pp, &err) == 0);
+    if (!pp)
+        return;
+    CHECK(poll_until(pp, is_idle, NULL, 5.0));
+    for (int i = 0; i <= 40; i++) {
+        rspd_request_t r = crawl_request(&st, 60 + i);
+        rspd_planproc_submit(pp, &r);
+        rspd_planproc_poll(pp); /* one at a time through the socket */
+    }
+    scribble_t w = {&st};
+    int e_ok;
+    CHECK(poll_until(pp, first_refreshed, &w, 5.0));
+    CHECK(rspd_planproc_bad_records(pp) == 0);
+    /* 61..99 superseded in rspd's queue, 100 waiting there */
+    e_ok = 1;
+    for (int i = 61; i < 100; i++) {
+        const rspd_status_entry_t *e = entry(&st, i);
+        e_ok &= !e || (e->state == RSP_PLAN_STATUS_T_STATE_ABORTED && strstr(e->reason, "superseded") != NULL);
+    }
+    CHECK(e_ok && rspd_status_state(&st, 100) == RSP_PLAN_STATUS_T_STATE_ACCEPTED && rspd_planproc_busy(pp));
+    rspd_planproc_destroy(pp);
+    rspd_status_close(&st);
+    lcm_destroy(lcm);
+    unlink(path);
+    rmdir(dir);
+}
+
+static int restarted(rspd_planproc_t *pp, void *arg)
+{
+    (void)arg;
+    return rspd_planproc_restarts(pp) >= 1;
+}
+
+/* A child that says it is ready and then nothing (fake "hang"): killed as
+ * hung after RSPD_PLAN_SILENT_MS, logged, and restarted. */
+static void test_hang(rsp_model_t *model)
+{
+    char dir[] = "/tmp/test_rspd_pph_XXXXXX", path[128];
+    static rspd_status_store_t st;
+    static rspd_tables_t tables;
+    lcm_t *lcm = NULL;
+    status_init(&st, &lcm, dir, path, sizeof path);
+    setenv("RSPD_FAKE_PLAN", "hang", 1);
+    const rspd_limits_t limits = {1.0, 20.0};
+    rspd_planproc_t *pp = NULL;
+    rsp_err_t err;
+    CHECK(rspd_planproc_start(model, &tables, dir, 1.0, &limits, &st, &pp, &err) == 0);
+    if (!pp)
+        return;
+    CHECK(!poll_until(pp, restarted, NULL, RSPD_PLAN_SILENT_MS / 1000.0 - 1.0)); /* not before */
+    CHECK(poll_until(pp, restarted, NULL, 4.0));
+    FILE *f = fopen(path, "r");
+    static char text[200000];
+    const size_t k = f ? fread(text, 1, sizeof text - 1, f) : 0;
+    text[k] = 0;
+    if (f)
+        fclose(f);
+    CHECK(strstr(text, "\"event\": \"planner_hung\"") && strstr(text, "\"signal\": 9"));
+    rspd_planproc_destroy(pp);
+    rspd_status_close(&st);
+    lcm_destroy(lcm);
+    unlink(path);
+    rmdir(dir);
+}
+
 int main(void)
 {
     test_check();
     test_child();
+    rsp_model_params_t mp;
+    rsp_model_params_default(&mp);
+    rsp_model_t *model = NULL;
+    rsp_err_t err;
+    CHECK(rsp_model_create(&mp, &model, &err) == 0);
+    if (model) {
+        test_scribble(model);
+        test_late(model);
+        test_hang(model);
+        rsp_model_destroy(model);
+    }
     if (failures) {
         fprintf(stderr, "test_rspd_planproc: %d checks failed\n", failures);
         return 1;

@@ -93,6 +93,28 @@ static void bad_memory(const void *good, size_t bytes)
     }
     memcpy(h, saved, sizeof saved);
     CHECK_EQ_INT(rsp_flat_path_check(m, bytes, &err), 0);
+    /* finite header numbers no plan has (T, advance_x, cycle_T, cycle_L,
+     * t_lo, t_hi at 40..80): a tiny cycle would sample to body x ~ 1e298 */
+    double *hd = (double *)(void *)(m + 40);
+    double keep[6];
+    memcpy(keep, hd, sizeof keep);
+    const struct { int k; double v; } wild[] = {{2, 1e-300}, {3, 1e10}, {1, 1e10}, {4, INFINITY}, {5, -1.0},
+                                                {0, 2.0 * keep[0]}, {0, 1e-6}};
+    for (size_t k = 0; k < sizeof wild / sizeof wild[0]; k++) {
+        memcpy(hd, keep, sizeof keep);
+        hd[wild[k].k] = wild[k].v;
+        CHECK_MSG(rsp_flat_path_check(m, bytes, &err) == RSP_EFORMAT, "header case %zu", k);
+    }
+    memcpy(hd, keep, sizeof keep);
+    /* a stance mask no robot has, at the first sample (stance after c, m
+     * and s: 88 + cap (2 TP_D + 1) doubles) */
+    unsigned *stance = (unsigned *)(void *)(m + 88 + (size_t)saved[0] * (2 * 32 + 1) * sizeof(double));
+    const unsigned st0 = stance[0];
+    stance[0] = 0xdeadbeefu;
+    CHECK_EQ_INT(rsp_flat_path_check(m, bytes, &err), RSP_EFORMAT);
+    CHECK(strstr(err.message, "stance") != NULL);
+    stance[0] = st0;
+    CHECK_EQ_INT(rsp_flat_path_check(m, bytes, &err), 0);
     /* a NaN among the samples: the check names it; sampling there is an
      * error, not a NaN setpoint. Offsets: header 88, c[0] first. */
     double *c0 = (double *)(void *)(m + 88);

@@ -12,6 +12,12 @@
 
 #define FLAT_MAGIC 0x48544150544c4652ull /* "RFLTPATH" */
 #define FLAT_MAX (1 << 22)
+/* What a checked path may hold: durations of 1 ms to a day, lengths within
+ * 100 m, phases of a gait's cycle (rsp_crawl.h, rsp_zmp_gait.h: at most 8). */
+#define FLAT_MIN_T 1e-3
+#define FLAT_MAX_T 86400.0
+#define FLAT_MAX_LENGTH 100.0
+#define FLAT_MAX_PHASE 64
 
 typedef struct flat_hdr {
     uint64_t magic;
@@ -219,6 +225,19 @@ int rsp_flat_path_check(const void *mem, size_t bytes, rsp_err_t *err)
     if (!all_finite(v.gs, (size_t)v.ng) || !all_finite(v.gx, (size_t)v.ng) || !all_finite(v.gu, (size_t)v.ng) ||
         !all_finite(v.gt, (size_t)v.ng))
         return rsp_err_set(err, RSP_EFORMAT, "flat path: a profile point is not finite");
+    /* consistent with itself, and within what any of rsp's plans can be */
+    if (!(h.t_lo <= 0.0 && h.t_hi >= 0.0) || !(h.T >= FLAT_MIN_T && h.T <= FLAT_MAX_T) ||
+        !(h.cycle_T == 0.0 || (h.cycle_T >= FLAT_MIN_T && h.cycle_T <= FLAT_MAX_T)) ||
+        !(fabs(h.cycle_L) <= FLAT_MAX_LENGTH) || !(fabs(h.advance_x) <= FLAT_MAX_LENGTH))
+        return rsp_err_set(err, RSP_EFORMAT, "flat path: its time window, duration, cycle or advance is out of range");
+    if (!(v.gt[0] == 0.0) || !(fabs(v.gt[v.ng - 1] - h.T) <= 1e-9 * h.T) ||
+        (h.cycle_T > 0.0 && !(fabs(h.cycle_T - h.T) <= 1e-9 * h.T)))
+        return rsp_err_set(err, RSP_EFORMAT, "flat path: its profile does not run from 0 to its duration");
+    if (!(v.gs[0] >= v.s[0]) || !(v.gs[v.ng - 1] <= v.s[v.n - 1]))
+        return rsp_err_set(err, RSP_EFORMAT, "flat path: its profile runs outside its path");
+    for (int i = 0; i < v.n; i++)
+        if (v.stance[i] > 15u || v.phase[i] < -1 || v.phase[i] >= FLAT_MAX_PHASE)
+            return rsp_err_set(err, RSP_EFORMAT, "flat path: stance mask or phase out of range at sample %d", i);
     for (int i = 1; i < v.n; i++)
         if (!(v.s[i] >= v.s[i - 1]))
             return rsp_err_set(err, RSP_EFORMAT, "flat path: the path parameter falls at sample %d", i);
