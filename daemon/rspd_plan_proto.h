@@ -37,6 +37,9 @@
 /* The child sends its STATE at least this often, as a sign of life. */
 #define RSPD_PLAN_STATE_MS 1000
 
+/* Atomics shared between processes must be lock-free (address-free). */
+_Static_assert(ATOMIC_INT_LOCK_FREE == 2 && ATOMIC_LLONG_LOCK_FREE == 2, "cross-process atomics need lock-free ints");
+
 typedef struct rspd_plan_shared {
     uint64_t magic, bytes;          /* RSPD_PLAN_SHM_MAGIC, sizeof (rspd_plan_shared_t) */
     atomic_llong stop[2];           /* stop generation, stop id (rspd_planner_io_t.stop) */

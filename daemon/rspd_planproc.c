@@ -153,8 +153,10 @@ static int info_ok(const rspd_status_info_t *i)
     const double v[] = {i->speed_mps, i->step_length, i->duration, i->planning_time, i->peak_joint_speed,
                         i->progress, i->amax, i->limit_use};
     for (size_t k = 0; k < sizeof v / sizeof v[0]; k++)
-        if (!isfinite(v[k]) && !(k == 1 && isnan(v[k])))
+        if ((!isfinite(v[k]) && !(k == 1 && isnan(v[k]))) || v[k] < 0.0) /* all of them >= 0 */
             return 0;
+    if (i->progress > 1.0)
+        return 0;
     for (int k = 0; k < RSPD_MAX_PHASES; k++)
         if (!isfinite(i->phases[k]))
             return 0;

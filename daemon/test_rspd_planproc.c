@@ -71,7 +71,12 @@ static void test_check(void)
     CHECK(rspd_planproc_check(&m, n, known, 2, 3, why, sizeof why) == 0);
     m.info.duration = NAN;
     CHECK(rspd_planproc_check(&m, n, known, 2, 3, why, sizeof why) == -1 && strstr(why, "finite"));
+    m.info.duration = -1.0;
+    CHECK(rspd_planproc_check(&m, n, known, 2, 3, why, sizeof why) == -1);
     m.info.duration = 1.0;
+    m.info.progress = 1.5;
+    CHECK(rspd_planproc_check(&m, n, known, 2, 3, why, sizeof why) == -1);
+    m.info.progress = 0.0;
     m.info.n_phases = 9;
     CHECK(rspd_planproc_check(&m, n, known, 2, 3, why, sizeof why) == -1);
     m.info.n_phases = 2;
@@ -274,13 +279,51 @@ static int never(rspd_planproc_t *pp, void *arg)
     return 0;
 }
 
-static void status_init(rspd_status_store_t *st, lcm_t **lcm, char *dir, char *path, size_t n)
+/* A status store in a temporary directory and rspd's side of a fake
+ * planner in mode (RSPD_FAKE_PLAN). */
+typedef struct fixture {
+    char dir[64], path[128];
+    rspd_status_store_t st;
+    lcm_t *lcm;
+    rspd_planproc_t *pp;
+} fixture_t;
+
+static int fixture_open(fixture_t *f, rsp_model_t *model, const char *mode)
 {
+    static rspd_tables_t tables; /* no files: the fake loads nothing */
     char why[200] = "";
-    CHECK(mkdtemp(dir) != NULL);
-    snprintf(path, n, "%s/requests.jsonl", dir);
-    *lcm = lcm_create("memq://");
-    CHECK(*lcm && rspd_status_init(st, *lcm, path, why, sizeof why) == 0);
+    snprintf(f->dir, sizeof f->dir, "/tmp/test_rspd_ppf_XXXXXX");
+    CHECK(mkdtemp(f->dir) != NULL);
+    snprintf(f->path, sizeof f->path, "%s/requests.jsonl", f->dir);
+    f->lcm = lcm_create("memq://");
+    CHECK(f->lcm && rspd_status_init(&f->st, f->lcm, f->path, why, sizeof why) == 0);
+    setenv("RSPD_FAKE_PLAN", mode, 1);
+    const rspd_limits_t limits = {1.0, 20.0};
+    rsp_err_t err;
+    f->pp = NULL;
+    CHECK(rspd_planproc_start(model, &tables, f->dir, 1.0, &limits, &f->st, &f->pp, &err) == 0);
+    return f->pp ? 0 : -1;
+}
+
+static void fixture_close(fixture_t *f)
+{
+    rspd_planproc_destroy(f->pp);
+    rspd_status_close(&f->st);
+    lcm_destroy(f->lcm);
+    unlink(f->path);
+    rmdir(f->dir);
+}
+
+/* The log the store wrote so far. */
+static const char *log_text(const fixture_t *f)
+{
+    static char text[200000];
+    FILE *fp = fopen(f->path, "r");
+    const size_t k = fp ? fread(text, 1, sizeof text - 1, fp) : 0;
+    text[k] = 0;
+    if (fp)
+        fclose(fp);
+    return text;
 }
 
 static rspd_request_t crawl_request(rspd_status_store_t *st, int64_t id)
@@ -298,27 +341,19 @@ static rspd_request_t crawl_request(rspd_status_store_t *st, int64_t id)
 
 static void test_scribble(rsp_model_t *model)
 {
-    char dir[] = "/tmp/test_rspd_pps_XXXXXX", path[128];
-    static rspd_status_store_t st;
-    static rspd_tables_t tables;
-    lcm_t *lcm = NULL;
-    status_init(&st, &lcm, dir, path, sizeof path);
-    setenv("RSPD_FAKE_PLAN", "stage", 1);
-    const rspd_limits_t limits = {1.0, 20.0};
-    rspd_planproc_t *pp = NULL;
-    rsp_err_t err;
-    CHECK(rspd_planproc_start(model, &tables, dir, 1.0, &limits, &st, &pp, &err) == 0);
-    if (!pp)
+    static fixture_t f;
+    if (fixture_open(&f, model, "stage"))
         return;
-    rspd_request_t a = crawl_request(&st, 50), b = crawl_request(&st, 51);
+    rspd_planproc_t *pp = f.pp;
+    rspd_request_t a = crawl_request(&f.st, 50), b = crawl_request(&f.st, 51);
     CHECK(poll_until(pp, is_idle, NULL, 5.0));
     rspd_planproc_submit(pp, &a);
     CHECK(poll_until(pp, is_idle, NULL, 5.0));
     rspd_planproc_submit(pp, &b);
-    scribble_t w = {&st};
+    scribble_t w = {&f.st};
     CHECK(poll_until(pp, took_a, &w, 5.0));
     const rspd_slot_t *P = rspd_planproc_slots(pp);
-    const rspd_status_entry_t *e = entry(&st, 51);
+    const rspd_status_entry_t *e = entry(&f.st, 51);
     CHECK(e && strstr(e->reason, "start failed rspd's check: a start joint is not finite"));
     CHECK(atomic_load(&P[1].state) == RSPD_SLOT_FREE);
     /* the child's writes over its staging copy after rspd took it */
@@ -330,19 +365,15 @@ static void test_scribble(rsp_model_t *model)
     CHECK(P[0].stops.n == 0 && atomic_load(&P[0].plan) == RSPD_PLAN_FINISHING);
     /* READY over no flat path: refused, never READY in rspd's slot */
     CHECK(poll_until(pp, a_ended, &w, 5.0));
-    e = entry(&st, 50);
+    e = entry(&f.st, 50);
     CHECK(e && strstr(e->reason, "plan failed rspd's check"));
     CHECK(atomic_load(&P[0].state) == RSPD_SLOT_FREE && atomic_load(&P[0].plan) == RSPD_PLAN_FAILED);
     CHECK(rspd_planproc_bad_plans(pp) == 2);
     /* the late PLANNING report leaves the ended request ended */
     CHECK(poll_until(pp, never, NULL, 0.8) == 0);
-    CHECK(rspd_status_state(&st, 50) == RSP_PLAN_STATUS_T_STATE_ABORTED);
+    CHECK(rspd_status_state(&f.st, 50) == RSP_PLAN_STATUS_T_STATE_ABORTED);
     CHECK(rspd_planproc_bad_records(pp) == 0);
-    rspd_planproc_destroy(pp);
-    rspd_status_close(&st);
-    lcm_destroy(lcm);
-    unlink(path);
-    rmdir(dir);
+    fixture_close(&f);
 }
 
 static int first_refreshed(rspd_planproc_t *pp, void *arg)
@@ -355,40 +386,28 @@ static int first_refreshed(rspd_planproc_t *pp, void *arg)
 
 static void test_late(rsp_model_t *model)
 {
-    char dir[] = "/tmp/test_rspd_ppl_XXXXXX", path[128];
-    static rspd_status_store_t st;
-    static rspd_tables_t tables;
-    lcm_t *lcm = NULL;
-    status_init(&st, &lcm, dir, path, sizeof path);
-    setenv("RSPD_FAKE_PLAN", "late", 1);
-    const rspd_limits_t limits = {1.0, 20.0};
-    rspd_planproc_t *pp = NULL;
-    rsp_err_t err;
-    CHECK(rspd_planproc_start(model, &tables, dir, 1.0, &limits, &st, &pp, &err) == 0);
-    if (!pp)
+    static fixture_t f;
+    if (fixture_open(&f, model, "late"))
         return;
+    rspd_planproc_t *pp = f.pp;
     CHECK(poll_until(pp, is_idle, NULL, 5.0));
     for (int i = 0; i <= 40; i++) {
-        rspd_request_t r = crawl_request(&st, 60 + i);
+        rspd_request_t r = crawl_request(&f.st, 60 + i);
         rspd_planproc_submit(pp, &r);
         rspd_planproc_poll(pp); /* one at a time through the socket */
     }
-    scribble_t w = {&st};
+    scribble_t w = {&f.st};
     int e_ok;
     CHECK(poll_until(pp, first_refreshed, &w, 5.0));
     CHECK(rspd_planproc_bad_records(pp) == 0);
     /* 61..99 superseded in rspd's queue, 100 waiting there */
     e_ok = 1;
     for (int i = 61; i < 100; i++) {
-        const rspd_status_entry_t *e = entry(&st, i);
+        const rspd_status_entry_t *e = entry(&f.st, i);
         e_ok &= !e || (e->state == RSP_PLAN_STATUS_T_STATE_ABORTED && strstr(e->reason, "superseded") != NULL);
     }
-    CHECK(e_ok && rspd_status_state(&st, 100) == RSP_PLAN_STATUS_T_STATE_ACCEPTED && rspd_planproc_busy(pp));
-    rspd_planproc_destroy(pp);
-    rspd_status_close(&st);
-    lcm_destroy(lcm);
-    unlink(path);
-    rmdir(dir);
+    CHECK(e_ok && rspd_status_state(&f.st, 100) == RSP_PLAN_STATUS_T_STATE_ACCEPTED && rspd_planproc_busy(pp));
+    fixture_close(&f);
 }
 
 static int restarted(rspd_planproc_t *pp, void *arg)
@@ -401,32 +420,14 @@ static int restarted(rspd_planproc_t *pp, void *arg)
  * hung after RSPD_PLAN_SILENT_MS, logged, and restarted. */
 static void test_hang(rsp_model_t *model)
 {
-    char dir[] = "/tmp/test_rspd_pph_XXXXXX", path[128];
-    static rspd_status_store_t st;
-    static rspd_tables_t tables;
-    lcm_t *lcm = NULL;
-    status_init(&st, &lcm, dir, path, sizeof path);
-    setenv("RSPD_FAKE_PLAN", "hang", 1);
-    const rspd_limits_t limits = {1.0, 20.0};
-    rspd_planproc_t *pp = NULL;
-    rsp_err_t err;
-    CHECK(rspd_planproc_start(model, &tables, dir, 1.0, &limits, &st, &pp, &err) == 0);
-    if (!pp)
+    static fixture_t f;
+    if (fixture_open(&f, model, "hang"))
         return;
-    CHECK(!poll_until(pp, restarted, NULL, RSPD_PLAN_SILENT_MS / 1000.0 - 1.0)); /* not before */
-    CHECK(poll_until(pp, restarted, NULL, 4.0));
-    FILE *f = fopen(path, "r");
-    static char text[200000];
-    const size_t k = f ? fread(text, 1, sizeof text - 1, f) : 0;
-    text[k] = 0;
-    if (f)
-        fclose(f);
+    CHECK(!poll_until(f.pp, restarted, NULL, RSPD_PLAN_SILENT_MS / 1000.0 - 1.0)); /* not before */
+    CHECK(poll_until(f.pp, restarted, NULL, 4.0));
+    const char *text = log_text(&f);
     CHECK(strstr(text, "\"event\": \"planner_hung\"") && strstr(text, "\"signal\": 9"));
-    rspd_planproc_destroy(pp);
-    rspd_status_close(&st);
-    lcm_destroy(lcm);
-    unlink(path);
-    rmdir(dir);
+    fixture_close(&f);
 }
 
 int main(void)

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # rsp-precompute vi + rsp-crawl on a small mesh: the VI tables verify, every
-# method gives a feasible cycle whose JSON obeys eq. (4) and the units and
+# method (the OMPL RRT baseline too, reproducible with its seed) gives a
+# feasible cycle whose JSON obeys eq. (4) and the units and
 # carries the limits it is timed at, the polish is used (or says why not),
 # the exported trajectory replays exactly the reported speed with no joint
 # above v_max or a_max, --amax inf --no-zmp reproduces the saturation rule's
@@ -51,6 +52,20 @@ python3 -c "import sys; assert float(sys.argv[2]) >= float(sys.argv[1]) - 1e-9" 
 "$CRAWL" --vmax 1 --method gradient-vi --vi "$TMP/vi" --iterations 15 --seed 3 --json > "$TMP/g2.json"
 python3 -c "import json,sys; a,b=(json.load(open(f)) for f in sys.argv[1:]); assert a['speed_mps']==b['speed_mps']" \
     "$TMP/g.json" "$TMP/g2.json" || fail "gradient search not reproducible"
+# The OMPL baseline: a checked cycle, the same for the same seed, another
+# for another seed.
+"$CRAWL" --vmax 1 --method rrt --vi "$TMP/vi" --seed 4 --json > "$TMP/r.json" || fail "rsp-crawl rrt failed"
+v_r=$(check_json "$TMP/r.json" rrt) || fail "rrt JSON wrong"
+"$CRAWL" --vmax 1 --method rrt --vi "$TMP/vi" --seed 4 --json > "$TMP/r2.json"
+"$CRAWL" --vmax 1 --method rrt --vi "$TMP/vi" --seed 5 --json > "$TMP/r3.json" || fail "rsp-crawl rrt seed 5 failed"
+python3 - "$TMP/r.json" "$TMP/r2.json" "$TMP/r3.json" <<'PY' || fail "rrt not reproducible, or its report wrong"
+import json, sys
+a, b, c = (json.load(open(f)) for f in sys.argv[1:])
+assert a["speed_mps"] == b["speed_mps"] and a["rrt"] == {**b["rrt"], "seconds": a["rrt"]["seconds"]}
+assert a["rrt"]["planner"] == "RRT-Connect" and a["rrt"]["seed"] == 4 and a["rrt"]["message"] == "solved"
+assert a["rrt"]["length_smoothed_rad"] <= a["rrt"]["length_raw_rad"] and not a["rrt"]["timed_out"]
+assert c["rrt"]["seed"] == 5 and c["rrt"]["length_raw_rad"] != a["rrt"]["length_raw_rad"]
+PY
 "$CRAWL" --vmax 1 --method polish --vi "$TMP/vi" --iterations 15 --json --trajectory-out "$TMP/traj.csv" \
     --cycles 2 > "$TMP/p.json" || fail "rsp-crawl polish failed"
 v_p=$(check_json "$TMP/p.json" polish) || fail "polish JSON wrong"
@@ -116,6 +131,7 @@ expect 2 --method vi --vi "$TMP/vi"
 expect 2 --vmax 0 --vi "$TMP/vi"
 expect 2 --vmax nan --vi "$TMP/vi"
 expect 2 --vmax 1 --method fastest --vi "$TMP/vi"
+expect 2 --vmax 1 --method rrt --vi "$TMP/vi" --rrt-iterations 0
 expect 2 --vmax 1 --vi "$TMP/vi" --step-length 0.9
 expect 2 --vmax 1 --vi "$TMP/vi" --family 6
 expect 2 --vmax 1 --vi "$TMP/vi" --dt 0.5
@@ -124,4 +140,4 @@ expect 2 --vmax 1 --vi "$TMP/vi" --amax -inf
 expect 2 --vmax 1 --vi "$TMP/vi" --amax nan
 expect 1 --vmax 1 --tables "$TMP/nothing-here"
 grep -q "make tables" "$TMP/err" || fail "missing-table message does not say how to build them"
-echo "crawl.sh: OK (vi $v_vi, gradient-vi $v_g, polish $v_p ft/min)"
+echo "crawl.sh: OK (vi $v_vi, gradient-vi $v_g, polish $v_p, rrt $v_r ft/min)"

@@ -36,7 +36,10 @@ lengths = sorted({r["step_length_m"] for r in rows})
 assert 1 <= len(lengths) <= 3, lengths
 for L in lengths:
     m = {r["method"]: r for r in rows if r["step_length_m"] == L}
-    assert set(m) == {"vi", "gradient-vi", "gradient-heuristic", "polish"}, (L, sorted(m))
+    assert set(m) == {"vi", "gradient-vi", "gradient-heuristic", "polish", "rrt"}, (L, sorted(m))
+    # the OMPL baseline: a real crawl, slower than the polished one, next to the paper's "about 6"
+    assert abs(float(m["rrt"]["paper_ftmin"]) - 6.0) < 1e-9 and 0 < float(m["rrt"]["speed_ftmin"])
+    assert float(m["rrt"]["speed_ftmin"]) < float(m["polish"]["speed_ftmin"])
     for k, paper in (("vi", 9.04), ("gradient-vi", 12.64), ("gradient-heuristic", 15.04)):
         assert abs(float(m[k]["paper_ftmin"]) - paper) < 1e-9
         assert float(m[k]["speed_ftmin"]) > 0

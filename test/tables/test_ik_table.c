@@ -292,6 +292,36 @@ int main(void)
         CHECK_EQ_INT(rsp_ik_table_open(m, p4, &t2, &err), RSP_EFORMAT);
         CHECK(strstr(err.message, "n_valid") != NULL || strstr(err.message, "valid") != NULL);
     }
+    /* A valid record whose joint lies outside its limits is refused (the
+     * lookup would seed Newton with it; found by fuzz_ik_table). */
+    {
+        rsp_table_t *ct = NULL;
+        uint8_t hash[32];
+        rsp_model_hash(m, hash);
+        CHECK(rsp_table_open(p1, RSP_TABLE_KIND_IK, hash, &ct, &err) == 0);
+        const rsp_table_header_t hh = *rsp_table_header(ct);
+        uint8_t *pay = malloc(hh.payload_size);
+        CHECK(pay != NULL);
+        memcpy(pay, rsp_table_payload(ct), hh.payload_size);
+        rsp_table_close(ct);
+        int done = 0;
+        for (uint64_t i = 0; i < hh.record_count && !done; i++) {
+            rsp_ik_record_t r;
+            memcpy(&r, pay + i * RSP_IK_TABLE_RECORD_SIZE, sizeof r);
+            if ((r.flags & RSP_IKT_VALID) == RSP_IKT_VALID) {
+                r.q[2] = 1e30f;
+                memcpy(pay + i * RSP_IK_TABLE_RECORD_SIZE, &r, sizeof r);
+                done = 1;
+            }
+        }
+        CHECK(done);
+        CHECK(rsp_table_write(p4, &hh, pay, hh.payload_size, &err) == 0);
+        free(pay);
+        rsp_ik_table_t *t2 = NULL;
+        CHECK_EQ_INT(rsp_ik_table_open(m, p4, &t2, &err), RSP_EFORMAT);
+        CHECK(strstr(err.message, "outside its limits") != NULL);
+        CHECK(t2 == NULL);
+    }
 
     free(b1);
     free(b2);

@@ -22,7 +22,8 @@ static void usage(FILE *o)
             "  Fig. 8: crawl gait speed vs step length for IK families 3 and 6 (the paper's\n"
             "  8th and 3rd) at step heights 6 and 10 cm (VI policy paths evaluated as full\n"
             "  crawl cycles), and the table of methods (vi, gradient-vi, gradient-heuristic,\n"
-            "  polish) for family 3, H 6 cm, at the two fastest VI step lengths and the\n"
+            "  polish, rrt: OMPL RRT-Connect, seeded by --seed) for family 3, H 6 cm, at\n"
+            "  the two fastest VI step lengths and the\n"
             "  fastest polished one, next to the paper's numbers; the polished crawl at\n"
             "  every length (also drawn in Fig. 8). VI tables come from --tables (default\n"
             "  $RSP_TABLES, else the build tree's tables/default or the installed ones,\n"
@@ -205,7 +206,7 @@ static void methods_row(rsp_crawl_planner_t *P, const rsp_vi_table_t *T3, const 
                         FILE *md, double L, int mth, double vmax, int iterations, int seed)
 {
     rsp_err_t err;
-    static const double paper[4] = {9.04, 12.64, 15.04, NAN};
+    static const double paper[RSP_CRAWL_METHODS] = {9.04, 12.64, 15.04, NAN, NAN, 6.0};
     rsp_crawl_request_t rq;
     rsp_crawl_request_default(&rq);
     rq.method = (rsp_crawl_method_t)mth;
@@ -213,6 +214,7 @@ static void methods_row(rsp_crawl_planner_t *P, const rsp_vi_table_t *T3, const 
     rq.step_length = L;
     rq.gradient.iterations = iterations;
     rq.gradient.seed = (uint64_t)seed;
+    rq.rrt.seed = (uint32_t)seed;
     rsp_crawl_result_t res;
     const char *name = rsp_crawl_method_name(rq.method);
     if (rsp_crawl_planner_run(P, T3, cp, &rq, &res, &err)) {
@@ -227,6 +229,9 @@ static void methods_row(rsp_crawl_planner_t *P, const rsp_vi_table_t *T3, const 
     if (mth == RSP_CRAWL_POLISH)
         snprintf(note, sizeof note, "from %s; %.180s", rsp_crawl_method_name((rsp_crawl_method_t)res.polish_from),
                  res.polish.message);
+    if (mth == RSP_CRAWL_RRT)
+        snprintf(note, sizeof note, "OMPL RRT-Connect, seed %d: %d iterations, path %.2f -> %.2f rad smoothed", seed,
+                 res.rrt.iterations, res.rrt.length_raw, res.rrt.length_final);
     fprintf(csv, "%s,%.3f,%.4f,%.6f,%.2f,%.4f,%.4f,%.2f,\"%s\"\n", name, L, res.report.speed_ftmin,
             res.report.speed_mps, paper[mth], res.report.t_swing, res.report.t_shift_total, res.seconds, note);
     fprintf(md, "| %s | %.2f | %.2f | %.4f | %s | %.3f | %.3f | %s |\n", name, L, res.report.speed_ftmin,
@@ -234,14 +239,14 @@ static void methods_row(rsp_crawl_planner_t *P, const rsp_vi_table_t *T3, const 
             mth < 3 ? (mth == 0   ? "9.04 (L 0.72)"
                        : mth == 1 ? "12.64"
                                   : "15.04")
-                    : "—",
+                    : mth == RSP_CRAWL_RRT ? "about 6" : "—",
             res.report.t_swing, res.report.t_shift_total, note);
     printf("%-19s L %.2f m  %6.2f ft/min (%.4f m/s)  paper %s  [%.1f s]\n", name, L, res.report.speed_ftmin,
            res.report.speed_mps,
            mth < 3 ? (mth == 0   ? "9.04"
                       : mth == 1 ? "12.64"
                                  : "15.04")
-                   : "-",
+                   : mth == RSP_CRAWL_RRT ? "~6" : "-",
            res.seconds);
 }
 
@@ -275,11 +280,11 @@ static int write_methods(rsp_crawl_planner_t *P, const rsp_vi_table_t *T3, const
             const double L = lengths[li];
             if (isnan(L))
                 continue;
-            for (int mth = 0; mth < 4; mth++)
-                methods_row(P, T3, &cp, csv, md, L, mth, vmax, iterations, seed);
+            static const int methods[] = {RSP_CRAWL_VI, RSP_CRAWL_GRADIENT_VI, RSP_CRAWL_GRADIENT_HEURISTIC,
+                                          RSP_CRAWL_POLISH, RSP_CRAWL_RRT};
+            for (size_t k = 0; k < sizeof methods / sizeof methods[0]; k++)
+                methods_row(P, T3, &cp, csv, md, L, methods[k], vmax, iterations, seed);
         }
-        fprintf(csv, "rrt (paper only),,,,6.00,,,,\"earlier RRT planner, about 6 ft/min\"\n");
-        fprintf(md, "| RRT (paper's earlier planner) | | | | about 6 | | | not implemented here |\n");
     }
     if ((csv && fclose(csv) != 0) || (md && fclose(md) != 0))
         status = 1;

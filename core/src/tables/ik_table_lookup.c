@@ -420,16 +420,27 @@ static int open_dims(rsp_ik_table_t *T, const rsp_table_header_t *h, const char 
 }
 
 /* The counts must match the flags actually stored (cheap next to the
- * checksum): nv valid and nr reachable points, valid fraction vf. */
+ * checksum): nv valid and nr reachable points, valid fraction vf. A valid
+ * record's joints must be the finite, in-limit values the build stores:
+ * the lookup seeds Newton with them, and a seed far outside [-pi, pi]
+ * loses the step in rounding while its sines advance. */
 static int open_check_flags(rsp_ik_table_t *T, const rsp_table_header_t *h, const char *path, double nv,
                             double nr, double vf, rsp_err_t *err)
 {
+    const rsp_model_params_t *mp = rsp_model_get_params(T->model);
     uint64_t cv = 0, cr = 0;
     for (uint64_t i = 0; i < h->record_count; i++) {
-        uint32_t fl32;
-        memcpy(&fl32, T->payload + i * RSP_IK_TABLE_RECORD_SIZE + 32, 4);
-        cr += (fl32 & RSP_IKT_REACHABLE) != 0;
-        cv += (fl32 & RSP_IKT_VALID) == RSP_IKT_VALID;
+        rsp_ik_record_t r;
+        memcpy(&r, T->payload + i * RSP_IK_TABLE_RECORD_SIZE, sizeof r);
+        cr += (r.flags & RSP_IKT_REACHABLE) != 0;
+        if ((r.flags & RSP_IKT_VALID) != RSP_IKT_VALID)
+            continue;
+        cv++;
+        for (int j = 0; j < 6; j++)
+            if (!(r.q[j] >= mp->q_min[j] - 1e-4 && r.q[j] <= mp->q_max[j] + 1e-4))
+                return rsp_err_set(err, RSP_EFORMAT, "%s: IK table: record %llu is valid with joint %d = %g outside "
+                                   "its limits [%g, %g]", path, (unsigned long long)i, j + 1, (double)r.q[j],
+                                   mp->q_min[j], mp->q_max[j]);
     }
     if (cv != (uint64_t)nv || cr != (uint64_t)nr ||
         fabs(vf - (double)cv / (double)h->record_count) > 1e-12)
