@@ -77,6 +77,13 @@ assert p["hessian"] == "limited-memory"
 assert p["polished"] in (True, False) and p["message"]
 if p["polished"]:
     assert p["t_swing_after"] < p["t_swing_before"], p
+# no step length given: the length search, the fastest of its full runs kept
+S = j["length_search"]
+assert len(S) == 3 and all(s["vi_polish_ftmin"] > 0 for s in S), S
+full = [s for s in S if s["polish_ftmin"] is not None]
+assert 1 <= len(full) <= 3
+best = max(full, key=lambda s: s["polish_ftmin"])
+assert abs(best["step_length"] - j["step_length"]) < 1e-9 and abs(best["polish_ftmin"] - j["speed_ftmin"]) < 1e-9, (best, j["speed_ftmin"])
 rows = list(csv.reader(open(sys.argv[2])))
 head, data = rows[0], [list(map(float, r)) for r in rows[1:]]
 want = ["t", "body_x", "body_y", "body_z", "body_yaw"] + [f"{l}_q{k}" for l in ("FR", "FL", "RR", "RL") for k in range(1, 8)]

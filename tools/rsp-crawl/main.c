@@ -33,7 +33,9 @@ static void usage(FILE *o)
             "  (HHH in mm; DIR default $RSP_TABLES, else the build tree's tables/default\n"
             "  or the installed share/rsp/tables; `make tables`) or PREFIX\n"
             "  (.value.rspt/.policy.rspt). --step-length must be one of the table's lengths;\n"
-            "  without it the table's fastest VI length is used. Method default: polish.\n"
+            "  without it the table's fastest VI length is used, and for polish the fastest\n"
+            "  polished crawl found (vi-polish at every length, the whole method at the 3\n"
+            "  fastest; the search is reported). Method default: polish.\n"
             "  --iterations/--seed: the gradient search (default 300, 1). --polish-cpu:\n"
             "  Ipopt max_cpu_time (default 1 s); --polish-spans: B-spline spans (default 10).\n"
             "  rrt: the RRT baseline on OMPL, RRT-Connect (--rrt-star: RRT*) in the swing\n"
@@ -152,6 +154,19 @@ static int json_result(const rsp_crawl_result_t *res, const rsp_crawl_params_t *
         json_field_int(&w, "constraints", p->constraints);
         json_end_object(&w);
     }
+    if (res->length_search.n > 0) {
+        const rsp_crawl_length_search_t *L = &res->length_search;
+        json_key(&w, "length_search");
+        json_begin_array(&w);
+        for (int i = 0; i < L->n; i++) {
+            json_begin_object(&w);
+            json_field_number(&w, "step_length", L->length[i]);
+            json_field_number(&w, "vi_polish_ftmin", L->vi_polish[i] * RSP_FTMIN_PER_MPS);
+            json_field_number_or_null(&w, "polish_ftmin", !isnan(L->polish[i]), L->polish[i] * RSP_FTMIN_PER_MPS);
+            json_end_object(&w);
+        }
+        json_end_array(&w);
+    }
     if (res->method == RSP_CRAWL_RRT) {
         const rsp_rrt_report_t *p = &res->rrt;
         json_key(&w, "rrt");
@@ -197,6 +212,16 @@ static void print_result(const rsp_crawl_result_t *res, const rsp_crawl_params_t
         printf("  polish (from %s): %s, Ipopt status %d, %d iterations, %.3f s\n",
                rsp_crawl_method_name((rsp_crawl_method_t)res->polish_from), res->polish.message,
                res->polish.ipopt_status, res->polish.iterations, res->polish.solve_seconds);
+    if (res->length_search.n > 0) {
+        const rsp_crawl_length_search_t *L = &res->length_search;
+        printf("  length search: vi-polish at %d table lengths, the whole method at the %d fastest:", L->n,
+               RSP_CRAWL_POLISH_LENGTHS);
+        for (int i = 0; i < L->n; i++)
+            if (!isnan(L->polish[i]))
+                printf(" L %.2f %.2f ft/min (vi-polish %.2f);", L->length[i], L->polish[i] * RSP_FTMIN_PER_MPS,
+                       L->vi_polish[i] * RSP_FTMIN_PER_MPS);
+        printf(" kept L %.2f\n", r->step_length);
+    }
     if (res->method == RSP_CRAWL_RRT)
         printf("  rrt (%s, seed %u): %s, %d iterations, %d tree states, path %.3f -> %.3f rad smoothed, %.3f s\n",
                rq.rrt.algorithm == RSP_RRT_STAR ? "RRT*" : "RRT-Connect", (unsigned)rq.rrt.seed, res->rrt.message,

@@ -29,7 +29,11 @@
  *                       neighbours, shortcut-smoothed, with the request's
  *                       seed (RRT-Connect, or RRT* by rrt.algorithm).
  * Step length: the requested one must be a table length (within half a
- * table step); NAN picks the table length whose VI crawl is fastest. Every
+ * table step); NAN picks the table length whose VI crawl is fastest, but
+ * for polish the fastest polished crawl it finds: vi-polish at every table
+ * length (under a second each), then the whole polish method at the
+ * RSP_CRAWL_POLISH_LENGTHS fastest of those, the fastest kept (the search
+ * is in the result's length_search). Every
  * method's result is a feasible, checked cycle or an error saying why none
  * was found. The table may have been built for another v_max (values scale
  * as 1 / v_max, the policy does not change).
@@ -44,6 +48,7 @@
 #include "rsp/rsp_gradient_search.h"
 #include "rsp/rsp_swing_polish.h"
 #include "rsp/rsp_swing_rrt.h"
+#include "rsp/rsp_crawl_vi.h"
 #include "rsp/rsp_vi_table.h"
 
 #ifdef __cplusplus
@@ -59,6 +64,15 @@ typedef enum rsp_crawl_method {
     RSP_CRAWL_RRT = 5
 } rsp_crawl_method_t;
 #define RSP_CRAWL_METHODS 6
+#define RSP_CRAWL_POLISH_LENGTHS 3 /* lengths the polish default tries in full */
+
+/* The polish default's search over step lengths. */
+typedef struct rsp_crawl_length_search {
+    int n;                                      /* table lengths tried, 0: no search */
+    double length[RSP_CRAWL_VI_MAX_LENGTHS];    /* m */
+    double vi_polish[RSP_CRAWL_VI_MAX_LENGTHS]; /* m/s of vi-polish there, 0: none feasible */
+    double polish[RSP_CRAWL_VI_MAX_LENGTHS];    /* m/s of the whole method there, NAN: not run */
+} rsp_crawl_length_search_t;
 
 const char *rsp_crawl_method_name(rsp_crawl_method_t m); /* "vi", "gradient-vi", ... */
 int rsp_crawl_method_from_name(const char *name, rsp_crawl_method_t *m); /* 0 or RSP_EINVAL */
@@ -90,6 +104,7 @@ typedef struct rsp_crawl_result {
     int polish_from;              /* RSP_CRAWL_GRADIENT_VI, _HEURISTIC or RSP_CRAWL_VI */
     rsp_polish_report_t polish;   /* when run */
     rsp_rrt_report_t rrt;         /* when run */
+    rsp_crawl_length_search_t length_search; /* polish with no step length given */
     double seconds;               /* wall time of the run */
 } rsp_crawl_result_t;
 

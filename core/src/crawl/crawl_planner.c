@@ -404,7 +404,83 @@ int rsp_crawl_planner_start(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, con
     return RSP_OK;
 }
 
+static int planner_run_at(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const rsp_crawl_params_t *base,
+                          const rsp_crawl_request_t *rq, rsp_crawl_result_t *res, rsp_err_t *err);
+
+/* RSP_CRAWL_POLISH with no step length: vi-polish at every table length
+ * ranks them cheaply; the whole method at the best RSP_CRAWL_POLISH_LENGTHS
+ * of those; the fastest result kept (and left in the plan). */
+static int planner_polish_lengths(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const rsp_crawl_params_t *base,
+                                  const rsp_crawl_request_t *rq, rsp_crawl_result_t *res, rsp_err_t *err)
+{
+    const double t0 = rsp_clock_s();
+    rsp_crawl_length_search_t S;
+    memset(&S, 0, sizeof S);
+    rsp_crawl_request_t r = *rq;
+    rsp_crawl_result_t tmp;
+    rsp_err_t e2;
+    const int nl = rsp_vi_table_length_count(T);
+    for (int i = 0; i < nl && S.n < RSP_CRAWL_VI_MAX_LENGTHS; i++) {
+        if (!rsp_vi_table_has_path(T, i))
+            continue;
+        S.length[S.n] = rsp_vi_table_length(T, i);
+        S.polish[S.n] = NAN;
+        r.method = RSP_CRAWL_VI_POLISH;
+        r.step_length = S.length[S.n];
+        const int rc = planner_run_at(P, T, base, &r, &tmp, &e2);
+        if (rc && rc != RSP_EUNREACHABLE)
+            return rsp_err_set(err, rc, "%s", e2.message);
+        S.vi_polish[S.n++] = rc ? 0.0 : tmp.report.speed_mps;
+    }
+    int best = -1, last = -1;
+    for (int round = 0; round < RSP_CRAWL_POLISH_LENGTHS; round++) {
+        int k = -1; /* the fastest vi-polish not yet tried in full */
+        for (int i = 0; i < S.n; i++)
+            if (isnan(S.polish[i]) && S.vi_polish[i] > 0.0 && (k < 0 || S.vi_polish[i] > S.vi_polish[k]))
+                k = i;
+        if (k < 0)
+            break;
+        r.method = RSP_CRAWL_POLISH;
+        r.step_length = S.length[k];
+        const int rc = planner_run_at(P, T, base, &r, &tmp, &e2);
+        if (rc && rc != RSP_EUNREACHABLE)
+            return rsp_err_set(err, rc, "%s", e2.message);
+        S.polish[k] = rc ? 0.0 : tmp.report.speed_mps;
+        last = k;
+        if (!rc && (best < 0 || S.polish[k] > S.polish[best])) {
+            best = k;
+            *res = tmp;
+        }
+    }
+    if (best < 0)
+        return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: polish found no feasible crawl at any length");
+    /* the plan holds the last run: the fastest again if it was not that
+     * (the method is deterministic) */
+    if (last != best) {
+        r.step_length = S.length[best];
+        const int rc = planner_run_at(P, T, base, &r, res, err);
+        if (rc)
+            return rc;
+    }
+    res->length_search = S;
+    res->seconds = rsp_clock_s() - t0;
+    return RSP_OK;
+}
+
 int rsp_crawl_planner_run(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const rsp_crawl_params_t *base,
+                          const rsp_crawl_request_t *rq, rsp_crawl_result_t *res, rsp_err_t *err)
+{
+    if (P && T && base && rq && res && rq->method == RSP_CRAWL_POLISH && isnan(rq->step_length)) {
+        const int rc = planner_check_request(T, base, rq, err);
+        if (rc)
+            return rc;
+        return planner_polish_lengths(P, T, base, rq, res, err);
+    }
+    return planner_run_at(P, T, base, rq, res, err);
+}
+
+/* One run at the request's step length (or the fastest VI length). */
+static int planner_run_at(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const rsp_crawl_params_t *base,
                           const rsp_crawl_request_t *rq, rsp_crawl_result_t *res, rsp_err_t *err)
 {
     const double t0 = rsp_clock_s();
