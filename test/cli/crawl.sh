@@ -139,6 +139,18 @@ expect 2 --vmax 0 --vi "$TMP/vi"
 expect 2 --vmax nan --vi "$TMP/vi"
 expect 2 --vmax 1 --method fastest --vi "$TMP/vi"
 expect 2 --vmax 1 --method rrt --vi "$TMP/vi" --rrt-iterations 0
+expect 2 --vmax 1 --vi "$TMP/vi" --obstacle 1,2,3
+expect 2 --vmax 1 --vi "$TMP/vi" --obstacle 1,2,3,0.1,0,0.1
+# a box over the whole robot: no cycle clears it, and every method says so
+for m in vi rrt; do
+  expect 1 --vmax 1 --method $m --vi "$TMP/vi" --obstacle 0.3,0,0.5,4,4,2
+  grep -q "obstacle box\|not a valid state" "$TMP/err" || fail "rsp-crawl $m inside a box: $(cat "$TMP/err")"
+done
+# a box far away changes nothing
+"$CRAWL" --vmax 1 --method rrt --vi "$TMP/vi" --seed 4 --obstacle 30,30,1,1,1,1 --json > "$TMP/r4.json" \
+    || fail "rsp-crawl rrt with a far box failed"
+python3 -c "import json,sys; a,b=(json.load(open(f)) for f in sys.argv[1:]); assert a['speed_mps']==b['speed_mps']" \
+    "$TMP/r.json" "$TMP/r4.json" || fail "a far box changed the rrt crawl"
 expect 2 --vmax 1 --vi "$TMP/vi" --step-length 0.9
 expect 2 --vmax 1 --vi "$TMP/vi" --family 6
 expect 2 --vmax 1 --vi "$TMP/vi" --dt 0.5

@@ -24,7 +24,8 @@ static void usage(FILE *o)
             "                 [--family F] [--step-height H] [--step-length L] [--json]\n"
             "                 [--tables DIR | --vi PREFIX] [--iterations N] [--seed S]\n"
             "                 [--polish-cpu SEC] [--polish-spans M] [--rrt-star]\n"
-            "                 [--rrt-iterations N] [--trajectory-out FILE.csv]\n"
+            "                 [--rrt-iterations N] [--obstacle X,Y,Z,DX,DY,DZ]...\n"
+            "                 [--trajectory-out FILE.csv]\n"
             "                 [--dt DT]\n"
             "                 [--cycles N]\n"
             "  Plans the crawl of the front-right swing (others mirrored) for joint-speed\n"
@@ -42,6 +43,10 @@ static void usage(FILE *o)
             "  leg's joint space between the VI path's footholds, shortcut-smoothed;\n"
             "  --seed S (default 1) repeats it exactly; --rrt-iterations: the planner's\n"
             "  iterations (default 20000, RRT* 10000).\n"
+            "  --obstacle (repeatable, at most 8): a box, centre X,Y,Z and sizes DX,DY,DZ (m)\n"
+            "  in the world frame (ground z = 0, body at x = 0 when the crawl starts, walking\n"
+            "  +x) that every link clears by the clearance margin over the --cycles cycles;\n"
+            "  rrt plans around it, the others keep to it or say no cycle clears it.\n"
             "  The cycle is timed at V and the joint acceleration limit A (rad/s^2, default\n"
             "  20; inf: none) with the true ZMP kept inside the support (--no-zmp: not; the\n"
             "  static COM margin is checked either way). --amax inf --no-zmp is the paper's\n"
@@ -233,6 +238,8 @@ static void print_result(const rsp_crawl_result_t *res, const rsp_crawl_params_t
 typedef struct crawl_opts {
     rsp_crawl_request_t rq;
     int family, json, cycles, have_vmax, family_given, h_given, zmp, rrt_iterations_given;
+    int n_boxes;
+    double box_center[RSP_CRAWL_MAX_BOXES][3], box_half[RSP_CRAWL_MAX_BOXES][3];
     double H, dt;
     const char *tables, *vi, *traj;
 } crawl_opts_t;
@@ -286,6 +293,26 @@ static int crawl_take_plan_flag(crawl_opts_t *o, int argc, char **argv, int *i)
         if (cli_take_int_in(PROG, argc, argv, i, &o->rq.rrt.max_iterations, 1, 10000000))
             return -1;
         o->rrt_iterations_given = 1;
+    } else if (cli_is_flag(a, "--obstacle")) {
+        if (cli_take_string(PROG, argc, argv, i, &v))
+            return -1;
+        double b[6];
+        char tail;
+        if (o->n_boxes >= RSP_CRAWL_MAX_BOXES) {
+            cli_error(PROG, "at most %d --obstacle boxes", RSP_CRAWL_MAX_BOXES);
+            return -1;
+        }
+        if (sscanf(v, "%lf,%lf,%lf,%lf,%lf,%lf%c", &b[0], &b[1], &b[2], &b[3], &b[4], &b[5], &tail) != 6 ||
+            !isfinite(b[0]) || !isfinite(b[1]) || !isfinite(b[2]) || !(b[3] > 0 && b[3] < 200) ||
+            !(b[4] > 0 && b[4] < 200) || !(b[5] > 0 && b[5] < 200)) {
+            cli_error(PROG, "--obstacle expects X,Y,Z,DX,DY,DZ (centre and full sizes in m, sizes > 0), got '%s'", v);
+            return -1;
+        }
+        for (int k = 0; k < 3; k++) {
+            o->box_center[o->n_boxes][k] = b[k];
+            o->box_half[o->n_boxes][k] = 0.5 * b[3 + k];
+        }
+        o->n_boxes++;
     } else if (cli_is_flag(a, "--polish-spans")) {
         if (cli_take_int_in(PROG, argc, argv, i, &o->rq.polish.spans, 2, 64))
             return -1;
@@ -349,6 +376,7 @@ static int crawl_parse_args(int argc, char **argv, crawl_opts_t *o)
     o->family = 3;
     o->json = 0;
     o->cycles = 1;
+    o->n_boxes = 0;
     o->have_vmax = 0;
     o->family_given = 0;
     o->h_given = 0;
@@ -441,6 +469,13 @@ static int crawl_plan_and_report(const rsp_model_t *model, const rsp_vi_table_t 
     rsp_err_t err;
     rsp_crawl_planner_t *P = NULL;
     rsp_crawl_result_t res;
+    /* the boxes, over every cycle the trajectory repeats */
+    rsp_crawl_params_t bp = *base;
+    bp.n_boxes = o->n_boxes;
+    memcpy(bp.box_center, o->box_center, sizeof bp.box_center);
+    memcpy(bp.box_half, o->box_half, sizeof bp.box_half);
+    bp.box_cycles = o->cycles;
+    base = &bp;
     int rc = rsp_crawl_planner_create(model, 1 << 16, &P, &err);
     if (!rc)
         rc = rsp_crawl_planner_run(P, T, base, &o->rq, &res, &err);

@@ -67,6 +67,8 @@ extern "C" {
 
 #define RSP_FTMIN_PER_MPS (60.0 / 0.3048)
 
+#define RSP_CRAWL_MAX_BOXES 8
+
 typedef struct rsp_crawl_params {
     rsp_swing_params_t swing; /* family, v_max, a_max, H, ground_z, margins, smoothness */
     double com_margin;        /* static COM margin, m (default 0.02) */
@@ -76,6 +78,14 @@ typedef struct rsp_crawl_params {
     double mu;                /* friction coefficient (default RSP_TS_MU_DEFAULT) */
     int timed_check;          /* 1 (default): re-check the timed cycle at 1 ms; the searches
                                  that build many candidate cycles turn it off */
+    /* Boxes the whole robot clears by swing.coll_margin at every sample of
+     * every cycle (a first step to rough terrain, the paper's future work):
+     * world frame, the ground at z = 0, the body at x = 0 where the first
+     * cycle starts, walking +x with zero yaw; axis-aligned, centre and half
+     * sizes; checked over box_cycles cycles (default 1), each L further. */
+    int n_boxes;
+    double box_center[RSP_CRAWL_MAX_BOXES][3], box_half[RSP_CRAWL_MAX_BOXES][3];
+    int box_cycles;
 } rsp_crawl_params_t;
 
 void rsp_crawl_params_default(rsp_crawl_params_t *p);
@@ -130,6 +140,16 @@ int rsp_crawl_plan_build(const rsp_model_t *model, const rsp_crawl_params_t *par
  * checked by rsp_swing_verify_samples (times by the saturation rule) and
  * must start and end at the footholds and yaws of `ends` (its first and last
  * waypoints; its foot_yaw is the sole heading). Copied into the plan. */
+/* The crawl's boxes (params) as the FR swing sees them in plan's cycle: for
+ * each swing of the cycle and each checked cycle, the boxes in the body
+ * frame of that swing, mirrored into the FR leg's frame (the other legs'
+ * swings are FR's mirrored), appended to obs->box_*. The plan's body poses
+ * do not depend on the swing's shape, so a cycle built from any swing of
+ * the same footholds gives them. 0, RSP_EINVAL (plan not built) or
+ * RSP_ERANGE (more than RSP_SWING_MAX_BOXES). */
+int rsp_crawl_fr_boxes(const rsp_crawl_plan_t *plan, const rsp_crawl_params_t *params, rsp_swing_obstacles_t *obs,
+                       rsp_err_t *err);
+
 int rsp_crawl_plan_build_samples(const rsp_model_t *model, const rsp_crawl_params_t *params,
                                  const rsp_swing_path_t *ends, int n,
                                  const double (*q)[RSP_LIMB_JOINTS], const int *part,

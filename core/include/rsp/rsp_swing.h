@@ -76,11 +76,17 @@ typedef struct rsp_swing_params {
  * (the speed map's best height, docs/workspace.md), margins as above. */
 void rsp_swing_params_default(rsp_swing_params_t *p);
 
-/* Stance legs the swing must clear (their capsules in B, fixed during the
- * swing); n = 0 for none. */
+#define RSP_SWING_MAX_BOXES 64
+
+/* What the swing must clear besides itself and the chassis: stance legs
+ * (their capsules in B, fixed during the swing; n = 0 for none) and boxes
+ * (axis-aligned in B, centre and half sizes; every capsule of the limb
+ * clears each by more than coll_margin). */
 typedef struct rsp_swing_obstacles {
     int n;
     rsp_limb_capsules_t limb[3];
+    int n_boxes;
+    double box_center[RSP_SWING_MAX_BOXES][3], box_half[RSP_SWING_MAX_BOXES][3];
 } rsp_swing_obstacles_t;
 
 typedef struct rsp_swing_report {

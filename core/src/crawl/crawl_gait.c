@@ -59,6 +59,7 @@ void rsp_crawl_params_default(rsp_crawl_params_t *p)
     p->zmp_margin = RSP_TS_ZMP_MARGIN_DEFAULT;
     p->mu = RSP_TS_MU_DEFAULT;
     p->timed_check = 1;
+    p->box_cycles = 1;
 }
 
 void rsp_crawl_params_saturation(rsp_crawl_params_t *p)
@@ -328,6 +329,23 @@ static int verify(const gait_t *g, rsp_crawl_plan_t *p, rsp_crawl_report_t *r)
             rsp_collision_report_describe(&cr, d, sizeof d);
             return fail(r, "%s at t = %.3f s", d, p->t[k]);
         }
+        /* the boxes, in this sample's body frame, for every cycle checked */
+        for (int c = 0; c < g->P->box_cycles; c++)
+            for (int b = 0; b < g->P->n_boxes; b++) {
+                const double *cw = g->P->box_center[b];
+                const double cb[3] = {cw[0] - cfg.base_pos[0] - c * g->L, cw[1] - cfg.base_pos[1],
+                                      cw[2] - cfg.base_pos[2]};
+                for (int l = 0; l < RSP_NUM_LIMBS; l++)
+                    for (int s = 0; s < RSP_LIMB_CAPSULES; s++) {
+                        const rsp_limb_capsules_t *lc = &p->clr.now[l];
+                        const double d =
+                            rsp_segment_box_distance(lc->a[s], lc->b[s], cb, g->P->box_half[b]) - lc->radius[s];
+                        r->min_clearance = fmin(r->min_clearance, d);
+                        if (!(d > g->P->swing.coll_margin))
+                            return fail(r, "capsule clearance %.4f m between %s and obstacle box %d at t = %.3f s "
+                                        "of cycle %d", d, rsp_limb_name((rsp_limb_t)l), b, p->t[k], c + 1);
+                    }
+            }
         const int ph = p->phase[k];
         const int swing = (ph & 1) ? (int)SWING_LEG[ph / 2] : -1;
         double soles[4][2];
@@ -374,6 +392,13 @@ static int prepare(const rsp_model_t *model, const rsp_crawl_params_t *P, const 
                            P->com_margin, P->shift_step);
     if (path->n < 2 || path->n > RSP_SWING_MAX_WAYPOINTS)
         return rsp_err_set(err, RSP_EINVAL, "crawl: %d waypoints", path->n);
+    if (P->n_boxes < 0 || P->n_boxes > RSP_CRAWL_MAX_BOXES || P->box_cycles < 1 || P->box_cycles > 100)
+        return rsp_err_set(err, RSP_EINVAL, "crawl: %d boxes (0..%d) over %d cycles (1..100)", P->n_boxes,
+                           RSP_CRAWL_MAX_BOXES, P->box_cycles);
+    for (int b = 0; b < P->n_boxes; b++)
+        for (int k = 0; k < 3; k++)
+            if (!isfinite(P->box_center[b][k]) || !(P->box_half[b][k] > 0.0 && P->box_half[b][k] < 100.0))
+                return rsp_err_set(err, RSP_EINVAL, "crawl: box %d is not finite or not of a positive size", b);
     gait_t g = {model, P, path, path->w[0][0], path->w[path->n - 1][0], path->w[0][1], path->w[0][3],
                 path->w[path->n - 1][3], 0.0};
     g.L = g.xe - g.xs;
@@ -758,5 +783,40 @@ static int time_cycle(const gait_t *g, rsp_crawl_plan_t *p, rsp_crawl_report_t *
     r->max_friction = ck.max_friction;
     if (!ck.ok)
         return fail(r, "1 ms check of the timed cycle: %.160s", ck.reason);
+    return RSP_OK;
+}
+
+int rsp_crawl_fr_boxes(const rsp_crawl_plan_t *p, const rsp_crawl_params_t *P, rsp_swing_obstacles_t *obs,
+                       rsp_err_t *err)
+{
+    if (!p || !P || !obs || p->n < 1)
+        return rsp_err_set(err, RSP_EINVAL, "crawl boxes: NULL argument or a plan not built");
+    int found[4] = {0, 0, 0, 0};
+    double bx[4] = {0, 0, 0, 0};
+    for (int k = 0; k < p->n; k++)
+        if ((p->phase[k] & 1) && !found[p->phase[k] / 2]) {
+            found[p->phase[k] / 2] = 1;
+            bx[p->phase[k] / 2] = p->bx[k]; /* the body stands still through a swing */
+        }
+    for (int w = 0; w < 4; w++) {
+        if (!found[w])
+            return rsp_err_set(err, RSP_EINVAL, "crawl boxes: the plan has no swing %d", w);
+        const rsp_limb_t l = SWING_LEG[w];
+        const double sx = is_rear(l) ? -1.0 : 1.0, sy = (l == RSP_LIMB_FL || l == RSP_LIMB_RL) ? -1.0 : 1.0;
+        for (int c = 0; c < P->box_cycles; c++)
+            for (int b = 0; b < P->n_boxes; b++) {
+                if (obs->n_boxes >= RSP_SWING_MAX_BOXES)
+                    return rsp_err_set(err, RSP_ERANGE, "crawl boxes: more than %d as the FR swing sees them",
+                                       RSP_SWING_MAX_BOXES);
+                const double *cw = P->box_center[b];
+                const double cb[3] = {cw[0] - bx[w] - c * p->L, cw[1], cw[2] - p->body_z};
+                double *o = obs->box_center[obs->n_boxes];
+                o[0] = sx * cb[0];
+                o[1] = sy * cb[1];
+                o[2] = cb[2];
+                memcpy(obs->box_half[obs->n_boxes], P->box_half[b], sizeof obs->box_half[0]);
+                obs->n_boxes++;
+            }
+    }
     return RSP_OK;
 }

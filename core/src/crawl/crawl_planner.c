@@ -90,6 +90,7 @@ static void fr_neighbours(const rsp_model_t *m, const rsp_crawl_plan_t *plan, rs
     const int *ph;
     const int n = rsp_crawl_plan_dense(plan, &t, &bx, &q, &ph);
     obs->n = 0;
+    obs->n_boxes = 0;
     for (int i = 0; i < n; i++)
         if (ph[i] == 1) {
             for (int l = 1; l < RSP_NUM_LIMBS; l++) {
@@ -117,6 +118,8 @@ static int polish_cycle(rsp_crawl_planner_t *P, const rsp_crawl_params_t *C, con
         return rc;
     rsp_swing_obstacles_t obs;
     fr_neighbours(m, P->plan, &obs);
+    if ((rc = rsp_crawl_fr_boxes(P->plan, C, &obs, err)))
+        return rc;
     if ((rc = rsp_swing_polish(m, &C->swing, path, NULL, &obs, pp, P->polish, pr, err)))
         return rc;
     const double(*q)[RSP_LIMB_JOINTS];
@@ -159,9 +162,14 @@ static int planner_check_request(const rsp_vi_table_t *T, const rsp_crawl_params
 
 /* The step length: requested, or the table's fastest VI crawl (timed by
  * the search parameters Cs). */
-static int planner_step_length(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const rsp_crawl_params_t *Cs,
+static int planner_step_length(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const rsp_crawl_params_t *Cs_in,
                                const rsp_crawl_request_t *rq, int *k_out, rsp_err_t *err)
 {
+    /* ranked without the boxes: a length is the VI's whatever the swing
+     * must clear (the methods then plan around them, or say they cannot) */
+    rsp_crawl_params_t Cnb = *Cs_in;
+    Cnb.n_boxes = 0;
+    const rsp_crawl_params_t *Cs = &Cnb;
     rsp_crawl_report_t rep;
     int rc;
     int k = -1;
@@ -240,9 +248,24 @@ static int planner_rrt(rsp_crawl_planner_t *P, const rsp_crawl_params_t *C, cons
                        const rsp_swing_path_t *vi_path, double L, double t0, rsp_crawl_result_t *res, rsp_err_t *err)
 {
     const rsp_model_t *m = P->model;
+    /* the cycle's poses (stance legs, body at each swing) from the VI
+     * cycle without the boxes: they do not depend on the swing's shape */
+    rsp_crawl_params_t Cp = *C;
+    Cp.n_boxes = 0;
+    Cp.timed_check = 0;
+    rsp_crawl_report_t vr;
+    int rc = rsp_crawl_plan_build(m, &Cp, vi_path, NULL, P->plan, &vr, err);
+    if (rc)
+        return rc;
+    if (!vr.feasible)
+        return rsp_err_set(err, RSP_EUNREACHABLE,
+                           "crawl planner: the VI cycle of L = %.3f m, whose stance legs the rrt swing clears, "
+                           "is infeasible: %s", L, vr.reason);
     rsp_swing_obstacles_t obs;
     fr_neighbours(m, P->plan, &obs);
-    int rc = rsp_swing_rrt(m, &C->swing, vi_path, NULL, &obs, &rq->rrt, P->rrt, &res->rrt, err);
+    if ((rc = rsp_crawl_fr_boxes(P->plan, C, &obs, err)))
+        return rc;
+    rc = rsp_swing_rrt(m, &C->swing, vi_path, NULL, &obs, &rq->rrt, P->rrt, &res->rrt, err);
     if (rc)
         return rc;
     res->path = *vi_path;
@@ -512,13 +535,8 @@ static int planner_run_at(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const
         return planner_finish_vi(&vi_path, &rep, L, t0, res, err);
     if (rq->method == RSP_CRAWL_VI_POLISH)
         return planner_vi_polish(P, &C, rq, &vi_path, &rep, L, t0, res, err);
-    if (rq->method == RSP_CRAWL_RRT) {
-        if (!rep.feasible)
-            return rsp_err_set(err, RSP_EUNREACHABLE,
-                               "crawl planner: the VI cycle of L = %.3f m, whose stance legs the rrt swing clears, "
-                               "is infeasible: %s", L, rep.reason);
+    if (rq->method == RSP_CRAWL_RRT)
         return planner_rrt(P, &C, rq, &vi_path, L, t0, res, err);
-    }
     rsp_swing_path_t g_vi = vi_path, g_h = vi_path;
     double v_gvi = 0.0, v_gh = 0.0;
     if (rq->method == RSP_CRAWL_GRADIENT_VI || rq->method == RSP_CRAWL_POLISH) {

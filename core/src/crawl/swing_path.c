@@ -225,6 +225,15 @@ static inline double sample_clearance(const rsp_model_t *model, const rsp_swing_
             *what = "a stance leg";
         }
     }
+    for (int b = 0; obs && b < obs->n_boxes; b++)
+        for (int k = 0; k < RSP_LIMB_CAPSULES; k++) {
+            const double db = rsp_segment_box_distance(c.a[k], c.b[k], obs->box_center[b], obs->box_half[b]) -
+                              c.radius[k];
+            if (db < d) {
+                d = db;
+                *what = "an obstacle box";
+            }
+        }
     return d;
 }
 
@@ -334,8 +343,9 @@ static int swing_check_inputs(const rsp_swing_params_t *p, const rsp_swing_path_
     int rc = check_params(p, err);
     if (rc)
         return rc;
-    if (obs && (obs->n < 0 || obs->n > 3))
-        return rsp_err_set(err, RSP_EINVAL, "swing: %d obstacle limbs (0..3)", obs->n);
+    if (obs && (obs->n < 0 || obs->n > 3 || obs->n_boxes < 0 || obs->n_boxes > RSP_SWING_MAX_BOXES))
+        return rsp_err_set(err, RSP_EINVAL, "swing: %d obstacle limbs (0..3) or %d boxes (0..%d)", obs->n,
+                           obs->n_boxes, RSP_SWING_MAX_BOXES);
     if (rsp_swing_spline_init(&S->sp, path))
         return rsp_err_set(err, RSP_EINVAL, "swing: %d waypoints (2..%d) or a non-finite one",
                            path->n, RSP_SWING_MAX_WAYPOINTS);
@@ -602,8 +612,9 @@ int rsp_swing_verify_samples(const rsp_model_t *model, const rsp_swing_params_t 
     int rc = check_params(p, err);
     if (rc)
         return rc;
-    if (obs && (obs->n < 0 || obs->n > 3))
-        return rsp_err_set(err, RSP_EINVAL, "swing verify: %d obstacle limbs (0..3)", obs->n);
+    if (obs && (obs->n < 0 || obs->n > 3 || obs->n_boxes < 0 || obs->n_boxes > RSP_SWING_MAX_BOXES))
+        return rsp_err_set(err, RSP_EINVAL, "swing verify: %d obstacle limbs (0..3) or %d boxes", obs->n,
+                           obs->n_boxes);
     for (int i = 0; i < n; i++) {
         if (part[i] < 0 || part[i] > 2 || (i > 0 && part[i] < part[i - 1]))
             return rsp_err_set(err, RSP_EINVAL, "swing verify: parts must run lift, free, lower (sample %d)", i);

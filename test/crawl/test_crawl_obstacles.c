@@ -1,0 +1,147 @@
+/* Swings over obstacles (rsp_crawl.h boxes, rsp_swing_rrt.h): a box on the
+ * VI path's FR swing makes that cycle infeasible, named; the RRT swing
+ * planned against the box as the FR swing sees it (rsp_crawl_fr_boxes)
+ * makes a cycle that passes the same check, and every link of every leg
+ * clears the box by the margin at every dense sample (checked here
+ * independently); a box over the FR landing foothold leaves no swing, and
+ * the RRT says so rather than returning one. */
+#include "rsp/rsp_collision.h"
+#include "rsp/rsp_crawl.h"
+#include "rsp/rsp_swing_rrt.h"
+#include "rsp_test.h"
+#include "support/crawl_paths.h"
+#include "support/default_model.h"
+
+#include <math.h>
+#include <string.h>
+
+#define CAP (1 << 15)
+
+/* The least clearance of the whole robot to box b over the plan's dense
+ * samples, computed from the joints here (not the planner's own check). */
+static double box_clearance(const rsp_model_t *m, const rsp_crawl_plan_t *plan, const rsp_crawl_params_t *C, int b)
+{
+    const double *t, *bx;
+    const double(*q)[RSP_NUM_JOINTS];
+    const int *ph;
+    const int n = rsp_crawl_plan_dense(plan, &t, &bx, &q, &ph);
+    double least = INFINITY;
+    for (int k = 0; k < n; k++) {
+        double qs[RSP_NUM_JOINTS], body[4];
+        if (rsp_crawl_plan_sample(plan, t[k], qs, body, NULL, NULL))
+            return -INFINITY;
+        rsp_limb_capsules_t caps[RSP_NUM_LIMBS];
+        if (rsp_config_capsules(m, q[k], caps))
+            return -INFINITY;
+        const double c[3] = {C->box_center[b][0] - body[0], C->box_center[b][1] - body[1],
+                             C->box_center[b][2] - body[2]};
+        for (int l = 0; l < RSP_NUM_LIMBS; l++)
+            for (int s = 0; s < RSP_LIMB_CAPSULES; s++)
+                least = fmin(least,
+                             rsp_segment_box_distance(caps[l].a[s], caps[l].b[s], c, C->box_half[b]) - caps[l].radius[s]);
+    }
+    return n > 0 ? least : -INFINITY;
+}
+
+int main(void)
+{
+    rsp_model_t *m = test_default_model();
+    CHECK(m != NULL);
+    if (!m)
+        return rsp_test_finish("test_crawl_obstacles");
+    rsp_err_t err;
+    rsp_crawl_params_t C;
+    rsp_crawl_params_default(&C);
+    C.swing.family = 3;
+    rsp_swing_path_t path;
+    test_vi_path_056(&path);
+    rsp_crawl_plan_t *plan = NULL;
+    CHECK_EQ_INT(rsp_crawl_plan_create(m, CAP, &plan, &err), 0);
+    rsp_crawl_report_t r0;
+    CHECK_EQ_INT(rsp_crawl_plan_build(m, &C, &path, NULL, plan, &r0, &err), 0);
+    CHECK_MSG(r0.feasible, "%s", r0.reason);
+
+    /* the FR foot's J7 (world) late in its swing */
+    const double *t, *bx;
+    const double(*q)[RSP_NUM_JOINTS];
+    const int *ph;
+    const int n = rsp_crawl_plan_dense(plan, &t, &bx, &q, &ph);
+    int first = -1, last = -1;
+    for (int k = 0; k < n; k++)
+        if (ph[k] == 1) {
+            if (first < 0)
+                first = k;
+            last = k;
+        }
+    CHECK(first >= 0);
+    /* three quarters through: ahead of where the rear foot on that side
+     * swings later (the rear feet step into the front feet's range) */
+    const int mid = first + 3 * (last - first) / 4;
+    double qm[RSP_NUM_JOINTS], body[4];
+    CHECK_EQ_INT(rsp_crawl_plan_sample(plan, t[mid], qm, body, NULL, NULL), 0);
+    rsp_limb_frames_t f;
+    rsp_limb_fk(m, RSP_LIMB_FR, qm, &f);
+    const double j7w[3] = {f.j7[0] + body[0], f.j7[1] + body[1], f.j7[2] + body[2]};
+    printf("FR late-swing J7 (world) %.3f %.3f %.3f, body x %.3f z %.3f\n", j7w[0], j7w[1], j7w[2], body[0], body[2]);
+
+    /* 1. a 6 cm box around it: the VI cycle is refused, naming the box */
+    rsp_crawl_params_t Cb = C;
+    Cb.n_boxes = 1;
+    memcpy(Cb.box_center[0], j7w, sizeof j7w);
+    Cb.box_half[0][0] = Cb.box_half[0][1] = Cb.box_half[0][2] = 0.03;
+    rsp_crawl_report_t r1;
+    CHECK_EQ_INT(rsp_crawl_plan_build(m, &Cb, &path, NULL, plan, &r1, &err), 0);
+    CHECK(!r1.feasible && strstr(r1.reason, "obstacle box 0") != NULL);
+    printf("VI cycle with the box: %s\n", r1.reason);
+
+    /* 2. the RRT swing against the box as the FR swing sees it */
+    CHECK_EQ_INT(rsp_crawl_plan_build(m, &C, &path, NULL, plan, &r0, &err), 0);
+    rsp_swing_obstacles_t obs;
+    memset(&obs, 0, sizeof obs);
+    CHECK_EQ_INT(rsp_crawl_fr_boxes(plan, &Cb, &obs, &err), 0);
+    CHECK_EQ_INT(obs.n_boxes, 4); /* one per swing of the cycle */
+    rsp_rrt_work_t *w = NULL;
+    CHECK_EQ_INT(rsp_rrt_work_create(CAP, &w, &err), 0);
+    rsp_rrt_params_t P;
+    rsp_rrt_params_default(&P, RSP_RRT_CONNECT);
+    rsp_rrt_report_t R;
+    CHECK_EQ_INT(rsp_swing_rrt(m, &C.swing, &path, NULL, &obs, &P, w, &R, &err), 0);
+    printf("rrt around the box: %s, %d iterations, swing %.3f s, clearance %.4f m\n", R.message, R.iterations,
+           R.verified.t_total, R.verified.min_clearance);
+    CHECK(R.solved && R.verified.feasible && R.verified.min_clearance > C.swing.coll_margin);
+    const double(*sq)[RSP_LIMB_JOINTS];
+    const int *part;
+    const int ns = rsp_rrt_samples(w, &sq, &part, NULL);
+    rsp_crawl_report_t r2;
+    CHECK_EQ_INT(rsp_crawl_plan_build_samples(m, &Cb, &path, ns, sq, part, plan, &r2, &err), 0);
+    CHECK_MSG(r2.feasible, "%s", r2.reason);
+    const double clr = box_clearance(m, plan, &Cb, 0);
+    printf("rrt crawl over the box: %.2f ft/min, least clearance to the box %.4f m (margin %.3f)\n", r2.speed_ftmin,
+           clr, C.swing.coll_margin);
+    CHECK(clr > C.swing.coll_margin);
+
+    /* 3. a box over the FR landing foothold: no swing exists, and none is
+     * returned */
+    rsp_crawl_params_t Cl = C;
+    Cl.n_boxes = 1;
+    Cl.box_center[0][0] = path.w[path.n - 1][0] + body[0];
+    Cl.box_center[0][1] = path.w[path.n - 1][1] + body[1];
+    Cl.box_center[0][2] = 0.05;
+    Cl.box_half[0][0] = Cl.box_half[0][1] = Cl.box_half[0][2] = 0.08;
+    memset(&obs, 0, sizeof obs);
+    CHECK_EQ_INT(rsp_crawl_fr_boxes(plan, &Cl, &obs, &err), 0);
+    CHECK_EQ_INT(rsp_swing_rrt(m, &C.swing, &path, NULL, &obs, &P, w, &R, &err), 0);
+    printf("rrt onto a covered foothold: %s\n", R.message);
+    CHECK(!R.verified.feasible && rsp_rrt_samples(w, NULL, NULL, NULL) == 0 && R.message[0] != 0);
+    /* bad boxes are refused */
+    Cl.box_half[0][1] = 0.0;
+    CHECK_EQ_INT(rsp_crawl_plan_build(m, &Cl, &path, NULL, plan, &r1, &err), RSP_EINVAL);
+    Cl.box_half[0][1] = 0.08;
+    Cl.n_boxes = RSP_CRAWL_MAX_BOXES + 1;
+    CHECK_EQ_INT(rsp_crawl_plan_build(m, &Cl, &path, NULL, plan, &r1, &err), RSP_EINVAL);
+
+    rsp_rrt_work_destroy(w);
+    rsp_crawl_plan_destroy(plan);
+    rsp_model_destroy(m);
+    return rsp_test_finish("test_crawl_obstacles");
+}
