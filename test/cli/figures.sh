@@ -34,8 +34,9 @@ for fam in ("3", "6"):
 rows = [r for r in csv.DictReader(open(f"{d}/crawl_methods.csv")) if r["step_length_m"]]
 lengths = sorted({r["step_length_m"] for r in rows})
 assert 1 <= len(lengths) <= 3, lengths
-for L in lengths:
-    m = {r["method"]: r for r in rows if r["step_length_m"] == L}
+assert {r["amax_rad_s2"] for r in rows} == {"20", "inf"}, {r["amax_rad_s2"] for r in rows}
+for L, am in [(L, am) for L in lengths for am in ("20", "inf")]:
+    m = {r["method"]: r for r in rows if r["step_length_m"] == L and r["amax_rad_s2"] == am}
     assert set(m) == {"vi", "gradient-vi", "gradient-heuristic", "polish", "rrt"}, (L, sorted(m))
     # the OMPL baseline: a real crawl, slower than the polished one, next to the paper's "about 6"
     assert abs(float(m["rrt"]["paper_ftmin"]) - 6.0) < 1e-9 and 0 < float(m["rrt"]["speed_ftmin"])

@@ -23,7 +23,7 @@ static void usage(FILE *o)
             "  8th and 3rd) at step heights 6 and 10 cm (VI policy paths evaluated as full\n"
             "  crawl cycles), and the table of methods (vi, gradient-vi, gradient-heuristic,\n"
             "  polish, rrt: OMPL RRT-Connect, seeded by --seed) for family 3, H 6 cm, at\n"
-            "  the two fastest VI step lengths and the\n"
+            "  the default amax and at amax inf, at the two fastest VI step lengths and the\n"
             "  fastest polished one, next to the paper's numbers; the polished crawl at\n"
             "  every length (also drawn in Fig. 8). VI tables come from --tables (default\n"
             "  $RSP_TABLES, else the build tree's tables/default or the installed ones,\n"
@@ -203,7 +203,7 @@ static int polish_rows(rsp_crawl_planner_t *P, const rsp_vi_table_t *T3, double 
 /* One row of the table of methods: method mth at length L, as a CSV and a
  * markdown row and a line on stdout (or the reason it failed, on stderr too). */
 static void methods_row(rsp_crawl_planner_t *P, const rsp_vi_table_t *T3, const rsp_crawl_params_t *cp, FILE *csv,
-                        FILE *md, double L, int mth, double vmax, int iterations, int seed)
+                        FILE *md, double L, int mth, double vmax, double amax, int iterations, int seed)
 {
     rsp_err_t err;
     static const double paper[RSP_CRAWL_METHODS] = {9.04, 12.64, 15.04, NAN, NAN, 6.0};
@@ -211,15 +211,18 @@ static void methods_row(rsp_crawl_planner_t *P, const rsp_vi_table_t *T3, const 
     rsp_crawl_request_default(&rq);
     rq.method = (rsp_crawl_method_t)mth;
     rq.v_max = vmax;
+    rq.a_max = amax;
     rq.step_length = L;
     rq.gradient.iterations = iterations;
     rq.gradient.seed = (uint64_t)seed;
     rq.rrt.seed = (uint32_t)seed;
     rsp_crawl_result_t res;
     const char *name = rsp_crawl_method_name(rq.method);
+    char am[16];
+    snprintf(am, sizeof am, isinf(amax) ? "inf" : "%g", amax);
     if (rsp_crawl_planner_run(P, T3, cp, &rq, &res, &err)) {
-        fprintf(csv, "%s,%.3f,,,%.2f,,,,\"%s\"\n", name, L, paper[mth], err.message);
-        fprintf(md, "| %s | %.2f | none | none | %.2f | | | %s |\n", name, L, paper[mth], err.message);
+        fprintf(csv, "%s,%s,%.3f,,,%.2f,,,,\"%s\"\n", name, am, L, paper[mth], err.message);
+        fprintf(md, "| %s | %s | %.2f | none | none | %.2f | | | %s |\n", name, am, L, paper[mth], err.message);
         fprintf(stderr, "%s: %s: %s\n", PROG, name, err.message);
         return;
     }
@@ -232,16 +235,17 @@ static void methods_row(rsp_crawl_planner_t *P, const rsp_vi_table_t *T3, const 
     if (mth == RSP_CRAWL_RRT)
         snprintf(note, sizeof note, "OMPL RRT-Connect, seed %d: %d iterations, path %.2f -> %.2f rad smoothed", seed,
                  res.rrt.iterations, res.rrt.length_raw, res.rrt.length_final);
-    fprintf(csv, "%s,%.3f,%.4f,%.6f,%.2f,%.4f,%.4f,%.2f,\"%s\"\n", name, L, res.report.speed_ftmin,
+    fprintf(csv, "%s,%s,%.3f,%.4f,%.6f,%.2f,%.4f,%.4f,%.2f,\"%s\"\n", name, am, L, res.report.speed_ftmin,
             res.report.speed_mps, paper[mth], res.report.t_swing, res.report.t_shift_total, res.seconds, note);
-    fprintf(md, "| %s | %.2f | %.2f | %.4f | %s | %.3f | %.3f | %s |\n", name, L, res.report.speed_ftmin,
+    fprintf(md, "| %s | %s | %.2f | %.2f | %.4f | %s | %.3f | %.3f | %s |\n", name, am, L, res.report.speed_ftmin,
             res.report.speed_mps,
             mth < 3 ? (mth == 0   ? "9.04 (L 0.72)"
                        : mth == 1 ? "12.64"
                                   : "15.04")
                     : mth == RSP_CRAWL_RRT ? "about 6" : "—",
             res.report.t_swing, res.report.t_shift_total, note);
-    printf("%-19s L %.2f m  %6.2f ft/min (%.4f m/s)  paper %s  [%.1f s]\n", name, L, res.report.speed_ftmin,
+    printf("%-19s amax %-3s L %.2f m  %6.2f ft/min (%.4f m/s)  paper %s  [%.1f s]\n", name, am, L,
+           res.report.speed_ftmin,
            res.report.speed_mps,
            mth < 3 ? (mth == 0   ? "9.04"
                       : mth == 1 ? "12.64"
@@ -266,25 +270,29 @@ static int write_methods(rsp_crawl_planner_t *P, const rsp_vi_table_t *T3, const
         cli_error(PROG, "cannot write the methods table in %s", out);
         status = 1;
     } else {
-        fprintf(csv,
-                "method,step_length_m,speed_ftmin,speed_mps,paper_ftmin,t_swing_s,t_shift_s,planning_s,note\n");
+        fprintf(csv, "method,amax_rad_s2,step_length_m,speed_ftmin,speed_mps,paper_ftmin,t_swing_s,t_shift_s,planning_s,"
+                     "note\n");
         fprintf(md,
-                "| method | step length (m) | speed (ft/min) | speed (m/s) | paper (ft/min, its robot) | swing (s) "
-                "| shift (s) | note |\n|---|---|---|---|---|---|---|---|\n");
+                "| method | amax (rad/s^2) | step length (m) | speed (ft/min) | speed (m/s) | paper (ft/min, its robot) "
+                "| swing (s) | shift (s) | note |\n|---|---|---|---|---|---|---|---|---|\n");
         rsp_crawl_params_t cp;
         rsp_crawl_params_default(&cp);
         cp.swing.family = rsp_vi_table_family(T3);
         cp.swing.step_height = rsp_vi_table_step_height(T3);
         cp.swing.ground_z = rsp_vi_table_ground_z(T3);
-        for (int li = 0; li < 3; li++) {
-            const double L = lengths[li];
-            if (isnan(L))
-                continue;
-            static const int methods[] = {RSP_CRAWL_VI, RSP_CRAWL_GRADIENT_VI, RSP_CRAWL_GRADIENT_HEURISTIC,
-                                          RSP_CRAWL_POLISH, RSP_CRAWL_RRT};
-            for (size_t k = 0; k < sizeof methods / sizeof methods[0]; k++)
-                methods_row(P, T3, &cp, csv, md, L, methods[k], vmax, iterations, seed);
-        }
+        /* at the robot's acceleration limit, and without one (the paper's
+         * timing but for the balance rows) */
+        const double amaxes[2] = {RSP_AMAX_DEFAULT, INFINITY};
+        for (int ai = 0; ai < 2; ai++)
+            for (int li = 0; li < 3; li++) {
+                const double L = lengths[li];
+                if (isnan(L))
+                    continue;
+                static const int methods[] = {RSP_CRAWL_VI, RSP_CRAWL_GRADIENT_VI, RSP_CRAWL_GRADIENT_HEURISTIC,
+                                              RSP_CRAWL_POLISH, RSP_CRAWL_RRT};
+                for (size_t k = 0; k < sizeof methods / sizeof methods[0]; k++)
+                    methods_row(P, T3, &cp, csv, md, L, methods[k], vmax, amaxes[ai], iterations, seed);
+            }
     }
     if ((csv && fclose(csv) != 0) || (md && fclose(md) != 0))
         status = 1;
