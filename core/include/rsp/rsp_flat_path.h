@@ -53,9 +53,15 @@ int rsp_crawl_plan_flatten(const rsp_crawl_plan_t *p, void *mem, size_t bytes, r
 int rsp_zmp_plan_flatten(const rsp_zmp_plan_t *p, void *mem, size_t bytes, rsp_err_t *err);
 
 /* The flat path at time t, as the sampler of what was flattened: body and q
- * may not be NULL, stance and phase may. Returns 0, or RSP_EINVAL (empty or
- * malformed memory, t outside what the source accepts, or a value that is
- * not finite). No allocation, no lock, bounded work (two binary searches). */
+ * may not be NULL, stance and phase may. Beyond its duration a path gives
+ * its last configuration (a crawl's time wraps by its cycles; a caller
+ * clamps a two-at-a-time plan to its duration, rspd_slot_sample). Returns
+ * 0, or RSP_EINVAL (empty, cleared or malformed memory, t outside what the
+ * source accepts, or a value that is not finite). No allocation, no lock,
+ * bounded work (two binary searches). It reads the memory as it is: a
+ * writer racing it can make the result wrong, never an access outside
+ * bytes; memory someone else may still write is copied, then checked,
+ * before it is trusted (rspd_planproc.c). */
 int rsp_flat_path_sample(const void *mem, size_t bytes, double t, double body[4], double q[RSP_NUM_JOINTS],
                          unsigned *stance, int *phase);
 
@@ -66,8 +72,11 @@ double rsp_flat_path_cycle_time(const void *mem, size_t bytes);
 
 /* A full check of a flat path read from memory someone else wrote: layout
  * and counts within the capacities, every number finite, the path
- * parameters and times non-decreasing, s'^2 >= 0. Returns 0 or RSP_EFORMAT
- * naming the first fault. O(samples). */
+ * parameters and times non-decreasing, s'^2 >= 0, the profile running from
+ * 0 to the duration within the path, the duration (1 ms to a day), cycle,
+ * step and advance (within 100 m) in range, stance masks of four feet and
+ * phases in range. Returns 0 or RSP_EFORMAT naming the first fault.
+ * O(samples). */
 int rsp_flat_path_check(const void *mem, size_t bytes, rsp_err_t *err);
 
 /* Mark the flat path empty (it samples to RSP_EINVAL until the next
