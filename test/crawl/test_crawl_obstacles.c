@@ -3,10 +3,12 @@
  * planned against the box as the FR swing sees it (rsp_crawl_fr_boxes)
  * makes a cycle that passes the same check, and every link of every leg
  * clears the box by the margin at every dense sample (checked here
- * independently); a box over the FR landing foothold leaves no swing, and
- * the RRT says so rather than returning one. */
+ * independently); the polish with a box beside the swing stays clear of
+ * it; a box over the FR landing foothold leaves no swing, and the RRT says
+ * so rather than returning one. */
 #include "rsp/rsp_collision.h"
 #include "rsp/rsp_crawl.h"
+#include "rsp/rsp_swing_polish.h"
 #include "rsp/rsp_swing_rrt.h"
 #include "rsp_test.h"
 #include "support/crawl_paths.h"
@@ -119,6 +121,40 @@ int main(void)
     printf("rrt crawl over the box: %.2f ft/min, least clearance to the box %.4f m (margin %.3f)\n", r2.speed_ftmin,
            clr, C.swing.coll_margin);
     CHECK(clr > C.swing.coll_margin);
+
+    /* 2b. a box beside the VI swing: the Ipopt polish, whose NLP carries the
+     * boxes' clearance, polishes the swing, which still clears the box in
+     * the cycle (here the box does not bind the NLP) */
+    {
+        rsp_crawl_params_t Ca = C;
+        Ca.n_boxes = 1;
+        memcpy(Ca.box_center[0], j7w, sizeof j7w);
+        Ca.box_center[0][1] -= 0.10; /* beside the swing, 1.7 mm beyond the margin at its nearest */
+        Ca.box_half[0][0] = Ca.box_half[0][1] = Ca.box_half[0][2] = 0.03;
+        rsp_crawl_report_t ra;
+        CHECK_EQ_INT(rsp_crawl_plan_build(m, &Ca, &path, NULL, plan, &ra, &err), 0);
+        CHECK_MSG(ra.feasible, "%s", ra.reason);
+        rsp_swing_obstacles_t oa;
+        memset(&oa, 0, sizeof oa);
+        CHECK_EQ_INT(rsp_crawl_fr_boxes(plan, &Ca, &oa, &err), 0);
+        rsp_polish_params_t pp;
+        rsp_polish_params_default(&pp);
+        rsp_polish_work_t *pw = NULL;
+        CHECK_EQ_INT(rsp_polish_work_create(CAP, &pw, &err), 0);
+        rsp_polish_report_t pr;
+        CHECK_EQ_INT(rsp_swing_polish(m, &C.swing, &path, NULL, &oa, &pp, pw, &pr, &err), 0);
+        printf("polish under a box: %s, swing %.3f -> %.3f s, clearance %.4f m\n", pr.message, pr.t_before,
+               pr.t_after, pr.verified.min_clearance);
+        CHECK(pr.polished && pr.verified.feasible && pr.verified.min_clearance > C.swing.coll_margin);
+        const double(*pq)[RSP_LIMB_JOINTS];
+        const int *pparts;
+        const int pn = rsp_polish_samples(pw, &pq, &pparts, NULL);
+        CHECK_EQ_INT(rsp_crawl_plan_build_samples(m, &Ca, &path, pn, pq, pparts, plan, &ra, &err), 0);
+        CHECK_MSG(ra.feasible, "%s", ra.reason);
+        CHECK(box_clearance(m, plan, &Ca, 0) > C.swing.coll_margin);
+        rsp_polish_work_destroy(pw);
+        CHECK_EQ_INT(rsp_crawl_plan_build(m, &C, &path, NULL, plan, &r0, &err), 0);
+    }
 
     /* 3. a box over the FR landing foothold: no swing exists, and none is
      * returned */

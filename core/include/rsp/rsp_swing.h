@@ -150,6 +150,13 @@ int rsp_swing_verify_samples(const rsp_model_t *model, const rsp_swing_params_t 
 int rsp_swing_vertical(const rsp_model_t *model, const rsp_swing_params_t *params, const rsp_swing_path_t *ends,
                        const double *q_hint, int which, int cap, double (*q)[RSP_LIMB_JOINTS], char *why, size_t n);
 
+/* The FR limb's clearance at q (surface distance, m) to itself, the
+ * chassis and what obstacles holds (stance legs, boxes; may be NULL), the
+ * one every swing check compares with coll_margin; *what (may be NULL)
+ * names the nearest. */
+double rsp_swing_clearance(const rsp_model_t *model, const rsp_swing_obstacles_t *obstacles,
+                           const double q[RSP_LIMB_JOINTS], const char **what);
+
 /* One configuration of the free part (e.g. a sampling-based planner's
  * state, rsp_swing_rrt.h), judged as the samples above are: 1 when q is
  * within the joint limits, in params->family, at least smooth.min_sigma

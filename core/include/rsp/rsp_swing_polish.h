@@ -17,7 +17,8 @@
  *   lowest sole point >= ground + H + 0.2 mm, as the smooth conservative
  *     F_z - r sqrt(1 - x7_z^2 + eps^2) + r eps, eps = 2 mm (the exact lowest
  *     point has a kink at a vertical foot);
- *   capsule clearance (self, chassis, the given stance legs) >= margin;
+ *   capsule clearance (self, chassis, the given stance legs and boxes,
+ *     rsp_swing_clearance) >= margin;
  *   the family kept: the signs of sin q2, sin q5 and det J6 (the family's
  *     three bits can only flip where one of them vanishes, rsp_ik.h) stay
  *     those of the start, with |sin q2|, |sin q5| >= 0.02 and |det J6| >=

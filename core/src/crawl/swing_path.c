@@ -210,7 +210,7 @@ static inline double sole_standoff(const rsp_limb_frames_t *f, double rf, double
 }
 
 /* Clearance of the swing limb at frames f to itself, the chassis and the
- * stance legs of obs; *what names the nearest. */
+ * stance legs and boxes of obs; *what names the nearest. */
 static inline double sample_clearance(const rsp_model_t *model, const rsp_swing_obstacles_t *obs,
                                       const rsp_limb_frames_t *f, const char **what)
 {
@@ -234,6 +234,18 @@ static inline double sample_clearance(const rsp_model_t *model, const rsp_swing_
                 *what = "an obstacle box";
             }
         }
+    return d;
+}
+
+double rsp_swing_clearance(const rsp_model_t *model, const rsp_swing_obstacles_t *obs,
+                           const double q[RSP_LIMB_JOINTS], const char **what)
+{
+    const char *w;
+    rsp_limb_frames_t f;
+    rsp_limb_fk(model, RSP_LIMB_FR, q, &f);
+    const double d = sample_clearance(model, obs, &f, &w);
+    if (what)
+        *what = w;
     return d;
 }
 

@@ -169,16 +169,10 @@ static double sole_low(const rsp_model_t *m, const double q[NJ], double grad[NJ]
     return v;
 }
 
+// The swing checks' own clearance (stance legs and boxes included).
 static double clearance(const rsp_model_t *m, const double q[NJ], const rsp_swing_obstacles_t *obs)
 {
-    rsp_limb_frames_t f;
-    rsp_limb_fk(m, RSP_LIMB_FR, q, &f);
-    rsp_limb_capsules_t c;
-    rsp_limb_capsules(m, &f, &c);
-    double d = std::fmin(rsp_limb_self_distance(&c), rsp_limb_body_distance(m, &c));
-    for (int o = 0; obs && o < obs->n; o++)
-        d = std::fmin(d, rsp_limb_limb_distance(&c, &obs->limb[o]));
-    return d;
+    return rsp_swing_clearance(m, obs, q, nullptr);
 }
 
 class PolishNLP : public Ipopt::TNLP {
