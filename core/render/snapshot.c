@@ -34,6 +34,8 @@ static const rgb_t C_GRID_MINOR = {0.69f, 0.68f, 0.65f};
 static const rgb_t C_GRID_MAJOR = {0.50f, 0.49f, 0.47f};
 static const rgb_t C_CHASSIS = {0.44f, 0.48f, 0.54f};
 static const rgb_t C_CHASSIS_CROSS = {0.38f, 0.42f, 0.48f};
+static const rgb_t C_OBSTACLE = {0.62f, 0.36f, 0.24f};
+static const rgb_t C_OBSTACLE_FRONT = {0.46f, 0.26f, 0.17f};
 static const rgb_t C_CHASSIS_FRONT = {0.82f, 0.84f, 0.88f};
 static const rgb_t C_LINK[3] = {{0.18f, 0.36f, 0.86f},  /* link 2, blue */
                                 {0.86f, 0.18f, 0.14f},  /* link 4, red */
@@ -542,6 +544,8 @@ static void draw_scene(rsp_snapshot_t *s, const rsp_snapshot_scene_t *sc)
     glMultMatrixd(pose);
     draw_robot(s, sc, g);
     glPopMatrix();
+    for (int b = 0; b < sc->n_boxes; b++)
+        box(sc->box_center[b], sc->box_half[b], C_OBSTACLE, C_OBSTACLE_FRONT);
     glDisable(GL_LIGHTING);
 
     draw_support(s, sc, g);
@@ -750,6 +754,13 @@ static int validate_scene(const rsp_snapshot_scene_t *sc, rsp_err_t *err)
         for (int i = 0; i < 2; i++)
             if (!isfinite(sc->zmp[i]))
                 return rsp_err_set(err, RSP_EINVAL, "snapshot scene: zmp[%d] is not finite", i);
+    if (sc->n_boxes < 0 || sc->n_boxes > RSP_SNAPSHOT_MAX_BOXES || (sc->n_boxes > 0 && (!sc->box_center || !sc->box_half)))
+        return rsp_err_set(err, RSP_EINVAL, "snapshot scene: n_boxes = %d outside 0..%d, or no box arrays",
+                           sc->n_boxes, RSP_SNAPSHOT_MAX_BOXES);
+    for (int b = 0; b < sc->n_boxes; b++)
+        for (int k = 0; k < 3; k++)
+            if (!isfinite(sc->box_center[b][k]) || !(sc->box_half[b][k] > 0.0 && sc->box_half[b][k] < 1e3))
+                return rsp_err_set(err, RSP_EINVAL, "snapshot scene: box %d is not finite or not of a positive size", b);
     if (sc->n_path < 0)
         return rsp_err_set(err, RSP_EINVAL, "snapshot scene: n_path = %d is negative", sc->n_path);
     if (sc->n_path > 0 && !sc->path)

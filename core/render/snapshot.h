@@ -16,7 +16,8 @@
  * amber; the COM as a magenta sphere with a dashed drop line, a magenta ring
  * and dot on the ground; the ZMP as a cyan diamond with a dark outline and
  * cross arms on the ground; the planned foot path as an orange line strip
- * with balls at its ends and its dashed ground projection. Markers hidden
+ * with balls at its ends and its dashed ground projection; obstacle boxes
+ * (world, axis-aligned) in brick brown, the +x face darker. Markers hidden
  * behind the robot are drawn see-through. An optional caption goes on a
  * white banner at the top left (5 x 8 pixel font, scaled by height / 240).
  *
@@ -75,7 +76,10 @@ typedef struct rsp_snapshot_scene {
     int n_path;
     const double (*path)[3];      /* planned foot path (world points), may be NULL when n_path = 0 */
     const char *caption;          /* optional one-line caption (printable ASCII; others drawn as '?'), may be NULL */
+    int n_boxes;                  /* obstacle boxes (world, axis-aligned), 0..RSP_SNAPSHOT_MAX_BOXES */
+    const double (*box_center)[3], (*box_half)[3]; /* centres and half sizes, may be NULL when n_boxes = 0 */
 } rsp_snapshot_scene_t;
+#define RSP_SNAPSHOT_MAX_BOXES 64
 
 /* Render the scene and write it as an 8-bit RGB PNG of the renderer's size,
  * atomically: png_path.tmp.PID is written, fsync'ed and renamed onto

@@ -9,6 +9,7 @@
 # tables) with a message.
 # Usage: crawl.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
+source "$2/test/support/check_png.sh"
 BUILD=$1
 PRE="$BUILD/tools/rsp-precompute"
 CRAWL="$BUILD/tools/rsp-crawl"
@@ -146,9 +147,10 @@ for m in vi rrt; do
   expect 1 --vmax 1 --method $m --vi "$TMP/vi" --obstacle 0.3,0,0.5,4,4,2
   grep -q "obstacle box\|not a valid state" "$TMP/err" || fail "rsp-crawl $m inside a box: $(cat "$TMP/err")"
 done
-# a box far away changes nothing
-"$CRAWL" --vmax 1 --method rrt --vi "$TMP/vi" --seed 4 --obstacle 30,30,1,1,1,1 --json > "$TMP/r4.json" \
-    || fail "rsp-crawl rrt with a far box failed"
+# a box far away changes nothing; the snapshot draws the swing with it
+"$CRAWL" --vmax 1 --method rrt --vi "$TMP/vi" --seed 4 --obstacle 30,30,1,1,1,1 --json \
+    --snapshot "$TMP/box.png" > "$TMP/r4.json" || fail "rsp-crawl rrt with a far box failed"
+check_png "$TMP/box.png" 20000 || fail "no snapshot of the crawl with its box"
 python3 -c "import json,sys; a,b=(json.load(open(f)) for f in sys.argv[1:]); assert a['speed_mps']==b['speed_mps']" \
     "$TMP/r.json" "$TMP/r4.json" || fail "a far box changed the rrt crawl"
 expect 2 --vmax 1 --vi "$TMP/vi" --step-length 0.9

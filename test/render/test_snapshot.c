@@ -289,6 +289,16 @@ int main(void)
     bad.path = (const double (*)[3])nan_path;
     bad.n_path = 2;
     CHECK_EQ_INT(rsp_snapshot_render(s, &bad, c_png, &err), RSP_EINVAL);
+    /* obstacle boxes: a size of 0 or a missing array is refused */
+    const double bc[1][3] = {{0.5, 0.0, 0.1}}, bh0[1][3] = {{0.05, 0.0, 0.05}};
+    bad = sc;
+    bad.n_boxes = 1;
+    bad.box_center = bc;
+    bad.box_half = bh0;
+    CHECK_EQ_INT(rsp_snapshot_render(s, &bad, c_png, &err), RSP_EINVAL);
+    CHECK(strstr(err.message, "box") != NULL);
+    bad.box_half = NULL;
+    CHECK_EQ_INT(rsp_snapshot_render(s, &bad, c_png, &err), RSP_EINVAL);
     CHECK(!file_exists(c_png));
     CHECK_EQ_INT(rsp_snapshot_render(s, &sc, "", &err), RSP_EINVAL);
     CHECK_EQ_INT(rsp_snapshot_render(s, NULL, c_png, &err), RSP_EINVAL);

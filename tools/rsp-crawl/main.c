@@ -11,6 +11,7 @@
 #include "cli_args.h"
 #include "json_out.h"
 #include "rsp/rsp_crawl_planner.h"
+#include "crawl_snapshot.h"
 #include "trajectory_csv.h"
 #include "vi_paths.h"
 
@@ -25,7 +26,7 @@ static void usage(FILE *o)
             "                 [--tables DIR | --vi PREFIX] [--iterations N] [--seed S]\n"
             "                 [--polish-cpu SEC] [--polish-spans M] [--rrt-star]\n"
             "                 [--rrt-iterations N] [--obstacle X,Y,Z,DX,DY,DZ]...\n"
-            "                 [--trajectory-out FILE.csv]\n"
+            "                 [--trajectory-out FILE.csv] [--snapshot FILE.png]\n"
             "                 [--dt DT]\n"
             "                 [--cycles N]\n"
             "  Plans the crawl of the front-right swing (others mirrored) for joint-speed\n"
@@ -47,6 +48,7 @@ static void usage(FILE *o)
             "  in the world frame (ground z = 0, body at x = 0 when the crawl starts, walking\n"
             "  +x) that every link clears by the clearance margin over the --cycles cycles;\n"
             "  rrt plans around it, the others keep to it or say no cycle clears it.\n"
+            "  --snapshot draws the planned FR swing (nearest the first box) with the boxes.\n"
             "  The cycle is timed at V and the joint acceleration limit A (rad/s^2, default\n"
             "  20; inf: none) with the true ZMP kept inside the support (--no-zmp: not; the\n"
             "  static COM margin is checked either way). --amax inf --no-zmp is the paper's\n"
@@ -241,7 +243,7 @@ typedef struct crawl_opts {
     int n_boxes;
     double box_center[RSP_CRAWL_MAX_BOXES][3], box_half[RSP_CRAWL_MAX_BOXES][3];
     double H, dt;
-    const char *tables, *vi, *traj;
+    const char *tables, *vi, *traj, *snapshot;
 } crawl_opts_t;
 
 /* The planner's flags (limits, method, search and polish settings) at argv[*i]:
@@ -341,7 +343,8 @@ static int crawl_take_gait_flag(crawl_opts_t *o, int argc, char **argv, int *i)
     } else if (cli_is_flag(a, "--step-length")) {
         if (cli_take_double_in(PROG, argc, argv, i, &o->rq.step_length, 0.01, 2.0))
             return -1;
-    } else if (cli_is_flag(a, "--tables") || cli_is_flag(a, "--vi") || cli_is_flag(a, "--trajectory-out")) {
+    } else if (cli_is_flag(a, "--tables") || cli_is_flag(a, "--vi") || cli_is_flag(a, "--trajectory-out") ||
+               cli_is_flag(a, "--snapshot")) {
         if (cli_take_string(PROG, argc, argv, i, &v))
             return -1;
         if (!v[0]) {
@@ -350,6 +353,8 @@ static int crawl_take_gait_flag(crawl_opts_t *o, int argc, char **argv, int *i)
         }
         if (!strcmp(a, "--tables"))
             o->tables = v;
+        else if (!strcmp(a, "--snapshot"))
+            o->snapshot = v;
         else if (!strcmp(a, "--vi"))
             o->vi = v;
         else
@@ -383,7 +388,7 @@ static int crawl_parse_args(int argc, char **argv, crawl_opts_t *o)
     o->zmp = 1;
     o->H = 0.06;
     o->dt = 0.01;
-    o->tables = o->vi = o->traj = NULL;
+    o->tables = o->vi = o->traj = o->snapshot = NULL;
     for (int i = 1; i < argc;) {
         const char *a = argv[i];
         if (cli_is_flag(a, "--help") || cli_is_flag(a, "-h")) {
@@ -486,6 +491,15 @@ static int crawl_plan_and_report(const rsp_model_t *model, const rsp_vi_table_t 
     } else if (o->traj && crawl_write_csv(rsp_crawl_planner_plan(P), o->traj, o->dt, o->cycles)) {
         cli_error(PROG, "cannot write %s", o->traj);
         status = 1;
+    }
+    if (!rc && o->snapshot) {
+        char cap[160], why[300];
+        snprintf(cap, sizeof cap, "%s crawl, %.2f ft/min, L %.2f m, %d obstacle box%s", rsp_crawl_method_name(res.method),
+                 res.report.speed_ftmin, res.report.step_length, base->n_boxes, base->n_boxes == 1 ? "" : "es");
+        if (crawl_snapshot(model, rsp_crawl_planner_plan(P), base, o->snapshot, cap, why, sizeof why)) {
+            cli_error(PROG, "cannot draw %s: %s", o->snapshot, why);
+            status = 1;
+        }
     }
     if (!rc) {
         if (o->json) {
