@@ -45,6 +45,8 @@ for L, am in [(L, am) for L in lengths for am in ("20", "inf")]:
         assert abs(float(m[k]["paper_ftmin"]) - paper) < 1e-9
         assert float(m[k]["speed_ftmin"]) > 0
     assert float(m["gradient-vi"]["speed_ftmin"]) >= float(m["vi"]["speed_ftmin"]) - 1e-9
+    # the paper's ranking: the search from its zero-yaw start beats the one from the VI path
+    assert float(m["gradient-heuristic"]["speed_ftmin"]) >= float(m["gradient-vi"]["speed_ftmin"]) - 1e-9, m
     assert float(m["polish"]["speed_ftmin"]) >= max(float(m["gradient-vi"]["speed_ftmin"]),
                                                     float(m["gradient-heuristic"]["speed_ftmin"])) - 1e-9
 PY

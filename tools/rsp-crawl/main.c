@@ -141,7 +141,9 @@ static int json_result(const rsp_crawl_result_t *res, const rsp_crawl_params_t *
         json_gradient(&w, "gradient_vi", &res->grad_vi);
     if (res->method == RSP_CRAWL_GRADIENT_HEURISTIC || res->method == RSP_CRAWL_POLISH) {
         json_gradient(&w, "gradient_heuristic", &res->grad_heuristic);
-        json_field_string(&w, "heuristic_yaw", res->heuristic_linear_yaw ? "linear" : "constant");
+        json_field_string(&w, "heuristic_yaw", res->heuristic_stance_yaw   ? "stance"
+                                               : res->heuristic_linear_yaw ? "linear"
+                                                                           : "constant");
     }
     if (res->method == RSP_CRAWL_POLISH || res->method == RSP_CRAWL_VI_POLISH) {
         const rsp_polish_report_t *p = &res->polish;

@@ -227,7 +227,9 @@ static void methods_row(rsp_crawl_planner_t *P, const rsp_vi_table_t *T3, const 
         return;
     }
     char note[256] = "";
-    if (mth == RSP_CRAWL_GRADIENT_HEURISTIC && res.heuristic_linear_yaw)
+    if (mth == RSP_CRAWL_GRADIENT_HEURISTIC && res.heuristic_stance_yaw)
+        snprintf(note, sizeof note, "start: zero yaw relative to the stance headings");
+    else if (mth == RSP_CRAWL_GRADIENT_HEURISTIC && res.heuristic_linear_yaw)
         snprintf(note, sizeof note, "heuristic start needed a linear yaw (no constant yaw feasible)");
     if (mth == RSP_CRAWL_POLISH)
         snprintf(note, sizeof note, "from %s; %.180s", rsp_crawl_method_name((rsp_crawl_method_t)res.polish_from),

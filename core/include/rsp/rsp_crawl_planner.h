@@ -7,7 +7,12 @@
  *   gradient-vi         the randomized gradient search (Algorithm 1,
  *                       rsp_gradient_search.h) started from it;
  *   gradient-heuristic  the gradient search from the heuristic path (Fig.
- *                       11), the start chosen by rsp_heuristic_swing_scan
+ *                       11): zero yaw relative to the stance headings (the
+ *                       yaw linear from the VI path's lift heading to its
+ *                       landing heading, its sole heading, its footholds),
+ *                       pitch 0, constant z, y bulged 0, 0.02, 0.05 or
+ *                       0.10 m, the fastest feasible (heuristic_stance_yaw
+ *                       = 1); when none is feasible, rsp_heuristic_swing_scan
  *                       over start x (-0.10..0.40 m, 0.02 m), constant yaw
  *                       (24) and bulges 0, 0.05, 0.10 m; when no constant
  *                       yaw gives a feasible cycle, by the linear-yaw scan
@@ -100,6 +105,7 @@ typedef struct rsp_crawl_result {
     double speed_vi;              /* m/s of the table's path as a cycle (1 ms-checked for RSP_CRAWL_VI;
                                      the other methods time it without the re-check) */
     rsp_gradient_report_t grad_vi, grad_heuristic; /* when run */
+    int heuristic_stance_yaw;     /* the heuristic start is the zero-yaw path relative to the stance headings */
     int heuristic_linear_yaw;     /* the heuristic start needed the linear-yaw fallback */
     int polish_from;              /* RSP_CRAWL_GRADIENT_VI, _HEURISTIC or RSP_CRAWL_VI */
     rsp_polish_report_t polish;   /* when run */

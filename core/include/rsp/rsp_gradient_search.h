@@ -24,11 +24,13 @@
  * The heuristic start (sec. III.C, Fig. 11): "zero yaw and pitch, constant
  * z, curved y, and a monotonically increasing x": y curved outward by
  * `bulge` at mid-swing (a half sine), x increasing linearly, n waypoints,
- * pitch 0, and a constant yaw. The paper's yaw zero (its Fig. 5) is a
- * drawing, not a number, and our zero (the L's arm along +x_B,
- * rsp_kinematics.h) leaves family 3 at a joint limit mid-swing, so "zero
- * yaw" is read as "no yaw motion": rsp_heuristic_swing_scan tries
- * yaw_count constant yaws and keeps the fastest feasible cycle. */
+ * pitch 0. The paper's yaw zero (its Fig. 5) is the foot's heading at the
+ * stance, not our zero (the L's arm along +x_B, rsp_kinematics.h, which
+ * leaves family 3 at a joint limit mid-swing): the planner's heuristic
+ * start (rsp_crawl_planner.h) turns the yaw linearly from the lift's stance
+ * heading to the landing's, no turn relative to the stance. When that is
+ * infeasible, rsp_heuristic_swing_scan tries yaw_count constant yaws and
+ * keeps the fastest feasible cycle. */
 #ifndef RSP_GRADIENT_SEARCH_H
 #define RSP_GRADIENT_SEARCH_H
 

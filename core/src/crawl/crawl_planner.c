@@ -286,8 +286,10 @@ static int planner_rrt(rsp_crawl_planner_t *P, const rsp_crawl_params_t *C, cons
     return RSP_OK;
 }
 
-/* The heuristic gradient search's start: the scan's best over start x,
- * constant yaw and bulge, or the best linear-yaw scan when none is feasible. */
+/* The heuristic gradient search's start: the paper's zero-yaw path relative
+ * to the stance headings, the fastest of its bulges; when none is
+ * feasible, the scan's best over start x, constant yaw and bulge, or the
+ * best linear-yaw scan. */
 static int planner_heuristic_start(rsp_crawl_planner_t *P, const rsp_crawl_params_t *Cs, double L,
                                    const rsp_swing_path_t *vi_path, rsp_crawl_result_t *res,
                                    rsp_swing_path_t *start, rsp_err_t *err)
@@ -297,7 +299,31 @@ static int planner_heuristic_start(rsp_crawl_planner_t *P, const rsp_crawl_param
     double best = -1.0;
     *start = *vi_path;
     static const double bulges[3] = {0.0, 0.05, 0.10};
-    for (int b = 0; b < 3; b++) {
+    /* The paper's start (sec. III.C): zero yaw and pitch, constant z, curved
+     * y, x increasing. Its yaw zero is the foot's heading at the stance, so
+     * "zero yaw" is read as no turn relative to the stance headings: the yaw
+     * runs linearly from the lift's stance heading to the landing's (the VI
+     * path's end yaws, which the stance yaw rule gives those footholds) with
+     * the VI path's sole heading, so the stance legs, and with them the body
+     * shifts, are those of the VI cycle. */
+    static const double stance_bulges[4] = {0.0, 0.02, 0.05, 0.10};
+    const int nv = vi_path->n;
+    for (int b = 0; b < 4; b++) {
+        rsp_swing_path_t h;
+        if (rsp_heuristic_swing(&Cs->swing, vi_path->w[0][0], vi_path->w[nv - 1][0], vi_path->w[0][1],
+                                stance_bulges[b], vi_path->w[0][3], vi_path->w[nv - 1][3], 7, &h))
+            continue;
+        h.foot_yaw = vi_path->foot_yaw;
+        rsp_crawl_report_t r;
+        if ((rc = rsp_crawl_plan_build(m, Cs, &h, NULL, P->plan, &r, err)))
+            return rc;
+        if (r.feasible && r.speed_mps > best) {
+            best = r.speed_mps;
+            *start = h;
+        }
+    }
+    res->heuristic_stance_yaw = best > 0.0;
+    for (int b = 0; b < 3 && best <= 0.0; b++) {
         rsp_swing_path_t h;
         double v;
         if ((rc = rsp_heuristic_swing_scan(m, Cs, L, -0.10, 0.40, 0.02, vi_path->w[0][1], bulges[b], 7, 24, P->plan,
