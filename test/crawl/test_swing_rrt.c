@@ -134,7 +134,7 @@ int main(void)
     bad.check_step = 0.0;
     CHECK_EQ_INT(rsp_swing_rrt(m, &C.swing, &path, NULL, NULL, &bad, w2, &RF, &err), RSP_EINVAL);
     bad = P;
-    bad.algorithm = (rsp_rrt_algorithm_t)7;
+    bad.algorithm = 7;
     CHECK_EQ_INT(rsp_swing_rrt(m, &C.swing, &path, NULL, NULL, &bad, w2, &RF, &err), RSP_EINVAL);
 
     free(keep);

@@ -39,7 +39,7 @@ typedef enum rsp_rrt_algorithm {
 } rsp_rrt_algorithm_t;
 
 typedef struct rsp_rrt_params {
-    rsp_rrt_algorithm_t algorithm; /* default RSP_RRT_CONNECT */
+    int algorithm;                 /* an rsp_rrt_algorithm_t (an int: it comes from outside), default RSP_RRT_CONNECT */
     uint32_t seed;                 /* default 1 */
     int max_iterations;            /* planner iterations (default 20000; RRT* 10000) */
     double max_seconds;            /* wall-time guard of the search, s (default 30) */

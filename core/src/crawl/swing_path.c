@@ -416,15 +416,20 @@ static int swing_liftoff(const rsp_model_t *model, const rsp_swing_params_t *p, 
     return RSP_OK;
 }
 
+/* Base samples of the lift (and of the lower): by height, sample_step apart. */
+static int lift_count(const rsp_swing_params_t *p)
+{
+    const int c = (int)ceil(p->step_height / p->sample_step);
+    return c < 2 ? 2 : c;
+}
+
 /* Base sample counts: the lift and lower by height, each free segment by
  * its pose length, at about sample_step apart. */
 static void swing_base_counts(sampler_t *S)
 {
     const rsp_swing_params_t *p = S->p;
     const double step = p->sample_step;
-    S->lift_count = (int)ceil(p->step_height / step);
-    if (S->lift_count < 2)
-        S->lift_count = 2;
+    S->lift_count = lift_count(p);
     for (int s = 0; s < S->path->n - 1; s++) {
         /* Segment length from 8 sub-chords (the spline may bulge). */
         double len = 0.0, a[RSP_SWING_DIM], b[RSP_SWING_DIM];
@@ -558,8 +563,7 @@ int rsp_swing_vertical(const rsp_model_t *model, const rsp_swing_params_t *p, co
         snprintf(why, n, "%s", rep.reason);
         return 0;
     }
-    swing_base_counts(&S);
-    const int k = S.lift_count + 1;
+    const int k = lift_count(p) + 1;
     if (k > cap)
         return RSP_ERANGE;
     for (int i = 0; i < k; i++) {
