@@ -3,8 +3,9 @@
  * active plan and publishes joint_setpoint_t. It allocates nothing after
  * rspd_exec_create, every loop is bounded, and it never blocks on another
  * thread: plans arrive through slots (an atomic FREE -> PENDING -> ACTIVE
- * handshake with the planner, a thread of rspd-plan on shared memory,
- * rspd_planproc.h), commands through atomics, and events
+ * handshake with rspd's LCM thread, which copies each checked plan from the
+ * planner process's staging slots, rspd_planproc.h), commands through
+ * atomics, and events
  * (started, done, aborted, stop done) leave through a single-producer ring
  * that the main thread drains.
  *
@@ -94,13 +95,14 @@ enum { RSPD_SLOT_FREE = 0, RSPD_SLOT_PENDING = 1, RSPD_SLOT_ACTIVE = 2 };
  * (the robot moves to the start meanwhile, rspd_exec.c take_pending). */
 enum { RSPD_PLAN_FINISHING = 0, RSPD_PLAN_READY = 1, RSPD_PLAN_FAILED = 2 };
 
-/* A plan to stream, with the storage it lives in. Slots live in memory
- * shared with the planner process (rspd_planproc.h): nothing in them
- * points anywhere, the plan itself is a flat path. */
+/* A plan to stream, with the storage it lives in. The same layout serves
+ * the planner process's staging slots in shared memory and rspd's own,
+ * which only rspd writes (rspd_planproc.h): nothing in them points
+ * anywhere, the plan itself is a flat path. */
 typedef struct rspd_slot {
     atomic_int state;
     atomic_int readers;            /* snapshot jobs still reading the plan */
-    atomic_int plan;               /* RSPD_PLAN_*, set by the planner (release) */
+    atomic_int plan;               /* RSPD_PLAN_*, set by the planner in staging, by rspd in its own (release) */
     /* filled by the planner before PENDING */
     int gait;                      /* RSP_GAIT_REQUEST_T_GAIT_CRAWL or _TWO_AT_A_TIME */
     int64_t request_id;

@@ -1,9 +1,10 @@
 /* What rspd and its planner process (rspd-plan, rspd_plan_main.c) share
  * (docs/daemon.md "Processes"):
- *  - the plan slots, in one shared mapping rspd makes (memfd_create,
- *    ftruncate, mmap MAP_SHARED) and locks, passed to the child as
- *    RSPD_PLAN_SHM_FD: the FREE -> PENDING -> ACTIVE handshake and the
- *    RSPD_PLAN_* outcome are lock-free atomics, which work across processes;
+ *  - the staging slots, in one shared mapping rspd makes (memfd_create,
+ *    ftruncate, mmap MAP_SHARED), passed to the child as RSPD_PLAN_SHM_FD:
+ *    the FREE -> PENDING -> ACTIVE handshake and the RSPD_PLAN_* outcome
+ *    are lock-free atomics, which work across processes (rspd takes a
+ *    PENDING slot by making it ACTIVE, and gives it back FREE);
  *    the plans themselves are flat paths (rsp_flat_path.h), so nothing in
  *    the mapping points anywhere. Beside the slots: the stop generation the
  *    planner polls (bumped by rspd before it takes pending slots back) and

@@ -1,22 +1,26 @@
 /* rspd's planner process (docs/daemon.md "Processes"): the planner
  * (rspd_planner.h) runs in a child, rspd-plan (rspd_plan_main.c), so that a
  * crash in planning (Ipopt, MUMPS, the table code) cannot end the setpoint
- * stream. rspd makes the plan slots in shared memory, locked in rspd
- * (rspd_plan_proto.h), spawns the child with posix_spawn (rspd is
+ * stream. rspd makes staging slots in shared memory (rspd_plan_proto.h)
+ * for the child to build its plans in, and its own slots, locked, which it
+ * alone writes: a staged start and a finished plan are copied over and
+ * checked before the setpoint loop may play them, so nothing the child
+ * writes afterwards reaches the loop. It spawns the child with posix_spawn (rspd is
  * multithreaded and mlockall'd: a fork would copy-on-write fault the
  * real-time thread) and talks to it over a socket pair of fixed-size
  * records. The same calls as the in-process planner's: submit, cancel,
  * busy, ready; rspd_planproc_poll, from the LCM thread, takes the child's
  * records, watches it and restarts it. Nothing here blocks on the child,
- * and the setpoint loop never sees it (it reads the slots only).
+ * and the setpoint loop never sees it (it reads rspd's slots only).
  *
- * When the child dies (any signal or exit): a request it was planning is
- * ABORTED "planner process died (signal N)" (or "exited (code N)"); a
- * slot still PENDING with its plan unfinished is taken back (ABORTED the
- * same way), one whose start move already runs (RSPD_PLAN_FINISHING) is
- * marked RSPD_PLAN_FAILED (the robot stands at the start, ABORTED with
- * that reason); a finished plan (RSPD_PLAN_READY), streaming or waiting,
- * runs to its end or its stop from the shared memory. The child is started
+ * When the child dies (any signal or exit): what it finished is taken and
+ * checked first; a request it was planning is ABORTED "planner process
+ * died (signal N)" (or "exited (code N)"); a start rspd took whose plan is
+ * unfinished is taken back if the loop has not started it (ABORTED the
+ * same way), else marked RSPD_PLAN_FAILED (the robot stands at the start,
+ * ABORTED with that reason); a finished plan, streaming or waiting, runs
+ * to its end or its stop from rspd's copy. A child silent for
+ * RSPD_PLAN_SILENT_MS is killed as hung. The child is started
  * again after RSPD_CHILD_BACKOFF_MS, doubling with each exit in a row (a
  * child that ran RSPD_CHILD_STABLE_S resets the count; rspd_child.h); after
  * RSPD_CHILD_MAX_RESTARTS exits in a row planning is disabled and every
