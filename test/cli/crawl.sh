@@ -36,7 +36,11 @@ assert 0 < j["limit_use"] <= 1, j["limit_use"]
 t = j["timing"]
 assert t["checked_1ms"] and t["peak_speed"] <= 1 + 1e-9 and t["peak_accel"] <= 20 + 1e-9, t
 assert t["min_zmp_margin"] > 0, t
-assert abs(j["speed_mps"] - j["step_length"] / j["cycle_time"]) < 1e-12
+# eq. (4) over the stride: the swing's span plus the body's advance in a swing
+assert 0 <= j["swing_advance"] <= j["step_length"] / 3 and j["cycle"] in ("paper", "moving"), j["swing_advance"]
+assert (j["swing_advance"] > 0) == (j["cycle"] == "moving"), (j["cycle"], j["swing_advance"])
+assert abs(j["stride"] - (j["step_length"] + j["swing_advance"])) < 1e-12
+assert abs(j["speed_mps"] - j["stride"] / j["cycle_time"]) < 1e-12
 assert abs(j["speed_ftmin"] - j["speed_mps"] * 60 / 0.3048) < 1e-9
 assert abs(j["t_swing"] - (j["t_lift"] + j["t_free"] + j["t_lower"])) < 1e-9
 print(j["speed_ftmin"])
@@ -113,12 +117,25 @@ PY
 v_vp=$(check_json "$TMP/vp.json" vi-polish) || fail "vi-polish JSON wrong"
 python3 -c "import sys; assert float(sys.argv[2]) >= float(sys.argv[1]) - 1e-9" "$v_vi" "$v_vp" \
     || fail "vi-polish ($v_vp) slower than vi ($v_vi)"
+# The paper's cycle (--cycle paper): the body still in every swing, slower
+# than the moving-body default at the same step length.
+L_vi=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['step_length'])" "$TMP/vi.json")
+"$CRAWL" --vmax 1 --method vi --vi "$TMP/vi" --cycle paper --step-length "$L_vi" --json > "$TMP/vi_paper.json" \
+    || fail "rsp-crawl --cycle paper failed"
+check_json "$TMP/vi_paper.json" vi > /dev/null || fail "paper-cycle JSON wrong"
+python3 - "$TMP/vi_paper.json" "$TMP/vi.json" <<'PY' || fail "paper cycle vs moving cycle"
+import json, sys
+p, m = (json.load(open(f)) for f in sys.argv[1:])
+assert p["cycle"] == "paper" and p["swing_advance"] == 0 and p["stride"] == p["step_length"], p
+assert m["cycle"] == "moving" and m["t_shift"] < 0.5 * p["t_shift"], (m["t_shift"], p["t_shift"])
+assert m["speed_mps"] > 1.2 * p["speed_mps"], (m["speed_ftmin"], p["speed_ftmin"])
+PY
 # The paper's saturation rule through the time scaling (--amax inf --no-zmp)
 # reproduces the crawl timing of rsp before the time scaling (a7ec69a) on
 # this mesh: VI_SATURATION_FTMIN, within 0.1 %.
-"$CRAWL" --vmax 1 --method vi --vi "$TMP/vi" --amax inf --no-zmp --json > "$TMP/sat.json" \
+"$CRAWL" --vmax 1 --method vi --vi "$TMP/vi" --amax inf --no-zmp --cycle paper --json > "$TMP/sat.json" \
     || fail "rsp-crawl --amax inf --no-zmp failed"
-python3 - "$TMP/sat.json" "$TMP/vi.json" <<'PY' || fail "saturation timing differs from the rule's"
+python3 - "$TMP/sat.json" "$TMP/vi_paper.json" <<'PY' || fail "saturation timing differs from the rule's"
 import json, sys
 s, d = (json.load(open(f)) for f in sys.argv[1:])
 VI_SATURATION_FTMIN = 13.12227957748312  # rsp-crawl of a7ec69a on this mesh
@@ -154,6 +171,11 @@ check_png "$TMP/box.png" 20000 || fail "no snapshot of the crawl with its box"
 python3 -c "import json,sys; a,b=(json.load(open(f)) for f in sys.argv[1:]); assert a['speed_mps']==b['speed_mps']" \
     "$TMP/r.json" "$TMP/r4.json" || fail "a far box changed the rrt crawl"
 expect 2 --vmax 1 --vi "$TMP/vi" --step-length 0.9
+expect 2 --vmax 1 --vi "$TMP/vi" --cycle sideways
+expect 2 --vmax 1 --vi "$TMP/vi" --cycle paper --swing-advance 0.1
+expect 2 --vmax 1 --vi "$TMP/vi" --swing-advance -0.1
+expect 2 --vmax 1 --method vi --vi "$TMP/vi" --step-length 0.6 --swing-advance 0.21
+grep -q "swing advance 0.21 m outside 0..0.2000 m" "$TMP/err" || fail "advance past L/3: $(cat "$TMP/err")"
 expect 2 --vmax 1 --vi "$TMP/vi" --family 6
 expect 2 --vmax 1 --vi "$TMP/vi" --dt 0.5
 expect 2 --vmax 1 --vi "$TMP/vi" --amax 0

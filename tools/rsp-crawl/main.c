@@ -23,6 +23,7 @@ static void usage(FILE *o)
             "usage: rsp-crawl --vmax V [--amax A|inf] [--no-zmp]\n"
             "                 [--method vi|gradient-vi|gradient-heuristic|polish|vi-polish|rrt]\n"
             "                 [--family F] [--step-height H] [--step-length L] [--json]\n"
+            "                 [--cycle paper|moving] [--swing-advance B]\n"
             "                 [--tables DIR | --vi PREFIX] [--iterations N] [--seed S]\n"
             "                 [--polish-cpu SEC] [--polish-spans M] [--rrt-star]\n"
             "                 [--rrt-iterations N] [--obstacle X,Y,Z,DX,DY,DZ]...\n"
@@ -38,6 +39,11 @@ static void usage(FILE *o)
             "  without it the table's fastest VI length is used, and for polish the fastest\n"
             "  polished crawl found (vi-polish at every length, the whole method at the 3\n"
             "  fastest; the search is reported). Method default: polish.\n"
+            "  --cycle: moving (default) moves the body forward during each swing's free part\n"
+            "  too, by B (--swing-advance, m, at most L/3; default the largest of L/3, 3L/12,\n"
+            "  L/6, L/12 whose VI cycle is feasible, else the paper's cycle), and each shift\n"
+            "  by (L - 3B)/4: a stride of L + B per cycle. paper: the body still in swings\n"
+            "  (Fig. 6).\n"
             "  --iterations/--seed: the gradient search (default 300, 1). --polish-cpu:\n"
             "  Ipopt max_cpu_time (default 1 s); --polish-spans: B-spline spans (default 10).\n"
             "  rrt: the RRT baseline on OMPL, RRT-Connect (--rrt-star: RRT*) in the swing\n"
@@ -65,6 +71,8 @@ static void usage(FILE *o)
 static void json_report(json_t *w, const rsp_crawl_report_t *r)
 {
     json_field_number(w, "step_length", r->step_length);
+    json_field_number(w, "swing_advance", r->swing_advance);
+    json_field_number(w, "stride", r->stride);
     json_field_number(w, "t_swing", r->t_swing);
     json_field_number(w, "t_lift", r->t_lift);
     json_field_number(w, "t_free", r->t_free);
@@ -129,6 +137,7 @@ static int json_result(const rsp_crawl_result_t *res, const rsp_crawl_params_t *
     json_init(&w, stdout);
     json_begin_object(&w);
     json_field_string(&w, "method", rsp_crawl_method_name(res->method));
+    json_field_string(&w, "cycle", rsp_crawl_cycle_name(res->cycle));
     json_field_int(&w, "family", base.swing.family);
     json_field_number(&w, "step_height", base.swing.step_height);
     json_field_number(&w, "vmax", rq.v_max);
@@ -211,6 +220,8 @@ static void print_result(const rsp_crawl_result_t *res, const rsp_crawl_params_t
     printf("%s: family %d, H %.3f m, v_max %.3f rad/s, a_max %.3g rad/s^2%s, L %.3f m\n",
            rsp_crawl_method_name(res->method), base.swing.family, base.swing.step_height, rq.v_max, rq.a_max,
            zmp ? ", true ZMP in the support" : "", r->step_length);
+    printf("  %s cycle: the body advances %.3f m per swing, a stride of %.3f m per cycle\n",
+           r->swing_advance > 0.0 ? "moving-body" : "paper's", r->swing_advance, r->stride);
     printf("  swing %.3f s (lift %.3f, free %.3f, lower %.3f), shifts %.3f s, cycle %.3f s\n", r->t_swing,
            r->t_lift, r->t_free, r->t_lower, r->t_shift_total, r->cycle_time);
     printf("  speed %.2f ft/min (%.4f m/s); VI path %.2f ft/min; planned in %.2f s\n", r->speed_ftmin,
@@ -271,6 +282,16 @@ static int crawl_take_plan_flag(crawl_opts_t *o, int argc, char **argv, int *i)
                       "--method expects vi, gradient-vi, gradient-heuristic, polish, vi-polish or rrt, got '%s'", v);
             return -1;
         }
+    } else if (cli_is_flag(a, "--cycle")) {
+        if (cli_take_string(PROG, argc, argv, i, &v))
+            return -1;
+        if (rsp_crawl_cycle_from_name(v, &o->rq.cycle)) {
+            cli_error(PROG, "--cycle expects paper or moving, got '%s'", v);
+            return -1;
+        }
+    } else if (cli_is_flag(a, "--swing-advance")) {
+        if (cli_take_double_in(PROG, argc, argv, i, &o->rq.swing_advance, 0.0, 1.0))
+            return -1;
     } else if (cli_is_flag(a, "--iterations")) {
         if (cli_take_int_in(PROG, argc, argv, i, &o->rq.gradient.iterations, 0, 100000))
             return -1;

@@ -86,6 +86,12 @@ typedef struct rsp_crawl_params {
     int n_boxes;
     double box_center[RSP_CRAWL_MAX_BOXES][3], box_half[RSP_CRAWL_MAX_BOXES][3];
     int box_cycles;
+    /* The cycle structure. 0 (default): the paper's, the body still through
+     * every swing. b > 0: the body also moves forward by b during the free
+     * part of each swing (in step with the swing foot), and each shift by
+     * (D - 3 b) / 4 (D = x_e - x_s, the swing's span), 0 <= b <= D / 3: a
+     * stride of L = D + b per cycle (the moving-body cycle, see above). */
+    double swing_advance;
 } rsp_crawl_params_t;
 
 void rsp_crawl_params_default(rsp_crawl_params_t *p);
@@ -99,12 +105,14 @@ enum { RSP_CRAWL_PHASES = 8 }; /* shift 0, swing FR, shift 1, swing RL, ... */
 typedef struct rsp_crawl_report {
     int feasible;
     char reason[200];
-    double step_length;                  /* L = x_e - x_s, m */
+    double step_length;                  /* D = x_e - x_s, the swing's span in the body frame, m */
+    double swing_advance;                /* b, the body's advance during each swing, m */
+    double stride;                       /* L = D + b, the body's and each foot's advance per cycle, m */
     double t_swing, t_lift, t_free, t_lower; /* the FR swing, s */
     double t_swing_leg[4];               /* the swings in cycle order (FR, RL, FL, RR), s */
     double t_shift[4], t_shift_total;    /* s */
     double cycle_time;                   /* 4 t_swing + t_shift_total */
-    double speed_mps, speed_ftmin;       /* eq. (4) */
+    double speed_mps, speed_ftmin;       /* eq. (4): stride / cycle_time */
     double min_com_margin;               /* over the swings, m (negative: outside) */
     double min_clearance;                /* capsules over the cycle, m */
     double psi_s, psi_e;                 /* stance yaw rule ends (FR), rad */

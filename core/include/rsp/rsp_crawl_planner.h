@@ -69,6 +69,24 @@ typedef enum rsp_crawl_method {
     RSP_CRAWL_RRT = 5
 } rsp_crawl_method_t;
 #define RSP_CRAWL_METHODS 6
+
+/* The cycle structure (rsp_crawl.h). The moving-body cycle moves the body
+ * during the swings as well: with the request's swing_advance NAN, the
+ * largest share (1, 3/4, 1/2, 1/4) of b_max = (D - 4 RSP_CRAWL_MIN_SHIFT) / 3
+ * (D the step length) at which the VI path's cycle is feasible, else the
+ * paper's cycle; every method then plans and times its swings in that
+ * cycle. Each shift keeps RSP_CRAWL_MIN_SHIFT: a four-foot support between a
+ * touchdown and the next liftoff, where the ZMP passes from one triangle to
+ * the next (with no shift the rest point between two swings must hold the
+ * ZMP in both triangles at once, which the default model cannot). */
+typedef enum rsp_crawl_cycle {
+    RSP_CRAWL_CYCLE_PAPER = 0,
+    RSP_CRAWL_CYCLE_MOVING = 1
+} rsp_crawl_cycle_t;
+#define RSP_CRAWL_ADVANCE_SHARE_COUNT 4
+#define RSP_CRAWL_MIN_SHIFT 0.001 /* m */
+const char *rsp_crawl_cycle_name(rsp_crawl_cycle_t c); /* "paper", "moving" */
+int rsp_crawl_cycle_from_name(const char *name, rsp_crawl_cycle_t *c); /* 0 or RSP_EINVAL */
 #define RSP_CRAWL_POLISH_LENGTHS 3 /* lengths the polish default tries in full */
 
 /* The polish default's search over step lengths. */
@@ -87,13 +105,17 @@ typedef struct rsp_crawl_request {
     double v_max;                 /* rad/s */
     double a_max;                 /* rad/s^2 (INFINITY: none), the timing's (rsp_crawl.h) */
     double step_length;           /* m, or NAN for the table's fastest */
+    rsp_crawl_cycle_t cycle;      /* default RSP_CRAWL_CYCLE_MOVING */
+    double swing_advance;         /* moving cycle: the body's advance per swing, m (0..step length / 3),
+                                     or NAN (default) for the largest feasible share */
     rsp_gradient_params_t gradient;
     rsp_polish_params_t polish;
     rsp_rrt_params_t rrt;
 } rsp_crawl_request_t;
 
 /* Defaults: polish, v_max 1, a_max RSP_AMAX_DEFAULT, the table's fastest
- * length, default gradient, polish and RRT-Connect parameters. */
+ * length, the moving-body cycle at its largest feasible share, default
+ * gradient, polish and RRT-Connect parameters. */
 void rsp_crawl_request_default(rsp_crawl_request_t *r);
 
 typedef struct rsp_crawl_result {
@@ -111,6 +133,8 @@ typedef struct rsp_crawl_result {
     rsp_polish_report_t polish;   /* when run */
     rsp_rrt_report_t rrt;         /* when run */
     rsp_crawl_length_search_t length_search; /* polish with no step length given */
+    rsp_crawl_cycle_t cycle;      /* the cycle asked for; report.swing_advance is the one planned (0:
+                                     the paper's, also when no share of the moving cycle was feasible) */
     double seconds;               /* wall time of the run */
 } rsp_crawl_result_t;
 
@@ -123,7 +147,8 @@ void rsp_crawl_planner_destroy(rsp_crawl_planner_t *planner);
 
 /* Where rq's crawl starts, for moving the robot there while the plan is
  * finished: the step length rq will use (given, or the table's fastest VI
- * length: the same scan as rsp_crawl_planner_run) into *step_length, and the
+ * length: the same scan as rsp_crawl_planner_run, in the same cycle) into
+ * *step_length, and the
  * first configuration (t = 0: four feet down, body at x 0) of its VI cycle
  * into q and body. Costs one step-length scan (none when rq gives the length)
  * and one cycle timed without the 1 ms re-check or the polish. Run with that

@@ -23,13 +23,14 @@ struct rsp_crawl_plan {
     double *t, *bx;
     double (*q)[RSP_NUM_JOINTS];
     int *phase;
-    double T, L, body_z;
+    double T, L, b, body_z;                       /* L the stride, b the advance in a swing */
     rsp_swing_work_t *sw;
     rsp_data_t *data;
     double (*sq)[RSP_NUM_LIMBS][RSP_LIMB_JOINTS]; /* shift samples (FR-equivalent joints) */
     double (*leg)[RSP_LIMB_JOINTS];               /* one leg's path for the smoothness check */
     double (*swq)[RSP_LIMB_JOINTS];               /* a swing given as samples, and its times */
     double *swt;
+    double *swprog;                               /* the FR swing's progress 0..1 (moving body) */
     int *swpart;
     rsp_timed_path_t *tp;                         /* the cycle as one path, timed */
     int *tpi;                                     /* dense sample -> timed path sample */
@@ -91,9 +92,11 @@ int rsp_crawl_plan_create(const rsp_model_t *model, int capacity, rsp_crawl_plan
     p->swq = malloc(sizeof *p->swq * (size_t)capacity);
     p->swt = malloc(sizeof *p->swt * (size_t)capacity);
     p->swpart = malloc(sizeof *p->swpart * (size_t)capacity);
+    p->swprog = malloc(sizeof *p->swprog * (size_t)capacity);
     p->tpi = malloc(sizeof *p->tpi * (size_t)capacity);
     int rc = RSP_OK;
-    if (!p->t || !p->bx || !p->q || !p->phase || !p->sq || !p->leg || !p->swq || !p->swt || !p->swpart || !p->tpi)
+    if (!p->t || !p->bx || !p->q || !p->phase || !p->sq || !p->leg || !p->swq || !p->swt || !p->swpart || !p->swprog ||
+        !p->tpi)
         rc = rsp_err_set(err, RSP_ENOMEM, "crawl plan: out of memory (%d samples)", capacity);
     /* Corners add a sample each: 8 phase boundaries and 8 swing corners. */
     if (!rc)
@@ -125,6 +128,7 @@ void rsp_crawl_plan_destroy(rsp_crawl_plan_t *p)
     free(p->swq);
     free(p->swt);
     free(p->swpart);
+    free(p->swprog);
     free(p->tpi);
     rsp_timed_path_destroy(p->tp);
     rsp_swing_work_destroy(p->sw);
@@ -160,7 +164,8 @@ typedef struct gait {
     const rsp_model_t *m;
     const rsp_crawl_params_t *P;
     const rsp_swing_path_t *path;
-    double xs, xe, ys, psi_s, psi_e, L;
+    double xs, xe, ys, psi_s, psi_e;
+    double D, b, s, L; /* swing span, body advance per swing, per shift, stride D + b */
 } gait_t;
 
 static void stance_pose(const gait_t *g, double X, rsp_foot_pose_t *pose)
@@ -227,7 +232,7 @@ static double max_step(const double a[RSP_NUM_LIMBS][RSP_LIMB_JOINTS],
 static int shift_samples(const gait_t *g, rsp_crawl_plan_t *p, double X[4],
                          double qf[RSP_NUM_LIMBS][RSP_LIMB_JOINTS], int *count, double *time)
 {
-    const double d = 0.25 * g->L, tol = g->P->swing.time_rel_tol;
+    const double d = g->s, tol = g->P->swing.time_rel_tol;
     int N = (int)ceil(d / g->P->shift_step);
     if (N < 4)
         N = 4;
@@ -400,16 +405,26 @@ static int prepare(const rsp_model_t *model, const rsp_crawl_params_t *P, const 
             if (!isfinite(P->box_center[b][k]) || !(P->box_half[b][k] > 0.0 && P->box_half[b][k] < 100.0))
                 return rsp_err_set(err, RSP_EINVAL, "crawl: box %d is not finite or not of a positive size", b);
     gait_t g = {model, P, path, path->w[0][0], path->w[path->n - 1][0], path->w[0][1], path->w[0][3],
-                path->w[path->n - 1][3], 0.0};
-    g.L = g.xe - g.xs;
-    if (!(g.L > 0.01) || !(g.L < 2.0))
-        return rsp_err_set(err, RSP_EINVAL, "crawl: step length x_e - x_s = %.4f m outside (0.01, 2)", g.L);
+                path->w[path->n - 1][3], 0.0, 0.0, 0.0, 0.0};
+    g.D = g.xe - g.xs;
+    if (!(g.D > 0.01) || !(g.D < 2.0))
+        return rsp_err_set(err, RSP_EINVAL, "crawl: step length x_e - x_s = %.4f m outside (0.01, 2)", g.D);
+    g.b = P->swing_advance;
+    if (!(g.b >= 0.0 && g.b <= g.D / 3.0))
+        return rsp_err_set(err, RSP_EINVAL,
+                           "crawl: swing advance %g m outside 0..%.4f m (a third of the swing's span: the "
+                           "shifts cannot move the body back)",
+                           g.b, g.D / 3.0);
+    g.s = 0.25 * (g.D - 3.0 * g.b);
+    g.L = g.D + g.b;
     if (fabs(path->w[path->n - 1][1] - g.ys) > 1e-9)
         return rsp_err_set(err, RSP_EINVAL,
                            "crawl: the swing must land at the y it lifted from (%.6f vs %.6f): the "
                            "body moves in x only",
                            g.ys, path->w[path->n - 1][1]);
-    r->step_length = g.L;
+    r->step_length = g.D;
+    r->swing_advance = g.b;
+    r->stride = g.L;
     r->psi_s = g.psi_s;
     r->psi_e = g.psi_e;
     *gout = g;
@@ -436,9 +451,11 @@ typedef struct cycle {
 static int cycle_stance_start(cycle_t *c, rsp_crawl_report_t *r)
 {
     const gait_t *g = c->g;
-    c->X[RSP_LIMB_FR] = g->xs + 0.25 * g->L;
-    c->X[RSP_LIMB_RL] = g->xe - 0.5 * g->L;
-    c->X[RSP_LIMB_FL] = g->xs + 0.75 * g->L;
+    /* Each leg's body-frame x at the start is where it lifts plus the body's
+     * advance until then: shift 0, swing FR, shift 1, ... (rsp_crawl.h). */
+    c->X[RSP_LIMB_FR] = g->xs + g->s;
+    c->X[RSP_LIMB_RL] = g->xe - (2.0 * g->s + g->b);
+    c->X[RSP_LIMB_FL] = g->xs + (3.0 * g->s + 2.0 * g->b);
     c->X[RSP_LIMB_RR] = g->xs;
     for (int l = 0; l < RSP_NUM_LIMBS; l++) {
         memcpy(c->qf[l], c->swq[0], sizeof c->qf[l]);
@@ -462,6 +479,11 @@ static int cycle_shift(cycle_t *c, int k, rsp_crawl_report_t *r, int *ok)
     int ns = 0;
     double ts = 0.0;
     *ok = 0;
+    if (g->s <= 0.0) { /* b = D / 3: the body moves only during swings */
+        r->t_shift[k] = 0.0;
+        *ok = 1;
+        return RSP_OK;
+    }
     rc = shift_samples(g, p, c->X, c->qf, &ns, &ts);
     if (rc == RSP_ERANGE)
         return rc;
@@ -475,12 +497,12 @@ static int cycle_shift(cycle_t *c, int k, rsp_crawl_report_t *r, int *ok)
     double tt = c->t;
     for (int i = 1; i <= ns; i++) {
         tt += max_step(p->sq[i], p->sq[i - 1]) / g->P->swing.v_max;
-        if ((rc = append(p, tt, c->bx + 0.25 * g->L * i / ns, (const double(*)[RSP_LIMB_JOINTS])p->sq[i], 2 * k,
+        if ((rc = append(p, tt, c->bx + g->s * i / ns, (const double(*)[RSP_LIMB_JOINTS])p->sq[i], 2 * k,
                          i == 1)))
             return rc;
     }
     c->t = tt;
-    c->bx += 0.25 * g->L;
+    c->bx += g->s;
     *ok = 1;
     return RSP_OK;
 }
@@ -507,20 +529,43 @@ static int cycle_swing(cycle_t *c, int k, rsp_crawl_report_t *r, int *ok)
                  rsp_limb_name((rsp_limb_t)leg), jump);
         return RSP_OK;
     }
+    const gait_t *g = c->g;
     const double Tsw = swt[nsw - 1];
+    double X0[4], f_prev = 0.0;
+    memcpy(X0, c->X, sizeof X0);
     for (int i = 1; i < nsw; i++) {
         const int si = rev ? nsw - 1 - i : i;
         memcpy(c->qf[leg], swq[si], sizeof c->qf[leg]);
+        /* Moving body: the body's share of the swing follows the swing
+         * foot's progress, and the stance feet stay put in the world. */
+        const double f = g->b > 0.0 ? (rev ? 1.0 - p->swprog[si] : p->swprog[si]) : 0.0;
+        if (f != f_prev)
+            for (int l = 0; l < RSP_NUM_LIMBS; l++) {
+                if (l == leg)
+                    continue;
+                c->X[l] = X0[l] + (is_rear(l) ? g->b * f : -g->b * f);
+                rsp_foot_pose_t pose;
+                stance_pose(g, c->X[l], &pose);
+                if (rsp_ik_track(g->m, RSP_LIMB_FR, &pose, g->P->swing.family, c->qf[l], g->path->foot_yaw,
+                                 c->qf[l])) {
+                    snprintf(r->reason, sizeof r->reason,
+                             "%s swing: no continuous stance IK of family %d for %s as the body moves",
+                             rsp_limb_name((rsp_limb_t)leg), g->P->swing.family, rsp_limb_name((rsp_limb_t)l));
+                    return RSP_OK;
+                }
+            }
+        f_prev = f;
         const double ti = rev ? Tsw - swt[si] : swt[si];
         const int prev = rev ? si + 1 : si - 1;
-        if ((rc = append(p, c->t + ti, c->bx, (const double(*)[RSP_LIMB_JOINTS])c->qf, 2 * k + 1,
+        if ((rc = append(p, c->t + ti, c->bx + g->b * f, (const double(*)[RSP_LIMB_JOINTS])c->qf, 2 * k + 1,
                          i == 1 || part[si] != part[prev])))
             return rc;
         if (k == 0 && (i == nsw - 1 || part[si + 1] != part[si]))
             p->fr_part_end[part[si]] = p->n - 1;
     }
     c->t += Tsw;
-    c->X[leg] = rev ? c->g->xs : c->g->xe;
+    c->bx += g->b;
+    c->X[leg] = rev ? g->xs : g->xe;
     *ok = 1;
     return RSP_OK;
 }
@@ -554,6 +599,32 @@ static int cycle_finish(const gait_t *g, rsp_crawl_plan_t *p, double t, rsp_craw
     return RSP_OK;
 }
 
+/* The FR swing's progress for the moving body (rsp_crawl.h) into
+ * p->swprog: 0 through the lift, the free part's foot travel in x so far
+ * (|dx| summed, so it never runs back) over its whole, 1 through the
+ * lower. 0 with r->reason when the free part does not travel. */
+static int swing_progress(const gait_t *g, rsp_crawl_plan_t *p, const double (*swq)[RSP_LIMB_JOINTS],
+                          const int *part, int nsw, rsp_crawl_report_t *r)
+{
+    double x_prev = 0.0, sum = 0.0;
+    for (int i = 0; i < nsw; i++) {
+        rsp_foot_pose_t pose;
+        rsp_limb_fk_pose(g->m, RSP_LIMB_FR, swq[i], &pose, NULL);
+        if (part[i] == 1)
+            sum += fabs(pose.j7[0] - x_prev);
+        x_prev = pose.j7[0];
+        p->swprog[i] = part[i] == 0 ? 0.0 : sum;
+    }
+    if (!(sum > 1e-3)) {
+        snprintf(r->reason, sizeof r->reason, "the swing's free part travels %.4f m in x: no body motion to pace",
+                 sum);
+        return 0;
+    }
+    for (int i = 0; i < nsw; i++)
+        p->swprog[i] = part[i] == 2 ? 1.0 : p->swprog[i] / sum;
+    return 1;
+}
+
 /* The cycle around a checked FR swing (samples swq, times swt, q_start =
  * swq[0]): stance legs, shifts, swings of all four legs, then verify. */
 static int assemble(const gait_t *gp, rsp_crawl_plan_t *p, const double (*swq)[RSP_LIMB_JOINTS],
@@ -564,8 +635,11 @@ static int assemble(const gait_t *gp, rsp_crawl_plan_t *p, const double (*swq)[R
     int rc, ok;
     if (!cycle_stance_start(&c, r))
         return RSP_OK;
+    if (g.b > 0.0 && !swing_progress(&g, p, swq, part, nsw, r))
+        return RSP_OK;
     p->body_z = g.m->p.foot_length - g.P->swing.ground_z;
     p->L = g.L;
+    p->b = g.b;
     rsp_timed_path_clear(p->tp);
     for (int k = 0; k < 3; k++)
         p->fr_part_end[k] = -1;
@@ -796,7 +870,7 @@ int rsp_crawl_fr_boxes(const rsp_crawl_plan_t *p, const rsp_crawl_params_t *P, r
     for (int k = 0; k < p->n; k++)
         if ((p->phase[k] & 1) && !found[p->phase[k] / 2]) {
             found[p->phase[k] / 2] = 1;
-            bx[p->phase[k] / 2] = p->bx[k]; /* the body stands still through a swing */
+            bx[p->phase[k] / 2] = p->bx[k]; /* where the body starts the swing */
         }
     for (int w = 0; w < 4; w++) {
         if (!found[w])
@@ -809,12 +883,15 @@ int rsp_crawl_fr_boxes(const rsp_crawl_plan_t *p, const rsp_crawl_params_t *P, r
                     return rsp_err_set(err, RSP_ERANGE, "crawl boxes: more than %d as the FR swing sees them",
                                        RSP_SWING_MAX_BOXES);
                 const double *cw = P->box_center[b];
-                const double cb[3] = {cw[0] - bx[w] - c * p->L, cw[1], cw[2] - p->body_z};
+                /* A body moving by p->b through the swing sees the box
+                 * sweep back by p->b: the FR swing avoids the swept box. */
+                const double cb[3] = {cw[0] - bx[w] - c * p->L - 0.5 * p->b, cw[1], cw[2] - p->body_z};
                 double *o = obs->box_center[obs->n_boxes];
                 o[0] = sx * cb[0];
                 o[1] = sy * cb[1];
                 o[2] = cb[2];
                 memcpy(obs->box_half[obs->n_boxes], P->box_half[b], sizeof obs->box_half[0]);
+                obs->box_half[obs->n_boxes][0] += 0.5 * p->b;
                 obs->n_boxes++;
             }
     }

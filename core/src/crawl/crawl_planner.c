@@ -33,6 +33,25 @@ int rsp_crawl_method_from_name(const char *name, rsp_crawl_method_t *m)
     return RSP_EINVAL;
 }
 
+static const char *CYCLE_NAMES[2] = {"paper", "moving"};
+
+const char *rsp_crawl_cycle_name(rsp_crawl_cycle_t c) { return (unsigned)c < 2u ? CYCLE_NAMES[c] : "unknown"; }
+
+int rsp_crawl_cycle_from_name(const char *name, rsp_crawl_cycle_t *c)
+{
+    for (int i = 0; name && c && i < 2; i++)
+        if (!strcmp(name, CYCLE_NAMES[i])) {
+            *c = (rsp_crawl_cycle_t)i;
+            return RSP_OK;
+        }
+    return RSP_EINVAL;
+}
+
+/* The moving cycle's shares of b_max tried, largest first: the speed grows
+ * with the share (the shifts shrink and the stance legs move alongside the
+ * swing leg, which bounds the time), so the largest feasible one is kept. */
+static const double ADVANCE_SHARES[RSP_CRAWL_ADVANCE_SHARE_COUNT] = {1.0, 0.75, 0.5, 0.25};
+
 void rsp_crawl_request_default(rsp_crawl_request_t *r)
 {
     if (!r)
@@ -42,6 +61,8 @@ void rsp_crawl_request_default(rsp_crawl_request_t *r)
     r->v_max = 1.0;
     r->a_max = RSP_AMAX_DEFAULT;
     r->step_length = NAN;
+    r->cycle = RSP_CRAWL_CYCLE_MOVING;
+    r->swing_advance = NAN;
     rsp_gradient_params_default(&r->gradient);
     rsp_polish_params_default(&r->polish);
     rsp_rrt_params_default(&r->rrt, RSP_RRT_CONNECT);
@@ -157,6 +178,46 @@ static int planner_check_request(const rsp_vi_table_t *T, const rsp_crawl_params
                            base->swing.family, base->swing.step_height, base->swing.ground_z);
     if (!(rq->a_max > 0.0) || isnan(rq->a_max))
         return rsp_err_set(err, RSP_EINVAL, "crawl planner: a_max %g must be > 0 rad/s^2 (inf: none)", rq->a_max);
+    if ((unsigned)rq->cycle > (unsigned)RSP_CRAWL_CYCLE_MOVING)
+        return rsp_err_set(err, RSP_EINVAL, "crawl planner: unknown cycle %d", (int)rq->cycle);
+    if (!isnan(rq->swing_advance) &&
+        (!(rq->swing_advance >= 0.0 && rq->swing_advance <= 1.0) ||
+         (rq->cycle == RSP_CRAWL_CYCLE_PAPER && rq->swing_advance != 0.0)))
+        return rsp_err_set(err, RSP_EINVAL,
+                           "crawl planner: swing advance %g m (0..1 m, only for the moving cycle; NAN: the "
+                           "largest feasible)",
+                           rq->swing_advance);
+    return RSP_OK;
+}
+
+/* The body's advance per swing for rq's cycle around a swing path into
+ * *b: 0 for the paper's cycle, the request's, or the largest share of
+ * b_max (rsp_crawl_planner.h) at which the path's cycle (timed by Cs, without boxes,
+ * like the step length) is feasible, else 0. */
+static int planner_advance(rsp_crawl_planner_t *P, const rsp_crawl_params_t *Cs, const rsp_crawl_request_t *rq,
+                           const rsp_swing_path_t *path, double *b, rsp_err_t *err)
+{
+    *b = 0.0;
+    if (rq->cycle == RSP_CRAWL_CYCLE_PAPER)
+        return RSP_OK;
+    if (!isnan(rq->swing_advance)) {
+        *b = rq->swing_advance;
+        return RSP_OK;
+    }
+    rsp_crawl_params_t Cb = *Cs;
+    Cb.n_boxes = 0;
+    const double b_max = (path->w[path->n - 1][0] - path->w[0][0] - 4.0 * RSP_CRAWL_MIN_SHIFT) / 3.0;
+    for (int i = 0; i < RSP_CRAWL_ADVANCE_SHARE_COUNT && b_max > 0.0; i++) {
+        Cb.swing_advance = ADVANCE_SHARES[i] * b_max;
+        rsp_crawl_report_t rep;
+        const int rc = rsp_crawl_plan_build(P->model, &Cb, path, NULL, P->plan, &rep, err);
+        if (rc)
+            return rc;
+        if (rep.feasible) {
+            *b = Cb.swing_advance;
+            return RSP_OK;
+        }
+    }
     return RSP_OK;
 }
 
@@ -169,7 +230,6 @@ static int planner_step_length(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, 
      * must clear (the methods then plan around them, or say they cannot) */
     rsp_crawl_params_t Cnb = *Cs_in;
     Cnb.n_boxes = 0;
-    const rsp_crawl_params_t *Cs = &Cnb;
     rsp_crawl_report_t rep;
     int rc;
     int k = -1;
@@ -185,7 +245,8 @@ static int planner_step_length(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, 
                                    rsp_vi_table_length(T, i));
             if (rc)
                 continue;
-            if ((rc = rsp_crawl_plan_build(P->model, Cs, &sw, NULL, P->plan, &rep, err)))
+            if ((rc = planner_advance(P, Cs_in, rq, &sw, &Cnb.swing_advance, err)) ||
+                (rc = rsp_crawl_plan_build(P->model, &Cnb, &sw, NULL, P->plan, &rep, err)))
                 return rc;
             if (rep.feasible && rep.speed_mps > best) {
                 best = rep.speed_mps;
@@ -419,6 +480,7 @@ static void request_params(const rsp_crawl_params_t *base, const rsp_crawl_reque
     *C = *base;
     C->swing.v_max = rq->v_max;
     C->swing.a_max = rq->a_max;
+    C->swing_advance = 0.0; /* the request's cycle sets it (planner_advance) */
     *Cs = *C;
     Cs->timed_check = 0;
 }
@@ -440,6 +502,8 @@ int rsp_crawl_planner_start(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, con
     rsp_swing_path_t vi_path;
     if ((rc = rsp_vi_table_swing(T, k, rq->v_max, &vi_path, NULL)))
         return rsp_err_set(err, rc, "crawl planner: table path of L = %.3f m unusable", rsp_vi_table_length(T, k));
+    if ((rc = planner_advance(P, &Cs, rq, &vi_path, &Cs.swing_advance, err)))
+        return rc;
     rsp_crawl_report_t rep;
     if ((rc = rsp_crawl_plan_build(P->model, &Cs, &vi_path, NULL, P->plan, &rep, err)))
         return rc;
@@ -537,6 +601,7 @@ static int planner_run_at(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const
         return rsp_err_set(err, RSP_EINVAL, "crawl planner: NULL argument");
     memset(res, 0, sizeof *res);
     res->method = rq->method;
+    res->cycle = rq->cycle;
     int rc = planner_check_request(T, base, rq, err);
     if (rc)
         return rc;
@@ -551,6 +616,9 @@ static int planner_run_at(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const
     rsp_swing_path_t vi_path;
     if ((rc = rsp_vi_table_swing(T, k, rq->v_max, &vi_path, &res->vi_value)))
         return rsp_err_set(err, rc, "crawl planner: table path of L = %.3f m unusable", rsp_vi_table_length(T, k));
+    if ((rc = planner_advance(P, &Cs, rq, &vi_path, &Cs.swing_advance, err)))
+        return rc;
+    C.swing_advance = Cs.swing_advance;
     /* The VI cycle is the result of RSP_CRAWL_VI (1 ms-checked); the other
      * methods start from it and check what they end with. */
     if ((rc = rsp_crawl_plan_build(m, rq->method == RSP_CRAWL_VI ? &C : &Cs, &vi_path, NULL, P->plan, &rep, err)))
