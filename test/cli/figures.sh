@@ -31,24 +31,40 @@ for fam in ("3", "6"):
     best = {h: max([float(r["speed_mps"]) for r in ok if r["family"] == fam and r["step_height_m"] == h] or [0])
             for h in ("0.060", "0.100")}
     assert best["0.060"] > best["0.100"], (fam, best)
-rows = [r for r in csv.DictReader(open(f"{d}/crawl_methods.csv")) if r["step_length_m"]]
+allrows = list(csv.DictReader(open(f"{d}/crawl_methods.csv")))
+assert all(r["speed_ftmin"] for r in allrows), [r["note"] for r in allrows if not r["speed_ftmin"]]
+rows = [r for r in allrows if r["length_search"] == "0"]
 lengths = sorted({r["step_length_m"] for r in rows})
 assert 1 <= len(lengths) <= 3, lengths
 assert {r["amax_rad_s2"] for r in rows} == {"20", "inf"}, {r["amax_rad_s2"] for r in rows}
+assert {r["cycle"] for r in rows} == {"paper", "moving"}, {r["cycle"] for r in rows}
+sp = lambda r: float(r["speed_ftmin"])
 for L, am in [(L, am) for L in lengths for am in ("20", "inf")]:
-    m = {r["method"]: r for r in rows if r["step_length_m"] == L and r["amax_rad_s2"] == am}
-    assert set(m) == {"vi", "gradient-vi", "gradient-heuristic", "polish", "rrt"}, (L, sorted(m))
+    m = {r["method"]: r for r in rows if r["step_length_m"] == L and r["amax_rad_s2"] == am and r["cycle"] == "paper"}
+    mv = {r["method"]: r for r in rows if r["step_length_m"] == L and r["amax_rad_s2"] == am and r["cycle"] == "moving"}
+    assert set(m) == set(mv) == {"vi", "gradient-vi", "gradient-heuristic", "polish", "rrt"}, (L, sorted(m), sorted(mv))
     # the OMPL baseline: a real crawl, slower than the polished one, next to the paper's "about 6"
-    assert abs(float(m["rrt"]["paper_ftmin"]) - 6.0) < 1e-9 and 0 < float(m["rrt"]["speed_ftmin"])
-    assert float(m["rrt"]["speed_ftmin"]) < float(m["polish"]["speed_ftmin"])
+    assert abs(float(m["rrt"]["paper_ftmin"]) - 6.0) < 1e-9 and 0 < sp(m["rrt"])
+    assert sp(m["rrt"]) < sp(m["polish"])
     for k, paper in (("vi", 9.04), ("gradient-vi", 12.64), ("gradient-heuristic", 15.04)):
         assert abs(float(m[k]["paper_ftmin"]) - paper) < 1e-9
-        assert float(m[k]["speed_ftmin"]) > 0
-    assert float(m["gradient-vi"]["speed_ftmin"]) >= float(m["vi"]["speed_ftmin"]) - 1e-9
+        assert sp(m[k]) > 0 and mv[k]["paper_ftmin"] == ""
+    assert sp(m["gradient-vi"]) >= sp(m["vi"]) - 1e-9
     # the paper's ranking: the search from its zero-yaw start beats the one from the VI path
-    assert float(m["gradient-heuristic"]["speed_ftmin"]) >= float(m["gradient-vi"]["speed_ftmin"]) - 1e-9, m
-    assert float(m["polish"]["speed_ftmin"]) >= max(float(m["gradient-vi"]["speed_ftmin"]),
-                                                    float(m["gradient-heuristic"]["speed_ftmin"])) - 1e-9
+    assert sp(m["gradient-heuristic"]) >= sp(m["gradient-vi"]) - 1e-9, m
+    assert sp(m["polish"]) >= max(sp(m["gradient-vi"]), sp(m["gradient-heuristic"])) - 1e-9
+    # the moving-body cycle: the body's advance in the swings lengthens the stride, and every
+    # method is faster in it than in the paper's cycle
+    for k in m:
+        assert float(mv[k]["stride_m"]) > float(mv[k]["step_length_m"]) == float(m[k]["stride_m"]), (k, mv[k])
+        assert sp(mv[k]) > sp(m[k]), (k, am, sp(mv[k]), sp(m[k]))
+    assert sp(mv["polish"]) >= max(sp(mv["gradient-vi"]), sp(mv["gradient-heuristic"])) - 1e-9
+# the default crawl (moving cycle, polish, its own length search): the fastest moving polish
+for am in ("20", "inf"):
+    s = [r for r in allrows if r["length_search"] == "1" and r["amax_rad_s2"] == am]
+    assert len(s) == 1 and s[0]["method"] == "polish" and s[0]["cycle"] == "moving", s
+    best = max(sp(r) for r in rows if r["method"] == "polish" and r["cycle"] == "moving" and r["amax_rad_s2"] == am)
+    assert sp(s[0]) >= best - 1e-9, (sp(s[0]), best)
 PY
 set +e
 "$TOOL" crawl > /dev/null 2> "$TMP/e1"; c1=$?

@@ -24,8 +24,10 @@ static void usage(FILE *o)
             "  crawl cycles), and the table of methods (vi, gradient-vi, gradient-heuristic,\n"
             "  polish, rrt: OMPL RRT-Connect, seeded by --seed) for family 3, H 6 cm, at\n"
             "  the default amax and at amax inf, at the two fastest VI step lengths and the\n"
-            "  fastest polished one, next to the paper's numbers; the polished crawl at\n"
-            "  every length (also drawn in Fig. 8). VI tables come from --tables (default\n"
+            "  fastest polished one, next to the paper's numbers, in the paper's cycle and\n"
+            "  in the moving-body cycle (plus its polish at the fastest length found, the\n"
+            "  default crawl); Fig. 8 and the polished crawl at every length (also drawn\n"
+            "  in Fig. 8) are in the paper's cycle. VI tables come from --tables (default\n"
             "  $RSP_TABLES, else the build tree's tables/default or the installed ones,\n"
             "  vi_familyF_hHHH.*); missing ones are built into DIR (and reused from there).\n"
             "  Writes DIR/fig8_speed_vs_length.{csv,png}, DIR/crawl_polish_vs_length.csv,\n"
@@ -177,6 +179,7 @@ static int polish_rows(rsp_crawl_planner_t *P, const rsp_vi_table_t *T3, double 
         rsp_crawl_request_t rq;
         rsp_crawl_request_default(&rq);
         rq.method = RSP_CRAWL_POLISH;
+        rq.cycle = RSP_CRAWL_CYCLE_PAPER; /* the paper's Fig. 8 */
         rq.v_max = vmax;
         rq.step_length = rsp_vi_table_length(T3, k);
         rq.gradient.iterations = iterations;
@@ -203,13 +206,15 @@ static int polish_rows(rsp_crawl_planner_t *P, const rsp_vi_table_t *T3, double 
 /* One row of the table of methods: method mth at length L, as a CSV and a
  * markdown row and a line on stdout (or the reason it failed, on stderr too). */
 static void methods_row(rsp_crawl_planner_t *P, const rsp_vi_table_t *T3, const rsp_crawl_params_t *cp, FILE *csv,
-                        FILE *md, double L, int mth, double vmax, double amax, int iterations, int seed)
+                        FILE *md, double L, int mth, rsp_crawl_cycle_t cycle, double vmax, double amax,
+                        int iterations, int seed)
 {
     rsp_err_t err;
     static const double paper[RSP_CRAWL_METHODS] = {9.04, 12.64, 15.04, NAN, NAN, 6.0};
     rsp_crawl_request_t rq;
     rsp_crawl_request_default(&rq);
     rq.method = (rsp_crawl_method_t)mth;
+    rq.cycle = cycle;
     rq.v_max = vmax;
     rq.a_max = amax;
     rq.step_length = L;
@@ -217,39 +222,50 @@ static void methods_row(rsp_crawl_planner_t *P, const rsp_vi_table_t *T3, const 
     rq.gradient.seed = (uint64_t)seed;
     rq.rrt.seed = (uint32_t)seed;
     rsp_crawl_result_t res;
-    const char *name = rsp_crawl_method_name(rq.method);
-    char am[16];
+    const char *name = rsp_crawl_method_name(rq.method), *cy = rsp_crawl_cycle_name(cycle);
+    /* the paper's figures are for its cycle only */
+    const double pv = cycle == RSP_CRAWL_CYCLE_PAPER ? paper[mth] : NAN;
+    char am[16], Ls[16], pvs[16] = "";
     snprintf(am, sizeof am, isinf(amax) ? "inf" : "%g", amax);
+    if (!isnan(pv))
+        snprintf(pvs, sizeof pvs, "%.2f", pv);
+    const int search = isnan(L);
+    snprintf(Ls, sizeof Ls, isnan(L) ? "search" : "%.2f", L);
     if (rsp_crawl_planner_run(P, T3, cp, &rq, &res, &err)) {
-        fprintf(csv, "%s,%s,%.3f,,,%.2f,,,,\"%s\"\n", name, am, L, paper[mth], err.message);
-        fprintf(md, "| %s | %s | %.2f | none | none | %.2f | | | %s |\n", name, am, L, paper[mth], err.message);
-        fprintf(stderr, "%s: %s: %s\n", PROG, name, err.message);
+        fprintf(csv, "%s,%s,%d,%s,%.3f,,,,%s,,,,\"%s\"\n", name, cy, search, am, L, pvs, err.message);
+        fprintf(md, "| %s | %s | %s | %s | | none | none | %s | | | %s |\n", name, cy, am, Ls, pvs, err.message);
+        fprintf(stderr, "%s: %s (%s cycle): %s\n", PROG, name, cy, err.message);
         return;
     }
+    if (isnan(L))
+        snprintf(Ls, sizeof Ls, "%.2f*", res.report.step_length);
     char note[256] = "";
     if (mth == RSP_CRAWL_GRADIENT_HEURISTIC && res.heuristic_stance_yaw)
         snprintf(note, sizeof note, "start: zero yaw relative to the stance headings");
     else if (mth == RSP_CRAWL_GRADIENT_HEURISTIC && res.heuristic_linear_yaw)
         snprintf(note, sizeof note, "heuristic start needed a linear yaw (no constant yaw feasible)");
     if (mth == RSP_CRAWL_POLISH)
-        snprintf(note, sizeof note, "from %s; %.180s", rsp_crawl_method_name((rsp_crawl_method_t)res.polish_from),
-                 res.polish.message);
+        snprintf(note, sizeof note, "%sfrom %s; %.180s", isnan(L) ? "* the fastest length found (the default); " : "",
+                 rsp_crawl_method_name((rsp_crawl_method_t)res.polish_from), res.polish.message);
     if (mth == RSP_CRAWL_RRT)
         snprintf(note, sizeof note, "OMPL RRT-Connect, seed %d: %d iterations, path %.2f -> %.2f rad smoothed", seed,
                  res.rrt.iterations, res.rrt.length_raw, res.rrt.length_final);
-    fprintf(csv, "%s,%s,%.3f,%.4f,%.6f,%.2f,%.4f,%.4f,%.2f,\"%s\"\n", name, am, L, res.report.speed_ftmin,
-            res.report.speed_mps, paper[mth], res.report.t_swing, res.report.t_shift_total, res.seconds, note);
-    fprintf(md, "| %s | %s | %.2f | %.2f | %.4f | %s | %.3f | %.3f | %s |\n", name, am, L, res.report.speed_ftmin,
-            res.report.speed_mps,
-            mth < 3 ? (mth == 0   ? "9.04 (L 0.72)"
+    const rsp_crawl_report_t *r = &res.report;
+    const int pp = cycle == RSP_CRAWL_CYCLE_PAPER;
+    fprintf(csv, "%s,%s,%d,%s,%.3f,%.3f,%.4f,%.6f,%s,%.4f,%.4f,%.2f,\"%s\"\n", name, cy, search, am, r->step_length,
+            r->stride, r->speed_ftmin, r->speed_mps, pvs, r->t_swing, r->t_shift_total, res.seconds, note);
+    fprintf(md, "| %s | %s | %s | %s | %.3f | %.2f | %.4f | %s | %.3f | %.3f | %s |\n", name, cy, am, Ls, r->stride,
+            r->speed_ftmin, r->speed_mps,
+            !pp ? "—"
+            : mth < 3 ? (mth == 0   ? "9.04 (L 0.72)"
                        : mth == 1 ? "12.64"
                                   : "15.04")
                     : mth == RSP_CRAWL_RRT ? "about 6" : "—",
-            res.report.t_swing, res.report.t_shift_total, note);
-    printf("%-19s amax %-3s L %.2f m  %6.2f ft/min (%.4f m/s)  paper %s  [%.1f s]\n", name, am, L,
-           res.report.speed_ftmin,
-           res.report.speed_mps,
-           mth < 3 ? (mth == 0   ? "9.04"
+            r->t_swing, r->t_shift_total, note);
+    printf("%-19s %-6s amax %-3s L %-5s m  %6.2f ft/min (%.4f m/s)  paper %s  [%.1f s]\n", name, cy, am, Ls,
+           r->speed_ftmin, r->speed_mps,
+           !pp ? "-"
+           : mth < 3 ? (mth == 0   ? "9.04"
                       : mth == 1 ? "12.64"
                                  : "15.04")
                    : mth == RSP_CRAWL_RRT ? "~6" : "-",
@@ -272,11 +288,12 @@ static int write_methods(rsp_crawl_planner_t *P, const rsp_vi_table_t *T3, const
         cli_error(PROG, "cannot write the methods table in %s", out);
         status = 1;
     } else {
-        fprintf(csv, "method,amax_rad_s2,step_length_m,speed_ftmin,speed_mps,paper_ftmin,t_swing_s,t_shift_s,planning_s,"
-                     "note\n");
+        fprintf(csv, "method,cycle,length_search,amax_rad_s2,step_length_m,stride_m,speed_ftmin,speed_mps,paper_ftmin,t_swing_s,"
+                     "t_shift_s,planning_s,note\n");
         fprintf(md,
-                "| method | amax (rad/s^2) | step length (m) | speed (ft/min) | speed (m/s) | paper (ft/min, its robot) "
-                "| swing (s) | shift (s) | note |\n|---|---|---|---|---|---|---|---|---|\n");
+                "| method | cycle | amax (rad/s^2) | step length (m) | stride (m) | speed (ft/min) | speed (m/s) | "
+                "paper (ft/min, its robot) | swing (s) | shift (s) | note |\n"
+                "|---|---|---|---|---|---|---|---|---|---|---|\n");
         rsp_crawl_params_t cp;
         rsp_crawl_params_default(&cp);
         cp.swing.family = rsp_vi_table_family(T3);
@@ -285,15 +302,22 @@ static int write_methods(rsp_crawl_planner_t *P, const rsp_vi_table_t *T3, const
         /* at the robot's acceleration limit, and without one (the paper's
          * timing but for the balance rows) */
         const double amaxes[2] = {RSP_AMAX_DEFAULT, INFINITY};
+        static const int methods[] = {RSP_CRAWL_VI, RSP_CRAWL_GRADIENT_VI, RSP_CRAWL_GRADIENT_HEURISTIC,
+                                      RSP_CRAWL_POLISH, RSP_CRAWL_RRT};
         for (int ai = 0; ai < 2; ai++)
-            for (int li = 0; li < 3; li++) {
-                const double L = lengths[li];
-                if (isnan(L))
-                    continue;
-                static const int methods[] = {RSP_CRAWL_VI, RSP_CRAWL_GRADIENT_VI, RSP_CRAWL_GRADIENT_HEURISTIC,
-                                              RSP_CRAWL_POLISH, RSP_CRAWL_RRT};
-                for (size_t k = 0; k < sizeof methods / sizeof methods[0]; k++)
-                    methods_row(P, T3, &cp, csv, md, L, methods[k], vmax, amaxes[ai], iterations, seed);
+            for (int cy = RSP_CRAWL_CYCLE_PAPER; cy <= RSP_CRAWL_CYCLE_MOVING; cy++) {
+                for (int li = 0; li < 3; li++) {
+                    const double L = lengths[li];
+                    if (isnan(L))
+                        continue;
+                    for (size_t k = 0; k < sizeof methods / sizeof methods[0]; k++)
+                        methods_row(P, T3, &cp, csv, md, L, methods[k], (rsp_crawl_cycle_t)cy, vmax, amaxes[ai],
+                                    iterations, seed);
+                }
+                /* the default crawl: polish at the fastest length it finds */
+                if (cy == RSP_CRAWL_CYCLE_MOVING)
+                    methods_row(P, T3, &cp, csv, md, NAN, RSP_CRAWL_POLISH, RSP_CRAWL_CYCLE_MOVING, vmax,
+                                amaxes[ai], iterations, seed);
             }
     }
     if ((csv && fclose(csv) != 0) || (md && fclose(md) != 0))
@@ -375,6 +399,7 @@ static void fig8_table_rows(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, int
         rsp_crawl_request_t rq;
         rsp_crawl_request_default(&rq);
         rq.method = RSP_CRAWL_VI;
+        rq.cycle = RSP_CRAWL_CYCLE_PAPER; /* the paper's Fig. 8 */
         rq.v_max = vmax;
         rq.step_length = r->L;
         rsp_crawl_result_t res;
