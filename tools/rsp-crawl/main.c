@@ -23,7 +23,7 @@ static void usage(FILE *o)
             "usage: rsp-crawl --vmax V [--amax A|inf] [--no-zmp]\n"
             "                 [--method vi|gradient-vi|gradient-heuristic|polish|vi-polish|rrt]\n"
             "                 [--family F] [--step-height H] [--step-length L] [--json]\n"
-            "                 [--cycle paper|moving] [--swing-advance B]\n"
+            "                 [--cycle paper|moving] [--swing-advance B] [--zmp-margin M]\n"
             "                 [--tables DIR | --vi PREFIX] [--iterations N] [--seed S]\n"
             "                 [--polish-cpu SEC] [--polish-spans M] [--rrt-star]\n"
             "                 [--rrt-iterations N] [--obstacle X,Y,Z,DX,DY,DZ]...\n"
@@ -43,7 +43,8 @@ static void usage(FILE *o)
             "  too, by B (--swing-advance, m, at most L/3; default the largest of L/3, 3L/12,\n"
             "  L/6, L/12 whose VI cycle is feasible, else the paper's cycle), and each shift\n"
             "  by (L - 3B)/4: a stride of L + B per cycle. paper: the body still in swings\n"
-            "  (Fig. 6).\n"
+            "  (Fig. 6). --zmp-margin M: the true ZMP's margin inside the support (m,\n"
+            "  default 0.01; the moving cycle keeps at least 0.03, see rsp_crawl_planner.h).\n"
             "  --iterations/--seed: the gradient search (default 300, 1). --polish-cpu:\n"
             "  Ipopt max_cpu_time (default 1 s); --polish-spans: B-spline spans (default 10).\n"
             "  rrt: the RRT baseline on OMPL, RRT-Connect (--rrt-star: RRT*) in the swing\n"
@@ -93,6 +94,7 @@ static void json_report(json_t *w, const rsp_crawl_report_t *r)
     json_key(w, "timing");
     json_begin_object(w);
     json_field_bool(w, "checked_1ms", r->timed_checked);
+    json_field_number(w, "zmp_margin", r->zmp_margin);
     json_field_number(w, "peak_speed", r->peak_speed);
     json_field_number(w, "peak_accel", r->peak_accel);
     /* without the ZMP constraint the check has no support margin to report */
@@ -226,8 +228,8 @@ static void print_result(const rsp_crawl_result_t *res, const rsp_crawl_params_t
            r->t_lift, r->t_free, r->t_lower, r->t_shift_total, r->cycle_time);
     printf("  speed %.2f ft/min (%.4f m/s); VI path %.2f ft/min; planned in %.2f s\n", r->speed_ftmin,
            r->speed_mps, res->speed_vi * RSP_FTMIN_PER_MPS, res->seconds);
-    printf("  1 ms check: peak %.3f rad/s, %.3f rad/s^2, true ZMP %.4f m inside; limit use %.1f %%\n",
-           r->peak_speed, r->peak_accel, r->min_zmp_margin, 100.0 * r->limit_use);
+    printf("  1 ms check: peak %.3f rad/s, %.3f rad/s^2, true ZMP %.4f m inside (margin %.3f m); limit use %.1f %%\n",
+           r->peak_speed, r->peak_accel, r->min_zmp_margin, r->zmp_margin, 100.0 * r->limit_use);
     if (res->method == RSP_CRAWL_POLISH || res->method == RSP_CRAWL_VI_POLISH)
         printf("  polish (from %s): %s, Ipopt status %d, %d iterations, %.3f s\n",
                rsp_crawl_method_name((rsp_crawl_method_t)res->polish_from), res->polish.message,
@@ -255,7 +257,7 @@ typedef struct crawl_opts {
     int family, json, cycles, have_vmax, family_given, h_given, zmp, rrt_iterations_given;
     int n_boxes;
     double box_center[RSP_CRAWL_MAX_BOXES][3], box_half[RSP_CRAWL_MAX_BOXES][3];
-    double H, dt;
+    double H, dt, zmp_margin;
     const char *tables, *vi, *traj, *snapshot;
 } crawl_opts_t;
 
@@ -382,6 +384,9 @@ static int crawl_take_gait_flag(crawl_opts_t *o, int argc, char **argv, int *i)
             o->vi = v;
         else
             o->traj = v;
+    } else if (cli_is_flag(a, "--zmp-margin")) {
+        if (cli_take_double_in(PROG, argc, argv, i, &o->zmp_margin, 0.0, 0.2))
+            return -1;
     } else if (cli_is_flag(a, "--dt")) {
         if (cli_take_double_in(PROG, argc, argv, i, &o->dt, 1e-4, 0.01))
             return -1;
@@ -411,6 +416,7 @@ static int crawl_parse_args(int argc, char **argv, crawl_opts_t *o)
     o->zmp = 1;
     o->H = 0.06;
     o->dt = 0.01;
+    o->zmp_margin = RSP_TS_ZMP_MARGIN_DEFAULT;
     o->tables = o->vi = o->traj = o->snapshot = NULL;
     for (int i = 1; i < argc;) {
         const char *a = argv[i];
@@ -478,6 +484,7 @@ static int crawl_open_table(const rsp_model_t *model, const crawl_opts_t *o, con
     base->swing.step_height = rsp_vi_table_step_height(*T);
     base->swing.ground_z = rsp_vi_table_ground_z(*T);
     base->balance = o->zmp;
+    base->zmp_margin = o->zmp_margin;
     if ((o->family_given && base->swing.family != o->family) ||
         (o->h_given && fabs(base->swing.step_height - o->H) > 1e-9)) {
         cli_error(PROG, "%s is for family %d, H %.3f m, not the requested family %d, H %.3f m", vpath,

@@ -118,6 +118,7 @@ typedef struct rsp_crawl_report {
     double psi_s, psi_e;                 /* stance yaw rule ends (FR), rad */
     int samples;                         /* dense samples of the cycle */
     double v_max, a_max;                 /* the limits the cycle is timed at */
+    double zmp_margin;                   /* the true ZMP's margin it is timed with, m (balance) */
     rsp_ts_result_t timing;              /* the time scaling's result */
     int timed_checked;                   /* the 1 ms check ran (and passed, if feasible) */
     double limit_use;                    /* share of the cycle with a joint at >= 0.9 v_max */

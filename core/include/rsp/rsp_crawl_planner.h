@@ -85,6 +85,12 @@ typedef enum rsp_crawl_cycle {
 } rsp_crawl_cycle_t;
 #define RSP_CRAWL_ADVANCE_SHARE_COUNT 4
 #define RSP_CRAWL_MIN_SHIFT 0.001 /* m */
+/* The moving cycle's true-ZMP margin is at least this (m): its ZMP binds
+ * inside the three-foot triangles (the paper's cycle binds only in the
+ * four-foot shifts), and in MuJoCo the centre of pressure runs up to 2-3 cm
+ * from the planned ZMP there: at 1 cm it reached the soles' rim (0.1 mm
+ * inside), at 3 cm it stays 13 mm inside, as the paper's cycle's 17 mm. */
+#define RSP_CRAWL_MOVING_ZMP_MARGIN 0.03
 const char *rsp_crawl_cycle_name(rsp_crawl_cycle_t c); /* "paper", "moving" */
 int rsp_crawl_cycle_from_name(const char *name, rsp_crawl_cycle_t *c); /* 0 or RSP_EINVAL */
 #define RSP_CRAWL_POLISH_LENGTHS 3 /* lengths the polish default tries in full */

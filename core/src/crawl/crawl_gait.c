@@ -782,6 +782,7 @@ static int cycle_limits(const rsp_crawl_params_t *P, rsp_crawl_report_t *r, rsp_
     L->mu = P->mu;
     r->v_max = L->v_max;
     r->a_max = L->a_max;
+    r->zmp_margin = L->zmp_margin;
     /* The saturation rule (no u constraints) times every sample, as the
      * paper's rule does. */
     const int saturation = !isfinite(L->a_max) && !L->balance;

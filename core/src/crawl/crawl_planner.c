@@ -481,6 +481,8 @@ static void request_params(const rsp_crawl_params_t *base, const rsp_crawl_reque
     C->swing.v_max = rq->v_max;
     C->swing.a_max = rq->a_max;
     C->swing_advance = 0.0; /* the request's cycle sets it (planner_advance) */
+    if (rq->cycle == RSP_CRAWL_CYCLE_MOVING)
+        C->zmp_margin = fmax(C->zmp_margin, RSP_CRAWL_MOVING_ZMP_MARGIN);
     *Cs = *C;
     Cs->timed_check = 0;
 }
