@@ -1,21 +1,30 @@
 #!/usr/bin/env bash
 # Physics without LCM: rsp-sim-robot --replay of a crawl cycle (value
-# iteration, 1 rad/s, the default acceleration limit) stands and walks as
-# planned; the same trajectory re-timed 3x faster than its limits breaks
-# balance, and the physics verdict says so (the check can fail). Bad input is
+# iteration, 1 rad/s, the default acceleration limit) in the paper's cycle
+# stands and walks as planned; the same trajectory re-timed 3x faster than
+# its limits breaks balance, and the physics verdict says so (the check can
+# fail). The moving-body cycle (the default) walks as planned too, with its
+# centre of pressure at least 5 mm inside the support, and breaks balance
+# 3x faster. Bad input is
 # refused: a CSV with a wrong column count, a NaN, a model file that does not
 # load, an unknown physics parameter.
 set -euo pipefail
 source "$2/test/loopback/common.sh"
 lb_init "$@"
 SIM="$BUILD/tools/rsp-sim-robot"
-"$BUILD/tools/rsp-crawl" --tables "$TABLES" --vmax 1 --method vi --cycles 1 --dt 0.005 \
+"$BUILD/tools/rsp-crawl" --tables "$TABLES" --vmax 1 --method vi --cycle paper --cycles 1 --dt 0.005 \
   --trajectory-out "$LOG/crawl.csv" --json > "$LOG/crawl.json" 2> "$LOG/crawl.err" || lb_fail "rsp-crawl exited $?"
-"$SIM" --replay "$LOG/crawl.csv" --json > "$LOG/as_planned.json" 2> "$LOG/as_planned.err" \
-  || lb_fail "replay exited $?"
-"$SIM" --replay "$LOG/crawl.csv" --speedup 3 --json > "$LOG/fast.json" 2> "$LOG/fast.err" \
-  || lb_fail "replay --speedup 3 exited $?"
-python3 - "$LOG/as_planned.json" "$LOG/fast.json" << 'PY' || lb_fail "replay verdicts"
+"$BUILD/tools/rsp-crawl" --tables "$TABLES" --vmax 1 --method vi --cycles 1 --dt 0.005 \
+  --trajectory-out "$LOG/moving.csv" --json > "$LOG/moving.json" 2> "$LOG/moving.err" \
+  || lb_fail "rsp-crawl (moving cycle) exited $?"
+for c in crawl moving; do
+  "$SIM" --replay "$LOG/$c.csv" --json > "$LOG/${c}_as_planned.json" 2> "$LOG/${c}_as_planned.err" \
+    || lb_fail "replay of $c exited $?"
+  "$SIM" --replay "$LOG/$c.csv" --speedup 3 --json > "$LOG/${c}_fast.json" 2> "$LOG/${c}_fast.err" \
+    || lb_fail "replay of $c --speedup 3 exited $?"
+done
+python3 - "$LOG/crawl_as_planned.json" "$LOG/crawl_fast.json" "$LOG/moving_as_planned.json" "$LOG/moving_fast.json" \
+  "$LOG/moving.json" << 'PY' || lb_fail "replay verdicts"
 import json, sys
 def faults(p):
     f = []
@@ -24,13 +33,22 @@ def faults(p):
     if p["stance_slip_max_m"] >= 0.005: f.append("slip %.1f mm" % (1e3 * p["stance_slip_max_m"]))
     if p["cop"]["outside_steps"] > 0: f.append("CoP outside the support for %d steps" % p["cop"]["outside_steps"])
     return f
-ok, fast = (json.load(open(a))["physics"] for a in sys.argv[1:])
+ok, fast, mok, mfast = (json.load(open(a))["physics"] for a in sys.argv[1:5])
+plan = json.load(open(sys.argv[5]))
 assert not faults(ok), ("as planned", faults(ok))
 assert ok["advance_planned_m"] > 0.3, ok["advance_planned_m"]
 f = faults(fast)
 assert len(f) >= 2, ("3x faster should break balance", f)
-print("as planned: advance %+.2f %%, slip %.2f mm; 3x faster: %s"
+print("paper's cycle as planned: advance %+.2f %%, slip %.2f mm; 3x faster: %s"
       % (100 * ok["advance_error"], 1e3 * ok["stance_slip_max_m"], "; ".join(f)))
+assert plan["cycle"] == "moving" and plan["swing_advance"] > 0, plan["cycle"]
+assert not faults(mok) and mok["cop"]["min_support_margin_m"] >= 0.005, ("moving as planned", faults(mok), mok["cop"])
+assert abs(mok["advance_planned_m"] - plan["stride"]) < 1e-3, (mok["advance_planned_m"], plan["stride"])
+mf = faults(mfast)
+assert mf, "the moving cycle 3x faster should break balance"
+print("moving cycle as planned: advance %+.2f %%, slip %.2f mm, CoP %.1f mm inside; 3x faster: %s"
+      % (100 * mok["advance_error"], 1e3 * mok["stance_slip_max_m"], 1e3 * mok["cop"]["min_support_margin_m"],
+         "; ".join(mf)))
 PY
 # refused input: exit 2 with the reason, or 1 for a model that does not load
 head -n 5 "$LOG/crawl.csv" | sed '3s/,[^,]*$//' > "$LOG/short.csv"
