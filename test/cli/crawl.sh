@@ -164,6 +164,17 @@ for m in vi rrt; do
   expect 1 --vmax 1 --method $m --vi "$TMP/vi" --obstacle 0.3,0,0.5,4,4,2
   grep -q "obstacle box\|not a valid state" "$TMP/err" || fail "rsp-crawl $m inside a box: $(cat "$TMP/err")"
 done
+# a box the FR frame sees swept over the moving body's advance: no rrt swing
+# in the moving cycle, one in the paper's, and the report says it fell back
+"$CRAWL" --vmax 1 --method rrt --vi "$TMP/vi" --seed 3 --obstacle 0.62,-0.41,0.21,0.06,0.06,0.06 --json \
+    > "$TMP/rb.json" || fail "rsp-crawl rrt beside a box failed"
+check_json "$TMP/rb.json" rrt > /dev/null || fail "rrt beside a box: JSON wrong"
+python3 - "$TMP/rb.json" <<'PY' || fail "the fall-back to the paper's cycle is not reported"
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert j["cycle"] == "paper" and j["swing_advance"] == 0, (j["cycle"], j["swing_advance"])
+assert "not a valid state" in j["cycle_fallback"], j.get("cycle_fallback")
+PY
 # a box far away changes nothing; the snapshot draws the swing with it
 "$CRAWL" --vmax 1 --method rrt --vi "$TMP/vi" --seed 4 --obstacle 30,30,1,1,1,1 --json \
     --snapshot "$TMP/box.png" > "$TMP/r4.json" || fail "rsp-crawl rrt with a far box failed"

@@ -140,6 +140,8 @@ static int json_result(const rsp_crawl_result_t *res, const rsp_crawl_params_t *
     json_begin_object(&w);
     json_field_string(&w, "method", rsp_crawl_method_name(res->method));
     json_field_string(&w, "cycle", rsp_crawl_cycle_name(res->cycle));
+    if (res->cycle_fallback)
+        json_field_string(&w, "cycle_fallback", res->cycle_reason);
     json_field_int(&w, "family", base.swing.family);
     json_field_number(&w, "step_height", base.swing.step_height);
     json_field_number(&w, "vmax", rq.v_max);
@@ -224,6 +226,8 @@ static void print_result(const rsp_crawl_result_t *res, const rsp_crawl_params_t
            zmp ? ", true ZMP in the support" : "", r->step_length);
     printf("  %s cycle: the body advances %.3f m per swing, a stride of %.3f m per cycle\n",
            r->swing_advance > 0.0 ? "moving-body" : "paper's", r->swing_advance, r->stride);
+    if (res->cycle_fallback)
+        printf("  (the moving cycle found none: %s)\n", res->cycle_reason);
     printf("  swing %.3f s (lift %.3f, free %.3f, lower %.3f), shifts %.3f s, cycle %.3f s\n", r->t_swing,
            r->t_lift, r->t_free, r->t_lower, r->t_shift_total, r->cycle_time);
     printf("  speed %.2f ft/min (%.4f m/s); VI path %.2f ft/min; planned in %.2f s\n", r->speed_ftmin,

@@ -16,6 +16,23 @@
  * Gait speed, eq. (4): v = L / (4 T_swing + T_shift), T_shift the sum of the
  * four shift times; reported in m/s and ft/min (50 ft/min = 0.254 m/s).
  *
+ * The moving-body cycle (params swing_advance = b > 0, beyond the paper):
+ * the body also moves forward by b during the free part of each swing, in
+ * step with the swing foot (its share of b is the foot's travel in x so far
+ * over the free part's whole; the lift and the lowering keep the body
+ * still, so the foot leaves and meets the ground vertically), with the
+ * stance feet fixed in the world; each shift then moves it by
+ * s = (D - 3 b) / 4, D = x_e - x_s the swing's span in the body frame. A
+ * foot still lives on [x_s, x_e] in the body frame, and the body and each
+ * foot advance the stride L = D + b = 4 (s + b) per cycle; eq. (4) runs over
+ * the stride. The swing is the same FR path; the stance legs now move
+ * while a leg swings, and the time scaling times all 28 joints and the body
+ * together, so what the shifts cost in the paper's cycle runs alongside the
+ * swing. The true ZMP must then stay in the three-foot triangle as the
+ * body moves; the planner's moving cycle keeps s >= 1 mm (a four-foot
+ * support between a touchdown and the next liftoff) and a wider ZMP margin
+ * (rsp_crawl_planner.h).
+ *
  * Timing: the dense samples of the cycle are one geometric path, timed by
  * the time scaling (rsp_time_scaling.h) under the joint speed limit v_max,
  * the acceleration limit a_max and, with balance, the true ZMP of the 198
@@ -152,9 +169,10 @@ int rsp_crawl_plan_build(const rsp_model_t *model, const rsp_crawl_params_t *par
 /* The crawl's boxes (params) as the FR swing sees them in plan's cycle: for
  * each swing of the cycle and each checked cycle, the boxes in the body
  * frame of that swing, mirrored into the FR leg's frame (the other legs'
- * swings are FR's mirrored), appended to obs->box_*. The plan's body poses
- * do not depend on the swing's shape, so a cycle built from any swing of
- * the same footholds gives them. 0, RSP_EINVAL (plan not built) or
+ * swings are FR's mirrored), appended to obs->box_*; in the moving-body
+ * cycle each box swept back over the body's advance b in that swing. The
+ * body's poses at each swing's start and end do not depend on the swing's
+ * shape, so a cycle built from any swing of the same footholds gives them. 0, RSP_EINVAL (plan not built) or
  * RSP_ERANGE (more than RSP_SWING_MAX_BOXES). */
 int rsp_crawl_fr_boxes(const rsp_crawl_plan_t *plan, const rsp_crawl_params_t *params, rsp_swing_obstacles_t *obs,
                        rsp_err_t *err);
@@ -165,7 +183,7 @@ int rsp_crawl_plan_build_samples(const rsp_model_t *model, const rsp_crawl_param
                                  rsp_crawl_plan_t *plan, rsp_crawl_report_t *report, rsp_err_t *err);
 
 /* A built, feasible plan at time t >= 0 (periodic: cycle c = floor(t / T)
- * adds c L to the body x). The timed path (rsp_timed_path.h) between the
+ * adds c L to the body x, L the stride). The timed path (rsp_timed_path.h) between the
  * dense samples: cubic Hermite in the path parameter, so the speed and
  * acceleration are those the 1 ms check saw (stance feet are exact at the
  * dense samples and move by microns in between). body = (x, y, z, yaw) of B in the world
@@ -175,7 +193,7 @@ int rsp_crawl_plan_build_samples(const rsp_model_t *model, const rsp_crawl_param
 int rsp_crawl_plan_sample(const rsp_crawl_plan_t *plan, double t, double q[RSP_NUM_JOINTS],
                           double body[4], int *phase, unsigned *stance_mask);
 double rsp_crawl_plan_cycle_time(const rsp_crawl_plan_t *plan);
-double rsp_crawl_plan_step_length(const rsp_crawl_plan_t *plan);
+double rsp_crawl_plan_step_length(const rsp_crawl_plan_t *plan); /* the stride L = D + b */
 /* The cycle's timed path (rsp_timed_path.h) as the last build left it, for
  * re-timing studies and benchmarks; re-solving it changes the plan. */
 rsp_timed_path_t *rsp_crawl_plan_path(rsp_crawl_plan_t *plan);

@@ -75,7 +75,9 @@ typedef enum rsp_crawl_method {
  * largest share (1, 3/4, 1/2, 1/4) of b_max = (D - 4 RSP_CRAWL_MIN_SHIFT) / 3
  * (D the step length) at which the VI path's cycle is feasible, else the
  * paper's cycle; every method then plans and times its swings in that
- * cycle. Each shift keeps RSP_CRAWL_MIN_SHIFT: a four-foot support between a
+ * cycle. When the method then finds no feasible crawl in the moving cycle
+ * (boxes that the swing must clear as the body moves), the planner runs it
+ * again in the paper's cycle and says so (result cycle_fallback). Each shift keeps RSP_CRAWL_MIN_SHIFT: a four-foot support between a
  * touchdown and the next liftoff, where the ZMP passes from one triangle to
  * the next (with no shift the rest point between two swings must hold the
  * ZMP in both triangles at once, which the default model cannot). */
@@ -139,8 +141,10 @@ typedef struct rsp_crawl_result {
     rsp_polish_report_t polish;   /* when run */
     rsp_rrt_report_t rrt;         /* when run */
     rsp_crawl_length_search_t length_search; /* polish with no step length given */
-    rsp_crawl_cycle_t cycle;      /* the cycle asked for; report.swing_advance is the one planned (0:
-                                     the paper's, also when no share of the moving cycle was feasible) */
+    rsp_crawl_cycle_t cycle;      /* the cycle planned (report.swing_advance its b) */
+    int cycle_fallback;           /* the moving cycle was asked for (its share chosen by the planner) but
+                                     gave no feasible crawl, the paper's did: why in cycle_reason */
+    char cycle_reason[200];
     double seconds;               /* wall time of the run */
 } rsp_crawl_result_t;
 

@@ -14,6 +14,7 @@ struct rsp_crawl_planner {
     rsp_crawl_plan_t *plan;
     rsp_polish_work_t *polish;
     rsp_rrt_work_t *rrt;
+    rsp_swing_work_t *sw; /* a polish's start checked against what it must clear */
 };
 
 static const char *NAMES[RSP_CRAWL_METHODS] = {"vi", "gradient-vi", "gradient-heuristic", "polish", "vi-polish", "rrt"};
@@ -82,6 +83,8 @@ int rsp_crawl_planner_create(const rsp_model_t *model, int capacity, rsp_crawl_p
         rc = rsp_polish_work_create(capacity, &p->polish, err);
     if (!rc)
         rc = rsp_rrt_work_create(capacity, &p->rrt, err);
+    if (!rc)
+        rc = rsp_swing_work_create(capacity, &p->sw, err);
     if (rc) {
         rsp_crawl_planner_destroy(p);
         return rc;
@@ -97,6 +100,7 @@ void rsp_crawl_planner_destroy(rsp_crawl_planner_t *p)
     rsp_crawl_plan_destroy(p->plan);
     rsp_polish_work_destroy(p->polish);
     rsp_rrt_work_destroy(p->rrt);
+    rsp_swing_work_destroy(p->sw);
     free(p);
 }
 
@@ -141,6 +145,18 @@ static int polish_cycle(rsp_crawl_planner_t *P, const rsp_crawl_params_t *C, con
     fr_neighbours(m, P->plan, &obs);
     if ((rc = rsp_crawl_fr_boxes(P->plan, C, &obs, err)))
         return rc;
+    /* A start the cycle accepts may still meet a box as the FR frame sees
+     * it (in the moving cycle swept over the swing): nothing to polish. */
+    rsp_swing_report_t sr;
+    if ((rc = rsp_swing_evaluate(m, &C->swing, path, NULL, &obs, P->sw, &sr, err)))
+        return rc;
+    if (!sr.feasible) {
+        memset(pr, 0, sizeof *pr);
+        snprintf(pr->message, sizeof pr->message, "not polished: the start swing meets an obstacle: %.140s",
+                 sr.reason);
+        pr->t_before = pr->t_after = sr.t_total;
+        return rsp_crawl_plan_build(m, C, path, NULL, P->plan, cr, err);
+    }
     if ((rc = rsp_swing_polish(m, &C->swing, path, NULL, &obs, pp, P->polish, pr, err)))
         return rc;
     const double(*q)[RSP_LIMB_JOINTS];
@@ -582,8 +598,9 @@ static int planner_polish_lengths(rsp_crawl_planner_t *P, const rsp_vi_table_t *
     return RSP_OK;
 }
 
-int rsp_crawl_planner_run(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const rsp_crawl_params_t *base,
-                          const rsp_crawl_request_t *rq, rsp_crawl_result_t *res, rsp_err_t *err)
+/* One request in its cycle: the polish's length search or one length. */
+static int planner_run_cycle(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const rsp_crawl_params_t *base,
+                             const rsp_crawl_request_t *rq, rsp_crawl_result_t *res, rsp_err_t *err)
 {
     if (P && T && base && rq && res && rq->method == RSP_CRAWL_POLISH && isnan(rq->step_length)) {
         const int rc = planner_check_request(T, base, rq, err);
@@ -592,6 +609,31 @@ int rsp_crawl_planner_run(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const
         return planner_polish_lengths(P, T, base, rq, res, err);
     }
     return planner_run_at(P, T, base, rq, res, err);
+}
+
+int rsp_crawl_planner_run(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const rsp_crawl_params_t *base,
+                          const rsp_crawl_request_t *rq, rsp_crawl_result_t *res, rsp_err_t *err)
+{
+    rsp_err_t e1;
+    rsp_err_clear(&e1);
+    const int rc = planner_run_cycle(P, T, base, rq, res, &e1);
+    if (rc != RSP_EUNREACHABLE || rq->cycle != RSP_CRAWL_CYCLE_MOVING || !isnan(rq->swing_advance)) {
+        if (rc && err)
+            *err = e1;
+        return rc;
+    }
+    /* the moving cycle found nothing: the paper's, which may (its body
+     * stands still through each swing) */
+    rsp_crawl_request_t r2 = *rq;
+    r2.cycle = RSP_CRAWL_CYCLE_PAPER;
+    const int rc2 = planner_run_cycle(P, T, base, &r2, res, err);
+    if (rc2 == RSP_EUNREACHABLE)
+        return rsp_err_set(err, rc2, "%.400s; in the paper's cycle: %.400s", e1.message, err ? err->message : "");
+    if (rc2)
+        return rc2;
+    res->cycle_fallback = 1;
+    snprintf(res->cycle_reason, sizeof res->cycle_reason, "%.199s", e1.message);
+    return RSP_OK;
 }
 
 /* One run at the request's step length (or the fastest VI length). */
@@ -621,6 +663,12 @@ static int planner_run_at(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const
     if ((rc = planner_advance(P, &Cs, rq, &vi_path, &Cs.swing_advance, err)))
         return rc;
     C.swing_advance = Cs.swing_advance;
+    if (rq->cycle == RSP_CRAWL_CYCLE_MOVING && Cs.swing_advance == 0.0) {
+        res->cycle = RSP_CRAWL_CYCLE_PAPER;
+        res->cycle_fallback = 1;
+        snprintf(res->cycle_reason, sizeof res->cycle_reason,
+                 "no share of the moving cycle gives a feasible VI cycle at L = %.3f m", rsp_vi_table_length(T, k));
+    }
     /* The VI cycle is the result of RSP_CRAWL_VI (1 ms-checked); the other
      * methods start from it and check what they end with. */
     if ((rc = rsp_crawl_plan_build(m, rq->method == RSP_CRAWL_VI ? &C : &Cs, &vi_path, NULL, P->plan, &rep, err)))
