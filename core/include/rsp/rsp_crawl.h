@@ -118,6 +118,8 @@ void rsp_crawl_params_default(rsp_crawl_params_t *p);
 void rsp_crawl_params_saturation(rsp_crawl_params_t *p);
 
 enum { RSP_CRAWL_PHASES = 8 }; /* shift 0, swing FR, shift 1, swing RL, ... */
+/* The leg of swing k = 0..3 (phase 2 k + 1): FR, RL, FL, RR. */
+rsp_limb_t rsp_crawl_swing_leg(int k);
 
 typedef struct rsp_crawl_report {
     int feasible;

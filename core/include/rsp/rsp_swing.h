@@ -79,15 +79,21 @@ void rsp_swing_params_default(rsp_swing_params_t *p);
 #define RSP_SWING_MAX_BOXES 64
 
 /* What the swing must clear besides itself and the chassis: stance legs
- * (their capsules in B, fixed during the swing; n = 0 for none) and boxes
- * (axis-aligned in B, centre and half sizes; every capsule of the limb
- * clears each by more than coll_margin). */
+ * (their capsules in B, fixed during the swing; n = 0 for none; the crawl
+ * planner also puts the other swings' stance legs here, mirrored into the
+ * swing's frame) and boxes (axis-aligned in B, centre and half sizes; every
+ * capsule of the limb clears each by more than coll_margin). */
+#define RSP_SWING_MAX_NEIGHBOURS 24
 typedef struct rsp_swing_obstacles {
     int n;
-    rsp_limb_capsules_t limb[3];
+    rsp_limb_capsules_t limb[RSP_SWING_MAX_NEIGHBOURS];
     int n_boxes;
     double box_center[RSP_SWING_MAX_BOXES][3], box_half[RSP_SWING_MAX_BOXES][3];
 } rsp_swing_obstacles_t;
+
+/* 0, or RSP_EINVAL naming `who` when obs (NULL: none) holds more limbs or
+ * boxes than it can. */
+int rsp_swing_obstacles_check(const rsp_swing_obstacles_t *obs, const char *who, rsp_err_t *err);
 
 typedef struct rsp_swing_report {
     int feasible;

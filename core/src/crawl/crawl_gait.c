@@ -48,6 +48,8 @@ struct rsp_crawl_plan {
 static const rsp_limb_t SWING_LEG[4] = {RSP_LIMB_FR, RSP_LIMB_RL, RSP_LIMB_FL, RSP_LIMB_RR};
 static int is_rear(int limb) { return limb == RSP_LIMB_RR || limb == RSP_LIMB_RL; }
 
+rsp_limb_t rsp_crawl_swing_leg(int k) { return SWING_LEG[k & 3]; }
+
 void rsp_crawl_params_default(rsp_crawl_params_t *p)
 {
     if (!p)

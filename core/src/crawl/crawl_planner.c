@@ -106,25 +106,71 @@ void rsp_crawl_planner_destroy(rsp_crawl_planner_t *p)
 
 const rsp_crawl_plan_t *rsp_crawl_planner_plan(const rsp_crawl_planner_t *p) { return p ? p->plan : NULL; }
 
-/* The FR swing's stance neighbours at its swing (phase 1 of the cycle in
- * the plan): FL, RR and RL capsules, for the polish. */
+/* The capsules of limb l at dense sample q, mirrored in x by sx and in y
+ * by sy (the frame of a swing that runs FR's path mirrored). */
+static void mirrored_capsules(const rsp_model_t *m, const double q[RSP_NUM_JOINTS], int l, double sx, double sy,
+                              rsp_limb_capsules_t *c)
+{
+    rsp_limb_frames_t f;
+    rsp_limb_fk(m, (rsp_limb_t)l, &q[RSP_LIMB_JOINTS * l], &f);
+    rsp_limb_capsules(m, &f, c);
+    for (int s = 0; s < RSP_LIMB_CAPSULES; s++) {
+        c->a[s][0] *= sx;
+        c->b[s][0] *= sx;
+        c->a[s][1] *= sy;
+        c->b[s][1] *= sy;
+    }
+}
+
+/* Stance legs of another swing within this of the FR leg (at its own
+ * swing's start, middle or end) are what FR's path must also clear. */
+#define NEIGHBOUR_RANGE 0.30
+
+/* What the FR swing must clear of the stance legs, for the polish and the
+ * RRT: its own neighbours FL, RR and RL at its start; and, since every other
+ * swing runs FR's path mirrored, each other swing's stance legs at its
+ * first and last sample (the moving body's stance legs move in between)
+ * mirrored into FR's frame, those within NEIGHBOUR_RANGE. So the NLP and
+ * the tree keep every leg's swing clear, not the FR swing's alone. */
 static void fr_neighbours(const rsp_model_t *m, const rsp_crawl_plan_t *plan, rsp_swing_obstacles_t *obs)
 {
-    const double *t, *bx;
     const double(*q)[RSP_NUM_JOINTS];
     const int *ph;
-    const int n = rsp_crawl_plan_dense(plan, &t, &bx, &q, &ph);
+    const int n = rsp_crawl_plan_dense(plan, NULL, NULL, &q, &ph);
     obs->n = 0;
     obs->n_boxes = 0;
+    int first[4] = {-1, -1, -1, -1}, last[4] = {-1, -1, -1, -1};
     for (int i = 0; i < n; i++)
-        if (ph[i] == 1) {
-            for (int l = 1; l < RSP_NUM_LIMBS; l++) {
-                rsp_limb_frames_t f;
-                rsp_limb_fk(m, (rsp_limb_t)l, &q[i][RSP_LIMB_JOINTS * l], &f);
-                rsp_limb_capsules(m, &f, &obs->limb[obs->n++]);
-            }
-            return;
+        if (ph[i] & 1) {
+            if (first[ph[i] / 2] < 0)
+                first[ph[i] / 2] = i;
+            last[ph[i] / 2] = i;
         }
+    if (first[0] < 0)
+        return;
+    for (int l = 1; l < RSP_NUM_LIMBS; l++)
+        mirrored_capsules(m, q[first[0]], l, 1.0, 1.0, &obs->limb[obs->n++]);
+    rsp_limb_capsules_t fr[3];
+    const int at[3] = {first[0], (first[0] + last[0]) / 2, last[0]};
+    for (int k = 0; k < 3; k++)
+        mirrored_capsules(m, q[at[k]], RSP_LIMB_FR, 1.0, 1.0, &fr[k]);
+    for (int w = 1; w < 4; w++) {
+        const rsp_limb_t leg = rsp_crawl_swing_leg(w);
+        const double sx = (leg == RSP_LIMB_RR || leg == RSP_LIMB_RL) ? -1.0 : 1.0;
+        const double sy = (leg == RSP_LIMB_FL || leg == RSP_LIMB_RL) ? -1.0 : 1.0;
+        for (int e = 0; e < 2 && first[w] >= 0; e++)
+            for (int l = 0; l < RSP_NUM_LIMBS; l++) {
+                if (l == (int)leg || obs->n >= RSP_SWING_MAX_NEIGHBOURS)
+                    continue;
+                rsp_limb_capsules_t *c = &obs->limb[obs->n];
+                mirrored_capsules(m, q[e ? last[w] : first[w]], l, sx, sy, c);
+                double d = INFINITY;
+                for (int k = 0; k < 3; k++)
+                    d = fmin(d, rsp_limb_limb_distance(&fr[k], c));
+                if (d < NEIGHBOUR_RANGE)
+                    obs->n++;
+            }
+    }
 }
 
 /* Polish one swing path against its FR stance neighbours and build its

@@ -237,6 +237,15 @@ static inline double sample_clearance(const rsp_model_t *model, const rsp_swing_
     return d;
 }
 
+int rsp_swing_obstacles_check(const rsp_swing_obstacles_t *obs, const char *who, rsp_err_t *err)
+{
+    if (obs && (obs->n < 0 || obs->n > RSP_SWING_MAX_NEIGHBOURS || obs->n_boxes < 0 ||
+                obs->n_boxes > RSP_SWING_MAX_BOXES))
+        return rsp_err_set(err, RSP_EINVAL, "%s: %d obstacle limbs (0..%d) or %d boxes (0..%d)", who, obs->n,
+                           RSP_SWING_MAX_NEIGHBOURS, obs->n_boxes, RSP_SWING_MAX_BOXES);
+    return RSP_OK;
+}
+
 double rsp_swing_clearance(const rsp_model_t *model, const rsp_swing_obstacles_t *obs,
                            const double q[RSP_LIMB_JOINTS], const char **what)
 {
@@ -355,9 +364,8 @@ static int swing_check_inputs(const rsp_swing_params_t *p, const rsp_swing_path_
     int rc = check_params(p, err);
     if (rc)
         return rc;
-    if (obs && (obs->n < 0 || obs->n > 3 || obs->n_boxes < 0 || obs->n_boxes > RSP_SWING_MAX_BOXES))
-        return rsp_err_set(err, RSP_EINVAL, "swing: %d obstacle limbs (0..3) or %d boxes (0..%d)", obs->n,
-                           obs->n_boxes, RSP_SWING_MAX_BOXES);
+    if ((rc = rsp_swing_obstacles_check(obs, "swing", err)))
+        return rc;
     if (rsp_swing_spline_init(&S->sp, path))
         return rsp_err_set(err, RSP_EINVAL, "swing: %d waypoints (2..%d) or a non-finite one",
                            path->n, RSP_SWING_MAX_WAYPOINTS);
@@ -628,9 +636,8 @@ int rsp_swing_verify_samples(const rsp_model_t *model, const rsp_swing_params_t 
     int rc = check_params(p, err);
     if (rc)
         return rc;
-    if (obs && (obs->n < 0 || obs->n > 3 || obs->n_boxes < 0 || obs->n_boxes > RSP_SWING_MAX_BOXES))
-        return rsp_err_set(err, RSP_EINVAL, "swing verify: %d obstacle limbs (0..3) or %d boxes", obs->n,
-                           obs->n_boxes);
+    if ((rc = rsp_swing_obstacles_check(obs, "swing verify", err)))
+        return rc;
     for (int i = 0; i < n; i++) {
         if (part[i] < 0 || part[i] > 2 || (i > 0 && part[i] < part[i - 1]))
             return rsp_err_set(err, RSP_EINVAL, "swing verify: parts must run lift, free, lower (sample %d)", i);

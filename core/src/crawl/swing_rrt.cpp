@@ -181,8 +181,8 @@ extern "C" int rsp_swing_rrt(const rsp_model_t *model, const rsp_swing_params_t 
     int rc = check_params(P, err);
     if (rc)
         return rc;
-    if (obs && (obs->n < 0 || obs->n > 3 || obs->n_boxes < 0 || obs->n_boxes > RSP_SWING_MAX_BOXES))
-        return rsp_err_set(err, RSP_EINVAL, "rrt: %d obstacle limbs (0..3) or %d boxes", obs->n, obs->n_boxes);
+    if (const int orc = rsp_swing_obstacles_check(obs, "rrt", err))
+        return orc;
     static std::once_flag quiet;
     std::call_once(quiet, [] { ompl::msg::setLogLevel(ompl::msg::LOG_NONE); });
 
