@@ -22,23 +22,11 @@ static void sole_world(const rsp_model_t *m, int limb, const double q[28], const
     out[2] = f.sole[2] + body[2];
 }
 
-/* The crawl plan as a test_sampler_fn (periodic). */
-static int sample_crawl(void *ctx, double t, rsp_config_t *c, unsigned *stance)
-{
-    double b[4];
-    memset(c, 0, sizeof *c);
-    c->base_R[0] = c->base_R[4] = c->base_R[8] = 1.0;
-    if (rsp_crawl_plan_sample((const rsp_crawl_plan_t *)ctx, t, c->q, b, NULL, stance))
-        return -1;
-    memcpy(c->base_pos, b, sizeof c->base_pos);
-    return 0;
-}
-
 /* Two cycles from t = T (so the samples 1 ms before the first exist). */
 static void check_1ms(const rsp_model_t *m, rsp_crawl_plan_t *plan, double T, double *vpk, double *apk,
                       double *zmin)
 {
-    test_check_1ms(m, sample_crawl, plan, T, 3.0 * T, vpk, apk, zmin);
+    test_check_1ms(m, test_sample_crawl, plan, T, 3.0 * T, vpk, apk, zmin);
 }
 
 int main(void)
@@ -94,14 +82,10 @@ int main(void)
     /* Sampling: periodic, body advances L per cycle, joint speeds <= v_max,
      * stance feet fixed in the world. */
     const double T = r.cycle_time, dt = 0.002;
-    double q0[28], qT[28], b0[4], bT[4];
+    double advance = NAN, q0[28], b0[4];
+    CHECK(test_crawl_period_gap(plan, T, &advance) < 1e-6);
+    CHECK_NEAR(advance, r.step_length, 1e-12);
     CHECK_EQ_INT(rsp_crawl_plan_sample(plan, 0.0, q0, b0, NULL, NULL), 0);
-    CHECK_EQ_INT(rsp_crawl_plan_sample(plan, T, qT, bT, NULL, NULL), 0);
-    CHECK_NEAR(bT[0] - b0[0], r.step_length, 1e-12);
-    double gap = 0;
-    for (int j = 0; j < 28; j++)
-        gap = fmax(gap, fabs(qT[j] - q0[j]));
-    CHECK(gap < 1e-6);
     CHECK_NEAR(b0[2], 0.15 + 0.70, 1e-12); /* foot_length - ground_z: the soles on the ground */
     double prev[28], pb[4], fixed[4][3];
     int prev_phase = -1, speed_ok = 1, fixed_ok = 1, phases_seen = 0;

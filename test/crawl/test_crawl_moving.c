@@ -16,17 +16,6 @@
 
 #include <string.h>
 
-static int sample_crawl(void *ctx, double t, rsp_config_t *c, unsigned *stance)
-{
-    double b[4];
-    memset(c, 0, sizeof *c);
-    c->base_R[0] = c->base_R[4] = c->base_R[8] = 1.0;
-    if (rsp_crawl_plan_sample((const rsp_crawl_plan_t *)ctx, t, c->q, b, NULL, stance))
-        return -1;
-    memcpy(c->base_pos, b, sizeof c->base_pos);
-    return 0;
-}
-
 /* Over two cycles at 2 ms: the worst stance-sole drift in the world while
  * a phase keeps the foot down, and the body's least and largest advance
  * within the FR swing (phase 1). */
@@ -108,14 +97,9 @@ int main(void)
     /* Periodic, the body a stride on per cycle and b on in the FR swing,
      * the stance feet fixed in the world and on the ground. */
     const double T = r.cycle_time;
-    double q0[28], qT[28], b0[4], bT[4];
-    CHECK_EQ_INT(rsp_crawl_plan_sample(plan, 0.0, q0, b0, NULL, NULL), 0);
-    CHECK_EQ_INT(rsp_crawl_plan_sample(plan, T, qT, bT, NULL, NULL), 0);
-    CHECK_NEAR(bT[0] - b0[0], r.stride, 1e-12);
-    double gap = 0.0;
-    for (int j = 0; j < 28; j++)
-        gap = fmax(gap, fabs(qT[j] - q0[j]));
-    CHECK(gap < 1e-6);
+    double advance = NAN;
+    CHECK(test_crawl_period_gap(plan, T, &advance) < 1e-6);
+    CHECK_NEAR(advance, r.stride, 1e-12);
     double drift, swing_dx;
     walk(m, plan, T, &drift, &swing_dx);
     printf("stance sole drift %.2e m, body advance in the FR swing %.4f m\n", drift, swing_dx);
@@ -124,7 +108,7 @@ int main(void)
 
     /* This test's own 1 ms check: limits and the true ZMP. */
     double vpk, apk, zmin;
-    test_check_1ms(m, sample_crawl, plan, T, 3.0 * T, &vpk, &apk, &zmin);
+    test_check_1ms(m, test_sample_crawl, plan, T, 3.0 * T, &vpk, &apk, &zmin);
     printf("1 ms: %.4f rad/s, %.3f rad/s^2, ZMP %.4f m inside\n", vpk, apk, zmin);
     CHECK(vpk <= P.swing.v_max * (1 + 1e-9) && vpk > 0.99 * P.swing.v_max);
     CHECK(apk <= P.swing.a_max * (1 + 1e-9));
@@ -136,7 +120,7 @@ int main(void)
     Q.balance = 0;
     CHECK_EQ_INT(rsp_crawl_plan_build(m, &Q, &path, NULL, plan, &r, &err), 0);
     CHECK(r.feasible);
-    test_check_1ms(m, sample_crawl, plan, r.cycle_time, 3.0 * r.cycle_time, &vpk, &apk, &zmin);
+    test_check_1ms(m, test_sample_crawl, plan, r.cycle_time, 3.0 * r.cycle_time, &vpk, &apk, &zmin);
     printf("no balance constraint: cycle %.3f s, ZMP %.3f m %s\n", r.cycle_time, fabs(zmin),
            zmin < 0 ? "outside" : "inside");
     CHECK(isfinite(zmin) && zmin < -0.005);

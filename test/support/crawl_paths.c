@@ -2,6 +2,7 @@
  * path for L = 0.56 m on the test mesh (test_vi_table.c). */
 #include "support/crawl_paths.h"
 
+#include <math.h>
 #include <string.h>
 
 void test_vi_path_056(rsp_swing_path_t *p)
@@ -16,4 +17,27 @@ void test_vi_path_056(rsp_swing_path_t *p)
     p->n = 10;
     memcpy(p->w, w, sizeof w);
     p->foot_yaw = 1.308996938995747;
+}
+
+int test_sample_crawl(void *ctx, double t, rsp_config_t *c, unsigned *stance)
+{
+    double b[4];
+    memset(c, 0, sizeof *c);
+    c->base_R[0] = c->base_R[4] = c->base_R[8] = 1.0;
+    if (rsp_crawl_plan_sample((const rsp_crawl_plan_t *)ctx, t, c->q, b, NULL, stance))
+        return -1;
+    memcpy(c->base_pos, b, sizeof c->base_pos);
+    return 0;
+}
+
+double test_crawl_period_gap(const rsp_crawl_plan_t *plan, double T, double *advance)
+{
+    double q0[RSP_NUM_JOINTS], qT[RSP_NUM_JOINTS], b0[4], bT[4];
+    if (rsp_crawl_plan_sample(plan, 0.0, q0, b0, NULL, NULL) || rsp_crawl_plan_sample(plan, T, qT, bT, NULL, NULL))
+        return NAN;
+    *advance = bT[0] - b0[0];
+    double gap = 0.0;
+    for (int j = 0; j < RSP_NUM_JOINTS; j++)
+        gap = fmax(gap, fabs(qT[j] - q0[j]));
+    return gap;
 }

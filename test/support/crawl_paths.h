@@ -4,8 +4,18 @@
 #ifndef RSP_TEST_CRAWL_PATHS_H
 #define RSP_TEST_CRAWL_PATHS_H
 
+#include "rsp/rsp_crawl.h"
 #include "rsp/rsp_swing.h"
 
 void test_vi_path_056(rsp_swing_path_t *p);
+
+/* A feasible crawl plan (ctx, const rsp_crawl_plan_t *) as a
+ * test_sampler_fn (timed_motion.h): periodic, the body's pose in c. */
+int test_sample_crawl(void *ctx, double t, rsp_config_t *c, unsigned *stance);
+
+/* Periodicity of a feasible crawl plan of cycle time T: the largest joint
+ * gap between t = 0 and t = T (NAN if it cannot be sampled), and the body's
+ * advance over it in *advance. */
+double test_crawl_period_gap(const rsp_crawl_plan_t *plan, double T, double *advance);
 
 #endif
