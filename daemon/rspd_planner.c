@@ -335,7 +335,7 @@ static int plan_crawl(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd
         return -1;
     }
     s->n_zmp = 0;
-    const int cycles = cycles_for(r, c->step_length);
+    const int cycles = cycles_for(r, c->stride); /* the body's advance per cycle, not the swing's span */
     s->duration = cycles * c->cycle_time;
     s->cycle = c->cycle_time;
     rsp_ts_limits_t L; /* the cycle's own, at the request's limits (crawl_gait.c, cycle_limits) */
@@ -343,7 +343,7 @@ static int plan_crawl(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd
     L.v_max = r->vmax;
     L.a_max = r->amax;
     L.balance = base.balance;
-    L.zmp_margin = base.zmp_margin;
+    L.zmp_margin = c->zmp_margin; /* the moving cycle's is wider than base's */
     L.mu = base.mu;
     if (find_stops(p, r, rsp_crawl_plan_timed_path(rsp_crawl_planner_plan(p->crawl_planner)), 1, &L,
                    &s->stops, "crawl", why, n))

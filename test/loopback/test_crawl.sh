@@ -6,7 +6,8 @@
 # violation and measures the predicted speed within 2 %, snapshots and the
 # request log are written. The crawl at the robot's limits takes the step
 # length rspd's start-up scan chose (logged as cached); one at 0.8 rad/s
-# scans its own.
+# scans its own, and its distance (0.65 m, between the swing's span and the
+# moving cycle's stride) takes one cycle.
 set -euo pipefail
 source "$2/test/loopback/common.sh"
 source "$2/test/support/check_png.sh"
@@ -35,9 +36,9 @@ n=$(ls "$LOG"/snap_*.png 2> /dev/null | wc -l)
 check_png "$(ls "$LOG"/snap_*.png | head -1)" 1000 || lb_fail "the snapshot is not a proper PNG"
 grep -q '"state": "done"' "$LOG/requests.jsonl" || lb_fail "the request log lacks the done state"
 lb_robot
-"$SEND" --gait crawl --cycles 1 --vmax 0.8 --wait-ready 30 --timeout 200 --json \
+"$SEND" --gait crawl --distance 0.65 --vmax 0.8 --wait-ready 30 --timeout 200 --json \
   > "$LOG/other.out" 2> "$LOG/other.err" || lb_fail "rsp-send at 0.8 rad/s exited $?"
-python3 - "$LOG/requests.jsonl" "$LOG/send.out" <<'PY' || lb_fail "the step-length cache"
+python3 - "$LOG/requests.jsonl" "$LOG/send.out" "$LOG/other.out" <<'PY' || lb_fail "the step-length cache or the distance"
 import json, sys
 log = [json.loads(l) for l in open(sys.argv[1])]
 warm = [e for e in log if e.get("event") == "crawl_length_warm" and e["vmax"] == 1 and abs(e["step_height"] - 0.06) < 1e-9]
@@ -47,6 +48,12 @@ assert [(e["vmax"], e["cached"]) for e in used] == [(1, True), (0.8, False)], us
 assert used[0]["step_length"] == warm[0]["step_length"], (used[0], warm[0])
 done = [json.loads(l) for l in open(sys.argv[2]) if '"state": "DONE"' in l][-1]
 assert abs(done["step_length"] - warm[0]["step_length"]) < 1e-9, (done, warm[0])
+# the distance in whole cycles of the body's advance (the stride, longer
+# than the step length in the moving cycle)
+other = [json.loads(l) for l in open(sys.argv[3]) if '"state": "DONE"' in l][-1]
+stride = other["speed_mps"] * other["duration"] / other["cycles"]
+assert other["step_length"] < 0.65 < stride, (other["step_length"], stride)
+assert other["cycles"] == 1, (other["cycles"], stride)
 PY
 lb_stop_robot
 lb_check_robot 500
