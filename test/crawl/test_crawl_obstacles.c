@@ -4,7 +4,8 @@
  * makes a cycle that passes the same check, and every link of every leg
  * clears the box by the margin at every dense sample (checked here
  * independently); the polish with a box beside the swing stays clear of
- * it; a box over the FR landing foothold leaves no swing, and the RRT says
+ * it, and with a box on the swing it finds without one goes around it (the
+ * NLP's clearance binds); a box over the FR landing foothold leaves no swing, and the RRT says
  * so rather than returning one. */
 #include "rsp/rsp_collision.h"
 #include "rsp/rsp_crawl.h"
@@ -67,7 +68,7 @@ int main(void)
     const double *t, *bx;
     const double(*q)[RSP_NUM_JOINTS];
     const int *ph;
-    const int n = rsp_crawl_plan_dense(plan, &t, &bx, &q, &ph);
+    int n = rsp_crawl_plan_dense(plan, &t, &bx, &q, &ph);
     int first = -1, last = -1;
     for (int k = 0; k < n; k++)
         if (ph[k] == 1) {
@@ -152,6 +153,101 @@ int main(void)
         CHECK_EQ_INT(rsp_crawl_plan_build_samples(m, &Ca, &path, pn, pq, pparts, plan, &ra, &err), 0);
         CHECK_MSG(ra.feasible, "%s", ra.reason);
         CHECK(box_clearance(m, plan, &Ca, 0) > C.swing.coll_margin);
+        rsp_polish_work_destroy(pw);
+        CHECK_EQ_INT(rsp_crawl_plan_build(m, &C, &path, NULL, plan, &r0, &err), 0);
+    }
+
+    /* 2c. a box the polish must go around: on the swing the polish finds
+     * without it (where that swing is farthest from the start's), sized so
+     * that the start still clears it. Polished again with the box, the
+     * swing clears it by the margin (the NLP's constraint binds: the
+     * clearance ends near the margin) and is no faster than without it. */
+    {
+        rsp_polish_params_t pp;
+        rsp_polish_params_default(&pp);
+        rsp_polish_work_t *pw = NULL;
+        CHECK_EQ_INT(rsp_polish_work_create(CAP, &pw, &err), 0);
+        rsp_swing_obstacles_t none;
+        memset(&none, 0, sizeof none);
+        rsp_polish_report_t p0;
+        CHECK_EQ_INT(rsp_swing_polish(m, &C.swing, &path, NULL, &none, &pp, pw, &p0, &err), 0);
+        CHECK(p0.polished);
+        const double(*pq)[RSP_LIMB_JOINTS];
+        const int *pparts;
+        const int pn = rsp_polish_samples(pw, &pq, &pparts, NULL);
+        /* where the box goes: a polished J7 late in the free part (ahead of
+         * where the rear foot on that side swings) that the start's FR leg
+         * clears most, among those whose cycle with the box is feasible */
+        CHECK_EQ_INT(rsp_crawl_plan_build(m, &C, &path, NULL, plan, &r0, &err), 0);
+        n = rsp_crawl_plan_dense(plan, &t, &bx, &q, &ph);
+        int fa = -1, fb = -1;
+        for (int i = 0; i < pn; i++)
+            if (pparts[i] == 1) {
+                if (fa < 0)
+                    fa = i;
+                fb = i;
+            }
+        CHECK(fa >= 0);
+        rsp_crawl_params_t Cp = C;
+        Cp.n_boxes = 1;
+        const double h = 0.01;
+        Cp.box_half[0][0] = Cp.box_half[0][1] = Cp.box_half[0][2] = h;
+        double best = INFINITY;
+        int tried = 0;
+        rsp_crawl_report_t rp;
+        rp.feasible = 0;
+        for (int round = 0; round < 12 && !rp.feasible; round++, tried++) {
+            int pick = -1;
+            double pick_c = -INFINITY;
+            for (int i = fa; i <= fb; i++) {
+                rsp_limb_frames_t fp;
+                rsp_limb_fk(m, RSP_LIMB_FR, pq[i], &fp);
+                rsp_swing_obstacles_t o1;
+                memset(&o1, 0, sizeof o1);
+                o1.n_boxes = 1;
+                memcpy(o1.box_center[0], fp.j7, sizeof fp.j7);
+                o1.box_half[0][0] = o1.box_half[0][1] = o1.box_half[0][2] = h;
+                double c = INFINITY;
+                for (int k = first; k <= last; k++)
+                    c = fmin(c, rsp_swing_clearance(m, &o1, &q[k][0], NULL));
+                if (c > pick_c && c < best) { /* the next best after the ones tried */
+                    pick_c = c;
+                    pick = i;
+                }
+            }
+            if (pick < 0)
+                break;
+            best = pick_c;
+            rsp_limb_frames_t fp;
+            rsp_limb_fk(m, RSP_LIMB_FR, pq[pick], &fp);
+            Cp.box_center[0][0] = fp.j7[0] + bx[first];
+            Cp.box_center[0][1] = fp.j7[1];
+            Cp.box_center[0][2] = fp.j7[2] + body[2];
+            CHECK_EQ_INT(rsp_crawl_plan_build(m, &Cp, &path, NULL, plan, &rp, &err), 0);
+        }
+        printf("polish without the box: swing %.3f s; box (half %.3f m) at %.3f %.3f %.3f, the start's FR leg "
+               "%.4f m from it, after %d tries\n",
+               p0.t_after, h, Cp.box_center[0][0], Cp.box_center[0][1], Cp.box_center[0][2], best, tried);
+        CHECK_MSG(rp.feasible, "%s", rp.reason);
+        rsp_swing_obstacles_t ob;
+        memset(&ob, 0, sizeof ob);
+        CHECK_EQ_INT(rsp_crawl_fr_boxes(plan, &Cp, &ob, &err), 0);
+        double in_box = INFINITY; /* the unconstrained polish meets the box */
+        for (int i = 0; i < pn; i++)
+            in_box = fmin(in_box, rsp_swing_clearance(m, &ob, pq[i], NULL));
+        rsp_polish_report_t pb;
+        CHECK_EQ_INT(rsp_swing_polish(m, &C.swing, &path, NULL, &ob, &pp, pw, &pb, &err), 0);
+        printf("polish with it: %s, swing %.3f s, clearance %.4f m (the unconstrained swing's %.4f)\n", pb.message,
+               pb.t_after, pb.verified.min_clearance, in_box);
+        CHECK(in_box < C.swing.coll_margin);
+        CHECK(pb.polished && pb.verified.feasible && pb.verified.min_clearance > C.swing.coll_margin);
+        CHECK(pb.verified.min_clearance < C.swing.coll_margin + 0.01);
+        CHECK(pb.t_after >= p0.t_after - 1e-6);
+        const int bn = rsp_polish_samples(pw, &pq, &pparts, NULL);
+        rsp_crawl_report_t rb;
+        CHECK_EQ_INT(rsp_crawl_plan_build_samples(m, &Cp, &path, bn, pq, pparts, plan, &rb, &err), 0);
+        CHECK_MSG(rb.feasible, "%s", rb.reason);
+        CHECK(box_clearance(m, plan, &Cp, 0) > C.swing.coll_margin);
         rsp_polish_work_destroy(pw);
         CHECK_EQ_INT(rsp_crawl_plan_build(m, &C, &path, NULL, plan, &r0, &err), 0);
     }

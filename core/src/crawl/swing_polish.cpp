@@ -22,8 +22,12 @@ namespace {
 
 constexpr int NJ = RSP_LIMB_JOINTS;
 constexpr double SOLE_EPS = 2e-3;       // smoothing of the lowest-sole-point kink, m
-constexpr double STANDOFF_EXTRA = 2e-4; // beyond the smoothing's conservative error, m
+constexpr double STANDOFF_EXTRA = 1e-3; // beyond the smoothing's conservative error and the dip between nodes, m
 constexpr double SIN_MIN = 0.02;
+// The NLP holds the clearance at its nodes; between them a binding one dips
+// below (0.3 mm past a box in test_crawl_obstacles), and the dense re-check
+// would then throw the polish away: keep this much beyond the margin, m.
+constexpr double CLEARANCE_EXTRA = 2e-3;
 constexpr double FD_STEP = 1e-7;
 
 // Clamped uniform cubic B-spline on [0, M]: knots 0,0,0,0,1,...,M-1,M,M,M,M.
@@ -270,7 +274,7 @@ class PolishNLP : public Ipopt::TNLP {
         for (size_t c = 0; c < nl.size(); c++) {
             gl[r] = zg + sp->step_height + STANDOFF_EXTRA;
             gu[r++] = 2e19;
-            gl[r] = sp->coll_margin + 1e-4;
+            gl[r] = sp->coll_margin + CLEARANCE_EXTRA;
             gu[r++] = 2e19;
             gl[r] = SIN_MIN;
             gu[r++] = 2e19;
