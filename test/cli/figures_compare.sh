@@ -29,6 +29,18 @@ for a in 20 inf; do
   "$TOOL" compare --quick --amax $a --out "$TMP/c$a" --tables "$TMP/tab" > "$TMP/c$a.txt" 2> "$TMP/c$a.err" \
       || { cat "$TMP/c$a.err" >&2; fail "rsp-figures compare --amax $a failed"; }
 done
+"$TOOL" compare --quick --cycle paper --out "$TMP/cpaper" --tables "$TMP/tab" > "$TMP/cpaper.txt" 2> "$TMP/cpaper.err" \
+    || { cat "$TMP/cpaper.err" >&2; fail "rsp-figures compare --cycle paper failed"; }
+grep -q "the paper's cycle" "$TMP/cpaper.txt" && grep -q "the moving-body cycle" "$TMP/c20.txt" \
+    || fail "the crawl's cycle is not named"
+python3 - "$TMP/cpaper/fig12_speed_vs_limit.csv" "$TMP/c20/fig12_speed_vs_limit.csv" <<'PY' \
+    || fail "the moving-body crawl is not faster than the paper's at every limit"
+import csv, sys
+p, m = (list(csv.DictReader(open(f))) for f in sys.argv[1:])
+assert [r["v_limit_rad_s"] for r in p] == [r["v_limit_rad_s"] for r in m]
+for a, b in zip(p, m):
+    assert float(b["crawl_speed_mps"]) > 1.2 * float(a["crawl_speed_mps"]) > 0, (a["v_limit_rad_s"], a, b)
+PY
 for f in fig12_speed_vs_limit.csv fig12_speed_vs_limit.png; do
   [ -s "$TMP/c20/$f" ] || fail "$f missing"
 done

@@ -43,6 +43,7 @@ static void usage(FILE *o)
 {
     fprintf(o,
             "usage: rsp-figures compare --out DIR [--tables DIR] [--quick] [--crawl-method M] [--amax A|inf]\n"
+            "                           [--cycle moving|paper]\n"
             "  Fig. 12 (Ha and Byl sec. III.D): gait speed vs joint-speed limit V, every gait\n"
             "  planned at each V = 0.5..5.0 rad/s step 0.25 and 1.62, 3.62 (--quick: 1.0,\n"
             "  1.62, 2.5, 3.62, 5.0), since under the acceleration limit and the true ZMP\n"
@@ -51,6 +52,8 @@ static void usage(FILE *o)
             "                  H %.2f m, the VI table's fastest step length at V, from\n"
             "                  DIR/vi_family3_h060.* of --tables (default $RSP_TABLES, else the build tree's or the installed tables);\n"
             "                  gradient methods: 300 iterations (--quick 10), seed 1;\n"
+            "                  --cycle: the moving-body cycle (default) or the paper's\n"
+            "                  (the body still in every swing, Fig. 6);\n"
             "   optimal trot   the shape search of rsp-zmp --timing optimal at V (40\n"
             "                  candidates, --quick %d), from its own start and from the\n"
             "                  next lower V's best shape, each followed by the full plan\n"
@@ -75,6 +78,7 @@ typedef struct opts {
     const char *out, *tables;
     int quick;
     rsp_crawl_method_t method;
+    rsp_crawl_cycle_t cycle;
     double a_max;
 } opts_t;
 
@@ -117,6 +121,13 @@ static int parse(int argc, char **argv, opts_t *o)
                 return CLI_EXIT_USAGE;
             }
             have_method = 1;
+        } else if (cli_is_flag(a, "--cycle")) {
+            if (cli_take_string(PROG, argc, argv, &i, &v))
+                return CLI_EXIT_USAGE;
+            if (rsp_crawl_cycle_from_name(v, &o->cycle)) {
+                cli_error(PROG, "--cycle expects moving or paper, got '%s'", v);
+                return CLI_EXIT_USAGE;
+            }
         } else if (cli_is_flag(a, "--amax")) {
             if (cli_take_limit_or_inf(PROG, argc, argv, &i, &o->a_max, RSP_AMAX_MIN, RSP_AMAX_MAX))
                 return CLI_EXIT_USAGE;
@@ -161,6 +172,7 @@ static int crawl_open(const rsp_model_t *m, const opts_t *o, crawl_ctx_t *c)
     c->cp.swing.ground_z = rsp_vi_table_ground_z(c->T);
     rsp_crawl_request_default(&c->rq);
     c->rq.method = o->method;
+    c->rq.cycle = o->cycle;
     c->rq.a_max = o->a_max;
     c->rq.step_length = NAN;
     c->rq.gradient.iterations = o->quick ? 10 : 300;
@@ -326,9 +338,10 @@ static void print_header(const opts_t *o, const rsp_zmp_gait_params_t *P, const 
     printf("Fig. 12 on our model (Ha and Byl sec. III.D): gait speed vs joint speed limit, every gait planned at "
            "each limit; %s\n",
            amax);
-    printf("crawl: %s, family %d, H %.2f m, the VI table's fastest step length, timed at V and a_max with the true "
-           "ZMP\n",
-           rsp_crawl_method_name(o->method), RSP_IK_PAPER_8TH_FAMILY, CRAWL_H);
+    printf("crawl: %s, family %d, H %.2f m, %s cycle, the VI table's fastest step length, timed at V and a_max "
+           "with the true ZMP\n",
+           rsp_crawl_method_name(o->method), RSP_IK_PAPER_8TH_FAMILY, CRAWL_H,
+           o->cycle == RSP_CRAWL_CYCLE_MOVING ? "the moving-body" : "the paper's");
     printf("optimal trot: shape searches of %d candidates at most (from their start, and from the next lower limit's "
            "best), each shape's full plan checked at 1 ms, family %d\n",
            o->quick ? EVALS_QUICK : 40, P->legs.family);
@@ -338,7 +351,7 @@ static void print_header(const opts_t *o, const rsp_zmp_gait_params_t *P, const 
 
 int figures_compare(int argc, char **argv)
 {
-    opts_t o = {NULL, NULL, 0, RSP_CRAWL_VI_POLISH, RSP_AMAX_DEFAULT};
+    opts_t o = {NULL, NULL, 0, RSP_CRAWL_VI_POLISH, RSP_CRAWL_CYCLE_MOVING, RSP_AMAX_DEFAULT};
     int rc = parse(argc, argv, &o);
     if (rc)
         return rc < 0 ? 0 : rc;
