@@ -163,6 +163,7 @@ expect 2 --vmax 1 --vi "$TMP/vi" --obstacle 1,2,3,0.1,0,0.1
 for m in vi rrt; do
   expect 1 --vmax 1 --method $m --vi "$TMP/vi" --obstacle 0.3,0,0.5,4,4,2
   grep -q "obstacle box\|not a valid state" "$TMP/err" || fail "rsp-crawl $m inside a box: $(cat "$TMP/err")"
+  grep -q "; in the paper's cycle: crawl planner: " "$TMP/err" || fail "rsp-crawl $m: both cycles' reasons: $(cat "$TMP/err")"
 done
 # a box the FR frame sees swept over the moving body's advance: no rrt swing
 # in the moving cycle, one in the paper's, and the report says it fell back
@@ -185,8 +186,23 @@ expect 2 --vmax 1 --vi "$TMP/vi" --step-length 0.9
 expect 2 --vmax 1 --vi "$TMP/vi" --cycle sideways
 expect 2 --vmax 1 --vi "$TMP/vi" --cycle paper --swing-advance 0.1
 expect 2 --vmax 1 --vi "$TMP/vi" --swing-advance -0.1
-expect 2 --vmax 1 --method vi --vi "$TMP/vi" --step-length 0.6 --swing-advance 0.21
-grep -q "swing advance 0.21 m outside 0..0.2000 m" "$TMP/err" || fail "advance past L/3: $(cat "$TMP/err")"
+expect 2 --vmax 1 --method vi --vi "$TMP/vi" --step-length 0.6 --swing-advance 0.19999
+grep -q "swing advance 0.19999 m past 0.198667 m at L = 0.600 m (each shift keeps 0.001 m)" "$TMP/err" \
+    || fail "advance past (L - 4 mm)/3: $(cat "$TMP/err")"
+# a given advance: the lengths whose shifts cannot keep 1 mm are skipped;
+# 0 is the paper's cycle, asked for, not a fall-back
+"$CRAWL" --vmax 1 --method vi --vi "$TMP/vi" --swing-advance 0.19 --json > "$TMP/b02.json" \
+    || fail "rsp-crawl --swing-advance 0.19 failed"
+"$CRAWL" --vmax 1 --method vi --vi "$TMP/vi" --swing-advance 0 --json > "$TMP/b0.json" \
+    || fail "rsp-crawl --swing-advance 0 failed"
+python3 - "$TMP/b02.json" "$TMP/b0.json" <<'PY' || fail "a given swing advance"
+import json, sys
+a, z = (json.load(open(f)) for f in sys.argv[1:])
+assert a["step_length"] > 0.56 + 1e-9 and a["swing_advance"] == 0.19 and a["cycle"] == "moving", a  # 0.56 skipped
+assert a["timing"]["zmp_margin"] == 0.03, a["timing"]
+assert z["cycle"] == "paper" and z["swing_advance"] == 0 and "cycle_fallback" not in z, z
+assert z["timing"]["zmp_margin"] == 0.01, z["timing"]
+PY
 expect 2 --vmax 1 --vi "$TMP/vi" --family 6
 expect 2 --vmax 1 --vi "$TMP/vi" --dt 0.5
 expect 2 --vmax 1 --vi "$TMP/vi" --amax 0

@@ -40,9 +40,10 @@ static void usage(FILE *o)
             "  polished crawl found (vi-polish at every length, the whole method at the 3\n"
             "  fastest; the search is reported). Method default: polish.\n"
             "  --cycle: moving (default) moves the body forward during each swing's free part\n"
-            "  too, by B (--swing-advance, m, at most L/3; default the largest of L/3, 3L/12,\n"
-            "  L/6, L/12 whose VI cycle is feasible, else the paper's cycle), and each shift\n"
-            "  by (L - 3B)/4: a stride of L + B per cycle. paper: the body still in swings\n"
+            "  too, by B (--swing-advance, m, at most b_max = (L - 4 mm)/3, so that every\n"
+            "  shift keeps 1 mm; default the largest of 1, 3/4, 1/2, 1/4 of b_max whose VI\n"
+            "  cycle is feasible, else the paper's cycle), and each shift by (L - 3B)/4: a\n"
+            "  stride of L + B per cycle. paper: the body still in swings\n"
             "  (Fig. 6). --zmp-margin M: the true ZMP's margin inside the support (m,\n"
             "  default 0.01; the moving cycle keeps at least 0.03, see rsp_crawl_planner.h).\n"
             "  --iterations/--seed: the gradient search (default 300, 1). --polish-cpu:\n"
@@ -232,8 +233,10 @@ static void print_result(const rsp_crawl_result_t *res, const rsp_crawl_params_t
            r->t_lift, r->t_free, r->t_lower, r->t_shift_total, r->cycle_time);
     printf("  speed %.2f ft/min (%.4f m/s); VI path %.2f ft/min; planned in %.2f s\n", r->speed_ftmin,
            r->speed_mps, res->speed_vi * RSP_FTMIN_PER_MPS, res->seconds);
-    printf("  1 ms check: peak %.3f rad/s, %.3f rad/s^2, true ZMP %.4f m inside (margin %.3f m); limit use %.1f %%\n",
-           r->peak_speed, r->peak_accel, r->min_zmp_margin, r->zmp_margin, 100.0 * r->limit_use);
+    printf("  1 ms check: peak %.3f rad/s, %.3f rad/s^2, true ZMP %.4f m inside (margin %.3f m%s); limit use %.1f %%\n",
+           r->peak_speed, r->peak_accel, r->min_zmp_margin, r->zmp_margin,
+           r->zmp_margin > base.zmp_margin ? ", the moving cycle's least, above --zmp-margin" : "",
+           100.0 * r->limit_use);
     if (res->method == RSP_CRAWL_POLISH || res->method == RSP_CRAWL_VI_POLISH)
         printf("  polish (from %s): %s, Ipopt status %d, %d iterations, %.3f s\n",
                rsp_crawl_method_name((rsp_crawl_method_t)res->polish_from), res->polish.message,

@@ -239,6 +239,7 @@ static void methods_row(rsp_crawl_planner_t *P, const rsp_vi_table_t *T3, const 
     }
     if (isnan(L))
         snprintf(Ls, sizeof Ls, "%.2f*", res.report.step_length);
+    cy = rsp_crawl_cycle_name(res.cycle); /* the cycle planned: the paper's when the moving one fell back */
     char note[256] = "";
     if (mth == RSP_CRAWL_GRADIENT_HEURISTIC && res.heuristic_stance_yaw)
         snprintf(note, sizeof note, "start: zero yaw relative to the stance headings");
@@ -250,6 +251,8 @@ static void methods_row(rsp_crawl_planner_t *P, const rsp_vi_table_t *T3, const 
     if (mth == RSP_CRAWL_RRT)
         snprintf(note, sizeof note, "OMPL RRT-Connect, seed %d: %d iterations, path %.2f -> %.2f rad smoothed", seed,
                  res.rrt.iterations, res.rrt.length_raw, res.rrt.length_final);
+    if (res.cycle_fallback)
+        snprintf(note, sizeof note, "the moving cycle found none: %.200s", res.cycle_reason);
     const rsp_crawl_report_t *r = &res.report;
     const int pp = cycle == RSP_CRAWL_CYCLE_PAPER;
     fprintf(csv, "%s,%s,%d,%s,%.3f,%.3f,%.4f,%.6f,%s,%.4f,%.4f,%.2f,\"%s\"\n", name, cy, search, am, r->step_length,

@@ -414,7 +414,7 @@ static int prepare(const rsp_model_t *model, const rsp_crawl_params_t *P, const 
     g.b = P->swing_advance;
     if (!(g.b >= 0.0 && g.b <= g.D / 3.0))
         return rsp_err_set(err, RSP_EINVAL,
-                           "crawl: swing advance %g m outside 0..%.4f m (a third of the swing's span: the "
+                           "crawl: swing advance %.6g m outside 0..%.6g m (a third of the swing's span: the "
                            "shifts cannot move the body back)",
                            g.b, g.D / 3.0);
     g.s = 0.25 * (g.D - 3.0 * g.b);

@@ -252,25 +252,48 @@ static int planner_check_request(const rsp_vi_table_t *T, const rsp_crawl_params
     return RSP_OK;
 }
 
+/* The moving cycle's largest advance per swing for a swing path: every
+ * shift keeps RSP_CRAWL_MIN_SHIFT. */
+static double advance_max(const rsp_swing_path_t *path)
+{
+    return (path->w[path->n - 1][0] - path->w[0][0] - 4.0 * RSP_CRAWL_MIN_SHIFT) / 3.0;
+}
+
+/* The cycle's parameters on C: the advance b, and the true ZMP's margin,
+ * base_margin, at least RSP_CRAWL_MOVING_ZMP_MARGIN when the body moves in
+ * the swings (rsp_crawl_planner.h). */
+static void cycle_set(rsp_crawl_params_t *C, double b, double base_margin)
+{
+    C->swing_advance = b;
+    C->zmp_margin = b > 0.0 ? fmax(base_margin, RSP_CRAWL_MOVING_ZMP_MARGIN) : base_margin;
+}
+
 /* The body's advance per swing for rq's cycle around a swing path into
- * *b: 0 for the paper's cycle, the request's, or the largest share of
- * b_max (rsp_crawl_planner.h) at which the path's cycle (timed by Cs, without boxes,
- * like the step length) is feasible, else 0. */
+ * *b: 0 for the paper's cycle; the request's (RSP_EINVAL past
+ * advance_max); or the largest share of advance_max at which the path's
+ * cycle (timed by Cs, without boxes, like the step length) is feasible,
+ * else 0. */
 static int planner_advance(rsp_crawl_planner_t *P, const rsp_crawl_params_t *Cs, const rsp_crawl_request_t *rq,
                            const rsp_swing_path_t *path, double *b, rsp_err_t *err)
 {
     *b = 0.0;
     if (rq->cycle == RSP_CRAWL_CYCLE_PAPER)
         return RSP_OK;
+    const double b_max = advance_max(path);
     if (!isnan(rq->swing_advance)) {
+        if (rq->swing_advance > b_max)
+            return rsp_err_set(err, RSP_EINVAL,
+                               "crawl planner: swing advance %.6g m past %.6g m at L = %.3f m (each shift keeps "
+                               "%g m)",
+                               rq->swing_advance, b_max, path->w[path->n - 1][0] - path->w[0][0],
+                               RSP_CRAWL_MIN_SHIFT);
         *b = rq->swing_advance;
         return RSP_OK;
     }
     rsp_crawl_params_t Cb = *Cs;
     Cb.n_boxes = 0;
-    const double b_max = (path->w[path->n - 1][0] - path->w[0][0] - 4.0 * RSP_CRAWL_MIN_SHIFT) / 3.0;
     for (int i = 0; i < RSP_CRAWL_ADVANCE_SHARE_COUNT && b_max > 0.0; i++) {
-        Cb.swing_advance = ADVANCE_SHARES[i] * b_max;
+        cycle_set(&Cb, ADVANCE_SHARES[i] * b_max, Cs->zmp_margin);
         rsp_crawl_report_t rep;
         const int rc = rsp_crawl_plan_build(P->model, &Cb, path, NULL, P->plan, &rep, err);
         if (rc)
@@ -307,14 +330,25 @@ static int planner_step_length(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, 
                                    rsp_vi_table_length(T, i));
             if (rc)
                 continue;
-            if ((rc = planner_advance(P, Cs_in, rq, &sw, &Cnb.swing_advance, err)) ||
-                (rc = rsp_crawl_plan_build(P->model, &Cnb, &sw, NULL, P->plan, &rep, err)))
+            /* a given advance only where its shifts keep their least */
+            if (rq->cycle == RSP_CRAWL_CYCLE_MOVING && rq->swing_advance > advance_max(&sw))
+                continue;
+            double b;
+            if ((rc = planner_advance(P, Cs_in, rq, &sw, &b, err)))
+                return rc;
+            cycle_set(&Cnb, b, Cs_in->zmp_margin);
+            if ((rc = rsp_crawl_plan_build(P->model, &Cnb, &sw, NULL, P->plan, &rep, err)))
                 return rc;
             if (rep.feasible && rep.speed_mps > best) {
                 best = rep.speed_mps;
                 k = i;
             }
         }
+        if (k < 0 && !isnan(rq->swing_advance) && rq->cycle == RSP_CRAWL_CYCLE_MOVING)
+            return rsp_err_set(err, RSP_EUNREACHABLE,
+                               "crawl planner: no step length of the table gives a feasible crawl with a swing "
+                               "advance of %.6g m",
+                               rq->swing_advance);
         if (k < 0)
             return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: no step length of the table gives a feasible crawl");
     } else {
@@ -542,9 +576,7 @@ static void request_params(const rsp_crawl_params_t *base, const rsp_crawl_reque
     *C = *base;
     C->swing.v_max = rq->v_max;
     C->swing.a_max = rq->a_max;
-    C->swing_advance = 0.0; /* the request's cycle sets it (planner_advance) */
-    if (rq->cycle == RSP_CRAWL_CYCLE_MOVING)
-        C->zmp_margin = fmax(C->zmp_margin, RSP_CRAWL_MOVING_ZMP_MARGIN);
+    C->swing_advance = 0.0; /* the request's cycle sets it (planner_advance, cycle_set) */
     *Cs = *C;
     Cs->timed_check = 0;
 }
@@ -566,8 +598,10 @@ int rsp_crawl_planner_start(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, con
     rsp_swing_path_t vi_path;
     if ((rc = rsp_vi_table_swing(T, k, rq->v_max, &vi_path, NULL)))
         return rsp_err_set(err, rc, "crawl planner: table path of L = %.3f m unusable", rsp_vi_table_length(T, k));
-    if ((rc = planner_advance(P, &Cs, rq, &vi_path, &Cs.swing_advance, err)))
+    double b;
+    if ((rc = planner_advance(P, &Cs, rq, &vi_path, &b, err)))
         return rc;
+    cycle_set(&Cs, b, base->zmp_margin);
     rsp_crawl_report_t rep;
     if ((rc = rsp_crawl_plan_build(P->model, &Cs, &vi_path, NULL, P->plan, &rep, err)))
         return rc;
@@ -672,11 +706,16 @@ int rsp_crawl_planner_run(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const
      * stands still through each swing) */
     rsp_crawl_request_t r2 = *rq;
     r2.cycle = RSP_CRAWL_CYCLE_PAPER;
-    const int rc2 = planner_run_cycle(P, T, base, &r2, res, err);
+    rsp_err_t e2;
+    rsp_err_clear(&e2);
+    const int rc2 = planner_run_cycle(P, T, base, &r2, res, &e2);
     if (rc2 == RSP_EUNREACHABLE)
-        return rsp_err_set(err, rc2, "%.400s; in the paper's cycle: %.400s", e1.message, err ? err->message : "");
-    if (rc2)
+        return rsp_err_set(err, rc2, "%.400s; in the paper's cycle: %.400s", e1.message, e2.message);
+    if (rc2) {
+        if (err)
+            *err = e2;
         return rc2;
+    }
     res->cycle_fallback = 1;
     snprintf(res->cycle_reason, sizeof res->cycle_reason, "%.199s", e1.message);
     return RSP_OK;
@@ -706,11 +745,14 @@ static int planner_run_at(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const
     rsp_swing_path_t vi_path;
     if ((rc = rsp_vi_table_swing(T, k, rq->v_max, &vi_path, &res->vi_value)))
         return rsp_err_set(err, rc, "crawl planner: table path of L = %.3f m unusable", rsp_vi_table_length(T, k));
-    if ((rc = planner_advance(P, &Cs, rq, &vi_path, &Cs.swing_advance, err)))
+    double b;
+    if ((rc = planner_advance(P, &Cs, rq, &vi_path, &b, err)))
         return rc;
-    C.swing_advance = Cs.swing_advance;
-    if (rq->cycle == RSP_CRAWL_CYCLE_MOVING && Cs.swing_advance == 0.0) {
-        res->cycle = RSP_CRAWL_CYCLE_PAPER;
+    cycle_set(&Cs, b, base->zmp_margin);
+    cycle_set(&C, b, base->zmp_margin);
+    if (b == 0.0)
+        res->cycle = RSP_CRAWL_CYCLE_PAPER; /* a moving cycle with no advance is the paper's */
+    if (rq->cycle == RSP_CRAWL_CYCLE_MOVING && b == 0.0 && isnan(rq->swing_advance)) {
         res->cycle_fallback = 1;
         snprintf(res->cycle_reason, sizeof res->cycle_reason,
                  "no share of the moving cycle gives a feasible VI cycle at L = %.3f m", rsp_vi_table_length(T, k));
