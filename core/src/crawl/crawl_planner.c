@@ -272,11 +272,15 @@ static void cycle_set(rsp_crawl_params_t *C, double b, double base_margin)
  * *b: 0 for the paper's cycle; the request's (RSP_EINVAL past
  * advance_max); or the largest share of advance_max at which the path's
  * cycle (timed by Cs, without boxes, like the step length) is feasible,
- * else 0. */
+ * else 0. *in_plan = 1 when that feasible cycle is in P->plan, its report
+ * in *rep: the caller need not build it again (a crawl's start is on the
+ * request's critical path). */
 static int planner_advance(rsp_crawl_planner_t *P, const rsp_crawl_params_t *Cs, const rsp_crawl_request_t *rq,
-                           const rsp_swing_path_t *path, double *b, rsp_err_t *err)
+                           const rsp_swing_path_t *path, double *b, int *in_plan, rsp_crawl_report_t *rep,
+                           rsp_err_t *err)
 {
     *b = 0.0;
+    *in_plan = 0;
     if (rq->cycle == RSP_CRAWL_CYCLE_PAPER)
         return RSP_OK;
     const double b_max = advance_max(path);
@@ -294,12 +298,12 @@ static int planner_advance(rsp_crawl_planner_t *P, const rsp_crawl_params_t *Cs,
     Cb.n_boxes = 0;
     for (int i = 0; i < RSP_CRAWL_ADVANCE_SHARE_COUNT && b_max > 0.0; i++) {
         cycle_set(&Cb, ADVANCE_SHARES[i] * b_max, Cs->zmp_margin);
-        rsp_crawl_report_t rep;
-        const int rc = rsp_crawl_plan_build(P->model, &Cb, path, NULL, P->plan, &rep, err);
+        const int rc = rsp_crawl_plan_build(P->model, &Cb, path, NULL, P->plan, rep, err);
         if (rc)
             return rc;
-        if (rep.feasible) {
+        if (rep->feasible) {
             *b = Cb.swing_advance;
+            *in_plan = Cs->n_boxes == 0;
             return RSP_OK;
         }
     }
@@ -334,10 +338,12 @@ static int planner_step_length(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, 
             if (rq->cycle == RSP_CRAWL_CYCLE_MOVING && rq->swing_advance > advance_max(&sw))
                 continue;
             double b;
-            if ((rc = planner_advance(P, Cs_in, rq, &sw, &b, err)))
+            int in_plan;
+            cycle_set(&Cnb, 0.0, Cs_in->zmp_margin);
+            if ((rc = planner_advance(P, &Cnb, rq, &sw, &b, &in_plan, &rep, err)))
                 return rc;
             cycle_set(&Cnb, b, Cs_in->zmp_margin);
-            if ((rc = rsp_crawl_plan_build(P->model, &Cnb, &sw, NULL, P->plan, &rep, err)))
+            if (!in_plan && (rc = rsp_crawl_plan_build(P->model, &Cnb, &sw, NULL, P->plan, &rep, err)))
                 return rc;
             if (rep.feasible && rep.speed_mps > best) {
                 best = rep.speed_mps;
@@ -599,11 +605,12 @@ int rsp_crawl_planner_start(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, con
     if ((rc = rsp_vi_table_swing(T, k, rq->v_max, &vi_path, NULL)))
         return rsp_err_set(err, rc, "crawl planner: table path of L = %.3f m unusable", rsp_vi_table_length(T, k));
     double b;
-    if ((rc = planner_advance(P, &Cs, rq, &vi_path, &b, err)))
+    int in_plan;
+    rsp_crawl_report_t rep;
+    if ((rc = planner_advance(P, &Cs, rq, &vi_path, &b, &in_plan, &rep, err)))
         return rc;
     cycle_set(&Cs, b, base->zmp_margin);
-    rsp_crawl_report_t rep;
-    if ((rc = rsp_crawl_plan_build(P->model, &Cs, &vi_path, NULL, P->plan, &rep, err)))
+    if (!in_plan && (rc = rsp_crawl_plan_build(P->model, &Cs, &vi_path, NULL, P->plan, &rep, err)))
         return rc;
     if (!rep.feasible)
         return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: the VI path of L = %.3f m is infeasible: %s",
@@ -746,7 +753,8 @@ static int planner_run_at(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const
     if ((rc = rsp_vi_table_swing(T, k, rq->v_max, &vi_path, &res->vi_value)))
         return rsp_err_set(err, rc, "crawl planner: table path of L = %.3f m unusable", rsp_vi_table_length(T, k));
     double b;
-    if ((rc = planner_advance(P, &Cs, rq, &vi_path, &b, err)))
+    int in_plan;
+    if ((rc = planner_advance(P, &Cs, rq, &vi_path, &b, &in_plan, &rep, err)))
         return rc;
     cycle_set(&Cs, b, base->zmp_margin);
     cycle_set(&C, b, base->zmp_margin);
@@ -759,7 +767,8 @@ static int planner_run_at(rsp_crawl_planner_t *P, const rsp_vi_table_t *T, const
     }
     /* The VI cycle is the result of RSP_CRAWL_VI (1 ms-checked); the other
      * methods start from it and check what they end with. */
-    if ((rc = rsp_crawl_plan_build(m, rq->method == RSP_CRAWL_VI ? &C : &Cs, &vi_path, NULL, P->plan, &rep, err)))
+    if ((rq->method == RSP_CRAWL_VI || !in_plan) &&
+        (rc = rsp_crawl_plan_build(m, rq->method == RSP_CRAWL_VI ? &C : &Cs, &vi_path, NULL, P->plan, &rep, err)))
         return rc;
     res->speed_vi = rep.feasible ? rep.speed_mps : 0.0;
     const double L = rsp_vi_table_length(T, k);
