@@ -5,7 +5,7 @@
 # its limits breaks balance, and the physics verdict says so (the check can
 # fail). The moving-body cycle (the default) walks as planned too, with its
 # centre of pressure at least 5 mm inside the support, and breaks balance
-# 3x faster. Bad input is
+# 3x faster; so does its polished crawl (the fastest method), as planned. Bad input is
 # refused: a CSV with a wrong column count, a NaN, a model file that does not
 # load, an unknown physics parameter.
 set -euo pipefail
@@ -17,6 +17,11 @@ SIM="$BUILD/tools/rsp-sim-robot"
 "$BUILD/tools/rsp-crawl" --tables "$TABLES" --vmax 1 --method vi --cycles 1 --dt 0.005 \
   --trajectory-out "$LOG/moving.csv" --json > "$LOG/moving.json" 2> "$LOG/moving.err" \
   || lb_fail "rsp-crawl (moving cycle) exited $?"
+"$BUILD/tools/rsp-crawl" --tables "$TABLES" --vmax 1 --method polish --step-length 0.6 --iterations 100 --cycles 1 \
+  --dt 0.005 --trajectory-out "$LOG/polished.csv" --json > "$LOG/polished.json" 2> "$LOG/polished.err" \
+  || lb_fail "rsp-crawl (polished moving cycle) exited $?"
+"$SIM" --replay "$LOG/polished.csv" --json > "$LOG/polished_as_planned.json" 2> "$LOG/polished_as_planned.err" \
+  || lb_fail "replay of the polished crawl exited $?"
 for c in crawl moving; do
   "$SIM" --replay "$LOG/$c.csv" --json > "$LOG/${c}_as_planned.json" 2> "$LOG/${c}_as_planned.err" \
     || lb_fail "replay of $c exited $?"
@@ -24,7 +29,7 @@ for c in crawl moving; do
     || lb_fail "replay of $c --speedup 3 exited $?"
 done
 python3 - "$LOG/crawl_as_planned.json" "$LOG/crawl_fast.json" "$LOG/moving_as_planned.json" "$LOG/moving_fast.json" \
-  "$LOG/moving.json" << 'PY' || lb_fail "replay verdicts"
+  "$LOG/moving.json" "$LOG/polished_as_planned.json" "$LOG/polished.json" << 'PY' || lb_fail "replay verdicts"
 import json, sys
 def faults(p):
     f = []
@@ -49,6 +54,13 @@ assert mf, "the moving cycle 3x faster should break balance"
 print("moving cycle as planned: advance %+.2f %%, slip %.2f mm, CoP %.1f mm inside; 3x faster: %s"
       % (100 * mok["advance_error"], 1e3 * mok["stance_slip_max_m"], 1e3 * mok["cop"]["min_support_margin_m"],
          "; ".join(mf)))
+pok = json.load(open(sys.argv[6]))["physics"]
+pplan = json.load(open(sys.argv[7]))
+assert pplan["cycle"] == "moving" and pplan["polish"]["polished"], (pplan["cycle"], pplan["polish"])
+assert not faults(pok) and pok["cop"]["min_support_margin_m"] >= 0.005, ("polished as planned", faults(pok), pok["cop"])
+print("polished moving crawl (%.2f ft/min) as planned: advance %+.2f %%, slip %.2f mm, CoP %.1f mm inside"
+      % (pplan["speed_ftmin"], 100 * pok["advance_error"], 1e3 * pok["stance_slip_max_m"],
+         1e3 * pok["cop"]["min_support_margin_m"]))
 PY
 # refused input: exit 2 with the reason, or 1 for a model that does not load
 head -n 5 "$LOG/crawl.csv" | sed '3s/,[^,]*$//' > "$LOG/short.csv"
