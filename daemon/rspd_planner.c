@@ -352,6 +352,7 @@ static int plan_crawl(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd
     info->gait = RSP_GAIT_REQUEST_T_GAIT_CRAWL;
     info->speed_mps = c->speed_mps;
     info->step_length = c->step_length;
+    info->stride = c->stride;
     info->cycles = cycles;
     info->duration = s->duration;
     info->polished = r->polish && res.polish.polished;
@@ -469,6 +470,7 @@ static int trot_commit(rspd_planner_t *p, const job_t *j, const rspd_request_t *
     info->gait = RSP_GAIT_REQUEST_T_GAIT_TWO_AT_A_TIME;
     info->speed_mps = rep->speed_mps;
     info->step_length = rep->step_length;
+    info->stride = rep->step_length; /* the body advances one step per cycle (both pairs swing once) */
     info->cycles = P->cycles;
     info->duration = s->duration;
     info->peak_joint_speed = rep->peak_joint_speed;

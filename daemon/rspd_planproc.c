@@ -151,9 +151,9 @@ static int event_ok(const char *e)
 static int info_ok(const rspd_status_info_t *i)
 {
     const double v[] = {i->speed_mps, i->step_length, i->duration, i->planning_time, i->peak_joint_speed,
-                        i->progress, i->amax, i->limit_use};
-    for (size_t k = 0; k < sizeof v / sizeof v[0]; k++)
-        if ((!isfinite(v[k]) && !(k == 1 && isnan(v[k]))) || v[k] < 0.0) /* all of them >= 0 */
+                        i->progress, i->amax, i->limit_use, i->stride};
+    for (size_t k = 0; k < sizeof v / sizeof v[0]; k++) /* all of them >= 0; a length not yet chosen NAN */
+        if ((!isfinite(v[k]) && !((k == 1 || k == 8) && isnan(v[k]))) || v[k] < 0.0)
             return 0;
     if (i->progress > 1.0)
         return 0;

@@ -82,6 +82,7 @@ static void publish_locked(rspd_status_store_t *s, int i)
     m.speed_mps = in->speed_mps;
     m.speed_ftmin = in->speed_mps * 60.0 / 0.3048;
     m.step_length = in->step_length;
+    m.stride = in->stride;
     m.cycles = in->cycles;
     m.duration = in->duration;
     m.num_phases = in->n_phases;
@@ -221,6 +222,7 @@ static void log_locked(rspd_status_store_t *s, int i, const char *sender)
     off = put_num(b, off, n, "speed_mps", in->speed_mps);
     off = put_num(b, off, n, "speed_ftmin", in->speed_mps * 60.0 / 0.3048);
     off = put_num(b, off, n, "step_length", in->step_length);
+    off = put_num(b, off, n, "stride", in->stride);
     if (off < n) {
         const int k = snprintf(b + off, n - off, ", \"cycles\": %d", in->cycles);
         off += k > 0 ? (size_t)k : 0;

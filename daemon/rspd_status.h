@@ -45,6 +45,7 @@
 typedef struct rspd_status_info {
     int gait;
     double speed_mps, step_length, duration, planning_time, peak_joint_speed, progress;
+    double stride;      /* m, the body's advance per cycle */
     double amax;        /* rad/s^2, the limit the plan is timed at */
     double limit_use;   /* share of the steady cycle with a joint at >= 0.9 vmax */
     int cycles, n_phases, polished;

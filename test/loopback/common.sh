@@ -160,6 +160,13 @@ assert abs(j["amax"] - amax) < 1e-9, ("amax", j["amax"])
 assert 0 < j["limit_use"] <= 1, ("limit_use", j["limit_use"])
 assert 0 < j["peak_joint_speed"] <= vmax * (1 + 1e-3), ("peak_joint_speed", j["peak_joint_speed"])
 assert len(j["phase_times"]) == phases and all(t > 0 for t in j["phase_times"]), ("phase_times", j["phase_times"])
+# the body's advance per cycle: the two-at-a-time's step; the crawl's at least its swing span, the
+# speed times the cycle time (its duration is whole cycles; the two-at-a-time's adds its start and stop)
+if gait == "crawl":
+    stride = j["speed_mps"] * j["duration"] / j["cycles"]
+    assert abs(j["stride"] - stride) < 1e-6 * stride and j["stride"] >= j["step_length"], ("stride", j, stride)
+else:
+    assert abs(j["stride"] - j["step_length"]) < 1e-9, ("stride", j["stride"], j["step_length"])
 print("%s: amax %g rad/s^2, limit use %.3f, peak %.3f rad/s, phases %s, planning %.3f s"
       % (gait, j["amax"], j["limit_use"], j["peak_joint_speed"], " ".join("%.3f" % t for t in j["phase_times"]),
          j["planning_time"]))

@@ -52,6 +52,7 @@ assert abs(done["step_length"] - warm[0]["step_length"]) < 1e-9, (done, warm[0])
 # than the step length in the moving cycle)
 other = [json.loads(l) for l in open(sys.argv[3]) if '"state": "DONE"' in l][-1]
 stride = other["speed_mps"] * other["duration"] / other["cycles"]
+assert abs(other["stride"] - stride) < 1e-6, (other["stride"], stride)
 assert other["step_length"] < 0.65 < stride, (other["step_length"], stride)
 assert other["cycles"] == 1, (other["cycles"], stride)
 PY

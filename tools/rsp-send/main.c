@@ -364,6 +364,7 @@ static void print_status(session_t *s, const rsp_plan_status_t *m)
         json_field_number(&w, "speed_ftmin", m->speed_ftmin);
         json_field_number(&w, "speed_mps", m->speed_mps);
         json_field_number(&w, "step_length", m->step_length);
+        json_field_number(&w, "stride", m->stride);
         json_field_int(&w, "cycles", m->cycles);
         json_field_number(&w, "duration", m->duration);
         json_key(&w, "phase_times");
@@ -385,8 +386,8 @@ static void print_status(session_t *s, const rsp_plan_status_t *m)
         if (m->gait)
             printf(", gait %s", gait_name(m->gait));
         if (m->speed_mps > 0 || m->num_phases > 0) {
-            printf(", speed %.2f ft/min (%.4f m/s), step %.3f m, %d cycles in %.2f s, phases", m->speed_ftmin,
-                   m->speed_mps, m->step_length, m->cycles, m->duration);
+            printf(", speed %.2f ft/min (%.4f m/s), step %.3f m, stride %.3f m, %d cycles in %.2f s, phases",
+                   m->speed_ftmin, m->speed_mps, m->step_length, m->stride, m->cycles, m->duration);
             for (int k = 0; k < m->num_phases; k++)
                 printf(" %.3f", m->phase_times[k]);
             printf(" s, planning %.3f s, polished %s, peak %.3f rad/s, amax %g rad/s^2, limit use %.3f",
