@@ -46,6 +46,19 @@ static double box_clearance(const rsp_model_t *m, const rsp_crawl_plan_t *plan, 
     return n > 0 ? least : -INFINITY;
 }
 
+/* The first and last index i < n with v[i] == want into *first, *last (-1
+ * when none). */
+static void span_of(const int *v, int n, int want, int *first, int *last)
+{
+    *first = *last = -1;
+    for (int i = 0; i < n; i++)
+        if (v[i] == want) {
+            if (*first < 0)
+                *first = i;
+            *last = i;
+        }
+}
+
 int main(void)
 {
     rsp_model_t *m = test_default_model();
@@ -69,13 +82,8 @@ int main(void)
     const double(*q)[RSP_NUM_JOINTS];
     const int *ph;
     int n = rsp_crawl_plan_dense(plan, &t, &bx, &q, &ph);
-    int first = -1, last = -1;
-    for (int k = 0; k < n; k++)
-        if (ph[k] == 1) {
-            if (first < 0)
-                first = k;
-            last = k;
-        }
+    int first, last;
+    span_of(ph, n, 1, &first, &last); /* the FR swing */
     CHECK(first >= 0);
     /* three quarters through: ahead of where the rear foot on that side
      * swings later (the rear feet step into the front feet's range) */
@@ -180,13 +188,8 @@ int main(void)
          * clears most, among those whose cycle with the box is feasible */
         CHECK_EQ_INT(rsp_crawl_plan_build(m, &C, &path, NULL, plan, &r0, &err), 0);
         n = rsp_crawl_plan_dense(plan, &t, &bx, &q, &ph);
-        int fa = -1, fb = -1;
-        for (int i = 0; i < pn; i++)
-            if (pparts[i] == 1) {
-                if (fa < 0)
-                    fa = i;
-                fb = i;
-            }
+        int fa, fb;
+        span_of(pparts, pn, 1, &fa, &fb); /* the polished swing's free part */
         CHECK(fa >= 0);
         rsp_crawl_params_t Cp = C;
         Cp.n_boxes = 1;
