@@ -24,21 +24,23 @@
  *    -a_x sin q2, x4 . perp(e_6) = a_y sin q5), and the elbow bit flips
  *    exactly where det J6 does for fixed s, w. So
  *        family = map[sin q2 > 0, sin q5 > 0, det J6 > 0]
- *    for a fixed map of the model. The map is not assumed: it is measured at
- *    open (calibrate_family_map: 512 well-conditioned random joint vectors
- *    against rsp_ik_family, which must give one family per signature and a
- *    bijection, else the fast family is off and every lookup pays
- *    rsp_ik_family; 2 M random configurations gave no exception). It is used
- *    only where the signs are certain: |sin q2|, |sin q5| >= 1e-6 and J6
- *    well conditioned, sigma_min >= |det| / ||J||_F^5 >= 1e-6; and since
- *    the det is that of the Jacobian of the previous iterate, also more than
- *    twice the Lipschitz bound L ||delta||_inf of J6 over the last step (so
- *    by Weyl's inequality det J6 keeps its sign along it). Otherwise
- *    rsp_ik_family decides, and as before a family other than the table's
- *    falls back to rsp_ik_solve. */
+ *    for a fixed map of the model. The map is not assumed: it is
+ *    measured at the first open for the model (calibrate_family_map:
+ *    512 well-conditioned random joint vectors against rsp_ik_family,
+ *    which must give one family per signature and a bijection, else the
+ *    fast family is off and every lookup pays rsp_ik_family; 2 M random
+ *    configurations gave no exception). It is used only where the signs
+ *    are certain: |sin q2|, |sin q5| >= 1e-6 and J6 well conditioned,
+ *    sigma_min >= |det| / ||J||_F^5 >= 1e-6; and since the det is that
+ *    of the Jacobian of the previous iterate, also more than twice the
+ *    Lipschitz bound L ||delta||_inf of J6 over the last step (so by
+ *    Weyl's inequality det J6 keeps its sign along it). Otherwise
+ *    rsp_ik_family decides, and as before a family other than the
+ *    table's falls back to rsp_ik_solve. */
 #include "rsp/rsp_ik_table.h"
 
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -343,6 +345,36 @@ static void calibrate_family_map(rsp_ik_table_t *T)
         memcpy(T->fam_map, map, sizeof map);
 }
 
+/* The map depends on the model alone, so it is measured once per model
+ * (keyed by its hash) and reused by later opens: an open then costs its
+ * own checks only, which is what a process reopening tables (a table
+ * fuzzer, a reload) pays for. */
+static pthread_mutex_t fam_memo_lock = PTHREAD_MUTEX_INITIALIZER;
+static struct {
+    int valid;
+    uint8_t hash[32];
+    signed char map[8];
+} fam_memo;
+
+static void family_map_for_model(rsp_ik_table_t *T)
+{
+    uint8_t hash[32];
+    rsp_model_hash(T->model, hash);
+    if (pthread_mutex_lock(&fam_memo_lock) != 0) {
+        calibrate_family_map(T); /* no memo without the lock: measure it here */
+        return;
+    }
+    if (fam_memo.valid && !memcmp(fam_memo.hash, hash, sizeof hash)) {
+        memcpy(T->fam_map, fam_memo.map, sizeof T->fam_map);
+    } else {
+        calibrate_family_map(T);
+        memcpy(fam_memo.hash, hash, sizeof hash);
+        memcpy(fam_memo.map, T->fam_map, sizeof fam_memo.map);
+        fam_memo.valid = 1;
+    }
+    (void)pthread_mutex_unlock(&fam_memo_lock);
+}
+
 /* Constants of the fast path for the table's model. */
 static void fast_path_setup(rsp_ik_table_t *T)
 {
@@ -366,7 +398,7 @@ static void fast_path_setup(rsp_ik_table_t *T)
         l2 += mu * mu;
     }
     T->lip = sqrt(l2);
-    calibrate_family_map(T);
+    family_map_for_model(T);
 }
 
 /* ---- loader ---------------------------------------------------------- */
