@@ -463,7 +463,8 @@ static void log_start(daemon_ctx_t *d)
 
 /* The LCM thread's loop: messages, the setpoint loop's events, the 1 Hz
  * heartbeat and the executing plan's progress; on SIGINT/SIGTERM the stop,
- * until the setpoint loop has finished (15 s at most). */
+ * until the setpoint loop has finished and every request has its answer
+ * (15 s at most). */
 static void run(daemon_ctx_t *d)
 {
     int64_t next_hb = rsp_clock_us(), next_status = rsp_clock_us(), executing = 0, quit_at = 0;
@@ -492,11 +493,16 @@ static void run(daemon_ctx_t *d)
             rspd_planproc_cancel(d->planner, 0);
             rspd_exec_quit(d->exec);
         }
-        if (quit_at && (rspd_exec_finished(d->exec) || now - quit_at > 15000000))
+        /* the child's answers to the cancel are awaited too (a request it
+         * is planning ends ABORTED with its reason), RSPD_PLAN_QUIT_MS at most */
+        if (quit_at && ((rspd_exec_finished(d->exec) &&
+                         (!rspd_planproc_unsettled(d->planner) || now - quit_at > RSPD_PLAN_QUIT_MS * 1000LL)) ||
+                        now - quit_at > 15000000))
             break;
     }
     rspd_exec_join(d->exec);
     drain_events(d, &executing);
+    rspd_planproc_abort_unsettled(d->planner, "the daemon is shutting down (while planning)");
     heartbeat(d);
 }
 

@@ -410,6 +410,31 @@ void rspd_planproc_cancel(rspd_planproc_t *pp, int64_t stop_id)
     send_cancel(pp);
 }
 
+static int unsettled(const rspd_planproc_t *pp, int64_t id)
+{
+    const int st = rspd_status_state(pp->status, id);
+    return !is_final(st) && st != RSP_PLAN_STATUS_T_STATE_EXECUTING && !in_own_slot(pp, id);
+}
+
+int rspd_planproc_unsettled(const rspd_planproc_t *pp)
+{
+    int n = pp->has_queued;
+    for (int k = 0; k < pp->n_known; k++)
+        n += unsettled(pp, pp->known[k]);
+    return n;
+}
+
+void rspd_planproc_abort_unsettled(rspd_planproc_t *pp, const char *why)
+{
+    if (pp->has_queued) {
+        rspd_status_report(pp->status, pp->queued.id, RSP_PLAN_STATUS_T_STATE_ABORTED, why, NULL);
+        pp->has_queued = 0;
+    }
+    for (int k = 0; k < pp->n_known; k++)
+        if (unsettled(pp, pp->known[k]))
+            rspd_status_report(pp->status, pp->known[k], RSP_PLAN_STATUS_T_STATE_ABORTED, why, NULL);
+}
+
 int rspd_planproc_busy(rspd_planproc_t *pp) { return pp->busy || pp->has_queued || pp->acked < pp->seq; }
 /* Disabled counts as ready: a request is answered at once (REJECTED). */
 int rspd_planproc_ready(rspd_planproc_t *pp) { return pp->disabled || (pp->ready && pp->fd >= 0 && !pp->closing); }
@@ -462,8 +487,7 @@ static void child_gone(rspd_planproc_t *pp, int status)
     }
     for (int k = 0; k < pp->n_known; k++) {
         const int64_t id = pp->known[k];
-        const int st = rspd_status_state(pp->status, id);
-        if (!is_final(st) && st != RSP_PLAN_STATUS_T_STATE_EXECUTING && !in_own_slot(pp, id)) {
+        if (unsettled(pp, id)) {
             rspd_status_report(pp->status, id, RSP_PLAN_STATUS_T_STATE_ABORTED, why, NULL);
             aborted++;
         }

@@ -75,6 +75,13 @@ void rspd_planproc_poll(rspd_planproc_t *pp);
 /* How soon (ms) the LCM thread should poll again: soon while a plan is on
  * its way (its start and its end are taken by polling), else 20. */
 int rspd_planproc_poll_ms(const rspd_planproc_t *pp);
+/* Requests rspd sent to the child that are neither final nor EXECUTING
+ * nor in one of rspd's slots: the ones whose answer is the child's. At
+ * shutdown rspd waits (bounded) for that count to reach 0 after its cancel,
+ * then ends what is left ABORTED with why (LCM thread), so that no request
+ * goes unanswered when rspd exits. */
+int rspd_planproc_unsettled(const rspd_planproc_t *pp);
+void rspd_planproc_abort_unsettled(rspd_planproc_t *pp, const char *why);
 /* End the child (RSPD_PLAN_QUIT_MS at most) and free everything. */
 void rspd_planproc_destroy(rspd_planproc_t *pp);
 

@@ -13,7 +13,9 @@
  * its staging copy, a plan that is no flat path is refused, and a late
  * report cannot move the ended request. While the child works on one
  * request, 40 more wait in rspd, newest wins (fake "late"): the child
- * holds one at a time, and its records for it stay accepted. Nothing here waits on the child:
+ * holds one at a time, and its records for it stay accepted; at shutdown
+ * the one it holds and the one waiting are counted unsettled and ended
+ * ABORTED. Nothing here waits on the child:
  * each step polls as rspd's LCM thread does. */
 #include "rspd_planproc.h"
 #include "rspd_child.h"
@@ -407,6 +409,17 @@ static void test_late(rsp_model_t *model)
         e_ok &= !e || (e->state == RSP_PLAN_STATUS_T_STATE_ABORTED && strstr(e->reason, "superseded") != NULL);
     }
     CHECK(e_ok && rspd_status_state(&f.st, 100) == RSP_PLAN_STATUS_T_STATE_ACCEPTED && rspd_planproc_busy(pp));
+    /* rspd's shutdown: 60 (the child's) and 100 (rspd's queue) have no
+     * answer yet; each ends ABORTED with rspd's reason, nothing else moves */
+    CHECK(rspd_planproc_unsettled(pp) == 2);
+    rspd_planproc_abort_unsettled(pp, "the daemon is shutting down (while planning)");
+    CHECK(rspd_planproc_unsettled(pp) == 0);
+    for (int id = 60; id <= 100; id += 40) {
+        const rspd_status_entry_t *e = entry(&f.st, id);
+        CHECK(e && e->state == RSP_PLAN_STATUS_T_STATE_ABORTED && strstr(e->reason, "shutting down (while planning)"));
+    }
+    const rspd_status_entry_t *e61 = entry(&f.st, 61);
+    CHECK(!e61 || strstr(e61->reason, "superseded") != NULL);
     fixture_close(&f);
 }
 
