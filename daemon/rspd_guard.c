@@ -35,7 +35,7 @@ uint64_t rspd_request_digest(const rsp_gait_request_t *m)
     h = fnv(h, &m->cycles, sizeof m->cycles);
     const double d[] = {m->distance, m->vmax, m->amax, m->step_height, m->step_length};
     h = fnv(h, d, sizeof d);
-    const int8_t b[] = {m->ik_family, m->polish, m->snapshots};
+    const int8_t b[] = {m->ik_family, m->polish, m->snapshots, m->crawl_cycle};
     h = fnv(h, b, sizeof b);
     h = fnv(h, &m->robot_id, sizeof m->robot_id);
     if (m->sender)

@@ -225,9 +225,10 @@ static int stage(rspd_planner_t *p, job_t *j, int gait, const double q[RSP_NUM_J
     return 0;
 }
 
-/* The crawl's parameters on table vi at the given limits. */
-static void crawl_setup(rspd_planner_t *p, const rsp_vi_table_t *vi, int polish, double vmax, double amax,
-                        double step_length, rsp_crawl_params_t *base, rsp_crawl_request_t *rq)
+/* The crawl's parameters on table vi at the given limits, in the cycle
+ * crawl_cycle (RSP_GAIT_REQUEST_T_CRAWL_CYCLE_*). */
+static void crawl_setup(rspd_planner_t *p, const rsp_vi_table_t *vi, int polish, int crawl_cycle, double vmax,
+                        double amax, double step_length, rsp_crawl_params_t *base, rsp_crawl_request_t *rq)
 {
     rsp_crawl_params_default(base);
     base->swing.family = rsp_vi_table_family(vi);
@@ -238,6 +239,7 @@ static void crawl_setup(rspd_planner_t *p, const rsp_vi_table_t *vi, int polish,
     rq->v_max = vmax;
     rq->a_max = amax;
     rq->step_length = step_length;
+    rq->cycle = crawl_cycle == RSP_GAIT_REQUEST_T_CRAWL_CYCLE_PAPER ? RSP_CRAWL_CYCLE_PAPER : RSP_CRAWL_CYCLE_MOVING;
     rq->polish.max_cpu_time = p->budget;
     rq->polish.cancel = planner_cancelled;
     rq->polish.cancel_ctx = p;
@@ -283,10 +285,10 @@ static int plan_crawl(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd
     }
     rsp_crawl_params_t base;
     rsp_crawl_request_t rq;
-    crawl_setup(p, vi, r->polish, r->vmax, r->amax, r->step_length, &base, &rq);
+    crawl_setup(p, vi, r->polish, r->crawl_cycle, r->vmax, r->amax, r->step_length, &base, &rq);
     /* A free step length: the scan's choice at these limits, if made before
      * (the same plan results, the scan being deterministic). */
-    const rspd_shape_key_t key = {r->vmax, r->amax, r->step_height, NAN, family};
+    const rspd_shape_key_t key = {r->vmax, r->amax, r->step_height, NAN, family, r->crawl_cycle};
     const rsp_zmp_optimal_result_t *known = isnan(r->step_length) ? rspd_shape_cache_find(&p->crawl_lengths, &key)
                                                                    : NULL;
     if (known)
@@ -377,7 +379,7 @@ static int trot_shape(rspd_planner_t *p, const rspd_request_t *r, rsp_zmp_optima
                       int *tabled, char *why, size_t n)
 {
     *tabled = 0;
-    const rspd_shape_key_t k = {r->vmax, r->amax, r->step_height, r->step_length, 0};
+    const rspd_shape_key_t k = {r->vmax, r->amax, r->step_height, r->step_length, 0, 0};
     const rsp_zmp_optimal_result_t *hit = rspd_shape_cache_find(&p->shapes, &k);
     *searched = 0;
     if (hit) {
@@ -519,7 +521,7 @@ static int plan_trot(rspd_planner_t *p, job_t *j, const rspd_request_t *r, rspd_
     }
     rsp_zmp_gait_params_t P;
     zmp_params(r, r->family ? r->family : RSPD_TWO_AT_A_TIME_FAMILY, &P);
-    const rspd_shape_key_t k = {r->vmax, r->amax, r->step_height, r->step_length, 0};
+    const rspd_shape_key_t k = {r->vmax, r->amax, r->step_height, r->step_length, 0, 0};
     rsp_zmp_optimal_params_t o;
     rspd_shape_search_params(&k, NULL, &o);
     rsp_zmp_optimal_apply(&res, &o, &P);
@@ -748,7 +750,7 @@ static void warm_up(rspd_planner_t *p)
             const rsp_vi_table_t *vi = p->tables->vi[k];
             rsp_crawl_params_t base;
             rsp_crawl_request_t rq;
-            crawl_setup(p, vi, 0, speeds[v], p->limits.amax, NAN, &base, &rq);
+            crawl_setup(p, vi, 0, RSP_GAIT_REQUEST_T_CRAWL_CYCLE_MOVING, speeds[v], p->limits.amax, NAN, &base, &rq);
             double L, q[RSP_NUM_JOINTS], body[4];
             rsp_err_t err;
             const double t0 = rsp_clock_s();
@@ -762,7 +764,7 @@ static void warm_up(rspd_planner_t *p)
             if (rc)
                 continue;
             const rspd_shape_key_t key = {speeds[v], p->limits.amax, rsp_vi_table_step_height(vi), NAN,
-                                          rsp_vi_table_family(vi)};
+                                          rsp_vi_table_family(vi), RSP_GAIT_REQUEST_T_CRAWL_CYCLE_MOVING};
             rsp_zmp_optimal_result_t chosen;
             memset(&chosen, 0, sizeof chosen);
             chosen.found = 1;

@@ -126,6 +126,9 @@ int rspd_request_validate(const rsp_gait_request_t *m, const rspd_tables_t *t, c
         return no(reason, n, "ik_family must be 0 (default) or 1..8, got %d", m->ik_family);
     o->family = m->ik_family;
     o->polish = m->polish ? 1 : 0;
+    if (m->crawl_cycle != RSP_GAIT_REQUEST_T_CRAWL_CYCLE_MOVING && m->crawl_cycle != RSP_GAIT_REQUEST_T_CRAWL_CYCLE_PAPER)
+        return no(reason, n, "unknown crawl cycle %d (0 moving, 1 paper)", m->crawl_cycle);
+    o->crawl_cycle = m->crawl_cycle;
     if (m->snapshots < RSP_GAIT_REQUEST_T_SNAPSHOT_NONE || m->snapshots > RSP_GAIT_REQUEST_T_SNAPSHOT_PHASES)
         return no(reason, n, "unknown snapshot policy %d (0 none, 1 start, 2 phases)", m->snapshots);
     o->snapshots = m->snapshots;

@@ -23,6 +23,7 @@ typedef struct rspd_request {
     double step_length;  /* m, NAN: the planner chooses */
     int family;          /* 1..8, 0: the gait's default */
     int polish;
+    int crawl_cycle;     /* RSP_GAIT_REQUEST_T_CRAWL_CYCLE_* */
     int snapshots;       /* RSP_GAIT_REQUEST_T_SNAPSHOT_* */
     int64_t robot_id;    /* reset-robot: the robot named, 0: the next plausible one */
 } rspd_request_t;

@@ -12,7 +12,7 @@ static int same(const rspd_shape_key_t *a, const rspd_shape_key_t *b)
 {
     const int la = isnan(a->step_length), lb = isnan(b->step_length);
     return a->vmax == b->vmax && a->amax == b->amax && a->step_height == b->step_height && a->family == b->family &&
-           la == lb && (la || a->step_length == b->step_length);
+           a->crawl_cycle == b->crawl_cycle && la == lb && (la || a->step_length == b->step_length);
 }
 
 static int index_of(const rspd_shape_cache_t *c, const rspd_shape_key_t *k)

@@ -27,6 +27,7 @@ typedef struct rspd_shape_key {
     double step_height;  /* m */
     double step_length;  /* m, NAN: the search chooses */
     int family;          /* the crawl's IK family (0 for the two-at-a-time gait's shapes) */
+    int crawl_cycle;     /* the crawl's cycle, RSP_GAIT_REQUEST_T_CRAWL_CYCLE_* (0 for the shapes) */
 } rspd_shape_key_t;
 
 typedef struct rspd_shape_entry {

@@ -170,7 +170,7 @@ static rsp_zmp_optimal_result_t result(int found, double speed, double L)
 static void test_cache_lookup(rspd_shape_cache_t *c)
 {
     rspd_shape_cache_init(c);
-    const rspd_shape_key_t a = {1.3, 20.0, 0.06, NAN, 0}, a_fixed = {1.3, 20.0, 0.06, 0.2, 0}, b = {1.0, 20.0, 0.06, NAN, 0};
+    const rspd_shape_key_t a = {1.3, 20.0, 0.06, NAN, 0, 0}, a_fixed = {1.3, 20.0, 0.06, 0.2, 0, 0}, b = {1.0, 20.0, 0.06, NAN, 0, 0};
     CHECK(rspd_shape_cache_find(c, &a) == NULL);
     CHECK(rspd_shape_cache_nearest(c, &a) == NULL);
     rsp_zmp_optimal_result_t r = result(1, 0.1677, 0.31);
@@ -178,27 +178,29 @@ static void test_cache_lookup(rspd_shape_cache_t *c)
     const rsp_zmp_optimal_result_t *hit = rspd_shape_cache_find(c, &a);
     CHECK(hit && hit->speed_mps == 0.1677 && hit->evals == 37);
     CHECK(rspd_shape_cache_find(c, &a_fixed) == NULL); /* a given step length is another key */
-    const rspd_shape_key_t a_crawl = {1.3, 20.0, 0.06, NAN, 3};
+    const rspd_shape_key_t a_crawl = {1.3, 20.0, 0.06, NAN, 3, 0};
     CHECK(rspd_shape_cache_find(c, &a_crawl) == NULL); /* and another family */
+    const rspd_shape_key_t a_paper = {1.3, 20.0, 0.06, NAN, 0, RSP_GAIT_REQUEST_T_CRAWL_CYCLE_PAPER};
+    CHECK(rspd_shape_cache_find(c, &a_paper) == NULL); /* and another crawl cycle */
     CHECK(rspd_shape_cache_find(c, &b) == NULL);
     const rspd_shape_entry_t *w = rspd_shape_cache_nearest(c, &b);
     CHECK(w && w->key.vmax == 1.3);
     /* a search that found nothing is cached but never a start */
-    const rspd_shape_key_t far = {1.05, 20.0, 0.06, 0.9, 0};
+    const rspd_shape_key_t far = {1.05, 20.0, 0.06, 0.9, 0, 0};
     rsp_zmp_optimal_result_t none = result(0, 0.0, 0.0);
     rspd_shape_cache_put(c, &far, &none);
     CHECK(rspd_shape_cache_find(c, &far) && !rspd_shape_cache_find(c, &far)->found);
     w = rspd_shape_cache_nearest(c, &b);
     CHECK(w && w->key.vmax == 1.3);
     /* nearest by vmax first */
-    const rspd_shape_key_t d = {2.0, 5.0, 0.06, NAN, 0};
+    const rspd_shape_key_t d = {2.0, 5.0, 0.06, NAN, 0, 0};
     rsp_zmp_optimal_result_t rd = result(1, 0.2, 0.31);
     rspd_shape_cache_put(c, &d, &rd);
-    w = rspd_shape_cache_nearest(c, &(rspd_shape_key_t){1.9, 20.0, 0.06, NAN, 0});
+    w = rspd_shape_cache_nearest(c, &(rspd_shape_key_t){1.9, 20.0, 0.06, NAN, 0, 0});
     CHECK(w && w->key.vmax == 2.0);
-    w = rspd_shape_cache_nearest(c, &(rspd_shape_key_t){1.4, 5.0, 0.06, NAN, 0});
+    w = rspd_shape_cache_nearest(c, &(rspd_shape_key_t){1.4, 5.0, 0.06, NAN, 0, 0});
     CHECK(w && w->key.vmax == 1.3);
-    CHECK(c->hits == 3 && c->misses == 4);
+    CHECK(c->hits == 3 && c->misses == 5);
 }
 
 static void test_cache_replacement(rspd_shape_cache_t *c)
@@ -206,13 +208,13 @@ static void test_cache_replacement(rspd_shape_cache_t *c)
     rspd_shape_cache_init(c);
     rsp_zmp_optimal_result_t r = result(1, 0.1, 0.31);
     for (int i = 0; i < RSPD_SHAPE_CACHE_N; i++) {
-        const rspd_shape_key_t k = {1.0 + 0.1 * i, 20.0, 0.06, NAN, 0};
+        const rspd_shape_key_t k = {1.0 + 0.1 * i, 20.0, 0.06, NAN, 0, 0};
         r.speed_mps = 0.1 + 0.001 * i;
         rspd_shape_cache_put(c, &k, &r);
     }
-    const rspd_shape_key_t first = {1.0, 20.0, 0.06, NAN, 0}, second = {1.1, 20.0, 0.06, NAN, 0};
+    const rspd_shape_key_t first = {1.0, 20.0, 0.06, NAN, 0, 0}, second = {1.1, 20.0, 0.06, NAN, 0, 0};
     CHECK(rspd_shape_cache_find(c, &first) != NULL); /* now the most recently used */
-    const rspd_shape_key_t extra = {9.0, 20.0, 0.06, NAN, 0};
+    const rspd_shape_key_t extra = {9.0, 20.0, 0.06, NAN, 0, 0};
     rspd_shape_cache_put(c, &extra, &r);
     CHECK(rspd_shape_cache_find(c, &first) != NULL);
     CHECK(rspd_shape_cache_find(c, &second) == NULL); /* the least recently used went */
@@ -228,14 +230,14 @@ static void test_search_params(rspd_shape_cache_t *c)
 {
     rsp_zmp_optimal_params_t d, o;
     rsp_zmp_optimal_params_default(&d);
-    const rspd_shape_key_t free_L = {1.3, 20.0, 0.06, NAN, 0}, fixed = {1.3, 20.0, 0.06, 0.22, 0};
+    const rspd_shape_key_t free_L = {1.3, 20.0, 0.06, NAN, 0, 0}, fixed = {1.3, 20.0, 0.06, 0.22, 0, 0};
     rspd_shape_search_params(&free_L, NULL, &o);
     CHECK(isnan(o.start[RSP_ZMP_SHAPE_L]) && o.max_evals == d.max_evals && o.lo[0] == d.lo[0] && o.hi[0] == d.hi[0]);
     rspd_shape_search_params(&fixed, NULL, &o);
     CHECK(o.lo[RSP_ZMP_SHAPE_L] == 0.22 && o.hi[RSP_ZMP_SHAPE_L] == 0.22 && o.start[RSP_ZMP_SHAPE_L] == 0.22);
     rspd_shape_cache_init(c);
     rsp_zmp_optimal_result_t r = result(1, 0.17, 0.5); /* L outside the free search's bounds */
-    rspd_shape_cache_put(c, &(rspd_shape_key_t){1.0, 20.0, 0.06, 0.5, 0}, &r);
+    rspd_shape_cache_put(c, &(rspd_shape_key_t){1.0, 20.0, 0.06, 0.5, 0, 0}, &r);
     const rspd_shape_entry_t *w = rspd_shape_cache_nearest(c, &free_L);
     CHECK(w != NULL);
     rspd_shape_search_params(&free_L, w, &o);

@@ -5,7 +5,7 @@
  * aborted; or the first status with --first) and exits 0; 3 on timeout.
  *   rsp_test_send_raw [--url URL] [--timeout SEC] [--first] key=value ...
  * keys: id gait cycles distance vmax amax step_height step_length ik_family
- * polish snapshots sender utime; values are strtod/strtoll text, so nan and
+ * polish crawl_cycle snapshots sender utime; values are strtod/strtoll text, so nan and
  * inf work. utime defaults to the wall clock at each send (+ utime_offset
  * seconds, a key too), sender to "send_raw@PID". */
 #include "rsp_gait_request_t.h"
@@ -101,6 +101,8 @@ int main(int argc, char **argv)
             r.polish = (int8_t)strtol(v, NULL, 10);
         else if (KEY("snapshots"))
             r.snapshots = (int8_t)strtol(v, NULL, 10);
+        else if (KEY("crawl_cycle"))
+            r.crawl_cycle = (int8_t)strtol(v, NULL, 10);
         else if (KEY("sender"))
             r.sender = (char *)v;
         else if (KEY("utime"))

@@ -7,7 +7,8 @@
 # request log are written. The crawl at the robot's limits takes the step
 # length rspd's start-up scan chose (logged as cached); one at 0.8 rad/s
 # scans its own, and its distance (0.65 m, between the swing's span and the
-# moving cycle's stride) takes one cycle.
+# moving cycle's stride) takes one cycle. A crawl asked in the paper's cycle
+# walks a stride of its step length, slower, from its own scan.
 set -euo pipefail
 source "$2/test/loopback/common.sh"
 source "$2/test/support/check_png.sh"
@@ -55,6 +56,20 @@ stride = other["speed_mps"] * other["duration"] / other["cycles"]
 assert abs(other["stride"] - stride) < 1e-6, (other["stride"], stride)
 assert other["step_length"] < 0.65 < stride, (other["step_length"], stride)
 assert other["cycles"] == 1, (other["cycles"], stride)
+PY
+lb_stop_robot
+lb_check_robot 500
+lb_robot
+"$SEND" --gait crawl --cycles 1 --vmax 1 --cycle paper --no-polish --wait-ready 30 --timeout 200 --json \
+  > "$LOG/paper.out" 2> "$LOG/paper.err" || lb_fail "rsp-send --cycle paper exited $?"
+python3 - "$LOG/paper.out" "$LOG/send.out" "$LOG/requests.jsonl" <<'PY' || lb_fail "the paper's cycle"
+import json, sys
+done = lambda f: [json.loads(l) for l in open(f) if '"state": "DONE"' in l][-1]
+p, m = done(sys.argv[1]), done(sys.argv[2])
+assert abs(p["stride"] - p["step_length"]) < 1e-9, (p["stride"], p["step_length"])
+assert m["stride"] > m["step_length"] and p["speed_mps"] < 0.8 * m["speed_mps"], (p, m)
+used = [e for e in (json.loads(l) for l in open(sys.argv[3])) if e.get("event") == "crawl_length"]
+assert used[-1]["vmax"] == 1 and used[-1]["cached"] is False, used[-1]  # not the moving cycle's scan
 PY
 lb_stop_robot
 lb_check_robot 500

@@ -35,6 +35,8 @@ reject "step_height" gait=1 cycles=1 vmax=1 step_height=5
 reject "step_length" gait=2 cycles=1 vmax=1 step_length=-0.1
 reject "ik_family" gait=1 cycles=1 vmax=1 ik_family=12
 reject "snapshot" gait=1 cycles=1 vmax=1 snapshots=7
+reject "unknown crawl cycle 2" gait=1 cycles=1 vmax=1 crawl_cycle=2
+reject "unknown crawl cycle -1" gait=3 cycles=1 vmax=1 crawl_cycle=-1
 reject "request_id" id=-5 gait=1 cycles=1 vmax=1
 reject "no crawl VI table" gait=1 cycles=1 vmax=1 step_height=0.10
 reject "family 6" gait=2 cycles=1 vmax=1 ik_family=3

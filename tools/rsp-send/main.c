@@ -1,6 +1,6 @@
 /* rsp-send: the operator tool of the daemon (rspd) over LCM.
  *   rsp-send --gait crawl|two-at-a-time|auto (--cycles N | --distance M) --vmax V
- *            [--amax A] [--step-height H] [--step-length L] [--family F] [--no-polish]
+ *            [--amax A] [--step-height H] [--step-length L] [--family F] [--no-polish] [--cycle moving|paper]
  *            [--snapshots none|start|phases] [--timeout SEC] [--wait-ready SEC]
  *            [--lcm-url URL] [--json]
  *   rsp-send stop [--timeout SEC] [--wait-ready SEC] [--lcm-url URL] [--json]
@@ -56,7 +56,7 @@ static void usage(FILE *o)
     fprintf(o,
             "usage: rsp-send --gait crawl|two-at-a-time|auto (--cycles N | --distance M) --vmax V\n"
             "                [--amax A] [--step-height H] [--step-length L] [--family F] [--no-polish]\n"
-            "                [--snapshots none|start|phases] [--timeout SEC] [--wait-ready SEC]\n"
+            "                [--cycle moving|paper] [--snapshots none|start|phases] [--timeout SEC] [--wait-ready SEC]\n"
             "                [--lcm-url URL] [--json]\n"
             "       rsp-send stop [--timeout SEC] [--wait-ready SEC] [--lcm-url URL] [--json]\n"
             "       rsp-send reset-robot [--robot-id ID] [--timeout SEC] [--wait-ready SEC] [--lcm-url URL] [--json]\n"
@@ -68,6 +68,8 @@ static void usage(FILE *o)
             "  H is the step height in [%g, %g] m (default the daemon's %g), L the step\n"
             "  length in (0, %g] m (default: the planner picks the fastest), F the IK family\n"
             "  1..8 (default the gait's), --no-polish skips the crawl's Ipopt polish,\n"
+            "  --cycle the crawl's cycle: moving (default: the body moves during the swings\n"
+            "  too) or paper (only with four feet down, the paper's Fig. 6),\n"
             "  --snapshots asks for PNG snapshots (default none).\n"
             "  The request is resent every 0.5 s until the daemon answers on RSP_PLAN_STATUS;\n"
             "  then every status of the request is printed (one line each, JSON lines with\n"
@@ -103,7 +105,7 @@ typedef struct opts {
     double amax;       /* 0: the daemon's default */
     double step_height, step_length;
     int family;
-    int polish;
+    int polish, crawl_cycle;
     int snapshots;
     double timeout;    /* s; < 0: none given */
     double wait_ready; /* s; < 0: no wait */
@@ -185,6 +187,18 @@ static int parse_request_flag(int argc, char **argv, int *i, opts_t *o, int *hav
     } else if (cli_is_flag(a, "--no-polish")) {
         o->polish = 0;
         (*i)++;
+    } else if (cli_is_flag(a, "--cycle")) {
+        const char *v;
+        if (cli_take_string(PROG, argc, argv, i, &v))
+            return -1;
+        if (!strcmp(v, "moving"))
+            o->crawl_cycle = RSP_GAIT_REQUEST_T_CRAWL_CYCLE_MOVING;
+        else if (!strcmp(v, "paper"))
+            o->crawl_cycle = RSP_GAIT_REQUEST_T_CRAWL_CYCLE_PAPER;
+        else {
+            cli_error(PROG, "--cycle expects moving or paper, got '%s'", v);
+            return -1;
+        }
     } else if (cli_is_flag(a, "--snapshots")) {
         const char *v;
         if (cli_take_string(PROG, argc, argv, i, &v))
@@ -210,6 +224,7 @@ static int parse_args(int argc, char **argv, opts_t *o)
     memset(o, 0, sizeof *o);
     o->mode = MODE_SEND;
     o->polish = 1;
+    o->crawl_cycle = RSP_GAIT_REQUEST_T_CRAWL_CYCLE_MOVING;
     o->timeout = -1;
     o->wait_ready = -1;
     int i = 1, have_gait = 0;
@@ -668,6 +683,7 @@ static int run_request(lcm_t *lcm, opts_t *o, const char *model_hash)
         rq.step_length = o->step_length;
         rq.ik_family = (int8_t)o->family;
         rq.polish = (int8_t)o->polish;
+        rq.crawl_cycle = (int8_t)o->crawl_cycle;
         rq.snapshots = (int8_t)o->snapshots;
     }
     const double timeout = o->timeout > 0 ? o->timeout : 120.0;
