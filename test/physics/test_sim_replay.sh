@@ -5,7 +5,8 @@
 # its limits breaks balance, and the physics verdict says so (the check can
 # fail). The moving-body cycle (the default) walks as planned too, with its
 # centre of pressure at least 5 mm inside the support, and breaks balance
-# 3x faster; so does its polished crawl (the fastest method), as planned. Bad input is
+# 3x faster; so does its polished crawl (the fastest method: the Ipopt polish and the
+# whole-cycle polish's swing and body pacing), as planned. Bad input is
 # refused: a CSV with a wrong column count, a NaN, a model file that does not
 # load, an unknown physics parameter.
 set -euo pipefail
@@ -57,6 +58,7 @@ print("moving cycle as planned: advance %+.2f %%, slip %.2f mm, CoP %.1f mm insi
 pok = json.load(open(sys.argv[6]))["physics"]
 pplan = json.load(open(sys.argv[7]))
 assert pplan["cycle"] == "moving" and pplan["polish"]["polished"], (pplan["cycle"], pplan["polish"])
+assert pplan["cycle_polish"]["used"], pplan["cycle_polish"]  # the whole-cycle polish's swing and pacing walk too
 assert not faults(pok) and pok["cop"]["min_support_margin_m"] >= 0.005, ("polished as planned", faults(pok), pok["cop"])
 print("polished moving crawl (%.2f ft/min) as planned: advance %+.2f %%, slip %.2f mm, CoP %.1f mm inside"
       % (pplan["speed_ftmin"], 100 * pok["advance_error"], 1e3 * pok["stance_slip_max_m"],

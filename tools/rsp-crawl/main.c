@@ -25,8 +25,8 @@ static void usage(FILE *o)
             "                 [--family F] [--step-height H] [--step-length L] [--json]\n"
             "                 [--cycle paper|moving] [--swing-advance B] [--zmp-margin M]\n"
             "                 [--tables DIR | --vi PREFIX] [--iterations N] [--seed S]\n"
-            "                 [--polish-cpu SEC] [--polish-spans M] [--rrt-star]\n"
-            "                 [--rrt-iterations N] [--obstacle X,Y,Z,DX,DY,DZ]...\n"
+            "                 [--polish-cpu SEC] [--polish-spans M] [--cycle-polish N]\n"
+            "                 [--rrt-star] [--rrt-iterations N] [--obstacle X,Y,Z,DX,DY,DZ]...\n"
             "                 [--trajectory-out FILE.csv] [--snapshot FILE.png]\n"
             "                 [--dt DT]\n"
             "                 [--cycles N]\n"
@@ -46,8 +46,11 @@ static void usage(FILE *o)
             "  stride of L + B per cycle. paper: the body still in swings\n"
             "  (Fig. 6). --zmp-margin M: the true ZMP's margin inside the support (m,\n"
             "  default 0.01; the moving cycle keeps at least 0.03, see rsp_crawl_planner.h).\n"
-            "  --iterations/--seed: the gradient search (default 300, 1). --polish-cpu:\n"
+            "  --iterations/--seed: the gradient search (default 300, 1; the seed also the\n"
+            "  whole-cycle polish's). --polish-cpu:\n"
             "  Ipopt max_cpu_time (default 1 s); --polish-spans: B-spline spans (default 10).\n"
+            "  --cycle-polish N: polish then re-shapes the polished swing and paces the body\n"
+            "  against the whole cycle's timed length, N candidates (default 120, 0: off).\n"
             "  rrt: the RRT baseline on OMPL, RRT-Connect (--rrt-star: RRT*) in the swing\n"
             "  leg's joint space between the VI path's footholds, shortcut-smoothed;\n"
             "  --seed S (default 1) repeats it exactly; --rrt-iterations: the planner's\n"
@@ -177,6 +180,20 @@ static int json_result(const rsp_crawl_result_t *res, const rsp_crawl_params_t *
         json_field_int(&w, "constraints", p->constraints);
         json_end_object(&w);
     }
+    if (res->method == RSP_CRAWL_POLISH && res->cycle_polish.iterations > 0) {
+        const rsp_cycle_polish_report_t *c = &res->cycle_polish;
+        json_key(&w, "cycle_polish");
+        json_begin_object(&w);
+        json_field_bool(&w, "used", res->cycle_polished);
+        json_field_int(&w, "iterations", c->iterations);
+        json_field_int(&w, "accepted", c->accepted);
+        json_field_int(&w, "rejected_swing", c->rejected_swing);
+        json_field_number(&w, "speed_before_ftmin", c->speed_before * RSP_FTMIN_PER_MPS);
+        json_field_number(&w, "speed_after_ftmin", c->speed_after * RSP_FTMIN_PER_MPS);
+        json_field_number(&w, "swing_pace", c->pace);
+        json_field_number(&w, "seconds", c->seconds);
+        json_end_object(&w);
+    }
     if (res->length_search.n > 0) {
         const rsp_crawl_length_search_t *L = &res->length_search;
         json_key(&w, "length_search");
@@ -241,6 +258,11 @@ static void print_result(const rsp_crawl_result_t *res, const rsp_crawl_params_t
         printf("  polish (from %s): %s, Ipopt status %d, %d iterations, %.3f s\n",
                rsp_crawl_method_name((rsp_crawl_method_t)res->polish_from), res->polish.message,
                res->polish.ipopt_status, res->polish.iterations, res->polish.solve_seconds);
+    if (res->method == RSP_CRAWL_POLISH && res->cycle_polish.iterations > 0)
+        printf("  whole-cycle polish: %s, %d of %d candidates kept (%d swings refused), %.2f -> %.2f ft/min, %.1f s\n",
+               res->cycle_polished ? "used" : "not faster", res->cycle_polish.accepted, res->cycle_polish.iterations,
+               res->cycle_polish.rejected_swing, res->cycle_polish.speed_before * RSP_FTMIN_PER_MPS,
+               res->cycle_polish.speed_after * RSP_FTMIN_PER_MPS, res->cycle_polish.seconds);
     if (res->length_search.n > 0) {
         const rsp_crawl_length_search_t *L = &res->length_search;
         printf("  length search: vi-polish at %d table lengths, the whole method at the %d fastest:", L->n,
@@ -313,6 +335,7 @@ static int crawl_take_plan_flag(crawl_opts_t *o, int argc, char **argv, int *i)
             return -1;
         }
         o->rq.gradient.seed = (uint64_t)s;
+        o->rq.cycle_polish.seed = (uint64_t)s;
         o->rq.rrt.seed = (uint32_t)s;
     } else if (cli_is_flag(a, "--rrt-star")) {
         /* the iteration default follows the algorithm unless given */
@@ -352,6 +375,9 @@ static int crawl_take_plan_flag(crawl_opts_t *o, int argc, char **argv, int *i)
             return -1;
     } else if (cli_is_flag(a, "--polish-cpu")) {
         if (cli_take_double_in(PROG, argc, argv, i, &o->rq.polish.max_cpu_time, 0.001, 3600.0))
+            return -1;
+    } else if (cli_is_flag(a, "--cycle-polish")) {
+        if (cli_take_int_in(PROG, argc, argv, i, &o->rq.cycle_polish.iterations, 0, 100000))
             return -1;
     } else {
         return 1;

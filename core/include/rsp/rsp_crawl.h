@@ -109,7 +109,15 @@ typedef struct rsp_crawl_params {
      * (D - 3 b) / 4 (D = x_e - x_s, the swing's span), 0 <= b <= D / 3: a
      * stride of L = D + b per cycle (the moving-body cycle, see above). */
     double swing_advance;
+    /* The body's pacing in the moving cycle: its fraction of b through the
+     * free part is the swing foot's fraction of its x travel raised to this
+     * power (default 1: in step; below 1 the body leads, above it lags).
+     * RSP_CRAWL_PACE_MIN..MAX. The whole-cycle polish searches it. */
+    double swing_pace;
 } rsp_crawl_params_t;
+
+#define RSP_CRAWL_PACE_MIN 0.25
+#define RSP_CRAWL_PACE_MAX 4.0
 
 void rsp_crawl_params_default(rsp_crawl_params_t *p);
 /* The paper's timing on p: no acceleration limit, no balance constraint in
@@ -126,6 +134,7 @@ typedef struct rsp_crawl_report {
     char reason[200];
     double step_length;                  /* D = x_e - x_s, the swing's span in the body frame, m */
     double swing_advance;                /* b, the body's advance during each swing, m */
+    double swing_pace;                   /* the body's pacing exponent in the swings (rsp_crawl_params_t) */
     double stride;                       /* L = D + b, the body's and each foot's advance per cycle, m */
     double t_swing, t_lift, t_free, t_lower; /* the FR swing, s */
     double t_swing_leg[4];               /* the swings in cycle order (FR, RL, FL, RR), s */

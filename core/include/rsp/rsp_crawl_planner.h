@@ -50,6 +50,7 @@
 #ifndef RSP_CRAWL_PLANNER_H
 #define RSP_CRAWL_PLANNER_H
 
+#include "rsp/rsp_cycle_polish.h"
 #include "rsp/rsp_gradient_search.h"
 #include "rsp/rsp_swing_polish.h"
 #include "rsp/rsp_swing_rrt.h"
@@ -118,6 +119,7 @@ typedef struct rsp_crawl_request {
                                      or NAN (default) for the largest feasible share */
     rsp_gradient_params_t gradient;
     rsp_polish_params_t polish;
+    rsp_cycle_polish_params_t cycle_polish; /* RSP_CRAWL_POLISH: after the Ipopt polish (iterations 0: none) */
     rsp_rrt_params_t rrt;
 } rsp_crawl_request_t;
 
@@ -139,6 +141,8 @@ typedef struct rsp_crawl_result {
     int heuristic_linear_yaw;     /* the heuristic start needed the linear-yaw fallback */
     int polish_from;              /* RSP_CRAWL_GRADIENT_VI, _HEURISTIC or RSP_CRAWL_VI */
     rsp_polish_report_t polish;   /* when run */
+    int cycle_polished;           /* 1: the returned swing is the whole-cycle polish's (faster, checked) */
+    rsp_cycle_polish_report_t cycle_polish; /* when run */
     rsp_rrt_report_t rrt;         /* when run */
     rsp_crawl_length_search_t length_search; /* polish with no step length given */
     rsp_crawl_cycle_t cycle;      /* the cycle planned (report.swing_advance its b) */

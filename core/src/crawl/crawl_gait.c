@@ -58,6 +58,7 @@ void rsp_crawl_params_default(rsp_crawl_params_t *p)
     rsp_swing_params_default(&p->swing);
     p->com_margin = 0.02;
     p->shift_step = 0.005;
+    p->swing_pace = 1.0;
     p->balance = 1;
     p->zmp_margin = RSP_TS_ZMP_MARGIN_DEFAULT;
     p->mu = RSP_TS_MU_DEFAULT;
@@ -417,6 +418,9 @@ static int prepare(const rsp_model_t *model, const rsp_crawl_params_t *P, const 
                            "crawl: swing advance %.6g m outside 0..%.6g m (a third of the swing's span: the "
                            "shifts cannot move the body back)",
                            g.b, g.D / 3.0);
+    if (!(P->swing_pace >= RSP_CRAWL_PACE_MIN && P->swing_pace <= RSP_CRAWL_PACE_MAX))
+        return rsp_err_set(err, RSP_EINVAL, "crawl: swing pace %g outside [%g, %g]", P->swing_pace,
+                           RSP_CRAWL_PACE_MIN, RSP_CRAWL_PACE_MAX);
     g.s = 0.25 * (g.D - 3.0 * g.b);
     g.L = g.D + g.b;
     if (fabs(path->w[path->n - 1][1] - g.ys) > 1e-9)
@@ -426,6 +430,7 @@ static int prepare(const rsp_model_t *model, const rsp_crawl_params_t *P, const 
                            g.ys, path->w[path->n - 1][1]);
     r->step_length = g.D;
     r->swing_advance = g.b;
+    r->swing_pace = P->swing_pace;
     r->stride = g.L;
     r->psi_s = g.psi_s;
     r->psi_e = g.psi_e;
@@ -603,8 +608,9 @@ static int cycle_finish(const gait_t *g, rsp_crawl_plan_t *p, double t, rsp_craw
 
 /* The FR swing's progress for the moving body (rsp_crawl.h) into
  * p->swprog: 0 through the lift, the free part's foot travel in x so far
- * (|dx| summed, so it never runs back) over its whole, 1 through the
- * lower. 0 with r->reason when the free part does not travel. */
+ * (|dx| summed, so it never runs back) over its whole raised to the
+ * swing_pace, 1 through the lower. 0 with r->reason when the free part
+ * does not travel. */
 static int swing_progress(const gait_t *g, rsp_crawl_plan_t *p, const double (*swq)[RSP_LIMB_JOINTS],
                           const int *part, int nsw, rsp_crawl_report_t *r)
 {
@@ -623,7 +629,7 @@ static int swing_progress(const gait_t *g, rsp_crawl_plan_t *p, const double (*s
         return 0;
     }
     for (int i = 0; i < nsw; i++)
-        p->swprog[i] = part[i] == 2 ? 1.0 : p->swprog[i] / sum;
+        p->swprog[i] = part[i] == 2 ? 1.0 : pow(p->swprog[i] / sum, g->P->swing_pace);
     return 1;
 }
 

@@ -13,6 +13,8 @@ struct rsp_crawl_planner {
     const rsp_model_t *model;
     rsp_crawl_plan_t *plan;
     rsp_polish_work_t *polish;
+    rsp_cycle_polish_work_t *cycle;
+    rsp_swing_obstacles_t obs; /* what the last polished swing had to clear */
     rsp_rrt_work_t *rrt;
     rsp_swing_work_t *sw; /* a polish's start checked against what it must clear */
 };
@@ -66,6 +68,7 @@ void rsp_crawl_request_default(rsp_crawl_request_t *r)
     r->swing_advance = NAN;
     rsp_gradient_params_default(&r->gradient);
     rsp_polish_params_default(&r->polish);
+    rsp_cycle_polish_params_default(&r->cycle_polish);
     rsp_rrt_params_default(&r->rrt, RSP_RRT_CONNECT);
 }
 
@@ -81,6 +84,8 @@ int rsp_crawl_planner_create(const rsp_model_t *model, int capacity, rsp_crawl_p
     int rc = rsp_crawl_plan_create(model, capacity, &p->plan, err);
     if (!rc)
         rc = rsp_polish_work_create(capacity, &p->polish, err);
+    if (!rc)
+        rc = rsp_cycle_polish_work_create(capacity, &p->cycle, err);
     if (!rc)
         rc = rsp_rrt_work_create(capacity, &p->rrt, err);
     if (!rc)
@@ -99,6 +104,7 @@ void rsp_crawl_planner_destroy(rsp_crawl_planner_t *p)
         return;
     rsp_crawl_plan_destroy(p->plan);
     rsp_polish_work_destroy(p->polish);
+    rsp_cycle_polish_work_destroy(p->cycle);
     rsp_rrt_work_destroy(p->rrt);
     rsp_swing_work_destroy(p->sw);
     free(p);
@@ -177,7 +183,8 @@ static void fr_neighbours(const rsp_model_t *m, const rsp_crawl_plan_t *plan, rs
  * cycle into the planner's plan; a polished swing that fails the whole
  * cycle (another leg's mirrored swing) falls back to the unpolished one. */
 static int polish_cycle(rsp_crawl_planner_t *P, const rsp_crawl_params_t *C, const rsp_swing_path_t *path,
-                        const rsp_polish_params_t *pp, rsp_polish_report_t *pr, rsp_crawl_report_t *cr, rsp_err_t *err)
+                        const rsp_polish_params_t *pp, rsp_polish_report_t *pr, rsp_crawl_report_t *cr,
+                        rsp_swing_obstacles_t *obs_out, rsp_err_t *err)
 {
     const rsp_model_t *m = P->model;
     /* The unpolished cycle gives the other legs' poses, which the timing
@@ -218,6 +225,8 @@ static int polish_cycle(rsp_crawl_planner_t *P, const rsp_crawl_params_t *C, con
             return rc;
         pr->t_after = cr->t_swing;
     }
+    if (obs_out)
+        *obs_out = obs;
     return RSP_OK;
 }
 
@@ -395,7 +404,7 @@ static int planner_vi_polish(rsp_crawl_planner_t *P, const rsp_crawl_params_t *C
                            rep->reason);
     res->polish_from = RSP_CRAWL_VI;
     res->path = *vi_path;
-    if ((rc = polish_cycle(P, C, vi_path, &rq->polish, &res->polish, &res->report, err)))
+    if ((rc = polish_cycle(P, C, vi_path, &rq->polish, &res->polish, &res->report, NULL, err)))
         return rc;
     res->seconds = rsp_clock_s() - t0;
     if (!res->report.feasible)
@@ -531,6 +540,37 @@ static int planner_finish_gradient(rsp_crawl_planner_t *P, const rsp_crawl_param
     return RSP_OK;
 }
 
+/* The whole-cycle polish of the polished winner (rsp_cycle_polish.h),
+ * timed as the searches time; its result rebuilt with the 1 ms check and
+ * kept only when that passes and is faster, else the polished cycle is
+ * rebuilt. */
+static int planner_cycle_polish(rsp_crawl_planner_t *P, const rsp_crawl_params_t *C, const rsp_crawl_request_t *rq,
+                                rsp_crawl_result_t *res, rsp_err_t *err)
+{
+    const rsp_model_t *m = P->model;
+    const double(*q)[RSP_LIMB_JOINTS];
+    const int *part;
+    const int n = rsp_polish_samples(P->polish, &q, &part, NULL);
+    int rc = rsp_cycle_polish(m, C, &res->path, &P->obs, n, q, part, &rq->cycle_polish, P->cycle, P->plan,
+                              &res->cycle_polish, err);
+    if (rc)
+        return rc;
+    const double(*qc)[RSP_LIMB_JOINTS];
+    const int *pc;
+    const int nc = rsp_cycle_polish_samples(P->cycle, &qc, &pc);
+    rsp_crawl_params_t Cp = *C;
+    Cp.swing_pace = res->cycle_polish.pace;
+    rsp_crawl_report_t cr;
+    if ((rc = rsp_crawl_plan_build_samples(m, &Cp, &res->path, nc, qc, pc, P->plan, &cr, err)))
+        return rc;
+    if (cr.feasible && cr.speed_mps > res->report.speed_mps) {
+        res->report = cr;
+        res->cycle_polished = 1;
+        return RSP_OK;
+    }
+    return rsp_crawl_plan_build_samples(m, C, &res->path, n, q, part, P->plan, &res->report, err);
+}
+
 /* RSP_CRAWL_POLISH: polish the paths found (both gradient results and the
  * VI path: the faster one unpolished need not be the faster one polished;
  * a polish costs under 0.1 s) and keep the fastest feasible cycle; the
@@ -549,7 +589,7 @@ static int planner_polish_best(rsp_crawl_planner_t *P, const rsp_crawl_params_t 
         last = which;
         rsp_polish_report_t pr;
         rsp_crawl_report_t cr;
-        if ((rc = polish_cycle(P, C, cand[which], &rq->polish, &pr, &cr, err)))
+        if ((rc = polish_cycle(P, C, cand[which], &rq->polish, &pr, &cr, &P->obs, err)))
             return rc;
         if (cr.feasible && cr.speed_mps > v_best) {
             v_best = cr.speed_mps;
@@ -560,13 +600,17 @@ static int planner_polish_best(rsp_crawl_planner_t *P, const rsp_crawl_params_t 
             res->report = cr;
         }
     }
-    /* Leave the winner in the plan (the polish is deterministic). */
+    /* Leave the winner in the plan (the polish is deterministic), with
+     * its obstacles and its swing in the polish work. */
     if (v_best > 0.0 && have != last) {
         rsp_polish_report_t pr;
         rsp_crawl_report_t cr;
-        if ((rc = polish_cycle(P, C, cand[have], &rq->polish, &pr, &cr, err)))
+        if ((rc = polish_cycle(P, C, cand[have], &rq->polish, &pr, &cr, &P->obs, err)))
             return rc;
     }
+    if (v_best > 0.0 && res->polish.polished && rq->cycle_polish.iterations > 0 &&
+        (rc = planner_cycle_polish(P, C, rq, res, err)))
+        return rc;
     res->seconds = rsp_clock_s() - t0;
     if (!res->report.feasible)
         return rsp_err_set(err, RSP_EUNREACHABLE, "crawl planner: polish produced no feasible cycle: %s",
