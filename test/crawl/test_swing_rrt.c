@@ -1,7 +1,8 @@
 /* The RRT baseline on OMPL (rsp_swing_rrt.h): a swing between the VI path's
  * footholds whose every state passes the swing checks, verified again on
  * its own and as a crawl at the default limits; the same samples for the
- * same seed whatever ran before, others for another seed; RRT* too; no
+ * same seed whatever ran before, others for another seed; RRT* too, for
+ * most seeds; no
  * swing (reported, never faked) when the planner cannot connect or the
  * ends are invalid; and the verification catching a corrupted result. */
 #include "rsp/rsp_crawl.h"
@@ -110,6 +111,16 @@ int main(void)
     rsp_rrt_report_t RS;
     run(m, &C.swing, &path, &S, w2, &RS);
     CHECK(RS.solved && RS.verified.feasible);
+    /* and for most seeds: its goal region (a tree state with a valid
+     * straight motion to the goal) lets the one tree reach the goal */
+    int star_solved = 0;
+    for (uint32_t seed = 3; seed <= 6; seed++) {
+        S.seed = seed;
+        run(m, &C.swing, &path, &S, w2, &RS);
+        CHECK(!RS.solved || RS.verified.feasible);
+        star_solved += RS.solved;
+    }
+    CHECK_MSG(star_solved >= 3, "RRT* solved %d of seeds 3..6", star_solved);
 
     /* too few iterations to connect: no swing, said so */
     rsp_rrt_params_t few = P;

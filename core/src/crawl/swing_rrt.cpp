@@ -8,6 +8,7 @@
 #include <ompl/base/PlannerData.h>
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/SpaceInformation.h>
+#include <ompl/base/goals/GoalState.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/geometric/PathSimplifier.h>
@@ -37,7 +38,10 @@ struct rsp_rrt_work {
 namespace {
 
 constexpr int J = RSP_LIMB_JOINTS;
-constexpr double GOAL_TOL = 0.1; // rad (joint-space distance) for RRT*
+constexpr double STAR_REACH = 0.6; // rad (joint-space distance): RRT*'s goal region (ReachGoal)
+// RRT* extends towards the goal this often (OMPL's default 0.05): with one
+// tree, the goal is reached only by growing towards it.
+constexpr double STAR_GOAL_BIAS = 0.2;
 
 // Each random stream of a run is its own OMPL RNG, seeded from the
 // request, so a run repeats whatever ran before it in the process.
@@ -53,6 +57,24 @@ class SeededStar : public og::RRTstar {
 public:
     SeededStar(const ob::SpaceInformationPtr &si, uint32_t seed) : og::RRTstar(si) { rng_.setLocalSeed(seed); }
 };
+// RRT*'s goal: the goal state, or any tree state within STAR_REACH of it
+// from which the straight motion to it is valid (checked at the edges'
+// resolution); the solution then ends with that motion. A tree that must
+// land on one state on the standoff surface (the sole there sits exactly
+// at the standoff height) rarely does within its iterations.
+class ReachGoal : public ob::GoalState {
+public:
+    explicit ReachGoal(const ob::SpaceInformationPtr &si) : ob::GoalState(si) { setThreshold(1e-12); }
+    bool isSatisfied(const ob::State *st, double *distance) const override
+    {
+        const double d = distanceGoal(st);
+        if (distance)
+            *distance = d;
+        return d <= threshold_ || (d <= STAR_REACH && si_->checkMotion(st, state_));
+    }
+    bool isSatisfied(const ob::State *st) const override { return isSatisfied(st, nullptr); }
+};
+
 class SeededSimplifier : public og::PathSimplifier {
 public:
     SeededSimplifier(const ob::SpaceInformationPtr &si, uint32_t seed) : og::PathSimplifier(si)
@@ -241,15 +263,21 @@ extern "C" int rsp_swing_rrt(const rsp_model_t *model, const rsp_swing_params_t 
             goal[j] = qb[j];
         }
         auto pdef = std::make_shared<ob::ProblemDefinition>(si);
-        // RRT* grows from the start only and lands on one exact state
-        // rarely (the goal's sole sits exactly at the standoff height): it
-        // takes a tree state within GOAL_TOL and the checked straight motion
-        // from there to the goal. RRT-Connect grows a tree from the goal.
-        pdef->setStartAndGoalStates(start, goal, P->algorithm == RSP_RRT_STAR ? GOAL_TOL : 1e-12);
+        // RRT* grows from the start only (ReachGoal); RRT-Connect grows a
+        // tree from the goal too.
+        if (P->algorithm == RSP_RRT_STAR) {
+            pdef->addStartState(start);
+            auto g = std::make_shared<ReachGoal>(si);
+            g->setState(goal);
+            pdef->setGoal(g);
+        } else {
+            pdef->setStartAndGoalStates(start, goal, 1e-12);
+        }
         ob::PlannerPtr planner;
         if (P->algorithm == RSP_RRT_STAR) {
             auto star = std::make_shared<SeededStar>(si, seed + 1);
             star->setRange(P->range);
+            star->setGoalBias(STAR_GOAL_BIAS);
             planner = star;
         } else {
             auto connect = std::make_shared<SeededConnect>(si, seed + 1);
@@ -293,7 +321,7 @@ extern "C" int rsp_swing_rrt(const rsp_model_t *model, const rsp_swing_params_t 
         if (si->distance(path.getState(path.getStateCount() - 1), goal.get()) > 0.0) {
             if (!si->checkMotion(path.getState(path.getStateCount() - 1), goal.get())) {
                 std::snprintf(rep->message, sizeof rep->message,
-                              "RRT* came within %.2f rad of the goal, but not on a valid straight line", GOAL_TOL);
+                              "RRT* came within %.2f rad of the goal, but not on a valid straight line", STAR_REACH);
                 w->n = 0;
                 rep->seconds = rsp_clock_s() - t0;
                 return RSP_OK;
