@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "crawl_rng.h"
 #include "rsp/rsp_clock.h"
 
 #define MAX_MODES 8
@@ -92,22 +93,6 @@ static int check(const rsp_cycle_polish_params_t *p, rsp_err_t *err)
         return rsp_err_set(err, RSP_EINVAL, "cycle polish: step %g rad or grow/shrink/min_factor out of range",
                            p->step);
     return RSP_OK;
-}
-
-/* splitmix64 and a Box-Muller normal, as the gradient search draws them. */
-static uint64_t next_u64(uint64_t *s)
-{
-    uint64_t z = (*s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-}
-
-static double gauss(uint64_t *s)
-{
-    const double u = ((double)(next_u64(s) >> 11) + 0.5) / 9007199254740992.0;
-    const double v = ((double)(next_u64(s) >> 11) + 0.5) / 9007199254740992.0;
-    return sqrt(-2.0 * log(u)) * cos(2.0 * M_PI * v);
 }
 
 /* The cycle of a swing, timed; speed 0 when the swing or the cycle fails. */
@@ -203,7 +188,7 @@ int rsp_cycle_polish(const rsp_model_t *m, const rsp_crawl_params_t *params, con
     for (int it = 0; it < cp->iterations; it++) {
         double d[RSP_LIMB_JOINTS * MAX_MODES], norm = 0.0;
         for (int k = 0; k < nc; k++) {
-            d[k] = gauss(&rng);
+            d[k] = crawl_rng_gauss(&rng);
             norm += d[k] * d[k];
         }
         norm = sqrt(norm);

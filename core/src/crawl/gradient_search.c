@@ -4,6 +4,8 @@
 #include <math.h>
 #include <string.h>
 
+#include "crawl_rng.h"
+
 void rsp_gradient_params_default(rsp_gradient_params_t *p)
 {
     if (!p)
@@ -17,24 +19,6 @@ void rsp_gradient_params_default(rsp_gradient_params_t *p)
     p->shrink = 0.9;
     p->min_factor = 0.05;
     p->max_pitch = 0.6;
-}
-
-/* splitmix64 and a Box-Muller normal: deterministic for a seed on every
- * platform (no libc rand). */
-static uint64_t next_u64(uint64_t *s)
-{
-    uint64_t z = (*s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-}
-
-static double uniform01(uint64_t *s) { return ((double)(next_u64(s) >> 11) + 0.5) / 9007199254740992.0; }
-
-static double gauss(uint64_t *s)
-{
-    const double u = uniform01(s), v = uniform01(s);
-    return sqrt(-2.0 * log(u)) * cos(2.0 * M_PI * v);
 }
 
 int rsp_heuristic_swing(const rsp_swing_params_t *sw, double xs, double xe, double y, double bulge, double yaw,
@@ -195,11 +179,11 @@ int rsp_gradient_search(const rsp_model_t *m, const rsp_crawl_params_t *c, const
                 const int end = (i == 0 || i == n - 1);
                 if (end && k != 3)
                     continue;
-                d[i][k] = gauss(&rng);
+                d[i][k] = crawl_rng_gauss(&rng);
                 norm += d[i][k] * d[i][k];
             }
         if (p->y_shift_max > 0.0) {
-            dy = gauss(&rng);
+            dy = crawl_rng_gauss(&rng);
             norm += dy * dy;
         }
         norm = sqrt(norm);
