@@ -64,12 +64,9 @@ int main(void)
     rsp_crawl_plan_t *plan = NULL;
     CHECK_EQ_INT(rsp_crawl_plan_create(m, 1 << 15, &plan, &err), 0);
     rsp_swing_path_t path;
-    test_vi_path_056(&path);
-    const double D = path.w[path.n - 1][0] - path.w[0][0];
     rsp_crawl_params_t P;
-    rsp_crawl_params_default(&P);
-    P.swing.family = 3;
-    P.zmp_margin = RSP_CRAWL_MOVING_ZMP_MARGIN;
+    double D, b;
+    test_moving_setup(&path, &P, &D, &b);
 
     /* The paper's cycle at the same limits, for comparison. */
     rsp_crawl_report_t rp, r;
@@ -77,7 +74,6 @@ int main(void)
     CHECK_MSG(rp.feasible, "%s", rp.reason);
     CHECK(rp.swing_advance == 0.0 && rp.stride == rp.step_length);
 
-    const double b = (D - 4.0 * RSP_CRAWL_MIN_SHIFT) / 3.0;
     P.swing_advance = b;
     CHECK_EQ_INT(rsp_crawl_plan_build(m, &P, &path, NULL, plan, &r, &err), 0);
     CHECK_MSG(r.feasible, "%s", r.reason);

@@ -36,13 +36,10 @@ int main(void)
     if (!plan || !sw || !w)
         return rsp_test_finish("test_cycle_polish");
     rsp_swing_path_t path;
-    test_vi_path_056(&path);
-    const double D = path.w[path.n - 1][0] - path.w[0][0];
     rsp_crawl_params_t P;
-    rsp_crawl_params_default(&P);
-    P.swing.family = 3;
-    P.zmp_margin = RSP_CRAWL_MOVING_ZMP_MARGIN;
-    P.swing_advance = (D - 4.0 * RSP_CRAWL_MIN_SHIFT) / 3.0;
+    double D, b_max;
+    test_moving_setup(&path, &P, &D, &b_max);
+    P.swing_advance = b_max;
 
     /* the start: the VI path's own swing */
     rsp_swing_report_t sr;

@@ -1,6 +1,7 @@
 /* Test helper (crawl_paths.h). The waypoints are rsp-precompute vi's policy
  * path for L = 0.56 m on the test mesh (test_vi_table.c). */
 #include "support/crawl_paths.h"
+#include "rsp/rsp_crawl_planner.h"
 
 #include <math.h>
 #include <string.h>
@@ -40,4 +41,14 @@ double test_crawl_period_gap(const rsp_crawl_plan_t *plan, double T, double *adv
     for (int j = 0; j < RSP_NUM_JOINTS; j++)
         gap = fmax(gap, fabs(qT[j] - q0[j]));
     return gap;
+}
+
+void test_moving_setup(rsp_swing_path_t *path, rsp_crawl_params_t *P, double *D, double *b_max)
+{
+    test_vi_path_056(path);
+    *D = path->w[path->n - 1][0] - path->w[0][0];
+    *b_max = (*D - 4.0 * RSP_CRAWL_MIN_SHIFT) / 3.0;
+    rsp_crawl_params_default(P);
+    P->swing.family = 3;
+    P->zmp_margin = RSP_CRAWL_MOVING_ZMP_MARGIN;
 }
