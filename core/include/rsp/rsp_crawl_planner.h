@@ -24,7 +24,10 @@
  *                       (rsp_swing_polish.h) against the FR swing's stance
  *                       neighbours, the faster cycle kept; a polish that
  *                       does not help or fails falls back to its unpolished
- *                       swing, and says so.
+ *                       swing, and says so; then the winner's swing and the
+ *                       body's pacing searched against the whole cycle's
+ *                       timed length (rsp_cycle_polish.h, request
+ *                       cycle_polish), kept when faster (cycle_polished).
  *   vi-polish           the table's path polished directly, without the
  *                       gradient searches: under a second, for planning
  *                       on request (the daemon), at some speed cost.
