@@ -87,7 +87,7 @@ int main(void)
         }
     }
     for (int i = 0; i < n; i++) {
-        const int fixed = i < a || i > b;
+        const int fixed = i < a || i >= b; /* lift, lower and the top of each */
         const int d = memcmp(qb[i], q[i], sizeof q[i]) != 0;
         same_ends &= !(fixed && d);
         moved |= d;

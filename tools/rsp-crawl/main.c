@@ -180,7 +180,7 @@ static int json_result(const rsp_crawl_result_t *res, const rsp_crawl_params_t *
         json_field_int(&w, "constraints", p->constraints);
         json_end_object(&w);
     }
-    if (res->method == RSP_CRAWL_POLISH && res->cycle_polish.iterations > 0) {
+    if (res->method == RSP_CRAWL_POLISH && (res->cycle_polish.iterations > 0 || res->cycle_polish_failed[0])) {
         const rsp_cycle_polish_report_t *c = &res->cycle_polish;
         json_key(&w, "cycle_polish");
         json_begin_object(&w);
@@ -190,7 +190,8 @@ static int json_result(const rsp_crawl_result_t *res, const rsp_crawl_params_t *
         json_field_int(&w, "rejected_swing", c->rejected_swing);
         json_field_number(&w, "speed_before_ftmin", c->speed_before * RSP_FTMIN_PER_MPS);
         json_field_number(&w, "speed_after_ftmin", c->speed_after * RSP_FTMIN_PER_MPS);
-        json_field_number(&w, "swing_pace", c->pace);
+        json_field_number(&w, "swing_pace", res->report.swing_pace);
+        json_field_string(&w, "failed", res->cycle_polish_failed);
         json_field_number(&w, "seconds", c->seconds);
         json_end_object(&w);
     }
@@ -258,7 +259,9 @@ static void print_result(const rsp_crawl_result_t *res, const rsp_crawl_params_t
         printf("  polish (from %s): %s, Ipopt status %d, %d iterations, %.3f s\n",
                rsp_crawl_method_name((rsp_crawl_method_t)res->polish_from), res->polish.message,
                res->polish.ipopt_status, res->polish.iterations, res->polish.solve_seconds);
-    if (res->method == RSP_CRAWL_POLISH && res->cycle_polish.iterations > 0)
+    if (res->method == RSP_CRAWL_POLISH && res->cycle_polish_failed[0])
+        printf("  whole-cycle polish: not run (%s)\n", res->cycle_polish_failed);
+    else if (res->method == RSP_CRAWL_POLISH && res->cycle_polish.iterations > 0)
         printf("  whole-cycle polish: %s, %d of %d candidates kept (%d swings refused), %.2f -> %.2f ft/min, %.1f s\n",
                res->cycle_polished ? "used" : "not faster", res->cycle_polish.accepted, res->cycle_polish.iterations,
                res->cycle_polish.rejected_swing, res->cycle_polish.speed_before * RSP_FTMIN_PER_MPS,

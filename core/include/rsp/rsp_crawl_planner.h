@@ -145,6 +145,7 @@ typedef struct rsp_crawl_result {
     int polish_from;              /* RSP_CRAWL_GRADIENT_VI, _HEURISTIC or RSP_CRAWL_VI */
     rsp_polish_report_t polish;   /* when run */
     int cycle_polished;           /* 1: the returned swing is the whole-cycle polish's (faster, checked) */
+    char cycle_polish_failed[200]; /* why the whole-cycle polish could not run or rebuild (empty: it ran) */
     rsp_cycle_polish_report_t cycle_polish; /* when run */
     rsp_rrt_report_t rrt;         /* when run */
     rsp_crawl_length_search_t length_search; /* polish with no step length given */

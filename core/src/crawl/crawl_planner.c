@@ -551,23 +551,27 @@ static int planner_cycle_polish(rsp_crawl_planner_t *P, const rsp_crawl_params_t
     const double(*q)[RSP_LIMB_JOINTS];
     const int *part;
     const int n = rsp_polish_samples(P->polish, &q, &part, NULL);
+    /* a search that fails (out of memory, a refused start) costs the
+     * polished cycle nothing: it is rebuilt and kept, and the failure said */
+    rsp_err_t e2;
     int rc = rsp_cycle_polish(m, C, &res->path, &P->obs, n, q, part, &rq->cycle_polish, P->cycle, P->plan,
-                              &res->cycle_polish, err);
-    if (rc)
-        return rc;
-    const double(*qc)[RSP_LIMB_JOINTS];
-    const int *pc;
-    const int nc = rsp_cycle_polish_samples(P->cycle, &qc, &pc);
-    rsp_crawl_params_t Cp = *C;
-    Cp.swing_pace = res->cycle_polish.pace;
-    rsp_crawl_report_t cr;
-    if ((rc = rsp_crawl_plan_build_samples(m, &Cp, &res->path, nc, qc, pc, P->plan, &cr, err)))
-        return rc;
-    if (cr.feasible && cr.speed_mps > res->report.speed_mps) {
-        res->report = cr;
-        res->cycle_polished = 1;
-        return RSP_OK;
+                              &res->cycle_polish, &e2);
+    if (rc == RSP_OK) {
+        const double(*qc)[RSP_LIMB_JOINTS];
+        const int *pc;
+        const int nc = rsp_cycle_polish_samples(P->cycle, &qc, &pc);
+        rsp_crawl_params_t Cp = *C;
+        Cp.swing_pace = res->cycle_polish.pace;
+        rsp_crawl_report_t cr;
+        rc = rsp_crawl_plan_build_samples(m, &Cp, &res->path, nc, qc, pc, P->plan, &cr, &e2);
+        if (rc == RSP_OK && cr.feasible && cr.speed_mps > res->report.speed_mps) {
+            res->report = cr;
+            res->cycle_polished = 1;
+            return RSP_OK;
+        }
     }
+    if (rc)
+        snprintf(res->cycle_polish_failed, sizeof res->cycle_polish_failed, "%.190s", e2.message);
     return rsp_crawl_plan_build_samples(m, C, &res->path, n, q, part, P->plan, &res->report, err);
 }
 

@@ -138,9 +138,10 @@ int rsp_cycle_polish(const rsp_model_t *m, const rsp_crawl_params_t *params, con
     rsp_crawl_params_t C = *params;
     C.timed_check = 0;
     w->n = n;
-    /* the free part: its first and last sample are the tops of the lift
-     * and the lower, fixed; s runs over it by sample index (the polish's
-     * samples are uniform in its spline parameter) */
+    /* the free part runs from the top of the lift (the last lift sample)
+     * to the top of the lower (the last free sample; the lower's own
+     * samples follow it), both fixed; s runs over it by sample index (the
+     * polish's samples are uniform in its spline parameter) */
     int a = -1, b = -1;
     for (int i = 0; i < n; i++) {
         w->part[i] = part[i];
@@ -155,7 +156,6 @@ int rsp_cycle_polish(const rsp_model_t *m, const rsp_crawl_params_t *params, con
     if (a < 1 || b >= n - 1 || b - a < 2)
         return rsp_err_set(err, RSP_EINVAL, "cycle polish: the swing has no free part between lift and lower");
     a--; /* the top of the lift */
-    b++; /* the top of the lower */
     for (int i = 0; i < n; i++)
         w->s[i] = i <= a ? 0.0 : i >= b ? 1.0 : (double)(i - a) / (double)(b - a);
     double v_best;
