@@ -113,6 +113,11 @@ static void on_request(const lcm_recv_buf_t *rb, const char *ch, const rsp_gait_
         reject(d, m, reason);
         return;
     }
+    if (g_quit && r.gait != RSP_GAIT_REQUEST_T_GAIT_STOP) {
+        /* while it waits for the planner's last answers: nothing new to plan */
+        reject(d, m, "the daemon is shutting down");
+        return;
+    }
     if (r.gait == RSP_GAIT_REQUEST_T_GAIT_RESET_ROBOT) {
         reset_robot(d, &r);
         return;

@@ -410,10 +410,12 @@ void rspd_planproc_cancel(rspd_planproc_t *pp, int64_t stop_id)
     send_cancel(pp);
 }
 
+/* 0 (no entry) is an id the store no longer holds, which it evicts only
+ * once final: not live. */
 static int unsettled(const rspd_planproc_t *pp, int64_t id)
 {
     const int st = rspd_status_state(pp->status, id);
-    return !is_final(st) && st != RSP_PLAN_STATUS_T_STATE_EXECUTING && !in_own_slot(pp, id);
+    return st != 0 && !is_final(st) && st != RSP_PLAN_STATUS_T_STATE_EXECUTING && !in_own_slot(pp, id);
 }
 
 int rspd_planproc_unsettled(const rspd_planproc_t *pp)
@@ -433,6 +435,13 @@ void rspd_planproc_abort_unsettled(rspd_planproc_t *pp, const char *why)
     for (int k = 0; k < pp->n_known; k++)
         if (unsettled(pp, pp->known[k]))
             rspd_status_report(pp->status, pp->known[k], RSP_PLAN_STATUS_T_STATE_ABORTED, why, NULL);
+    /* a start taken into rspd's slots that the setpoint loop, gone now,
+     * never took */
+    for (int i = 0; i < RSPD_SLOTS; i++) {
+        int expect = RSPD_SLOT_PENDING;
+        if (pp->own[i] && atomic_compare_exchange_strong(&pp->slots[i].state, &expect, RSPD_SLOT_FREE))
+            rspd_status_report(pp->status, pp->slots[i].request_id, RSP_PLAN_STATUS_T_STATE_ABORTED, why, NULL);
+    }
 }
 
 int rspd_planproc_busy(rspd_planproc_t *pp) { return pp->busy || pp->has_queued || pp->acked < pp->seq; }

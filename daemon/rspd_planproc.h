@@ -78,7 +78,8 @@ int rspd_planproc_poll_ms(const rspd_planproc_t *pp);
 /* Requests rspd sent to the child that are neither final nor EXECUTING
  * nor in one of rspd's slots: the ones whose answer is the child's. At
  * shutdown rspd waits (bounded) for that count to reach 0 after its cancel,
- * then ends what is left ABORTED with why (LCM thread), so that no request
+ * then ends what is left ABORTED with why (LCM thread), with any start in
+ * its own slots that the setpoint loop did not take, so that no request
  * goes unanswered when rspd exits. */
 int rspd_planproc_unsettled(const rspd_planproc_t *pp);
 void rspd_planproc_abort_unsettled(rspd_planproc_t *pp, const char *why);

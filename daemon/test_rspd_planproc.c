@@ -15,7 +15,8 @@
  * request, 40 more wait in rspd, newest wins (fake "late"): the child
  * holds one at a time, and its records for it stay accepted; at shutdown
  * the one it holds and the one waiting are counted unsettled and ended
- * ABORTED. Nothing here waits on the child:
+ * ABORTED, and so is a start taken into rspd's own slots that the setpoint
+ * loop never took. Nothing here waits on the child:
  * each step polls as rspd's LCM thread does. */
 #include "rspd_planproc.h"
 #include "rspd_child.h"
@@ -386,6 +387,34 @@ static int first_refreshed(rspd_planproc_t *pp, void *arg)
     return e && strstr(e->reason, "still planning the first");
 }
 
+static int pending_a(rspd_planproc_t *pp, void *arg)
+{
+    (void)arg;
+    const rspd_slot_t *P = &rspd_planproc_slots(pp)[0];
+    return atomic_load(&P->state) == RSPD_SLOT_PENDING && P->request_id == 50;
+}
+
+/* rspd's shutdown with a start in its own slots that the setpoint loop (gone
+ * by then) never took: ABORTED, the slot freed. */
+static void test_shutdown_pending(rsp_model_t *model)
+{
+    static fixture_t f;
+    if (fixture_open(&f, model, "stage"))
+        return;
+    rspd_planproc_t *pp = f.pp;
+    rspd_request_t a = crawl_request(&f.st, 50), b = crawl_request(&f.st, 51);
+    CHECK(poll_until(pp, is_idle, NULL, 5.0));
+    rspd_planproc_submit(pp, &a);
+    CHECK(poll_until(pp, is_idle, NULL, 5.0));
+    rspd_planproc_submit(pp, &b); /* the fake stages both (51's start refused) */
+    CHECK(poll_until(pp, pending_a, NULL, 5.0));
+    rspd_planproc_abort_unsettled(pp, "the daemon is shutting down (while planning)");
+    const rspd_status_entry_t *e = entry(&f.st, 50);
+    CHECK(e && e->state == RSP_PLAN_STATUS_T_STATE_ABORTED && strstr(e->reason, "shutting down"));
+    CHECK(atomic_load(&rspd_planproc_slots(pp)[0].state) == RSPD_SLOT_FREE);
+    fixture_close(&f);
+}
+
 static void test_late(rsp_model_t *model)
 {
     static fixture_t f;
@@ -455,6 +484,7 @@ int main(void)
     if (model) {
         test_scribble(model);
         test_late(model);
+        test_shutdown_pending(model);
         test_hang(model);
         rsp_model_destroy(model);
     }
