@@ -342,17 +342,27 @@ static rspd_request_t crawl_request(rspd_status_store_t *st, int64_t id)
     return r;
 }
 
+/* The fake "stage" child with requests 50 and 51 sent one after the
+ * other: it stages both starts (51's not finite). 0, or -1 if the fixture
+ * did not open. */
+static int stage_two(fixture_t *f, rsp_model_t *model)
+{
+    if (fixture_open(f, model, "stage"))
+        return -1;
+    rspd_request_t a = crawl_request(&f->st, 50), b = crawl_request(&f->st, 51);
+    CHECK(poll_until(f->pp, is_idle, NULL, 5.0));
+    rspd_planproc_submit(f->pp, &a);
+    CHECK(poll_until(f->pp, is_idle, NULL, 5.0));
+    rspd_planproc_submit(f->pp, &b);
+    return 0;
+}
+
 static void test_scribble(rsp_model_t *model)
 {
     static fixture_t f;
-    if (fixture_open(&f, model, "stage"))
+    if (stage_two(&f, model))
         return;
     rspd_planproc_t *pp = f.pp;
-    rspd_request_t a = crawl_request(&f.st, 50), b = crawl_request(&f.st, 51);
-    CHECK(poll_until(pp, is_idle, NULL, 5.0));
-    rspd_planproc_submit(pp, &a);
-    CHECK(poll_until(pp, is_idle, NULL, 5.0));
-    rspd_planproc_submit(pp, &b);
     scribble_t w = {&f.st};
     CHECK(poll_until(pp, took_a, &w, 5.0));
     const rspd_slot_t *P = rspd_planproc_slots(pp);
@@ -399,14 +409,9 @@ static int pending_a(rspd_planproc_t *pp, void *arg)
 static void test_shutdown_pending(rsp_model_t *model)
 {
     static fixture_t f;
-    if (fixture_open(&f, model, "stage"))
+    if (stage_two(&f, model))
         return;
     rspd_planproc_t *pp = f.pp;
-    rspd_request_t a = crawl_request(&f.st, 50), b = crawl_request(&f.st, 51);
-    CHECK(poll_until(pp, is_idle, NULL, 5.0));
-    rspd_planproc_submit(pp, &a);
-    CHECK(poll_until(pp, is_idle, NULL, 5.0));
-    rspd_planproc_submit(pp, &b); /* the fake stages both (51's start refused) */
     CHECK(poll_until(pp, pending_a, NULL, 5.0));
     rspd_planproc_abort_unsettled(pp, "the daemon is shutting down (while planning)");
     const rspd_status_entry_t *e = entry(&f.st, 50);
