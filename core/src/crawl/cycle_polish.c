@@ -166,8 +166,8 @@ int rsp_cycle_polish(const rsp_model_t *m, const rsp_crawl_params_t *params, con
         return rsp_err_set(err, RSP_EINVAL, "cycle polish: the start swing's cycle is infeasible");
     rep->speed_before = v_best;
     /* the body's pacing first (moving cycle): a scan of its exponent with
-     * the swing as it is, since a random direction over all coordinates
-     * would move this one by a 1/sqrt(22) share of each step */
+     * the swing as it is; as one more coordinate of the random search it
+     * would get only about a 1/sqrt(22) share of each step */
     rep->pace = params->swing_pace;
     if (cp->scan_pace && C.swing_advance > 0.0)
         for (size_t k = 0; k < sizeof PACE_SCAN / sizeof PACE_SCAN[0]; k++) {
